@@ -1,0 +1,36 @@
+# Stewart platform motion-base controller firmware.
+# Layout: hal/ (interfaces), firmware/ (model, config, controllers, runtime),
+# sim_hal/ (simulated plant backend), drivers/ (CAN servo-drive backend),
+# tests/ (unit, integration tests and benchmarks).
+cmake_minimum_required(VERSION 3.25)
+project(stewart VERSION 0.1.0 DESCRIPTION "Stewart platform motion-base controller" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(STEWART_WERROR "Treat compiler warnings as errors (CI)" OFF)
+option(STEWART_BUILD_TESTS "Build the tests" ON)
+option(STEWART_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+option(STEWART_BUILD_TOOLS "Build the command-line programs" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(StewartWarnings)
+include(StewartDependencies)
+include(StewartTesting)
+
+if(STEWART_BUILD_TESTS)
+  include(CTest)
+  enable_testing()
+endif()
+
+add_subdirectory(hal)
+add_subdirectory(firmware)
+add_subdirectory(sim_hal)
+add_subdirectory(drivers)
+
+if(STEWART_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,46 @@
+// Parameters of the simulated plant: integrator rate, leg end stops,
+// friction, drive and sensor models. Defaults are those of
+// ../shared/docs/plant-reference.md; the [sim] table of a config file
+// overrides them (stewart/sim/config_loader.hpp).
+#pragma once
+
+#include <cstdint>
+
+#include "stewart/model/types.hpp"
+
+namespace stewart::sim {
+
+struct EndStopConfig {
+  double stiffness = 1.0e8;  // [N/m] spring when a leg is beyond a hard limit
+  double damping = 1.0e5;    // [N s/m] damper while in contact
+};
+
+struct FrictionConfig {
+  LegVec viscous = LegVec::Zero();        // [N s/m]
+  LegVec coulomb = LegVec::Zero();        // [N]
+  double coulomb_smoothing = 1.0e-4;      // [m/s] tanh(v / this) replaces sign(v)
+};
+
+struct DriveConfig {
+  double force_limit = 0.0;   // [N]; <= 0 means "take the actuator's peak force"
+  double force_lag = 0.5e-3;  // first-order lag time constant [s]; 0 = none
+};
+
+struct SensorConfig {
+  double position_quantum = 1.0 / 13107200.0;  // [m]; 0 = none
+  double position_noise = 0.0;                 // standard deviation [m]
+  double velocity_noise = 0.0;                 // standard deviation [m/s]
+  int latency_cycles = 0;                      // feedback delay in control cycles (0..kMaxLatency)
+  std::uint64_t seed = 1;                      // noise generator seed
+  static constexpr int kMaxLatency = 16;
+};
+
+struct PlantConfig {
+  double rate_hz = 10000.0;  // RK4 steps per second
+  EndStopConfig end_stop;
+  FrictionConfig friction;
+  DriveConfig drive;
+  SensorConfig sensor;
+};
+
+}  // namespace stewart::sim

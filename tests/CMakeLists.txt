@@ -1,0 +1,10 @@
+# Unit and integration tests (GoogleTest), one folder per area, and the
+# benchmarks (Google Benchmark) under bench/.
+foreach(dir model sim config trajectory control apps)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+if(STEWART_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
