@@ -1,6 +1,6 @@
 add_subdirectory(model)
 foreach(dir config trajectory control apps)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT "firmware/${dir}" IN_LIST STEWART_SKIP_DIRS)
     add_subdirectory(${dir})
   endif()
 endforeach()

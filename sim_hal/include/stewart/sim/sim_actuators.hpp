@@ -1,0 +1,73 @@
+// The simulated-plant backend of the HAL: six simulated drives on a Plant,
+// with the sensor model of the drives (position quantisation, seeded noise,
+// feedback latency in control cycles), and a Clock on simulated time.
+//
+// The firmware sees only hal::Actuators and hal::Clock, so it cannot tell this
+// backend from the CAN drives. SimClock::sleep_until() advances the plant to
+// the deadline, so a simulation runs faster than real time; with a pace
+// factor it sleeps on the wall clock as well.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <random>
+
+#include "stewart/hal/actuators.hpp"
+#include "stewart/sim/plant.hpp"
+
+namespace stewart::sim {
+
+class SimClock final : public hal::Clock {
+ public:
+  // pace <= 0: as fast as possible; 1: wall-clock time; 2: twice as fast, etc.
+  explicit SimClock(Plant& plant, double pace = 0.0) noexcept;
+  std::int64_t now_ns() noexcept override;
+  void sleep_until(std::int64_t deadline_ns) noexcept override;
+
+ private:
+  static std::int64_t now_ns_unpaced(const Plant& plant) noexcept;
+  Plant& plant_;
+  double pace_;
+  std::int64_t wall_origin_ns_ = 0;
+};
+
+class SimActuators final : public hal::Actuators {
+ public:
+  explicit SimActuators(Plant& plant) noexcept;
+
+  hal::Result enable() override;
+  void disable() noexcept override;
+  void quick_stop() noexcept override;
+  void read(hal::Feedback& out) noexcept override;
+  void write(const hal::Command& cmd) noexcept override;
+
+  // Fault knobs for tests: latch a drive fault on one leg (it stops producing
+  // force and reports kFault with `code`), or make a leg's feedback stop updating.
+  void inject_drive_fault(int leg, std::uint16_t code) noexcept;
+  void freeze_feedback(int leg, bool frozen) noexcept;
+
+  Plant& plant() noexcept { return plant_; }
+
+ private:
+  void apply_drive_side_forces() noexcept;
+
+  Plant& plant_;
+  SensorConfig sensor_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  std::array<hal::DriveState, kLegs> state_{};
+  std::array<std::uint16_t, kLegs> fault_code_{};
+  std::array<bool, kLegs> frozen_{};
+  std::array<std::uint32_t, kLegs> sequence_{};
+  // Latency line: ring of past samples, newest at head_.
+  std::array<hal::Feedback, SensorConfig::kMaxLatency + 1> history_{};
+  int head_ = 0;
+  int filled_ = 0;
+  hal::Feedback last_out_{};
+  LegVec command_ = LegVec::Zero();
+  // Drive-side hold (quick stop): position and force at the moment it began.
+  LegVec hold_position_ = LegVec::Zero();
+  LegVec hold_force_ = LegVec::Zero();
+};
+
+}  // namespace stewart::sim

@@ -1,0 +1,150 @@
+// Simulated drives and simulated time (see sim_actuators.hpp).
+#include "stewart/sim/sim_actuators.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+
+namespace stewart::sim {
+
+namespace {
+
+std::int64_t monotonic_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+// Drive-side position hold used for quick stop: the stiffness and damping of
+// the MATLAB demo's PID, on top of the force the drive had when it began.
+constexpr double kHoldStiffness = 2.0e6;  // [N/m]
+constexpr double kHoldDamping = 4.5e4;    // [N s/m]
+
+}  // namespace
+
+SimClock::SimClock(Plant& plant, double pace) noexcept : plant_(plant), pace_(pace) {
+  wall_origin_ns_ = monotonic_ns() - now_ns_unpaced(plant);
+}
+
+std::int64_t SimClock::now_ns_unpaced(const Plant& plant) noexcept {
+  return static_cast<std::int64_t>(std::llround(plant.time() * 1e9));
+}
+
+std::int64_t SimClock::now_ns() noexcept { return now_ns_unpaced(plant_); }
+
+void SimClock::sleep_until(std::int64_t deadline_ns) noexcept {
+  const auto target = static_cast<std::int64_t>(std::ceil(static_cast<double>(deadline_ns) * 1e-9 / plant_.dt() - 1e-9));
+  plant_.advance_to_step(target);
+  if (pace_ > 0.0) {
+    const auto wall = wall_origin_ns_ + static_cast<std::int64_t>(static_cast<double>(deadline_ns) / pace_);
+    timespec ts{static_cast<time_t>(wall / 1'000'000'000), static_cast<long>(wall % 1'000'000'000)};
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
+  }
+}
+
+SimActuators::SimActuators(Plant& plant) noexcept
+    : plant_(plant), sensor_(plant.config().sensor), rng_(plant.config().sensor.seed) {
+  sensor_.latency_cycles = std::clamp(sensor_.latency_cycles, 0, SensorConfig::kMaxLatency);
+  state_.fill(hal::DriveState::kDisabled);
+  plant_.set_force_command(LegVec::Zero());
+}
+
+hal::Result SimActuators::enable() {
+  for (int i = 0; i < kLegs; ++i) {
+    if (state_[static_cast<std::size_t>(i)] == hal::DriveState::kFault)
+      return hal::Result::failure("simulated drive of leg " + std::to_string(i + 1) + " is in fault (code 0x" +
+                                  std::to_string(fault_code_[static_cast<std::size_t>(i)]) + ")");
+  }
+  state_.fill(hal::DriveState::kEnabled);
+  command_ = plant_.actuator_force();  // bumpless: the drive starts from the force it holds
+  apply_drive_side_forces();
+  return hal::Result::success();
+}
+
+void SimActuators::disable() noexcept {
+  for (auto& s : state_)
+    if (s != hal::DriveState::kFault) s = hal::DriveState::kDisabled;
+  apply_drive_side_forces();
+}
+
+void SimActuators::quick_stop() noexcept {
+  hold_position_ = plant_.leg_length();
+  hold_force_ = plant_.actuator_force();
+  for (auto& s : state_)
+    if (s == hal::DriveState::kEnabled) s = hal::DriveState::kQuickStop;
+  apply_drive_side_forces();
+}
+
+void SimActuators::inject_drive_fault(int leg, std::uint16_t code) noexcept {
+  if (leg < 0 || leg >= kLegs) return;
+  state_[static_cast<std::size_t>(leg)] = hal::DriveState::kFault;
+  fault_code_[static_cast<std::size_t>(leg)] = code;
+  apply_drive_side_forces();
+}
+
+void SimActuators::freeze_feedback(int leg, bool frozen) noexcept {
+  if (leg >= 0 && leg < kLegs) frozen_[static_cast<std::size_t>(leg)] = frozen;
+}
+
+void SimActuators::write(const hal::Command& cmd) noexcept {
+  for (int i = 0; i < kLegs; ++i) command_[i] = cmd.force[static_cast<std::size_t>(i)];
+  apply_drive_side_forces();
+}
+
+void SimActuators::apply_drive_side_forces() noexcept {
+  LegVec f;
+  const LegVec& l = plant_.leg_length();
+  const LegVec& ld = plant_.leg_velocity();
+  for (int i = 0; i < kLegs; ++i) {
+    switch (state_[static_cast<std::size_t>(i)]) {
+      case hal::DriveState::kEnabled: f[i] = command_[i]; break;
+      case hal::DriveState::kQuickStop:
+        f[i] = hold_force_[i] + kHoldStiffness * (hold_position_[i] - l[i]) - kHoldDamping * ld[i];
+        break;
+      default: f[i] = 0.0; break;
+    }
+  }
+  plant_.set_force_command(f);
+}
+
+void SimActuators::read(hal::Feedback& out) noexcept {
+  // The drive's own hold loop runs at the loop rate too.
+  bool holding = false;
+  for (auto s : state_) holding = holding || s == hal::DriveState::kQuickStop;
+  if (holding) apply_drive_side_forces();
+
+  head_ = (head_ + 1) % static_cast<int>(history_.size());
+  hal::Feedback& now = history_[static_cast<std::size_t>(head_)];
+  const auto stamp = static_cast<std::int64_t>(std::llround(plant_.time() * 1e9));
+  for (int i = 0; i < kLegs; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    hal::LegFeedback& f = now.leg[k];
+    if (frozen_[k]) {
+      f = last_out_.leg[k];  // nothing new from this drive: same sample, same stamp
+      continue;
+    }
+    double q = plant_.leg_length()[i];
+    if (sensor_.position_noise > 0.0) q += sensor_.position_noise * normal_(rng_);
+    if (sensor_.position_quantum > 0.0) q = std::round(q / sensor_.position_quantum) * sensor_.position_quantum;
+    double v = plant_.leg_velocity()[i];
+    if (sensor_.velocity_noise > 0.0) v += sensor_.velocity_noise * normal_(rng_);
+    f.position = q;
+    f.velocity = v;
+    f.force = plant_.actuator_force()[i];
+    f.state = state_[k];
+    f.fault_code = fault_code_[k];
+    f.stamp_ns = stamp;
+    f.sequence = ++sequence_[k];
+  }
+  filled_ = std::min(filled_ + 1, static_cast<int>(history_.size()));
+  const int lag = std::min(sensor_.latency_cycles, filled_ - 1);
+  const int at = (head_ - lag + static_cast<int>(history_.size())) % static_cast<int>(history_.size());
+  out = history_[static_cast<std::size_t>(at)];
+  // Frozen legs keep their last delivered sample regardless of latency.
+  for (int i = 0; i < kLegs; ++i)
+    if (frozen_[static_cast<std::size_t>(i)]) out.leg[static_cast<std::size_t>(i)] = last_out_.leg[static_cast<std::size_t>(i)];
+  last_out_ = out;
+}
+
+}  // namespace stewart::sim
