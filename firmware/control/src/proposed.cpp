@@ -1,0 +1,279 @@
+// The paper's adaptive synchronised law (see proposed.hpp for the equations
+// and the options), its presets and the validation of its gains.
+#include "stewart/control/proposed.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace stewart::control {
+namespace {
+
+// Cyclic neighbours: leg i+1 (leg 7 = leg 1) and leg i-1 (leg 0 = leg 6).
+LegVec next(const LegVec& x) noexcept {
+  LegVec y;
+  for (int i = 0; i < kLegs; ++i) y[i] = x[(i + 1) % kLegs];
+  return y;
+}
+LegVec prev(const LegVec& x) noexcept {
+  LegVec y;
+  for (int i = 0; i < kLegs; ++i) y[i] = x[(i + kLegs - 1) % kLegs];
+  return y;
+}
+
+// sat(s/φ); φ = 0 is the paper's sign() (with sign(0) = 0).
+double switching(double s, double phi) noexcept {
+  if (phi > 0.0) return std::clamp(s / phi, -1.0, 1.0);
+  return s > 0.0 ? 1.0 : (s < 0.0 ? -1.0 : 0.0);
+}
+
+// The shortest desired leg length for which c_i = q_ref / q^d_i is accepted.
+constexpr double kMinDesiredLength = 1e-3;  // [m]
+
+}  // namespace
+
+const char* to_string(CouplingMode m) noexcept {
+  switch (m) {
+    case CouplingMode::kConstant: return "constant";
+    case CouplingMode::kLengthNormalised: return "length_normalised";
+  }
+  return "unknown";
+}
+
+ProposedGains proposed_paper_gains() noexcept {
+  ProposedGains g;  // the struct's defaults are Table 1
+  g.coupling = CouplingMode::kLengthNormalised;
+  return g;
+}
+
+ProposedGains proposed_default_gains() noexcept {
+  ProposedGains g;
+  g.coupling = CouplingMode::kConstant;
+  g.mu = 10.0;
+  g.lambda = 30.0;
+  // A leg's effective mass on the reference platform is a few hundred kg.
+  g.km = 250.0;
+  g.kc = 0.0;
+  g.kg = 0.0;             // the adaptive bias learns the load (or preload() sets it)
+  g.k_eps = 2.0e5;
+  g.kr_rate = 2.0e5;
+  g.kr0 = 1.0e5;
+  g.kr_max = 5.0e5;
+  g.dm_rate = 1.0;
+  g.dm0 = 0.8;
+  g.dm_max = 200.0;
+  g.dc_rate = 1.0;
+  g.dc0 = 0.8;
+  g.dc_max = 1.0e4;
+  g.dg_rate = 100.0;
+  g.dg0 = 0.0;
+  g.dg_max = 500.0;
+  // Integral zero at bias_rate Λ / (K̂r Λ + bias_rate) ≈ 4 rad/s, well below
+  // the PD corner K̂r Λ / K̂r = Λ.
+  g.bias_rate = 5.0e5;
+  g.bias_max = 1.5e4;
+  g.leakage = 0.01;       // 100 s: long runs forget transients
+  g.dead_zone = 2.0e-4;   // [m/s], about encoder-velocity noise
+  g.phi = 0.02;           // [m/s]
+  g.coupling_integral_max = 0.05;
+  g.force_limit = 16964.0;  // reference actuator: 2π·0.9·(10 N m·3)/0.010 m
+  return g;
+}
+
+ProposedGains sun_gains() noexcept {
+  ProposedGains g = proposed_paper_gains();
+  g.kg = 0.0;
+  g.dg0 = 0.0;
+  g.kr_rate = 0.0;
+  g.dm_rate = 0.0;
+  g.dc_rate = 0.0;
+  g.dg_rate = 0.0;
+  return g;
+}
+
+std::vector<GainIssue> validate(const ProposedGains& g) {
+  std::vector<GainIssue> issues;
+  auto check = [&](const char* key, double v, bool ok, const char* accepted) {
+    if (!std::isfinite(v) || !ok) issues.push_back({key, v, accepted});
+  };
+  auto positive = [&](const char* key, double v) { check(key, v, v > 0.0, "a finite number > 0"); };
+  auto non_negative = [&](const char* key, double v) { check(key, v, v >= 0.0, "a finite number >= 0"); };
+  auto bounded = [&](const char* key, double initial, const char* max_key, double max) {
+    non_negative(key, initial);
+    check(max_key, max, max >= initial, "a finite number >= the initial value");
+  };
+  if (g.coupling == CouplingMode::kLengthNormalised) positive("q_ref", g.q_ref);
+  positive("mu", g.mu);
+  positive("lambda", g.lambda);
+  non_negative("KM", g.km);
+  non_negative("KC", g.kc);
+  check("KG", g.kg, std::abs(g.kg) <= g.bias_max, "a finite number with |KG| <= bias_max");
+  non_negative("Keps", g.k_eps);
+  non_negative("kr", g.kr_rate);
+  positive("Kr0", g.kr0);
+  check("Kr_max", g.kr_max, g.kr_max >= g.kr0, "a finite number >= Kr0");
+  non_negative("dM", g.dm_rate);
+  bounded("DM0", g.dm0, "DM_max", g.dm_max);
+  non_negative("dC", g.dc_rate);
+  bounded("DC0", g.dc0, "DC_max", g.dc_max);
+  non_negative("dG", g.dg_rate);
+  bounded("DG0", g.dg0, "DG_max", g.dg_max);
+  non_negative("bias_rate", g.bias_rate);
+  non_negative("bias_max", g.bias_max);
+  // σ dt < 1 keeps the Euler step of the leakage from overshooting.
+  check("leakage", g.leakage, g.leakage >= 0.0 && g.leakage * kMaxDt < 1.0,
+        "a finite number in [0, 100) [1/s]");
+  non_negative("dead_zone", g.dead_zone);
+  non_negative("phi", g.phi);
+  positive("coupling_integral_max", g.coupling_integral_max);
+  positive("force_limit", g.force_limit);
+  return issues;
+}
+
+ProposedController::ProposedController(const ProposedGains& gains, const char* name) noexcept
+    : gains_(gains), name_(name) {
+  reset();
+}
+
+void ProposedController::reset() noexcept {
+  kr_hat_.setConstant(gains_.kr0);
+  dm_hat_.setConstant(gains_.dm0);
+  dc_hat_.setConstant(gains_.dc0);
+  dg_hat_.setConstant(gains_.dg0);
+  bias_hat_.setConstant(gains_.kg);
+  coupling_integral_.setZero();
+  view_ = ControllerView{};
+  view_.kr_hat = kr_hat_;
+  view_.dm_hat = dm_hat_;
+  view_.dc_hat = dc_hat_;
+  view_.dg_hat = dg_hat_;
+  view_.bias_hat = bias_hat_;
+}
+
+void ProposedController::preload(const LegVec& holding_force) noexcept {
+  // Only a law that adapts its bias can keep a preload; with bias_rate = 0
+  // K̂G is the configured KG, as in the paper.
+  if (gains_.bias_rate <= 0.0 || !holding_force.allFinite()) return;
+  bias_hat_ = holding_force.cwiseMax(-gains_.bias_max).cwiseMin(gains_.bias_max);
+  view_.bias_hat = bias_hat_;
+}
+
+ControlStatus ProposedController::compute(const LegMeasurement& m, const LegReference& ref,
+                                          const PlatformContext* /*ctx*/, double dt,
+                                          LegVec& force) noexcept {
+  const ProposedGains& g = gains_;
+
+  // Coupling coefficients and their derivatives.
+  LegVec c, c_dot, c_ddot;
+  if (g.coupling == CouplingMode::kConstant) {
+    c.setOnes();
+    c_dot.setZero();
+    c_ddot.setZero();
+  } else {
+    for (int i = 0; i < kLegs; ++i) {
+      const double qd = ref.q[i];
+      if (!(qd >= kMinDesiredLength)) return ControlStatus::kFaultInvalidReference;
+      const double vd = ref.qd[i];
+      c[i] = g.q_ref / qd;
+      c_dot[i] = -g.q_ref * vd / (qd * qd);
+      c_ddot[i] = g.q_ref * (2.0 * vd * vd / (qd * qd * qd) - ref.qdd[i] / (qd * qd));
+    }
+  }
+
+  const LegVec dq = ref.q - m.q;        // Δq (5)
+  const LegVec dq_dot = ref.qd - m.qd;  // Δq̇
+  const LegVec x = c.cwiseProduct(dq);                                  // c Δq
+  const LegVec x_dot = c_dot.cwiseProduct(dq) + c.cwiseProduct(dq_dot);
+  const LegVec eps = x - next(x);              // (9)
+  const LegVec eps_dot = x_dot - next(x_dot);
+  const LegVec delta = eps - prev(eps);        // ε_i - ε_{i-1}
+  const LegVec delta_dot = eps_dot - prev(eps_dot);
+
+  const LegVec e = x + g.mu * coupling_integral_;  // (10)
+  const LegVec e_dot = x_dot + g.mu * delta;       // (11)
+  const LegVec u = c.cwiseProduct(ref.qd) + c_dot.cwiseProduct(dq) + g.mu * delta + g.lambda * e;  // (12)
+  const LegVec r = u - c.cwiseProduct(m.qd);       // (13)
+  const LegVec u_dot = c_dot.cwiseProduct(ref.qd) + c.cwiseProduct(ref.qdd) + c_ddot.cwiseProduct(dq) +
+                       c_dot.cwiseProduct(dq_dot) + g.mu * delta_dot + g.lambda * e_dot;
+
+  const LegVec c_inv = c.cwiseInverse();
+  const LegVec w = c_inv.cwiseProduct(u_dot - c_dot.cwiseProduct(m.qd));
+  const LegVec v = c_inv.cwiseProduct(u);
+  const LegVec s = c_inv.cwiseProduct(r);
+
+  // (18)-(19)
+  LegVec ff, fb, tau;
+  bool saturated_any = false;
+  std::array<bool, kLegs> wound{};  // saturated and s pushing further into it
+  for (int i = 0; i < kLegs; ++i) {
+    const double kn = dm_hat_[i] * std::abs(w[i]) + dc_hat_[i] * std::abs(v[i]) + dg_hat_[i];
+    ff[i] = g.km * w[i] + g.kc * v[i] + bias_hat_[i];
+    fb[i] = switching(s[i], g.phi) * kn + kr_hat_[i] * s[i] + c[i] * g.k_eps * delta[i];
+    const double raw = ff[i] + fb[i];
+    tau[i] = std::clamp(raw, -g.force_limit, g.force_limit);
+    if (tau[i] != raw) {
+      saturated_any = true;
+      wound[static_cast<std::size_t>(i)] = (raw > 0.0) == (s[i] > 0.0);
+    }
+  }
+
+  // Adaptive laws (22) and the extras, explicit Euler, after the output.
+  LegVec kr_new = kr_hat_, dm_new = dm_hat_, dc_new = dc_hat_, dg_new = dg_hat_, bias_new = bias_hat_;
+  for (int i = 0; i < kLegs; ++i) {
+    const double as = std::abs(s[i]);
+    const bool adapt = as >= g.dead_zone && !wound[static_cast<std::size_t>(i)];
+    const double on = adapt ? 1.0 : 0.0;
+    kr_new[i] += dt * (on * g.kr_rate * s[i] * s[i] - g.leakage * (kr_hat_[i] - g.kr0));
+    dm_new[i] += dt * (on * g.dm_rate * as * std::abs(w[i]) - g.leakage * (dm_hat_[i] - g.dm0));
+    dc_new[i] += dt * (on * g.dc_rate * as * std::abs(v[i]) - g.leakage * (dc_hat_[i] - g.dc0));
+    dg_new[i] += dt * (on * g.dg_rate * as - g.leakage * (dg_hat_[i] - g.dg0));
+    bias_new[i] += dt * on * g.bias_rate * s[i];
+    // Projection onto the admissible box.
+    kr_new[i] = std::clamp(kr_new[i], 0.0, g.kr_max);
+    dm_new[i] = std::clamp(dm_new[i], 0.0, g.dm_max);
+    dc_new[i] = std::clamp(dc_new[i], 0.0, g.dc_max);
+    dg_new[i] = std::clamp(dg_new[i], 0.0, g.dg_max);
+    bias_new[i] = std::clamp(bias_new[i], -g.bias_max, g.bias_max);
+  }
+  const LegVec integral_new = (coupling_integral_ + dt * delta)
+                                  .cwiseMax(-g.coupling_integral_max)
+                                  .cwiseMin(g.coupling_integral_max);
+
+  if (!tau.allFinite() || !kr_new.allFinite() || !dm_new.allFinite() || !dc_new.allFinite() ||
+      !dg_new.allFinite() || !bias_new.allFinite() || !integral_new.allFinite() || !s.allFinite() ||
+      !w.allFinite()) {
+    return ControlStatus::kFaultNonFiniteOutput;
+  }
+
+  force = tau;
+
+  // Log what this step used (the gains before their update), then commit.
+  view_.position_error = dq;
+  view_.coupling_coeff = c;
+  view_.sync_error = eps;
+  view_.coupling_integral = coupling_integral_;
+  view_.cross_coupling_error = e;
+  view_.command = u;
+  view_.generalized_error = r;
+  view_.sliding = s;
+  view_.ff_acc = w;
+  view_.ff_vel = v;
+  view_.kr_hat = kr_hat_;
+  view_.dm_hat = dm_hat_;
+  view_.dc_hat = dc_hat_;
+  view_.dg_hat = dg_hat_;
+  view_.bias_hat = bias_hat_;
+  view_.feedforward = ff;
+  view_.feedback = fb;
+  view_.dt = dt;
+  ++view_.steps;
+
+  kr_hat_ = kr_new;
+  dm_hat_ = dm_new;
+  dc_hat_ = dc_new;
+  dg_hat_ = dg_new;
+  bias_hat_ = bias_new;
+  coupling_integral_ = integral_new;
+  return saturated_any ? ControlStatus::kSaturated : ControlStatus::kOk;
+}
+
+}  // namespace stewart::control
