@@ -1,0 +1,16 @@
+# Tests of the control laws: formulas against hand computations, faults,
+# bounds, closed loop against a per-leg mass and (A-S) the full model, and a
+# binary that counts heap allocations around the cyclic step.
+stewart_add_gtest(control_test
+  SOURCES test_proposed.cpp test_pid.cpp test_faults.cpp test_closed_loop.cpp test_adaptive_sync.cpp
+  LIBS stewart::control)
+# Own binary: it replaces the global operator new/delete.
+stewart_add_gtest(control_alloc_test
+  SOURCES test_alloc.cpp
+  LIBS stewart::control)
+
+if(STEWART_BUILD_BENCHMARKS)
+  add_executable(stewart-control-bench bench_control.cpp)
+  target_link_libraries(stewart-control-bench PRIVATE stewart::control benchmark::benchmark)
+  stewart_warnings(stewart-control-bench)
+endif()
