@@ -1,0 +1,44 @@
+// Loads a PlatformDescription (stewart/model/platform.hpp) from the [platform]
+// table of a TOML file and validates it: every number finite, masses and
+// actuator values positive, leg limits ordered, joints distinct and not
+// collinear, the neutral and park poses inside the soft leg limits. The schema
+// is documented in firmware/config/platforms/reference.toml.
+//
+// Nothing throws: a load returns the description or every error found, each as
+// `file:line: key: message`.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "stewart/config/reader.hpp"
+#include "stewart/model/platform.hpp"
+
+namespace stewart::config {
+
+template <typename T>
+struct LoadResult {
+  std::optional<T> value;           // set only when errors is empty
+  std::vector<std::string> errors;  // `file:line: key: message`, ordered by line
+  bool ok() const noexcept { return value.has_value(); }
+};
+
+// Reads and validates [platform] from an already parsed document; errors go to
+// doc.errors(). Returns nullopt when anything in [platform] is wrong. Does not
+// report unknown keys (call doc.report_unknown_keys afterwards, once every
+// loader has run on the document).
+std::optional<PlatformDescription> read_platform(const Document& doc);
+
+// Whole-file convenience forms: parse, read [platform], report unknown keys in
+// the tables read. Other top-level tables are left to their own loaders.
+LoadResult<PlatformDescription> load_platform(const std::string& path);
+LoadResult<PlatformDescription> parse_platform(std::string_view text, std::string source_name);
+
+// Validation that needs the whole description (joints, limits, poses), for
+// descriptions built in code as well. Each message names the leg or joint.
+// Returns one message per problem (empty: valid).
+std::vector<std::string> check_platform(const PlatformDescription& d);
+
+}  // namespace stewart::config

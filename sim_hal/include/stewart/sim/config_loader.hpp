@@ -1,0 +1,26 @@
+// Loads the simulated plant's parameters (stewart/sim/plant_config.hpp) from
+// the optional [sim] table of a config file; every key is optional and
+// defaults to PlantConfig{}. The schema is documented in
+// firmware/config/platforms/reference.toml. No exceptions: errors come back as
+// `file:line: key: message` lines.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "stewart/config/platform_config.hpp"
+#include "stewart/config/reader.hpp"
+#include "stewart/sim/plant_config.hpp"
+
+namespace stewart::sim {
+
+// Reads [sim] from a parsed document (defaults when the table is absent);
+// nullopt after any error, reported into doc.errors().
+std::optional<PlantConfig> read_plant_config(const config::Document& doc);
+
+// Whole-file forms: parse, read [sim], report unknown keys in the tables read.
+config::LoadResult<PlantConfig> load_plant_config(const std::string& path);
+config::LoadResult<PlantConfig> parse_plant_config(std::string_view text, std::string source_name);
+
+}  // namespace stewart::sim
