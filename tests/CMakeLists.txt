@@ -1,6 +1,6 @@
 # Unit and integration tests (GoogleTest), one folder per area, and the
 # benchmarks (Google Benchmark) under bench/.
-foreach(dir model sim config trajectory control apps)
+foreach(dir model sim config trajectory control apps scenario)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT "tests/${dir}" IN_LIST STEWART_SKIP_DIRS)
     add_subdirectory(${dir})
   endif()

@@ -33,6 +33,16 @@ sim::PlantConfig plant_config(PlantVariant v, const PlatformDescription& platfor
   return c;
 }
 
+void GainExtremes::add(const control::ControllerView& v) noexcept {
+  kr_min = kr_min.cwiseMin(v.kr_hat);
+  kr_max = kr_max.cwiseMax(v.kr_hat);
+  dm_max = dm_max.cwiseMax(v.dm_hat);
+  dc_max = dc_max.cwiseMax(v.dc_hat);
+  dg_max = dg_max.cwiseMax(v.dg_hat);
+  bias_min = bias_min.cwiseMin(v.bias_hat);
+  bias_max = bias_max.cwiseMax(v.bias_hat);
+}
+
 void accumulate(MaxErrors& m, const Row& r, double from) noexcept {
   if (r.t < from - 1e-12) return;
   m.pose = m.pose.cwiseMax((r.pose - r.pose_ref).cwiseAbs());
@@ -120,6 +130,7 @@ RunResult run(const PlatformDescription& platform, const trajectory::Trajectory&
     row.view = ctl.view();
     accumulate(res.max_after_1s, row);
     res.max_force = std::max(res.max_force, out.force.cwiseAbs().maxCoeff());
+    res.gains.add(row.view);
     if (spec.record) res.rows.push_back(row);
 
     if (!row.q.allFinite() || row.q.minCoeff() < platform.limits.hard_min - 0.05 ||

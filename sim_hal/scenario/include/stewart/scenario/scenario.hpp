@@ -59,6 +59,14 @@ struct MaxErrors {
   double eps_max() const noexcept { return eps.maxCoeff(); }
 };
 
+// Extremes of the proposed law's adaptive state over a run (per leg).
+struct GainExtremes {
+  LegVec kr_min = LegVec::Constant(1e300), kr_max = LegVec::Constant(-1e300);
+  LegVec dm_max = LegVec::Constant(-1e300), dc_max = LegVec::Constant(-1e300), dg_max = LegVec::Constant(-1e300);
+  LegVec bias_min = LegVec::Constant(1e300), bias_max = LegVec::Constant(-1e300);
+  void add(const control::ControllerView& v) noexcept;
+};
+
 struct RunResult {
   std::string error;  // non-empty: the run could not start (bad controller or gains)
   control::ControlStatus worst_status = control::ControlStatus::kOk;
@@ -68,6 +76,7 @@ struct RunResult {
   bool diverged = false;            // a leg left the hard limits or a value went non-finite
   MaxErrors max_after_1s;
   double max_force = 0.0;           // max |tau| [N]
+  GainExtremes gains;               // over every cycle of the run
   double wall_seconds = 0.0;
   std::vector<Row> rows;
 };
