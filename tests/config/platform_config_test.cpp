@@ -6,7 +6,6 @@
 #include "stewart/config/platform_config.hpp"
 
 #include <cmath>
-#include <filesystem>
 
 #include <gtest/gtest.h>
 
