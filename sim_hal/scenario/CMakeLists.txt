@@ -8,6 +8,6 @@ stewart_warnings(stewart_scenario)
 
 if(STEWART_BUILD_TOOLS)
   add_executable(stewart-paper src/stewart_paper.cpp)
-  target_link_libraries(stewart-paper PRIVATE stewart::scenario CLI11::CLI11)
+  target_link_libraries(stewart-paper PRIVATE stewart::scenario stewart::config CLI11::CLI11)
   stewart_warnings(stewart-paper)
 endif()

@@ -36,3 +36,12 @@ execute_process(COMMAND ${PAPER} --duration -3 RESULT_VARIABLE rc2 OUTPUT_QUIET 
 if(NOT rc2 EQUAL 2)
   message(FATAL_ERROR "stewart-paper --duration -3 exited ${rc2}, expected 2")
 endif()
+# A broken platform file: the error names file, line and key, and the exit code is 2.
+file(WRITE ${OUT}/bad.toml "[platform]\nname = \"bad\"\ngravity = nan\n")
+execute_process(COMMAND ${PAPER} --config ${OUT}/bad.toml --out ${OUT}/bad RESULT_VARIABLE rc3 OUTPUT_QUIET ERROR_VARIABLE err3)
+if(NOT rc3 EQUAL 2 OR NOT err3 MATCHES "bad.toml:3: platform.gravity:")
+  message(FATAL_ERROR "stewart-paper --config bad.toml exited ${rc3}:\n${err3}")
+endif()
+if(EXISTS ${OUT}/bad/table2.csv)
+  message(FATAL_ERROR "stewart-paper wrote results for a bad config")
+endif()

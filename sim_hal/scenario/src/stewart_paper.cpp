@@ -15,6 +15,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "stewart/config/platform_config.hpp"
 #include "stewart/scenario/scenario.hpp"
 #include "stewart/trajectory/paper.hpp"
 
@@ -155,6 +156,9 @@ int main(int argc, char** argv) {
   bool figures = true;
   bool with_sun = true;
   std::vector<std::string> plants{"ideal", "realistic"};
+  std::string config_path;
+  app.add_option("--config", config_path,
+                 "Platform description (TOML, see firmware/config/platforms/reference.toml); default: the built-in reference platform");
   app.add_option("--out", out, "Output directory (created)")->capture_default_str();
   app.add_option("--duration", duration, "Simulated seconds per run")->capture_default_str()->check(CLI::Range(1.0, 600.0));
   app.add_option("--blend", blend, "Reference corners: none (exact piecewise derivatives), c1 or c2 (smoothed over --window)")
@@ -171,6 +175,16 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : 2;
   }
 
+  PlatformDescription platform = reference_platform();
+  if (!config_path.empty()) {
+    const config::LoadResult<PlatformDescription> loaded = config::load_platform(config_path);
+    if (!loaded.ok()) {
+      for (const std::string& e : loaded.errors) std::fprintf(stderr, "%s\n", e.c_str());
+      return 2;
+    }
+    platform = *loaded.value;
+  }
+
   const fs::path dir(out);
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -179,7 +193,6 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  const PlatformDescription platform = reference_platform();
   trajectory::PaperTrajectoryOptions topt;
   topt.blend = blend == "c1" ? trajectory::CornerBlend::kC1 : blend == "c2" ? trajectory::CornerBlend::kC2 : trajectory::CornerBlend::kNone;
   topt.window = window;
