@@ -1,0 +1,88 @@
+// Everything stewartd is configured with, as plain values. One TOML file holds
+// it all ([platform], [sim], [backend], [loop], [realtime], [limits],
+// [watchdog], [motion], [controller], [log]); stewart/runtime/config_loader.hpp
+// reads and validates it completely before any drive is enabled.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "stewart/control/factory.hpp"
+#include "stewart/model/platform.hpp"
+#include "stewart/sim/plant_config.hpp"
+
+namespace stewart::runtime {
+
+enum class Backend : std::uint8_t { kSim, kCan };
+
+struct LoopConfig {
+  double rate_hz = 1000.0;         // control rate [Hz]
+};
+
+// Real-time setup of the process (see realtime.hpp).
+struct RealtimeConfig {
+  bool enable = false;             // try mlockall, prefault, SCHED_FIFO, affinity
+  bool required = false;           // fail to start when any of them cannot be had
+  int priority = 80;               // SCHED_FIFO priority, 1..99
+  int cpu = -1;                    // CPU to pin the loop thread to; -1 = no pinning
+  std::uint32_t prefault_stack_kib = 512;
+  std::uint32_t prefault_heap_kib = 16384;
+};
+
+// Saturation limits. Leg-length soft limits come from the platform's
+// [platform.legs]; these add what the platform does not say.
+struct LimitsConfig {
+  double force = 0.0;              // |tau| per leg [N]; 0 = the actuator's peak force
+  Vec6 pose_min = (Vec6() << -0.5, -0.5, 1.6, -0.35, -0.35, -0.5).finished();  // X Y Z [m], alpha beta gamma [rad]
+  Vec6 pose_max = (Vec6() << 0.5, 0.5, 3.3, 0.35, 0.35, 0.5).finished();
+  Vec6 velocity = (Vec6() << 1.0, 1.0, 1.0, 1.0, 1.0, 1.0).finished();      // per axis [m/s, rad/s]
+  Vec6 acceleration = (Vec6() << 10, 10, 10, 10, 10, 10).finished();       // [m/s^2, rad/s^2]
+  Vec6 jerk = (Vec6() << 500, 500, 500, 500, 500, 500).finished();          // [m/s^3, rad/s^3]
+};
+
+struct WatchdogConfig {
+  std::uint32_t overrun_consecutive = 5;  // this many overruns in a row -> fault
+  double overrun_max_periods = 5.0;       // one cycle later than this many periods -> fault
+  double feedback_timeout = 0.005;        // a leg's feedback older than this -> fault [s]
+  double feedback_jump = 0.005;           // position step larger than this in one cycle -> fault [m]
+  double reference_timeout = 0.1;         // no setpoint for this long -> hold [s]
+  double reference_park_after = 2.0;      // still none after this long -> park [s]
+  bool systemd = true;                    // sd_notify READY/WATCHDOG when NOTIFY_SOCKET is set
+  std::string device;                     // Linux watchdog device (e.g. /dev/watchdog); empty = none
+  double device_timeout = 1.0;            // keep-alive timeout to set on the device [s]
+};
+
+// How the platform moves on its own: engage (park -> neutral), park, safe stop.
+struct MotionConfig {
+  double engage_velocity = 0.1;      // [m/s] peak platform speed on the engage/park paths
+  double engage_acceleration = 0.5;  // [m/s^2]
+  double stop_deceleration = 5.0;    // [m/s^2 or rad/s^2] safe stop: all axes brought to rest together
+  double settle_time = 0.5;          // time at rest before the slow descent to park [s]
+};
+
+struct ControllerConfig {
+  std::string name = "proposed";
+  control::ControllerGains gains = control::default_gains("proposed");
+};
+
+struct LogConfig {
+  std::string path;                  // CSV log; empty = no log
+  std::uint32_t ring_capacity = 65536;  // records (power of two)
+  std::uint32_t every = 1;           // log every Nth cycle
+};
+
+struct RuntimeConfig {
+  std::string source;                // the file it came from
+  PlatformDescription platform;
+  Backend backend = Backend::kSim;
+  sim::PlantConfig sim;
+  LoopConfig loop;
+  RealtimeConfig realtime;
+  LimitsConfig limits;
+  WatchdogConfig watchdog;
+  MotionConfig motion;
+  ControllerConfig controller;
+  LogConfig log;
+};
+
+}  // namespace stewart::runtime

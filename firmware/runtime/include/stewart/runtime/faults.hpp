@@ -1,0 +1,40 @@
+// Faults of the runtime: one enum, with the leg concerned, latched until an
+// operator reset clears it and its cause is gone (after moteus' fw/error.h:
+// hard faults apart from "a limit is active" events).
+#pragma once
+
+#include <cstdint>
+
+namespace stewart::runtime {
+
+enum class Fault : std::uint8_t {
+  kNone = 0,
+  // Hard faults: the platform goes to SAFE_STOP (or FAULT_HOLD).
+  kDriveFault = 1,          // a drive reported a fault (code: its EMCY/error code)
+  kDriveDisabled = 2,       // a drive left "operation enabled" unexpectedly
+  kFeedbackStale = 3,       // a leg's feedback is older than the watchdog allows
+  kFeedbackNonFinite = 4,   // NaN/inf position or velocity from a drive
+  kFeedbackJump = 5,        // a position step no leg can make in one cycle (glitch)
+  kLegOutOfRange = 6,       // measured leg length beyond the hard limits margin
+  kLoopOverrun = 7,         // N consecutive overruns, or one longer than the allowed multiple
+  kControllerFault = 8,     // the control law returned a fault (non-finite input/output)
+  kForwardKinematics = 9,   // the pose could not be computed from the leg lengths
+  kBusFault = 10,           // CAN bus-off, error-passive, controller problem
+  kHeartbeatLost = 11,      // a drive's heartbeat stopped
+  kReferenceTimeout = 12,   // the setpoint stream stopped (hold, then park)
+  kOperatorStop = 13,       // an operator "stop"
+  kCount
+};
+
+const char* to_string(Fault f) noexcept;
+
+// A latched fault: what, which leg (-1 = not a single leg), a code (drive
+// error code or overrun size in µs), and when it was latched.
+struct FaultRecord {
+  Fault fault = Fault::kNone;
+  std::int8_t leg = -1;
+  std::uint32_t code = 0;
+  std::int64_t stamp_ns = 0;
+};
+
+}  // namespace stewart::runtime

@@ -1,0 +1,45 @@
+// The fixed-size record the control loop writes once per cycle into the log
+// ring (stewart/runtime/log_ring.hpp); a non-real-time thread turns records
+// into CSV lines. Plain data: trivially copyable, no pointers, no strings.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <type_traits>
+
+namespace stewart::runtime {
+
+enum class State : std::uint8_t {
+  kBoot,
+  kParked,
+  kEngaging,
+  kEngaged,
+  kParking,
+  kSafeStop,
+  kFaultHold,
+};
+const char* to_string(State s) noexcept;
+
+struct LogRecord {
+  std::uint64_t sequence = 0;   // increments by one per record written; gaps = dropped records
+  double t = 0.0;               // loop time [s] since start
+  State state = State::kBoot;
+  std::uint8_t fault = 0;       // Fault of the latched fault (0 = none)
+  std::int8_t fault_leg = -1;
+  std::uint32_t overruns = 0;   // total so far
+  std::array<double, 6> pose{};      // X, Y, Z, alpha, beta, gamma (from FK of the measured legs)
+  std::array<double, 6> pose_ref{};  // the (limited) reference pose
+  std::array<double, 6> q{};         // measured leg lengths [m]
+  std::array<double, 6> q_ref{};     // desired leg lengths [m]
+  std::array<double, 6> qdot{};      // measured leg velocities [m/s]
+  std::array<double, 6> dq{};        // q_ref - q [m]
+  std::array<double, 6> eps{};       // synchronisation errors [m]
+  std::array<double, 6> tau{};       // force sent to the drives [N]
+  std::array<double, 6> kr{};        // adaptive gains (the proposed law; zero otherwise)
+  std::array<double, 6> dg{};
+  std::array<double, 6> bias{};
+  double cycle_us = 0.0;             // time the cycle's work took [µs]
+};
+static_assert(std::is_trivially_copyable_v<LogRecord>);
+
+}  // namespace stewart::runtime
