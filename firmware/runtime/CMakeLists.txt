@@ -3,7 +3,7 @@
 # Sources are collected by area; each area's files are added below.
 set(STEWART_RUNTIME_SOURCES src/names.cpp)
 foreach(area log rt config core)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${area}/sources.cmake)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${area}/sources.cmake AND NOT "runtime/${area}" IN_LIST STEWART_SKIP_DIRS)
     include(${CMAKE_CURRENT_SOURCE_DIR}/src/${area}/sources.cmake)
   endif()
 endforeach()

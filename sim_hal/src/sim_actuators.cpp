@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <limits>
 
 namespace stewart::sim {
 
@@ -19,6 +20,12 @@ std::int64_t monotonic_ns() noexcept {
 // the MATLAB demo's PID, on top of the force the drive had when it began.
 constexpr double kHoldStiffness = 2.0e6;  // [N/m]
 constexpr double kHoldDamping = 4.5e4;    // [N s/m]
+// Holding brake of a disabled (or faulted) drive: electric actuators of a
+// motion base carry a spring-applied brake that engages whenever the drive
+// is not enabled. Modelled as a stiff spring-damper about the length where it
+// engaged, up to the brake's holding capacity.
+constexpr double kBrakeStiffness = 5.0e6;  // [N/m]
+constexpr double kBrakeDamping = 1.0e5;    // [N s/m]
 
 }  // namespace
 
@@ -47,7 +54,16 @@ SimActuators::SimActuators(Plant& plant) noexcept
     : plant_(plant), sensor_(plant.config().sensor), rng_(plant.config().sensor.seed) {
   sensor_.latency_cycles = std::clamp(sensor_.latency_cycles, 0, SensorConfig::kMaxLatency);
   state_.fill(hal::DriveState::kDisabled);
-  plant_.set_force_command(LegVec::Zero());
+  brake_position_ = plant_.leg_length();
+  brake_capacity_ = 2.0 * plant_.force_limit();
+  apply_drive_side_forces();
+}
+
+void SimActuators::engage_brakes() noexcept {
+  for (int i = 0; i < kLegs; ++i)
+    if (state_[static_cast<std::size_t>(i)] == hal::DriveState::kEnabled ||
+        state_[static_cast<std::size_t>(i)] == hal::DriveState::kQuickStop)
+      brake_position_[i] = plant_.leg_length()[i];
 }
 
 hal::Result SimActuators::enable() {
@@ -63,6 +79,7 @@ hal::Result SimActuators::enable() {
 }
 
 void SimActuators::disable() noexcept {
+  engage_brakes();
   for (auto& s : state_)
     if (s != hal::DriveState::kFault) s = hal::DriveState::kDisabled;
   apply_drive_side_forces();
@@ -76,8 +93,21 @@ void SimActuators::quick_stop() noexcept {
   apply_drive_side_forces();
 }
 
-void SimActuators::inject_drive_fault(int leg, std::uint16_t code) noexcept {
+hal::Result SimActuators::reset_faults() {
+  for (int i = 0; i < kLegs; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (state_[k] != hal::DriveState::kFault) continue;
+    if (persistent_[k]) return hal::Result::failure("simulated drive of leg " + std::to_string(i + 1) + " is still in fault");
+    state_[k] = hal::DriveState::kDisabled;
+    fault_code_[k] = 0;
+  }
+  return hal::Result::success();
+}
+
+void SimActuators::inject_drive_fault(int leg, std::uint16_t code, bool persistent) noexcept {
   if (leg < 0 || leg >= kLegs) return;
+  persistent_[static_cast<std::size_t>(leg)] = persistent;
+  brake_position_[leg] = plant_.leg_length()[leg];
   state_[static_cast<std::size_t>(leg)] = hal::DriveState::kFault;
   fault_code_[static_cast<std::size_t>(leg)] = code;
   apply_drive_side_forces();
@@ -85,6 +115,14 @@ void SimActuators::inject_drive_fault(int leg, std::uint16_t code) noexcept {
 
 void SimActuators::freeze_feedback(int leg, bool frozen) noexcept {
   if (leg >= 0 && leg < kLegs) frozen_[static_cast<std::size_t>(leg)] = frozen;
+}
+
+void SimActuators::glitch_position(int leg, double offset) noexcept {
+  if (leg >= 0 && leg < kLegs) glitch_[static_cast<std::size_t>(leg)] = offset;
+}
+
+void SimActuators::report_nan(int leg, bool on) noexcept {
+  if (leg >= 0 && leg < kLegs) nan_[static_cast<std::size_t>(leg)] = on;
 }
 
 void SimActuators::write(const hal::Command& cmd) noexcept {
@@ -102,7 +140,9 @@ void SimActuators::apply_drive_side_forces() noexcept {
       case hal::DriveState::kQuickStop:
         f[i] = hold_force_[i] + kHoldStiffness * (hold_position_[i] - l[i]) - kHoldDamping * ld[i];
         break;
-      default: f[i] = 0.0; break;
+      default:
+        f[i] = std::clamp(kBrakeStiffness * (brake_position_[i] - l[i]) - kBrakeDamping * ld[i], -brake_capacity_, brake_capacity_);
+        break;
     }
   }
   plant_.set_force_command(f);
@@ -110,9 +150,9 @@ void SimActuators::apply_drive_side_forces() noexcept {
 
 void SimActuators::read(hal::Feedback& out) noexcept {
   // The drive's own hold loop runs at the loop rate too.
-  bool holding = false;
-  for (auto s : state_) holding = holding || s == hal::DriveState::kQuickStop;
-  if (holding) apply_drive_side_forces();
+  bool own_loop = false;
+  for (auto s : state_) own_loop = own_loop || s != hal::DriveState::kEnabled;
+  if (own_loop) apply_drive_side_forces();
 
   head_ = (head_ + 1) % static_cast<int>(history_.size());
   hal::Feedback& now = history_[static_cast<std::size_t>(head_)];
@@ -129,6 +169,9 @@ void SimActuators::read(hal::Feedback& out) noexcept {
     if (sensor_.position_quantum > 0.0) q = std::round(q / sensor_.position_quantum) * sensor_.position_quantum;
     double v = plant_.leg_velocity()[i];
     if (sensor_.velocity_noise > 0.0) v += sensor_.velocity_noise * normal_(rng_);
+    q += glitch_[k];
+    glitch_[k] = 0.0;
+    if (nan_[k]) q = std::numeric_limits<double>::quiet_NaN();
     f.position = q;
     f.velocity = v;
     f.force = plant_.actuator_force()[i];

@@ -71,15 +71,24 @@ TEST(SimClock, SleepUntilAdvancesThePlantToTheDeadline) {
   EXPECT_EQ(clock.now_ns(), 2'500'000);
 }
 
-TEST(SimActuators, DisabledDrivesProduceNoForceEnabledOnesFollowTheCommand) {
+TEST(SimActuators, DisabledDrivesHoldOnTheirBrakesEnabledOnesFollowTheCommand) {
   PlantConfig c;
   c.drive.force_lag = 0.0;
   Plant plant(kRef, c);
   SimActuators act(plant);
+  SimClock clock(plant);
   hal::Command cmd;
   cmd.force.fill(1000.0);
   act.write(cmd);
-  EXPECT_EQ(plant.force_command().cwiseAbs().maxCoeff(), 0.0);
+  // Disabled: the command is ignored and the brakes hold the platform where it was.
+  const LegVec start = plant.leg_length();
+  hal::Feedback fb0;
+  for (int k = 0; k < 1000; ++k) {
+    act.read(fb0);
+    clock.sleep_until(clock.now_ns() + 1'000'000);
+  }
+  EXPECT_LT((plant.leg_length() - start).cwiseAbs().maxCoeff(), 2e-3);
+  EXPECT_LT(plant.rigid_state().twist.norm(), 1e-3);
   ASSERT_TRUE(act.enable().ok);
   act.write(cmd);
   EXPECT_EQ(plant.force_command()[4], 1000.0);
@@ -96,7 +105,7 @@ TEST(SimActuators, DriveFaultRemovesForceAndIsReported) {
   hal::Command cmd;
   cmd.force.fill(500.0);
   act.write(cmd);
-  EXPECT_EQ(plant.force_command()[2], 0.0);
+  EXPECT_NE(plant.force_command()[2], 500.0);  // its brake holds it, the command is ignored
   EXPECT_EQ(plant.force_command()[3], 500.0);
   hal::Feedback fb;
   act.read(fb);

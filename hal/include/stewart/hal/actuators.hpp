@@ -67,6 +67,9 @@ class Actuators {
   // Ask the drives to stop and hold on their own, without the loop's commands
   // (used when feedback is lost).
   virtual void quick_stop() noexcept = 0;
+  // Off the real-time path: clear latched drive faults (the CiA 402
+  // fault-reset edge). Fails, naming the drive, when a fault persists.
+  virtual Result reset_faults() = 0;
 
   // Cyclic path. read() fills the newest feedback; write() sends one command.
   virtual void read(Feedback& out) noexcept = 0;

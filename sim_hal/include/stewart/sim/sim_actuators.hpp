@@ -38,18 +38,28 @@ class SimActuators final : public hal::Actuators {
   hal::Result enable() override;
   void disable() noexcept override;
   void quick_stop() noexcept override;
+  hal::Result reset_faults() override;
   void read(hal::Feedback& out) noexcept override;
   void write(const hal::Command& cmd) noexcept override;
 
+  // Drives that are not enabled hold their leg with a holding brake (a stiff
+  // spring-damper about the length where the brake engaged).
+  //
   // Fault knobs for tests: latch a drive fault on one leg (it stops producing
-  // force and reports kFault with `code`), or make a leg's feedback stop updating.
-  void inject_drive_fault(int leg, std::uint16_t code) noexcept;
+  // force, its brake engages, it reports kFault with `code`), or make a leg's
+  // feedback stop updating.
+  void inject_drive_fault(int leg, std::uint16_t code, bool persistent = false) noexcept;
   void freeze_feedback(int leg, bool frozen) noexcept;
+  // The next sample of `leg` reads `offset` metres off (one glitch), or
+  // every sample reads NaN while `on`.
+  void glitch_position(int leg, double offset) noexcept;
+  void report_nan(int leg, bool on) noexcept;
 
   Plant& plant() noexcept { return plant_; }
 
  private:
   void apply_drive_side_forces() noexcept;
+  void engage_brakes() noexcept;
 
   Plant& plant_;
   SensorConfig sensor_;
@@ -58,6 +68,9 @@ class SimActuators final : public hal::Actuators {
   std::array<hal::DriveState, kLegs> state_{};
   std::array<std::uint16_t, kLegs> fault_code_{};
   std::array<bool, kLegs> frozen_{};
+  std::array<bool, kLegs> persistent_{};
+  std::array<double, kLegs> glitch_{};
+  std::array<bool, kLegs> nan_{};  // fault survives reset_faults()
   std::array<std::uint32_t, kLegs> sequence_{};
   // Latency line: ring of past samples, newest at head_.
   std::array<hal::Feedback, SensorConfig::kMaxLatency + 1> history_{};
@@ -68,6 +81,9 @@ class SimActuators final : public hal::Actuators {
   // Drive-side hold (quick stop): position and force at the moment it began.
   LegVec hold_position_ = LegVec::Zero();
   LegVec hold_force_ = LegVec::Zero();
+  // Holding brakes of drives that are not enabled: where each engaged.
+  LegVec brake_position_ = LegVec::Zero();
+  double brake_capacity_ = 0.0;
 };
 
 }  // namespace stewart::sim

@@ -1,0 +1,152 @@
+// The firmware runtime: the state machine, the per-cycle checks, the
+// reference, the controller and the output limits, on top of the HAL.
+//
+//   BOOT -> PARKED -> ENGAGING -> ENGAGED -> PARKING -> PARKED
+//   any hard fault -> SAFE_STOP -> PARKED   (legs still controllable)
+//                  -> FAULT_HOLD            (they are not: drives hold on their own)
+//
+// cycle() is the whole real-time path: read feedback -> checks -> reference
+// (trajectory or setpoints, limits, IK) -> controller -> output limits ->
+// write. It never allocates, locks, throws or logs; faults are values
+// (FaultRecord), latched, reported once through the log record and the
+// `fault_latched()` edge, and cleared only by an operator reset once their
+// cause is gone. The loop timing (deadlines, overruns) lives in loop.hpp.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "stewart/control/controller.hpp"
+#include "stewart/hal/actuators.hpp"
+#include "stewart/runtime/config.hpp"
+#include "stewart/runtime/faults.hpp"
+#include "stewart/runtime/log_record.hpp"
+#include "stewart/runtime/motion.hpp"
+
+namespace stewart::runtime {
+
+enum class OperatorCommand : std::uint8_t { kNone, kEngage, kPark, kReset, kStop };
+const char* to_string(OperatorCommand c) noexcept;
+
+// Where ENGAGED takes its reference from.
+class ReferenceSource {
+ public:
+  virtual ~ReferenceSource() = default;
+  // Raw reference at time t since ENGAGED began; false when there is none
+  // (stream lost): the runtime holds, then parks (watchdog.reference_*).
+  virtual bool sample(double t, PoseSample& out) noexcept = 0;
+  // True when the source has nothing more to give (a finished trajectory).
+  virtual bool finished(double t) const noexcept = 0;
+};
+
+// A trajectory as a reference source (scripted runs).
+class TrajectorySource final : public ReferenceSource {
+ public:
+  explicit TrajectorySource(const trajectory::Trajectory& traj) noexcept : traj_(traj) {}
+  bool sample(double t, PoseSample& out) noexcept override {
+    out = traj_.sample(t);
+    return true;
+  }
+  bool finished(double t) const noexcept override { return t > traj_.duration(); }
+
+ private:
+  const trajectory::Trajectory& traj_;
+};
+
+// Counters for the status line, the log footer and tests.
+struct RuntimeCounters {
+  std::uint64_t cycles = 0;
+  std::uint64_t controller_saturated = 0;
+  std::uint64_t output_clamped = 0;   // cycles a force was clamped to the force limit
+  std::uint64_t faults = 0;           // faults latched
+  LimiterEvents limiter;
+};
+
+class Runtime {
+ public:
+  // Configure: everything that allocates happens here. `reference` may be
+  // null (no reference: ENGAGED holds neutral).
+  Runtime(const RuntimeConfig& cfg, hal::Actuators& actuators, ReferenceSource* reference);
+  ~Runtime();
+  Runtime(const Runtime&) = delete;
+  Runtime& operator=(const Runtime&) = delete;
+
+  // Why the configuration cannot run (empty when it can): e.g. a bad controller.
+  const std::string& error() const noexcept { return error_; }
+
+  // One control cycle at loop time now_ns (the Clock's now at the deadline).
+  void cycle(std::int64_t now_ns) noexcept;
+
+  // Operator commands: posted from any thread, taken by the next cycle.
+  void post(OperatorCommand c) noexcept { pending_.store(c, std::memory_order_release); }
+  // The loop reports timing faults here (overruns); latched like any other.
+  void raise(Fault f, int leg, std::uint32_t code, std::int64_t now_ns) noexcept;
+
+  State state() const noexcept { return state_; }
+  const FaultRecord& fault() const noexcept { return fault_; }
+  // True for exactly one cycle after a fault was latched (report it once).
+  bool fault_latched() const noexcept { return fault_edge_; }
+  const LogRecord& record() const noexcept { return rec_; }
+  const RuntimeCounters& counters() const noexcept { return counters_; }
+  // The scripted run is over: the reference finished and the platform parked.
+  bool script_done() const noexcept { return script_done_; }
+  // Worst |eps| and |dq| while in SAFE_STOP (the synchronisation during a stop).
+  double worst_stop_sync_error() const noexcept { return worst_stop_eps_; }
+  double max_abs_dq_engaged() const noexcept { return max_dq_engaged_; }
+  const control::Controller& controller() const noexcept { return *controller_; }
+
+  // Scripted run: engage at start, park when the reference is finished.
+  void set_scripted(bool on) noexcept { scripted_ = on; }
+
+ private:
+  void enter(State s, std::int64_t now_ns) noexcept;
+  bool check_feedback(std::int64_t now_ns) noexcept;
+  void handle_command(OperatorCommand c, std::int64_t now_ns) noexcept;
+  PoseSample reference(double t_state, std::int64_t now_ns) noexcept;
+  bool cause_gone() const noexcept;
+  static bool controllable(Fault f) noexcept;
+
+  RuntimeConfig cfg_;
+  hal::Actuators& act_;
+  ReferenceSource* source_;
+  std::unique_ptr<control::Controller> controller_;
+  std::unique_ptr<Dynamics> model_;  // for the A-S baseline's context only
+  std::string error_;
+  ReferenceLimiter limiter_;
+  double dt_;
+  double force_limit_;
+
+  State state_ = State::kBoot;
+  std::int64_t state_since_ns_ = 0;
+  std::int64_t start_ns_ = -1;
+  FaultRecord fault_;
+  bool fault_edge_ = false;
+  std::atomic<OperatorCommand> pending_{OperatorCommand::kNone};
+  bool scripted_ = false;
+  bool script_done_ = false;
+  bool drives_enabled_ = false;
+
+  // Per-cycle data.
+  hal::Feedback fb_{};
+  hal::Command cmd_{};
+  std::array<std::uint32_t, kLegs> last_seq_{};
+  LegVec last_q_ = LegVec::Zero();
+  bool have_last_q_ = false;
+  Pose pose_;           // measured, from FK
+  MovePath move_;       // engage / park / approach / descend
+  StopPath stop_;
+  double engaged_t0_ = 0.0;        // when the reference clock started [s, state time]
+  bool approaching_ = false;       // ENGAGED: moving to the reference's start pose
+  double ref_missing_since_ = -1;  // state time the reference stream was lost
+  bool stop_settled_ = false;
+  double stop_settle_t_ = 0.0;
+
+  LogRecord rec_{};
+  RuntimeCounters counters_;
+  double worst_stop_eps_ = 0.0;
+  double max_dq_engaged_ = 0.0;
+};
+
+}  // namespace stewart::runtime

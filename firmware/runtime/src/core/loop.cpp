@@ -1,0 +1,68 @@
+// The fixed-rate loop (see loop.hpp).
+#include "stewart/runtime/loop.hpp"
+
+#include <cmath>
+#include <ctime>
+
+namespace stewart::runtime {
+
+namespace {
+std::int64_t wall_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+}  // namespace
+
+Loop::Loop(Runtime& rt, hal::Clock& clock, const RuntimeConfig& cfg, CycleObserver* observer) noexcept
+    : rt_(rt),
+      clock_(clock),
+      period_ns_(static_cast<std::int64_t>(std::llround(1e9 / cfg.loop.rate_hz))),
+      overrun_limit_(cfg.watchdog.overrun_consecutive),
+      overrun_fault_ns_(static_cast<std::int64_t>(cfg.watchdog.overrun_max_periods * 1e9 / cfg.loop.rate_hz)),
+      observer_(observer) {}
+
+const LoopStats& Loop::run(std::atomic<bool>& stop, std::uint64_t max_cycles) noexcept {
+  std::int64_t deadline = clock_.now_ns();
+  bool park_requested = false;
+  for (;;) {
+    const std::int64_t w0 = wall_ns();
+    rt_.cycle(deadline);
+    const double work_us = static_cast<double>(wall_ns() - w0) * 1e-3;
+    if (work_us > stats_.worst_cycle_us) stats_.worst_cycle_us = work_us;
+    ++stats_.cycles;
+    if (observer_ != nullptr) observer_->on_cycle(rt_, rt_.record());
+
+    if (stop.load(std::memory_order_acquire) && !park_requested) {
+      // SIGINT/SIGTERM: park first, then leave.
+      rt_.post(OperatorCommand::kPark);
+      park_requested = true;
+    }
+    const State s = rt_.state();
+    const bool at_rest = s == State::kParked || s == State::kFaultHold;
+    if (park_requested && at_rest) break;
+    if (rt_.script_done() && s == State::kParked) break;
+    if (max_cycles != 0 && stats_.cycles >= max_cycles) break;
+
+    // Next deadline on the fixed grid; a late cycle skips the deadlines it missed.
+    deadline += period_ns_;
+    const std::int64_t now = clock_.now_ns();
+    if (now > deadline) {
+      const std::int64_t late = now - deadline;
+      ++stats_.overruns;
+      ++stats_.consecutive;
+      if (late > stats_.worst_overrun_ns) stats_.worst_overrun_ns = late;
+      const std::int64_t skipped = late / period_ns_ + 1;
+      stats_.missed_deadlines += static_cast<std::uint64_t>(skipped);
+      deadline += skipped * period_ns_;
+      if (stats_.consecutive >= overrun_limit_ || late > overrun_fault_ns_)
+        rt_.raise(Fault::kLoopOverrun, -1, static_cast<std::uint32_t>(late / 1000), now);
+    } else {
+      stats_.consecutive = 0;
+    }
+    clock_.sleep_until(deadline);
+  }
+  return stats_;
+}
+
+}  // namespace stewart::runtime
