@@ -1,0 +1,82 @@
+// The operator's one-line status on a terminal:
+//   "ENGAGED t=12.3s max|dq|=0.42mm overruns=0 fault=none"
+// The loop publishes its values into a LoopStatus (a seqlock over atomics:
+// never blocks, never allocates); a StatusLine thread, started only when its
+// fd is a terminal, reads them once a period and rewrites the line with '\r'.
+// max|dq| is the peak over the legs and over the cycles since the previous
+// line, so a one-cycle spike is not missed between two prints.
+#pragma once
+
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <thread>
+
+#include <unistd.h>
+
+#include "stewart/runtime/faults.hpp"
+#include "stewart/runtime/log_record.hpp"
+
+namespace stewart::runtime {
+
+struct StatusSnapshot {
+  State state = State::kBoot;
+  double t = 0.0;            // loop time [s]
+  double max_abs_dq = 0.0;   // max over legs of |q_ref - q| [m]
+  std::uint32_t overruns = 0;
+  Fault fault = Fault::kNone;
+};
+
+// Writes the line (no '\r', no newline) into out, truncated to fit, always
+// NUL-terminated when out is not empty; returns its length. Allocation-free.
+std::size_t format_status_line(const StatusSnapshot& s, std::span<char> out) noexcept;
+std::string format_status_line(const StatusSnapshot& s);
+
+// One writer (the loop), any number of readers.
+class LoopStatus {
+ public:
+  // Loop side: s.max_abs_dq is this cycle's value; the published one is the
+  // peak since the last restart_peak().
+  void publish(const StatusSnapshot& s) noexcept;
+  // Reader side: a consistent snapshot of one publish().
+  StatusSnapshot read() const noexcept;
+  // Reader side: the next publish() starts a new peak.
+  void restart_peak() noexcept { restart_.store(true, std::memory_order_relaxed); }
+
+ private:
+  std::atomic<std::uint32_t> seq_{0};  // odd while publish() is writing
+  std::atomic<std::uint8_t> state_{0};
+  std::atomic<std::uint8_t> fault_{0};
+  std::atomic<std::uint32_t> overruns_{0};
+  std::atomic<double> t_{0.0};
+  std::atomic<double> peak_{0.0};
+  std::atomic<bool> restart_{false};
+  double writer_peak_ = 0.0;  // loop thread only
+};
+
+class StatusLine {
+ public:
+  explicit StatusLine(LoopStatus& status, int fd = STDERR_FILENO, double period = 1.0)
+      : status_(status), fd_(fd), period_(period) {}
+  ~StatusLine() { stop(); }
+  StatusLine(const StatusLine&) = delete;
+  StatusLine& operator=(const StatusLine&) = delete;
+
+  // Starts the printing thread when isatty(fd); returns whether it runs.
+  bool start();
+  // Stops the thread; ends the line with a newline if one was printed.
+  void stop() noexcept;
+
+ private:
+  void run();
+
+  LoopStatus& status_;
+  int fd_;
+  double period_;  // [s]
+  std::thread thread_;
+  std::atomic<bool> stop_{false};
+};
+
+}  // namespace stewart::runtime

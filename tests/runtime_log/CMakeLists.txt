@@ -1,0 +1,17 @@
+# Tests of the log area: ring semantics, a two-thread stress writing a real
+# file, the CSV layout, the status line (on a pseudo-terminal), and a binary
+# that counts heap allocations around try_push.
+stewart_add_gtest(runtime_log_test
+  SOURCES test_log_ring.cpp test_log_writer.cpp test_status_line.cpp
+  LIBS stewart::runtime)
+# Own binary: it replaces the global operator new/delete.
+stewart_add_gtest(runtime_log_alloc_test
+  SOURCES test_log_alloc.cpp
+  LIBS stewart::runtime)
+
+if(STEWART_BUILD_BENCHMARKS)
+  # Run: stewart-log-bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+  add_executable(stewart-log-bench bench_log.cpp)
+  target_link_libraries(stewart-log-bench PRIVATE stewart::runtime benchmark::benchmark benchmark::benchmark_main)
+  stewart_warnings(stewart-log-bench)
+endif()
