@@ -1,0 +1,440 @@
+// stewartd's config loader: reads every table of the file through the shared
+// TOML reader (stewart/config/reader.hpp), then checks the values against each
+// other and against the platform. A cross-check runs only when the values it
+// needs were read without error, so one mistake is reported once.
+#include "stewart/runtime/config_loader.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <optional>
+#include <vector>
+
+#include "stewart/config/reader.hpp"
+#include "stewart/sim/config_loader.hpp"
+
+namespace stewart::runtime {
+
+namespace {
+
+using config::ConfigErrors;
+using config::Document;
+using config::format_number;
+using config::Range;
+using config::Table;
+
+constexpr double kMinLoopRateHz = 100.0;
+constexpr double kMaxLoopRateHz = 10000.0;
+// A feedback timeout shorter than two periods would fault on one late frame.
+constexpr double kMinFeedbackTimeoutPeriods = 2.0;
+constexpr std::int64_t kMaxRingCapacity = std::int64_t{1} << 30;
+constexpr std::int64_t kMaxPrefaultKib = std::int64_t{1} << 22;  // 4 GiB
+constexpr std::int64_t kMaxCpu = 1023;
+
+const char* const kAxisNames[6] = {"X", "Y", "Z", "alpha", "beta", "gamma"};
+const char* const kAxisUnits[6] = {"m", "m", "m", "rad", "rad", "rad"};
+
+Vec6 vec6(const std::vector<double>& v) {
+  Vec6 out;
+  for (int i = 0; i < 6; ++i) out(i) = v[static_cast<std::size_t>(i)];
+  return out;
+}
+
+// Counts the errors a block of reads adds, so cross-checks can be skipped when
+// their inputs were bad.
+class ErrorMark {
+ public:
+  explicit ErrorMark(const ConfigErrors& e) : errors_(e), before_(e.size()) {}
+  bool clean() const { return errors_.size() == before_; }
+
+ private:
+  const ConfigErrors& errors_;
+  std::size_t before_;
+};
+
+std::uint32_t to_u32(std::int64_t v) { return static_cast<std::uint32_t>(v); }
+
+// ------------------------------------------------------------------ tables
+
+void read_backend(const Table& root, RuntimeConfig& c) {
+  const Table t = root.optional_table("backend");
+  const std::string type = t.optional_string("type", c.backend == Backend::kCan ? "can" : "sim", {"sim", "can"});
+  c.backend = type == "can" ? Backend::kCan : Backend::kSim;
+}
+
+bool read_loop(const Table& root, RuntimeConfig& c, const ConfigErrors& errors) {
+  const ErrorMark mark(errors);
+  const Table t = root.optional_table("loop");
+  c.loop.rate_hz = t.optional_double("rate_hz", c.loop.rate_hz, Range::closed(kMinLoopRateHz, kMaxLoopRateHz));
+  return mark.clean();
+}
+
+void read_realtime(const Table& root, RuntimeConfig& c, const ConfigErrors& errors) {
+  const ErrorMark mark(errors);
+  RealtimeConfig& r = c.realtime;
+  const Table t = root.optional_table("realtime");
+  r.enable = t.optional_bool("enable", r.enable);
+  r.required = t.optional_bool("required", r.required);
+  r.priority = static_cast<int>(t.optional_int("priority", r.priority, 1, 99));
+  r.cpu = static_cast<int>(t.optional_int("cpu", r.cpu, -1, kMaxCpu));
+  r.prefault_stack_kib = to_u32(t.optional_int("prefault_stack_kib", r.prefault_stack_kib, 0, kMaxPrefaultKib));
+  r.prefault_heap_kib = to_u32(t.optional_int("prefault_heap_kib", r.prefault_heap_kib, 0, kMaxPrefaultKib));
+  if (mark.clean() && r.required && !r.enable) {
+    t.error("required", "true needs enable = true (nothing is attempted while enable = false)");
+  }
+}
+
+bool read_limits(const Table& root, RuntimeConfig& c, const ConfigErrors& errors) {
+  const ErrorMark mark(errors);
+  LimitsConfig& l = c.limits;
+  const Table t = root.optional_table("limits");
+  l.force = t.optional_double("force", l.force, Range::non_negative());
+  auto pose = [&](const char* key, Vec6& out) {
+    if (!t.has(key)) {
+      t.accept({key});
+      return;
+    }
+    if (const auto v = t.required_array(key, 6)) out = vec6(*v);
+  };
+  pose("pose_min", l.pose_min);
+  pose("pose_max", l.pose_max);
+  auto rate = [&](const char* key, Vec6& out) {
+    if (const auto v = t.optional_scalar_or_array(key, 6, Range::positive())) out = vec6(*v);
+  };
+  rate("velocity", l.velocity);
+  rate("acceleration", l.acceleration);
+  rate("jerk", l.jerk);
+  if (!mark.clean()) return false;
+  std::string bad;
+  for (int i = 0; i < 6; ++i) {
+    if (!(l.pose_min(i) < l.pose_max(i))) {
+      bad += (bad.empty() ? "" : ", ") + std::string(kAxisNames[i]) + ": " + format_number(l.pose_max(i)) +
+             " <= " + format_number(l.pose_min(i));
+    }
+  }
+  if (!bad.empty()) {
+    t.error("pose_max", "every entry must be > the same entry of pose_min; not so for " + bad);
+    return false;
+  }
+  return true;
+}
+
+bool read_watchdog(const Table& root, RuntimeConfig& c, const ConfigErrors& errors) {
+  const ErrorMark mark(errors);
+  WatchdogConfig& w = c.watchdog;
+  const Table t = root.optional_table("watchdog");
+  w.overrun_consecutive = to_u32(t.optional_int("overrun_consecutive", w.overrun_consecutive, 1, 1000000));
+  w.overrun_max_periods = t.optional_double("overrun_max_periods", w.overrun_max_periods, Range::at_least(1.0));
+  w.feedback_timeout = t.optional_double("feedback_timeout", w.feedback_timeout, Range::positive());
+  w.feedback_jump = t.optional_double("feedback_jump", w.feedback_jump, Range::positive());
+  w.reference_timeout = t.optional_double("reference_timeout", w.reference_timeout, Range::positive());
+  w.reference_park_after = t.optional_double("reference_park_after", w.reference_park_after, Range::positive());
+  w.systemd = t.optional_bool("systemd", w.systemd);
+  w.device = t.optional_string("device", w.device);
+  w.device_timeout = t.optional_double("device_timeout", w.device_timeout, Range::positive());
+  if (!mark.clean()) return false;
+  if (!(w.reference_park_after >= w.reference_timeout)) {
+    t.error("reference_park_after", "must be >= reference_timeout = " + format_number(w.reference_timeout) +
+                                        " s, got " + format_number(w.reference_park_after));
+  }
+  return mark.clean();
+}
+
+void read_motion(const Table& root, RuntimeConfig& c) {
+  MotionConfig& m = c.motion;
+  const Table t = root.optional_table("motion");
+  m.engage_velocity = t.optional_double("engage_velocity", m.engage_velocity, Range::positive());
+  m.engage_acceleration = t.optional_double("engage_acceleration", m.engage_acceleration, Range::positive());
+  m.stop_deceleration = t.optional_double("stop_deceleration", m.stop_deceleration, Range::positive());
+  m.settle_time = t.optional_double("settle_time", m.settle_time, Range::non_negative());
+}
+
+void read_log(const Table& root, RuntimeConfig& c) {
+  LogConfig& l = c.log;
+  const Table t = root.optional_table("log");
+  l.path = t.optional_string("path", l.path);
+  // The ring indexes with a mask, hence the power of two.
+  if (t.has("ring_capacity")) {
+    if (const auto v = t.required_int("ring_capacity", 2, kMaxRingCapacity)) {
+      if ((*v & (*v - 1)) != 0) {
+        t.error("ring_capacity", "must be a power of two in [2, " + std::to_string(kMaxRingCapacity) + "], got " +
+                                     std::to_string(*v));
+      } else {
+        l.ring_capacity = to_u32(*v);
+      }
+    }
+  } else {
+    t.accept({"ring_capacity"});
+  }
+  l.every = to_u32(t.optional_int("every", l.every, 1, 1000000));
+}
+
+// ------------------------------------------------------------------ gains
+
+template <typename Gains>
+struct GainField {
+  const char* key;
+  double Gains::*member;
+};
+
+const GainField<control::ProposedGains> kProposedFields[] = {
+    {"q_ref", &control::ProposedGains::q_ref},
+    {"mu", &control::ProposedGains::mu},
+    {"lambda", &control::ProposedGains::lambda},
+    {"KM", &control::ProposedGains::km},
+    {"KC", &control::ProposedGains::kc},
+    {"KG", &control::ProposedGains::kg},
+    {"Keps", &control::ProposedGains::k_eps},
+    {"kr", &control::ProposedGains::kr_rate},
+    {"Kr0", &control::ProposedGains::kr0},
+    {"Kr_max", &control::ProposedGains::kr_max},
+    {"dM", &control::ProposedGains::dm_rate},
+    {"DM0", &control::ProposedGains::dm0},
+    {"DM_max", &control::ProposedGains::dm_max},
+    {"dC", &control::ProposedGains::dc_rate},
+    {"DC0", &control::ProposedGains::dc0},
+    {"DC_max", &control::ProposedGains::dc_max},
+    {"dG", &control::ProposedGains::dg_rate},
+    {"DG0", &control::ProposedGains::dg0},
+    {"DG_max", &control::ProposedGains::dg_max},
+    {"bias_rate", &control::ProposedGains::bias_rate},
+    {"bias_max", &control::ProposedGains::bias_max},
+    {"leakage", &control::ProposedGains::leakage},
+    {"dead_zone", &control::ProposedGains::dead_zone},
+    {"phi", &control::ProposedGains::phi},
+    {"coupling_integral_max", &control::ProposedGains::coupling_integral_max},
+    {"force_limit", &control::ProposedGains::force_limit},
+};
+
+const GainField<control::PidGains> kPidFields[] = {
+    {"Kp", &control::PidGains::kp},
+    {"Ki", &control::PidGains::ki},
+    {"Kd", &control::PidGains::kd},
+    {"F_max", &control::PidGains::force_max},
+    {"preload_force", &control::PidGains::preload_force},
+};
+
+const GainField<control::AsGains> kAsScalars[] = {
+    {"Kr", &control::AsGains::kr},
+    {"Ke", &control::AsGains::ke},
+    {"mu", &control::AsGains::mu},
+    {"lambda", &control::AsGains::lambda},
+    {"prediction_weight", &control::AsGains::prediction_weight},
+    {"lambda0", &control::AsGains::lambda0},
+    {"k0", &control::AsGains::k0},
+    {"filter_bandwidth", &control::AsGains::filter_bandwidth},
+    {"coupling_integral_max", &control::AsGains::coupling_integral_max},
+    {"force_limit", &control::AsGains::force_limit},
+};
+
+struct AsVectorField {
+  const char* key;
+  Vec3 control::AsGains::*member;
+};
+const AsVectorField kAsVectors[] = {
+    {"theta0", &control::AsGains::theta0},
+    {"theta_min", &control::AsGains::theta_min},
+    {"theta_max", &control::AsGains::theta_max},
+    {"P0", &control::AsGains::p0},
+};
+
+template <typename Gains, std::size_t N>
+void read_scalars(const Table& t, Gains& g, const GainField<Gains> (&fields)[N]) {
+  for (const auto& f : fields) g.*f.member = t.optional_double(f.key, g.*f.member);
+}
+
+// Turns validate()'s issues into file:line errors at the key's line ("theta0[1]"
+// is found on the line of "theta0"); a key not in the file is reported at its
+// table's line, since the value it has is a default made invalid by another.
+void report_issues(const Document& doc, const Table& t, const std::vector<control::GainIssue>& issues) {
+  for (const auto& issue : issues) {
+    const std::string base = issue.key.substr(0, issue.key.find('['));
+    doc.errors().add(doc.source(), t.line_of(base), t.key_path(issue.key),
+                     "must be " + issue.accepted + ", got " + format_number(issue.value));
+  }
+}
+
+void read_controller(const Document& doc, RuntimeConfig& c) {
+  const Table t = doc.root().optional_table("controller");
+  const auto& names = control::controller_names();
+  std::string name = t.optional_string("name", c.controller.name);
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    std::string allowed;
+    for (const auto& n : names) allowed += (allowed.empty() ? "\"" : ", \"") + n + "\"";
+    t.error("name", "must be one of " + allowed + ", got \"" + name + "\"");
+    name = c.controller.name;
+  }
+  c.controller.name = name;
+  control::ControllerGains g = control::default_gains(name);
+
+  const Table proposed = t.optional_table("proposed");
+  const std::string coupling = proposed.optional_string(
+      "coupling", control::to_string(g.proposed.coupling), {"constant", "length_normalised"});
+  g.proposed.coupling =
+      coupling == "constant" ? control::CouplingMode::kConstant : control::CouplingMode::kLengthNormalised;
+  read_scalars(proposed, g.proposed, kProposedFields);
+
+  const Table pid = t.optional_table("pid");
+  read_scalars(pid, g.pid, kPidFields);
+
+  const Table as = t.optional_table("as");
+  read_scalars(as, g.as, kAsScalars);
+  for (const auto& f : kAsVectors) {
+    if (!as.has(f.key)) {
+      as.accept({f.key});
+      continue;
+    }
+    if (const auto v = as.required_array(f.key, 3)) g.as.*f.member = Vec3((*v)[0], (*v)[1], (*v)[2]);
+  }
+
+  // Every law's gains are checked, not only the selected one's: a bad value
+  // in the file is a mistake whichever law runs today.
+  report_issues(doc, proposed, control::validate(g.proposed));
+  report_issues(doc, pid, control::validate(g.pid));
+  report_issues(doc, as, control::validate(g.as));
+  c.controller.gains = g;
+}
+
+// ------------------------------------------------------------------ platform
+
+// [platform] from this document, or from the file named by platform_file
+// (whose errors, in its own name, go to `included`).
+std::optional<PlatformDescription> read_platform_section(const Document& doc, const std::string& base_dir,
+                                                         ConfigErrors& included) {
+  const Table root = doc.root();
+  if (!root.has("platform_file")) {
+    root.accept({"platform_file"});
+    return config::read_platform(doc);
+  }
+  const ErrorMark mark(doc.errors());
+  const std::string file = root.optional_string("platform_file", "");
+  if (root.has("platform")) {
+    root.accept({"platform"});
+    root.error("platform_file", "give either platform_file or a [platform] table, not both");
+    return std::nullopt;
+  }
+  if (file.empty()) {
+    if (mark.clean()) {
+      root.error("platform_file", "must name a platform file (relative to this file's directory)");
+    }
+    return std::nullopt;
+  }
+  std::filesystem::path p(file);
+  if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
+  const Document inc = Document::load(p.lexically_normal().string(), included);
+  auto platform = config::read_platform(inc);
+  inc.report_unknown_keys(false);
+  included.sort_by_line();
+  return included.empty() ? platform : std::nullopt;
+}
+
+// ------------------------------------------------------------------ cross-checks
+
+// One error per bound, naming every pose and axis outside it.
+void check_poses_in_box(const Table& limits, const PlatformDescription& p, const LimitsConfig& l) {
+  const struct {
+    const char* name;
+    Vec6 x;
+  } poses[] = {{"neutral", p.neutral.as_vec()}, {"park", p.park.as_vec()}};
+  std::string below, above;
+  for (const auto& pose : poses) {
+    for (int i = 0; i < 6; ++i) {
+      const std::string what =
+          std::string(pose.name) + " " + kAxisNames[i] + " = " + format_number(pose.x(i)) + " " + kAxisUnits[i];
+      if (pose.x(i) < l.pose_min(i)) {
+        below += (below.empty() ? "" : ", ") + what + " < " + format_number(l.pose_min(i));
+      }
+      if (pose.x(i) > l.pose_max(i)) {
+        above += (above.empty() ? "" : ", ") + what + " > " + format_number(l.pose_max(i));
+      }
+    }
+  }
+  const std::string head = "the platform's neutral and park poses ([platform.poses]) must lie inside the pose box: ";
+  if (!below.empty()) limits.error("pose_min", head + below);
+  if (!above.empty()) limits.error("pose_max", head + above);
+}
+
+void cross_checks(const Document& doc, const RuntimeConfig& c, bool platform_ok, bool loop_ok, bool limits_ok,
+                  bool watchdog_ok) {
+  const Table root = doc.root();
+  const Table limits = root.optional_table("limits");
+  if (platform_ok && limits_ok) {
+    check_poses_in_box(limits, c.platform, c.limits);
+    const double peak = c.platform.actuator.force_limit();
+    if (c.limits.force > peak) {
+      limits.error("force", "must be <= the actuator's peak force " + format_number(peak) +
+                                " N ([platform.actuator]), or 0 for the peak; got " + format_number(c.limits.force));
+    }
+  }
+  if (loop_ok && watchdog_ok) {
+    const double min_timeout = kMinFeedbackTimeoutPeriods / c.loop.rate_hz;
+    if (c.watchdog.feedback_timeout < min_timeout) {
+      root.optional_table("watchdog")
+          .error("feedback_timeout", "must be >= 2 control periods = " + format_number(min_timeout) +
+                                         " s at loop.rate_hz = " + format_number(c.loop.rate_hz) + ", got " +
+                                         format_number(c.watchdog.feedback_timeout));
+    }
+  }
+}
+
+LoadResult<RuntimeConfig> read_all(const Document& doc, ConfigErrors& errors, const std::string& base_dir) {
+  RuntimeConfig c;
+  c.source = doc.source();
+  ConfigErrors included;
+  const Table root = doc.root();
+
+  const ErrorMark platform_mark(errors);
+  auto platform = read_platform_section(doc, base_dir, included);
+  const bool platform_ok = platform.has_value() && platform_mark.clean();
+  if (platform) c.platform = *platform;
+
+  if (auto sim = sim::read_plant_config(doc)) c.sim = *sim;
+  read_backend(root, c);
+  const bool loop_ok = read_loop(root, c, errors);
+  read_realtime(root, c, errors);
+  const bool limits_ok = read_limits(root, c, errors);
+  const bool watchdog_ok = read_watchdog(root, c, errors);
+  read_motion(root, c);
+  read_controller(doc, c);
+  read_log(root, c);
+  if (doc.ok()) cross_checks(doc, c, platform_ok, loop_ok, limits_ok, watchdog_ok);
+
+  doc.report_unknown_keys(true);
+  errors.sort_by_line();
+
+  LoadResult<RuntimeConfig> r;
+  r.errors = errors.lines();
+  r.errors.insert(r.errors.end(), included.lines().begin(), included.lines().end());
+  if (r.errors.empty() && doc.ok() && platform) r.value = std::move(c);
+  return r;
+}
+
+}  // namespace
+
+LoadResult<RuntimeConfig> load_runtime_config(const std::string& path) {
+  ConfigErrors errors;
+  const Document doc = Document::load(path, errors);
+  return read_all(doc, errors, std::filesystem::path(path).parent_path().string());
+}
+
+LoadResult<RuntimeConfig> parse_runtime_config(std::string_view text, std::string source_name, std::string base_dir) {
+  if (base_dir.empty()) base_dir = std::filesystem::path(source_name).parent_path().string();
+  ConfigErrors errors;
+  const Document doc = Document::parse(text, std::move(source_name), errors);
+  return read_all(doc, errors, base_dir);
+}
+
+int check_config_main(const std::string& path, std::FILE* out, std::FILE* err) {
+  const auto r = load_runtime_config(path);
+  if (!r.ok()) {
+    for (const auto& e : r.errors) std::fprintf(err, "%s\n", e.c_str());
+    return 2;
+  }
+  const std::string text = describe(*r.value);
+  std::fputs(text.c_str(), out);
+  return 0;
+}
+
+}  // namespace stewart::runtime

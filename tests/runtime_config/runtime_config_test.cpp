@@ -1,0 +1,422 @@
+// stewartd's config loader: the shipped stewartd.toml, one malformed value in
+// each table (error at the right file, line and key), the checks against the
+// platform, error collection, describe()'s round trip, check_config_main.
+// Expected lines come from the edited text itself (config_test_util.hpp).
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "../config/config_test_util.hpp"
+#include "stewart/config/platform_config.hpp"
+#include "stewart/runtime/config_loader.hpp"
+
+namespace stewart::runtime {
+namespace {
+
+using config::test::all;
+using config::test::find_error;
+using config::test::insert_after;
+using config::test::line_of;
+using config::test::read_text;
+using config::test::replace_line;
+using config::test::replace_line_after;
+
+const std::string kSource = "stewartd.toml";
+
+std::string shipped_text() { return read_text(STEWARTD_CONFIG); }
+
+LoadResult<RuntimeConfig> parse(const std::string& text) {
+  return parse_runtime_config(text, kSource, STEWART_CONFIG_DIR);
+}
+
+// Appends lines; returns the number of the last one.
+int append(std::string& text, const std::string& lines) {
+  text += lines;
+  return static_cast<int>(config::test::split_lines(text).size());
+}
+
+int count_lines(const std::vector<std::string>& errors, const std::string& needle) {
+  int n = 0;
+  for (const auto& e : errors) n += e.find(needle) != std::string::npos ? 1 : 0;
+  return n;
+}
+
+std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("stewart_rcfg_" + name)).string();
+}
+
+void write_file(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+std::string read_stream(std::FILE* f) {
+  std::rewind(f);
+  std::string s;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) s.append(buf, n);
+  return s;
+}
+
+TEST(RuntimeConfig, ShippedFileLoadsWithTheDocumentedDefaults) {
+  const auto r = load_runtime_config(STEWARTD_CONFIG);
+  ASSERT_TRUE(r.ok()) << all(r.errors);
+  const RuntimeConfig& c = *r.value;
+  EXPECT_EQ(c.source, STEWARTD_CONFIG);
+
+  // The platform is reference.toml's, read through platform_file.
+  const auto platform = config::load_platform(STEWART_REFERENCE_CONFIG);
+  ASSERT_TRUE(platform.ok()) << all(platform.errors);
+  RuntimeConfig expected;
+  expected.source = c.source;
+  expected.platform = *platform.value;
+  // The file states every default of config.hpp; describe() covers every field.
+  EXPECT_EQ(describe(c), describe(expected));
+  EXPECT_EQ(c.backend, Backend::kSim);
+  EXPECT_EQ(c.loop.rate_hz, 1000.0);
+  EXPECT_FALSE(c.realtime.enable);
+  EXPECT_EQ(c.controller.name, "proposed");
+  EXPECT_TRUE(c.log.path.empty());
+  EXPECT_EQ(c.platform.neutral.position.z(), 2.0);
+}
+
+TEST(RuntimeConfig, InlinePlatformTableWorksLikePlatformFile) {
+  std::string text = shipped_text();
+  replace_line(text, "platform_file =", "");
+  // reference.toml carries [platform] and [sim]; both are read from this file now.
+  text += read_text(STEWART_REFERENCE_CONFIG);
+  const auto inline_r = parse(text);
+  ASSERT_TRUE(inline_r.ok()) << all(inline_r.errors);
+  const auto file_r = load_runtime_config(STEWARTD_CONFIG);
+  ASSERT_TRUE(file_r.ok()) << all(file_r.errors);
+  RuntimeConfig a = *inline_r.value;
+  a.source = file_r.value->source;
+  EXPECT_EQ(describe(a), describe(*file_r.value));
+}
+
+struct BadValue {
+  const char* header;       // the table the line is in ("" = first match in the file)
+  const char* prefix;       // the line to replace
+  const char* replacement;
+  const char* key;          // expected key of the error
+  const char* message_part; // expected in the message
+};
+
+class RuntimeConfigBadValue : public ::testing::TestWithParam<BadValue> {};
+
+TEST_P(RuntimeConfigBadValue, IsReportedAtItsLineAndKey) {
+  const BadValue& b = GetParam();
+  std::string text = shipped_text();
+  const int line = std::string(b.header).empty() ? replace_line(text, b.prefix, b.replacement)
+                                                 : replace_line_after(text, b.header, b.prefix, b.replacement);
+  ASSERT_GT(line, 0);
+  const auto r = parse(text);
+  EXPECT_FALSE(r.ok());
+  const std::string e = find_error(r.errors, kSource, line, b.key);
+  EXPECT_NE(e.find(b.message_part), std::string::npos) << e;
+  EXPECT_EQ(r.errors.size(), 1u) << all(r.errors);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EachTable, RuntimeConfigBadValue,
+    ::testing::Values(
+        BadValue{"", "type =", "type = \"ethercat\"", "backend.type", "\"sim\", \"can\""},
+        BadValue{"", "type =", "type = 1", "backend.type", "got integer 1"},
+        BadValue{"[loop]", "rate_hz =", "rate_hz = 50", "loop.rate_hz", "in [100, 10000]"},
+        BadValue{"[loop]", "rate_hz =", "rate_hz = 20000", "loop.rate_hz", "got 20000"},
+        BadValue{"[loop]", "rate_hz =", "rate_hz = nan", "loop.rate_hz", "got nan"},
+        BadValue{"[loop]", "rate_hz =", "rate_hz = \"fast\"", "loop.rate_hz", "got string"},
+        BadValue{"", "enable =", "enable = \"yes\"", "realtime.enable", "true or false"},
+        BadValue{"", "required =", "required = true", "realtime.required", "enable = true"},
+        BadValue{"", "priority =", "priority = 0", "realtime.priority", "[1, 99]"},
+        BadValue{"", "priority =", "priority = 100", "realtime.priority", "[1, 99]"},
+        BadValue{"", "priority =", "priority = 80.5", "realtime.priority", "integer"},
+        BadValue{"", "cpu =", "cpu = -2", "realtime.cpu", "[-1, 1023]"},
+        BadValue{"", "prefault_stack_kib =", "prefault_stack_kib = -1", "realtime.prefault_stack_kib", "got -1"},
+        BadValue{"", "prefault_heap_kib =", "prefault_heap_kib = 1e3", "realtime.prefault_heap_kib", "integer"},
+        BadValue{"", "force =", "force = -1", "limits.force", ">= 0"},
+        BadValue{"", "force =", "force = 20000", "limits.force", "peak force 16964"},
+        BadValue{"", "force =", "force = inf", "limits.force", "got inf"},
+        BadValue{"", "pose_min =", "pose_min = [0, 0, 1.6]", "limits.pose_min", "6 numbers"},
+        BadValue{"", "pose_min =", "pose_min = -0.5", "limits.pose_min", "6 numbers"},
+        BadValue{"", "pose_max =", "pose_max = [0.5, 0.5, 3.3, 0.35, -0.4, 0.5]", "limits.pose_max", "beta"},
+        BadValue{"", "pose_max =", "pose_max = [0.5, 0.5, 1.9, 0.35, 0.35, 0.5]", "limits.pose_max",
+                 "neutral Z = 2 m > 1.9"},
+        BadValue{"", "pose_min =", "pose_min = [-0.5, -0.5, 1.9, -0.35, -0.35, -0.5]", "limits.pose_min",
+                 "park Z = 1.8 m < 1.9"},
+        BadValue{"", "pose_min =", "pose_min = [0.1, -0.5, 1.6, -0.35, -0.35, -0.5]", "limits.pose_min",
+                 "neutral X = 0 m < 0.1, park X = 0 m < 0.1"},
+        BadValue{"", "velocity =", "velocity = 0", "limits.velocity", "> 0"},
+        BadValue{"", "acceleration =", "acceleration = [1, 2, 3]", "limits.acceleration", "6"},
+        BadValue{"", "jerk =", "jerk = [1, 2, 3, 4, 5, nan]", "limits.jerk[5]", "got nan"},
+        BadValue{"", "jerk =", "jerk = \"high\"", "limits.jerk", "array of 6"},
+        BadValue{"", "overrun_consecutive =", "overrun_consecutive = 0", "watchdog.overrun_consecutive", "[1, "},
+        BadValue{"", "overrun_max_periods =", "overrun_max_periods = 0.5", "watchdog.overrun_max_periods", ">= 1"},
+        BadValue{"", "feedback_timeout =", "feedback_timeout = 0.0015", "watchdog.feedback_timeout",
+                 "2 control periods = 0.002 s"},
+        BadValue{"", "feedback_timeout =", "feedback_timeout = 0", "watchdog.feedback_timeout", "> 0"},
+        BadValue{"", "feedback_jump =", "feedback_jump = -0.001", "watchdog.feedback_jump", "> 0"},
+        BadValue{"", "reference_park_after =", "reference_park_after = 0.05", "watchdog.reference_park_after",
+                 "reference_timeout = 0.1"},
+        BadValue{"", "systemd =", "systemd = 1", "watchdog.systemd", "true or false"},
+        BadValue{"", "device =", "device = 3", "watchdog.device", "a string"},
+        BadValue{"", "device_timeout =", "device_timeout = 0", "watchdog.device_timeout", "> 0"},
+        BadValue{"", "engage_velocity =", "engage_velocity = 0", "motion.engage_velocity", "> 0"},
+        BadValue{"", "engage_acceleration =", "engage_acceleration = nan", "motion.engage_acceleration", "nan"},
+        BadValue{"", "stop_deceleration =", "stop_deceleration = -5", "motion.stop_deceleration", "> 0"},
+        BadValue{"", "settle_time =", "settle_time = -1", "motion.settle_time", ">= 0"},
+        BadValue{"", "name = \"proposed\"", "name = \"lqr\"", "controller.name", "\"pid\""},
+        BadValue{"", "name = \"proposed\"", "name = 3", "controller.name", "a string"},
+        BadValue{"", "path =", "path = 5", "log.path", "a string"},
+        BadValue{"", "ring_capacity =", "ring_capacity = 1000", "log.ring_capacity", "power of two"},
+        BadValue{"", "ring_capacity =", "ring_capacity = 1", "log.ring_capacity", "[2, "},
+        BadValue{"", "every =", "every = 0", "log.every", "[1, 1000000]"},
+        BadValue{"", "platform_file =", "platform_file = 7", "platform_file", "a string"},
+        BadValue{"", "platform_file =", "platform_file = \"\"", "platform_file", "must name"}));
+
+TEST(RuntimeConfig, BadGainIsReportedUnderItsLawsTable) {
+  std::string text = shipped_text();
+  append(text, "[controller.pid]\nKp = 1.0e6\n");
+  const int ki = append(text, "Ki = 0\n");
+  const auto r = parse(text);
+  ASSERT_FALSE(r.ok());
+  const std::string e = find_error(r.errors, kSource, ki, "controller.pid.Ki");
+  EXPECT_NE(e.find("> 0"), std::string::npos) << e;
+  EXPECT_NE(e.find("got 0"), std::string::npos) << e;
+  EXPECT_EQ(r.errors.size(), 1u) << all(r.errors);
+}
+
+TEST(RuntimeConfig, GainKeysAreCaseSensitive) {
+  std::string text = shipped_text();
+  append(text, "[controller.pid]\n");
+  const int ki = append(text, "ki = 0\n");
+  const auto r = parse(text);
+  ASSERT_FALSE(r.ok());
+  const std::string e = find_error(r.errors, kSource, ki, "controller.pid.ki");
+  EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+  EXPECT_NE(e.find("Ki"), std::string::npos) << e;  // the accepted list names the right spelling
+}
+
+TEST(RuntimeConfig, ArrayGainIssueIsReportedAtTheArraysLine) {
+  std::string text = shipped_text();
+  append(text, "[controller.as]\n");
+  const int theta0 = append(text, "theta0 = [1000, 40, 600]\n");
+  const int coupling_line = append(text, "[controller.proposed]\ncoupling = \"loose\"\n");
+  const int kr0 = append(text, "Kr0 = nan\n");
+  const auto r = parse(text);
+  ASSERT_FALSE(r.ok());
+  find_error(r.errors, kSource, theta0, "controller.as.theta0[2]");
+  find_error(r.errors, kSource, coupling_line, "controller.proposed.coupling");
+  find_error(r.errors, kSource, kr0, "controller.proposed.Kr0");
+  EXPECT_EQ(r.errors.size(), 3u) << all(r.errors);
+}
+
+TEST(RuntimeConfig, GainOverridesStartFromTheNamedLawsDefaults) {
+  std::string text = shipped_text();
+  replace_line(text, "name = \"proposed\"", "name = \"sun\"");
+  append(text, "[controller.proposed]\nmu = 7.5\n[controller.as]\ntheta0 = [900, 40, 80]\n");
+  const auto r = parse(text);
+  ASSERT_TRUE(r.ok()) << all(r.errors);
+  const auto& g = r.value->controller.gains;
+  control::ProposedGains expected = control::sun_gains();
+  expected.mu = 7.5;
+  EXPECT_EQ(g.proposed.mu, 7.5);
+  EXPECT_EQ(g.proposed.kg, expected.kg);
+  EXPECT_EQ(g.proposed.kr_rate, expected.kr_rate);
+  EXPECT_EQ(g.proposed.kr0, expected.kr0);
+  EXPECT_EQ(g.as.theta0.x(), 900.0);
+  EXPECT_EQ(g.pid.kp, control::PidGains{}.kp);
+}
+
+TEST(RuntimeConfig, UnknownKeysAreReportedInEveryTableAndAtTheTop) {
+  std::string text = shipped_text();
+  const int top = insert_after(text, "platform_file =", "frobnicate = 1");
+  const int in_loop = insert_after(text, "[loop]", "rate = 500");
+  const int table = append(text, "[can]\n");
+  append(text, "bitrate = 1000000\n");
+  const auto r = parse(text);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(find_error(r.errors, kSource, in_loop, "loop.rate").find("accepted: rate_hz"), std::string::npos);
+  EXPECT_NE(find_error(r.errors, kSource, top, "frobnicate").find("unknown key at the top level"),
+            std::string::npos);
+  find_error(r.errors, kSource, table, "can");
+  EXPECT_EQ(r.errors.size(), 3u) << all(r.errors);
+}
+
+TEST(RuntimeConfig, MissingPlatformIsReported) {
+  std::string text = shipped_text();
+  replace_line(text, "platform_file =", "");
+  const auto r = parse(text);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(find_error(r.errors, kSource, 1, "platform").find("missing table [platform]"), std::string::npos);
+}
+
+TEST(RuntimeConfig, PlatformFileAndPlatformTableAreExclusive) {
+  std::string text = shipped_text();
+  const int line = line_of(text, "platform_file =");
+  text += read_text(STEWART_REFERENCE_CONFIG);
+  const auto r = parse(text);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(find_error(r.errors, kSource, line, "platform_file").find("not both"), std::string::npos);
+  EXPECT_EQ(r.errors.size(), 1u) << all(r.errors);
+}
+
+TEST(RuntimeConfig, ErrorsInThePlatformFileNameThatFile) {
+  std::string platform = read_text(STEWART_REFERENCE_CONFIG);
+  const int lead = replace_line(platform, "screw_lead =", "screw_lead = -0.01");
+  const std::string platform_path = temp_path("bad_platform.toml");
+  write_file(platform_path, platform);
+
+  std::string text = shipped_text();
+  replace_line(text, "platform_file =", "platform_file = \"" + platform_path + "\"");
+  const int rate = replace_line_after(text, "[loop]", "rate_hz =", "rate_hz = 1");
+  const auto r = parse(text);
+  ASSERT_FALSE(r.ok());
+  find_error(r.errors, platform_path, lead, "platform.actuator.screw_lead");
+  find_error(r.errors, kSource, rate, "loop.rate_hz");
+
+  replace_line(text, "platform_file =", "platform_file = \"no/such/platform.toml\"");
+  const auto missing = parse(text);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(count_lines(missing.errors, std::string(STEWART_CONFIG_DIR) + "/no/such/platform.toml: cannot open"), 1)
+      << all(missing.errors);
+  std::filesystem::remove(platform_path);
+}
+
+TEST(RuntimeConfig, AllErrorsOfOneFileAreCollectedInFileOrder) {
+  std::string text = shipped_text();
+  struct Edit {
+    const char* prefix;
+    const char* replacement;
+    const char* key;
+  };
+  const Edit edits[] = {
+      {"type =", "type = \"x\"", "backend.type"},
+      {"priority =", "priority = 0", "realtime.priority"},
+      {"velocity =", "velocity = -1", "limits.velocity"},
+      {"feedback_jump =", "feedback_jump = 0", "watchdog.feedback_jump"},
+      {"settle_time =", "settle_time = nan", "motion.settle_time"},
+      {"name = \"proposed\"", "name = \"none\"", "controller.name"},
+      {"ring_capacity =", "ring_capacity = 3", "log.ring_capacity"},
+  };
+  std::vector<int> lines;
+  for (const Edit& e : edits) lines.push_back(replace_line(text, e.prefix, e.replacement));
+  const int rate = replace_line_after(text, "[loop]", "rate_hz =", "rate_hz = 0");
+  append(text, "[controller.pid]\n");
+  const int ki = append(text, "Ki = -1\n");
+  const auto r = parse(text);
+  ASSERT_FALSE(r.ok());
+  for (std::size_t i = 0; i < lines.size(); ++i) find_error(r.errors, kSource, lines[i], edits[i].key);
+  find_error(r.errors, kSource, rate, "loop.rate_hz");
+  find_error(r.errors, kSource, ki, "controller.pid.Ki");
+  EXPECT_EQ(r.errors.size(), lines.size() + 2) << all(r.errors);
+  // Ordered by line, like the file.
+  int previous = 0;
+  for (const auto& e : r.errors) {
+    const int n = std::stoi(e.substr(kSource.size() + 1));
+    EXPECT_GE(n, previous) << all(r.errors);
+    previous = n;
+  }
+}
+
+TEST(RuntimeConfig, SyntaxErrorIsReportedAlone) {
+  std::string text = shipped_text();
+  const int line = replace_line(text, "every =", "every = = 3");
+  const auto r = parse(text);
+  ASSERT_FALSE(r.ok());
+  find_error(r.errors, kSource, line, "syntax error");
+  EXPECT_EQ(r.errors.size(), 1u) << all(r.errors);
+}
+
+void expect_round_trip(const RuntimeConfig& c) {
+  const std::string text = describe(c);
+  const auto again = parse_runtime_config(text, "described.toml");
+  ASSERT_TRUE(again.ok()) << all(again.errors) << text;
+  RuntimeConfig d = *again.value;
+  EXPECT_EQ(d.source, "described.toml");
+  d.source = c.source;
+  EXPECT_EQ(describe(d), text);
+  // A few fields directly, so a describe() that drops a value cannot hide it.
+  EXPECT_EQ(d.platform.geometry.base_joints[3], c.platform.geometry.base_joints[3]);
+  EXPECT_EQ(d.platform.neutral.as_vec(), c.platform.neutral.as_vec());
+  EXPECT_EQ(d.limits.jerk, c.limits.jerk);
+  EXPECT_EQ(d.sim.friction.coulomb, c.sim.friction.coulomb);
+  EXPECT_EQ(d.controller.gains.as.p0, c.controller.gains.as.p0);
+  EXPECT_EQ(d.controller.gains.proposed.coupling, c.controller.gains.proposed.coupling);
+  EXPECT_EQ(d.log.path, c.log.path);
+  EXPECT_EQ(d.watchdog.device, c.watchdog.device);
+}
+
+TEST(RuntimeConfig, DescribeReadsBackToTheSameConfig) {
+  const auto shipped = load_runtime_config(STEWARTD_CONFIG);
+  ASSERT_TRUE(shipped.ok()) << all(shipped.errors);
+  expect_round_trip(*shipped.value);
+
+  // Every table away from its default, with values that do not print short.
+  std::string text = shipped_text();
+  replace_line(text, "type =", "type = \"can\"");
+  replace_line_after(text, "[loop]", "rate_hz =", "rate_hz = 2500");
+  replace_line(text, "enable =", "enable = true");
+  replace_line(text, "required =", "required = true");
+  replace_line(text, "cpu =", "cpu = 3");
+  replace_line(text, "force =", "force = 12345.678");
+  replace_line(text, "jerk =", "jerk = [100, 200, 300, 0.1, 0.2, 0.30000000000000004]");
+  replace_line(text, "device =", "device = \"/dev/watch\\\"dog\\\\1\"");
+  replace_line(text, "reference_park_after =", "reference_park_after = 3.3333333333333335");
+  replace_line(text, "name = \"proposed\"", "name = \"as\"");
+  replace_line(text, "path =", "path = \"/var/log/stewart d.csv\"");
+  replace_line(text, "every =", "every = 7");
+  append(text,
+         "[controller.as]\nP0 = [1000, 50, 60]\nk0 = 2e4\n[controller.proposed]\ncoupling = \"constant\"\n"
+         "force_limit = 1e12\n[controller.pid]\npreload_force = 4000.125\n"
+         "[sim]\nrate_hz = 20000\n[sim.friction]\ncoulomb = [1, 2, 3, 4, 5, 6]\n[sim.sensor]\nseed = 123456789\n");
+  const auto custom = parse(text);
+  ASSERT_TRUE(custom.ok()) << all(custom.errors);
+  EXPECT_EQ(custom.value->watchdog.device, "/dev/watch\"dog\\1");
+  expect_round_trip(*custom.value);
+}
+
+TEST(RuntimeConfig, CheckConfigMainPrintsTheConfigOrEveryError) {
+  std::FILE* out = std::tmpfile();
+  std::FILE* err = std::tmpfile();
+  ASSERT_NE(out, nullptr);
+  ASSERT_NE(err, nullptr);
+  EXPECT_EQ(check_config_main(STEWARTD_CONFIG, out, err), 0);
+  const std::string printed = read_stream(out);
+  EXPECT_TRUE(read_stream(err).empty());
+  const auto shipped = load_runtime_config(STEWARTD_CONFIG);
+  ASSERT_TRUE(shipped.ok());
+  EXPECT_EQ(printed, describe(*shipped.value));
+  std::fclose(out);
+  std::fclose(err);
+
+  std::string text = shipped_text();
+  const int priority = replace_line(text, "priority =", "priority = 0");
+  const int every = replace_line(text, "every =", "every = 0");
+  const std::string bad = temp_path("bad_stewartd.toml");
+  write_file(bad, text);
+  out = std::tmpfile();
+  err = std::tmpfile();
+  EXPECT_EQ(check_config_main(bad, out, err), 2);
+  EXPECT_TRUE(read_stream(out).empty());
+  const std::string errors = read_stream(err);
+  EXPECT_NE(errors.find(bad + ":" + std::to_string(priority) + ": realtime.priority: "), std::string::npos) << errors;
+  EXPECT_NE(errors.find(bad + ":" + std::to_string(every) + ": log.every: "), std::string::npos) << errors;
+  std::fclose(out);
+  std::fclose(err);
+
+  out = std::tmpfile();
+  err = std::tmpfile();
+  EXPECT_EQ(check_config_main(temp_path("does_not_exist.toml"), out, err), 2);
+  EXPECT_NE(read_stream(err).find("cannot open"), std::string::npos);
+  std::fclose(out);
+  std::fclose(err);
+  std::filesystem::remove(bad);
+}
+
+}  // namespace
+}  // namespace stewart::runtime
