@@ -50,8 +50,8 @@ void SimClock::sleep_until(std::int64_t deadline_ns) noexcept {
   }
 }
 
-SimActuators::SimActuators(Plant& plant) noexcept
-    : plant_(plant), sensor_(plant.config().sensor), rng_(plant.config().sensor.seed) {
+SimActuators::SimActuators(Plant& plant, double control_period) noexcept
+    : plant_(plant), period_(control_period), sensor_(plant.config().sensor), rng_(plant.config().sensor.seed) {
   sensor_.latency_cycles = std::clamp(sensor_.latency_cycles, 0, SensorConfig::kMaxLatency);
   state_.fill(hal::DriveState::kDisabled);
   brake_position_ = plant_.leg_length();
@@ -157,6 +157,7 @@ void SimActuators::read(hal::Feedback& out) noexcept {
   head_ = (head_ + 1) % static_cast<int>(history_.size());
   hal::Feedback& now = history_[static_cast<std::size_t>(head_)];
   const auto stamp = static_cast<std::int64_t>(std::llround(plant_.time() * 1e9));
+  history_time_[static_cast<std::size_t>(head_)] = stamp;
   for (int i = 0; i < kLegs; ++i) {
     const auto k = static_cast<std::size_t>(i);
     hal::LegFeedback& f = now.leg[k];
@@ -181,7 +182,15 @@ void SimActuators::read(hal::Feedback& out) noexcept {
     f.sequence = ++sequence_[k];
   }
   filled_ = std::min(filled_ + 1, static_cast<int>(history_.size()));
-  const int lag = std::min(sensor_.latency_cycles, filled_ - 1);
+  int lag = std::min(sensor_.latency_cycles, filled_ - 1);
+  // Samples older than the latency (the loop stalled between reads) are not
+  // what a drive would send: take the newest one that is old enough.
+  const auto max_age = static_cast<std::int64_t>(std::llround((sensor_.latency_cycles + 0.5) * period_ * 1e9));
+  while (lag > 0) {
+    const int a = (head_ - lag + static_cast<int>(history_.size())) % static_cast<int>(history_.size());
+    if (stamp - history_time_[static_cast<std::size_t>(a)] <= max_age) break;
+    --lag;
+  }
   const int at = (head_ - lag + static_cast<int>(history_.size())) % static_cast<int>(history_.size());
   out = history_[static_cast<std::size_t>(at)];
   // Frozen legs keep their last delivered sample regardless of latency.

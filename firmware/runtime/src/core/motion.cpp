@@ -100,14 +100,12 @@ PoseSample ReferenceLimiter::step(const PoseSample& raw_in) noexcept {
   bool limited = false;
   Vec6 x = x_, v = v_, a = a_;
   for (int k = 0; k < 6; ++k) {
-    double a_des = rdd[k] + 2.0 * omega_ * (rd[k] - v[k]) + omega_ * omega_ * (r[k] - x[k]);
+    // Errors against the state predicted at this sample's time, so that a
+    // reference the filter is already on is followed without lag.
+    const double xp = x[k] + v[k] * dt_ + 0.5 * a[k] * dt_ * dt_;
+    const double vp = v[k] + a[k] * dt_;
+    double a_des = rdd[k] + 2.0 * omega_ * (rd[k] - vp) + omega_ * omega_ * (r[k] - xp);
     const double vmax = lim_.velocity[k], amax = lim_.acceleration[k], jmax = lim_.jerk[k];
-    // Velocity limit: no acceleration that would take |v| beyond vmax.
-    const double a_hi = (vmax - v[k]) / dt_, a_lo = (-vmax - v[k]) / dt_;
-    if (a_des > a_hi || a_des < a_lo) {
-      a_des = std::clamp(a_des, a_lo, a_hi);
-      limited = true;
-    }
     if (std::abs(a_des) > amax) {
       a_des = std::clamp(a_des, -amax, amax);
       limited = true;
@@ -117,9 +115,18 @@ PoseSample ReferenceLimiter::step(const PoseSample& raw_in) noexcept {
       j = std::clamp(j, -jmax, jmax);
       limited = true;
     }
-    const double a_new = a[k] + j * dt_;
-    x[k] += v[k] * dt_ + 0.5 * a[k] * dt_ * dt_ + j * dt_ * dt_ * dt_ / 6.0;
-    v[k] += 0.5 * (a[k] + a_new) * dt_;
+    double a_new = a[k] + j * dt_;
+    double v_new = v[k] + 0.5 * (a[k] + a_new) * dt_;
+    double x_new = x[k] + v[k] * dt_ + 0.5 * a[k] * dt_ * dt_ + j * dt_ * dt_ * dt_ / 6.0;
+    if (std::abs(v_new) > vmax) {
+      // The velocity limit wins over the jerk limit.
+      v_new = std::clamp(v_new, -vmax, vmax);
+      a_new = 0.0;
+      x_new = x[k] + 0.5 * (v[k] + v_new) * dt_;
+      limited = true;
+    }
+    x[k] = x_new;
+    v[k] = v_new;
     a[k] = a_new;
   }
   if (limited) ++events_.rate_limited;

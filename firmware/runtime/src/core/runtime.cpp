@@ -107,7 +107,8 @@ bool Runtime::check_feedback(std::int64_t now_ns) noexcept {
     if (f.state == hal::DriveState::kFault) {
       raise(Fault::kDriveFault, i, f.fault_code, now_ns);
       ok = false;
-    } else if (active && drives_enabled_ && f.state != hal::DriveState::kEnabled && state_ != State::kFaultHold) {
+    } else if (active && drives_enabled_ && !awaiting_enabled_ && f.state != hal::DriveState::kEnabled &&
+               state_ != State::kFaultHold) {
       raise(Fault::kDriveDisabled, i, static_cast<std::uint32_t>(f.state), now_ns);
       ok = false;
     }
@@ -147,6 +148,7 @@ void Runtime::handle_command(OperatorCommand c, std::int64_t now_ns) noexcept {
         return;
       }
       drives_enabled_ = true;
+      awaiting_enabled_ = true;
       {
         LegVec holding;
         for (int i = 0; i < kLegs; ++i) holding[i] = fb_.leg[idx(i)].force;
@@ -169,13 +171,8 @@ void Runtime::handle_command(OperatorCommand c, std::int64_t now_ns) noexcept {
     case OperatorCommand::kReset:
       if (fault_.fault == Fault::kNone) return;
       if (state_ != State::kFaultHold && state_ != State::kParked) return;  // a safe stop finishes first
-      if (!act_.reset_faults().ok || !cause_gone()) return;
-      if (state_ == State::kFaultHold) {
-        act_.disable();
-        drives_enabled_ = false;
-        enter(State::kParked, now_ns);
-      }
-      fault_ = FaultRecord{};
+      if (!act_.reset_faults().ok) return;  // a drive's fault persists: refused
+      reset_until_ns_ = now_ns + kResetWindow;
       return;
     case OperatorCommand::kNone:
       return;
@@ -240,6 +237,19 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
   }
   const OperatorCommand c = pending_.exchange(OperatorCommand::kNone, std::memory_order_acq_rel);
   if (c != OperatorCommand::kNone) handle_command(c, now_ns);
+  if (reset_until_ns_ >= 0) {
+    if (fault_.fault != Fault::kNone && cause_gone()) {
+      if (state_ == State::kFaultHold) {
+        act_.disable();
+        drives_enabled_ = false;
+        enter(State::kParked, now_ns);
+      }
+      fault_ = FaultRecord{};
+      reset_until_ns_ = -1;
+    } else if (now_ns > reset_until_ns_) {
+      reset_until_ns_ = -1;  // the cause did not go: the fault stays latched
+    }
+  }
 
   const double t = static_cast<double>(now_ns - state_since_ns_) * 1e-9;
   bool drive = false;
@@ -250,6 +260,21 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
     case State::kFaultHold:
       break;
     case State::kEngaging:
+      if (awaiting_enabled_) {
+        bool all = true;
+        for (const auto& f : fb_.leg) all = all && f.state == hal::DriveState::kEnabled;
+        if (all) {
+          awaiting_enabled_ = false;
+          state_since_ns_ = now_ns;  // the rise starts now
+        } else if (t > kEnableTimeout) {
+          awaiting_enabled_ = false;
+          int leg = 0;
+          for (int i = 0; i < kLegs; ++i)
+            if (fb_.leg[idx(i)].state != hal::DriveState::kEnabled) leg = i;
+          raise(Fault::kDriveDisabled, leg, static_cast<std::uint32_t>(fb_.leg[idx(leg)].state), now_ns);
+        }
+        break;  // brakes still hold until every drive is enabled
+      }
       ref = limiter_.step(move_.sample(t));
       drive = true;
       if (t >= move_.duration()) {

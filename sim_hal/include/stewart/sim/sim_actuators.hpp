@@ -33,7 +33,9 @@ class SimClock final : public hal::Clock {
 
 class SimActuators final : public hal::Actuators {
  public:
-  explicit SimActuators(Plant& plant) noexcept;
+  // control_period: the loop's period; feedback latency is latency_cycles of
+  // it (after a stalled loop the drives still deliver their latest sample).
+  explicit SimActuators(Plant& plant, double control_period = 1e-3) noexcept;
 
   hal::Result enable() override;
   void disable() noexcept override;
@@ -62,6 +64,7 @@ class SimActuators final : public hal::Actuators {
   void engage_brakes() noexcept;
 
   Plant& plant_;
+  double period_;
   SensorConfig sensor_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
@@ -74,6 +77,7 @@ class SimActuators final : public hal::Actuators {
   std::array<std::uint32_t, kLegs> sequence_{};
   // Latency line: ring of past samples, newest at head_.
   std::array<hal::Feedback, SensorConfig::kMaxLatency + 1> history_{};
+  std::array<std::int64_t, SensorConfig::kMaxLatency + 1> history_time_{};
   int head_ = 0;
   int filled_ = 0;
   hal::Feedback last_out_{};

@@ -127,6 +127,14 @@ class Runtime {
   bool scripted_ = false;
   bool script_done_ = false;
   bool drives_enabled_ = false;
+  // After enable(), the drives' statuswords take a few cycles to say
+  // "operation enabled" (longer over CAN); ENGAGING waits for all six.
+  bool awaiting_enabled_ = false;
+  // A reset was asked for and the drives' faults were reset: the fault is
+  // cleared once the feedback shows the cause gone, within kResetWindow.
+  std::int64_t reset_until_ns_ = -1;
+  static constexpr std::int64_t kResetWindow = 200'000'000;  // [ns]
+  static constexpr double kEnableTimeout = 0.5;  // [s]
 
   // Per-cycle data.
   hal::Feedback fb_{};

@@ -1,0 +1,258 @@
+// The runtime on the simulated plant: the scripted run, and each watchdog
+// tripping on its own fault and ending where it should.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "fixture.hpp"
+
+namespace stewart::runtime::test {
+namespace {
+
+const trajectory::PaperTrajectory kPaper;
+
+bool visited_in_order(const std::vector<State>& seen, std::initializer_list<State> want) {
+  auto it = seen.begin();
+  for (State s : want) {
+    it = std::find(it, seen.end(), s);
+    if (it == seen.end()) return false;
+  }
+  return true;
+}
+
+TEST(Runtime, ScriptedRunEngagesTracksThePaperTrajectoryAndParks) {
+  TrajectorySource src(kPaper);
+  SimRig rig(sim_config(), &src);
+  ASSERT_TRUE(rig.runtime->error().empty()) << rig.runtime->error();
+  rig.runtime->set_scripted(true);
+  const LoopStats& st = rig.run(60000);
+  EXPECT_TRUE(rig.runtime->script_done());
+  EXPECT_EQ(rig.runtime->state(), State::kParked);
+  EXPECT_EQ(rig.runtime->fault().fault, Fault::kNone) << to_string(rig.runtime->fault().fault);
+  EXPECT_TRUE(visited_in_order(rig.recorder.states, {State::kEngaging, State::kEngaged, State::kParking, State::kParked}));
+  EXPECT_EQ(st.overruns, 0u);
+  // Tracking: the limited reference rounds the paper's corners, and the law follows it closely.
+  EXPECT_LT(rig.runtime->max_abs_dq_engaged(), 3e-3);
+  // Parked where it should be, on the brakes.
+  EXPECT_LT((rig.plant.pose().position - rig.config.platform.park.position).norm(), 5e-3);
+  EXPECT_EQ(rig.plant.total_end_stop_hits(), 0u);
+}
+
+// Runs the scripted paper run and injects a fault `at` seconds into ENGAGED.
+struct FaultRun {
+  std::unique_ptr<SimRig> rig;
+  std::unique_ptr<TrajectorySource> src;
+  LegVec lengths_at_fault = LegVec::Zero();
+  double t_fault = -1.0;
+};
+
+FaultRun run_with_fault(std::function<void(SimRig&)> inject, double at = 3.0, std::uint64_t cycles = 20000,
+                        RuntimeConfig cfg = sim_config()) {
+  FaultRun fr;
+  fr.src = std::make_unique<TrajectorySource>(kPaper);
+  fr.rig = std::make_unique<SimRig>(cfg, fr.src.get());
+  fr.rig->runtime->set_scripted(true);
+  SimRig& rig = *fr.rig;
+  double engaged_at = -1.0;
+  bool done = false;
+  rig.recorder.hook = [&](const Runtime&, const LogRecord& rec) {
+    if (rec.state == State::kEngaged && engaged_at < 0) engaged_at = rec.t;
+    if (!done && engaged_at >= 0 && rec.t >= engaged_at + at) {
+      done = true;
+      fr.t_fault = rec.t;
+      fr.lengths_at_fault = rig.plant.leg_length();
+      inject(rig);
+    }
+  };
+  rig.run(cycles);
+  rig.recorder.hook = nullptr;
+  return fr;
+}
+
+TEST(Watchdog, DriveFaultOnOneLegHoldsThePlatform) {
+  FaultRun fr = run_with_fault([](SimRig& r) { r.drives->inject_drive_fault(2, 0x2310); });
+  const Runtime& rt = *fr.rig->runtime;
+  EXPECT_EQ(rt.fault().fault, Fault::kDriveFault);
+  EXPECT_EQ(rt.fault().leg, 2);
+  EXPECT_EQ(rt.fault().code, 0x2310u);
+  EXPECT_EQ(rt.state(), State::kFaultHold);
+  // The drives hold on their own: the platform has not dropped.
+  EXPECT_LT((fr.rig->plant.leg_length() - fr.lengths_at_fault).cwiseAbs().maxCoeff(), 0.05);
+  EXPECT_EQ(fr.rig->plant.total_end_stop_hits(), 0u);
+}
+
+TEST(Watchdog, StaleFeedbackIsAFault) {
+  FaultRun fr = run_with_fault([](SimRig& r) { r.drives->freeze_feedback(4, true); });
+  EXPECT_EQ(fr.rig->runtime->fault().fault, Fault::kFeedbackStale);
+  EXPECT_EQ(fr.rig->runtime->fault().leg, 4);
+  EXPECT_EQ(fr.rig->runtime->state(), State::kFaultHold);
+}
+
+TEST(Watchdog, NonFiniteFeedbackIsAFault) {
+  FaultRun fr = run_with_fault([](SimRig& r) { r.drives->report_nan(0, true); });
+  EXPECT_EQ(fr.rig->runtime->fault().fault, Fault::kFeedbackNonFinite);
+  EXPECT_EQ(fr.rig->runtime->state(), State::kFaultHold);
+}
+
+TEST(Watchdog, PositionGlitchIsAFault) {
+  FaultRun fr = run_with_fault([](SimRig& r) { r.drives->glitch_position(5, 0.02); });
+  EXPECT_EQ(fr.rig->runtime->fault().fault, Fault::kFeedbackJump);
+  EXPECT_EQ(fr.rig->runtime->fault().leg, 5);
+}
+
+TEST(SafeStop, OperatorStopFromFullSpeedTrackingStopsSynchronouslyAndParks) {
+  // 1.5 s into the trajectory X moves at 0.2 m/s and alpha turns.
+  FaultRun fr = run_with_fault([](SimRig& r) { r.runtime->post(OperatorCommand::kStop); }, 1.5, 30000);
+  const Runtime& rt = *fr.rig->runtime;
+  EXPECT_EQ(rt.fault().fault, Fault::kOperatorStop);
+  EXPECT_EQ(rt.state(), State::kParked);
+  EXPECT_TRUE(visited_in_order(fr.rig->recorder.states, {State::kEngaged, State::kSafeStop, State::kParked}));
+  EXPECT_LT((fr.rig->plant.pose().position - fr.rig->config.platform.park.position).norm(), 5e-3);
+  const double worst = rt.worst_stop_sync_error();
+  std::printf("worst synchronisation error during the safe stop: %.3f mm\n", worst * 1e3);
+  EXPECT_LT(worst, 2e-3);
+  EXPECT_GT(worst, 0.0);
+}
+
+// A clock that stalls once, as if the machine had hung: the plant (and the
+// drives, with their last command) go on for `ns` without the loop.
+class StallingClock final : public hal::Clock {
+ public:
+  explicit StallingClock(hal::Clock& inner) : inner_(inner) {}
+  std::int64_t now_ns() noexcept override {
+    if (pending_ > 0) {
+      inner_.sleep_until(inner_.now_ns() + pending_);
+      pending_ = 0;
+    }
+    return inner_.now_ns();
+  }
+  void sleep_until(std::int64_t d) noexcept override { inner_.sleep_until(d); }
+  void stall(std::int64_t ns) { pending_ = ns; }
+
+ private:
+  hal::Clock& inner_;
+  std::int64_t pending_ = 0;
+};
+
+TEST(Watchdog, OneLongOverrunTripsTheLoopWatchdogAndTheRuntimeStopsSafely) {
+  TrajectorySource src(kPaper);
+  SimRig rig(sim_config(), &src);
+  rig.runtime->set_scripted(true);
+  StallingClock clock(*rig.clock);
+  Loop loop(*rig.runtime, clock, rig.config, &rig.recorder);
+  bool stalled = false;
+  rig.recorder.hook = [&](const Runtime&, const LogRecord& rec) {
+    if (!stalled && rec.state == State::kEngaged && rec.t > 8.0) {
+      stalled = true;
+      clock.stall(20'000'000);  // 20 ms: 20 periods, more than overrun_max_periods
+    }
+  };
+  std::atomic<bool> stop{false};
+  const LoopStats& st = loop.run(stop, 40000);
+  rig.recorder.hook = nullptr;
+  EXPECT_GE(st.overruns, 1u);
+  EXPECT_GE(st.worst_overrun_ns, 19'000'000);
+  EXPECT_EQ(rig.runtime->fault().fault, Fault::kLoopOverrun);
+  EXPECT_EQ(rig.runtime->state(), State::kParked);
+  EXPECT_TRUE(visited_in_order(rig.recorder.states, {State::kEngaged, State::kSafeStop, State::kParked}));
+}
+
+// A setpoint stream that stops after `until` seconds.
+class DyingStream final : public ReferenceSource {
+ public:
+  explicit DyingStream(double until) : until_(until) {}
+  bool sample(double t, PoseSample& out) noexcept override {
+    if (t > until_) return false;
+    out = PoseSample{Pose{Vec3(0.05 * std::sin(t), 0.0, 2.0), Vec3::Zero()}, Vec6::Zero(), Vec6::Zero()};
+    out.rate[0] = 0.05 * std::cos(t);
+    return true;
+  }
+  bool finished(double) const noexcept override { return false; }
+
+ private:
+  double until_;
+};
+
+TEST(Watchdog, LostReferenceStreamHoldsThenParks) {
+  DyingStream stream(2.0);
+  RuntimeConfig cfg = sim_config();
+  SimRig rig(cfg, &stream);
+  rig.runtime->post(OperatorCommand::kEngage);
+  double held_pose_x = 0.0;
+  bool checked_hold = false;
+  double engaged_at = -1.0;
+  rig.recorder.hook = [&](const Runtime&, const LogRecord& rec) {
+    if (rec.state == State::kEngaged && engaged_at < 0) engaged_at = rec.t;
+    // Between the stream's end and the park timeout the reference holds still.
+    if (engaged_at >= 0 && rec.state == State::kEngaged && rec.t > engaged_at + 2.5 && !checked_hold) {
+      held_pose_x = rec.pose_ref[0];
+      checked_hold = true;
+    }
+    if (checked_hold && rec.state == State::kEngaged) {
+      EXPECT_NEAR(rec.pose_ref[0], held_pose_x, 1e-6);
+    }
+  };
+  rig.run(12000);
+  rig.recorder.hook = nullptr;
+  EXPECT_TRUE(checked_hold);
+  EXPECT_TRUE(visited_in_order(rig.recorder.states, {State::kEngaged, State::kParking, State::kParked}));
+  EXPECT_EQ(rig.runtime->state(), State::kParked);
+}
+
+TEST(Reset, ClearsALatchedFaultOnlyWhenItsCauseIsGone) {
+  FaultRun fr = run_with_fault([](SimRig& r) { r.drives->inject_drive_fault(1, 0x5530, /*persistent=*/true); }, 2.0, 12000);
+  SimRig& rig = *fr.rig;
+  ASSERT_EQ(rig.runtime->state(), State::kFaultHold);
+  rig.runtime->post(OperatorCommand::kReset);
+  rig.run(rig.loop->stats().cycles + 10);
+  EXPECT_EQ(rig.runtime->fault().fault, Fault::kDriveFault) << "reset must not clear a fault whose cause persists";
+  EXPECT_EQ(rig.runtime->state(), State::kFaultHold);
+  // The drive recovers (fault no longer persistent): now reset works.
+  rig.drives->inject_drive_fault(1, 0x5530, /*persistent=*/false);
+  rig.runtime->post(OperatorCommand::kReset);
+  rig.run(rig.loop->stats().cycles + 10);
+  EXPECT_EQ(rig.runtime->fault().fault, Fault::kNone);
+  rig.run(rig.loop->stats().cycles + 10);
+  EXPECT_EQ(rig.runtime->state(), State::kParked);
+  // And the platform can be engaged again.
+  rig.runtime->post(OperatorCommand::kEngage);
+  rig.run(rig.loop->stats().cycles + 100);
+  EXPECT_EQ(rig.runtime->state(), State::kEngaging);
+}
+
+TEST(Runtime, EngageIsRefusedWhileAFaultIsLatched) {
+  TrajectorySource src(kPaper);
+  SimRig rig(sim_config(), &src);
+  rig.drives->inject_drive_fault(0, 0x1000);
+  rig.runtime->post(OperatorCommand::kEngage);
+  rig.run(200);
+  EXPECT_EQ(rig.runtime->fault().fault, Fault::kDriveFault);
+  EXPECT_EQ(rig.runtime->state(), State::kParked);
+  EXPECT_EQ(rig.plant.force_command().cwiseAbs().maxCoeff() > 0.0, true);  // brakes hold, nothing drives
+}
+
+TEST(Runtime, StopRequestParksFirstThenTheLoopEnds) {
+  TrajectorySource src(kPaper);
+  SimRig rig(sim_config(), &src);
+  rig.runtime->set_scripted(true);
+  rig.recorder.hook = [&](const Runtime&, const LogRecord& rec) {
+    if (rec.state == State::kEngaged && rec.t > 6.0) rig.stop.store(true);
+  };
+  const LoopStats& st = rig.run(60000);
+  rig.recorder.hook = nullptr;
+  EXPECT_LT(st.cycles, 60000u);
+  EXPECT_EQ(rig.runtime->state(), State::kParked);
+  EXPECT_EQ(rig.runtime->fault().fault, Fault::kNone);
+  EXPECT_TRUE(visited_in_order(rig.recorder.states, {State::kEngaged, State::kParking, State::kParked}));
+}
+
+TEST(Runtime, BadControllerIsAConfigureError) {
+  RuntimeConfig cfg = sim_config();
+  cfg.controller.name = "no-such-law";
+  TrajectorySource src(kPaper);
+  SimRig rig(cfg, &src);
+  EXPECT_FALSE(rig.runtime->error().empty());
+}
+
+}  // namespace
+}  // namespace stewart::runtime::test
