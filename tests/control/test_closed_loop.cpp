@@ -26,9 +26,13 @@ struct RunResult {
 
 using RefFn = std::function<LegReference(double)>;
 
-RunResult run(Controller& ctl, const LegVec& load, const RefFn& ref_at, double duration, double window_start) {
+// force_limit: what the drive can deliver (the plant clips there); start_at_rest:
+// start at the reference position with zero velocity whatever the reference's.
+RunResult run(Controller& ctl, const LegVec& load, const RefFn& ref_at, double duration, double window_start,
+              double force_limit = 1e12, bool start_at_rest = false, double mass = kMass) {
   const LegReference r0 = ref_at(0.0);
   LegVec q = r0.q, qd = r0.qd;
+  if (start_at_rest) qd.setZero();
   LegVec applied = load;  // one-cycle delay; before t = 0 something held the load
   RunResult out;
   for (double t = 0.0; t < duration; t += kDt) {
@@ -43,11 +47,11 @@ RunResult run(Controller& ctl, const LegVec& load, const RefFn& ref_at, double d
     }
     constexpr int kSub = 10;
     for (int k = 0; k < kSub; ++k) {
-      const LegVec acc = (applied - load) / kMass;
+      const LegVec acc = (applied - load) / mass;
       qd += acc * (kDt / kSub);
       q += qd * (kDt / kSub);
     }
-    applied = c.force;
+    applied = c.force.cwiseMax(-force_limit).cwiseMin(force_limit);
     out.final_error = ref.q - q;
   }
   return out;
@@ -107,6 +111,64 @@ TEST(ClosedLoop, DefaultGainsTrackSinesWithUnequalLoads) {
   const RunResult r = run(ctl, load, sines, 15.0, 5.0);
   EXPECT_LT(r.max_error, 1e-3);
   EXPECT_LT(r.max_sync, 5e-4);
+}
+
+// Legs at rest while the reference already moves at up to 1.5 m/s, each leg
+// in another phase, with the drive's force limit and a heavy leg (1000 kg,
+// so that the limit leaves ~15 m/s^2 against the reference's 4.5): the first
+// second saturates every leg and the sync errors are large. The coupling integral ∫δ then
+// wound up: it kept integrating while the legs could not follow, and once its
+// bound clamped it, Σ∫δ was no longer zero, a mode nothing brings back (δ
+// sums to zero), so every e_i kept a common offset μ Σ∫δ / 6 that the law held
+// as a position error, saturated on, and never recovered from (the default
+// gains then banged between ±force_limit with errors of 0.1 - 1 m).
+LegReference fast_sines(double t) {
+  LegReference r;
+  for (int i = 0; i < 6; ++i) {
+    const double w = 3.0, a = 0.5;
+    r.q[i] = 3.5 + a * std::sin(w * t + i);
+    r.qd[i] = a * w * std::cos(w * t + i);
+    r.qdd[i] = -a * w * w * std::sin(w * t + i);
+  }
+  return r;
+}
+
+TEST(ClosedLoop, DefaultGainsRecoverFromASaturatedStart) {
+  const ProposedGains g = proposed_default_gains();
+  ProposedController ctl(g);
+  LegVec load;
+  load << 1500, 2500, 3000, 3500, 2000, 4000;
+  const RunResult r = run(ctl, load, fast_sines, 10.0, 3.0, g.force_limit, /*start_at_rest=*/true, 1000.0);
+  EXPECT_LT(r.max_error, 1e-3);
+  EXPECT_LT(r.max_sync, 1e-3);
+  // The ring sum of the coupling integral stays zero through the saturation.
+  EXPECT_NEAR(ctl.view().coupling_integral.sum(), 0.0, 1e-12);
+}
+
+TEST(ClosedLoop, CouplingIntegralDoesNotWindUpAtTheForceLimit) {
+  // Every leg held 10 cm away from its reference by a load the drive cannot
+  // overcome, in a different direction for each leg so that ε is large: the
+  // law saturates throughout. The coupling integral must not move in the
+  // direction that pushes a saturated leg further into its limit.
+  ProposedGains g = proposed_default_gains();
+  g.force_limit = 1000.0;
+  ProposedController ctl(g);
+  LegReference ref;
+  ref.q.setConstant(3.5);
+  LegMeasurement m;
+  m.q << 3.4, 3.6, 3.45, 3.55, 3.4, 3.6;
+  ControlOutput out;
+  for (int k = 0; k < 2000; ++k) out = ctl.step(m, ref, 0.001);
+  ASSERT_EQ(out.status, ControlStatus::kSaturated);
+  const ControllerView& v = ctl.view();
+  for (int i = 0; i < 6; ++i) {
+    // Saturated toward the sign of Δq; the integral's contribution Λμ∫δ to s
+    // must not have that sign.
+    const double dq = ref.q[i] - m.q[i];
+    EXPECT_EQ(std::abs(out.force[i]), g.force_limit) << "leg " << i;
+    EXPECT_LE(v.coupling_integral[i] * dq, 0.0) << "leg " << i;
+  }
+  EXPECT_NEAR(v.coupling_integral.sum(), 0.0, 1e-12);
 }
 
 TEST(ClosedLoop, PaperGainsTrackSines) {

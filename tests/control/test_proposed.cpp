@@ -216,7 +216,8 @@ TEST(Proposed, AdaptiveGainsStayInsideBoundsUnderNoise) {
       ASSERT_GE(v.dg_hat[i], 0.0);
       ASSERT_LE(v.dg_hat[i], g.dg_max);
       ASSERT_LE(std::abs(v.bias_hat[i]), g.bias_max);
-      ASSERT_LE(std::abs(v.coupling_integral[i]), g.coupling_integral_max);
+      ASSERT_LE(std::abs(v.sync_integral[i]), g.coupling_integral_max);
+      ASSERT_LE(std::abs(v.coupling_integral[i]), 2.0 * g.coupling_integral_max);
       hit_kr_bound = hit_kr_bound || v.kr_hat[i] == g.kr_max;
     }
     ASSERT_TRUE(ctl.view().sliding.allFinite());

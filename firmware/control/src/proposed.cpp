@@ -140,7 +140,7 @@ void ProposedController::reset() noexcept {
   dc_hat_.setConstant(gains_.dc0);
   dg_hat_.setConstant(gains_.dg0);
   bias_hat_.setConstant(gains_.kg);
-  coupling_integral_.setZero();
+  sync_integral_.setZero();
   view_ = ControllerView{};
   view_.kr_hat = kr_hat_;
   view_.dm_hat = dm_hat_;
@@ -188,7 +188,8 @@ ControlStatus ProposedController::compute(const LegMeasurement& m, const LegRefe
   const LegVec delta = eps - prev(eps);        // ε_i - ε_{i-1}
   const LegVec delta_dot = eps_dot - prev(eps_dot);
 
-  const LegVec e = x + g.mu * coupling_integral_;  // (10)
+  const LegVec coupling_integral = sync_integral_ - prev(sync_integral_);  // ∫δ
+  const LegVec e = x + g.mu * coupling_integral;  // (10)
   const LegVec e_dot = x_dot + g.mu * delta;       // (11)
   const LegVec u = c.cwiseProduct(ref.qd) + c_dot.cwiseProduct(dq) + g.mu * delta + g.lambda * e;  // (12)
   const LegVec r = u - c.cwiseProduct(m.qd);       // (13)
@@ -204,6 +205,7 @@ ControlStatus ProposedController::compute(const LegMeasurement& m, const LegRefe
   LegVec ff, fb, tau;
   bool saturated_any = false;
   std::array<bool, kLegs> wound{};  // saturated and s pushing further into it
+  std::array<double, kLegs> sat_sign{};  // +1 / -1 at the upper / lower force limit, else 0
   for (int i = 0; i < kLegs; ++i) {
     const double kn = dm_hat_[i] * std::abs(w[i]) + dc_hat_[i] * std::abs(v[i]) + dg_hat_[i];
     ff[i] = g.km * w[i] + g.kc * v[i] + bias_hat_[i];
@@ -213,6 +215,7 @@ ControlStatus ProposedController::compute(const LegMeasurement& m, const LegRefe
     if (tau[i] != raw) {
       saturated_any = true;
       wound[static_cast<std::size_t>(i)] = (raw > 0.0) == (s[i] > 0.0);
+      sat_sign[static_cast<std::size_t>(i)] = raw > 0.0 ? 1.0 : -1.0;
     }
   }
 
@@ -234,12 +237,28 @@ ControlStatus ProposedController::compute(const LegMeasurement& m, const LegRefe
     dg_new[i] = std::clamp(dg_new[i], 0.0, g.dg_max);
     bias_new[i] = std::clamp(bias_new[i], -g.bias_max, g.bias_max);
   }
-  const LegVec integral_new = (coupling_integral_ + dt * delta)
-                                  .cwiseMax(-g.coupling_integral_max)
-                                  .cwiseMin(g.coupling_integral_max);
+  // The coupling integral ∫δ_i = ∫ε_i - ∫ε_{i-1} is kept as J_i = ∫ε_i, one
+  // per leg, and formed from the neighbour's J. Integrated directly, ∫δ sums
+  // to zero around the ring only as long as nothing clamps or freezes it; its
+  // sum is a mode no error can move (δ sums to zero), so one clamp under
+  // saturation left a permanent common offset μ·Σ∫δ/6 in every e_i, which
+  // the law then "corrected" by holding every leg that far off its reference
+  // (0.05 m s · μ = 0.5 m at the old bound: end stops). Built from J, the sum
+  // is zero by construction whatever the bound does to J. J_i is also frozen
+  // (conditional integration) while it would push leg i or leg i+1 further
+  // into its force limit: it enters s_i with +Λμ and s_{i+1} with -Λμ.
+  LegVec sync_integral_new = sync_integral_;
+  for (int i = 0; i < kLegs; ++i) {
+    const double push = eps[i];
+    const std::size_t a = static_cast<std::size_t>(i);
+    const std::size_t b = static_cast<std::size_t>((i + 1) % kLegs);
+    if (sat_sign[a] * push > 0.0 || sat_sign[b] * push < 0.0) continue;
+    sync_integral_new[i] = std::clamp(sync_integral_[i] + dt * push, -g.coupling_integral_max,
+                                      g.coupling_integral_max);
+  }
 
   if (!tau.allFinite() || !kr_new.allFinite() || !dm_new.allFinite() || !dc_new.allFinite() ||
-      !dg_new.allFinite() || !bias_new.allFinite() || !integral_new.allFinite() || !s.allFinite() ||
+      !dg_new.allFinite() || !bias_new.allFinite() || !sync_integral_new.allFinite() || !s.allFinite() ||
       !w.allFinite()) {
     return ControlStatus::kFaultNonFiniteOutput;
   }
@@ -250,7 +269,8 @@ ControlStatus ProposedController::compute(const LegMeasurement& m, const LegRefe
   view_.position_error = dq;
   view_.coupling_coeff = c;
   view_.sync_error = eps;
-  view_.coupling_integral = coupling_integral_;
+  view_.coupling_integral = coupling_integral;
+  view_.sync_integral = sync_integral_;
   view_.cross_coupling_error = e;
   view_.command = u;
   view_.generalized_error = r;
@@ -272,7 +292,7 @@ ControlStatus ProposedController::compute(const LegMeasurement& m, const LegRefe
   dc_hat_ = dc_new;
   dg_hat_ = dg_new;
   bias_hat_ = bias_new;
-  coupling_integral_ = integral_new;
+  sync_integral_ = sync_integral_new;
   return saturated_any ? ControlStatus::kSaturated : ControlStatus::kOk;
 }
 

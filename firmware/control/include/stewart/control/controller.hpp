@@ -88,6 +88,7 @@ struct ControllerView {
   LegVec coupling_coeff = LegVec::Zero();    // c_i [-]
   LegVec sync_error = LegVec::Zero();        // ε_i = c_i Δq_i - c_{i+1} Δq_{i+1} [m]
   LegVec coupling_integral = LegVec::Zero(); // ∫(ε_i - ε_{i-1}) dt [m s]
+  LegVec sync_integral = LegVec::Zero();     // proposed: ∫ε_i dt [m s] (the coupling integral is its ring difference)
   LegVec cross_coupling_error = LegVec::Zero();  // e_i [m]
   LegVec command = LegVec::Zero();           // u_i [m/s]
   LegVec generalized_error = LegVec::Zero(); // r_i = u_i - c_i q̇_i [m/s]

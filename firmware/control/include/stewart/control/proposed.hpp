@@ -85,7 +85,7 @@ struct ProposedGains {
   double leakage = 0.0;       // leakage σ: pulls K̂r, D̂M, D̂C, D̂G back to their initial values [1/s]
   double dead_zone = 0.0;     // dead_zone: no adaptation while |s| < dead_zone [m/s]
   double phi = 0.0;           // phi: boundary layer, sat(s/φ); 0 = sign(s) [m/s]
-  double coupling_integral_max = 1e9;  // coupling_integral_max: |∫δ| bound [m s]
+  double coupling_integral_max = 1e9;  // coupling_integral_max: |∫ε_i| bound [m s] (so |∫δ_i| <= 2x)
   double force_limit = 1e12;  // force_limit: |τ| bound [N]
 };
 
@@ -122,7 +122,7 @@ class ProposedController final : public Controller {
   const char* name_;
   // Per-leg state.
   LegVec kr_hat_, dm_hat_, dc_hat_, dg_hat_, bias_hat_;
-  LegVec coupling_integral_;  // ∫(ε_i - ε_{i-1}) dt
+  LegVec sync_integral_;  // J_i = ∫ε_i dt; the coupling integral ∫δ_i is J_i - J_{i-1}
 };
 
 }  // namespace stewart::control
