@@ -136,6 +136,27 @@ TEST(LogWriter, OpenErrorNamesThePathAndTheReason) {
   EXPECT_EQ(s.records, 0u);
 }
 
+TEST(LogWriter, FullDiskAtOpenIsReported) {
+  LogRing ring(8);
+  LogWriter w(ring);
+  const std::string err = w.open("/dev/full");
+  EXPECT_NE(err.find("/dev/full"), std::string::npos) << err;
+  EXPECT_NE(err.find(std::strerror(ENOSPC)), std::string::npos) << err;
+  EXPECT_FALSE(w.is_open());
+}
+
+TEST(LogWriter, OpenCanBeRetriedAfterAnError) {
+  LogRing ring(8);
+  LogWriter w(ring);
+  EXPECT_NE(w.open("/nonexistent-stewart-dir/log.csv"), "");
+  w.stop();
+  const std::string path = temp_path("retry");
+  EXPECT_EQ(w.open(path), "");
+  ring.try_push(record(0));
+  EXPECT_EQ(w.stop().records, 1u);
+  std::filesystem::remove(path);
+}
+
 TEST(LogWriter, SecondOpenIsRefused) {
   LogRing ring(8);
   LogWriter w(ring);

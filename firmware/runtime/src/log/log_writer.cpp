@@ -177,9 +177,10 @@ void LogWriter::run() {
 }
 
 LogSummary LogWriter::stop() {
-  if (stopped_) return summary_;
+  // Before a successful open() there is nothing to stop (and open() may
+  // still be retried).
+  if (stopped_ || !thread_.joinable()) return summary_;
   stopped_ = true;
-  if (!thread_.joinable()) return summary_;
   stop_.store(true, std::memory_order_release);
   thread_.join();
   summary_.records = written_.load(std::memory_order_relaxed);
