@@ -48,16 +48,21 @@ ProposedGains proposed_paper_gains() noexcept {
 ProposedGains proposed_default_gains() noexcept {
   ProposedGains g;
   g.coupling = CouplingMode::kConstant;
-  g.mu = 10.0;
-  g.lambda = 30.0;
-  // A leg's effective mass on the reference platform is a few hundred kg.
-  g.km = 250.0;
+  // Tuned in closed loop on the realistic plant (stewart-paper, C2 corners):
+  // μ and Λ as high as the one-cycle delay allows with K̂r anywhere in
+  // [Kr0, Kr_max]; the loop starts a saturating limit cycle near K̂r = 1.6e5
+  // with these μ, Λ, so Kr_max keeps a margin below it.
+  g.mu = 35.0;
+  g.lambda = 50.0;
+  // A leg's effective mass on the reference platform is a few hundred kg;
+  // 450 kg also covers part of the neighbours' inertia a leg feels.
+  g.km = 450.0;
   g.kc = 0.0;
   g.kg = 0.0;             // the adaptive bias learns the load (or preload() sets it)
   g.k_eps = 2.0e5;
   g.kr_rate = 2.0e5;
   g.kr0 = 1.0e5;
-  g.kr_max = 5.0e5;
+  g.kr_max = 1.3e5;
   g.dm_rate = 1.0;
   g.dm0 = 0.8;
   g.dm_max = 200.0;
