@@ -1,0 +1,21 @@
+# Tests of the install rules and the Debian package
+# (firmware/stewartd/packaging/install.cmake): install the build tree into
+# scratch roots and look at what arrived; build the .deb and list it.
+# The install rules come with firmware/stewartd; without that folder they are
+# included from here, so the configuration and unit are still checked.
+include(${PROJECT_SOURCE_DIR}/firmware/stewartd/packaging/install.cmake)
+
+find_program(STEWART_SYSTEMD_ANALYZE systemd-analyze)
+set(_args
+  -DBUILD_DIR=${CMAKE_BINARY_DIR}
+  -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+  -DSCRATCH=${CMAKE_CURRENT_BINARY_DIR}/scratch
+  -DHAVE_STEWARTD=$<TARGET_EXISTS:stewartd>
+  -DCPACK=${CMAKE_CPACK_COMMAND}
+  -DDPKG_DEB=${STEWART_DPKG_DEB}
+  -DSYSTEMD_ANALYZE=${STEWART_SYSTEMD_ANALYZE})
+foreach(mode prefix destdir_usr deb)
+  add_test(NAME install.${mode}
+    COMMAND ${CMAKE_COMMAND} -DMODE=${mode} ${_args} -P ${CMAKE_CURRENT_SOURCE_DIR}/install_check.cmake)
+  set_tests_properties(install.${mode} PROPERTIES LABELS integration TIMEOUT 300)
+endforeach()
