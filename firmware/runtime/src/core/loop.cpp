@@ -41,7 +41,7 @@ const LoopStats& Loop::run(std::atomic<bool>& stop, std::uint64_t max_cycles) no
     const State s = rt_.state();
     const bool at_rest = s == State::kParked || s == State::kFaultHold;
     if (park_requested && at_rest) break;
-    if (rt_.script_done() && s == State::kParked) break;
+    if (rt_.script_done() && at_rest) break;
     if (max_cycles != 0 && stats_.cycles >= max_cycles) break;
 
     // Next deadline on the fixed grid; a late cycle skips the deadlines it missed.

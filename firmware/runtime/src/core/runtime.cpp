@@ -74,6 +74,7 @@ void Runtime::raise(Fault f, int leg, std::uint32_t code, std::int64_t now_ns) n
     if (state_ == State::kSafeStop && !controllable(f)) {
       act_.quick_stop();
       enter(State::kFaultHold, now_ns);
+      if (scripted_) script_done_ = true;
     }
     return;
   }
@@ -88,6 +89,7 @@ void Runtime::raise(Fault f, int leg, std::uint32_t code, std::int64_t now_ns) n
   } else if (moving || state_ == State::kSafeStop) {
     act_.quick_stop();
     enter(State::kFaultHold, now_ns);
+    if (scripted_) script_done_ = true;  // nobody is there to reset it: the run ends holding
   }
   // PARKED / BOOT / FAULT_HOLD: drives are off or holding; the latch blocks engage.
 }

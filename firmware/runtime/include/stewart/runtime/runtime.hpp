@@ -90,7 +90,8 @@ class Runtime {
   bool fault_latched() const noexcept { return fault_edge_; }
   const LogRecord& record() const noexcept { return rec_; }
   const RuntimeCounters& counters() const noexcept { return counters_; }
-  // The scripted run is over: the reference finished and the platform parked.
+  // The scripted run is over: the reference finished and the platform
+  // parked, or a fault left it in FAULT_HOLD (nobody is there to reset it).
   bool script_done() const noexcept { return script_done_; }
   // Worst |eps| and |dq| while in SAFE_STOP (the synchronisation during a stop).
   double worst_stop_sync_error() const noexcept { return worst_stop_eps_; }

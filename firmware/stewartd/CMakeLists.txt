@@ -1,0 +1,10 @@
+# stewartd, the firmware program, and its packaging.
+if(STEWART_BUILD_TOOLS)
+  add_executable(stewartd main.cpp)
+  target_link_libraries(stewartd PRIVATE stewart::runtime CLI11::CLI11)
+  target_compile_definitions(stewartd PRIVATE STEWART_SOURCE_CONFIG="${PROJECT_SOURCE_DIR}/firmware/config/stewartd.toml")
+  stewart_warnings(stewartd)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/packaging/install.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/packaging/install.cmake)
+endif()

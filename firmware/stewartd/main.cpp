@@ -1,0 +1,405 @@
+// stewartd: the motion-base firmware. Loads and validates one configuration
+// file completely, builds the backend (simulated plant by default), sets up
+// real time, then runs the fixed-rate loop: park -> engage -> the trajectory
+// -> park. SIGINT/SIGTERM park first and exit 0.
+//
+// Exit codes: 0 clean run; 1 a fault was latched during the run, or the
+// real-time setup the config requires could not be had; 2 bad configuration
+// or usage (nothing was enabled, nothing moved).
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "stewart/runtime/config_loader.hpp"
+#include "stewart/runtime/latency.hpp"
+#include "stewart/runtime/log_ring.hpp"
+#include "stewart/runtime/log_writer.hpp"
+#include "stewart/runtime/loop.hpp"
+#include "stewart/runtime/monotonic.hpp"
+#include "stewart/runtime/process_watchdog.hpp"
+#include "stewart/runtime/realtime.hpp"
+#include "stewart/runtime/runtime.hpp"
+#include "stewart/runtime/status_line.hpp"
+#include "stewart/sim/sim_actuators.hpp"
+#include "stewart/trajectory/csv.hpp"
+#include "stewart/trajectory/paper.hpp"
+#include "stewart/trajectory/sinusoid.hpp"
+
+using namespace stewart;
+using namespace stewart::runtime;
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+// Everything the loop hands to non-real-time threads, once per cycle:
+// the log record into the ring, the status snapshot, the watchdog kicks, and
+// a latched fault for the reporter thread to print.
+// Faults injected into the sim backend at a loop time (--inject), for
+// integration tests and the fault matrix: the firmware sees them exactly as
+// it would see them from hardware.
+struct Injection {
+  enum Kind { kDriveFault, kFreeze, kNan, kGlitch, kStall, kStop } kind;
+  double at = 0.0;  // loop time [s]
+  int leg = 0;      // 0-based
+  bool done = false;
+};
+
+bool parse_injection(const std::string& text, Injection& out, std::string& why) {
+  // KIND@SECONDS[:LEG], LEG 1..6
+  const auto at = text.find('@');
+  if (at == std::string::npos) {
+    why = "expected KIND@SECONDS[:LEG]";
+    return false;
+  }
+  const std::string kind = text.substr(0, at);
+  std::string rest = text.substr(at + 1);
+  int leg = 1;
+  if (const auto colon = rest.find(':'); colon != std::string::npos) {
+    try {
+      leg = std::stoi(rest.substr(colon + 1));
+    } catch (...) {
+      leg = 0;
+    }
+    rest = rest.substr(0, colon);
+    if (leg < 1 || leg > 6) {
+      why = "leg must be 1..6";
+      return false;
+    }
+  }
+  try {
+    out.at = std::stod(rest);
+  } catch (...) {
+    why = "time '" + rest + "' is not a number";
+    return false;
+  }
+  static const std::pair<const char*, Injection::Kind> kinds[] = {
+      {"drive-fault", Injection::kDriveFault}, {"freeze", Injection::kFreeze}, {"nan", Injection::kNan},
+      {"glitch", Injection::kGlitch},         {"stall", Injection::kStall},   {"stop", Injection::kStop}};
+  for (const auto& [name, k] : kinds)
+    if (kind == name) {
+      out.kind = k;
+      out.leg = leg - 1;
+      return true;
+    }
+  why = "unknown kind '" + kind + "' (accepted: drive-fault, freeze, nan, glitch, stall, stop)";
+  return false;
+}
+
+// A clock that can stall once (the machine hangs for a while; the plant goes on).
+class StallableClock final : public hal::Clock {
+ public:
+  explicit StallableClock(hal::Clock& inner) noexcept : inner_(inner) {}
+  std::int64_t now_ns() noexcept override {
+    if (pending_ > 0) {
+      inner_.sleep_until(inner_.now_ns() + pending_);
+      pending_ = 0;
+    }
+    return inner_.now_ns();
+  }
+  void sleep_until(std::int64_t d) noexcept override { inner_.sleep_until(d); }
+  void stall(std::int64_t ns) noexcept { pending_ = ns; }
+
+ private:
+  hal::Clock& inner_;
+  std::int64_t pending_ = 0;
+};
+
+class Observer final : public CycleObserver {
+ public:
+  Observer(LogRing* ring, std::uint32_t every, LoopStatus& status, SystemdNotifier& notifier, WatchdogDevice& wd)
+      : ring_(ring), every_(every == 0 ? 1 : every), status_(status), notifier_(notifier), wd_(wd) {}
+
+  double stop_at = 0.0;  // --duration: ask to park and leave at this loop time
+  std::vector<Injection> injections;  // filled before the loop starts; not resized after
+  sim::SimActuators* drives = nullptr;
+  StallableClock* clock = nullptr;
+  Runtime* runtime = nullptr;
+
+  void on_cycle(const Runtime& rt, const LogRecord& rec) noexcept override {
+    if (stop_at > 0.0 && rec.t >= stop_at) g_stop.store(true);
+    for (Injection& inj : injections) {
+      if (inj.done || rec.t < inj.at) continue;
+      inj.done = true;
+      switch (inj.kind) {
+        case Injection::kDriveFault: drives->inject_drive_fault(inj.leg, 0x2310); break;
+        case Injection::kFreeze: drives->freeze_feedback(inj.leg, true); break;
+        case Injection::kNan: drives->report_nan(inj.leg, true); break;
+        case Injection::kGlitch: drives->glitch_position(inj.leg, 0.02); break;
+        case Injection::kStall: clock->stall(50'000'000); break;
+        case Injection::kStop: runtime->post(OperatorCommand::kStop); break;
+      }
+    }
+    if (ring_ != nullptr && (n_++ % every_ == 0 || rt.counters().faults != faults_seen_)) ring_->try_push(rec);
+    double m = 0.0;
+    for (double d : rec.dq) m = std::max(m, std::abs(d));
+    StatusSnapshot s;
+    s.state = rec.state;
+    s.t = rec.t;
+    s.max_abs_dq = (rec.state == State::kEngaged) ? m : 0.0;
+    s.overruns = rec.overruns;
+    s.fault = static_cast<Fault>(rec.fault);
+    status_.publish(s);
+    // A fault latched in this cycle, or by the loop watchdog after the last one.
+    if (rt.counters().faults != faults_seen_) {
+      faults_seen_ = rt.counters().faults;
+      fault_ = rt.fault();
+      fault_seq_.fetch_add(1, std::memory_order_release);
+    }
+    const std::int64_t now = monotonic_ns();
+    notifier_.kick(now);
+    if (wd_.is_open()) wd_.kick();
+  }
+  // Reporter side (non-real-time): the fault latched since `seen`, if any.
+  bool take_fault(std::uint64_t& seen, FaultRecord& out) const noexcept {
+    const std::uint64_t s = fault_seq_.load(std::memory_order_acquire);
+    if (s == seen) return false;
+    seen = s;
+    out = fault_;
+    return true;
+  }
+
+ private:
+  LogRing* ring_;
+  std::uint32_t every_;
+  std::uint64_t n_ = 0;
+  LoopStatus& status_;
+  SystemdNotifier& notifier_;
+  WatchdogDevice& wd_;
+  FaultRecord fault_{};
+  std::uint64_t faults_seen_ = 0;
+  std::atomic<std::uint64_t> fault_seq_{0};
+};
+
+void print_fault(const FaultRecord& f) {
+  std::fprintf(stderr, "\nstewartd: FAULT %s", to_string(f.fault));
+  if (f.leg >= 0) std::fprintf(stderr, " on leg %d", f.leg + 1);
+  if (f.fault == Fault::kLoopOverrun || f.fault == Fault::kFeedbackStale)
+    std::fprintf(stderr, " (%u us late)", f.code);
+  else if (f.fault == Fault::kFeedbackJump)
+    std::fprintf(stderr, " (a %u um step)", f.code);
+  else if (f.code != 0)
+    std::fprintf(stderr, " (code 0x%04x)", f.code);
+  std::fprintf(stderr, " at t=%.3f s\n", static_cast<double>(f.stamp_ns) * 1e-9);
+}
+
+std::string default_config() {
+  const std::string source = STEWART_SOURCE_CONFIG;
+  if (access(source.c_str(), R_OK) == 0) return source;
+  return "/etc/stewart/stewartd.toml";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"stewartd: Stewart-platform motion-base firmware (fully adaptive synchronised control, Zhao, Li & Gao 2008).\n"
+               "Runs park -> engage -> trajectory -> park on the configured backend (default: the simulated plant).\n"
+               "Exit codes: 0 clean run (also after SIGINT/SIGTERM, which park first), 1 a fault was latched\n"
+               "or required real-time setup failed, 2 bad configuration or usage (nothing was enabled)."};
+  std::string config_path = default_config();
+  std::string check_path;
+  std::string trajectory = "paper";
+  double duration = 0.0;
+  std::string speed = "max";
+  std::string log_path;
+  std::string controller;
+  bool measure = false;
+  double rate = 1000.0;
+  std::uint64_t cycles = 10000;
+  int priority = 0;
+  bool no_status = false;
+  std::vector<std::string> inject;
+  app.add_option("--config", config_path, "Configuration file (TOML; see firmware/config/stewartd.toml)")->capture_default_str();
+  app.add_option("--check-config", check_path, "Validate FILE, print the resolved configuration (exit 0) or every error (exit 2)");
+  app.add_option("--trajectory", trajectory, "Reference: paper (Section 4 of the paper), demo (the MATLAB demo's sinusoid, scaled 0.8), or a CSV file t,X,Y,Z,alpha,beta,gamma")
+      ->capture_default_str();
+  app.add_option("--duration", duration, "Stop (park, exit) after this many seconds of loop time; 0 = when the trajectory is done")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--speed", speed, "Sim backend pace: max (lockstep, as fast as possible) or 1 (wall-clock time)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"max", "1"}));
+  app.add_option("--log", log_path, "CSV log file (overrides [log] path)");
+  app.add_option("--controller", controller, "Control law (overrides [controller] name): proposed, proposed-paper, sun, pid, as");
+  app.add_option("--inject", inject,
+                 "Sim backend only: inject a fault at a loop time, KIND@SECONDS[:LEG] with KIND one of drive-fault, freeze (stale "
+                 "feedback), nan, glitch (a 20 mm position jump), stall (the loop hangs 50 ms), stop (operator stop); repeatable");
+  app.add_flag("--no-status", no_status, "No status line on stderr (it is shown only when stderr is a terminal anyway)");
+  app.add_flag("--measure-latency", measure, "Run the bare loop and print `latency_us min=... avg=... p99=... max=...` (compare with cyclictest)");
+  app.add_option("--rate", rate, "--measure-latency: loop rate [Hz]")->capture_default_str()->check(CLI::Range(1.0, 100000.0));
+  app.add_option("--cycles", cycles, "--measure-latency: number of cycles")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--priority", priority, "--measure-latency: SCHED_FIFO priority (0 = leave the scheduler alone)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 99));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+
+  if (!check_path.empty()) return check_config_main(check_path, stdout, stderr);
+
+  if (measure) {
+    const LatencyStats st = measure_latency(rate, cycles, priority);
+    if (!st.ok) {
+      std::fprintf(stderr, "stewartd: --measure-latency: %s\n", st.error.c_str());
+      return 1;
+    }
+    std::printf("%s\n", format_latency(st).c_str());
+    return 0;
+  }
+
+  // 1. Configuration, completely, before anything else.
+  LoadResult<RuntimeConfig> loaded = load_runtime_config(config_path);
+  if (!loaded.ok()) {
+    for (const std::string& e : loaded.errors) std::fprintf(stderr, "%s\n", e.c_str());
+    std::fprintf(stderr, "stewartd: %zu error(s) in %s; nothing was enabled\n", loaded.errors.size(), config_path.c_str());
+    return 2;
+  }
+  RuntimeConfig cfg = *loaded.value;
+  if (!controller.empty()) {
+    cfg.controller.name = controller;
+    cfg.controller.gains = control::default_gains(controller);
+  }
+  if (!log_path.empty()) cfg.log.path = log_path;
+
+  // 2. The reference.
+  std::unique_ptr<trajectory::Trajectory> traj;
+  if (trajectory == "paper") {
+    traj = std::make_unique<trajectory::PaperTrajectory>();
+  } else if (trajectory == "demo") {
+    trajectory::SinusoidOptions so;
+    so.amplitude_scale = 0.8;  // the demo's full amplitude leaves the soft leg limits (4.68 m > 4.60 m)
+    traj = std::make_unique<trajectory::DemoSinusoid>(so);
+  } else {
+    trajectory::CsvLoadResult csv = trajectory::load_csv_trajectory(trajectory, cfg.platform);
+    if (!csv.ok()) {
+      std::fprintf(stderr, "%s\n", csv.error_text().c_str());
+      return 2;
+    }
+    traj = std::make_unique<trajectory::SplineTrajectory>(std::move(*csv.trajectory));
+  }
+  TrajectorySource source(*traj);
+
+  // 3. The backend.
+  if (cfg.backend != Backend::kSim) {
+    std::fprintf(stderr, "%s: backend.type: \"can\" is not available in this build yet (accepted: \"sim\"); nothing was enabled\n",
+                 config_path.c_str());
+    return 2;
+  }
+  sim::Plant plant(cfg.platform, cfg.sim);
+  plant.reset_at_rest(cfg.platform.park);
+  sim::SimActuators drives(plant, 1.0 / cfg.loop.rate_hz);
+  sim::SimClock sim_clock(plant, speed == "1" ? 1.0 : 0.0);
+  StallableClock clock(sim_clock);
+  std::vector<Injection> injections;
+  for (const std::string& text : inject) {
+    Injection inj{};
+    std::string why;
+    if (!parse_injection(text, inj, why)) {
+      std::fprintf(stderr, "stewartd: --inject %s: %s\n", text.c_str(), why.c_str());
+      return 2;
+    }
+    injections.push_back(inj);
+  }
+
+  Runtime rt(cfg, drives, &source);
+  if (!rt.error().empty()) {
+    std::fprintf(stderr, "%s: controller: %s\n", config_path.c_str(), rt.error().c_str());
+    return 2;
+  }
+  rt.set_scripted(true);
+
+  // 4. Non-real-time threads first (they must not inherit SCHED_FIFO).
+  std::unique_ptr<LogRing> ring;
+  std::unique_ptr<LogWriter> writer;
+  if (!cfg.log.path.empty()) {
+    ring = std::make_unique<LogRing>(cfg.log.ring_capacity);
+    writer = std::make_unique<LogWriter>(*ring);
+    if (const std::string err = writer->open(cfg.log.path); !err.empty()) {
+      std::fprintf(stderr, "stewartd: log: %s; nothing was enabled\n", err.c_str());
+      return 2;
+    }
+  }
+  LoopStatus status;
+  StatusLine status_line(status);
+  if (!no_status) status_line.start();
+
+  WatchdogDevice wd;
+  if (!cfg.watchdog.device.empty()) {
+    if (hal::Result r = wd.open(cfg.watchdog.device, cfg.watchdog.device_timeout); !r.ok) {
+      std::fprintf(stderr, "stewartd: watchdog.device: %s; nothing was enabled\n", r.message.c_str());
+      return 2;
+    }
+  }
+  SystemdNotifier notifier(cfg.watchdog.systemd);
+  Observer observer(ring.get(), cfg.log.every, status, notifier, wd);
+  observer.stop_at = duration;
+  observer.injections = injections;
+  observer.drives = &drives;
+  observer.clock = &clock;
+  observer.runtime = &rt;
+
+  std::atomic<bool> reporter_stop{false};
+  std::thread reporter([&] {
+    std::uint64_t seen = 0;
+    FaultRecord f;
+    while (!reporter_stop.load()) {
+      if (observer.take_fault(seen, f)) print_fault(f);
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (observer.take_fault(seen, f)) print_fault(f);
+  });
+
+  // 5. Real time, then signals, then run.
+  const RealtimeReport rep = apply_realtime(cfg.realtime);
+  for (const std::string& w : rep.warnings) std::fprintf(stderr, "stewartd: warning: %s\n", w.c_str());
+  if (rep.fatal) {
+    std::fprintf(stderr, "stewartd: real-time setup failed and [realtime] required = true: %s\n", rep.error.c_str());
+    reporter_stop = true;
+    reporter.join();
+    return 1;
+  }
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  Loop loop(rt, clock, cfg, &observer);
+  notifier.status("running");
+  notifier.ready();
+  // Runs until the scripted run has parked, or a signal / --duration asked
+  // to park and the platform is at rest.
+  const LoopStats& st = loop.run(g_stop);
+
+  notifier.stopping();
+  status_line.stop();
+  reporter_stop = true;
+  reporter.join();
+  LogSummary log{};
+  if (writer) log = writer->stop();
+  const bool faulted = rt.fault().fault != Fault::kNone || rt.counters().faults > 0;
+  if (wd.is_open()) faulted ? wd.close_fault() : wd.close_clean();
+
+  std::fprintf(stderr, "stewartd: %s after %.3f s (%llu cycles), %llu overruns (worst %.1f us), max|dq| while tracking %.3f mm, %llu faults",
+               to_string(rt.state()), static_cast<double>(st.cycles) / cfg.loop.rate_hz,
+               static_cast<unsigned long long>(st.cycles), static_cast<unsigned long long>(st.overruns),
+               static_cast<double>(st.worst_overrun_ns) * 1e-3, rt.max_abs_dq_engaged() * 1e3,
+               static_cast<unsigned long long>(rt.counters().faults));
+  if (writer)
+    std::fprintf(stderr, "; log %s: %llu records, %llu dropped%s%s", cfg.log.path.c_str(), static_cast<unsigned long long>(log.records),
+                 static_cast<unsigned long long>(log.dropped), log.error.empty() ? "" : ", ERROR ", log.error.c_str());
+  std::fprintf(stderr, "\n");
+  if (writer && !log.error.empty()) return 1;
+  return faulted ? 1 : 0;
+}
