@@ -203,6 +203,7 @@ TEST(Reset, ClearsALatchedFaultOnlyWhenItsCauseIsGone) {
   FaultRun fr = run_with_fault([](SimRig& r) { r.drives->inject_drive_fault(1, 0x5530, /*persistent=*/true); }, 2.0, 12000);
   SimRig& rig = *fr.rig;
   ASSERT_EQ(rig.runtime->state(), State::kFaultHold);
+  rig.runtime->set_scripted(false);  // an operator takes over
   rig.runtime->post(OperatorCommand::kReset);
   rig.run(rig.loop->stats().cycles + 10);
   EXPECT_EQ(rig.runtime->fault().fault, Fault::kDriveFault) << "reset must not clear a fault whose cause persists";

@@ -119,7 +119,12 @@ bool Runtime::check_feedback(std::int64_t now_ns) noexcept {
       raise(Fault::kFeedbackStale, i, static_cast<std::uint32_t>(std::min<std::int64_t>(age / 1000, 0xffffffff)), now_ns);
       ok = false;
     }
-    if (have_last_q_ && std::abs(f.position - last_q_[i]) > cfg_.watchdog.feedback_jump) {
+    // A step larger than a leg can make between two samples (feedback_jump
+    // per control period; scaled when samples are further apart, e.g. after
+    // a stalled loop).
+    const double periods = have_last_q_ ? std::max(1.0, static_cast<double>(f.stamp_ns - last_stamp_[idx(i)]) * 1e-9 / dt_) : 1.0;
+    last_stamp_[idx(i)] = f.stamp_ns;
+    if (have_last_q_ && std::abs(f.position - last_q_[i]) > cfg_.watchdog.feedback_jump * periods) {
       raise(Fault::kFeedbackJump, i, static_cast<std::uint32_t>(std::abs(f.position - last_q_[i]) * 1e6), now_ns);
       ok = false;
     }

@@ -99,7 +99,11 @@ class Runtime {
   const control::Controller& controller() const noexcept { return *controller_; }
 
   // Scripted run: engage at start, park when the reference is finished.
-  void set_scripted(bool on) noexcept { scripted_ = on; }
+  // Turning it off hands the runtime to an operator (and the loop runs on).
+  void set_scripted(bool on) noexcept {
+    scripted_ = on;
+    if (!on) script_done_ = false;
+  }
 
  private:
   void enter(State s, std::int64_t now_ns) noexcept;
@@ -142,6 +146,7 @@ class Runtime {
   hal::Command cmd_{};
   std::array<std::uint32_t, kLegs> last_seq_{};
   LegVec last_q_ = LegVec::Zero();
+  std::array<std::int64_t, kLegs> last_stamp_{};
   bool have_last_q_ = false;
   Pose pose_;           // measured, from FK
   MovePath move_;       // engage / park / approach / descend

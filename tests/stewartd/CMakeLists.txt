@@ -1,0 +1,9 @@
+if(TARGET stewartd)
+  stewart_add_gtest(stewartd_integration_test
+    SOURCES stewartd_test.cpp
+    LIBS stewart::model
+    LABELS integration)
+  target_compile_definitions(stewartd_integration_test PRIVATE
+    STEWARTD="$<TARGET_FILE:stewartd>"
+    STEWART_CONFIG_DIR="${PROJECT_SOURCE_DIR}/firmware/config")
+endif()

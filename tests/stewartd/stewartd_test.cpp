@@ -1,0 +1,251 @@
+// stewartd through the real binary: the scripted run engages, tracks the
+// paper trajectory and parks; each watchdog trips on its own fault and ends
+// where it should; SIGTERM parks first and exits 0; bad configuration never
+// enables a drive. Every run's log is checked for completeness.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+  int rc = -1;
+  std::string out, err;
+};
+
+fs::path temp_dir() {
+  static const fs::path dir = [] {
+    fs::path d = fs::temp_directory_path() / ("stewartd-test-" + std::to_string(getpid()));
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+RunResult run(const std::string& args) {
+  static int n = 0;
+  const fs::path o = temp_dir() / ("out" + std::to_string(n) + ".txt"), e = temp_dir() / ("err" + std::to_string(n) + ".txt");
+  ++n;
+  const std::string cmd = std::string(STEWARTD) + " " + args + " >" + o.string() + " 2>" + e.string();
+  const int status = std::system(cmd.c_str());
+  RunResult r;
+  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(o);
+  r.err = slurp(e);
+  return r;
+}
+
+struct Log {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::string footer;
+  int col(const std::string& name) const {
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return static_cast<int>(i);
+    return -1;
+  }
+};
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> v;
+  std::stringstream ss(line);
+  std::string cell;
+  while (std::getline(ss, cell, ',')) v.push_back(cell);
+  return v;
+}
+
+Log read_log(const fs::path& p) {
+  Log log;
+  std::ifstream f(p);
+  std::string line;
+  bool first = true;
+  while (std::getline(f, line)) {
+    if (line.rfind("#", 0) == 0) {
+      log.footer = line;
+      continue;
+    }
+    if (first) {
+      log.header = split(line);
+      first = false;
+    } else {
+      log.rows.push_back(split(line));
+    }
+  }
+  return log;
+}
+
+// Complete: a header, contiguous sequence numbers from 0, and a footer that
+// counts them with nothing dropped.
+void expect_complete(const Log& log) {
+  ASSERT_FALSE(log.header.empty());
+  ASSERT_FALSE(log.rows.empty());
+  const int seq = log.col("seq");
+  ASSERT_GE(seq, 0);
+  for (std::size_t i = 0; i < log.rows.size(); ++i) {
+    ASSERT_EQ(std::stoull(log.rows[i][static_cast<std::size_t>(seq)]), i) << "row " << i;
+  }
+  EXPECT_EQ(log.footer, "# records=" + std::to_string(log.rows.size()) + " dropped=0");
+}
+
+std::vector<std::string> states(const Log& log) {
+  std::vector<std::string> s;
+  const auto c = static_cast<std::size_t>(log.col("state"));
+  for (const auto& r : log.rows)
+    if (s.empty() || s.back() != r[c]) s.push_back(r[c]);
+  return s;
+}
+
+std::string last(const Log& log, const std::string& column) {
+  return log.rows.back()[static_cast<std::size_t>(log.col(column))];
+}
+
+// A config with a quicker engage, for the tests that run in wall-clock time.
+fs::path quick_config() {
+  const fs::path p = temp_dir() / "quick.toml";
+  std::ofstream f(p);
+  f << "platform_file = \"" << STEWART_CONFIG_DIR << "/platforms/reference.toml\"\n"
+    << "[motion]\nengage_velocity = 0.4\nengage_acceleration = 2.0\n";
+  return p;
+}
+
+TEST(Stewartd, ScriptedRunEngagesTracksThePaperTrajectoryAndParks) {
+  const fs::path logp = temp_dir() / "run.csv";
+  const RunResult r = run("--no-status --log " + logp.string());
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("PARKED after"), std::string::npos) << r.err;
+  const Log log = read_log(logp);
+  expect_complete(log);
+  const std::vector<std::string> want{"ENGAGING", "ENGAGED", "PARKING", "PARKED"};
+  EXPECT_EQ(states(log), want);
+  EXPECT_EQ(last(log, "fault"), "none");
+  // Tracking while ENGAGED stays within a few millimetres on every leg.
+  double worst = 0.0;
+  const auto sc = static_cast<std::size_t>(log.col("state"));
+  for (const auto& row : log.rows)
+    if (row[sc] == "ENGAGED")
+      for (int i = 1; i <= 6; ++i) worst = std::max(worst, std::abs(std::stod(row[static_cast<std::size_t>(log.col("dq" + std::to_string(i)))])));
+  EXPECT_LT(worst, 2e-3);
+  std::printf("max |dq| while ENGAGED: %.3f mm over %zu records\n", worst * 1e3, log.rows.size());
+}
+
+struct WatchdogCase {
+  const char* inject;
+  const char* fault;
+  const char* final_state;
+};
+
+class Watchdog : public ::testing::TestWithParam<WatchdogCase> {};
+
+TEST_P(Watchdog, TripsOnItsOwnFaultAndEndsWhereItShould) {
+  const WatchdogCase c = GetParam();
+  const fs::path logp = temp_dir() / (std::string("wd-") + c.fault + ".csv");
+  const RunResult r = run(std::string("--no-status --inject ") + c.inject + " --log " + logp.string());
+  EXPECT_EQ(r.rc, 1) << r.err;  // a fault was latched
+  EXPECT_NE(r.err.find(std::string("FAULT ") + c.fault), std::string::npos) << r.err;
+  const Log log = read_log(logp);
+  expect_complete(log);
+  EXPECT_EQ(last(log, "state"), c.final_state);
+  EXPECT_EQ(last(log, "fault"), c.fault);
+}
+
+INSTANTIATE_TEST_SUITE_P(Faults, Watchdog,
+                         ::testing::Values(WatchdogCase{"drive-fault@15:3", "drive-fault", "FAULT_HOLD"},
+                                           WatchdogCase{"freeze@15:2", "feedback-stale", "FAULT_HOLD"},
+                                           WatchdogCase{"nan@15:1", "feedback-non-finite", "FAULT_HOLD"},
+                                           WatchdogCase{"glitch@15:6", "feedback-jump", "FAULT_HOLD"},
+                                           WatchdogCase{"stall@15", "loop-overrun", "PARKED"},
+                                           WatchdogCase{"stop@15", "operator-stop", "PARKED"}),
+                         [](const auto& p) {
+                           std::string n = p.param.fault;
+                           for (char& ch : n)
+                             if (ch == '-') ch = '_';
+                           return n;
+                         });
+
+TEST(Stewartd, SigtermWhileEngagedParksFirstThenExitsZero) {
+  const fs::path logp = temp_dir() / "sigterm.csv";
+  const std::string cmd = std::string(STEWARTD) + " --no-status --speed 1 --config " + quick_config().string() + " --log " +
+                          logp.string();
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + cmd + " 2>" + (temp_dir() / "sigterm.err").string()).c_str(), nullptr);
+    _exit(127);
+  }
+  // Engaging takes about 2 s of wall-clock time with this config; by 4 s it tracks.
+  std::this_thread::sleep_for(std::chrono::seconds(4));
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << slurp(temp_dir() / "sigterm.err");
+  const Log log = read_log(logp);
+  expect_complete(log);
+  const auto s = states(log);
+  EXPECT_NE(std::find(s.begin(), s.end(), "ENGAGED"), s.end());
+  EXPECT_EQ(s.back(), "PARKED");
+  EXPECT_EQ(last(log, "fault"), "none");
+}
+
+TEST(Stewartd, BadConfigIsRefusedPreciselyAndNothingIsEnabled) {
+  const fs::path cfg = temp_dir() / "bad.toml";
+  {
+    std::ofstream f(cfg);
+    f << "platform_file = \"" << STEWART_CONFIG_DIR << "/platforms/reference.toml\"\n"
+      << "[loop]\nrate_hz = nan\n";
+  }
+  const fs::path logp = temp_dir() / "bad.csv";
+  const RunResult r = run("--no-status --config " + cfg.string() + " --log " + logp.string());
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("bad.toml:3: loop.rate_hz:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("nothing was enabled"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(logp));
+  const RunResult c = run("--check-config " + cfg.string());
+  EXPECT_EQ(c.rc, 2);
+  EXPECT_NE(c.err.find("bad.toml:3: loop.rate_hz:"), std::string::npos) << c.err;
+}
+
+TEST(Stewartd, CheckConfigPrintsTheResolvedConfiguration) {
+  const RunResult r = run(std::string("--check-config ") + STEWART_CONFIG_DIR + "/stewartd.toml");
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("rate_hz"), std::string::npos);
+  EXPECT_NE(r.out.find("[controller"), std::string::npos);
+}
+
+TEST(Stewartd, BadUsageExitsTwo) {
+  EXPECT_EQ(run("--speed 7").rc, 2);
+  EXPECT_EQ(run("--inject warp@3").rc, 2);
+  EXPECT_EQ(run("--trajectory /nonexistent.csv").rc, 2);
+}
+
+TEST(Stewartd, MeasureLatencyPrintsOneComparableLine) {
+  const RunResult r = run("--measure-latency --rate 1000 --cycles 300");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("latency_us min=", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find(" avg="), std::string::npos);
+  EXPECT_NE(r.out.find(" p99="), std::string::npos);
+  EXPECT_NE(r.out.find(" max="), std::string::npos);
+}
+
+}  // namespace
