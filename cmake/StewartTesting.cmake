@@ -12,9 +12,15 @@ function(stewart_add_gtest name)
   if(ARG_LABELS)
     set(labels ${ARG_LABELS})
   endif()
+  # Tests that depend on what an emulator cannot do (device ioctls) read
+  # STEWART_UNDER_EMULATOR and skip with a printed reason.
+  set(env "")
+  if(CMAKE_CROSSCOMPILING_EMULATOR)
+    set(env ENVIRONMENT STEWART_UNDER_EMULATOR=1)
+  endif()
   gtest_discover_tests(${name}
     DISCOVERY_MODE PRE_TEST
     DISCOVERY_TIMEOUT 60
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-    PROPERTIES LABELS "${labels}")
+    PROPERTIES LABELS "${labels}" ${env})
 endfunction()

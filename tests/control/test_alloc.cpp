@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <new>
 
@@ -19,7 +20,13 @@ std::atomic<long> g_mallocs{0};
 }  // namespace
 
 // glibc exports its allocator under these names, so the C allocation
-// functions can be wrapped by symbol interposition.
+// functions can be wrapped by symbol interposition. Not under AddressSanitizer,
+// which owns malloc itself (interposing it crashes ASan at start-up): there
+// only operator new is counted.
+#if defined(__SANITIZE_ADDRESS__)
+#define STEWART_COUNT_MALLOC 0
+#else
+#define STEWART_COUNT_MALLOC 1
 extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
@@ -37,6 +44,7 @@ void* realloc(void* p, std::size_t n) {
   return __libc_realloc(p, n);
 }
 }
+#endif
 
 namespace {
 
@@ -131,7 +139,11 @@ TEST_P(NoAlloc, HundredThousandStepsAllocateNothing) {
   // The counter works: a heap allocation is seen.
   auto* probe = new double(1.0);
   EXPECT_EQ(g_allocations.load() - after, 1);
-  EXPECT_GE(g_mallocs.load() - mallocs_after, 1);
+  if (STEWART_COUNT_MALLOC) {
+    EXPECT_GE(g_mallocs.load() - mallocs_after, 1);
+  } else {
+    std::printf("malloc not counted under AddressSanitizer (it owns malloc); operator new is\n");
+  }
   delete probe;
 }
 

@@ -161,6 +161,8 @@ TEST(WatchdogDevice, MissingDeviceNamesThePath) {
 }
 
 TEST(WatchdogDevice, NotAWatchdogIsRefusedAndClosed) {
+  if (std::getenv("STEWART_UNDER_EMULATOR") != nullptr)
+    GTEST_SKIP() << "qemu-user passes the watchdog ioctls on /dev/null through differently; this runs natively";
   WatchdogDevice dev;
   const auto r = dev.open("/dev/null", 2.0);
   EXPECT_FALSE(r.ok);
