@@ -48,7 +48,7 @@ extern "C" void on_signal(int) { g_stop.store(true); }
 // integration tests and the fault matrix: the firmware sees them exactly as
 // it would see them from hardware.
 struct Injection {
-  enum Kind { kDriveFault, kFreeze, kNan, kGlitch, kStall, kStop } kind;
+  enum Kind { kDriveFault, kDisable, kFreeze, kNan, kGlitch, kStall, kStop } kind;
   double at = 0.0;  // loop time [s]
   int leg = 0;      // 0-based
   bool done = false;
@@ -83,7 +83,7 @@ bool parse_injection(const std::string& text, Injection& out, std::string& why) 
     return false;
   }
   static const std::pair<const char*, Injection::Kind> kinds[] = {
-      {"drive-fault", Injection::kDriveFault}, {"freeze", Injection::kFreeze}, {"nan", Injection::kNan},
+      {"drive-fault", Injection::kDriveFault}, {"disable", Injection::kDisable}, {"freeze", Injection::kFreeze}, {"nan", Injection::kNan},
       {"glitch", Injection::kGlitch},         {"stall", Injection::kStall},   {"stop", Injection::kStop}};
   for (const auto& [name, k] : kinds)
     if (kind == name) {
@@ -91,7 +91,7 @@ bool parse_injection(const std::string& text, Injection& out, std::string& why) 
       out.leg = leg - 1;
       return true;
     }
-  why = "unknown kind '" + kind + "' (accepted: drive-fault, freeze, nan, glitch, stall, stop)";
+  why = "unknown kind '" + kind + "' (accepted: drive-fault, disable, freeze, nan, glitch, stall, stop)";
   return false;
 }
 
@@ -132,6 +132,7 @@ class Observer final : public CycleObserver {
       inj.done = true;
       switch (inj.kind) {
         case Injection::kDriveFault: drives->inject_drive_fault(inj.leg, 0x2310); break;
+        case Injection::kDisable: drives->drop_enable(inj.leg); break;
         case Injection::kFreeze: drives->freeze_feedback(inj.leg, true); break;
         case Injection::kNan: drives->report_nan(inj.leg, true); break;
         case Injection::kGlitch: drives->glitch_position(inj.leg, 0.02); break;
@@ -230,8 +231,8 @@ int main(int argc, char** argv) {
   app.add_option("--log", log_path, "CSV log file (overrides [log] path)");
   app.add_option("--controller", controller, "Control law (overrides [controller] name): proposed, proposed-paper, sun, pid, as");
   app.add_option("--inject", inject,
-                 "Sim backend only: inject a fault at a loop time, KIND@SECONDS[:LEG] with KIND one of drive-fault, freeze (stale "
-                 "feedback), nan, glitch (a 20 mm position jump), stall (the loop hangs 50 ms), stop (operator stop); repeatable");
+                 "Sim backend only: inject a fault at a loop time, KIND@SECONDS[:LEG] with KIND one of drive-fault, disable (a drive "
+                 "leaves operation enabled), freeze (stale feedback), nan, glitch (a 20 mm position jump), stall (the loop hangs 50 ms), stop (operator stop); repeatable");
   app.add_flag("--no-status", no_status, "No status line on stderr (it is shown only when stderr is a terminal anyway)");
   app.add_flag("--measure-latency", measure, "Run the bare loop and print `latency_us min=... avg=... p99=... max=...` (compare with cyclictest)");
   app.add_option("--rate", rate, "--measure-latency: loop rate [Hz]")->capture_default_str()->check(CLI::Range(1.0, 100000.0));
@@ -400,6 +401,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "; log %s: %llu records, %llu dropped%s%s", cfg.log.path.c_str(), static_cast<unsigned long long>(log.records),
                  static_cast<unsigned long long>(log.dropped), log.error.empty() ? "" : ", ERROR ", log.error.c_str());
   std::fprintf(stderr, "\n");
+  const LimiterEvents& ev = rt.counters().limiter;
+  if (ev.pose_clamped + ev.legs_projected + ev.rate_limited + rt.counters().output_clamped > 0)
+    std::fprintf(stderr,
+                 "stewartd: limits: reference outside the pose box %llu cycles, projected into the leg limits %llu cycles, "
+                 "rate-limited %llu cycles; force clamped %llu cycles\n",
+                 static_cast<unsigned long long>(ev.pose_clamped), static_cast<unsigned long long>(ev.legs_projected),
+                 static_cast<unsigned long long>(ev.rate_limited), static_cast<unsigned long long>(rt.counters().output_clamped));
   if (writer && !log.error.empty()) return 1;
   return faulted ? 1 : 0;
 }

@@ -121,6 +121,15 @@ void SimActuators::glitch_position(int leg, double offset) noexcept {
   if (leg >= 0 && leg < kLegs) glitch_[static_cast<std::size_t>(leg)] = offset;
 }
 
+void SimActuators::drop_enable(int leg) noexcept {
+  if (leg < 0 || leg >= kLegs) return;
+  const auto k = static_cast<std::size_t>(leg);
+  if (state_[k] != hal::DriveState::kEnabled) return;
+  brake_position_[leg] = plant_.leg_length()[leg];
+  state_[k] = hal::DriveState::kDisabled;
+  apply_drive_side_forces();
+}
+
 void SimActuators::report_nan(int leg, bool on) noexcept {
   if (leg >= 0 && leg < kLegs) nan_[static_cast<std::size_t>(leg)] = on;
 }

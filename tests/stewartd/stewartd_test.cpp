@@ -171,6 +171,7 @@ TEST_P(Watchdog, TripsOnItsOwnFaultAndEndsWhereItShould) {
 
 INSTANTIATE_TEST_SUITE_P(Faults, Watchdog,
                          ::testing::Values(WatchdogCase{"drive-fault@15:3", "drive-fault", "FAULT_HOLD"},
+                                           WatchdogCase{"disable@15:4", "drive-disabled", "FAULT_HOLD"},
                                            WatchdogCase{"freeze@15:2", "feedback-stale", "FAULT_HOLD"},
                                            WatchdogCase{"nan@15:1", "feedback-non-finite", "FAULT_HOLD"},
                                            WatchdogCase{"glitch@15:6", "feedback-jump", "FAULT_HOLD"},

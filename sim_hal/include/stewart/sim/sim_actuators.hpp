@@ -55,6 +55,8 @@ class SimActuators final : public hal::Actuators {
   // The next sample of `leg` reads `offset` metres off (one glitch), or
   // every sample reads NaN while `on`.
   void glitch_position(int leg, double offset) noexcept;
+  // The drive of `leg` leaves "operation enabled" on its own (brake engages).
+  void drop_enable(int leg) noexcept;
   void report_nan(int leg, bool on) noexcept;
 
   Plant& plant() noexcept { return plant_; }
