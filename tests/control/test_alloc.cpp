@@ -15,7 +15,6 @@
 #include "stewart/model/platform.hpp"
 
 namespace {
-std::atomic<long> g_allocations{0};
 std::atomic<long> g_mallocs{0};
 }  // namespace
 
@@ -46,41 +45,7 @@ void* realloc(void* p, std::size_t n) {
 }
 #endif
 
-namespace {
-
-void* counted_alloc(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* counted_alloc_aligned(std::size_t n, std::align_val_t al) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  const std::size_t a = static_cast<std::size_t>(al);
-  if (void* p = std::aligned_alloc(a, ((n + a - 1) / a) * a)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace
-
-void* operator new(std::size_t n) { return counted_alloc(n); }
-void* operator new[](std::size_t n) { return counted_alloc(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n == 0 ? 1 : n);
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n == 0 ? 1 : n);
-}
-void* operator new(std::size_t n, std::align_val_t a) { return counted_alloc_aligned(n, a); }
-void* operator new[](std::size_t n, std::align_val_t a) { return counted_alloc_aligned(n, a); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+#include "support/alloc_counter.hpp"
 
 namespace stewart::control {
 namespace {
@@ -117,7 +82,7 @@ TEST_P(NoAlloc, HundredThousandStepsAllocateNothing) {
     fill(k);
     ctl.step(m, ref, ctx, 1e-3);
   }
-  const long before = g_allocations.load();
+  const long before = stewart::test::allocations();
   const long mallocs_before = g_mallocs.load();
   long faults = 0;
   double checksum = 0.0;
@@ -130,7 +95,7 @@ TEST_P(NoAlloc, HundredThousandStepsAllocateNothing) {
   // Fault paths too.
   m.q[2] = std::nan("");
   for (int k = 0; k < 1000; ++k) faults -= is_fault(ctl.step(m, ref, ctx, 1e-3).status) ? 1 : 0;
-  const long after = g_allocations.load();
+  const long after = stewart::test::allocations();
   const long mallocs_after = g_mallocs.load();
   EXPECT_EQ(after - before, 0) << GetParam();
   EXPECT_EQ(mallocs_after - mallocs_before, 0) << GetParam();
@@ -138,7 +103,7 @@ TEST_P(NoAlloc, HundredThousandStepsAllocateNothing) {
   EXPECT_TRUE(std::isfinite(checksum));
   // The counter works: a heap allocation is seen.
   auto* probe = new double(1.0);
-  EXPECT_EQ(g_allocations.load() - after, 1);
+  EXPECT_EQ(stewart::test::allocations() - after, 1);
   if (STEWART_COUNT_MALLOC) {
     EXPECT_GE(g_mallocs.load() - mallocs_after, 1);
   } else {

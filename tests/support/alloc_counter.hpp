@@ -1,7 +1,15 @@
 // Counts heap allocations in a test binary: include this header in exactly one
-// translation unit of the binary (it replaces the global operator new/delete),
-// then read stewart::test::allocations() before and after the code under test.
+// translation unit of the binary (it replaces every form of the global
+// operator new/delete), then read stewart::test::allocations() before and
+// after the code under test. The one counter of the project's allocation tests.
 #pragma once
+
+// Our operator new takes its memory from malloc, so our operator delete gives
+// it back with free; GCC cannot see that pairing once the replacements are
+// inlined into the test and warns. The warning stays off for the test's TU.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 
 #include <atomic>
 #include <cstddef>
@@ -19,6 +27,11 @@ void* operator new(std::size_t n) {
   throw std::bad_alloc();
 }
 void* operator new[](std::size_t n) { return ::operator new(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  stewart::test::g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return std::malloc(n == 0 ? 1 : n);
+}
+void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return ::operator new(n, t); }
 void* operator new(std::size_t n, std::align_val_t a) {
   stewart::test::g_allocations.fetch_add(1, std::memory_order_relaxed);
   const auto al = static_cast<std::size_t>(a);

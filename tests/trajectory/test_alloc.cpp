@@ -14,31 +14,7 @@
 #include "stewart/trajectory/sinusoid.hpp"
 #include "stewart/trajectory/spline.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, std::align_val_t a) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  const auto al = static_cast<std::size_t>(a);
-  if (void* p = std::aligned_alloc(al, (n + al - 1) / al * al)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+#include "support/alloc_counter.hpp"
 
 namespace st = stewart::trajectory;
 
@@ -59,16 +35,16 @@ TEST(TrajectoryAllocations, SamplingAllocatesNothing) {
   const std::vector<const st::Trajectory*> all{&exact, &c1, &c2, &sine, &*spline};
 
   // Prove the counter works before trusting a zero.
-  const long before_probe = g_allocations.load();
+  const long before_probe = stewart::test::allocations();
   {
     // volatile: the compiler may otherwise elide a new/delete pair.
     int* volatile p = new int(1);
     delete p;
   }
-  ASSERT_GT(g_allocations.load(), before_probe);
+  ASSERT_GT(stewart::test::allocations(), before_probe);
 
   double sink = 0.0;
-  const long before = g_allocations.load();
+  const long before = stewart::test::allocations();
   for (const st::Trajectory* traj : all) {
     for (int k = 0; k < 20000; ++k) {
       const double tk = -1.0 + 6e-4 * k;  // covers before start, corners and after end
@@ -77,7 +53,7 @@ TEST(TrajectoryAllocations, SamplingAllocatesNothing) {
       sink += s.acc[0] + m.qdd[0];
     }
   }
-  const long after = g_allocations.load();
+  const long after = stewart::test::allocations();
   EXPECT_EQ(after - before, 0);
   EXPECT_TRUE(std::isfinite(sink));
 }

@@ -20,11 +20,49 @@ namespace {
 
 std::size_t idx(int i) { return static_cast<std::size_t>(i); }
 
+// One leg at a state: its geometry and the equivalent force at its top joint
+// of both its bodies' inertial forces minus gravity, for the platform
+// accelerating at (vd, wd). f_a = sum over the bodies of G_c^T (...), with
+// G_lo = (d_lo / l) P, G_up = s s^T + ((l - d_up) / l) P, G_omega = skew(s) / l,
+// P = I - s s^T.
+struct LegTerms {
+  Vec3 r, s, fa;
+  double l;
+};
+
+LegTerms leg_terms(const Geometry& g, const MassProps& m, const RigidState& st, int i, const Vec3& vd,
+                   const Vec3& wd) noexcept {
+  const Vec3 gvec(0.0, 0.0, -m.gravity);
+  const Vec3 v = st.twist.head<3>(), w = st.twist.tail<3>();
+  const double d_lo = m.lower.com_from_joint, d_up = m.upper.com_from_joint;
+  const double I_leg = m.lower.inertia_transverse + m.upper.inertia_transverse;
+  LegTerms t;
+  t.r = st.R * g.top_joints[idx(i)];
+  const Vec3 L = st.p + t.r - g.base_joints[idx(i)];
+  t.l = L.norm();
+  t.s = L / t.l;
+  const Vec3& s = t.s;
+  const double l = t.l;
+  const Vec3 va = v + w.cross(t.r);
+  const Vec3 aa = vd + wd.cross(t.r) + w.cross(w.cross(t.r));
+  const double ld = s.dot(va);
+  const Vec3 sd = (va - ld * s) / l;
+  const double ldd = sd.dot(va) + s.dot(aa);
+  const Vec3 sdd = (aa - ldd * s - 2.0 * ld * sd) / l;
+
+  const Vec3 F_lo = m.lower.mass * (d_lo * sdd - gvec);
+  const Vec3 F_up = m.upper.mass * (ldd * s + 2.0 * ld * sd + (l - d_up) * sdd - gvec);
+  const Vec3 N = I_leg * s.cross(sdd);  // both bodies turn with omega_leg = s x s_dot
+  const Vec3 pl = F_lo - s * s.dot(F_lo), pu = F_up - s * s.dot(F_up);
+  t.fa = (d_lo / l) * pl + s * s.dot(F_up) + ((l - d_up) / l) * pu + N.cross(s) / l;
+  return t;
+}
+
 // Generalised force M * twist_dot + h for the given mass properties.
 Vec6 generalized_force_of(const Geometry& g, const MassProps& m, const RigidState& st,
                           const Vec6& twist_dot) noexcept {
   const Vec3 gvec(0.0, 0.0, -m.gravity);
-  const Vec3 v = st.twist.head<3>(), w = st.twist.tail<3>();
+  const Vec3 w = st.twist.tail<3>();
   const Vec3 vd = twist_dot.head<3>(), wd = twist_dot.tail<3>();
 
   const Mat3 Iw = st.R * m.platform.inertia.asDiagonal() * st.R.transpose();
@@ -32,29 +70,10 @@ Vec6 generalized_force_of(const Geometry& g, const MassProps& m, const RigidStat
   gf.head<3>() = m.platform.mass * (vd - gvec);
   gf.tail<3>() = Iw * wd + w.cross(Iw * w);
 
-  const double d_lo = m.lower.com_from_joint, d_up = m.upper.com_from_joint;
-  const double I_leg = m.lower.inertia_transverse + m.upper.inertia_transverse;
   for (int i = 0; i < kLegs; ++i) {
-    const Vec3 r = st.R * g.top_joints[idx(i)];
-    const Vec3 L = st.p + r - g.base_joints[idx(i)];
-    const double l = L.norm();
-    const Vec3 s = L / l;
-    const Vec3 va = v + w.cross(r);
-    const Vec3 aa = vd + wd.cross(r) + w.cross(w.cross(r));
-    const double ld = s.dot(va);
-    const Vec3 sd = (va - ld * s) / l;
-    const double ldd = sd.dot(va) + s.dot(aa);
-    const Vec3 sdd = (aa - ldd * s - 2.0 * ld * sd) / l;
-
-    const Vec3 F_lo = m.lower.mass * (d_lo * sdd - gvec);
-    const Vec3 F_up = m.upper.mass * (ldd * s + 2.0 * ld * sd + (l - d_up) * sdd - gvec);
-    const Vec3 N = I_leg * s.cross(sdd);  // both bodies turn with omega_leg = s x s_dot
-
-    // G_lo = (d_lo / l) P, G_up = s s^T + ((l - d_up) / l) P, G_omega = skew(s) / l; P = I - s s^T.
-    auto perp = [&s](const Vec3& x) -> Vec3 { return x - s * s.dot(x); };
-    const Vec3 fa = (d_lo / l) * perp(F_lo) + s * s.dot(F_up) + ((l - d_up) / l) * perp(F_up) + N.cross(s) / l;
-    gf.head<3>() += fa;
-    gf.tail<3>() += r.cross(fa);
+    const LegTerms t = leg_terms(g, m, st, i, vd, wd);
+    gf.head<3>() += t.fa;
+    gf.tail<3>() += t.r.cross(t.fa);
   }
   return gf;
 }
@@ -82,7 +101,7 @@ Dynamics::Dynamics(const Geometry& geometry, const MassProps& mass) noexcept : g
 void Dynamics::mass_matrix_and_bias(const RigidState& st, Mat6& M, Vec6& h, LegGeometry& legs) const noexcept {
   const MassProps& m = mass_;
   const Vec3 gvec(0.0, 0.0, -m.gravity);
-  const Vec3 v = st.twist.head<3>(), w = st.twist.tail<3>();
+  const Vec3 w = st.twist.tail<3>();
   const Mat3 Iw = st.R * m.platform.inertia.asDiagonal() * st.R.transpose();
 
   M.setZero();
@@ -93,14 +112,18 @@ void Dynamics::mass_matrix_and_bias(const RigidState& st, Mat6& M, Vec6& h, LegG
 
   const double d_lo = m.lower.com_from_joint, d_up = m.upper.com_from_joint;
   const double I_leg = m.lower.inertia_transverse + m.upper.inertia_transverse;
+  const Vec3 zero = Vec3::Zero();
   for (int i = 0; i < kLegs; ++i) {
-    const Vec3 r = st.R * geometry_.top_joints[idx(i)];
-    const Vec3 L = st.p + r - geometry_.base_joints[idx(i)];
-    const double l = L.norm();
-    const Vec3 s = L / l;
+    // Bias: the body accelerations with twist_dot = 0.
+    const LegTerms t = leg_terms(geometry_, m, st, i, zero, zero);
+    const Vec3& r = t.r;
+    const Vec3& s = t.s;
+    const double l = t.l;
     legs.length[i] = l;
     legs.unit[idx(i)] = s;
     legs.arm[idx(i)] = r;
+    h.head<3>() += t.fa;
+    h.tail<3>() += r.cross(t.fa);
 
     // Mass matrix: the leg's kinetic energy is 1/2 v_a^T K v_a with
     // K = alpha P + m_up s s^T, and v_a = A twist.
@@ -114,21 +137,6 @@ void Dynamics::mass_matrix_and_bias(const RigidState& st, Mat6& M, Vec6& h, LegG
     M.bottomLeftCorner<3, 3>() += alpha * Rx;
     M.bottomRightCorner<3, 3>() += alpha * (r.squaredNorm() * Mat3::Identity() - r * r.transpose());
     M += beta * j * j.transpose();
-
-    // Bias: the same body accelerations with twist_dot = 0.
-    const Vec3 va = v + w.cross(r);
-    const Vec3 aa = w.cross(w.cross(r));
-    const double ld = s.dot(va);
-    const Vec3 sd = (va - ld * s) / l;
-    const double ldd = sd.dot(va) + s.dot(aa);
-    const Vec3 sdd = (aa - ldd * s - 2.0 * ld * sd) / l;
-    const Vec3 F_lo = m.lower.mass * (d_lo * sdd - gvec);
-    const Vec3 F_up = m.upper.mass * (ldd * s + 2.0 * ld * sd + (l - d_up) * sdd - gvec);
-    const Vec3 N = I_leg * s.cross(sdd);
-    const Vec3 pl = F_lo - s * s.dot(F_lo), pu = F_up - s * s.dot(F_up);
-    const Vec3 fa = (d_lo / l) * pl + s * s.dot(F_up) + ((l - d_up) / l) * pu + N.cross(s) / l;
-    h.head<3>() += fa;
-    h.tail<3>() += r.cross(fa);
   }
 }
 

@@ -2,17 +2,10 @@
 #include "stewart/runtime/loop.hpp"
 
 #include <cmath>
-#include <ctime>
+
+#include "stewart/runtime/monotonic.hpp"
 
 namespace stewart::runtime {
-
-namespace {
-std::int64_t wall_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-}  // namespace
 
 Loop::Loop(Runtime& rt, hal::Clock& clock, const RuntimeConfig& cfg, CycleObserver* observer) noexcept
     : rt_(rt),
@@ -26,9 +19,9 @@ const LoopStats& Loop::run(std::atomic<bool>& stop, std::uint64_t max_cycles) no
   std::int64_t deadline = clock_.now_ns();
   bool park_requested = false;
   for (;;) {
-    const std::int64_t w0 = wall_ns();
+    const std::int64_t w0 = monotonic_ns();
     rt_.cycle(deadline);
-    const double work_us = static_cast<double>(wall_ns() - w0) * 1e-3;
+    const double work_us = static_cast<double>(monotonic_ns() - w0) * 1e-3;
     if (work_us > stats_.worst_cycle_us) stats_.worst_cycle_us = work_us;
     ++stats_.cycles;
     if (observer_ != nullptr) observer_->on_cycle(rt_, rt_.record());
