@@ -7,7 +7,8 @@ stewart_add_gtest(control_test
 # Own binary: it replaces the global operator new/delete.
 stewart_add_gtest(control_alloc_test
   SOURCES test_alloc.cpp
-  LIBS stewart::control)
+  LIBS stewart::control
+  LABELS slow)
 
 if(STEWART_BUILD_BENCHMARKS)
   add_executable(stewart-control-bench bench_control.cpp)

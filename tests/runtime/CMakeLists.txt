@@ -1,6 +1,11 @@
-stewart_add_gtest(stewart_runtime_test
-  SOURCES runtime_test.cpp motion_test.cpp
+stewart_add_gtest(stewart_motion_test
+  SOURCES motion_test.cpp
   LIBS stewart::runtime)
+# The runtime on the simulated plant: scripted runs of tens of simulated seconds.
+stewart_add_gtest(stewart_runtime_test
+  SOURCES runtime_test.cpp
+  LIBS stewart::runtime
+  LABELS slow)
 stewart_add_gtest(stewart_runtime_alloc_test
   SOURCES alloc_test.cpp
   LIBS stewart::runtime
