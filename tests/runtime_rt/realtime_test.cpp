@@ -104,6 +104,9 @@ TEST_F(Realtime, DisabledChangesNothing) {
 
 TEST_F(Realtime, AppliesEveryStepWhenPermitted) {
   if (!fifo_permitted(1)) GTEST_SKIP() << "SCHED_FIFO not permitted for this user";
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer replaces glibc's malloc, so mallopt (heap prefault) is refused; the native build runs this";
+#endif
   RealtimeConfig c = small(true);
   c.cpu = 0;
   const RealtimeReport r = apply_realtime(c);

@@ -194,9 +194,16 @@ TEST(Stewartd, SigtermWhileEngagedParksFirstThenExitsZero) {
     execl("/bin/sh", "sh", "-c", ("exec " + cmd + " 2>" + (temp_dir() / "sigterm.err").string()).c_str(), nullptr);
     _exit(127);
   }
-  // Engaging takes about 2 s of wall-clock time with this config; by 4 s it tracks.
-  std::this_thread::sleep_for(std::chrono::seconds(4));
+  // Engaging takes about 2 s of wall-clock time with this config: wait until
+  // the log (flushed every 0.1 s) shows ENGAGED, then a little more.
+  bool engaged = false;
+  for (int k = 0; k < 600 && !engaged; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    engaged = slurp(logp).find(",ENGAGED,") != std::string::npos;
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
   kill(pid, SIGTERM);
+  EXPECT_TRUE(engaged) << "stewartd never reached ENGAGED within 60 s";
   int status = 0;
   waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFEXITED(status));
