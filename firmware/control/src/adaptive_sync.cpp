@@ -9,16 +9,9 @@
 namespace stewart::control {
 namespace {
 
-LegVec next(const LegVec& x) noexcept {
-  LegVec y;
-  for (int i = 0; i < kLegs; ++i) y[i] = x[(i + 1) % kLegs];
-  return y;
-}
-LegVec prev(const LegVec& x) noexcept {
-  LegVec y;
-  for (int i = 0; i < kLegs; ++i) y[i] = x[(i + kLegs - 1) % kLegs];
-  return y;
-}
+// Cyclic neighbours: leg i+1 (leg 7 = leg 1) and leg i-1 (leg 0 = leg 6).
+const auto next = [](const LegVec& x) noexcept { return next_leg(x); };
+const auto prev = [](const LegVec& x) noexcept { return prev_leg(x); };
 
 // The filters need about three time constants before τ_f and Y_f describe the
 // same motion; the prediction error is not used before that.

@@ -9,16 +9,8 @@ namespace stewart::control {
 namespace {
 
 // Cyclic neighbours: leg i+1 (leg 7 = leg 1) and leg i-1 (leg 0 = leg 6).
-LegVec next(const LegVec& x) noexcept {
-  LegVec y;
-  for (int i = 0; i < kLegs; ++i) y[i] = x[(i + 1) % kLegs];
-  return y;
-}
-LegVec prev(const LegVec& x) noexcept {
-  LegVec y;
-  for (int i = 0; i < kLegs; ++i) y[i] = x[(i + kLegs - 1) % kLegs];
-  return y;
-}
+const auto next = [](const LegVec& x) noexcept { return next_leg(x); };
+const auto prev = [](const LegVec& x) noexcept { return prev_leg(x); };
 
 // sat(s/φ); φ = 0 is the paper's sign() (with sign(0) = 0).
 double switching(double s, double phi) noexcept {

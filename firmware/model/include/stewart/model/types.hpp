@@ -54,6 +54,20 @@ Mat3 euler_rate_matrix(const Vec3& angles) noexcept;
 // omega_dot = E * angle_acc + euler_rate_matrix_dot_times(angles, angle_rates).
 Vec3 euler_rate_matrix_dot_times(const Vec3& angles, const Vec3& angle_rates) noexcept;
 
+// Cyclic neighbours of a per-leg vector: next_leg(x)[i] = x[i+1] (leg 7 is
+// leg 1), prev_leg(x)[i] = x[i-1] (leg 0 is leg 6) -- the nearest-neighbour
+// coupling of the synchronised controllers.
+inline LegVec next_leg(const LegVec& x) noexcept {
+  LegVec y;
+  for (int i = 0; i < kLegs; ++i) y[i] = x[(i + 1) % kLegs];
+  return y;
+}
+inline LegVec prev_leg(const LegVec& x) noexcept {
+  LegVec y;
+  for (int i = 0; i < kLegs; ++i) y[i] = x[(i + kLegs - 1) % kLegs];
+  return y;
+}
+
 // Skew-symmetric cross-product matrix: skew(a) * b == a.cross(b).
 inline Mat3 skew(const Vec3& a) noexcept {
   Mat3 S;
