@@ -153,7 +153,11 @@ class Observer final : public CycleObserver {
     // A fault latched in this cycle, or by the loop watchdog after the last one.
     if (rt.counters().faults != faults_seen_) {
       faults_seen_ = rt.counters().faults;
-      fault_ = rt.fault();
+      const FaultRecord& f = rt.fault();
+      fault_kind_.store(static_cast<std::uint8_t>(f.fault), std::memory_order_relaxed);
+      fault_leg_.store(f.leg, std::memory_order_relaxed);
+      fault_code_.store(f.code, std::memory_order_relaxed);
+      fault_stamp_.store(f.stamp_ns, std::memory_order_relaxed);
       fault_seq_.fetch_add(1, std::memory_order_release);
     }
     const std::int64_t now = monotonic_ns();
@@ -165,7 +169,10 @@ class Observer final : public CycleObserver {
     const std::uint64_t s = fault_seq_.load(std::memory_order_acquire);
     if (s == seen) return false;
     seen = s;
-    out = fault_;
+    out.fault = static_cast<Fault>(fault_kind_.load(std::memory_order_relaxed));
+    out.leg = fault_leg_.load(std::memory_order_relaxed);
+    out.code = fault_code_.load(std::memory_order_relaxed);
+    out.stamp_ns = fault_stamp_.load(std::memory_order_relaxed);
     return true;
   }
 
@@ -176,7 +183,12 @@ class Observer final : public CycleObserver {
   LoopStatus& status_;
   SystemdNotifier& notifier_;
   WatchdogDevice& wd_;
-  FaultRecord fault_{};
+  // The latched fault, for the reporter thread (atomics: it reads them while
+  // the loop may latch the next one).
+  std::atomic<std::uint8_t> fault_kind_{0};
+  std::atomic<std::int8_t> fault_leg_{-1};
+  std::atomic<std::uint32_t> fault_code_{0};
+  std::atomic<std::int64_t> fault_stamp_{0};
   std::uint64_t faults_seen_ = 0;
   std::atomic<std::uint64_t> fault_seq_{0};
 };
