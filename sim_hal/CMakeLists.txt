@@ -7,3 +7,8 @@ stewart_warnings(stewart_sim)
 if(TARGET stewart_control AND TARGET stewart_trajectory)
   add_subdirectory(scenario)
 endif()
+
+# stewart-drive-sim: six simulated CiA 402 drives on a CAN bus, on the plant.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/drive_sim/CMakeLists.txt AND NOT "sim_hal/drive_sim" IN_LIST STEWART_SKIP_DIRS)
+  add_subdirectory(drive_sim)
+endif()
