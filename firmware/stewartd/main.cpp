@@ -18,6 +18,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "can_backend.hpp"
+#include "host_link.hpp"
+
 #include "stewart/runtime/config_loader.hpp"
 #include "stewart/runtime/latency.hpp"
 #include "stewart/runtime/log_ring.hpp"
@@ -121,7 +124,8 @@ class Observer final : public CycleObserver {
 
   double stop_at = 0.0;  // --duration: ask to park and leave at this loop time
   std::vector<Injection> injections;  // filled before the loop starts; not resized after
-  sim::SimActuators* drives = nullptr;
+  sim::SimActuators* drives = nullptr;  // sim backend only (fault knobs)
+  stewartd::HostLink* host = nullptr;
   StallableClock* clock = nullptr;
   Runtime* runtime = nullptr;
 
@@ -140,6 +144,7 @@ class Observer final : public CycleObserver {
         case Injection::kStop: runtime->post(OperatorCommand::kStop); break;
       }
     }
+    if (host != nullptr) host->on_cycle(*runtime, rec);
     if (ring_ != nullptr && (n_++ % every_ == 0 || rt.counters().faults != faults_seen_)) ring_->try_push(rec);
     double m = 0.0;
     for (double d : rec.dq) m = std::max(m, std::abs(d));
@@ -303,17 +308,6 @@ int main(int argc, char** argv) {
   }
   TrajectorySource source(*traj);
 
-  // 3. The backend.
-  if (cfg.backend != Backend::kSim) {
-    std::fprintf(stderr, "%s: backend.type: \"can\" is not available in this build yet (accepted: \"sim\"); nothing was enabled\n",
-                 config_path.c_str());
-    return 2;
-  }
-  sim::Plant plant(cfg.platform, cfg.sim);
-  plant.reset_at_rest(cfg.platform.park);
-  sim::SimActuators drives(plant, 1.0 / cfg.loop.rate_hz);
-  sim::SimClock sim_clock(plant, speed == "1" ? 1.0 : 0.0);
-  StallableClock clock(sim_clock);
   std::vector<Injection> injections;
   for (const std::string& text : inject) {
     Injection inj{};
@@ -322,17 +316,59 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "stewartd: --inject %s: %s\n", text.c_str(), why.c_str());
       return 2;
     }
+    if (cfg.backend == Backend::kCan && inj.kind != Injection::kStall && inj.kind != Injection::kStop) {
+      std::fprintf(stderr,
+                   "stewartd: --inject %s: drive faults are injected in the drives; with backend \"can\" use stewart-drive-sim's fault "
+                   "options (accepted here: stall, stop)\n",
+                   text.c_str());
+      return 2;
+    }
     injections.push_back(inj);
   }
 
-  Runtime rt(cfg, drives, &source);
+  // 3. The host link, when [host] is enabled: then the host's setpoints are
+  // the reference and its commands engage and park (no scripted run).
+  stewartd::HostLinkResult host = stewartd::make_host_link(cfg);
+  if (!host.error.empty()) {
+    std::fprintf(stderr, "%s\n", host.error.c_str());
+    return host.exit_code != 0 ? host.exit_code : 2;
+  }
+  ReferenceSource* reference = host.link ? &host.link->source() : static_cast<ReferenceSource*>(&source);
+
+  // 4. The backend.
+  std::unique_ptr<sim::Plant> plant;
+  std::unique_ptr<sim::SimActuators> sim_drives;
+  std::unique_ptr<sim::SimClock> sim_clock;
+  std::unique_ptr<stewartd::CanBackend> can;
+  hal::Actuators* drives = nullptr;
+  hal::Clock* base_clock = nullptr;
+  if (cfg.backend == Backend::kCan) {
+    stewartd::CanBackendResult made = stewartd::make_can_backend(cfg, speed);
+    if (!made.backend) {
+      std::fprintf(stderr, "%s\n", made.error.c_str());
+      return made.exit_code != 0 ? made.exit_code : 1;
+    }
+    can = std::move(made.backend);
+    drives = &can->actuators();
+    base_clock = &can->clock();
+  } else {
+    plant = std::make_unique<sim::Plant>(cfg.platform, cfg.sim);
+    plant->reset_at_rest(cfg.platform.park);
+    sim_drives = std::make_unique<sim::SimActuators>(*plant, 1.0 / cfg.loop.rate_hz);
+    sim_clock = std::make_unique<sim::SimClock>(*plant, speed == "1" ? 1.0 : 0.0);
+    drives = sim_drives.get();
+    base_clock = sim_clock.get();
+  }
+  StallableClock clock(*base_clock);
+
+  Runtime rt(cfg, *drives, reference);
   if (!rt.error().empty()) {
     std::fprintf(stderr, "%s: controller: %s\n", config_path.c_str(), rt.error().c_str());
     return 2;
   }
-  rt.set_scripted(true);
+  rt.set_scripted(!host.link);
 
-  // 4. Non-real-time threads first (they must not inherit SCHED_FIFO).
+  // 5. Non-real-time threads first (they must not inherit SCHED_FIFO).
   std::unique_ptr<LogRing> ring;
   std::unique_ptr<LogWriter> writer;
   if (!cfg.log.path.empty()) {
@@ -358,10 +394,12 @@ int main(int argc, char** argv) {
   Observer observer(ring.get(), cfg.log.every, status, notifier, wd);
   observer.stop_at = duration;
   observer.injections = injections;
-  observer.drives = &drives;
+  observer.drives = sim_drives.get();
+  observer.host = host.link.get();
   observer.clock = &clock;
   observer.runtime = &rt;
 
+  if (host.link) host.link->start();
   std::atomic<bool> reporter_stop{false};
   std::thread reporter([&] {
     std::uint64_t seen = 0;
@@ -373,7 +411,7 @@ int main(int argc, char** argv) {
     if (observer.take_fault(seen, f)) print_fault(f);
   });
 
-  // 5. Real time, then signals, then run.
+  // 6. Real time, then signals, then run.
   const RealtimeReport rep = apply_realtime(cfg.realtime);
   for (const std::string& w : rep.warnings) std::fprintf(stderr, "stewartd: warning: %s\n", w.c_str());
   if (rep.fatal) {
@@ -397,6 +435,7 @@ int main(int argc, char** argv) {
 
   notifier.stopping();
   status_line.stop();
+  if (host.link) host.link->stop();
   reporter_stop = true;
   reporter.join();
   LogSummary log{};
@@ -413,6 +452,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "; log %s: %llu records, %llu dropped%s%s", cfg.log.path.c_str(), static_cast<unsigned long long>(log.records),
                  static_cast<unsigned long long>(log.dropped), log.error.empty() ? "" : ", ERROR ", log.error.c_str());
   std::fprintf(stderr, "\n");
+  if (can)
+    if (const std::string line = can->summary(); !line.empty()) std::fprintf(stderr, "stewartd: can: %s\n", line.c_str());
+  if (host.link)
+    if (const std::string line = host.link->summary(); !line.empty()) std::fprintf(stderr, "stewartd: host: %s\n", line.c_str());
   const LimiterEvents& ev = rt.counters().limiter;
   if (ev.pose_clamped + ev.legs_projected + ev.rate_limited + rt.counters().output_clamped > 0)
     std::fprintf(stderr,

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "stewart/config/reader.hpp"
+#include "stewart/runtime/config_sections.hpp"
 #include "stewart/sim/config_loader.hpp"
 
 namespace stewart::runtime {
@@ -399,6 +400,8 @@ LoadResult<RuntimeConfig> read_all(const Document& doc, ConfigErrors& errors, co
   read_motion(root, c);
   read_controller(doc, c);
   read_log(root, c);
+  read_can_config(doc, c);
+  read_host_config(doc, c);
   if (doc.ok()) cross_checks(doc, c, platform_ok, loop_ok, limits_ok, watchdog_ok);
 
   doc.report_unknown_keys(true);

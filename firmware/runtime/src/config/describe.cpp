@@ -8,6 +8,7 @@
 
 #include "stewart/config/reader.hpp"
 #include "stewart/runtime/config_loader.hpp"
+#include "stewart/runtime/config_sections.hpp"
 
 namespace stewart::runtime {
 
@@ -241,7 +242,11 @@ std::string describe(const RuntimeConfig& c) {
 
   platform(o, c.platform);
   plant(o, c.sim);
-  return o.take();
+  std::string text = o.take();
+  // The optional subsystems write their own tables (config_sections.hpp).
+  text += describe_can_config(c);
+  text += describe_host_config(c);
+  return text;
 }
 
 }  // namespace stewart::runtime

@@ -1,6 +1,6 @@
 // Everything stewartd is configured with, as plain values. One TOML file holds
 // it all ([platform], [sim], [backend], [loop], [realtime], [limits],
-// [watchdog], [motion], [controller], [log]); stewart/runtime/config_loader.hpp
+// [watchdog], [motion], [controller], [log], [can], [host]); stewart/runtime/config_loader.hpp
 // reads and validates it completely before any drive is enabled.
 #pragma once
 
@@ -9,6 +9,8 @@
 
 #include "stewart/control/factory.hpp"
 #include "stewart/model/platform.hpp"
+#include "stewart/runtime/can_config.hpp"
+#include "stewart/runtime/host_config.hpp"
 #include "stewart/sim/plant_config.hpp"
 
 namespace stewart::runtime {
@@ -83,6 +85,8 @@ struct RuntimeConfig {
   MotionConfig motion;
   ControllerConfig controller;
   LogConfig log;
+  CanConfig can;    // [can], used when backend == kCan
+  HostConfig host;  // [host]
 };
 
 }  // namespace stewart::runtime

@@ -1,0 +1,35 @@
+// stewartd's CAN backend: the CANopen master and its six CiA 402 drives
+// (drivers/drives) as the HAL, on the buses [can] names, and the clock the
+// loop runs on with it. Built after the configuration was validated and
+// before any thread starts; building it boots the drives (NMT, SDO checks and
+// PDO configuration), so a drive that does not answer stops the start here,
+// named in the message, and nothing moves.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "stewart/hal/actuators.hpp"
+#include "stewart/runtime/config.hpp"
+
+namespace stewartd {
+
+class CanBackend {
+ public:
+  virtual ~CanBackend() = default;
+  virtual stewart::hal::Actuators& actuators() noexcept = 0;
+  virtual stewart::hal::Clock& clock() noexcept = 0;
+  // One line for the exit summary (bus counters, lost frames, EMCYs), or "".
+  virtual std::string summary() const = 0;
+};
+
+struct CanBackendResult {
+  std::unique_ptr<CanBackend> backend;
+  int exit_code = 0;    // when !backend: 2 the configuration cannot run, 1 the drives or buses failed
+  std::string error;    // when !backend: the whole message, naming the bus / drive
+};
+
+// speed: stewartd's --speed ("max" or "1").
+CanBackendResult make_can_backend(const stewart::runtime::RuntimeConfig& cfg, const std::string& speed);
+
+}  // namespace stewartd
