@@ -7,6 +7,8 @@
 //                      like nodes on one wire; for kernels without CAN.
 // send()/receive()/counters() are the cyclic path: no allocation, no lock, no
 // blocking, no logging. Opening may allocate and fails with a message.
+// One transport is used by one thread at a time (no internal locking).
+// drivers/can/README.md describes both transports and the stewart-can tool.
 #pragma once
 
 #include <cstdint>
@@ -40,6 +42,10 @@ struct TransportCounters {
   std::uint64_t filtered = 0;      // frames dropped by the receive filters (user-space bus)
   std::uint64_t malformed = 0;     // datagrams that were not a frame (user-space bus)
   int last_errno = 0;
+  // User-space bus only (0 on SocketCAN):
+  std::uint32_t peers = 0;          // other transports on the same PATH known now
+  std::uint64_t peer_overflow = 0;  // peers not added: the fixed peer table was full
+  std::uint64_t peer_lost = 0;      // frame copies lost for one peer whose queue was full (EAGAIN)
 };
 
 class Transport {
@@ -50,7 +56,9 @@ class Transport {
   virtual SendStatus send(const Frame& f) noexcept = 0;
   // The next received frame (data or error frame); false when none is waiting.
   virtual bool receive(Frame& out) noexcept = 0;
-  // Block until a frame can be received or timeout_ns passes; true when one can.
+  // Block until a frame can be received or timeout_ns passes (< 0: no
+  // limit); true when the socket is readable. On the user-space bus that may
+  // be a datagram receive() then drops (a hello, a filtered frame), so loop.
   virtual bool wait(std::int64_t timeout_ns) noexcept = 0;
   // The file descriptor to poll for readability.
   virtual int fd() const noexcept = 0;

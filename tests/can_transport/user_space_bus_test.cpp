@@ -1,0 +1,376 @@
+// The user-space bus in one process: frames reach every other transport on
+// the same PATH in order and never their sender; filters, malformed
+// datagrams, peers that leave, stale socket files, full receive queues
+// (kBusy, never blocking), error frames, and the open errors.
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "bus_fixture.hpp"
+#include "stewart/can/bus_record.hpp"
+
+namespace stewart::can::test {
+namespace {
+
+Frame numbered(std::uint32_t id, std::uint8_t k) { return Frame::make(id, {k, static_cast<std::uint8_t>(k ^ 0xFF)}); }
+
+// Everything waiting on t, in order.
+std::vector<Frame> drain(Transport& t) {
+  std::vector<Frame> v;
+  Frame f;
+  while (t.receive(f)) v.push_back(f);
+  return v;
+}
+
+// A datagram from an unnamed socket straight to a transport's socket file.
+void inject(const std::filesystem::path& sock, const void* data, std::size_t n) {
+  const int fd = ::socket(AF_UNIX, SOCK_DGRAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_un a{};
+  a.sun_family = AF_UNIX;
+  std::strncpy(a.sun_path, sock.c_str(), sizeof a.sun_path - 1);
+  ASSERT_EQ(::sendto(fd, data, n, 0, reinterpret_cast<const sockaddr*>(&a), sizeof a), static_cast<ssize_t>(n))
+      << std::strerror(errno);
+  ::close(fd);
+}
+
+TEST_F(BusTest, TwoTransportsExchangeFramesInOrderBothWays) {
+  auto a = open(), b = open();
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(b->counters().peers, 1u);  // found a when it opened
+  for (std::uint8_t k = 0; k < 8; ++k) ASSERT_EQ(a->send(numbered(0x181, k)), SendStatus::kSent);
+  EXPECT_EQ(a->counters().peers, 1u);  // read b's hello before sending
+  const auto got_b = drain(*b);
+  ASSERT_EQ(got_b.size(), 8u);
+  for (std::uint8_t k = 0; k < 8; ++k) EXPECT_EQ(got_b[k], numbered(0x181, k)) << int(k);
+  for (std::uint8_t k = 0; k < 8; ++k) ASSERT_EQ(b->send(numbered(0x201, k)), SendStatus::kSent);
+  const auto got_a = drain(*a);
+  ASSERT_EQ(got_a.size(), 8u);
+  for (std::uint8_t k = 0; k < 8; ++k) EXPECT_EQ(got_a[k], numbered(0x201, k)) << int(k);
+  EXPECT_EQ(a->counters().sent, 8u);
+  EXPECT_EQ(a->counters().received, 8u);
+  EXPECT_EQ(b->counters().received, 8u);
+  EXPECT_EQ(a->name(), spec_);
+}
+
+TEST_F(BusTest, ExtendedRtrAndEmptyFramesCrossUnchanged) {
+  auto a = open(), b = open();
+  Frame ext = Frame::make(0x1ABCDEF0, {1, 2, 3, 4, 5, 6, 7, 8});
+  ext.flags = Frame::kExtended;
+  Frame rtr;
+  rtr.id = 0x7FF;
+  rtr.len = 4;
+  rtr.flags = Frame::kRtr;
+  const Frame empty = Frame::make(0x000, {});
+  for (const Frame& f : {ext, rtr, empty}) ASSERT_EQ(a->send(f), SendStatus::kSent);
+  const auto got = drain(*b);
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(got[0], ext);
+  EXPECT_EQ(got[1], rtr);
+  EXPECT_EQ(got[2], empty);
+}
+
+TEST_F(BusTest, AThirdTransportSeesBothAndBothSeeIt) {
+  auto a = open(), b = open(), c = open();
+  ASSERT_TRUE(a && b && c);
+  ASSERT_EQ(a->send(numbered(0x10, 1)), SendStatus::kSent);
+  ASSERT_EQ(b->send(numbered(0x20, 2)), SendStatus::kSent);
+  ASSERT_EQ(c->send(numbered(0x30, 3)), SendStatus::kSent);
+  for (auto* t : {a.get(), b.get(), c.get()}) EXPECT_EQ(t->counters().peers, 2u);
+  EXPECT_EQ(drain(*a), (std::vector<Frame>{numbered(0x20, 2), numbered(0x30, 3)}));
+  EXPECT_EQ(drain(*b), (std::vector<Frame>{numbered(0x10, 1), numbered(0x30, 3)}));
+  EXPECT_EQ(drain(*c), (std::vector<Frame>{numbered(0x10, 1), numbered(0x20, 2)}));
+}
+
+TEST_F(BusTest, OwnFramesAreNotReceived) {
+  auto a = open();
+  ASSERT_EQ(a->send(numbered(0x100, 0)), SendStatus::kSent);  // nobody there: sent, as on an empty wire
+  Frame f;
+  EXPECT_FALSE(a->receive(f));
+  auto b = open();
+  ASSERT_EQ(a->send(numbered(0x100, 1)), SendStatus::kSent);
+  EXPECT_FALSE(a->receive(f));
+  ASSERT_TRUE(b->receive(f));
+  EXPECT_EQ(f, numbered(0x100, 1));
+  EXPECT_EQ(a->counters().received, 0u);
+}
+
+TEST_F(BusTest, FiltersPassMatchingIdsAndCountTheRest) {
+  const Filter tpdo1[] = {{0x180, 0x780}};  // 0x180..0x1FF
+  auto a = open(), b = open(tpdo1);
+  for (std::uint32_t id : {0x181u, 0x201u, 0x1FFu, 0x080u, 0x581u}) ASSERT_EQ(a->send(Frame::make(id, {1})), SendStatus::kSent);
+  Frame bus_off;
+  bus_off.id = err::kBusOff;
+  bus_off.len = 8;
+  bus_off.flags = Frame::kError;
+  ASSERT_EQ(a->send(bus_off), SendStatus::kSent);  // filters are for data frames
+  const auto got = drain(*b);
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(got[0].id, 0x181u);
+  EXPECT_EQ(got[1].id, 0x1FFu);
+  EXPECT_TRUE(got[2].is_error());
+  EXPECT_EQ(b->counters().filtered, 3u);
+  EXPECT_EQ(b->counters().received, 2u);
+  EXPECT_EQ(b->counters().error_frames, 1u);
+}
+
+TEST_F(BusTest, SeveralFiltersAreOred) {
+  const Filter two[] = {{0x181, 0x7FF}, {0x700, 0x780}};
+  auto a = open(), b = open(two);
+  for (std::uint32_t id : {0x181u, 0x182u, 0x701u, 0x77Fu, 0x000u}) ASSERT_EQ(a->send(Frame::make(id, {})), SendStatus::kSent);
+  const auto got = drain(*b);
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(got[0].id, 0x181u);
+  EXPECT_EQ(got[1].id, 0x701u);
+  EXPECT_EQ(got[2].id, 0x77Fu);
+}
+
+TEST_F(BusTest, ErrorFramesEmulateBusOffAndAreDroppedWhenNotWanted) {
+  auto a = open(), b = open(), quiet = open({}, false);
+  Frame passive;
+  passive.id = err::kController;
+  passive.len = 8;
+  passive.flags = Frame::kError;
+  passive.data[1] = err::kCtrlRxPassive | err::kCtrlTxPassive;
+  Frame lost_arbitration;  // not a class the transports deliver
+  lost_arbitration.id = err::kLostArbitration;
+  lost_arbitration.len = 8;
+  lost_arbitration.flags = Frame::kError;
+  ASSERT_EQ(a->send(passive), SendStatus::kSent);
+  ASSERT_EQ(a->send(lost_arbitration), SendStatus::kSent);
+  const auto got = drain(*b);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_TRUE(got[0].is_error());
+  EXPECT_EQ(got[0].id, err::kController);
+  EXPECT_EQ(got[0].data[1], err::kCtrlRxPassive | err::kCtrlTxPassive);
+  EXPECT_EQ(b->counters().error_frames, 1u);
+  EXPECT_EQ(b->counters().received, 0u);
+  EXPECT_TRUE(drain(*quiet).empty());
+  EXPECT_EQ(quiet->counters().filtered, 2u);
+}
+
+TEST_F(BusTest, MalformedDatagramsAreCountedNeverDelivered) {
+  auto b = open();
+  const auto socks = sockets();
+  ASSERT_EQ(socks.size(), 1u);
+  const std::filesystem::path sock = socks[0];
+  bus::Record good = bus::encode(Frame::make(0x123, {0xDE, 0xAD}));
+  const char text[] = "hello, bus";
+  inject(sock, text, sizeof text);
+  bus::Record r = good;
+  r[0] = 0x00;  // magic
+  inject(sock, r.data(), r.size());
+  r = good;
+  r[1] = 0x20;  // version 2
+  inject(sock, r.data(), r.size());
+  r = good;
+  r[2] = 9;  // len
+  inject(sock, r.data(), r.size());
+  r = good;
+  r[12] = 0xFF;  // a byte past len
+  inject(sock, r.data(), r.size());
+  r = good;
+  r[5] = 0x08;  // id 0x823 without kExtended
+  inject(sock, r.data(), r.size());
+  std::uint8_t longer[bus::kRecordSize + 4] = {};
+  std::memcpy(longer, good.data(), good.size());
+  inject(sock, longer, sizeof longer);
+  inject(sock, good.data(), good.size() - 1);
+  inject(sock, good.data(), good.size());
+  std::filesystem::path hello_sock = sock;
+  hello_sock.replace_extension(".hello");
+  inject(hello_sock, good.data(), good.size());  // a frame where only hellos belong
+  const auto got = drain(*b);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0], Frame::make(0x123, {0xDE, 0xAD}));
+  EXPECT_EQ(b->counters().malformed, 9u);
+  EXPECT_EQ(b->counters().peers, 0u);  // an unnamed sender is no peer
+}
+
+TEST_F(BusTest, APeerThatLeavesIsRemovedWithoutAnError) {
+  auto a = open(), b = open(), c = open();
+  Frame f;
+  EXPECT_FALSE(a->receive(f));  // reads the hellos of b and c
+  ASSERT_EQ(a->counters().peers, 2u);
+  b.reset();
+  EXPECT_EQ(sockets().size(), 2u);  // b unlinked its socket files
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir_ / "bus"), std::filesystem::directory_iterator{}), 4);
+  ASSERT_EQ(a->send(numbered(0x1, 1)), SendStatus::kSent);
+  EXPECT_EQ(a->counters().peers, 1u);
+  EXPECT_EQ(a->counters().send_failed, 0u);
+  EXPECT_EQ(a->counters().last_errno, 0);
+  EXPECT_EQ(drain(*c), std::vector<Frame>{numbered(0x1, 1)});
+}
+
+TEST_F(BusTest, AStaleSocketFileIsRemovedWhenTheBusOpens) {
+  auto keep = open();  // creates the directory
+  const std::filesystem::path stale = dir_ / "bus" / "999999-0.sock";
+  {
+    const int fd = ::socket(AF_UNIX, SOCK_DGRAM, 0);
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    std::strncpy(addr.sun_path, stale.c_str(), sizeof addr.sun_path - 1);
+    ASSERT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr), 0);
+    ::close(fd);  // as a killed process leaves it
+  }
+  ASSERT_TRUE(std::filesystem::exists(stale));
+  auto a = open();
+  EXPECT_FALSE(std::filesystem::exists(stale));
+  EXPECT_EQ(a->counters().peers, 1u);
+  std::ofstream(dir_ / "bus" / "notes.txt") << "not a socket";
+  auto b = open();  // other files are left alone
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "bus" / "notes.txt"));
+  EXPECT_EQ(b->counters().peers, 2u);
+}
+
+TEST_F(BusTest, AFullReceiverMakesSendBusyNeverBlockingAndOrderHolds) {
+  auto a = open(), b = open(), c = open();
+  int sent = 0, busy = 0;
+  for (int k = 0; k < 200; ++k) {  // b and c never read; a does not block
+    const SendStatus s = a->send(numbered(0x181, static_cast<std::uint8_t>(k)));
+    ASSERT_NE(s, SendStatus::kFailed) << std::strerror(a->counters().last_errno);
+    (s == SendStatus::kSent ? sent : busy)++;
+  }
+  EXPECT_GT(sent, 0);
+  EXPECT_GT(busy, 0);
+  EXPECT_EQ(a->counters().busy, static_cast<std::uint64_t>(busy));
+  EXPECT_EQ(a->counters().peer_lost, 2u * static_cast<std::uint64_t>(busy));
+  EXPECT_EQ(a->counters().last_errno, EAGAIN);
+  // What got through is the first frames, in order, and nothing was lost in
+  // between; once read, the bus carries frames again.
+  const auto got = drain(*b);
+  ASSERT_EQ(got.size(), static_cast<std::size_t>(sent));
+  for (std::size_t k = 0; k < got.size(); ++k) EXPECT_EQ(got[k], numbered(0x181, static_cast<std::uint8_t>(k)));
+  EXPECT_EQ(drain(*c).size(), static_cast<std::size_t>(sent));
+  EXPECT_EQ(a->send(numbered(0x181, 0xAA)), SendStatus::kSent);
+  EXPECT_EQ(drain(*b), std::vector<Frame>{numbered(0x181, 0xAA)});
+}
+
+TEST_F(BusTest, AHelloThatMetAFullQueueIsSentAgain) {
+  auto b = open();
+  std::vector<std::unique_ptr<Transport>> others;
+  for (int i = 0; i < 14; ++i) others.push_back(open());  // b reads none of their hellos yet
+  Transport& late = *others.back();
+  EXPECT_EQ(late.counters().peers, 14u);
+  Frame f;
+  EXPECT_FALSE(b->receive(f));  // reads the hellos that fitted in its queue
+  EXPECT_LT(b->counters().peers, 14u);
+  for (auto& t : others) EXPECT_FALSE(t->receive(f));  // those that did not fit say hello again
+  ASSERT_EQ(b->send(numbered(0x20, 1)), SendStatus::kSent);
+  EXPECT_EQ(b->counters().peers, 14u);
+  for (auto& t : others) EXPECT_EQ(drain(*t), std::vector<Frame>{numbered(0x20, 1)});
+}
+
+TEST_F(BusTest, ATransportThatOnlySendsReachesPeersThatCameLater) {
+  auto sender = open();
+  auto later = open();
+  ASSERT_EQ(sender->send(numbered(0x30, 3)), SendStatus::kSent);  // no receive() in between
+  EXPECT_EQ(drain(*later), std::vector<Frame>{numbered(0x30, 3)});
+}
+
+TEST_F(BusTest, WaitReportsAWaitingFrame) {
+  auto a = open(), b = open();
+  EXPECT_FALSE(b->wait(0));
+  EXPECT_FALSE(b->wait(1'000'000));  // 1 ms, nothing there
+  ASSERT_EQ(a->send(numbered(0x5, 5)), SendStatus::kSent);
+  EXPECT_TRUE(b->wait(10'000'000'000));  // returns at once: the frame is waiting
+  Frame f;
+  EXPECT_TRUE(b->receive(f));
+  EXPECT_GE(b->fd(), 0);
+}
+
+TEST_F(BusTest, InvalidFramesAreRefused) {
+  auto a = open(), b = open();
+  Frame f = Frame::make(0x800, {});  // 11-bit id out of range
+  EXPECT_EQ(a->send(f), SendStatus::kFailed);
+  EXPECT_EQ(a->counters().last_errno, EINVAL);
+  f = Frame::make(0x100, {});
+  f.len = 9;
+  EXPECT_EQ(a->send(f), SendStatus::kFailed);
+  EXPECT_EQ(a->counters().send_failed, 2u);
+  Frame none;
+  EXPECT_FALSE(b->receive(none));
+}
+
+TEST_F(BusTest, ThePeerTableHasAFixedCapacity) {
+  std::vector<std::unique_ptr<Transport>> many;
+  for (int i = 0; i < 34; ++i) many.push_back(open());
+  EXPECT_EQ(many.back()->counters().peers, 32u);
+  EXPECT_EQ(many.back()->counters().peer_overflow, 1u);
+}
+
+TEST_F(BusTest, OpenErrorsNameTheBusAndTheReason) {
+  OpenResult r = open_transport("udp:");
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.error.find("no directory after 'udp:'"), std::string::npos) << r.error;
+  std::ofstream(dir_ / "file") << "x";
+  r = open_transport("udp:" + (dir_ / "file").string());
+  EXPECT_NE(r.error.find("is not a directory"), std::string::npos) << r.error;
+  r = open_transport("udp:" + (dir_ / std::string(120, 'd')).string());
+  EXPECT_NE(r.error.find("a Unix socket address holds"), std::string::npos) << r.error;
+  r = open_transport("tcp:1.2.3.4");
+  EXPECT_NE(r.error.find("unknown CAN transport 'tcp'"), std::string::npos) << r.error;
+  r = open_transport("");
+  EXPECT_NE(r.error.find("empty CAN bus name"), std::string::npos) << r.error;
+  r = open_transport("socketcan:");
+  EXPECT_NE(r.error.find("no interface name"), std::string::npos) << r.error;
+}
+
+TEST_F(BusTest, MissingParentDirectoriesAreCreated) {
+  OpenResult r = open_transport("udp:" + (dir_ / "a" / "b" / "bus").string() + "/");
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_TRUE(std::filesystem::is_directory(dir_ / "a" / "b" / "bus"));
+}
+
+// The record format.
+TEST(BusRecord, RoundTripsEveryKindOfFrame) {
+  Frame ext = Frame::make(0x1FFFFFFF, {0, 1, 2, 3, 4, 5, 6, 7});
+  ext.flags = Frame::kExtended;
+  Frame rtr;
+  rtr.id = 0x123;
+  rtr.len = 8;
+  rtr.flags = Frame::kRtr;
+  Frame error;
+  error.id = err::kBusOff | err::kController;
+  error.len = 8;
+  error.flags = Frame::kError;
+  error.data[1] = err::kCtrlTxPassive;
+  for (const Frame& f : {Frame::make(0, {}), Frame::make(0x7FF, {0xFF}), ext, rtr, error}) {
+    const bus::Record r = bus::encode(f);
+    Frame back;
+    ASSERT_EQ(bus::decode(r.data(), r.size(), back), bus::Decoded::kFrame);
+    EXPECT_EQ(back, f);
+    EXPECT_EQ(back.data, f.data);
+  }
+  const bus::Record r = bus::encode(Frame::make(0x321, {0xAB, 0xCD}));
+  EXPECT_EQ(r, (bus::Record{0x5C, 0x10, 2, 0, 0x21, 0x03, 0, 0, 0xAB, 0xCD, 0, 0, 0, 0, 0, 0}));
+  const bus::Record hello = bus::encode_hello();
+  Frame unused;
+  EXPECT_EQ(bus::decode(hello.data(), hello.size(), unused), bus::Decoded::kHello);
+}
+
+TEST(BusRecord, RejectsWhatIsNotCanonical) {
+  Frame out;
+  bus::Record r = bus::encode(Frame::make(0x100, {1}));
+  r[3] = 0x08;  // unknown flag
+  EXPECT_EQ(bus::decode(r.data(), r.size(), out), bus::Decoded::kMalformed);
+  r = bus::encode(Frame::make(0x100, {1}));
+  r[1] = 0x12;  // unknown kind
+  EXPECT_EQ(bus::decode(r.data(), r.size(), out), bus::Decoded::kMalformed);
+  r = bus::encode_hello();
+  r[4] = 1;
+  EXPECT_EQ(bus::decode(r.data(), r.size(), out), bus::Decoded::kMalformed);
+  Frame too_wide;
+  too_wide.id = 0x20000000;
+  too_wide.flags = Frame::kExtended;
+  EXPECT_FALSE(bus::valid(too_wide));
+}
+
+}  // namespace
+}  // namespace stewart::can::test
