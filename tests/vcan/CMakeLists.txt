@@ -1,0 +1,22 @@
+# Tests against a real kernel CAN stack (vcan0, vcan1) inside a QEMU guest:
+# tools/vcan-vm boots Debian's PREEMPT_RT kernel under TCG and runs a command
+# on the host's own filesystem (see the top of tools/vcan-vm). Each test exits
+# 77 (skipped, with a "SKIP:" reason) where QEMU or the kernel package is not
+# available. One guest uses both cores of a small machine and boots in
+# 5-20 s; python3-can alone takes 5-50 s to import under TCG, so the
+# timeouts are generous.
+#
+# A further test here: COMMAND tools/vcan-vm --out <dir> --timeout <s> -- <program> [args],
+# with the same properties (the harness's --timeout below the CTest TIMEOUT).
+set(STEWART_VCAN_VM ${PROJECT_SOURCE_DIR}/tools/vcan-vm)
+
+add_test(NAME vcan.smoke
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vcan_smoke.sh
+    --out ${CMAKE_CURRENT_BINARY_DIR}/smoke --timeout 540)
+set_tests_properties(vcan.smoke PROPERTIES
+  LABELS "integration;vcan"
+  SKIP_RETURN_CODE 77
+  TIMEOUT 600
+  PROCESSORS 2
+  RESOURCE_LOCK vcan-vm
+  ENVIRONMENT "VCAN_VM_TOOL=${STEWART_VCAN_VM}")
