@@ -10,7 +10,7 @@ add_library(stewart::can ALIAS stewart_can)
 target_include_directories(stewart_can PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 stewart_warnings(stewart_can)
 
-if(STEWART_BUILD_TOOLS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/stewart_can.cpp)
+if(STEWART_BUILD_TOOLS)
   add_executable(stewart-can tools/stewart_can.cpp)
   target_link_libraries(stewart-can PRIVATE stewart::can CLI11::CLI11)
   stewart_warnings(stewart-can)
