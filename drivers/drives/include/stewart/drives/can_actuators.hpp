@@ -1,0 +1,121 @@
+// The CANopen master and its six CiA 402 drives (cyclic synchronous torque)
+// as the HAL's Actuators, on one or more CAN buses (docs/can-backend.md).
+//
+// Lifecycle: construct with opened transports and the drive table, boot()
+// (blocking, off the real-time path: NMT reset, SDO checks and PDO mapping,
+// NMT start, one priming SYNC), then the cyclic read()/write(), which never
+// allocate, block, throw or log. enable()/reset_faults() only set requests:
+// the CiA 402 controlword sequence advances in write(), one step per
+// statusword; the runtime waits for every leg to read kEnabled.
+//
+// Cycle k: read() drains every bus (TPDOs answering SYNC k-1, EMCYs,
+// heartbeats, error frames); write() sends RPDO1 per drive, then SYNC k on
+// every bus, and the master heartbeat when due.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "stewart/can/transport.hpp"
+#include "stewart/canopen/canopen.hpp"
+#include "stewart/canopen/cia402.hpp"
+#include "stewart/drives/bus_load.hpp"
+#include "stewart/drives/scaling.hpp"
+#include "stewart/hal/actuators.hpp"
+
+namespace stewart::drives {
+
+struct DriveSpec {
+  int bus = 0;           // index into the transports
+  std::uint8_t node = 1; // CANopen node id
+  DriveScaling scaling;
+};
+
+struct MasterOptions {
+  double rate_hz = 1000.0;                 // the loop rate = the SYNC rate
+  std::uint8_t master_node = 127;
+  std::uint32_t heartbeat_ms = 20;         // drives' producer time, written to 0x1017
+  std::uint32_t heartbeat_timeout_ms = 60; // the master's consumer timeout
+  std::uint32_t master_heartbeat_ms = 20;  // the master's heartbeat period
+  double sdo_timeout = 0.05;               // [s] per SDO request
+  double boot_timeout = 2.0;               // [s] for a boot-up message, and for the priming TPDOs
+  bool velocity_pdo = false;               // TPDO2 = 0x606C; false: velocity from position differences
+  // Lockstep (simulated drives): heartbeats are judged late only when late on
+  // the wall clock too, and the master heartbeat goes out when either clock
+  // says it is due (docs/can-backend.md, "Time").
+  bool lockstep = false;
+};
+
+struct BusCounters {
+  std::uint64_t sent = 0, received = 0, busy = 0, send_failed = 0, error_frames = 0;
+  std::uint64_t emcys = 0, heartbeats_lost = 0, bus_off = 0, error_passive = 0, controller = 0;
+  std::uint64_t tpdo_missing = 0;  // cycles in which a drive's TPDO1 for the last SYNC had not arrived
+};
+
+class CanActuators final : public hal::Actuators {
+ public:
+  static constexpr int kMaxBuses = 8;
+
+  // drives[leg]; clock: the loop's (its time stamps feedback and heartbeats).
+  CanActuators(std::vector<std::unique_ptr<can::Transport>> buses, std::array<DriveSpec, hal::kLegs> drives,
+               const MasterOptions& options, hal::Clock* clock);
+  ~CanActuators() override;
+
+  void set_clock(hal::Clock* clock) noexcept { clock_ = clock; }
+
+  // Boots every drive (docs/can-backend.md, "Boot"). On failure the message
+  // names the leg, node, bus, object and the SDO abort text; no RPDO with
+  // enable bits was sent.
+  hal::Result boot();
+
+  hal::Result enable() override;
+  void disable() noexcept override;
+  void quick_stop() noexcept override;
+  hal::Result reset_faults() override;
+  void read(hal::Feedback& out) noexcept override;
+  void write(const hal::Command& cmd) noexcept override;
+
+  // Lockstep: receive until every drive has answered the last SYNC or
+  // wall-clock timeout_ns passed. True when all answered.
+  bool wait_for_answers(std::int64_t timeout_ns) noexcept;
+
+  // Bus traffic per cycle of one bus with this mapping.
+  BusTraffic traffic(int bus) const;
+  int bus_count() const noexcept;
+  const std::string& bus_name(int bus) const noexcept;
+  BusCounters counters(int bus) const noexcept;
+  // "vcan0: sent 1234, received 2345, busy 0, EMCYs 0, heartbeats lost 0; vcan1: ..."
+  std::string summary() const;
+  std::uint32_t syncs_sent() const noexcept { return sync_count_; }
+
+ private:
+  struct Drive;
+  struct Bus;
+  void process(int bus, const can::Frame& f, std::int64_t now) noexcept;
+  void drain(std::int64_t now) noexcept;
+  bool all_answered() const noexcept;
+  std::string who(int leg) const;
+  hal::Result boot_bus(int bus);
+  hal::Result boot_drive(int leg);
+  hal::Result prime();
+
+  std::vector<Bus> buses_;
+  std::array<DriveSpec, hal::kLegs> spec_;
+  MasterOptions opt_;
+  hal::Clock* clock_;
+  std::unique_ptr<std::array<Drive, hal::kLegs>> drive_;
+  canopen::PdoMap rpdo1_, tpdo1_, tpdo2_;
+  std::uint32_t sync_count_ = 0;
+  std::int64_t last_sync_ns_ = 0;
+  std::int64_t last_master_hb_ns_ = 0, last_master_hb_wall_ = 0;
+  bool first_read_ = true;
+  bool cyclic_started_ = false;
+};
+
+// hal::DriveState of a CiA 402 power state.
+hal::DriveState drive_state(canopen::PowerState s) noexcept;
+
+}  // namespace stewart::drives

@@ -1,0 +1,211 @@
+// The boot sequence of the master (docs/can-backend.md, "Boot"): per drive
+// NMT reset communication, its boot-up message, the identity and capability
+// checks, the heartbeats, the PDO mappings and CST mode, all by expedited
+// SDO; then NMT start for every drive and one priming cycle, so the loop's
+// first read() has feedback. Blocking, off the real-time path; the first
+// failure stops the boot, named, and no RPDO with enable bits has been sent
+// (the priming RPDO carries controlword 0x0000).
+#include <cmath>
+#include <cstdio>
+
+#include "drives_internal.hpp"
+#include "stewart/drives/can_actuators.hpp"
+#include "stewart/drives/sdo_client.hpp"
+
+namespace stewart::drives {
+
+namespace {
+std::size_t u(int i) { return static_cast<std::size_t>(i); }
+constexpr std::uint32_t kCobInvalid = 0x80000000u;
+constexpr std::uint8_t kTransmissionSync = 1;  // every SYNC
+
+bool send_retry(can::Transport& t, const can::Frame& f, std::int64_t deadline) {
+  for (;;) {
+    const can::SendStatus s = t.send(f);
+    if (s == can::SendStatus::kSent) return true;
+    if (s == can::SendStatus::kFailed || wall_ns() >= deadline) return false;
+    timespec ts{0, 200'000};
+    ::nanosleep(&ts, nullptr);
+  }
+}
+
+std::string hex(std::uint32_t v, int digits) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "0x%0*X", digits, v);
+  return buf;
+}
+}  // namespace
+
+hal::Result CanActuators::boot() {
+  for (int b = 0; b < bus_count(); ++b) {
+    if (hal::Result r = boot_bus(b); !r.ok) return r;
+  }
+  return prime();
+}
+
+hal::Result CanActuators::boot_bus(int bus) {
+  for (const int leg : buses_[u(bus)].legs) {
+    if (hal::Result r = boot_drive(leg); !r.ok) return r;
+  }
+  return hal::Result::success();
+}
+
+hal::Result CanActuators::boot_drive(int leg) {
+  Drive& d = (*drive_)[u(leg)];
+  can::Transport& t = *buses_[u(d.bus)].transport;
+  const std::string name = who(leg);
+  const auto sdo_ns = static_cast<std::int64_t>(opt_.sdo_timeout * 1e9);
+  const auto boot_ns = static_cast<std::int64_t>(opt_.boot_timeout * 1e9);
+
+  // Frames seen meanwhile: boot-up and heartbeats of this drive.
+  bool booted = false;
+  auto other = [&](const can::Frame& f) {
+    std::uint8_t node = 0;
+    canopen::NmtState s{};
+    if (!f.is_error() && canopen::decode_heartbeat(f, node, s) && node == d.node) {
+      d.nmt = s;
+      if (s == canopen::NmtState::kBootUp) booted = true;
+    }
+  };
+
+  // 1. NMT reset communication, then the boot-up message.
+  if (!send_retry(t, canopen::nmt(canopen::NmtCommand::kResetCommunication, d.node), wall_ns() + sdo_ns))
+    return hal::Result::failure(name + ": cannot send NMT reset communication on " + t.name());
+  const std::int64_t deadline = wall_ns() + boot_ns;
+  can::Frame f;
+  while (!booted) {
+    while (!booted && t.receive(f)) other(f);
+    if (booted) break;
+    const std::int64_t now = wall_ns();
+    if (now >= deadline) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, ": no boot-up message within %.1f s of NMT reset communication", opt_.boot_timeout);
+      return hal::Result::failure(name + buf + " (not powered, wrong node id or bus, or not connected)");
+    }
+    t.wait(deadline - now);
+  }
+
+  SdoClient sdo(t, d.node, sdo_ns, other);
+  auto rd = [&](std::uint16_t index, std::uint8_t sub, std::uint32_t& value) -> std::string {
+    const SdoResult r = sdo.read(index, sub);
+    if (!r.ok) return r.error;
+    value = r.value;
+    return {};
+  };
+  auto wr = [&](std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size) -> std::string {
+    const SdoResult r = sdo.write(index, sub, value, size);
+    return r.ok ? std::string() : r.error;
+  };
+  // A PDO the drive does not have needs no disabling.
+  auto disable_pdo = [&](std::uint16_t comm, std::uint32_t cob) -> std::string {
+    const SdoResult r = sdo.write(comm, 1, kCobInvalid | cob, 4);
+    if (r.ok || r.abort_code == canopen::abort::kNoObject || r.abort_code == canopen::abort::kNoSubindex) return {};
+    return r.error;
+  };
+  auto fail = [&](const std::string& why) { return hal::Result::failure(name + ": " + why + "; nothing was enabled"); };
+
+  // 2. What it is.
+  std::uint32_t device_type = 0, modes = 0, rated = 0;
+  if (auto e = rd(canopen::od::kDeviceType, 0, device_type); !e.empty()) return fail(e);
+  if ((device_type & 0xFFFF) != canopen::kProfileCia402)
+    return fail("device type (0x1000) " + hex(device_type, 8) + " is not a CiA 402 drive (profile " +
+                std::to_string(device_type & 0xFFFF) + ", expected 402)");
+  if (auto e = rd(canopen::od::kSupportedModes, 0, modes); !e.empty()) return fail(e);
+  if ((modes & canopen::supported_mode_bit(canopen::kModeCst)) == 0)
+    return fail("supported drive modes (0x6502) " + hex(modes, 8) + " lack cyclic synchronous torque (mode 10, bit 9)");
+  if (auto e = rd(canopen::od::kRatedTorque, 0, rated); !e.empty()) return fail(e);
+  const auto want_rated = static_cast<std::uint32_t>(std::lround(spec_[u(leg)].scaling.rated_torque * 1000.0));
+  if (rated != want_rated)
+    return fail("motor rated torque (0x6076) is " + std::to_string(rated) + " mN m, the configuration says " +
+                std::to_string(want_rated) + " mN m ([can.drive] rated_torque)");
+
+  // 3. Heartbeats: the drive's own, and its watch on the master's.
+  if (auto e = wr(canopen::od::kProducerHeartbeat, 0, opt_.heartbeat_ms, 2); !e.empty()) return fail(e);
+  const std::uint32_t consumer = (static_cast<std::uint32_t>(opt_.master_node) << 16) | (3u * opt_.master_heartbeat_ms);
+  if (auto e = wr(canopen::od::kConsumerHeartbeat, 1, consumer, 4); !e.empty()) return fail(e);
+
+  // 4. PDOs (CiA 301 re-mapping: invalid, count 0, entries, count, type, valid).
+  auto map_pdo = [&](std::uint16_t comm, std::uint16_t map, std::uint32_t cob, const canopen::PdoMap& m) -> std::string {
+    if (auto e = wr(comm, 1, kCobInvalid | cob, 4); !e.empty()) return e;
+    if (auto e = wr(map, 0, 0, 1); !e.empty()) return e;
+    for (int i = 0; i < m.count; ++i)
+      if (auto e = wr(map, static_cast<std::uint8_t>(i + 1), m.entry[u(i)].mapping(), 4); !e.empty()) return e;
+    if (auto e = wr(map, 0, m.count, 1); !e.empty()) return e;
+    if (auto e = wr(comm, 2, kTransmissionSync, 1); !e.empty()) return e;
+    return wr(comm, 1, cob, 4);
+  };
+  if (auto e = map_pdo(canopen::od::kRpdoComm, canopen::od::kRpdoMap, canopen::rpdo_id(1, d.node), rpdo1_); !e.empty())
+    return fail(e);
+  for (int n = 2; n <= 4; ++n)
+    if (auto e = disable_pdo(static_cast<std::uint16_t>(canopen::od::kRpdoComm + n - 1), canopen::rpdo_id(n, d.node)); !e.empty())
+      return fail(e);
+  if (auto e = map_pdo(canopen::od::kTpdoComm, canopen::od::kTpdoMap, canopen::tpdo_id(1, d.node), tpdo1_); !e.empty())
+    return fail(e);
+  if (opt_.velocity_pdo) {
+    if (auto e = map_pdo(canopen::od::kTpdoComm + 1, canopen::od::kTpdoMap + 1, canopen::tpdo_id(2, d.node), tpdo2_);
+        !e.empty())
+      return fail(e);
+  } else if (auto e = disable_pdo(canopen::od::kTpdoComm + 1, canopen::tpdo_id(2, d.node)); !e.empty()) {
+    return fail(e);
+  }
+  for (int n = 3; n <= 4; ++n)
+    if (auto e = disable_pdo(static_cast<std::uint16_t>(canopen::od::kTpdoComm + n - 1), canopen::tpdo_id(n, d.node)); !e.empty())
+      return fail(e);
+
+  // 5. Torque limit and the mode.
+  if (auto e = wr(canopen::od::kMaxTorque, 0, static_cast<std::uint32_t>(spec_[u(leg)].scaling.max_torque_permille), 2);
+      !e.empty())
+    return fail(e);
+  if (auto e = wr(canopen::od::kModesOfOperation, 0, static_cast<std::uint32_t>(canopen::kModeCst), 1); !e.empty())
+    return fail(e);
+  std::uint32_t display = 0;
+  if (auto e = rd(canopen::od::kModesDisplay, 0, display); !e.empty()) return fail(e);
+  if (static_cast<std::int8_t>(display & 0xFF) != canopen::kModeCst)
+    return fail("modes of operation display (0x6061) reads " + std::to_string(static_cast<std::int8_t>(display & 0xFF)) +
+                " after writing 10 (cyclic synchronous torque) to 0x6060");
+  return hal::Result::success();
+}
+
+hal::Result CanActuators::prime() {
+  const auto sdo_ns = static_cast<std::int64_t>(opt_.sdo_timeout * 1e9);
+  // NMT start, every drive; then one RPDO (disabled, no torque) and a SYNC per bus.
+  for (int i = 0; i < hal::kLegs; ++i) {
+    Drive& d = (*drive_)[u(i)];
+    can::Transport& t = *buses_[u(d.bus)].transport;
+    if (!send_retry(t, canopen::nmt(canopen::NmtCommand::kStart, d.node), wall_ns() + sdo_ns))
+      return hal::Result::failure(who(i) + ": cannot send NMT start on " + t.name() + "; nothing was enabled");
+  }
+  for (int i = 0; i < hal::kLegs; ++i) {
+    Drive& d = (*drive_)[u(i)];
+    const std::array<std::int64_t, 2> v{canopen::controlword::kDisableVoltage, 0};
+    can::Frame f;
+    f.id = canopen::rpdo_id(1, d.node);
+    canopen::pdo_pack(rpdo1_, v, f);
+    if (!send_retry(*buses_[u(d.bus)].transport, f, wall_ns() + sdo_ns))
+      return hal::Result::failure(who(i) + ": cannot send RPDO1 on " + bus_name(d.bus) + "; nothing was enabled");
+  }
+  ++sync_count_;
+  for (auto& b : buses_)
+    if (!send_retry(*b.transport, canopen::sync_frame(), wall_ns() + sdo_ns))
+      return hal::Result::failure("bus " + b.transport->name() + ": cannot send SYNC; nothing was enabled");
+  const auto wait_ns = static_cast<std::int64_t>(opt_.boot_timeout * 1e9);
+  const bool all = wait_for_answers(wait_ns);
+  const std::int64_t now = clock_ != nullptr ? clock_->now_ns() : 0;
+  const std::int64_t wall = opt_.lockstep ? wall_ns() : now;
+  for (int i = 0; i < hal::kLegs; ++i) {
+    Drive& d = (*drive_)[u(i)];
+    if (!all && (d.answered1 != sync_count_ || (opt_.velocity_pdo && d.answered2 != sync_count_))) {
+      char buf[128];
+      std::snprintf(buf, sizeof buf, ": no TPDO%s within %.1f s of NMT start and the first SYNC", opt_.velocity_pdo ? "1/2" : "1",
+                    opt_.boot_timeout);
+      return hal::Result::failure(who(i) + buf + " (is it operational?); nothing was enabled");
+    }
+    // The heartbeat watch starts now, on the loop's clock.
+    d.last_hb_ns = now;
+    d.last_hb_wall = wall;
+    d.heartbeat_lost = false;
+  }
+  return hal::Result::success();
+}
+
+}  // namespace stewart::drives

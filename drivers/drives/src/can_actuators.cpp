@@ -1,0 +1,342 @@
+// The cyclic side of the CANopen master (see can_actuators.hpp); the boot
+// sequence is in boot.cpp.
+#include "stewart/drives/can_actuators.hpp"
+
+#include <poll.h>
+
+#include <cstdio>
+
+#include "drives_internal.hpp"
+#include "stewart/drives/sdo_client.hpp"
+
+namespace stewart::drives {
+
+using canopen::PowerState;
+
+hal::DriveState drive_state(PowerState s) noexcept {
+  switch (s) {
+    case PowerState::kOperationEnabled: return hal::DriveState::kEnabled;
+    case PowerState::kQuickStopActive: return hal::DriveState::kQuickStop;
+    case PowerState::kFault:
+    case PowerState::kFaultReactionActive: return hal::DriveState::kFault;
+    case PowerState::kSwitchOnDisabled:
+    case PowerState::kReadyToSwitchOn:
+    case PowerState::kSwitchedOn:
+    case PowerState::kNotReadyToSwitchOn: return hal::DriveState::kDisabled;
+    case PowerState::kUnknown: break;
+  }
+  return hal::DriveState::kOffline;
+}
+
+namespace {
+constexpr int kMaxFramesPerDrain = 512;  // per bus and read(): a babbling node cannot hold the loop
+std::size_t u(int i) { return static_cast<std::size_t>(i); }
+}  // namespace
+
+CanActuators::CanActuators(std::vector<std::unique_ptr<can::Transport>> buses, std::array<DriveSpec, hal::kLegs> drives,
+                           const MasterOptions& options, hal::Clock* clock)
+    : spec_(drives), opt_(options), clock_(clock), drive_(std::make_unique<std::array<Drive, hal::kLegs>>()) {
+  buses_.resize(buses.size());
+  for (std::size_t b = 0; b < buses.size(); ++b) buses_[b].transport = std::move(buses[b]);
+  for (int i = 0; i < hal::kLegs; ++i) {
+    Drive& d = (*drive_)[u(i)];
+    d.bus = spec_[u(i)].bus;
+    d.node = spec_[u(i)].node;
+    buses_[u(d.bus)].legs.push_back(i);
+  }
+  rpdo1_ = rpdo1_map();
+  tpdo1_ = tpdo1_map();
+  tpdo2_ = tpdo2_map();
+}
+
+CanActuators::~CanActuators() = default;
+
+int CanActuators::bus_count() const noexcept { return static_cast<int>(buses_.size()); }
+
+const std::string& CanActuators::bus_name(int bus) const noexcept { return buses_[u(bus)].transport->name(); }
+
+std::string CanActuators::who(int leg) const {
+  const Drive& d = (*drive_)[u(leg)];
+  return "leg " + std::to_string(leg) + " (node " + std::to_string(d.node) + " on bus " + bus_name(d.bus) + ")";
+}
+
+BusTraffic CanActuators::traffic(int bus) const {
+  BusTraffic t;
+  t.drives = static_cast<int>(buses_[u(bus)].legs.size());
+  t.rpdo_bytes = rpdo1_.bytes();
+  t.tpdo_bytes = {tpdo1_.bytes()};
+  if (opt_.velocity_pdo) t.tpdo_bytes.push_back(tpdo2_.bytes());
+  t.heartbeat_ms = opt_.heartbeat_ms;
+  t.master_heartbeat_ms = opt_.master_heartbeat_ms;
+  return t;
+}
+
+BusCounters CanActuators::counters(int bus) const noexcept {
+  const Bus& b = buses_[u(bus)];
+  BusCounters c = b.counters;
+  const can::TransportCounters& t = b.transport->counters();
+  c.sent = t.sent;
+  c.received = t.received;
+  c.busy = t.busy;
+  c.send_failed = t.send_failed;
+  c.error_frames = t.error_frames;
+  return c;
+}
+
+std::string CanActuators::summary() const {
+  std::string s;
+  for (int b = 0; b < bus_count(); ++b) {
+    const BusCounters c = counters(b);
+    char buf[400];
+    std::snprintf(buf, sizeof buf,
+                  "%s%s: sent %llu, received %llu, busy %llu, send errors %llu, error frames %llu (bus-off %llu, "
+                  "error-passive %llu), EMCYs %llu, heartbeats lost %llu, late TPDOs %llu",
+                  b ? "; " : "", bus_name(b).c_str(), static_cast<unsigned long long>(c.sent),
+                  static_cast<unsigned long long>(c.received), static_cast<unsigned long long>(c.busy),
+                  static_cast<unsigned long long>(c.send_failed), static_cast<unsigned long long>(c.error_frames),
+                  static_cast<unsigned long long>(c.bus_off), static_cast<unsigned long long>(c.error_passive),
+                  static_cast<unsigned long long>(c.emcys), static_cast<unsigned long long>(c.heartbeats_lost),
+                  static_cast<unsigned long long>(c.tpdo_missing));
+    s += buf;
+  }
+  return s;
+}
+
+// ------------------------------------------------------------------ requests
+
+hal::Result CanActuators::enable() {
+  for (int i = 0; i < hal::kLegs; ++i) {
+    const Drive& d = (*drive_)[u(i)];
+    const Bus& b = buses_[u(d.bus)];
+    if (b.link != hal::LinkFault::kNone) return hal::Result::failure(who(i) + ": its bus is down (" + link_text(b.link) + ")");
+    if (d.heartbeat_lost) return hal::Result::failure(who(i) + ": its heartbeat stopped");
+    if (!d.have_sample) return hal::Result::failure(who(i) + ": no feedback from the drive");
+    if (d.power == PowerState::kFault || d.power == PowerState::kFaultReactionActive) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, ": in fault (EMCY 0x%04X, %s)", d.emcy_code, canopen::emcy_text(d.emcy_code));
+      return hal::Result::failure(who(i) + buf);
+    }
+  }
+  for (auto& d : *drive_) d.request = canopen::DriveRequest::kEnabled;
+  return hal::Result::success();
+}
+
+void CanActuators::disable() noexcept {
+  for (auto& d : *drive_) d.request = canopen::DriveRequest::kDisabled;
+}
+
+void CanActuators::quick_stop() noexcept {
+  for (auto& d : *drive_) d.request = canopen::DriveRequest::kQuickStop;
+}
+
+hal::Result CanActuators::reset_faults() {
+  // Latched link faults are cleared: if the cause is still there, the next
+  // error frame or missed heartbeat latches them again.
+  for (auto& b : buses_) b.link = hal::LinkFault::kNone;
+  const std::int64_t now = clock_ != nullptr ? clock_->now_ns() : 0;
+  const std::int64_t wall = wall_ns();
+  for (int i = 0; i < hal::kLegs; ++i) {
+    Drive& d = (*drive_)[u(i)];
+    if (d.heartbeat_lost) {
+      d.heartbeat_lost = false;
+      d.last_hb_ns = now;
+      d.last_hb_wall = wall;
+    }
+    if (d.power == PowerState::kFault) d.seq.request_fault_reset();
+    d.request = canopen::DriveRequest::kDisabled;
+  }
+  for (int i = 0; i < hal::kLegs; ++i)
+    if (!(*drive_)[u(i)].have_sample) return hal::Result::failure(who(i) + ": no feedback from the drive");
+  return hal::Result::success();
+}
+
+// ------------------------------------------------------------------ receive
+
+void CanActuators::process(int bus, const can::Frame& f, std::int64_t now) noexcept {
+  Bus& b = buses_[u(bus)];
+  if (f.is_error()) {
+    if ((f.id & can::err::kBusOff) != 0) {
+      if (b.link != hal::LinkFault::kBusOff) ++b.counters.bus_off;
+      b.link = hal::LinkFault::kBusOff;
+    } else if ((f.id & can::err::kController) != 0) {
+      const std::uint8_t d1 = f.data[1];
+      if ((d1 & (can::err::kCtrlRxPassive | can::err::kCtrlTxPassive)) != 0) {
+        if (b.link == hal::LinkFault::kNone) {
+          b.link = hal::LinkFault::kErrorPassive;
+          ++b.counters.error_passive;
+        }
+      } else if ((d1 & (can::err::kCtrlRxOverflow | can::err::kCtrlTxOverflow)) != 0) {
+        if (b.link == hal::LinkFault::kNone) {
+          b.link = hal::LinkFault::kController;
+          ++b.counters.controller;
+        }
+      }
+    }
+    return;
+  }
+  if (f.is_rtr() || (f.flags & can::Frame::kExtended) != 0) return;
+  const canopen::CobInfo ci = canopen::classify(f.id);
+  Drive* d = nullptr;
+  int leg = -1;
+  for (const int l : b.legs) {
+    if ((*drive_)[u(l)].node == ci.node) {
+      d = &(*drive_)[u(l)];
+      leg = l;
+      break;
+    }
+  }
+  if (d == nullptr) return;
+  const DriveScaling& sc = spec_[u(leg)].scaling;
+  switch (ci.kind) {
+    case canopen::CobKind::kTpdo: {
+      std::array<std::int64_t, canopen::PdoMap::kMaxEntries> v{};
+      if (ci.pdo == 1) {
+        if (!canopen::pdo_unpack(tpdo1_, f, v)) return;
+        d->statusword = static_cast<std::uint16_t>(v[0]);
+        const PowerState before = d->power;
+        d->power = canopen::decode_statusword(d->statusword);
+        if ((before == PowerState::kFault || before == PowerState::kFaultReactionActive) && d->power != PowerState::kFault &&
+            d->power != PowerState::kFaultReactionActive)
+          d->emcy_code = 0;  // out of fault: the error is gone
+        const auto counts = static_cast<std::int32_t>(v[1]);
+        d->torque_permille = static_cast<std::int16_t>(v[2]);
+        const std::int64_t stamp = cyclic_started_ ? last_sync_ns_ : now;
+        d->position = sc.counts_to_metres(counts);
+        if (!opt_.velocity_pdo) {
+          if (d->have_sample && stamp > d->stamp_ns) {
+            const double dt = static_cast<double>(stamp - d->stamp_ns) * 1e-9;
+            d->velocity = sc.count_rate_to_mps(static_cast<double>(counts - d->counts) / dt);
+          } else if (!d->have_sample) {
+            d->velocity = 0.0;
+          }
+        }
+        d->counts = counts;
+        d->stamp_ns = stamp;
+        d->have_sample = true;
+        ++d->sequence;
+        d->answered1 = sync_count_;
+      } else if (ci.pdo == 2 && opt_.velocity_pdo) {
+        if (!canopen::pdo_unpack(tpdo2_, f, v)) return;
+        d->velocity = sc.count_rate_to_mps(static_cast<double>(static_cast<std::int32_t>(v[0])));
+        d->answered2 = sync_count_;
+      }
+      return;
+    }
+    case canopen::CobKind::kEmcy: {
+      std::uint8_t node = 0;
+      canopen::Emcy e;
+      if (!canopen::decode_emcy(f, node, e)) return;
+      ++b.counters.emcys;
+      d->emcy_code = e.code;
+      return;
+    }
+    case canopen::CobKind::kHeartbeat: {
+      std::uint8_t node = 0;
+      canopen::NmtState s{};
+      if (!canopen::decode_heartbeat(f, node, s)) return;
+      d->nmt = s;
+      d->last_hb_ns = now;
+      d->last_hb_wall = opt_.lockstep ? wall_ns() : now;
+      return;
+    }
+    default: return;
+  }
+}
+
+void CanActuators::drain(std::int64_t now) noexcept {
+  can::Frame f;
+  for (int b = 0; b < bus_count(); ++b) {
+    can::Transport& t = *buses_[u(b)].transport;
+    for (int n = 0; n < kMaxFramesPerDrain && t.receive(f); ++n) process(b, f, now);
+  }
+}
+
+bool CanActuators::all_answered() const noexcept {
+  for (const auto& d : *drive_) {
+    if (d.answered1 != sync_count_) return false;
+    if (opt_.velocity_pdo && d.answered2 != sync_count_) return false;
+  }
+  return true;
+}
+
+bool CanActuators::wait_for_answers(std::int64_t timeout_ns) noexcept {
+  const std::int64_t deadline = wall_ns() + timeout_ns;
+  std::array<pollfd, kMaxBuses> fds{};
+  const int n = bus_count() < kMaxBuses ? bus_count() : kMaxBuses;
+  for (;;) {
+    drain(clock_ != nullptr ? clock_->now_ns() : 0);
+    if (all_answered()) return true;
+    const std::int64_t left = deadline - wall_ns();
+    if (left <= 0) return false;
+    for (int b = 0; b < n; ++b) fds[u(b)] = pollfd{buses_[u(b)].transport->fd(), POLLIN, 0};
+    const int ms = static_cast<int>((left + 999'999) / 1'000'000);
+    ::poll(fds.data(), static_cast<nfds_t>(n), ms);
+  }
+}
+
+void CanActuators::read(hal::Feedback& out) noexcept {
+  const std::int64_t now = clock_ != nullptr ? clock_->now_ns() : 0;
+  drain(now);
+  const std::int64_t wall = opt_.lockstep ? wall_ns() : now;
+  const std::int64_t hb_timeout = static_cast<std::int64_t>(opt_.heartbeat_timeout_ms) * 1'000'000;
+  for (int i = 0; i < hal::kLegs; ++i) {
+    Drive& d = (*drive_)[u(i)];
+    Bus& b = buses_[u(d.bus)];
+    if (cyclic_started_ && d.answered1 != sync_count_) ++b.counters.tpdo_missing;
+    // Heartbeats: late on the loop's clock (and, in lockstep, on the wall clock too).
+    if (!d.heartbeat_lost && now - d.last_hb_ns > hb_timeout && wall - d.last_hb_wall > hb_timeout) {
+      d.heartbeat_lost = true;
+      ++b.counters.heartbeats_lost;
+    }
+    hal::LegFeedback& o = out.leg[u(i)];
+    const DriveScaling& sc = spec_[u(i)].scaling;
+    o.position = d.position;
+    o.velocity = d.velocity;
+    o.force = sc.permille_to_force(d.torque_permille);
+    o.state = d.have_sample ? drive_state(d.power) : hal::DriveState::kOffline;
+    o.fault_code = d.emcy_code;
+    // The boot's priming sample stands for the first cycle (nothing moved: every drive is disabled).
+    o.stamp_ns = first_read_ && !cyclic_started_ ? now : d.stamp_ns;
+    o.sequence = d.sequence;
+    o.link = b.link != hal::LinkFault::kNone ? b.link
+                                             : (d.heartbeat_lost ? hal::LinkFault::kHeartbeatLost : hal::LinkFault::kNone);
+  }
+  first_read_ = false;
+}
+
+// ------------------------------------------------------------------ send
+
+void CanActuators::write(const hal::Command& cmd) noexcept {
+  const std::int64_t now = clock_ != nullptr ? clock_->now_ns() : 0;
+  const bool first = !cyclic_started_;
+  for (int i = 0; i < hal::kLegs; ++i) {
+    Drive& d = (*drive_)[u(i)];
+    const std::uint16_t cw = d.seq.next(d.power, d.request);
+    std::int16_t torque = 0;
+    if (d.request == canopen::DriveRequest::kEnabled && d.power == PowerState::kOperationEnabled)
+      torque = spec_[u(i)].scaling.force_to_permille(cmd.force[u(i)]);
+    d.last_controlword = cw;
+    d.last_torque = torque;
+    const std::array<std::int64_t, 2> v{cw, torque};
+    can::Frame f;
+    f.id = canopen::rpdo_id(1, d.node);
+    canopen::pdo_pack(rpdo1_, v, f);
+    buses_[u(d.bus)].transport->send(f);  // kBusy/kFailed are counted by the transport; the drive keeps its last RPDO
+  }
+  ++sync_count_;
+  last_sync_ns_ = now;
+  cyclic_started_ = true;
+  const can::Frame sync = canopen::sync_frame();
+  for (auto& b : buses_) b.transport->send(sync);
+
+  const std::int64_t period = static_cast<std::int64_t>(opt_.master_heartbeat_ms) * 1'000'000;
+  const std::int64_t wall = opt_.lockstep ? wall_ns() : now;
+  if (first || now - last_master_hb_ns_ >= period || (opt_.lockstep && wall - last_master_hb_wall_ >= period)) {
+    last_master_hb_ns_ = now;
+    last_master_hb_wall_ = wall;
+    const can::Frame hb = canopen::heartbeat(opt_.master_node, canopen::NmtState::kOperational);
+    for (auto& b : buses_) b.transport->send(hb);
+  }
+}
+
+}  // namespace stewart::drives

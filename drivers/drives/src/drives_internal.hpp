@@ -1,0 +1,78 @@
+// Internals of CanActuators shared by its cyclic part and its boot sequence.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "stewart/can/transport.hpp"
+#include "stewart/canopen/canopen.hpp"
+#include "stewart/canopen/cia402.hpp"
+#include "stewart/drives/can_actuators.hpp"
+
+namespace stewart::drives {
+
+struct CanActuators::Drive {
+  int bus = 0;
+  std::uint8_t node = 0;
+  canopen::PowerSequencer seq;
+  canopen::DriveRequest request = canopen::DriveRequest::kDisabled;
+  canopen::PowerState power = canopen::PowerState::kUnknown;
+  std::uint16_t statusword = 0;
+  std::int32_t counts = 0;
+  std::int16_t torque_permille = 0;
+  double position = 0.0, velocity = 0.0;
+  bool have_sample = false;
+  std::int64_t stamp_ns = 0;
+  std::uint32_t sequence = 0;
+  std::uint32_t answered1 = 0, answered2 = 0;  // sync_count_ when TPDO1 / TPDO2 last arrived
+  std::uint16_t emcy_code = 0;
+  canopen::NmtState nmt = canopen::NmtState::kBootUp;
+  std::int64_t last_hb_ns = 0, last_hb_wall = 0;
+  bool heartbeat_lost = false;
+  std::uint16_t last_controlword = 0;
+  std::int16_t last_torque = 0;
+};
+
+struct CanActuators::Bus {
+  std::unique_ptr<can::Transport> transport;
+  std::vector<int> legs;  // legs on this bus
+  hal::LinkFault link = hal::LinkFault::kNone;
+  BusCounters counters;
+};
+
+// The mapping of docs/can-backend.md, "PDOs".
+inline canopen::PdoMap rpdo1_map() noexcept {
+  canopen::PdoMap m;
+  m.entry[0] = {canopen::od::kControlword, 0, 16, false};
+  m.entry[1] = {canopen::od::kTargetTorque, 0, 16, true};
+  m.count = 2;
+  return m;
+}
+inline canopen::PdoMap tpdo1_map() noexcept {
+  canopen::PdoMap m;
+  m.entry[0] = {canopen::od::kStatusword, 0, 16, false};
+  m.entry[1] = {canopen::od::kPositionActual, 0, 32, true};
+  m.entry[2] = {canopen::od::kTorqueActual, 0, 16, true};
+  m.count = 3;
+  return m;
+}
+inline canopen::PdoMap tpdo2_map() noexcept {
+  canopen::PdoMap m;
+  m.entry[0] = {canopen::od::kVelocityActual, 0, 32, true};
+  m.count = 1;
+  return m;
+}
+
+inline const char* link_text(hal::LinkFault l) noexcept {
+  switch (l) {
+    case hal::LinkFault::kNone: return "up";
+    case hal::LinkFault::kBusOff: return "bus-off";
+    case hal::LinkFault::kErrorPassive: return "error passive";
+    case hal::LinkFault::kController: return "controller overflow";
+    case hal::LinkFault::kHeartbeatLost: return "heartbeat lost";
+  }
+  return "unknown";
+}
+
+}  // namespace stewart::drives

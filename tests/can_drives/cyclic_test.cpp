@@ -1,0 +1,208 @@
+// The cyclic path: enable sequence, drive faults and the fault-reset edge,
+// heartbeat and bus faults as link faults, back-pressure, the SYNC delay.
+#include <gtest/gtest.h>
+
+#include "rig.hpp"
+
+namespace stewart::test {
+namespace {
+
+using canopen::PowerState;
+
+struct Booted : ::testing::Test {
+  Booted() : Booted(1) {}
+  explicit Booted(int buses) : rig(buses) {
+    const hal::Result r = rig.act->boot();
+    EXPECT_TRUE(r.ok) << r.message;
+    for (auto* b : rig.bus) b->log.clear();
+  }
+  bool all(hal::DriveState s) const {
+    for (const auto& l : rig.fb.leg)
+      if (l.state != s) return false;
+    return true;
+  }
+  Rig rig;
+};
+
+TEST_F(Booted, EnableStepsThroughTheControlwordsInAFewCycles) {
+  rig.cycle();
+  EXPECT_TRUE(all(hal::DriveState::kDisabled));
+  ASSERT_TRUE(rig.act->enable().ok);
+  int cycles = 0;
+  while (!all(hal::DriveState::kEnabled) && cycles < 20) {
+    rig.cycle();
+    ++cycles;
+  }
+  EXPECT_TRUE(all(hal::DriveState::kEnabled));
+  EXPECT_LE(cycles, 5);
+  // Shutdown -> Switch on -> Enable operation, each applied once at a SYNC.
+  const auto& cw = rig.drive(2).controlwords;
+  std::vector<std::uint16_t> distinct;
+  for (const auto c : cw)
+    if (distinct.empty() || distinct.back() != c) distinct.push_back(c);
+  EXPECT_EQ(distinct, (std::vector<std::uint16_t>{0x0000, 0x0006, 0x0007, 0x000F}));
+}
+
+TEST_F(Booted, TorqueOnlyWhileEnabledAndOneCycleLate) {
+  hal::Command cmd;
+  cmd.force.fill(1000.0);
+  rig.cycle(cmd);
+  EXPECT_EQ(rig.drive(0).rpdo_torque, 0) << "no torque to a disabled drive";
+  ASSERT_TRUE(rig.act->enable().ok);
+  for (int i = 0; i < 6; ++i) rig.cycle(cmd);
+  const drives::DriveScaling sc{};
+  const int p = sc.force_to_permille(1000.0);
+  EXPECT_EQ(rig.drive(0).rpdo_torque, p);
+  // The drive applied it at the last SYNC; its torque reading comes back in the next read.
+  rig.act->read(rig.fb);
+  EXPECT_NEAR(rig.fb.leg[0].force, 1000.0, sc.newtons_per_permille());
+}
+
+TEST_F(Booted, NonFiniteForceSendsZero) {
+  ASSERT_TRUE(rig.act->enable().ok);
+  for (int i = 0; i < 6; ++i) rig.cycle();
+  hal::Command cmd;
+  cmd.force.fill(std::numeric_limits<double>::quiet_NaN());
+  cmd.force[1] = 1e9;
+  rig.cycle(cmd);
+  EXPECT_EQ(rig.drive(0).rpdo_torque, 0);
+  EXPECT_EQ(rig.drive(1).rpdo_torque, 3000) << "saturated to max_torque_permille";
+}
+
+TEST_F(Booted, DriveFaultShowsItsEmcyCodeAndResetIsAnEdge) {
+  ASSERT_TRUE(rig.act->enable().ok);
+  for (int i = 0; i < 6; ++i) rig.cycle();
+  ASSERT_TRUE(all(hal::DriveState::kEnabled));
+  rig.sim[0]->fault(3, 0x2310);  // leg 2: overcurrent
+  rig.cycle();
+  rig.cycle();
+  EXPECT_EQ(rig.fb.leg[2].state, hal::DriveState::kFault);
+  EXPECT_EQ(rig.fb.leg[2].fault_code, 0x2310);
+  EXPECT_EQ(rig.fb.leg[1].state, hal::DriveState::kEnabled);
+  EXPECT_FALSE(rig.act->enable().ok);
+  EXPECT_EQ(rig.act->counters(0).emcys, 1u);
+
+  rig.act->disable();
+  rig.drive(2).controlwords.clear();
+  ASSERT_TRUE(rig.act->reset_faults().ok);
+  for (int i = 0; i < 4; ++i) rig.cycle();
+  const auto& cw = rig.drive(2).controlwords;
+  ASSERT_GE(cw.size(), 2u);
+  EXPECT_EQ(cw[0], 0x0000) << "bit 7 clear first";
+  EXPECT_EQ(cw[1], 0x0080) << "then the rising edge";
+  EXPECT_EQ(rig.fb.leg[2].state, hal::DriveState::kDisabled);
+  EXPECT_EQ(rig.fb.leg[2].fault_code, 0);
+  EXPECT_TRUE(rig.act->enable().ok);
+}
+
+TEST_F(Booted, QuickStopAndDisable) {
+  ASSERT_TRUE(rig.act->enable().ok);
+  for (int i = 0; i < 6; ++i) rig.cycle();
+  rig.act->quick_stop();
+  rig.cycle();
+  rig.cycle();
+  EXPECT_TRUE(all(hal::DriveState::kQuickStop));
+  rig.act->disable();
+  rig.cycle();
+  rig.cycle();
+  EXPECT_TRUE(all(hal::DriveState::kDisabled));
+}
+
+TEST_F(Booted, HeartbeatTimeoutIsALinkFaultOfThatLegOnly) {
+  rig.drive(4).heartbeats = false;
+  for (int i = 0; i < 100; ++i) rig.cycle();  // 100 ms, timeout 60 ms
+  for (int i = 0; i < 6; ++i)
+    EXPECT_EQ(rig.fb.leg[static_cast<std::size_t>(i)].link, i == 4 ? hal::LinkFault::kHeartbeatLost : hal::LinkFault::kNone) << i;
+  EXPECT_EQ(rig.act->counters(0).heartbeats_lost, 1u);
+  EXPECT_FALSE(rig.act->enable().ok);
+  // Back: a reset clears it.
+  rig.drive(4).heartbeats = true;
+  for (int i = 0; i < 25; ++i) rig.cycle();
+  ASSERT_TRUE(rig.act->reset_faults().ok);
+  rig.cycle();
+  EXPECT_EQ(rig.fb.leg[4].link, hal::LinkFault::kNone);
+}
+
+struct TwoBuses : Booted {
+  TwoBuses() : Booted(2) {}
+};
+
+TEST_F(TwoBuses, BusOffIsALinkFaultOnThatBusOnly) {
+  rig.cycle();
+  Frame e;
+  e.flags = Frame::kError;
+  e.id = can::err::kBusOff;
+  e.len = 8;
+  rig.bus[1]->deliver(e);
+  rig.cycle();
+  for (int i = 0; i < 6; ++i)
+    EXPECT_EQ(rig.fb.leg[static_cast<std::size_t>(i)].link, i >= 3 ? hal::LinkFault::kBusOff : hal::LinkFault::kNone) << i;
+  EXPECT_EQ(rig.act->counters(1).bus_off, 1u);
+  EXPECT_EQ(rig.act->counters(0).bus_off, 0u);
+}
+
+TEST_F(TwoBuses, ErrorPassiveIsALinkFault) {
+  rig.cycle();
+  Frame e;
+  e.flags = Frame::kError;
+  e.id = can::err::kController;
+  e.len = 8;
+  e.data[1] = can::err::kCtrlTxPassive;
+  rig.bus[0]->deliver(e);
+  rig.cycle();
+  EXPECT_EQ(rig.fb.leg[0].link, hal::LinkFault::kErrorPassive);
+  EXPECT_EQ(rig.fb.leg[5].link, hal::LinkFault::kNone);
+  // A warning alone is not a fault.
+  e.data[1] = can::err::kCtrlRxWarning;
+  rig.bus[1]->deliver(e);
+  rig.cycle();
+  EXPECT_EQ(rig.fb.leg[5].link, hal::LinkFault::kNone);
+}
+
+TEST_F(Booted, BusyTransmitQueueIsCountedNotRetried) {
+  rig.cycle();
+  rig.bus[0]->busy_left = 3;  // three RPDOs refused with ENOBUFS
+  const std::size_t sent_before = rig.bus[0]->log.size();
+  rig.cycle();
+  EXPECT_EQ(rig.bus[0]->busy_calls, 3) << "each refused frame tried once";
+  EXPECT_EQ(rig.bus[0]->log.size() - sent_before, 3u + 1u + 0u) << "the other 3 RPDOs and the SYNC";
+  EXPECT_EQ(rig.act->counters(0).busy, 3u);
+  // The drives answered the SYNC anyway.
+  rig.cycle();
+  for (const auto& l : rig.fb.leg) EXPECT_EQ(l.state, hal::DriveState::kDisabled);
+}
+
+TEST_F(Booted, FeedbackIsStampedWithItsSyncAndVelocityDerived) {
+  rig.cycle();
+  const std::int64_t sync_time = rig.clock.now - 1'000'000;  // the last write's SYNC
+  rig.drive(0).position_counts += 131;  // per cycle
+  rig.cycle();
+  rig.drive(0).position_counts += 131;
+  rig.cycle();
+  EXPECT_EQ(rig.fb.leg[0].stamp_ns, sync_time + 1'000'000);
+  EXPECT_NEAR(rig.fb.leg[0].velocity, 131 / 13107200.0 / 1e-3, 1e-9);
+  EXPECT_GT(rig.fb.leg[0].sequence, 2u);
+}
+
+TEST_F(Booted, MissingTpdosLeaveTheStampOld) {
+  rig.cycle();
+  rig.drive(1).silent = true;
+  for (int i = 0; i < 10; ++i) rig.cycle();
+  EXPECT_GE(rig.clock.now - rig.fb.leg[1].stamp_ns, 9'000'000);
+  EXPECT_LE(rig.clock.now - rig.fb.leg[0].stamp_ns, 2'000'000);
+  EXPECT_GE(rig.act->counters(0).tpdo_missing, 9u);
+}
+
+TEST_F(Booted, MasterHeartbeatEveryPeriod) {
+  int hb = 0;
+  for (int i = 0; i < 100; ++i) rig.cycle();
+  for (const Frame& f : rig.bus[0]->log)
+    if (f.id == canopen::heartbeat_id(127)) {
+      ++hb;
+      EXPECT_EQ(f.data[0], 0x05);
+    }
+  EXPECT_EQ(hb, 5);  // 100 ms at 20 ms
+}
+
+}  // namespace
+}  // namespace stewart::test
