@@ -106,6 +106,11 @@ bool Runtime::check_feedback(std::int64_t now_ns) noexcept {
       ok = false;
       continue;
     }
+    if (f.link != hal::LinkFault::kNone) {  // the backend lost the link to this leg's drive
+      raise(f.link == hal::LinkFault::kHeartbeatLost ? Fault::kHeartbeatLost : Fault::kBusFault, i,
+            static_cast<std::uint32_t>(f.link), now_ns);
+      ok = false;
+    }
     if (f.state == hal::DriveState::kFault) {
       raise(Fault::kDriveFault, i, f.fault_code, now_ns);
       ok = false;
@@ -141,6 +146,7 @@ bool Runtime::cause_gone() const noexcept {
   for (int i = 0; i < kLegs; ++i) {
     const hal::LegFeedback& f = fb_.leg[idx(i)];
     if (f.state == hal::DriveState::kFault || f.state == hal::DriveState::kOffline) return false;
+    if (f.link != hal::LinkFault::kNone) return false;
     if (!std::isfinite(f.position) || !std::isfinite(f.velocity)) return false;
   }
   return true;

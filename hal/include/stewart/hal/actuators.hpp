@@ -28,6 +28,17 @@ enum class DriveState : std::uint8_t {
 };
 const char* to_string(DriveState s) noexcept;
 
+// The state of the link to a drive, as the backend sees it (the sim backend
+// always reports kNone). Any other value makes the leg's feedback
+// untrustworthy: the runtime latches a bus fault or a lost heartbeat.
+enum class LinkFault : std::uint8_t {
+  kNone,
+  kBusOff,         // the leg's bus went bus-off
+  kErrorPassive,   // the leg's bus controller is error passive
+  kController,     // the bus controller lost frames (receive/transmit overflow)
+  kHeartbeatLost,  // the drive's heartbeat stopped
+};
+
 // Feedback of one leg, as sampled by the drive.
 struct LegFeedback {
   double position = 0.0;    // leg length [m] (joint centre to joint centre)
@@ -37,6 +48,7 @@ struct LegFeedback {
   std::uint16_t fault_code = 0;  // drive error code (CiA 301 EMCY code), 0 = none
   std::int64_t stamp_ns = 0;     // when the sample was taken, on the loop's Clock
   std::uint32_t sequence = 0;    // increments with every new sample from this drive
+  LinkFault link = LinkFault::kNone;
 };
 
 struct Feedback {
