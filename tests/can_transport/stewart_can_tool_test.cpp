@@ -179,6 +179,15 @@ TEST_F(ToolTest, SigtermEndsADumpCleanly) {
   EXPECT_EQ(bus_sockets(), 0u);
 }
 
+TEST_F(ToolTest, LatencyMeasuresBothWaysAndLeavesNoSockets) {
+  ASSERT_EQ(run({"latency", bus_, "--count", "200"}, "lat"), 0) << err("lat");
+  const auto got = lines(out("lat"));
+  ASSERT_EQ(got.size(), 2u) << out("lat");
+  EXPECT_EQ(got[0].rfind("send -> receive, two transports in one process: n=200 min=", 0), 0u) << got[0];
+  EXPECT_EQ(got[1].rfind("round trip to an echoing process: n=200 min=", 0), 0u) << got[1];
+  EXPECT_EQ(bus_sockets(), 0u);
+}
+
 TEST_F(ToolTest, BadArgumentsExit2WithAPreciseMessage) {
   EXPECT_EQ(run({"send", bus_, "12#00"}, "a"), 2);
   EXPECT_NE(err("a").find("'12#00': the id must be 3 hex digits"), std::string::npos) << err("a");

@@ -5,13 +5,16 @@
 // Exit codes: 0 done, 1 the bus could not be opened or a frame was not sent
 // or not all frames arrived in time, 2 bad arguments.
 #include <signal.h>
+#include <sys/wait.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cinttypes>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <algorithm>
 #include <random>
 #include <string>
 #include <vector>
@@ -239,6 +242,98 @@ int error(const std::string& spec, const std::string& kind) {
   return 0;
 }
 
+// Waits up to 1 s for the next frame on t.
+bool next_frame(Transport& t, Frame& f) {
+  const std::int64_t deadline = now_ns(CLOCK_MONOTONIC) + 1'000'000'000;
+  while (!t.receive(f)) {
+    const std::int64_t left = deadline - now_ns(CLOCK_MONOTONIC);
+    if (left <= 0) return false;
+    t.wait(left);
+  }
+  return true;
+}
+
+void print_stats(const char* what, std::vector<double>& us) {
+  std::sort(us.begin(), us.end());
+  auto at = [&](double q) { return us[static_cast<std::size_t>(q * static_cast<double>(us.size() - 1))]; };
+  std::printf("%s: n=%zu min=%.1f median=%.1f p99=%.1f max=%.1f us\n", what, us.size(), us.front(), at(0.5), at(0.99),
+              us.back());
+}
+
+// Two measurements on the bus: send → wait → receive between two transports
+// in this process, and the round trip to a forked process that echoes every
+// frame back (id + 1), which adds two wake-ups of a blocked process.
+int latency(const std::string& spec, int count) {
+  std::vector<double> one_way, round_trip;
+  one_way.reserve(static_cast<std::size_t>(count));
+  round_trip.reserve(static_cast<std::size_t>(count));
+  {
+    auto a = open_or_report(spec), b = open_or_report(spec);
+    if (!a || !b) return 1;
+    Frame f;
+    for (int i = 0; i < count; ++i) {
+      const std::int64_t t0 = now_ns(CLOCK_MONOTONIC);
+      if (a->send(Frame::make(0x101, {static_cast<std::uint8_t>(i)})) != SendStatus::kSent || !next_frame(*b, f)) {
+        std::fprintf(stderr, "stewart-can latency: %s: frame %d did not arrive\n", spec.c_str(), i);
+        return 1;
+      }
+      one_way.push_back(static_cast<double>(now_ns(CLOCK_MONOTONIC) - t0) / 1e3);
+    }
+  }
+  int ready[2];
+  if (pipe(ready) != 0) return 1;
+  const pid_t child = fork();
+  if (child == 0) {
+    close(ready[0]);
+    int child_rc = 0;
+    {  // destroyed before _exit: the transport removes its socket files
+      auto echo = open_or_report(spec);
+      const char c = echo ? 'y' : 'n';
+      (void)!write(ready[1], &c, 1);
+      Frame f;
+      for (int i = 0; echo && i < count && next_frame(*echo, f);) {
+        if (f.id != 0x200) continue;
+        f.id = 0x201;
+        for (int tries = 0; echo->send(f) == SendStatus::kBusy && tries < 1000; ++tries) {
+          const timespec pause{0, 100'000};  // the reader is behind: give it 0.1 ms
+          nanosleep(&pause, nullptr);
+        }
+        ++i;
+      }
+      child_rc = echo ? 0 : 1;
+    }
+    _exit(child_rc);
+  }
+  close(ready[1]);
+  char c = 'n';
+  (void)!read(ready[0], &c, 1);
+  close(ready[0]);
+  int rc = c == 'y' ? 0 : 1;
+  if (rc == 0) {
+    auto a = open_or_report(spec);
+    Frame f;
+    for (int i = 0; a && i < count; ++i) {
+      const std::int64_t t0 = now_ns(CLOCK_MONOTONIC);
+      bool ok = a->send(Frame::make(0x200, {static_cast<std::uint8_t>(i)})) == SendStatus::kSent;
+      while (ok && (ok = next_frame(*a, f)) && f.id != 0x201) {
+      }
+      if (!ok) {
+        std::fprintf(stderr, "stewart-can latency: %s: no echo for frame %d\n", spec.c_str(), i);
+        rc = 1;
+        break;
+      }
+      round_trip.push_back(static_cast<double>(now_ns(CLOCK_MONOTONIC) - t0) / 1e3);
+    }
+    if (!a) rc = 1;
+  }
+  if (rc != 0) kill(child, SIGTERM);
+  int status = 0;
+  waitpid(child, &status, 0);
+  print_stats("send -> receive, two transports in one process", one_way);
+  if (!round_trip.empty()) print_stats("round trip to an echoing process", round_trip);
+  return rc;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -284,6 +379,12 @@ int main(int argc, char** argv) {
   error_cmd->add_option("bus", bus, "udp:PATH (SocketCAN refuses error frames from user space)")->required();
   error_cmd->add_option("kind", kind, "bus-off, passive (error passive, rx and tx) or restarted")->required();
 
+  int lat_count = 10000;
+  auto* latency_cmd = app.add_subcommand(
+      "latency", "measure send -> receive on the bus: in one process, and the round trip to a forked echo process");
+  latency_cmd->add_option("bus", bus, "socketcan:IFNAME, IFNAME or udp:PATH")->required();
+  latency_cmd->add_option("--count", lat_count, "frames per measurement")->capture_default_str()->check(CLI::Range(1, 10'000'000));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -294,5 +395,6 @@ int main(int argc, char** argv) {
   if (*send_cmd) return send(bus, frames);
   if (*gen_cmd) return gen(bus, gen_count, gap_us, id_range, seed, seed_opt->count() > 0);
   if (*error_cmd) return error(bus, kind);
+  if (*latency_cmd) return latency(bus, lat_count);
   return 2;
 }
