@@ -229,16 +229,25 @@ TEST_F(BusTest, AStaleSocketFileIsRemovedWhenTheBusOpens) {
   EXPECT_EQ(b->counters().peers, 2u);
 }
 
+// Datagrams a Unix socket's receive queue holds (net.unix.max_dgram_qlen + 1).
+int receive_queue_frames() {
+  int qlen = 10;
+  std::ifstream("/proc/sys/net/unix/max_dgram_qlen") >> qlen;
+  return qlen + 1;
+}
+
 TEST_F(BusTest, AFullReceiverMakesSendBusyNeverBlockingAndOrderHolds) {
   auto a = open(), b = open(), c = open();
+  const int queue = receive_queue_frames();
+  if (queue > 5000) GTEST_SKIP() << "net.unix.max_dgram_qlen is " << queue - 1 << ": too deep to fill in a unit test";
   int sent = 0, busy = 0;
-  for (int k = 0; k < 200; ++k) {  // b and c never read; a does not block
+  for (int k = 0; k < queue + 50; ++k) {  // b and c never read; a does not block
     const SendStatus s = a->send(numbered(0x181, static_cast<std::uint8_t>(k)));
     ASSERT_NE(s, SendStatus::kFailed) << std::strerror(a->counters().last_errno);
     (s == SendStatus::kSent ? sent : busy)++;
   }
-  EXPECT_GT(sent, 0);
-  EXPECT_GT(busy, 0);
+  EXPECT_EQ(sent, queue);
+  EXPECT_EQ(busy, 50);
   EXPECT_EQ(a->counters().busy, static_cast<std::uint64_t>(busy));
   EXPECT_EQ(a->counters().peer_lost, 2u * static_cast<std::uint64_t>(busy));
   EXPECT_EQ(a->counters().last_errno, EAGAIN);
@@ -246,24 +255,28 @@ TEST_F(BusTest, AFullReceiverMakesSendBusyNeverBlockingAndOrderHolds) {
   // between; once read, the bus carries frames again.
   const auto got = drain(*b);
   ASSERT_EQ(got.size(), static_cast<std::size_t>(sent));
-  for (std::size_t k = 0; k < got.size(); ++k) EXPECT_EQ(got[k], numbered(0x181, static_cast<std::uint8_t>(k)));
+  for (std::size_t k = 0; k < got.size(); ++k) {
+    EXPECT_EQ(got[k], numbered(0x181, static_cast<std::uint8_t>(k)));
+  }
   EXPECT_EQ(drain(*c).size(), static_cast<std::size_t>(sent));
   EXPECT_EQ(a->send(numbered(0x181, 0xAA)), SendStatus::kSent);
   EXPECT_EQ(drain(*b), std::vector<Frame>{numbered(0x181, 0xAA)});
 }
 
 TEST_F(BusTest, AHelloThatMetAFullQueueIsSentAgain) {
+  const int queue = receive_queue_frames();
+  if (queue + 3 > 32) GTEST_SKIP() << "net.unix.max_dgram_qlen is " << queue - 1 << ": more hellos fit than the peer table holds";
+  const auto n = static_cast<std::uint32_t>(queue + 3);
   auto b = open();
   std::vector<std::unique_ptr<Transport>> others;
-  for (int i = 0; i < 14; ++i) others.push_back(open());  // b reads none of their hellos yet
-  Transport& late = *others.back();
-  EXPECT_EQ(late.counters().peers, 14u);
+  for (std::uint32_t i = 0; i < n; ++i) others.push_back(open());  // b reads none of their hellos yet
+  EXPECT_EQ(others.back()->counters().peers, n);
   Frame f;
   EXPECT_FALSE(b->receive(f));  // reads the hellos that fitted in its queue
-  EXPECT_LT(b->counters().peers, 14u);
+  EXPECT_EQ(b->counters().peers, static_cast<std::uint32_t>(queue));
   for (auto& t : others) EXPECT_FALSE(t->receive(f));  // those that did not fit say hello again
   ASSERT_EQ(b->send(numbered(0x20, 1)), SendStatus::kSent);
-  EXPECT_EQ(b->counters().peers, 14u);
+  EXPECT_EQ(b->counters().peers, n);
   for (auto& t : others) EXPECT_EQ(drain(*t), std::vector<Frame>{numbered(0x20, 1)});
 }
 
