@@ -9,7 +9,6 @@
 // the platform twist through A = [I, -skew(r)]: generalised force [f_a; r x f_a].
 #include <cmath>
 
-#include <Eigen/Cholesky>
 #include <Eigen/LU>
 
 #include "stewart/model/dynamics.hpp"
@@ -96,47 +95,172 @@ RigidState rigid_state(const Pose& pose, const Vec6& twist) noexcept {
   return RigidState{pose.position, rotation_from_angles(pose.angles), twist};
 }
 
-Dynamics::Dynamics(const Geometry& geometry, const MassProps& mass) noexcept : geometry_(geometry), mass_(mass) {}
+namespace {
+
+// Inverse of a symmetric 3x3 matrix from its adjugate: the cofactors are
+// independent of each other, so the only serial step is one division.
+Mat3 symmetric_inverse3(const Mat3& a) noexcept {
+  const double c00 = a(1, 1) * a(2, 2) - a(1, 2) * a(1, 2);
+  const double c01 = a(0, 2) * a(1, 2) - a(0, 1) * a(2, 2);
+  const double c02 = a(0, 1) * a(1, 2) - a(0, 2) * a(1, 1);
+  const double c11 = a(0, 0) * a(2, 2) - a(0, 2) * a(0, 2);
+  const double c12 = a(0, 1) * a(0, 2) - a(0, 0) * a(1, 2);
+  const double c22 = a(0, 0) * a(1, 1) - a(0, 1) * a(0, 1);
+  const double k = 1.0 / (a(0, 0) * c00 + a(0, 1) * c01 + a(0, 2) * c02);
+  Mat3 inv;
+  inv(0, 0) = k * c00;
+  inv(1, 1) = k * c11;
+  inv(2, 2) = k * c22;
+  inv(0, 1) = inv(1, 0) = k * c01;
+  inv(0, 2) = inv(2, 0) = k * c02;
+  inv(1, 2) = inv(2, 1) = k * c12;
+  return inv;
+}
+
+}  // namespace
+
+// Block elimination on [A B; B^T C] (3x3 blocks): the Schur complement
+// S = C - B^T A^-1 B of a symmetric positive definite matrix is symmetric
+// positive definite too, so no pivoting is needed, and the 3x3 inverses by
+// adjugate keep the critical path to two divisions (an L D L^T of the 6x6
+// has six in a chain).
+[[gnu::flatten]] Vec6 solve_spd(const Mat6& M, const Vec6& b) noexcept {
+  Mat3 A = M.topLeftCorner<3, 3>(), C = M.bottomRightCorner<3, 3>();
+  A.triangularView<Eigen::StrictlyUpper>() = A.transpose();  // read the lower triangle only
+  C.triangularView<Eigen::StrictlyUpper>() = C.transpose();
+  const Mat3 Bt = M.bottomLeftCorner<3, 3>();  // B^T
+  const Mat3 Ai = symmetric_inverse3(A);
+  Mat3 X;  // A^-1 B
+  X.noalias() = Ai * Bt.transpose();
+  Mat3 S = C;
+  S.noalias() -= Bt * X;
+  const Vec3 y1 = Ai * b.head<3>();
+  Vec3 z = b.tail<3>();
+  z.noalias() -= Bt * y1;
+  Vec6 x;
+  x.tail<3>() = symmetric_inverse3(S) * z;
+  x.head<3>() = y1;
+  x.head<3>().noalias() -= X * x.tail<3>();
+  return x;
+}
+
+Dynamics::Dynamics(const Geometry& geometry, const MassProps& mass) noexcept
+    : geometry_(geometry),
+      mass_(mass),
+      top_by_leg_(),
+      base_by_leg_(),
+      leg_moment0_(mass.lower.mass * mass.lower.com_from_joint * mass.lower.com_from_joint +
+                   mass.lower.inertia_transverse + mass.upper.inertia_transverse) {
+  for (int i = 0; i < kLegs; ++i) {
+    top_by_leg_.row(i) = geometry.top_joints[idx(i)].transpose();
+    base_by_leg_.row(i) = geometry.base_joints[idx(i)].transpose();
+  }
+}
+
+// One pass over the legs. With the bias acceleration of the top joint
+// a_a = omega x (omega x r), the identities s . s_dot = 0 and
+// s . s_ddot = -s_dot . v_a / l turn the top-joint force of a leg (see
+// leg_terms) into
+//   f_a = alpha a_a + c_sd s_dot + c_s s + G g e_z,
+//   alpha = (m_lo d_lo^2 + m_up (l - d_up)^2 + I_lo + I_up) / l^2,
+//   G = (m_lo d_lo + m_up (l - d_up)) / l,
+//   c_sd = 2 l_dot (m_up (l - d_up) / l - alpha),
+//   c_s = m_up (d_up s_dot.v_a / l + s.a_a + g s_z) - alpha s.a_a - G g s_z,
+// and its kinetic energy 1/2 v_a^T (alpha I + beta s s^T) v_a, beta = m_up - alpha,
+// into the mass matrix A^T (alpha I) A + beta j j^T with A = [I, -skew(r)],
+// j = [s; r x s]. The alpha parts of all six legs need only the moments
+// sum alpha, sum alpha r, sum alpha r r^T, sum alpha |r|^2; the beta parts are
+// J^T diag(beta) J. tests/model compares this against the leg-by-leg form.
+[[gnu::flatten]] void Dynamics::forward_terms(const RigidState& st, ForwardTerms& out) const noexcept {
+  // The six legs side by side: every LegArray holds one quantity of each leg.
+  using LegArray = Eigen::Array<double, kLegs, 1>;
+  const MassProps& m = mass_;
+  const double g0 = m.gravity;
+  const double m_lo = m.lower.mass, m_up = m.upper.mass;
+  const double d_lo = m.lower.com_from_joint, d_up = m.upper.com_from_joint;
+  const Mat3& R = st.R;
+  const Vec3& p = st.p;
+  const double vx = st.twist[0], vy = st.twist[1], vz = st.twist[2];
+  const double wx = st.twist[3], wy = st.twist[4], wz = st.twist[5];
+  const auto tx = top_by_leg_.col(0).array(), ty = top_by_leg_.col(1).array(), tz = top_by_leg_.col(2).array();
+
+  const LegArray rx = R(0, 0) * tx + R(0, 1) * ty + R(0, 2) * tz;
+  const LegArray ry = R(1, 0) * tx + R(1, 1) * ty + R(1, 2) * tz;
+  const LegArray rz = R(2, 0) * tx + R(2, 1) * ty + R(2, 2) * tz;
+  const LegArray Lx = rx - base_by_leg_.col(0).array() + p.x();
+  const LegArray Ly = ry - base_by_leg_.col(1).array() + p.y();
+  const LegArray Lz = rz - base_by_leg_.col(2).array() + p.z();
+  const LegArray l = (Lx * Lx + Ly * Ly + Lz * Lz).sqrt();
+  const LegArray il = l.inverse();
+  const LegArray sx = Lx * il, sy = Ly * il, sz = Lz * il;
+  // u = omega x r, v_a = v + u, a_a = omega x u.
+  const LegArray ux = wy * rz - wz * ry, uy = wz * rx - wx * rz, uz = wx * ry - wy * rx;
+  const LegArray vax = ux + vx, vay = uy + vy, vaz = uz + vz;
+  const LegArray aax = wy * uz - wz * uy, aay = wz * ux - wx * uz, aaz = wx * uy - wy * ux;
+  const LegArray ld = sx * vax + sy * vay + sz * vaz;
+  const LegArray sdx = (vax - ld * sx) * il, sdy = (vay - ld * sy) * il, sdz = (vaz - ld * sz) * il;
+  const LegArray sdva = sdx * vax + sdy * vay + sdz * vaz;
+  const LegArray sa = sx * aax + sy * aay + sz * aaz;
+  const LegArray e = l - d_up;
+  const LegArray alpha = (leg_moment0_ + m_up * e * e) * (il * il);
+  const LegArray G = (m_lo * d_lo + m_up * e) * il;
+  const LegArray c_sd = 2.0 * ld * (m_up * e * il - alpha);
+  const LegArray c_s = m_up * (d_up * il * sdva + sa + g0 * sz) - alpha * sa - G * g0 * sz;
+  const LegArray fx = alpha * aax + c_sd * sdx + c_s * sx;
+  const LegArray fy = alpha * aay + c_sd * sdy + c_s * sy;
+  const LegArray fz = alpha * aaz + c_sd * sdz + c_s * sz + G * g0;
+
+  // J, with the legs' mass-matrix part J^T diag(beta) J (lower triangle, mirrored).
+  out.J.col(0) = sx.matrix();
+  out.J.col(1) = sy.matrix();
+  out.J.col(2) = sz.matrix();
+  out.J.col(3) = (ry * sz - rz * sy).matrix();
+  out.J.col(4) = (rz * sx - rx * sz).matrix();
+  out.J.col(5) = (rx * sy - ry * sx).matrix();
+  const LegArray beta = m_up - alpha;
+  Mat6 BJ;
+  for (int k = 0; k < 6; ++k) BJ.col(k) = (beta * out.J.col(k).array()).matrix();
+  for (int a = 0; a < 6; ++a)
+    for (int b = 0; b <= a; ++b) out.M(a, b) = out.M(b, a) = out.J.col(a).dot(BJ.col(b));
+
+  // The platform and the legs' alpha parts.
+  Mat3 Iw;  // R diag(I) R^T, symmetric
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b <= a; ++b)
+      Iw(a, b) = Iw(b, a) = R(a, 0) * m.platform.inertia[0] * R(b, 0) + R(a, 1) * m.platform.inertia[1] * R(b, 1) +
+                            R(a, 2) * m.platform.inertia[2] * R(b, 2);
+  const LegArray arx = alpha * rx, ary = alpha * ry, arz = alpha * rz;
+  const double ar2 = (arx * rx + ary * ry + arz * rz).sum();
+  out.M.topLeftCorner<3, 3>().diagonal().array() += m.platform.mass + alpha.sum();
+  const Mat3 S = skew(Vec3(arx.sum(), ary.sum(), arz.sum()));
+  out.M.topRightCorner<3, 3>() -= S;
+  out.M.bottomLeftCorner<3, 3>() += S;
+  const double axy = (arx * ry).sum(), axz = (arx * rz).sum(), ayz = (ary * rz).sum();
+  out.M(3, 3) += Iw(0, 0) + ar2 - (arx * rx).sum();
+  out.M(4, 4) += Iw(1, 1) + ar2 - (ary * ry).sum();
+  out.M(5, 5) += Iw(2, 2) + ar2 - (arz * rz).sum();
+  out.M(3, 4) = out.M(4, 3) += Iw(1, 0) - axy;
+  out.M(3, 5) = out.M(5, 3) += Iw(2, 0) - axz;
+  out.M(4, 5) = out.M(5, 4) += Iw(2, 1) - ayz;
+
+  const Vec3 w = st.twist.tail<3>();
+  out.h << fx.sum(), fy.sum(), fz.sum() + m.platform.mass * g0,  //
+      (ry * fz - rz * fy).sum(), (rz * fx - rx * fz).sum(), (rx * fy - ry * fx).sum();
+  out.h.tail<3>() += w.cross(Iw * w);
+
+  out.length = l.matrix();
+  out.rate = ld.matrix();
+}
 
 void Dynamics::mass_matrix_and_bias(const RigidState& st, Mat6& M, Vec6& h, LegGeometry& legs) const noexcept {
-  const MassProps& m = mass_;
-  const Vec3 gvec(0.0, 0.0, -m.gravity);
-  const Vec3 w = st.twist.tail<3>();
-  const Mat3 Iw = st.R * m.platform.inertia.asDiagonal() * st.R.transpose();
-
-  M.setZero();
-  M.topLeftCorner<3, 3>().diagonal().setConstant(m.platform.mass);
-  M.bottomRightCorner<3, 3>() = Iw;
-  h.head<3>() = -m.platform.mass * gvec;
-  h.tail<3>() = w.cross(Iw * w);
-
-  const double d_lo = m.lower.com_from_joint, d_up = m.upper.com_from_joint;
-  const double I_leg = m.lower.inertia_transverse + m.upper.inertia_transverse;
-  const Vec3 zero = Vec3::Zero();
+  ForwardTerms t;
+  forward_terms(st, t);
+  M = t.M;
+  h = t.h;
+  legs.length = t.length;
   for (int i = 0; i < kLegs; ++i) {
-    // Bias: the body accelerations with twist_dot = 0.
-    const LegTerms t = leg_terms(geometry_, m, st, i, zero, zero);
-    const Vec3& r = t.r;
-    const Vec3& s = t.s;
-    const double l = t.l;
-    legs.length[i] = l;
-    legs.unit[idx(i)] = s;
-    legs.arm[idx(i)] = r;
-    h.head<3>() += t.fa;
-    h.tail<3>() += r.cross(t.fa);
-
-    // Mass matrix: the leg's kinetic energy is 1/2 v_a^T K v_a with
-    // K = alpha P + m_up s s^T, and v_a = A twist.
-    const double alpha = (m.lower.mass * d_lo * d_lo + m.upper.mass * (l - d_up) * (l - d_up) + I_leg) / (l * l);
-    const double beta = m.upper.mass - alpha;
-    Vec6 j;
-    j << s, r.cross(s);
-    const Mat3 Rx = skew(r);
-    M.topLeftCorner<3, 3>().diagonal().array() += alpha;
-    M.topRightCorner<3, 3>() -= alpha * Rx;
-    M.bottomLeftCorner<3, 3>() += alpha * Rx;
-    M.bottomRightCorner<3, 3>() += alpha * (r.squaredNorm() * Mat3::Identity() - r * r.transpose());
-    M += beta * j * j.transpose();
+    legs.unit[idx(i)] = t.J.row(i).head<3>().transpose();
+    legs.arm[idx(i)] = st.R * geometry_.top_joints[idx(i)];
   }
 }
 
@@ -161,11 +285,11 @@ Mat63 Dynamics::mass_regressor(const RigidState& s, const Vec6& twist_dot) const
 }
 
 Vec6 Dynamics::forward_dynamics(const RigidState& s, const LegVec& tau) const noexcept {
-  Mat6 M;
-  Vec6 h;
-  LegGeometry legs;
-  mass_matrix_and_bias(s, M, h, legs);
-  return M.llt().solve(jacobian(legs).transpose() * tau - h);
+  ForwardTerms t;
+  forward_terms(s, t);
+  Vec6 rhs = -t.h;
+  rhs.noalias() += t.J.transpose() * tau;
+  return solve_spd(t.M, rhs);
 }
 
 double Dynamics::kinetic_energy(const RigidState& st) const noexcept {

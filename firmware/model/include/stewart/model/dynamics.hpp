@@ -29,6 +29,21 @@ struct RigidState {
   Vec6 twist = Vec6::Zero();  // [v; omega], world frame
 };
 
+// Everything one forward-dynamics evaluation needs at a state, computed in one
+// pass over the legs (Dynamics::forward_terms): what the plant evaluates four
+// times per RK4 step.
+struct ForwardTerms {
+  Mat6 M;            // mass matrix (symmetric positive definite)
+  Vec6 h;            // bias forces: Coriolis, centrifugal, gravity
+  Mat6 J;            // Jacobian, row i = [s_i^T, (r_i x s_i)^T]
+  LegVec length;     // l_i
+  LegVec rate;       // l_dot = J twist
+};
+
+// Solves A x = b for a symmetric positive definite 6x6 A (reads its lower
+// triangle) by block elimination on its 3x3 blocks, without pivoting.
+Vec6 solve_spd(const Mat6& A, const Vec6& b) noexcept;
+
 class Dynamics {
  public:
   Dynamics(const Geometry& geometry, const MassProps& mass) noexcept;
@@ -39,6 +54,9 @@ class Dynamics {
   // Mass matrix M and bias forces h (Coriolis, centrifugal, gravity) at a
   // state, plus the leg geometry there (for J). M is symmetric positive definite.
   void mass_matrix_and_bias(const RigidState& s, Mat6& M, Vec6& h, LegGeometry& legs) const noexcept;
+
+  // M, h, J, the leg lengths and the leg rates at a state, in one pass.
+  void forward_terms(const RigidState& s, ForwardTerms& out) const noexcept;
 
   // Generalised force M * twist_dot + h, computed directly from the body
   // accelerations (independent of mass_matrix_and_bias: a test compares them).
@@ -64,6 +82,11 @@ class Dynamics {
  private:
   Geometry geometry_;
   MassProps mass_;
+  // For forward_terms: the joint coordinates leg by leg (column k holds
+  // coordinate k of the six legs), and m_lo d_lo^2 + I_lo + I_up, the legs'
+  // moment about the base joint without the upper body's m_up (l - d_up)^2.
+  Eigen::Matrix<double, kLegs, 3> top_by_leg_, base_by_leg_;
+  double leg_moment0_;
 };
 
 RigidState rigid_state(const Pose& pose, const Vec6& twist = Vec6::Zero()) noexcept;
