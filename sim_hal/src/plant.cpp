@@ -4,8 +4,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include <Eigen/Cholesky>
-
 namespace stewart::sim {
 
 namespace {
@@ -77,18 +75,19 @@ LegVec Plant::passive_force(const LegVec& l, const LegVec& ld) const noexcept {
 }
 
 Plant::Deriv Plant::derivative(const State& s) const noexcept {
-  RigidState rs{s.p, rotation_of(s.q), s.twist};
-  Mat6 M;
-  Vec6 h;
-  LegGeometry legs;
-  dyn_.mass_matrix_and_bias(rs, M, h, legs);
-  const Mat6 J = jacobian(legs);
-  const LegVec ld = J * s.twist;
-  const LegVec tau = s.force + passive_force(legs.length, ld);
+  ForwardTerms t;
+  dyn_.forward_terms(RigidState{s.p, rotation_of(s.q), s.twist}, t);
+  return derivative(s, t);
+}
+
+[[gnu::flatten]] Plant::Deriv Plant::derivative(const State& s, const ForwardTerms& t) const noexcept {
+  const LegVec tau = s.force + passive_force(t.length, t.rate);
+  Vec6 rhs = -t.h;
+  rhs.noalias() += t.J.transpose() * tau;
   Deriv d;
   d.p = s.twist.head<3>();
   d.q = quat_rate(s.q, s.twist.tail<3>());
-  d.twist = M.llt().solve(J.transpose() * tau - h);
+  d.twist = solve_spd(t.M, rhs);
   if (cfg_.drive.force_lag > 0.0)
     d.force = (command_ - s.force) / cfg_.drive.force_lag;
   else
@@ -102,7 +101,7 @@ void Plant::step() noexcept {
     return State{s.p + h * d.p, s.q + h * d.q, s.twist + h * d.twist, s.force + h * d.force};
   };
   const double h = dt_;
-  const Deriv k1 = derivative(x_);
+  const Deriv k1 = derivative(x_, terms_);  // terms_ is at x_ (update_outputs)
   const Deriv k2 = derivative(add(x_, k1, 0.5 * h));
   const Deriv k3 = derivative(add(x_, k2, 0.5 * h));
   const Deriv k4 = derivative(add(x_, k3, h));
@@ -124,11 +123,9 @@ void Plant::advance(double seconds) noexcept {
 }
 
 void Plant::update_outputs() noexcept {
-  LegGeometry legs;
-  const Mat3 R = rotation_of(x_.q);
-  inverse_kinematics(dyn_.geometry(), x_.p, R, legs);
-  length_ = legs.length;
-  velocity_ = jacobian(legs) * x_.twist;
+  dyn_.forward_terms(RigidState{x_.p, rotation_of(x_.q), x_.twist}, terms_);
+  length_ = terms_.length;
+  velocity_ = terms_.rate;
   force_ = x_.force;
   for (int i = 0; i < kLegs; ++i) {
     const auto k = static_cast<std::size_t>(i);

@@ -78,6 +78,7 @@ class Plant {
     LegVec force;
   };
   Deriv derivative(const State& s) const noexcept;
+  Deriv derivative(const State& s, const ForwardTerms& terms) const noexcept;  // terms at s
   LegVec passive_force(const LegVec& l, const LegVec& ld) const noexcept;  // end stops + friction
   void update_outputs() noexcept;
 
@@ -89,7 +90,9 @@ class Plant {
   State x_{};
   LegVec command_ = LegVec::Zero();
   std::int64_t steps_ = 0;
-  // Outputs at the current state.
+  // Outputs at the current state, and the dynamics there: update_outputs()
+  // computes them once for the outputs and the next step's first RK4 stage.
+  ForwardTerms terms_{};
   LegVec length_ = LegVec::Zero();
   LegVec velocity_ = LegVec::Zero();
   LegVec force_ = LegVec::Zero();
