@@ -14,7 +14,7 @@ namespace stewart::can {
 struct Frame {
   static constexpr std::uint8_t kRtr = 0x1;       // remote transmission request
   static constexpr std::uint8_t kExtended = 0x2;  // 29-bit identifier
-  static constexpr std::uint8_t kError = 0x4;     // error frame (receive only)
+  static constexpr std::uint8_t kError = 0x4;     // error frame (received; sent only on the user-space bus, to emulate faults)
 
   std::uint32_t id = 0;
   std::uint8_t len = 0;  // data length, 0..8
