@@ -1,0 +1,234 @@
+// One simulated CiA 402 servo drive in cyclic synchronous torque mode, as
+// seen from the CAN bus: object dictionary, expedited SDO server, NMT slave,
+// heartbeat producer and consumer (0x1017 / 0x1016), EMCY producer, four
+// RPDOs and four TPDOs mapped the way the master writes them (CiA 301
+// re-mapping), the CiA 402 power state machine (canopen::DrivePowerMachine)
+// and the communication watchdog of docs/can-backend.md (master heartbeat
+// lost -> EMCY 0x8130, no SYNC/RPDO for 5 periods while enabled -> EMCY
+// 0x8250; both quick stop the drive, then it drops to "switch on disabled").
+//
+// Pure protocol and drive logic: no transport, no clock, no plant. Frames go
+// out through a FrameSink; time comes in as `now` [s] on the drive clock the
+// owner keeps (DriveSimulator: simulated time while SYNCs flow). The physics
+// side is actuator_force() (what the drive applies to its leg: the target
+// torque scaled to a force, a position hold in quick stop, or the holding
+// brake, the same models as sim::SimActuators) and transmit() (feedback
+// sampled from the plant). Everything after construction is allocation-free.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "stewart/can/frame.hpp"
+#include "stewart/canopen/canopen.hpp"
+#include "stewart/canopen/cia402.hpp"
+
+namespace stewart::drive_sim {
+
+// Where a drive's frames go (the bus it is on). Must not block.
+class FrameSink {
+ public:
+  virtual ~FrameSink() = default;
+  virtual void send(const can::Frame& f) noexcept = 0;
+};
+
+// The drive's units, docs/can-backend.md "Scaling": motor torque [N m] =
+// F lead / (2 pi eta); torque objects in 0.1 % of rated torque; position in
+// counts from zero_offset.
+struct DriveScaling {
+  double lead = 0.01;                      // [m/rev]
+  double efficiency = 0.9;                 // [-]
+  double rated_torque = 10.0;              // [N m] (0x6076 in mN m)
+  std::uint16_t max_torque_permille = 3000;  // 0x6072 at power-on
+  double counts_per_metre = 13107200.0;
+  double zero_offset = 0.0;                // [m] leg length at count 0
+  // Leg force of one unit of 0x6071 / 0x6077 [N per 0.1 %].
+  double force_per_permille() const noexcept;
+};
+
+struct DriveSettings {
+  std::uint8_t node = 1;
+  DriveScaling scaling;
+  std::uint16_t heartbeat_ms = 20;   // 0x1017 at power-on and after a reset
+  double sync_period = 1e-3;         // [s] the SYNC period while 0x1006 is 0
+  int watchdog_periods = 5;          // no SYNC / RPDO for this many periods while enabled -> EMCY 0x8250
+  double comm_stop_hold = 0.05;      // [s] quick stop after a communication loss, then "switch on disabled"
+  double brake_capacity = 3.4e4;     // [N] holding brake force limit (SimActuators: 2 x the force limit)
+  std::uint32_t vendor_id = 0x00535457;  // 0x1018 sub 1 ("STW")
+  std::uint32_t product_code = 0x00000402;
+  std::uint32_t revision = 0x00010000;
+};
+
+// The plant's truth for one leg at a SYNC.
+struct LegSample {
+  double position = 0.0;  // [m]
+  double velocity = 0.0;  // [m/s]
+  double force = 0.0;     // actuator force [N]
+};
+
+struct DriveCounters {
+  std::uint64_t received = 0;   // frames addressed to this drive (NMT, SYNC, SDO, RPDO, heartbeats it consumes)
+  std::uint64_t sent = 0;       // frames handed to the sink
+  std::uint64_t suppressed = 0; // frames not sent because of a fault knob (silent, bus-off, heartbeat-stop, drop)
+  std::uint64_t syncs = 0;
+  std::uint64_t rpdos = 0;
+  std::uint64_t sdo_requests = 0;
+  std::uint64_t sdo_aborts = 0;
+  std::uint64_t emcys = 0;
+  std::uint64_t rpdo_length_errors = 0;
+};
+
+enum class Mechanics : std::uint8_t { kTorque, kHold, kBrake };
+
+class SimulatedDrive {
+ public:
+  static constexpr std::uint32_t kDeviceType = 0x00020192;  // CiA 402, servo drive
+  static constexpr std::uint32_t kSupportedModes = (1u << 7) | (1u << 8) | (1u << 9);  // CSP, CSV, CST
+  static constexpr int kPdos = 4;
+  static constexpr int kMaxDelayedFrames = 512;
+
+  SimulatedDrive(const DriveSettings& settings, FrameSink& sink) noexcept;
+
+  // Power on: every object to its default, boot-up message, pre-operational.
+  void power_on(double now) noexcept;
+  // Any frame seen on the drive's bus; the drive takes what concerns it
+  // (NMT to it or to all, SYNC, its SDO requests and RPDOs, the heartbeat of
+  // the node 0x1016 names). SYNC here only stamps the time: the owner calls
+  // on_sync() when the cycle runs.
+  void on_frame(const can::Frame& f, double now) noexcept;
+  // SYNC k: applies the RPDOs received since SYNC k-1, steps the power
+  // machine, runs the watchdog.
+  void on_sync(double now) noexcept;
+  // The force this drive applies to its leg from now until the next SYNC.
+  double actuator_force(const LegSample& s) noexcept;
+  // Samples the feedback at this SYNC and sends the TPDOs due.
+  void transmit(const LegSample& s, double now) noexcept;
+  // Timers between SYNCs: heartbeat producer, master-heartbeat consumer, watchdog.
+  void tick(double now) noexcept;
+
+  // Fault knobs.
+  void raise_fault(std::uint16_t code, bool persistent) noexcept;
+  void stop_heartbeat() noexcept { heartbeat_stopped_ = true; }
+  void go_silent() noexcept { silent_ = true; }
+  void set_bus_off(bool on) noexcept { bus_off_ = on; }
+  void drop_tpdos_until(double t) noexcept { drop_until_ = t; }
+  void delay_tpdos(int periods) noexcept;
+
+  // Object dictionary, as the SDO server sees it: 0 or an SDO abort code.
+  std::uint32_t read_object(std::uint16_t index, std::uint8_t sub, std::uint32_t& value, std::uint8_t& size) const noexcept;
+  std::uint32_t write_object(std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size, double now) noexcept;
+
+  std::uint8_t node() const noexcept { return settings_.node; }
+  canopen::NmtState nmt_state() const noexcept { return nmt_; }
+  canopen::PowerState power_state() const noexcept { return machine_.state(); }
+  std::uint16_t statusword() const noexcept;
+  std::int16_t target_torque() const noexcept { return target_torque_; }
+  Mechanics mechanics() const noexcept;
+  bool fault_active() const noexcept { return fault_code_ != 0; }
+  double sync_period() const noexcept;  // 0x1006 when set, else the setting
+  std::uint32_t sync_period_us() const noexcept { return sync_period_us_; }
+  const DriveCounters& counters() const noexcept { return counters_; }
+  const DriveSettings& settings() const noexcept { return settings_; }
+
+ private:
+  struct ObjInfo {
+    std::uint8_t size = 0;   // bytes
+    bool writable = false;
+    std::uint8_t map = 0;    // 0 not mappable, 1 RPDO, 2 TPDO
+    bool is_signed = false;
+  };
+  struct Pdo {
+    std::uint32_t cob_id = 0;
+    std::uint8_t type = 1;
+    std::uint16_t inhibit = 0;
+    std::uint16_t event_timer = 0;
+    std::array<std::uint32_t, canopen::PdoMap::kMaxEntries> raw{};
+    canopen::PdoMap map;
+    std::uint32_t syncs = 0;  // SYNCs since the last transmission (TPDO type n)
+    bool pending = false;     // RPDO: received, applied at the next SYNC
+    can::Frame frame;         // RPDO: the received data
+    bool valid() const noexcept { return (cob_id & 0x80000000u) == 0; }
+  };
+  struct Delayed {
+    can::Frame f;
+    std::uint64_t release = 0;  // sync count at which it goes out
+  };
+
+  std::uint32_t info(std::uint16_t index, std::uint8_t sub, ObjInfo& out) const noexcept;
+  std::uint32_t check_entry(std::uint32_t mapping, bool rpdo) const noexcept;
+  std::uint32_t write_pdo(bool rpdo, int n, std::uint8_t sub, std::uint32_t value) noexcept;
+  void reset_communication(double now) noexcept;
+  void reset_application() noexcept;
+  void boot(double now) noexcept;
+  void on_nmt(canopen::NmtCommand c, double now) noexcept;
+  void on_sdo(const can::Frame& f, double now) noexcept;
+  void apply_rpdo(const Pdo& p) noexcept;
+  void apply_controlword(std::uint16_t cw) noexcept;
+  void send(const can::Frame& f) noexcept;
+  void send_tpdo(const can::Frame& f) noexcept;
+  void send_emcy(std::uint16_t code) noexcept;
+  void comm_loss(std::uint16_t code, double now) noexcept;
+  void check_watchdog(double now) noexcept;
+  std::uint8_t error_register() const noexcept;
+  void after_power_change(canopen::PowerState before) noexcept;
+
+  DriveSettings settings_;
+  FrameSink& sink_;
+  canopen::DrivePowerMachine machine_;
+  canopen::NmtState nmt_ = canopen::NmtState::kBootUp;
+
+  // Communication objects.
+  std::uint32_t sync_cob_id_ = 0x80;
+  std::uint32_t sync_period_us_ = 0;
+  std::uint32_t consumer_ = 0;  // 0x1016 sub 1
+  std::uint16_t heartbeat_ms_ = 0;
+  std::array<Pdo, kPdos> rpdo_{};
+  std::array<Pdo, kPdos> tpdo_{};
+
+  // Application objects.
+  std::int8_t mode_ = 0;
+  std::int16_t target_torque_ = 0;
+  std::uint16_t max_torque_ = 0;
+  std::int32_t position_counts_ = 0;
+  std::int32_t velocity_counts_ = 0;
+  std::int16_t torque_actual_ = 0;
+
+  // Faults.
+  std::uint16_t fault_code_ = 0;  // 0x603F (latched drive fault)
+  bool persistent_ = false;
+  bool comm_error_ = false;       // error register bit 4
+  bool comm_stop_ = false;        // quick stop after a communication loss in progress
+  double comm_stop_until_ = 0.0;
+
+  // Timers [s, drive clock].
+  double next_heartbeat_ = 0.0;
+  double master_seen_ = 0.0;
+  bool master_armed_ = false;     // monitoring starts at the first heartbeat
+  bool master_lost_ = false;
+  double last_sync_ = 0.0;
+  double last_rpdo_ = 0.0;
+  double enabled_at_ = 0.0;
+  bool watchdog_tripped_ = false;
+  double now_ = 0.0;
+
+  // Mechanics (hold and brake positions at the moment each began).
+  Mechanics mech_ = Mechanics::kBrake;
+  bool mech_init_ = false;
+  double hold_position_ = 0.0;
+  double hold_force_ = 0.0;
+  double brake_position_ = 0.0;
+
+  // Fault knobs.
+  bool silent_ = false;
+  bool bus_off_ = false;
+  bool heartbeat_stopped_ = false;
+  double drop_until_ = -1.0;
+  int delay_periods_ = 0;
+  std::array<Delayed, kMaxDelayedFrames> delayed_{};
+  int delayed_head_ = 0;
+  int delayed_count_ = 0;
+
+  DriveCounters counters_;
+};
+
+}  // namespace stewart::drive_sim

@@ -1,0 +1,160 @@
+// Six simulated CiA 402 drives (SimulatedDrive) on one or more CAN buses,
+// attached to the simulated plant, in lockstep with the master's SYNC.
+//
+// One cycle per SYNC (when every bus in use has delivered its SYNC k): each
+// drive applies the RPDOs it received since SYNC k-1, its force acts on the
+// plant from t_k on, it samples position/velocity/torque at t_k and sends
+// its TPDOs; then the plant advances one SYNC period (0x1006 of the first
+// drive when the master wrote it, else SimulatorSettings::sync_period).
+//
+// The drive clock (heartbeats, timeouts, the master-heartbeat consumer) is
+// the wall clock until the first SYNC; from then on it advances by one SYNC
+// period per cycle (simulated time: a lockstep master runs faster than real
+// time), and again with the wall clock whenever no SYNC came for
+// `idle_wall` seconds (0.1 s) (the master is gone or paused), so heartbeats and the
+// drives' own timeouts go on.
+//
+// Transmission: each bus has a fixed transmit queue (like a controller's
+// mailboxes); a frame the transport refuses with kBusy is retried on the
+// next poll(). poll() and everything it calls are allocation-free.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "stewart/can/transport.hpp"
+#include "stewart/drive_sim/drive.hpp"
+#include "stewart/model/types.hpp"
+#include "stewart/sim/plant.hpp"
+
+namespace stewart::drive_sim {
+
+struct SimulatorSettings {
+  std::array<int, kLegs> leg_bus{};                          // index into the transports
+  std::array<std::uint8_t, kLegs> leg_node{1, 2, 3, 4, 5, 6};
+  std::array<DriveScaling, kLegs> scaling{};                 // zero_offset per leg
+  std::uint16_t heartbeat_ms = 20;  // 0x1017 at power-on
+  double sync_period = 1e-3;        // [s] the loop period while 0x1006 is 0
+  double idle_wall = 0.1;           // [s] no SYNC for this long: the drive clock follows the wall clock again
+  double sync_skew_wall = 0.02;     // [s] a SYNC waiting this long for the other buses' runs the cycle alone
+};
+
+// A fault knob (stewart-drive-sim --fault KIND@SECONDS[:LEG][:ARG]).
+struct FaultSpec {
+  enum class Kind : std::uint8_t { kDrop, kDelay, kHeartbeatStop, kDriveFault, kSilent, kBusOff };
+  Kind kind = Kind::kDrop;
+  double at = 0.0;     // [s] simulated time (plant time since the first SYNC); <= 0: at start
+  int leg = 0;         // 0-based
+  double arg = 0.0;    // drop: seconds; delay: SYNC periods; drive-fault: EMCY code
+  bool persistent = false;  // drive-fault only: survives the fault reset
+  bool done = false;
+};
+const char* to_string(FaultSpec::Kind k) noexcept;
+// Parses KIND@SECONDS[:LEG][:ARG] (drive-fault also takes a last ":persistent").
+// LEG is 1..6 (default 1). On error returns false with `why` precise.
+bool parse_fault(const std::string& text, FaultSpec& out, std::string& why);
+
+// Called after every cycle (log writer): plant time and the plant.
+class CycleObserver {
+ public:
+  virtual ~CycleObserver() = default;
+  virtual void on_cycle(double t, const sim::Plant& plant) noexcept = 0;
+};
+
+struct SimulatorCounters {
+  std::uint64_t cycles = 0;          // cycles run (SYNCs seen on every bus)
+  std::uint64_t syncs = 0;           // SYNC frames received, all buses
+  std::uint64_t nmt = 0;             // NMT frames received
+  std::uint64_t received = 0;        // data frames received, all buses
+  std::uint64_t error_frames = 0;
+  std::uint64_t sent = 0;            // frames the transports accepted
+  std::uint64_t tx_retries = 0;      // sends refused with kBusy (retried)
+  std::uint64_t tx_failed = 0;       // sends failed (frame lost)
+  std::uint64_t tx_overflow = 0;     // frames lost: the transmit queue was full
+  std::uint64_t faults_raised = 0;   // fault knobs applied
+};
+
+class DriveSimulator {
+ public:
+  static constexpr int kTxQueue = 256;
+
+  // buses: the transports, indexed by SimulatorSettings::leg_bus (not owned;
+  // they outlive the simulator). Faults are copied; at most 64.
+  DriveSimulator(sim::Plant& plant, const SimulatorSettings& settings, std::span<can::Transport* const> buses,
+                 std::span<const FaultSpec> faults = {});
+  DriveSimulator(const DriveSimulator&) = delete;
+  DriveSimulator& operator=(const DriveSimulator&) = delete;
+
+  // Power on every drive: boot-up messages, pre-operational. Faults at <= 0 s apply here.
+  void start(std::int64_t wall_ns) noexcept;
+  // Drains every bus, runs the cycles whose SYNCs arrived, the timers, and
+  // the transmit queues. Returns the number of frames taken off the buses.
+  int poll(std::int64_t wall_ns) noexcept;
+  // Runs one cycle now, as if every bus had delivered SYNC (tests, the
+  // pure-simulation use); the same path poll() takes.
+  void run_cycle(std::int64_t wall_ns) noexcept;
+
+  // A fault knob now (the scheduled ones call this).
+  void apply_fault(const FaultSpec& f) noexcept;
+
+  void set_observer(CycleObserver* o) noexcept { observer_ = o; }
+  SimulatedDrive& drive(int leg) noexcept { return *drives_[static_cast<std::size_t>(leg)]; }
+  const SimulatedDrive& drive(int leg) const noexcept { return *drives_[static_cast<std::size_t>(leg)]; }
+  sim::Plant& plant() noexcept { return plant_; }
+  double clock() const noexcept { return clock_; }         // the drive clock [s]
+  double sim_time() const noexcept { return sim_time_; }   // time since the first SYNC [s]
+  bool synced() const noexcept { return synced_; }
+  std::int64_t last_activity_wall_ns() const noexcept { return last_activity_ns_; }  // last SYNC or NMT
+  std::size_t buses() const noexcept { return bus_.size(); }
+  bool bus_in_use(int b) const noexcept { return bus_[static_cast<std::size_t>(b)].drives > 0; }
+  bool bus_off(int b) const noexcept { return bus_[static_cast<std::size_t>(b)].off; }
+  std::size_t tx_pending(int b) const noexcept { return static_cast<std::size_t>(bus_[static_cast<std::size_t>(b)].count); }
+  const SimulatorCounters& counters() const noexcept { return counters_; }
+  const SimulatorSettings& settings() const noexcept { return settings_; }
+
+ private:
+  struct Bus final : FrameSink {
+    can::Transport* transport = nullptr;
+    SimulatorCounters* counters = nullptr;
+    std::array<can::Frame, kTxQueue> queue{};
+    int head = 0;
+    int count = 0;
+    int drives = 0;
+    bool off = false;
+    bool sync_pending = false;
+    std::int64_t sync_wall_ns = 0;
+    void send(const can::Frame& f) noexcept override;
+    void flush() noexcept;
+  };
+
+  void advance_clock(std::int64_t wall_ns) noexcept;
+  void dispatch(int bus, const can::Frame& f, std::int64_t wall_ns) noexcept;
+  void maybe_run_cycle(std::int64_t wall_ns) noexcept;
+  void apply_due_faults() noexcept;
+  LegSample sample(int leg) noexcept;
+
+  sim::Plant& plant_;
+  SimulatorSettings settings_;
+  std::vector<Bus> bus_;
+  std::vector<std::unique_ptr<SimulatedDrive>> drives_;
+  std::vector<FaultSpec> faults_;
+  CycleObserver* observer_ = nullptr;
+  SimulatorCounters counters_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+
+  double clock_ = 0.0;
+  double sim_time_ = 0.0;
+  double plant_target_ = 0.0;  // [s] plant time the next cycle advances to
+  bool synced_ = false;
+  std::int64_t wall_prev_ns_ = 0;
+  std::int64_t last_sync_ns_ = 0;
+  std::int64_t last_activity_ns_ = 0;
+};
+
+}  // namespace stewart::drive_sim

@@ -1,0 +1,368 @@
+// stewart-drive-sim: six simulated CiA 402 servo drives (cyclic synchronous
+// torque) on CAN, attached to the simulated plant: the other end of
+// stewartd's CAN backend (docs/can-backend.md). On a second PC on a real CAN
+// bus it is a hardware-in-the-loop rig for the controller PC; on the
+// user-space bus (udp:PATH) or vcan it closes the loop in one machine.
+//
+// Interface (also in docs/can-backend.md, section "stewart-drive-sim"):
+//
+//   stewart-drive-sim [--config FILE] [--bus SPEC]... [--leg-bus B,B,B,B,B,B]
+//                     [--leg-node N,N,N,N,N,N] [--heartbeat-ms MS]
+//                     [--start-pose park|neutral] [--log FILE]
+//                     [--exit-after-idle S] [--fault KIND@SECONDS[:LEG][:ARG]]...
+//
+// --config: stewartd's configuration file; its [platform], [sim] (the
+//   plant), [loop] rate_hz (the SYNC period until the master writes 0x1006)
+//   and, once its loader exists, [can] (buses, leg -> bus/node, drive
+//   scaling, heartbeat) are used. --bus (repeatable, one per bus, in bus
+//   index order), --leg-bus and --leg-node override [can]. Defaults are
+//   those of docs/can-backend.md: one bus "can0", nodes 1..6.
+// Each drive: boot-up message at start and after NMT reset, heartbeats
+//   (0x1017, power-on value --heartbeat-ms), SDO server, PDOs in
+//   operational only, EMCY on faults, the CiA 402 power state machine.
+// Lockstep: one plant step of one SYNC period per SYNC (on every bus in
+//   use); before the first SYNC and whenever SYNCs stop for 0.1 s the
+//   drives' timers run on the wall clock, otherwise on simulated time.
+// --fault KIND@SECONDS[:LEG][:ARG], SECONDS on simulated time (plant time
+//   since the first SYNC; 0 = at start, before boot-up), LEG 1..6 (default 1):
+//     drop@S:L:SECONDS        the leg's TPDOs are not sent for SECONDS (default 0.1)
+//     delay@S:L:N             the leg's TPDOs go out N SYNC periods late (1..100, default 2)
+//     heartbeat-stop@S:L      the leg's heartbeat stops; PDOs and SDO go on
+//     drive-fault@S:L:CODE[:persistent]  latch a drive fault, EMCY CODE (default
+//                             0x2310); statusword fault bit; the master's
+//                             fault-reset edge clears it unless persistent
+//     silent@S:L              the leg's drive sends nothing at all from then on
+//     bus-off@S:L             every drive on the leg's bus stops sending; on the
+//                             user-space bus an error frame (CAN_ERR_BUSOFF) is sent
+// --log FILE: CSV of the plant's truth after every SYNC cycle:
+//   t,l1..l6,X,Y,Z,alpha,beta,gamma (s, m, rad).
+// --exit-after-idle S: exit 0 once no SYNC or NMT frame came for S seconds
+//   (counted from start until the master first appears).
+// Output: one line at start naming the buses and nodes
+//   ("stewart-drive-sim: ready: bus 0 udp:/tmp/b (legs 1-6 = nodes 1-6) ..."),
+//   one summary line at exit. SIGINT/SIGTERM: exit 0.
+// Exit codes: 0 clean; 1 a bus could not be opened; 2 bad arguments or configuration.
+#include <poll.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <memory>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "stewart/can/transport.hpp"
+#include "stewart/drive_sim/simulator.hpp"
+#include "stewart/runtime/config_loader.hpp"
+#include "stewart/sim/plant.hpp"
+
+using namespace stewart;
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+std::int64_t monotonic_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+struct Plan {
+  std::vector<std::string> buses{"can0"};
+  std::array<int, kLegs> leg_bus{0, 0, 0, 0, 0, 0};
+  std::array<int, kLegs> leg_node{1, 2, 3, 4, 5, 6};
+  std::uint16_t heartbeat_ms = 20;
+  drive_sim::DriveScaling scaling;
+  std::array<double, kLegs> zero_offset{};
+};
+
+// [can] as far as CanConfig has it (its loader is written separately; each
+// field is taken only if it exists, under the names docs/can-backend.md gives).
+template <class C>
+void adopt_can(const C& c, Plan& p) {
+  if constexpr (requires { c.buses.size(); c.buses[0]; })
+    if (!c.buses.empty()) {
+      p.buses.clear();
+      for (const auto& b : c.buses) p.buses.push_back(std::string(b));
+    }
+  if constexpr (requires { c.leg_bus[0]; })
+    for (int i = 0; i < kLegs; ++i) p.leg_bus[static_cast<std::size_t>(i)] = static_cast<int>(c.leg_bus[static_cast<std::size_t>(i)]);
+  if constexpr (requires { c.leg_node[0]; })
+    for (int i = 0; i < kLegs; ++i) p.leg_node[static_cast<std::size_t>(i)] = static_cast<int>(c.leg_node[static_cast<std::size_t>(i)]);
+  if constexpr (requires { c.heartbeat_ms; }) p.heartbeat_ms = static_cast<std::uint16_t>(c.heartbeat_ms);
+  if constexpr (requires { c.drive; }) {
+    const auto& d = c.drive;
+    if constexpr (requires { d.lead; }) p.scaling.lead = static_cast<double>(d.lead);
+    if constexpr (requires { d.efficiency; }) p.scaling.efficiency = static_cast<double>(d.efficiency);
+    if constexpr (requires { d.rated_torque; }) p.scaling.rated_torque = static_cast<double>(d.rated_torque);
+    if constexpr (requires { d.max_torque_permille; }) p.scaling.max_torque_permille = static_cast<std::uint16_t>(d.max_torque_permille);
+    if constexpr (requires { d.counts_per_metre; }) p.scaling.counts_per_metre = static_cast<double>(d.counts_per_metre);
+    if constexpr (requires { d.zero_offset; }) {
+      using Z = std::remove_cvref_t<decltype(d.zero_offset)>;
+      if constexpr (std::is_arithmetic_v<Z>) {
+        p.zero_offset.fill(static_cast<double>(d.zero_offset));
+      } else if constexpr (requires { d.zero_offset[0]; }) {
+        for (int i = 0; i < kLegs; ++i) p.zero_offset[static_cast<std::size_t>(i)] = static_cast<double>(d.zero_offset[i]);
+      }
+    }
+  }
+}
+
+std::string leg_list(const std::vector<int>& legs) {
+  std::string s;
+  for (int l : legs) s += (s.empty() ? "" : ",") + std::to_string(l + 1);
+  return s;
+}
+
+// Plant truth per cycle. stdio with a large buffer: no allocation per line.
+class CsvLog final : public drive_sim::CycleObserver {
+ public:
+  explicit CsvLog(std::FILE* f) : f_(f) {
+    std::setvbuf(f_, nullptr, _IOFBF, 1 << 20);
+    std::fprintf(f_, "t,l1,l2,l3,l4,l5,l6,X,Y,Z,alpha,beta,gamma\n");
+  }
+  ~CsvLog() override { std::fclose(f_); }
+  CsvLog(const CsvLog&) = delete;
+  CsvLog& operator=(const CsvLog&) = delete;
+  void on_cycle(double t, const sim::Plant& plant) noexcept override {
+    const LegVec& l = plant.leg_length();
+    const Pose p = plant.pose();
+    std::fprintf(f_, "%.6f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f\n", t, l[0], l[1], l[2], l[3], l[4], l[5], p.position.x(),
+                 p.position.y(), p.position.z(), p.angles.x(), p.angles.y(), p.angles.z());
+  }
+
+ private:
+  std::FILE* f_;
+};
+
+std::string default_config() {
+  const std::string source = STEWART_SOURCE_CONFIG;
+  if (access(source.c_str(), R_OK) == 0) return source;
+  return "/etc/stewart/stewartd.toml";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"stewart-drive-sim: six simulated CiA 402 servo drives (cyclic synchronous torque) on CAN, on the simulated plant.\n"
+               "The other end of stewartd's CAN backend (docs/can-backend.md); on a second PC a hardware-in-the-loop rig.\n"
+               "Exit codes: 0 clean (also after SIGINT/SIGTERM or --exit-after-idle), 1 a bus could not be opened,\n"
+               "2 bad arguments or configuration."};
+  std::string config_path = default_config();
+  std::vector<std::string> bus_specs;
+  std::vector<int> leg_bus, leg_node;
+  int heartbeat_ms = -1;
+  std::string start_pose = "park";
+  std::string log_path;
+  double exit_after_idle = 0.0;
+  std::vector<std::string> fault_texts;
+  app.add_option("--config", config_path, "stewartd's configuration file: [platform], [sim], [loop] rate_hz, [can]")->capture_default_str();
+  app.add_option("--bus", bus_specs, "Bus spec, repeatable or comma-separated (bus 0, 1, ...): socketcan:IFNAME, IFNAME or udp:PATH; overrides [can] buses");
+  app.add_option("--leg-bus", leg_bus, "Bus index of legs 1..6, comma-separated (default [can] leg_bus, else all 0)")
+      ->delimiter(',')
+      ->expected(6);
+  app.add_option("--leg-node", leg_node, "CANopen node of legs 1..6, comma-separated (default [can] leg_node, else 1..6)")
+      ->delimiter(',')
+      ->expected(6)
+      ->check(CLI::Range(1, 127));
+  app.add_option("--heartbeat-ms", heartbeat_ms, "Heartbeat producer time (0x1017) at power-on [ms]; the master rewrites it (default [can] heartbeat_ms, else 20)")
+      ->check(CLI::Range(0, 65535));
+  app.add_option("--start-pose", start_pose, "Where the plant starts, at rest on its brakes")->capture_default_str()->check(CLI::IsMember({"park", "neutral"}));
+  app.add_option("--log", log_path, "CSV of the plant's truth per SYNC cycle: t,l1..l6,X,Y,Z,alpha,beta,gamma");
+  app.add_option("--exit-after-idle", exit_after_idle, "Exit 0 when no SYNC/NMT frame came for this many seconds (0 = never)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--fault", fault_texts,
+                 "Fault knob on simulated time, KIND@SECONDS[:LEG][:ARG]: drop@S:L:SECONDS, delay@S:L:PERIODS, heartbeat-stop@S:L, "
+                 "drive-fault@S:L:CODE[:persistent], silent@S:L, bus-off@S:L; repeatable");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+
+  std::vector<drive_sim::FaultSpec> faults;
+  for (const std::string& t : fault_texts) {
+    drive_sim::FaultSpec f;
+    std::string why;
+    if (!drive_sim::parse_fault(t, f, why)) {
+      std::fprintf(stderr, "stewart-drive-sim: --fault %s: %s\n", t.c_str(), why.c_str());
+      return 2;
+    }
+    faults.push_back(f);
+  }
+  if (faults.size() > 64) {
+    std::fprintf(stderr, "stewart-drive-sim: --fault: at most 64 (got %zu)\n", faults.size());
+    return 2;
+  }
+
+  runtime::LoadResult<runtime::RuntimeConfig> loaded = runtime::load_runtime_config(config_path);
+  if (!loaded.ok()) {
+    for (const std::string& e : loaded.errors) std::fprintf(stderr, "%s\n", e.c_str());
+    std::fprintf(stderr, "stewart-drive-sim: %zu error(s) in %s\n", loaded.errors.size(), config_path.c_str());
+    return 2;
+  }
+  const runtime::RuntimeConfig& cfg = *loaded.value;
+
+  Plan plan;
+  plan.zero_offset.fill(cfg.platform.limits.hard_min);
+  plan.scaling.lead = cfg.platform.actuator.screw_lead;
+  plan.scaling.efficiency = cfg.platform.actuator.efficiency;
+  plan.scaling.rated_torque = cfg.platform.actuator.rated_torque;
+  plan.scaling.counts_per_metre = cfg.platform.actuator.counts_per_metre;
+  plan.scaling.max_torque_permille = static_cast<std::uint16_t>(std::lround(1000.0 * cfg.platform.actuator.peak_torque_ratio));
+  adopt_can(cfg.can, plan);
+  if (!bus_specs.empty()) {
+    // Repeatable, and each may be a comma-separated list like [can] buses.
+    plan.buses.clear();
+    for (const std::string& text : bus_specs)
+      for (std::size_t pos = 0; pos <= text.size();) {
+        std::size_t end = text.find(',', pos);
+        if (end == std::string::npos) end = text.size();
+        std::string one = text.substr(pos, end - pos);
+        one.erase(0, one.find_first_not_of(" \t"));
+        one.erase(one.find_last_not_of(" \t") + 1);
+        if (one.empty()) {
+          std::fprintf(stderr, "stewart-drive-sim: --bus '%s': an empty bus spec\n", text.c_str());
+          return 2;
+        }
+        plan.buses.push_back(one);
+        pos = end + 1;
+      }
+  }
+  if (!leg_bus.empty()) std::copy(leg_bus.begin(), leg_bus.end(), plan.leg_bus.begin());
+  if (!leg_node.empty()) std::copy(leg_node.begin(), leg_node.end(), plan.leg_node.begin());
+  if (heartbeat_ms >= 0) plan.heartbeat_ms = static_cast<std::uint16_t>(heartbeat_ms);
+  for (int i = 0; i < kLegs; ++i) {
+    const int b = plan.leg_bus[static_cast<std::size_t>(i)];
+    if (b < 0 || b >= static_cast<int>(plan.buses.size())) {
+      std::fprintf(stderr, "stewart-drive-sim: leg %d is on bus %d, but %zu bus(es) are given (--bus / [can] buses)\n", i + 1, b,
+                   plan.buses.size());
+      return 2;
+    }
+    for (int j = 0; j < i; ++j)
+      if (plan.leg_bus[static_cast<std::size_t>(j)] == b && plan.leg_node[static_cast<std::size_t>(j)] == plan.leg_node[static_cast<std::size_t>(i)]) {
+        std::fprintf(stderr, "stewart-drive-sim: legs %d and %d are both node %d on bus %d (nodes must be unique per bus)\n", j + 1, i + 1,
+                     plan.leg_node[static_cast<std::size_t>(i)], b);
+        return 2;
+      }
+  }
+
+  // The buses.
+  std::vector<std::unique_ptr<can::Transport>> owned;
+  std::vector<can::Transport*> buses;
+  for (const std::string& spec : plan.buses) {
+    can::OpenResult r = can::open_transport(spec, {}, true);
+    if (!r.ok()) {
+      std::fprintf(stderr, "stewart-drive-sim: bus %s: %s\n", spec.c_str(), r.error.c_str());
+      return 1;
+    }
+    buses.push_back(r.transport.get());
+    owned.push_back(std::move(r.transport));
+  }
+
+  sim::Plant plant(cfg.platform, cfg.sim);
+  plant.reset_at_rest(start_pose == "neutral" ? cfg.platform.neutral : cfg.platform.park);
+
+  drive_sim::SimulatorSettings s;
+  for (int i = 0; i < kLegs; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    s.leg_bus[k] = plan.leg_bus[k];
+    s.leg_node[k] = static_cast<std::uint8_t>(plan.leg_node[k]);
+    s.scaling[k] = plan.scaling;
+    s.scaling[k].zero_offset = plan.zero_offset[k];
+  }
+  s.heartbeat_ms = plan.heartbeat_ms;
+  s.sync_period = 1.0 / cfg.loop.rate_hz;
+  drive_sim::DriveSimulator sim(plant, s, buses, faults);
+
+  std::unique_ptr<CsvLog> log;
+  if (!log_path.empty()) {
+    std::FILE* f = std::fopen(log_path.c_str(), "w");
+    if (f == nullptr) {
+      std::fprintf(stderr, "stewart-drive-sim: --log %s: %s\n", log_path.c_str(), std::strerror(errno));
+      return 2;
+    }
+    log = std::make_unique<CsvLog>(f);
+    sim.set_observer(log.get());
+  }
+
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  std::string line = "stewart-drive-sim: ready:";
+  for (std::size_t b = 0; b < buses.size(); ++b) {
+    std::vector<int> legs;
+    std::string nodes;
+    for (int i = 0; i < kLegs; ++i)
+      if (plan.leg_bus[static_cast<std::size_t>(i)] == static_cast<int>(b)) {
+        legs.push_back(i);
+        nodes += (nodes.empty() ? "" : ",") + std::to_string(plan.leg_node[static_cast<std::size_t>(i)]);
+      }
+    line += " bus " + std::to_string(b) + " " + buses[b]->name() + " (legs " + (legs.empty() ? std::string("none") : leg_list(legs)) +
+            " = nodes " + (nodes.empty() ? std::string("-") : nodes) + ");";
+  }
+  char tail[160];
+  std::snprintf(tail, sizeof tail, " SYNC period %.3f ms until 0x1006; plant at %s; %zu fault knob(s)", s.sync_period * 1e3, start_pose.c_str(),
+                faults.size());
+  std::fprintf(stderr, "%s%s\n", line.c_str(), tail);
+
+  std::vector<pollfd> fds(buses.size());
+  for (std::size_t b = 0; b < buses.size(); ++b) fds[b] = pollfd{buses[b]->fd(), POLLIN, 0};
+  sim.start(monotonic_ns());
+  const auto idle_ns = static_cast<std::int64_t>(exit_after_idle * 1e9);
+  bool idle_exit = false;
+  while (!g_stop.load()) {
+    bool tx_waiting = false;
+    for (std::size_t b = 0; b < buses.size(); ++b) tx_waiting = tx_waiting || sim.tx_pending(static_cast<int>(b)) > 0;
+    // Short waits while a transmit queue is backed up; else 1 ms (the timers' resolution).
+    const timespec ts{0, tx_waiting ? 100'000L : 1'000'000L};
+    ::ppoll(fds.data(), fds.size(), &ts, nullptr);
+    const std::int64_t now = monotonic_ns();
+    sim.poll(now);
+    if (idle_ns > 0 && now - sim.last_activity_wall_ns() > idle_ns) {
+      idle_exit = true;
+      break;
+    }
+  }
+  // Frames still queued go out before the exit.
+  for (int i = 0; i < 20 && !g_stop.load(); ++i) {
+    bool waiting = false;
+    for (std::size_t b = 0; b < buses.size(); ++b) waiting = waiting || sim.tx_pending(static_cast<int>(b)) > 0;
+    if (!waiting) break;
+    sim.poll(monotonic_ns());
+  }
+
+  const drive_sim::SimulatorCounters& c = sim.counters();
+  std::uint64_t emcys = 0, suppressed = 0, sdo = 0, aborts = 0;
+  for (int i = 0; i < kLegs; ++i) {
+    const drive_sim::DriveCounters& d = sim.drive(i).counters();
+    emcys += d.emcys;
+    suppressed += d.suppressed;
+    sdo += d.sdo_requests;
+    aborts += d.sdo_aborts;
+  }
+  std::fprintf(stderr,
+               "stewart-drive-sim: %s: %llu SYNC cycles (%.3f s simulated, %llu SYNC frames), frames received %llu (+%llu error frames), "
+               "sent %llu (%llu send retries, %llu failed, %llu lost to a full queue, %llu held back by fault knobs), "
+               "%llu SDO requests (%llu aborted), %llu EMCYs, %llu faults raised\n",
+               idle_exit ? "idle, exiting" : "exiting", static_cast<unsigned long long>(c.cycles), sim.sim_time(),
+               static_cast<unsigned long long>(c.syncs), static_cast<unsigned long long>(c.received),
+               static_cast<unsigned long long>(c.error_frames), static_cast<unsigned long long>(c.sent),
+               static_cast<unsigned long long>(c.tx_retries), static_cast<unsigned long long>(c.tx_failed),
+               static_cast<unsigned long long>(c.tx_overflow), static_cast<unsigned long long>(suppressed),
+               static_cast<unsigned long long>(sdo), static_cast<unsigned long long>(aborts), static_cast<unsigned long long>(emcys),
+               static_cast<unsigned long long>(c.faults_raised));
+  return 0;
+}

@@ -1,0 +1,359 @@
+// Six simulated drives on CAN buses and the plant, in lockstep with SYNC (see simulator.hpp).
+#include "stewart/drive_sim/simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+
+#include "stewart/canopen/canopen.hpp"
+
+namespace stewart::drive_sim {
+
+namespace co = canopen;
+using can::Frame;
+
+// ------------------------------------------------------------------ fault knobs
+
+const char* to_string(FaultSpec::Kind k) noexcept {
+  switch (k) {
+    case FaultSpec::Kind::kDrop: return "drop";
+    case FaultSpec::Kind::kDelay: return "delay";
+    case FaultSpec::Kind::kHeartbeatStop: return "heartbeat-stop";
+    case FaultSpec::Kind::kDriveFault: return "drive-fault";
+    case FaultSpec::Kind::kSilent: return "silent";
+    case FaultSpec::Kind::kBusOff: return "bus-off";
+  }
+  return "?";
+}
+
+namespace {
+
+bool parse_double(const std::string& s, double& out) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  out = std::strtod(s.c_str(), &end);
+  return end == s.c_str() + s.size() && std::isfinite(out);
+}
+
+bool parse_uint(const std::string& s, unsigned long& out) {
+  if (s.empty() || s[0] == '-' || s[0] == '+') return false;
+  char* end = nullptr;
+  out = std::strtoul(s.c_str(), &end, 0);  // 0x2310 or 8976
+  return end == s.c_str() + s.size();
+}
+
+}  // namespace
+
+bool parse_fault(const std::string& text, FaultSpec& out, std::string& why) {
+  const auto at = text.find('@');
+  if (at == std::string::npos) {
+    why = "expected KIND@SECONDS[:LEG][:ARG]";
+    return false;
+  }
+  const std::string kind = text.substr(0, at);
+  std::vector<std::string> parts;
+  std::string rest = text.substr(at + 1);
+  for (std::size_t pos = 0;;) {
+    const auto colon = rest.find(':', pos);
+    parts.push_back(rest.substr(pos, colon == std::string::npos ? std::string::npos : colon - pos));
+    if (colon == std::string::npos) break;
+    pos = colon + 1;
+  }
+  static const std::pair<const char*, FaultSpec::Kind> kinds[] = {
+      {"drop", FaultSpec::Kind::kDrop},           {"delay", FaultSpec::Kind::kDelay},   {"heartbeat-stop", FaultSpec::Kind::kHeartbeatStop},
+      {"drive-fault", FaultSpec::Kind::kDriveFault}, {"silent", FaultSpec::Kind::kSilent}, {"bus-off", FaultSpec::Kind::kBusOff}};
+  bool known = false;
+  for (const auto& [name, k] : kinds)
+    if (kind == name) {
+      out.kind = k;
+      known = true;
+    }
+  if (!known) {
+    why = "unknown kind '" + kind + "' (accepted: drop, delay, heartbeat-stop, drive-fault, silent, bus-off)";
+    return false;
+  }
+  if (!parse_double(parts[0], out.at) || out.at < 0.0) {
+    why = "time '" + parts[0] + "' is not a number of seconds >= 0";
+    return false;
+  }
+  out.leg = 0;
+  if (parts.size() >= 2) {
+    unsigned long leg = 0;
+    if (!parse_uint(parts[1], leg) || leg < 1 || leg > 6) {
+      why = "leg '" + parts[1] + "' must be 1..6";
+      return false;
+    }
+    out.leg = static_cast<int>(leg) - 1;
+  }
+  const bool takes_arg = out.kind == FaultSpec::Kind::kDrop || out.kind == FaultSpec::Kind::kDelay || out.kind == FaultSpec::Kind::kDriveFault;
+  const std::size_t max_parts = out.kind == FaultSpec::Kind::kDriveFault ? 4 : takes_arg ? 3 : 2;
+  if (parts.size() > max_parts) {
+    why = std::string("too many fields for ") + to_string(out.kind) +
+          (takes_arg ? (out.kind == FaultSpec::Kind::kDriveFault ? " (KIND@SECONDS:LEG:CODE[:persistent])" : " (KIND@SECONDS:LEG:ARG)")
+                     : " (KIND@SECONDS[:LEG], no argument)");
+    return false;
+  }
+  out.persistent = false;
+  switch (out.kind) {
+    case FaultSpec::Kind::kDrop:
+      out.arg = 0.1;
+      if (parts.size() >= 3 && (!parse_double(parts[2], out.arg) || out.arg <= 0.0)) {
+        why = "drop duration '" + parts[2] + "' must be seconds > 0";
+        return false;
+      }
+      break;
+    case FaultSpec::Kind::kDelay: {
+      out.arg = 2;
+      unsigned long n = 0;
+      if (parts.size() >= 3) {
+        if (!parse_uint(parts[2], n) || n < 1 || n > 100) {
+          why = "delay '" + parts[2] + "' must be a whole number of SYNC periods in 1..100";
+          return false;
+        }
+        out.arg = static_cast<double>(n);
+      }
+      break;
+    }
+    case FaultSpec::Kind::kDriveFault: {
+      out.arg = 0x2310;
+      unsigned long code = 0;
+      if (parts.size() >= 3) {
+        if (!parse_uint(parts[2], code) || code < 1 || code > 0xFFFF) {
+          why = "EMCY code '" + parts[2] + "' must be 0x0001..0xFFFF";
+          return false;
+        }
+        out.arg = static_cast<double>(code);
+      }
+      if (parts.size() == 4) {
+        if (parts[3] != "persistent") {
+          why = "'" + parts[3] + "': the only flag after the code is 'persistent'";
+          return false;
+        }
+        out.persistent = true;
+      }
+      break;
+    }
+    default: out.arg = 0.0; break;
+  }
+  out.done = false;
+  return true;
+}
+
+// ------------------------------------------------------------------ buses
+
+void DriveSimulator::Bus::send(const Frame& f) noexcept {
+  if (count == kTxQueue) {
+    ++counters->tx_overflow;
+    return;
+  }
+  queue[static_cast<std::size_t>((head + count) % kTxQueue)] = f;
+  ++count;
+  flush();
+}
+
+void DriveSimulator::Bus::flush() noexcept {
+  while (count > 0) {
+    const can::SendStatus st = transport->send(queue[static_cast<std::size_t>(head)]);
+    if (st == can::SendStatus::kBusy) {
+      ++counters->tx_retries;
+      return;  // not now: the next poll() tries again
+    }
+    if (st == can::SendStatus::kSent) ++counters->sent;
+    else ++counters->tx_failed;
+    head = (head + 1) % kTxQueue;
+    --count;
+  }
+}
+
+// ------------------------------------------------------------------ simulator
+
+DriveSimulator::DriveSimulator(sim::Plant& plant, const SimulatorSettings& settings, std::span<can::Transport* const> buses,
+                               std::span<const FaultSpec> faults)
+    : plant_(plant), settings_(settings), bus_(buses.size()), rng_(plant.config().sensor.seed) {
+  for (std::size_t b = 0; b < buses.size(); ++b) {
+    bus_[b].transport = buses[b];
+    bus_[b].counters = &counters_;
+  }
+  drives_.reserve(kLegs);
+  for (int i = 0; i < kLegs; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const int b = std::clamp(settings.leg_bus[k], 0, static_cast<int>(bus_.size()) - 1);
+    settings_.leg_bus[k] = b;
+    ++bus_[static_cast<std::size_t>(b)].drives;
+    DriveSettings d;
+    d.node = settings.leg_node[k];
+    d.scaling = settings.scaling[k];
+    d.heartbeat_ms = settings.heartbeat_ms;
+    d.sync_period = settings.sync_period;
+    d.brake_capacity = 2.0 * plant.force_limit();
+    drives_.push_back(std::make_unique<SimulatedDrive>(d, bus_[static_cast<std::size_t>(b)]));
+  }
+  faults_.assign(faults.begin(), faults.begin() + static_cast<std::ptrdiff_t>(std::min<std::size_t>(faults.size(), 64)));
+}
+
+void DriveSimulator::start(std::int64_t wall_ns) noexcept {
+  wall_prev_ns_ = wall_ns;
+  last_activity_ns_ = wall_ns;
+  plant_target_ = plant_.time();
+  for (FaultSpec& f : faults_)
+    if (!f.done && f.at <= 0.0) {
+      f.done = true;
+      apply_fault(f);
+    }
+  for (auto& d : drives_) d->power_on(clock_);
+}
+
+void DriveSimulator::advance_clock(std::int64_t wall_ns) noexcept {
+  const std::int64_t dt = wall_ns - wall_prev_ns_;
+  wall_prev_ns_ = wall_ns;
+  if (dt <= 0) return;
+  const bool idle = !synced_ || static_cast<double>(wall_ns - last_sync_ns_) * 1e-9 > settings_.idle_wall;
+  if (idle) clock_ += static_cast<double>(dt) * 1e-9;
+}
+
+int DriveSimulator::poll(std::int64_t wall_ns) noexcept {
+  advance_clock(wall_ns);
+  for (Bus& b : bus_) b.flush();
+  int taken = 0;
+  // Each bus is drained up to its next SYNC; a cycle runs when every bus in
+  // use has one (a SYNC waiting too long for the others runs it alone).
+  for (bool progress = true; progress;) {
+    progress = false;
+    for (std::size_t i = 0; i < bus_.size(); ++i) {
+      Bus& b = bus_[i];
+      Frame f;
+      while (!b.sync_pending && b.transport->receive(f)) {
+        ++taken;
+        progress = true;
+        dispatch(static_cast<int>(i), f, wall_ns);
+      }
+    }
+    const std::uint64_t before = counters_.cycles;
+    maybe_run_cycle(wall_ns);
+    if (counters_.cycles != before) progress = true;
+  }
+  for (auto& d : drives_) d->tick(clock_);
+  for (Bus& b : bus_) b.flush();
+  return taken;
+}
+
+void DriveSimulator::dispatch(int bus, const Frame& f, std::int64_t wall_ns) noexcept {
+  Bus& b = bus_[static_cast<std::size_t>(bus)];
+  if (f.is_error()) {
+    ++counters_.error_frames;
+    return;
+  }
+  ++counters_.received;
+  if (co::is_sync(f)) {
+    ++counters_.syncs;
+    last_activity_ns_ = wall_ns;
+    if (b.drives > 0) {
+      b.sync_pending = true;
+      b.sync_wall_ns = wall_ns;
+    }
+    return;
+  }
+  if (f.id == co::kNmtId) {
+    ++counters_.nmt;
+    last_activity_ns_ = wall_ns;
+  }
+  for (int i = 0; i < kLegs; ++i)
+    if (settings_.leg_bus[static_cast<std::size_t>(i)] == bus) drives_[static_cast<std::size_t>(i)]->on_frame(f, clock_);
+}
+
+void DriveSimulator::maybe_run_cycle(std::int64_t wall_ns) noexcept {
+  bool any = false, all = true, stale = false;
+  for (const Bus& b : bus_) {
+    if (b.drives == 0) continue;
+    any = any || b.sync_pending;
+    all = all && b.sync_pending;
+    stale = stale || (b.sync_pending && static_cast<double>(wall_ns - b.sync_wall_ns) * 1e-9 > settings_.sync_skew_wall);
+  }
+  if (!any || !(all || stale)) return;
+  run_cycle(wall_ns);
+}
+
+LegSample DriveSimulator::sample(int leg) noexcept {
+  const sim::SensorConfig& sc = plant_.config().sensor;
+  LegSample s;
+  s.position = plant_.leg_length()[leg];
+  s.velocity = plant_.leg_velocity()[leg];
+  s.force = plant_.actuator_force()[leg];
+  if (sc.position_noise > 0.0) s.position += sc.position_noise * normal_(rng_);
+  if (sc.velocity_noise > 0.0) s.velocity += sc.velocity_noise * normal_(rng_);
+  return s;
+}
+
+void DriveSimulator::run_cycle(std::int64_t wall_ns) noexcept {
+  for (Bus& b : bus_) b.sync_pending = false;
+  if (!synced_) {
+    synced_ = true;
+    plant_target_ = plant_.time();
+  }
+  last_sync_ns_ = wall_ns;
+  last_activity_ns_ = wall_ns;
+  ++counters_.cycles;
+  apply_due_faults();
+  const double period = drives_[0]->sync_period();
+  // SYNC k at t_k: the RPDOs received since SYNC k-1 take effect ...
+  for (auto& d : drives_) d->on_sync(clock_);
+  // ... their forces act from t_k on ...
+  std::array<LegSample, kLegs> s;
+  LegVec force;
+  for (int i = 0; i < kLegs; ++i) {
+    s[static_cast<std::size_t>(i)] = sample(i);
+    force[i] = drives_[static_cast<std::size_t>(i)]->actuator_force(s[static_cast<std::size_t>(i)]);
+  }
+  plant_.set_force_command(force);
+  // ... the feedback sampled at t_k goes out ...
+  for (int i = 0; i < kLegs; ++i) drives_[static_cast<std::size_t>(i)]->transmit(s[static_cast<std::size_t>(i)], clock_);
+  for (Bus& b : bus_) b.flush();
+  // ... and the plant moves on to t_(k+1).
+  plant_target_ += period;
+  plant_.advance_to_step(static_cast<std::int64_t>(std::llround(plant_target_ / plant_.dt())));
+  sim_time_ += period;
+  clock_ += period;
+  if (observer_ != nullptr) observer_->on_cycle(plant_.time(), plant_);
+}
+
+void DriveSimulator::apply_due_faults() noexcept {
+  for (FaultSpec& f : faults_)
+    if (!f.done && sim_time_ >= f.at - 1e-9) {
+      f.done = true;
+      apply_fault(f);
+    }
+}
+
+void DriveSimulator::apply_fault(const FaultSpec& f) noexcept {
+  if (f.leg < 0 || f.leg >= kLegs) return;
+  ++counters_.faults_raised;
+  SimulatedDrive& d = *drives_[static_cast<std::size_t>(f.leg)];
+  switch (f.kind) {
+    case FaultSpec::Kind::kDrop: d.drop_tpdos_until(clock_ + f.arg); break;
+    case FaultSpec::Kind::kDelay: d.delay_tpdos(static_cast<int>(f.arg)); break;
+    case FaultSpec::Kind::kHeartbeatStop: d.stop_heartbeat(); break;
+    case FaultSpec::Kind::kDriveFault: d.raise_fault(static_cast<std::uint16_t>(f.arg), f.persistent); break;
+    case FaultSpec::Kind::kSilent: d.go_silent(); break;
+    case FaultSpec::Kind::kBusOff: {
+      const int bi = settings_.leg_bus[static_cast<std::size_t>(f.leg)];
+      Bus& b = bus_[static_cast<std::size_t>(bi)];
+      if (b.off) break;
+      b.off = true;
+      for (int i = 0; i < kLegs; ++i)
+        if (settings_.leg_bus[static_cast<std::size_t>(i)] == bi) drives_[static_cast<std::size_t>(i)]->set_bus_off(true);
+      b.count = 0;  // a controller that went bus-off loses what it was sending
+      // A real controller's error frame would tell the master; the user-space
+      // bus has none of its own, so say it on the bus. On SocketCAN: silence.
+      if (b.transport->name().rfind("udp:", 0) == 0) {
+        Frame e;
+        e.id = can::err::kBusOff;
+        e.flags = Frame::kError;
+        e.len = 8;
+        if (b.transport->send(e) == can::SendStatus::kSent) ++counters_.sent;
+      }
+      break;
+    }
+  }
+}
+
+}  // namespace stewart::drive_sim

@@ -1,0 +1,527 @@
+// SimulatedDrive on its own: SDO server replies byte for byte, the CiA 301
+// re-mapping sequence and its aborts, NMT boot-up / heartbeat / start / stop,
+// PDOs only in operational, the power state machine through RPDO
+// controlwords, EMCY frames, the communication watchdogs and the fault knobs
+// as they show on the bus.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <initializer_list>
+#include <numbers>
+
+#include "drive_sim/fake_bus.hpp"
+#include "stewart/canopen/cia402.hpp"
+#include "stewart/drive_sim/drive.hpp"
+
+namespace stewart::drive_sim {
+namespace {
+
+using can::Frame;
+using test::RecordingSink;
+namespace co = canopen;
+namespace ab = canopen::abort;
+
+constexpr std::uint8_t kNode = 3;
+
+Frame bytes(std::uint32_t id, std::initializer_list<std::uint8_t> b) { return Frame::make(id, b); }
+
+class DriveTest : public ::testing::Test {
+ protected:
+  DriveTest() : drive(settings(), sink) { drive.power_on(0.0); }
+  static DriveSettings settings() {
+    DriveSettings s;
+    s.node = kNode;
+    s.heartbeat_ms = 20;
+    s.sync_period = 1e-3;
+    return s;
+  }
+  // One SDO request, the one reply.
+  Frame request(const Frame& f) {
+    sink.frames.clear();
+    drive.on_frame(f, now);
+    EXPECT_EQ(sink.frames.size(), 1u) << "one reply per request";
+    return sink.frames.empty() ? Frame{} : sink.frames.back();
+  }
+  Frame upload(std::uint16_t index, std::uint8_t sub) { return request(co::sdo_upload(kNode, index, sub)); }
+  Frame download(std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size) {
+    return request(co::sdo_download(kNode, index, sub, value, size));
+  }
+  void expect_ok_download(std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size) {
+    const Frame r = download(index, sub, value, size);
+    EXPECT_EQ(r, co::sdo_download_reply(kNode, index, sub)) << std::hex << index << " sub " << int(sub) << " = " << value;
+  }
+  void expect_abort(const Frame& r, std::uint16_t index, std::uint8_t sub, std::uint32_t code) {
+    EXPECT_EQ(r, co::sdo_abort(kNode, index, sub, code, true)) << std::hex << "0x" << index << " sub " << int(sub) << ": expected abort 0x" << code;
+  }
+  std::uint32_t read(std::uint16_t index, std::uint8_t sub) {
+    std::uint32_t v = 0;
+    std::uint8_t size = 0;
+    EXPECT_EQ(drive.read_object(index, sub, v, size), 0u);
+    return v;
+  }
+  void start() {
+    drive.on_frame(co::nmt(co::NmtCommand::kStart, kNode), now);
+    ASSERT_EQ(drive.nmt_state(), co::NmtState::kOperational);
+  }
+  void rpdo(std::uint16_t cw, std::int16_t torque) {
+    Frame f = bytes(0x200 + kNode, {static_cast<std::uint8_t>(cw), static_cast<std::uint8_t>(cw >> 8), static_cast<std::uint8_t>(torque),
+                                    static_cast<std::uint8_t>(static_cast<std::uint16_t>(torque) >> 8)});
+    drive.on_frame(f, now);
+  }
+  // One cycle: RPDO before SYNC k, SYNC k, sample and transmit; returns what went out.
+  std::vector<Frame> cycle(std::uint16_t cw, std::int16_t torque, double l = 2.0) {
+    sink.frames.clear();
+    rpdo(cw, torque);
+    drive.on_sync(now);
+    const LegSample s{l, 0.0, 0.0};
+    drive.actuator_force(s);
+    drive.transmit(s, now);
+    now += 1e-3;
+    return sink.take();
+  }
+  void enable() {
+    start();
+    ASSERT_EQ(drive.write_object(co::od::kModesOfOperation, 0, 10, 1, now), 0u);
+    cycle(co::controlword::kShutdown, 0);
+    cycle(co::controlword::kSwitchOn, 0);
+    cycle(co::controlword::kEnableOperation, 0);
+    ASSERT_EQ(drive.power_state(), co::PowerState::kOperationEnabled);
+  }
+
+  RecordingSink sink;
+  SimulatedDrive drive;
+  double now = 0.0;
+};
+
+// ------------------------------------------------------------------ boot, NMT, heartbeat
+
+TEST_F(DriveTest, PowerOnSendsBootUpThenHeartbeatsInPreOperational) {
+  RecordingSink s;
+  SimulatedDrive d(settings(), s);
+  d.power_on(1.0);
+  ASSERT_EQ(s.frames.size(), 1u);
+  EXPECT_EQ(s.frames[0], bytes(0x703, {0x00}));
+  EXPECT_EQ(d.nmt_state(), co::NmtState::kPreOperational);
+  d.tick(1.019);
+  EXPECT_EQ(s.frames.size(), 1u);
+  d.tick(1.020);
+  ASSERT_EQ(s.frames.size(), 2u);
+  EXPECT_EQ(s.frames[1], bytes(0x703, {0x7F}));
+  d.tick(1.040);
+  EXPECT_EQ(s.frames.size(), 3u);
+}
+
+TEST_F(DriveTest, NmtStartStopPreOperationalAndHeartbeatStates) {
+  sink.frames.clear();
+  drive.on_frame(bytes(0x000, {0x01, kNode}), 0.0);
+  EXPECT_EQ(drive.nmt_state(), co::NmtState::kOperational);
+  drive.tick(0.02);
+  ASSERT_FALSE(sink.frames.empty());
+  EXPECT_EQ(sink.frames.back(), bytes(0x703, {0x05}));
+  drive.on_frame(bytes(0x000, {0x02, 0x00}), 0.02);  // stop, all nodes
+  EXPECT_EQ(drive.nmt_state(), co::NmtState::kStopped);
+  drive.tick(0.04);
+  EXPECT_EQ(sink.frames.back(), bytes(0x703, {0x04}));
+  // Not for us: ignored.
+  drive.on_frame(bytes(0x000, {0x80, 0x05}), 0.04);
+  EXPECT_EQ(drive.nmt_state(), co::NmtState::kStopped);
+  drive.on_frame(bytes(0x000, {0x80, kNode}), 0.04);
+  EXPECT_EQ(drive.nmt_state(), co::NmtState::kPreOperational);
+}
+
+TEST_F(DriveTest, ResetCommunicationBootsAgainWithDefaultCommunicationObjects) {
+  expect_ok_download(co::od::kProducerHeartbeat, 0, 100, 2);
+  sink.frames.clear();
+  drive.on_frame(co::nmt(co::NmtCommand::kResetCommunication, kNode), 0.5);
+  ASSERT_EQ(sink.frames.size(), 1u);
+  EXPECT_EQ(sink.frames[0], bytes(0x703, {0x00}));
+  EXPECT_EQ(drive.nmt_state(), co::NmtState::kPreOperational);
+  EXPECT_EQ(read(co::od::kProducerHeartbeat, 0), 20u);
+}
+
+TEST_F(DriveTest, StoppedDriveAnswersNoSdo) {
+  drive.on_frame(co::nmt(co::NmtCommand::kStop, kNode), 0.0);
+  sink.frames.clear();
+  drive.on_frame(co::sdo_upload(kNode, 0x1000, 0), 0.0);
+  EXPECT_TRUE(sink.frames.empty());
+}
+
+// ------------------------------------------------------------------ SDO upload, every object
+
+TEST_F(DriveTest, UploadsByteForByte) {
+  EXPECT_EQ(upload(0x1000, 0), bytes(0x583, {0x43, 0x00, 0x10, 0x00, 0x92, 0x01, 0x02, 0x00}));
+  EXPECT_EQ(upload(0x1001, 0), bytes(0x583, {0x4F, 0x01, 0x10, 0x00, 0x00, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x1005, 0), bytes(0x583, {0x43, 0x05, 0x10, 0x00, 0x80, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x1006, 0), bytes(0x583, {0x43, 0x06, 0x10, 0x00, 0x00, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x1016, 0), bytes(0x583, {0x4F, 0x16, 0x10, 0x00, 0x01, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x1016, 1), bytes(0x583, {0x43, 0x16, 0x10, 0x01, 0x00, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x1017, 0), bytes(0x583, {0x4B, 0x17, 0x10, 0x00, 0x14, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x1018, 0), bytes(0x583, {0x4F, 0x18, 0x10, 0x00, 0x04, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x1018, 1), bytes(0x583, {0x43, 0x18, 0x10, 0x01, 0x57, 0x54, 0x53, 0x00}));
+  EXPECT_EQ(upload(0x1018, 4), bytes(0x583, {0x43, 0x18, 0x10, 0x04, kNode, 0x00, 0x00, 0x00}));
+  // PDO communication and mapping: the defaults of docs/can-backend.md.
+  EXPECT_EQ(upload(0x1400, 0), bytes(0x583, {0x4F, 0x00, 0x14, 0x00, 0x02, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x1400, 1), bytes(0x583, {0x43, 0x00, 0x14, 0x01, 0x03, 0x02, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x1400, 2), bytes(0x583, {0x4F, 0x00, 0x14, 0x02, 0x01, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x1401, 1), bytes(0x583, {0x43, 0x01, 0x14, 0x01, 0x03, 0x03, 0x00, 0x80}));
+  EXPECT_EQ(upload(0x1600, 0), bytes(0x583, {0x4F, 0x00, 0x16, 0x00, 0x02, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x1600, 1), bytes(0x583, {0x43, 0x00, 0x16, 0x01, 0x10, 0x00, 0x40, 0x60}));
+  EXPECT_EQ(upload(0x1600, 2), bytes(0x583, {0x43, 0x00, 0x16, 0x02, 0x10, 0x00, 0x71, 0x60}));
+  EXPECT_EQ(upload(0x1800, 0), bytes(0x583, {0x4F, 0x00, 0x18, 0x00, 0x05, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x1800, 1), bytes(0x583, {0x43, 0x00, 0x18, 0x01, 0x83, 0x01, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x1801, 1), bytes(0x583, {0x43, 0x01, 0x18, 0x01, 0x83, 0x02, 0x00, 0x80}));  // TPDO2 off (velocity_pdo)
+  EXPECT_EQ(upload(0x1802, 1), bytes(0x583, {0x43, 0x02, 0x18, 0x01, 0x83, 0x03, 0x00, 0x80}));
+  EXPECT_EQ(upload(0x1A00, 0), bytes(0x583, {0x4F, 0x00, 0x1A, 0x00, 0x03, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x1A00, 1), bytes(0x583, {0x43, 0x00, 0x1A, 0x01, 0x10, 0x00, 0x41, 0x60}));
+  EXPECT_EQ(upload(0x1A00, 2), bytes(0x583, {0x43, 0x00, 0x1A, 0x02, 0x20, 0x00, 0x64, 0x60}));
+  EXPECT_EQ(upload(0x1A00, 3), bytes(0x583, {0x43, 0x00, 0x1A, 0x03, 0x10, 0x00, 0x77, 0x60}));
+  EXPECT_EQ(upload(0x1A00, 4), bytes(0x583, {0x43, 0x00, 0x1A, 0x04, 0x00, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x1A01, 0), bytes(0x583, {0x4F, 0x01, 0x1A, 0x00, 0x01, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x1A01, 1), bytes(0x583, {0x43, 0x01, 0x1A, 0x01, 0x20, 0x00, 0x6C, 0x60}));
+  // CiA 402 objects.
+  EXPECT_EQ(upload(0x603F, 0), bytes(0x583, {0x4B, 0x3F, 0x60, 0x00, 0x00, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x6040, 0), bytes(0x583, {0x4B, 0x40, 0x60, 0x00, 0x00, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x6041, 0), bytes(0x583, {0x4B, 0x41, 0x60, 0x00, 0x60, 0x02, 0x00, 0x00}));  // switch on disabled, remote
+  EXPECT_EQ(upload(0x6060, 0), bytes(0x583, {0x4F, 0x60, 0x60, 0x00, 0x00, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x6061, 0), bytes(0x583, {0x4F, 0x61, 0x60, 0x00, 0x00, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x6064, 0), bytes(0x583, {0x43, 0x64, 0x60, 0x00, 0x00, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x606C, 0), bytes(0x583, {0x43, 0x6C, 0x60, 0x00, 0x00, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x6071, 0), bytes(0x583, {0x4B, 0x71, 0x60, 0x00, 0x00, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x6072, 0), bytes(0x583, {0x4B, 0x72, 0x60, 0x00, 0xB8, 0x0B, 0x00, 0x00}));  // 3000
+  EXPECT_EQ(upload(0x6076, 0), bytes(0x583, {0x43, 0x76, 0x60, 0x00, 0x10, 0x27, 0x00, 0x00}));  // 10000 mN m
+  EXPECT_EQ(upload(0x6077, 0), bytes(0x583, {0x4B, 0x77, 0x60, 0x00, 0x00, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x6502, 0), bytes(0x583, {0x43, 0x02, 0x65, 0x00, 0x80, 0x03, 0x00, 0x00}));  // CSP, CSV, CST
+}
+
+TEST_F(DriveTest, DownloadsByteForByteAndReadBack) {
+  EXPECT_EQ(request(bytes(0x603, {0x2B, 0x17, 0x10, 0x00, 0x32, 0x00, 0x00, 0x00})),
+            bytes(0x583, {0x60, 0x17, 0x10, 0x00, 0x00, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(read(0x1017, 0), 50u);
+  expect_ok_download(0x1016, 1, (127u << 16) | 60u, 4);
+  EXPECT_EQ(read(0x1016, 1), 0x007F003Cu);
+  expect_ok_download(0x1006, 0, 1000, 4);
+  EXPECT_EQ(drive.sync_period(), 1e-3);
+  expect_ok_download(0x1005, 0, 0x80, 4);
+  EXPECT_EQ(request(bytes(0x603, {0x2F, 0x60, 0x60, 0x00, 0x0A, 0x00, 0x00, 0x00})),
+            bytes(0x583, {0x60, 0x60, 0x60, 0x00, 0x00, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(upload(0x6061, 0), bytes(0x583, {0x4F, 0x61, 0x60, 0x00, 0x0A, 0x00, 0x00, 0x00}));
+  expect_ok_download(0x6072, 0, 2000, 2);
+  EXPECT_EQ(read(0x6072, 0), 2000u);
+  expect_ok_download(0x6071, 0, static_cast<std::uint16_t>(-250), 2);
+  EXPECT_EQ(read(0x6071, 0), 0xFF06u);
+  // Size not indicated (0x22): taken as the object's size.
+  EXPECT_EQ(request(bytes(0x603, {0x22, 0x72, 0x60, 0x00, 0xE8, 0x03, 0x00, 0x00})),
+            bytes(0x583, {0x60, 0x72, 0x60, 0x00, 0x00, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(read(0x6072, 0), 1000u);
+  // Controlword by SDO acts on the power machine.
+  expect_ok_download(0x6040, 0, co::controlword::kShutdown, 2);
+  EXPECT_EQ(drive.power_state(), co::PowerState::kReadyToSwitchOn);
+}
+
+// ------------------------------------------------------------------ SDO aborts
+
+TEST_F(DriveTest, EveryAbortByteForByte) {
+  // No such object.
+  EXPECT_EQ(upload(0x2000, 0), bytes(0x583, {0x80, 0x00, 0x20, 0x00, 0x00, 0x00, 0x02, 0x06}));
+  expect_abort(upload(0x1404, 1), 0x1404, 1, ab::kNoObject);
+  expect_abort(download(0x6098, 0, 1, 1), 0x6098, 0, ab::kNoObject);
+  // No such sub-index.
+  EXPECT_EQ(upload(0x1000, 1), bytes(0x583, {0x80, 0x00, 0x10, 0x01, 0x11, 0x00, 0x09, 0x06}));
+  expect_abort(upload(0x1018, 5), 0x1018, 5, ab::kNoSubindex);
+  expect_abort(upload(0x1600, 9), 0x1600, 9, ab::kNoSubindex);
+  expect_abort(upload(0x1400, 3), 0x1400, 3, ab::kNoSubindex);
+  // Read-only.
+  EXPECT_EQ(download(0x1000, 0, 0, 4), bytes(0x583, {0x80, 0x00, 0x10, 0x00, 0x02, 0x00, 0x01, 0x06}));
+  for (std::uint16_t ro : std::initializer_list<std::uint16_t>{0x1001, 0x603F, 0x6041, 0x6061, 0x6064, 0x606C, 0x6076, 0x6077, 0x6502}) {
+    std::uint32_t v = 0;
+    std::uint8_t size = 0;
+    ASSERT_EQ(drive.read_object(ro, 0, v, size), 0u);
+    expect_abort(download(ro, 0, 0, size), ro, 0, ab::kReadOnly);
+  }
+  expect_abort(download(0x1018, 1, 0, 4), 0x1018, 1, ab::kReadOnly);
+  // Value range: modes other than CST, a SYNC COB-ID this drive does not use, a bad transmission type.
+  EXPECT_EQ(download(0x6060, 0, 8, 1), bytes(0x583, {0x80, 0x60, 0x60, 0x00, 0x30, 0x00, 0x09, 0x06}));
+  expect_abort(download(0x6060, 0, 1, 1), 0x6060, 0, ab::kValueRange);
+  expect_abort(download(0x1005, 0, 0x40000080, 4), 0x1005, 0, ab::kValueRange);
+  expect_abort(download(0x1800, 2, 250, 1), 0x1800, 2, ab::kValueRange);
+  expect_abort(download(0x1016, 1, 0x01800014, 4), 0x1016, 1, ab::kValueRange);  // node 128
+  // Wrong length.
+  EXPECT_EQ(download(0x6040, 0, 6, 4), bytes(0x583, {0x80, 0x40, 0x60, 0x00, 0x10, 0x00, 0x07, 0x06}));
+  expect_abort(download(0x1017, 0, 20, 1), 0x1017, 0, ab::kLengthMismatch);
+  // Not allowed in the current NMT state: PDO parameters in operational.
+  start();
+  EXPECT_EQ(download(0x1A00, 0, 0, 1), bytes(0x583, {0x80, 0x00, 0x1A, 0x00, 0x22, 0x00, 0x00, 0x08}));
+  expect_abort(download(0x1400, 1, 0x80000203, 4), 0x1400, 1, ab::kDeviceState);
+  // Segmented download initiate (0x21): not supported.
+  EXPECT_EQ(request(bytes(0x603, {0x21, 0x00, 0x10, 0x00, 0x0A, 0x00, 0x00, 0x00})),
+            bytes(0x583, {0x80, 0x00, 0x10, 0x00, 0x01, 0x00, 0x04, 0x05}));
+}
+
+// ------------------------------------------------------------------ re-mapping
+
+TEST_F(DriveTest, RemappingSequenceIsHonouredInTheTpdoBytes) {
+  // TPDO1 = statusword + torque actual + modes display (5 bytes).
+  expect_ok_download(0x1800, 1, 0x80000183, 4);  // invalid
+  expect_ok_download(0x1A00, 0, 0, 1);            // count 0
+  expect_ok_download(0x1A00, 1, 0x60410010, 4);
+  expect_ok_download(0x1A00, 2, 0x60770010, 4);
+  expect_ok_download(0x1A00, 3, 0x60610008, 4);
+  expect_ok_download(0x1A00, 0, 3, 1);
+  expect_ok_download(0x1800, 1, 0x00000183, 4);  // valid
+  // TPDO2 off.
+  expect_ok_download(0x1801, 1, 0x80000283, 4);
+  expect_ok_download(0x6060, 0, 10, 1);
+  start();
+  const LegSample s{2.0, 0.0, -3.0 * DriveScaling{}.force_per_permille() * 100.0};  // -300 (0.1 %)
+  drive.on_sync(0.0);
+  sink.frames.clear();
+  drive.transmit(s, 0.0);
+  ASSERT_EQ(sink.frames.size(), 1u);
+  EXPECT_EQ(sink.frames[0], bytes(0x183, {0x60, 0x02, 0xD4, 0xFE, 0x0A}));  // switch on disabled, -300, mode 10
+}
+
+TEST_F(DriveTest, RemappedRpdoIsUnpackedByItsMapping) {
+  // RPDO1 = target torque first, then controlword.
+  expect_ok_download(0x1400, 1, 0x80000203, 4);
+  expect_ok_download(0x1600, 0, 0, 1);
+  expect_ok_download(0x1600, 1, 0x60710010, 4);
+  expect_ok_download(0x1600, 2, 0x60400010, 4);
+  expect_ok_download(0x1600, 0, 2, 1);
+  expect_ok_download(0x1400, 1, 0x00000203, 4);
+  start();
+  drive.on_frame(bytes(0x203, {0x2C, 0x01, 0x06, 0x00}), now);  // torque 300, shutdown
+  drive.on_sync(now);
+  EXPECT_EQ(drive.target_torque(), 300);
+  EXPECT_EQ(drive.power_state(), co::PowerState::kReadyToSwitchOn);
+}
+
+TEST_F(DriveTest, RemappingAborts) {
+  // Mapping while the PDO is valid.
+  expect_abort(download(0x1A00, 0, 0, 1), 0x1A00, 0, ab::kDeviceState);
+  expect_abort(download(0x1600, 1, 0x60400010, 4), 0x1600, 1, ab::kDeviceState);
+  expect_ok_download(0x1800, 1, 0x80000183, 4);
+  // An entry while the count is not 0.
+  expect_abort(download(0x1A00, 1, 0x60410010, 4), 0x1A00, 1, ab::kDeviceState);
+  expect_ok_download(0x1A00, 0, 0, 1);
+  // Unmappable: not a TPDO object, no such object, wrong length.
+  expect_abort(download(0x1A00, 1, 0x60400010, 4), 0x1A00, 1, ab::kCannotMap);
+  expect_abort(download(0x1A00, 1, 0x20000010, 4), 0x1A00, 1, ab::kCannotMap);
+  expect_abort(download(0x1A00, 1, 0x60410020, 4), 0x1A00, 1, ab::kCannotMap);
+  expect_abort(download(0x1A00, 1, 0x10000020, 4), 0x1A00, 1, ab::kCannotMap);  // device type: not mappable
+  // Too long: three 32-bit objects = 96 bits.
+  expect_ok_download(0x1A00, 1, 0x60640020, 4);
+  expect_ok_download(0x1A00, 2, 0x606C0020, 4);
+  expect_ok_download(0x1A00, 3, 0x60640020, 4);
+  EXPECT_EQ(download(0x1A00, 0, 3, 1), bytes(0x583, {0x80, 0x00, 0x1A, 0x00, 0x42, 0x00, 0x04, 0x06}));
+  // More than 8 entries.
+  expect_abort(download(0x1A00, 0, 9, 1), 0x1A00, 0, ab::kValueRange);
+  // A count beyond the entries written: entry 4 is empty.
+  expect_abort(download(0x1A00, 0, 4, 1), 0x1A00, 0, ab::kCannotMap);
+  expect_ok_download(0x1A00, 0, 2, 1);
+  // The COB-ID of a valid PDO cannot change; restricted identifiers are refused.
+  expect_ok_download(0x1800, 1, 0x00000183, 4);
+  expect_abort(download(0x1800, 1, 0x00000185, 4), 0x1800, 1, ab::kValueRange);
+  expect_ok_download(0x1800, 1, 0x80000183, 4);
+  expect_abort(download(0x1800, 1, 0x00000603, 4), 0x1800, 1, ab::kValueRange);
+  expect_abort(download(0x1800, 1, 0x20000183, 4), 0x1800, 1, ab::kValueRange);  // 29-bit
+  // RPDO side: a TPDO object is not mappable into an RPDO.
+  expect_ok_download(0x1400, 1, 0x80000203, 4);
+  expect_ok_download(0x1600, 0, 0, 1);
+  expect_abort(download(0x1600, 1, 0x60410010, 4), 0x1600, 1, ab::kCannotMap);
+}
+
+// ------------------------------------------------------------------ PDOs and the power machine
+
+TEST_F(DriveTest, PdosOnlyInOperational) {
+  // Pre-operational: RPDOs ignored, no TPDOs.
+  auto out = cycle(co::controlword::kShutdown, 100);
+  EXPECT_TRUE(out.empty());
+  EXPECT_EQ(drive.power_state(), co::PowerState::kSwitchOnDisabled);
+  start();
+  out = cycle(co::controlword::kShutdown, 100);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].id, 0x183u);
+  EXPECT_EQ(out[0].len, 8u);
+  EXPECT_EQ(drive.power_state(), co::PowerState::kReadyToSwitchOn);
+  drive.on_frame(co::nmt(co::NmtCommand::kStop, kNode), now);
+  out = cycle(co::controlword::kSwitchOn, 100);
+  EXPECT_TRUE(out.empty());
+  EXPECT_EQ(drive.power_state(), co::PowerState::kReadyToSwitchOn);
+}
+
+TEST_F(DriveTest, RpdoTakesEffectAtTheNextSyncNotOnReception) {
+  start();
+  rpdo(co::controlword::kShutdown, 0);
+  EXPECT_EQ(drive.power_state(), co::PowerState::kSwitchOnDisabled);
+  drive.on_sync(now);
+  EXPECT_EQ(drive.power_state(), co::PowerState::kReadyToSwitchOn);
+}
+
+TEST_F(DriveTest, PowerStateMachineThroughRpdoControlwords) {
+  start();
+  expect_ok_download(0x6060, 0, 10, 1);
+  const LegSample s{2.0, 0.0, 0.0};
+  auto status = [&](const std::vector<Frame>& out) {
+    EXPECT_FALSE(out.empty());
+    return out.empty() ? 0 : static_cast<int>(co::get_le(&out[0].data[0], 2));
+  };
+  (void)s;
+  EXPECT_EQ(status(cycle(0x0006, 0)), 0x0231);  // ready to switch on
+  EXPECT_EQ(status(cycle(0x0007, 0)), 0x0233);  // switched on
+  EXPECT_EQ(status(cycle(0x000F, 0)), 0x1237);  // operation enabled, torque followed
+  EXPECT_EQ(drive.mechanics(), Mechanics::kTorque);
+  EXPECT_EQ(status(cycle(0x0002, 0)), 0x0217);  // quick stop active
+  EXPECT_EQ(drive.mechanics(), Mechanics::kHold);
+  EXPECT_EQ(status(cycle(0x0000, 0)), 0x0260);  // switch on disabled
+  EXPECT_EQ(drive.mechanics(), Mechanics::kBrake);
+}
+
+TEST_F(DriveTest, TorqueScalingAndFeedbackScaling) {
+  enable();
+  const double fpp = 10.0 / 1000.0 * 2.0 * std::numbers::pi * 0.9 / 0.01;
+  EXPECT_NEAR(DriveScaling{}.force_per_permille(), fpp, 1e-12);
+  cycle(0x000F, 1234);
+  EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}), 1234 * fpp, 1e-9);
+  cycle(0x000F, -4000);  // saturated to 0x6072 = 3000
+  EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}), -3000 * fpp, 1e-9);
+  // Feedback: position from zero_offset 0 in counts, velocity in counts/s, torque in 0.1 %.
+  sink.frames.clear();
+  drive.on_sync(now);
+  drive.transmit({0.5, -0.01, 100.5 * fpp}, now);
+  ASSERT_EQ(sink.frames.size(), 1u);  // TPDO1: statusword, position, torque
+  EXPECT_EQ(static_cast<std::int32_t>(co::get_le(&sink.frames[0].data[2], 4)), 6553600);
+  EXPECT_EQ(static_cast<std::int16_t>(co::get_le(&sink.frames[0].data[6], 2)), 101);
+  EXPECT_EQ(static_cast<std::int32_t>(read(0x606C, 0)), -131072);
+}
+
+// ------------------------------------------------------------------ faults
+
+TEST_F(DriveTest, DriveFaultEmcyStatuswordAndResetEdge) {
+  enable();
+  sink.frames.clear();
+  drive.raise_fault(0x2310, false);
+  ASSERT_EQ(sink.frames.size(), 1u);
+  EXPECT_EQ(sink.frames[0], bytes(0x083, {0x10, 0x23, 0x03, 0, 0, 0, 0, 0}));  // code, error register generic + current
+  auto out = cycle(0x000F, 0);
+  EXPECT_EQ(drive.power_state(), co::PowerState::kFault);
+  EXPECT_EQ(co::get_le(&out[0].data[0], 2) & co::statusword::kFault, co::statusword::kFault);
+  EXPECT_EQ(read(0x603F, 0), 0x2310u);
+  EXPECT_EQ(drive.mechanics(), Mechanics::kBrake);
+  // The reset acts on the rising edge of bit 7 only.
+  cycle(0x0080, 0);
+  EXPECT_EQ(drive.power_state(), co::PowerState::kSwitchOnDisabled) << "0x000F then 0x0080 is an edge";
+  drive.raise_fault(0x2310, false);
+  cycle(0x0080, 0);
+  cycle(0x0080, 0);
+  EXPECT_EQ(drive.power_state(), co::PowerState::kFault) << "bit 7 held: no edge";
+  sink.frames.clear();
+  cycle(0x0000, 0);
+  out = cycle(0x0080, 0);
+  EXPECT_EQ(drive.power_state(), co::PowerState::kSwitchOnDisabled);
+  const auto emcy = test::with_id(out, 0x083);
+  ASSERT_EQ(emcy.size(), 1u);
+  EXPECT_EQ(emcy[0], bytes(0x083, {0x00, 0x00, 0x00, 0, 0, 0, 0, 0}));  // error reset
+  EXPECT_EQ(read(0x603F, 0), 0u);
+}
+
+TEST_F(DriveTest, PersistentDriveFaultSurvivesTheResetEdge) {
+  enable();
+  drive.raise_fault(0x4310, true);
+  cycle(0x0000, 0);
+  cycle(0x0080, 0);
+  cycle(0x0000, 0);
+  cycle(0x0080, 0);
+  EXPECT_EQ(drive.power_state(), co::PowerState::kFault);
+  EXPECT_EQ(read(0x1001, 0), 0x09u);  // generic + temperature
+}
+
+TEST_F(DriveTest, MasterHeartbeatLossSendsEmcy8130AndQuickStops) {
+  expect_ok_download(0x1016, 1, (127u << 16) | 60u, 4);
+  enable();
+  drive.on_frame(co::heartbeat(127, co::NmtState::kOperational), now);
+  const double seen = now;
+  sink.frames.clear();
+  for (int k = 0; k < 59; ++k) cycle(0x000F, 0);
+  EXPECT_TRUE(test::with_id(sink.frames, 0x083).empty());
+  std::vector<Frame> all;
+  while (now - seen < 0.065) {
+    auto out = cycle(0x000F, 0);
+    all.insert(all.end(), out.begin(), out.end());
+  }
+  const auto emcy = test::with_id(all, 0x083);
+  ASSERT_EQ(emcy.size(), 1u);
+  EXPECT_EQ(emcy[0], bytes(0x083, {0x30, 0x81, 0x11, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(drive.power_state(), co::PowerState::kQuickStopActive);
+  EXPECT_EQ(drive.mechanics(), Mechanics::kHold);
+  // Enable operation does not take it out of the stop; after the hold it is disabled.
+  for (int k = 0; k < 60; ++k) cycle(0x000F, 0);
+  EXPECT_EQ(drive.power_state(), co::PowerState::kSwitchOnDisabled);
+}
+
+TEST_F(DriveTest, RpdoLossForFivePeriodsSendsEmcy8250) {
+  enable();
+  sink.frames.clear();
+  std::vector<Frame> all;
+  for (int k = 0; k < 4; ++k) {  // SYNCs without RPDOs: 4 missing is tolerated
+    drive.on_sync(now);
+    now += 1e-3;
+  }
+  EXPECT_TRUE(test::with_id(sink.frames, 0x083).empty());
+  EXPECT_EQ(drive.power_state(), co::PowerState::kOperationEnabled);
+  drive.on_sync(now);
+  now += 1e-3;
+  const auto emcy = test::with_id(sink.frames, 0x083);
+  ASSERT_EQ(emcy.size(), 1u);
+  EXPECT_EQ(emcy[0], bytes(0x083, {0x50, 0x82, 0x11, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(drive.power_state(), co::PowerState::kQuickStopActive);
+}
+
+TEST_F(DriveTest, SyncLossWhileEnabledSendsEmcy8250) {
+  enable();
+  sink.frames.clear();
+  const double last_sync = now - 1e-3;  // the last cycle's SYNC
+  drive.tick(last_sync + 0.0044);
+  EXPECT_TRUE(test::with_id(sink.frames, 0x083).empty());
+  drive.tick(last_sync + 0.0046);
+  ASSERT_EQ(test::with_id(sink.frames, 0x083).size(), 1u);
+}
+
+TEST_F(DriveTest, NoWatchdogWhileDisabled) {
+  start();
+  sink.frames.clear();
+  drive.tick(1.0);
+  EXPECT_TRUE(test::with_id(sink.frames, 0x083).empty());
+}
+
+TEST_F(DriveTest, KnobsDropDelaySilentHeartbeatStopOnTheBus) {
+  enable();
+  // drop: no TPDOs until the time passes.
+  drive.drop_tpdos_until(now + 0.0025);
+  EXPECT_TRUE(cycle(0x000F, 0).empty());
+  EXPECT_TRUE(cycle(0x000F, 0).empty());
+  EXPECT_TRUE(cycle(0x000F, 0).empty());
+  EXPECT_EQ(cycle(0x000F, 0).size(), 1u);
+  // delay 2: the TPDOs of SYNC k leave at SYNC k+2, in order.
+  drive.delay_tpdos(2);
+  std::vector<std::vector<Frame>> outs;
+  for (int k = 0; k < 4; ++k) outs.push_back(cycle(0x000F, 0));
+  EXPECT_TRUE(outs[0].empty());
+  EXPECT_TRUE(outs[1].empty());
+  ASSERT_EQ(outs[2].size(), 1u);
+  ASSERT_EQ(outs[3].size(), 1u);
+  // heartbeat-stop: PDOs go on, heartbeats do not.
+  drive.stop_heartbeat();
+  sink.frames.clear();
+  drive.tick(now + 1.0);
+  EXPECT_TRUE(test::with_id(sink.frames, 0x703).empty());
+  // silent: nothing at all, not even SDO replies.
+  drive.go_silent();
+  sink.frames.clear();
+  cycle(0x000F, 0);
+  drive.on_frame(co::sdo_upload(kNode, 0x1000, 0), now);
+  drive.raise_fault(0x2310, false);
+  EXPECT_TRUE(sink.frames.empty());
+}
+
+}  // namespace
+}  // namespace stewart::drive_sim
