@@ -7,3 +7,8 @@ target_compile_definitions(stewart_runtime_config_test PRIVATE
   STEWARTD_CONFIG="${PROJECT_SOURCE_DIR}/firmware/config/stewartd.toml"
   STEWART_REFERENCE_CONFIG="${STEWART_REFERENCE_CONFIG}"
   STEWART_CONFIG_DIR="${PROJECT_SOURCE_DIR}/firmware/config")
+# [can]: its reader, errors, the example CAN configs.
+stewart_add_gtest(stewart_can_config_test
+  SOURCES can_config_test.cpp
+  LIBS stewart::runtime)
+target_compile_definitions(stewart_can_config_test PRIVATE STEWART_CONFIG_DIR="${PROJECT_SOURCE_DIR}/firmware/config")

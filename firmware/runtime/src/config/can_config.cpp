@@ -1,10 +1,262 @@
-// [can]: the CAN backend's table (see stewart/runtime/can_config.hpp).
+// [can]: the CAN backend's table (see stewart/runtime/can_config.hpp and
+// docs/can-backend.md). Defaults of the drive's scaling come from the
+// platform's [platform.actuator] and [platform.legs], so a file that names a
+// platform needs no [can.drive] unless the drives differ from it. The bus-load
+// check needs the frame timing of drivers/canopen and runs at start
+// (stewartd's CAN backend), with its figures in the message.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "stewart/config/reader.hpp"
 #include "stewart/runtime/config_sections.hpp"
 
 namespace stewart::runtime {
 
-void read_can_config(const config::Document& /*doc*/, RuntimeConfig& /*c*/) {}
+namespace {
 
-std::string describe_can_config(const RuntimeConfig& /*c*/) { return {}; }
+using config::format_number;
+using config::Range;
+using config::Table;
+
+constexpr int kLegCount = 6;
+constexpr std::size_t kMaxIfName = 15;  // IFNAMSIZ - 1
+
+std::string quote(const std::string& s) { return "\"" + s + "\""; }
+
+std::string trim(std::string s) {
+  s.erase(0, s.find_first_not_of(" \t"));
+  s.erase(s.find_last_not_of(" \t") + 1);
+  return s;
+}
+
+// Empty when `spec` is a bus can::open_transport accepts in form, else why not.
+std::string check_bus_spec(const std::string& spec) {
+  const auto colon = spec.find(':');
+  auto ifname_ok = [](const std::string& n) {
+    if (n.empty() || n.size() > kMaxIfName) return false;
+    for (const char ch : n)
+      if (ch == '/' || ch == ' ' || ch == ':' || ch == ',') return false;
+    return true;
+  };
+  if (colon == std::string::npos) {
+    if (ifname_ok(spec)) return {};
+    return "is not an interface name (1..15 characters, no '/', ' ' or ':')";
+  }
+  const std::string kind = spec.substr(0, colon), rest = spec.substr(colon + 1);
+  if (kind == "socketcan") {
+    if (ifname_ok(rest)) return {};
+    return "needs an interface name of 1..15 characters after \"socketcan:\"";
+  }
+  if (kind == "udp") {
+    if (!rest.empty()) return {};
+    return "needs a directory after \"udp:\"";
+  }
+  return "has an unknown transport \"" + kind + "\"";
+}
+
+std::string ints(const std::array<int, kLegCount>& v) {
+  std::string s = "[";
+  for (int i = 0; i < kLegCount; ++i) s += (i ? ", " : "") + std::to_string(v[static_cast<std::size_t>(i)]);
+  return s + "]";
+}
+
+// Six integers in [lo, hi]; false (after reporting) otherwise.
+bool read_int6(const Table& t, const char* key, int lo, int hi, std::array<int, kLegCount>& out) {
+  if (!t.has(key)) {
+    t.accept({key});
+    return true;
+  }
+  const auto v = t.required_array(key, kLegCount, Range::closed(lo, hi));
+  if (!v) return false;
+  std::array<int, kLegCount> r{};
+  for (int i = 0; i < kLegCount; ++i) {
+    const double x = (*v)[static_cast<std::size_t>(i)];
+    if (x != std::floor(x)) {
+      t.error(key, "entry " + std::to_string(i) + " must be an integer in [" + std::to_string(lo) + ", " +
+                       std::to_string(hi) + "], got " + format_number(x));
+      return false;
+    }
+    r[static_cast<std::size_t>(i)] = static_cast<int>(x);
+  }
+  out = r;
+  return true;
+}
+
+}  // namespace
+
+void read_can_config(const config::Document& doc, RuntimeConfig& c) {
+  CanConfig& k = c.can;
+  // Defaults that follow the platform.
+  const ActuatorProps& a = c.platform.actuator;
+  k.drive.lead = a.screw_lead;
+  k.drive.efficiency = a.efficiency;
+  k.drive.rated_torque = a.rated_torque;
+  k.drive.max_torque_permille = static_cast<std::uint32_t>(std::lround(std::min(32767.0, 1000.0 * a.peak_torque_ratio)));
+  k.drive.counts_per_metre = a.counts_per_metre;
+  k.drive.zero_offset.fill(c.platform.limits.hard_min);
+
+  const Table t = doc.root().optional_table("can");
+  const std::size_t errors_before = doc.errors().size();
+
+  if (t.has("buses")) {
+    const std::size_t before = doc.errors().size();
+    const std::string list = t.optional_string("buses", "");
+    std::vector<std::string> buses;
+    bool ok = doc.errors().size() == before;  // not a string: reported, nothing to split
+    std::size_t pos = 0;
+    while (ok) {
+      const auto comma = list.find(',', pos);
+      const std::string item = trim(list.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos));
+      if (const std::string why = check_bus_spec(item); !why.empty()) {
+        t.error("buses", "bus " + std::to_string(buses.size()) + " " + quote(item) + " " + why +
+                             "; accepted: comma-separated \"IFNAME\", \"socketcan:IFNAME\" or \"udp:PATH\", e.g. \"vcan0, vcan1\"");
+        ok = false;
+      }
+      buses.push_back(item);
+      if (comma == std::string::npos) break;
+      pos = comma + 1;
+    }
+    for (std::size_t i = 0; ok && i < buses.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        if (buses[i] == buses[j]) {
+          t.error("buses", "bus " + quote(buses[i]) + " is named twice (entries " + std::to_string(j) + " and " +
+                               std::to_string(i) + "); put every leg of one bus on one entry");
+          ok = false;
+          break;
+        }
+    if (ok) k.buses = buses;
+  } else {
+    t.accept({"buses"});
+  }
+  k.bitrate = static_cast<std::uint32_t>(t.optional_int("bitrate", k.bitrate, 10000, 1000000));
+  k.load_limit = t.optional_double("load_limit", k.load_limit, Range::left_open(0.0, 1.0));
+  const bool bus_ok = read_int6(t, "leg_bus", 0, 63, k.leg_bus);
+  const bool node_ok = read_int6(t, "leg_node", 1, 127, k.leg_node);
+  k.master_node = static_cast<int>(t.optional_int("master_node", k.master_node, 1, 127));
+  k.heartbeat_ms = static_cast<std::uint32_t>(t.optional_int("heartbeat_ms", k.heartbeat_ms, 1, 65535));
+  k.heartbeat_timeout_ms =
+      static_cast<std::uint32_t>(t.optional_int("heartbeat_timeout_ms", k.heartbeat_timeout_ms, 1, 65535));
+  k.master_heartbeat_ms =
+      static_cast<std::uint32_t>(t.optional_int("master_heartbeat_ms", k.master_heartbeat_ms, 1, 21845));
+  k.sdo_timeout = t.optional_double("sdo_timeout", k.sdo_timeout, Range::left_open(0.0, 10.0));
+  k.boot_timeout = t.optional_double("boot_timeout", k.boot_timeout, Range::left_open(0.0, 60.0));
+  k.lockstep = t.optional_bool("lockstep", k.lockstep);
+  k.lockstep_timeout = t.optional_double("lockstep_timeout", k.lockstep_timeout, Range::left_open(0.0, 60.0));
+  k.velocity_pdo = t.optional_bool("velocity_pdo", k.velocity_pdo);
+
+  const Table d = t.optional_table("drive");
+  CanDriveConfig& dr = k.drive;
+  dr.lead = d.optional_double("lead", dr.lead, Range::positive());
+  dr.efficiency = d.optional_double("efficiency", dr.efficiency, Range::left_open(0.0, 1.0));
+  dr.rated_torque = d.optional_double("rated_torque", dr.rated_torque, Range::left_open(0.0, 4294967.0));
+  dr.max_torque_permille =
+      static_cast<std::uint32_t>(d.optional_int("max_torque_permille", dr.max_torque_permille, 1, 32767));
+  dr.counts_per_metre = d.optional_double("counts_per_metre", dr.counts_per_metre, Range::positive());
+  if (const auto z = d.optional_scalar_or_array("zero_offset", kLegCount)) {
+    for (int i = 0; i < kLegCount; ++i) dr.zero_offset[static_cast<std::size_t>(i)] = (*z)[static_cast<std::size_t>(i)];
+    dr.zero_offset_given = true;
+  }
+
+  if (doc.errors().size() != errors_before) return;
+  // Cross-checks, once every value above was read cleanly.
+  const int nbus = static_cast<int>(k.buses.size());
+  if (bus_ok) {
+    for (int i = 0; i < kLegCount; ++i) {
+      if (k.leg_bus[static_cast<std::size_t>(i)] >= nbus) {
+        t.error("leg_bus", "leg " + std::to_string(i) + " names bus " + std::to_string(k.leg_bus[static_cast<std::size_t>(i)]) +
+                               " but buses has " + std::to_string(nbus) + " (" + quote(k.buses.empty() ? "" : k.buses[0]) +
+                               (nbus > 1 ? ", ..." : "") + "): each entry must be in [0, " + std::to_string(nbus - 1) + "]");
+        return;
+      }
+    }
+  }
+  if (bus_ok && node_ok) {
+    for (int i = 0; i < kLegCount; ++i)
+      for (int j = 0; j < i; ++j) {
+        const auto ui = static_cast<std::size_t>(i), uj = static_cast<std::size_t>(j);
+        if (k.leg_bus[ui] == k.leg_bus[uj] && k.leg_node[ui] == k.leg_node[uj]) {
+          t.error("leg_node", "legs " + std::to_string(j) + " and " + std::to_string(i) + " are both node " +
+                                  std::to_string(k.leg_node[ui]) + " on bus " + quote(k.buses[static_cast<std::size_t>(k.leg_bus[ui])]) +
+                                  ": node ids must be unique per bus (leg_bus = " + ints(k.leg_bus) + ", leg_node = " +
+                                  ints(k.leg_node) + ")");
+          return;
+        }
+      }
+    for (int i = 0; i < kLegCount; ++i)
+      if (k.leg_node[static_cast<std::size_t>(i)] == k.master_node) {
+        t.error("master_node", "must differ from every drive's node id; leg " + std::to_string(i) + " is node " +
+                                   std::to_string(k.master_node));
+        return;
+      }
+  }
+  for (int b = 0; b < nbus; ++b) {
+    bool used = false;
+    for (int i = 0; i < kLegCount; ++i) used = used || k.leg_bus[static_cast<std::size_t>(i)] == b;
+    if (!used) {
+      t.error("buses", "bus " + std::to_string(b) + " " + quote(k.buses[static_cast<std::size_t>(b)]) +
+                           " has no leg (leg_bus = " + ints(k.leg_bus) + "); remove it or move legs to it");
+      return;
+    }
+  }
+  if (k.heartbeat_timeout_ms <= k.heartbeat_ms) {
+    t.error("heartbeat_timeout_ms", "must be > heartbeat_ms = " + std::to_string(k.heartbeat_ms) +
+                                        " (a timeout of 3x the producer time is usual), got " +
+                                        std::to_string(k.heartbeat_timeout_ms));
+  }
+  // Position counts are i32 on the wire: every leg length must fit.
+  const double span_max = (c.platform.limits.hard_max + 0.1) * dr.counts_per_metre;
+  for (int i = 0; i < kLegCount; ++i) {
+    const double z = dr.zero_offset[static_cast<std::size_t>(i)];
+    if (std::abs(span_max - z * dr.counts_per_metre) > 2147483647.0 ||
+        std::abs((c.platform.limits.hard_min - 0.1 - z) * dr.counts_per_metre) > 2147483647.0) {
+      d.error("zero_offset", "leg " + std::to_string(i) + ": leg lengths in [hard_min, hard_max] of the platform do not fit in "
+                             "the drive's 32-bit position count with zero_offset = " + format_number(z) + " m and counts_per_metre = " +
+                             format_number(dr.counts_per_metre));
+      return;
+    }
+  }
+  if (c.backend == Backend::kCan && k.lockstep && k.lockstep_timeout * c.loop.rate_hz < 1.0) {
+    t.error("lockstep_timeout", "must be >= one control period = " + format_number(1.0 / c.loop.rate_hz) + " s");
+  }
+}
+
+std::string describe_can_config(const RuntimeConfig& c) {
+  const CanConfig& k = c.can;
+  auto b = [](bool v) { return std::string(v ? "true" : "false"); };
+  std::string buses;
+  for (const auto& s : k.buses) buses += (buses.empty() ? "" : ", ") + s;
+  std::string s = "\n[can]\n";
+  s += "buses = " + quote(buses) + "\n";
+  s += "bitrate = " + std::to_string(k.bitrate) + "\n";
+  s += "load_limit = " + format_number(k.load_limit) + "\n";
+  s += "leg_bus = " + ints(k.leg_bus) + "\n";
+  s += "leg_node = " + ints(k.leg_node) + "\n";
+  s += "master_node = " + std::to_string(k.master_node) + "\n";
+  s += "heartbeat_ms = " + std::to_string(k.heartbeat_ms) + "\n";
+  s += "heartbeat_timeout_ms = " + std::to_string(k.heartbeat_timeout_ms) + "\n";
+  s += "master_heartbeat_ms = " + std::to_string(k.master_heartbeat_ms) + "\n";
+  s += "sdo_timeout = " + format_number(k.sdo_timeout) + "\n";
+  s += "boot_timeout = " + format_number(k.boot_timeout) + "\n";
+  s += "lockstep = " + b(k.lockstep) + "\n";
+  s += "lockstep_timeout = " + format_number(k.lockstep_timeout) + "\n";
+  s += "velocity_pdo = " + b(k.velocity_pdo) + "\n";
+  s += "\n[can.drive]\n";
+  s += "lead = " + format_number(k.drive.lead) + "\n";
+  s += "efficiency = " + format_number(k.drive.efficiency) + "\n";
+  s += "rated_torque = " + format_number(k.drive.rated_torque) + "\n";
+  s += "max_torque_permille = " + std::to_string(k.drive.max_torque_permille) + "\n";
+  s += "counts_per_metre = " + format_number(k.drive.counts_per_metre) + "\n";
+  if (k.drive.zero_offset_given) {
+    std::string z = "[";
+    for (int i = 0; i < kLegCount; ++i) z += (i ? ", " : "") + format_number(k.drive.zero_offset[static_cast<std::size_t>(i)]);
+    s += "zero_offset = " + z + "]\n";
+  } else {
+    s += "# zero_offset: the platform's legs.hard_min = " + format_number(c.platform.limits.hard_min) + "\n";
+  }
+  return s;
+}
 
 }  // namespace stewart::runtime

@@ -1,12 +1,44 @@
 // The CAN backend's configuration ([can] in stewartd.toml): buses, which leg
 // is which drive, the drive's scaling and the protocol timing. Plain values;
-// read and checked by src/config/can_config.cpp, used by drivers/drives.
+// read and checked by src/config/can_config.cpp, used by drivers/drives
+// (through stewartd's can_backend.cpp) and by the simulated drives. The
+// contract behind each key: docs/can-backend.md.
 #pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
 
 namespace stewart::runtime {
 
+// One CiA 402 drive's scaling, the same for the six legs except zero_offset.
+struct CanDriveConfig {
+  double lead = 0.010;             // [m/rev] screw lead (default: [platform.actuator] screw_lead)
+  double efficiency = 0.9;         // [-] screw efficiency (default: the platform's)
+  double rated_torque = 10.0;      // [N m] motor rated torque, checked against 0x6076 (default: the platform's)
+  std::uint32_t max_torque_permille = 3000;  // 0x6072 [0.1 % of rated] (default: 1000 x peak_torque_ratio)
+  double counts_per_metre = 13107200;        // position counts per metre (default: the platform's)
+  std::array<double, 6> zero_offset{};       // [m] leg length at count 0 (default: [platform.legs] hard_min)
+  bool zero_offset_given = false;            // false: zero_offset was filled from the platform
+};
+
 struct CanConfig {
-  // Filled in by the CAN backend work (issue 5).
+  std::vector<std::string> buses{"can0"};   // can::open_transport specs ("vcan0", "socketcan:can1", "udp:/run/x")
+  std::uint32_t bitrate = 1000000;          // [bit/s] of every bus, for the bus-load check
+  double load_limit = 0.8;                  // worst-case bus load per cycle above which the start is refused
+  std::array<int, 6> leg_bus{0, 0, 0, 0, 0, 0};   // index into buses, per leg
+  std::array<int, 6> leg_node{1, 2, 3, 4, 5, 6};  // CANopen node id per leg, 1..127, unique per bus
+  int master_node = 127;                    // node id of the master's heartbeat
+  std::uint32_t heartbeat_ms = 20;          // drives' heartbeat producer time (0x1017)
+  std::uint32_t heartbeat_timeout_ms = 60;  // the master's consumer timeout per drive
+  std::uint32_t master_heartbeat_ms = 20;   // the master's heartbeat; drives consume it with 3x this
+  double sdo_timeout = 0.05;                // [s] per SDO request at boot
+  double boot_timeout = 2.0;                // [s] for a boot-up message after NMT reset communication
+  bool lockstep = false;                    // the loop's clock is the SYNC count (simulated drives)
+  double lockstep_timeout = 1.0;            // [s] wall-clock wait per lockstep cycle for the TPDOs
+  bool velocity_pdo = false;                // TPDO2 = velocity actual; false: velocity from position
+  CanDriveConfig drive;
 };
 
 }  // namespace stewart::runtime

@@ -1,0 +1,149 @@
+// [can]: defaults from the platform, every key read, each error at its line
+// naming what would be accepted (bus specs, leg_bus range, duplicate node ids
+// on one bus, ...), the example configs and describe()'s round trip.
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "stewart/runtime/config_loader.hpp"
+
+namespace stewart::runtime {
+namespace {
+
+const std::string kHead = "platform_file = \"platforms/reference.toml\"\n[backend]\ntype = \"can\"\n";
+
+LoadResult<RuntimeConfig> parse(const std::string& can_text) {
+  return parse_runtime_config(kHead + can_text, "can.toml", STEWART_CONFIG_DIR);
+}
+
+std::string errors_of(const LoadResult<RuntimeConfig>& r) {
+  std::string s;
+  for (const auto& e : r.errors) s += e + "\n";
+  return s;
+}
+
+TEST(CanConfig, DefaultsFollowThePlatform) {
+  const auto r = parse("");
+  ASSERT_TRUE(r.ok()) << errors_of(r);
+  const CanConfig& c = r.value->can;
+  EXPECT_EQ(c.buses, std::vector<std::string>{"can0"});
+  EXPECT_EQ(c.bitrate, 1000000u);
+  EXPECT_DOUBLE_EQ(c.load_limit, 0.8);
+  EXPECT_EQ(c.leg_node, (std::array<int, 6>{1, 2, 3, 4, 5, 6}));
+  EXPECT_DOUBLE_EQ(c.drive.lead, r.value->platform.actuator.screw_lead);
+  EXPECT_DOUBLE_EQ(c.drive.rated_torque, 10.0);
+  EXPECT_EQ(c.drive.max_torque_permille, 3000u);
+  EXPECT_DOUBLE_EQ(c.drive.counts_per_metre, 13107200);
+  EXPECT_DOUBLE_EQ(c.drive.zero_offset[3], r.value->platform.limits.hard_min);
+  EXPECT_FALSE(c.lockstep);
+  EXPECT_FALSE(c.velocity_pdo);
+}
+
+TEST(CanConfig, ReadsEveryKey) {
+  const auto r = parse(
+      "[can]\nbuses = \"vcan0, socketcan:vcan1\"\nbitrate = 500000\nload_limit = 0.7\n"
+      "leg_bus = [0, 0, 0, 1, 1, 1]\nleg_node = [1, 2, 3, 1, 2, 3]\nmaster_node = 100\nheartbeat_ms = 10\n"
+      "heartbeat_timeout_ms = 35\nmaster_heartbeat_ms = 15\nsdo_timeout = 0.1\nboot_timeout = 3.0\nlockstep = true\n"
+      "lockstep_timeout = 0.5\nvelocity_pdo = true\n"
+      "[can.drive]\nlead = 0.02\nefficiency = 0.85\nrated_torque = 12.5\nmax_torque_permille = 2500\n"
+      "counts_per_metre = 1048576\nzero_offset = [3.0, 3.0, 3.0, 3.1, 3.1, 3.1]\n");
+  ASSERT_TRUE(r.ok()) << errors_of(r);
+  const CanConfig& c = r.value->can;
+  EXPECT_EQ(c.buses, (std::vector<std::string>{"vcan0", "socketcan:vcan1"}));
+  EXPECT_EQ(c.bitrate, 500000u);
+  EXPECT_EQ(c.leg_bus, (std::array<int, 6>{0, 0, 0, 1, 1, 1}));
+  EXPECT_EQ(c.leg_node, (std::array<int, 6>{1, 2, 3, 1, 2, 3}));
+  EXPECT_EQ(c.master_node, 100);
+  EXPECT_EQ(c.heartbeat_ms, 10u);
+  EXPECT_EQ(c.heartbeat_timeout_ms, 35u);
+  EXPECT_EQ(c.master_heartbeat_ms, 15u);
+  EXPECT_DOUBLE_EQ(c.sdo_timeout, 0.1);
+  EXPECT_DOUBLE_EQ(c.boot_timeout, 3.0);
+  EXPECT_TRUE(c.lockstep);
+  EXPECT_DOUBLE_EQ(c.lockstep_timeout, 0.5);
+  EXPECT_TRUE(c.velocity_pdo);
+  EXPECT_DOUBLE_EQ(c.drive.lead, 0.02);
+  EXPECT_DOUBLE_EQ(c.drive.efficiency, 0.85);
+  EXPECT_DOUBLE_EQ(c.drive.rated_torque, 12.5);
+  EXPECT_EQ(c.drive.max_torque_permille, 2500u);
+  EXPECT_DOUBLE_EQ(c.drive.counts_per_metre, 1048576);
+  EXPECT_DOUBLE_EQ(c.drive.zero_offset[4], 3.1);
+}
+
+struct Bad {
+  const char* name;
+  const char* text;
+  const char* error;  // a substring of the one error
+};
+
+class CanConfigErrors : public ::testing::TestWithParam<Bad> {};
+
+TEST_P(CanConfigErrors, AreReportedAtTheirLine) {
+  const Bad b = GetParam();
+  const auto r = parse(b.text);
+  ASSERT_FALSE(r.ok()) << b.name;
+  ASSERT_EQ(r.errors.size(), 1u) << errors_of(r);
+  EXPECT_NE(r.errors[0].find(b.error), std::string::npos) << r.errors[0];
+  EXPECT_EQ(r.errors[0].rfind("can.toml:", 0), 0u) << r.errors[0];
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Can, CanConfigErrors,
+    ::testing::Values(
+        Bad{"bus_spec", "[can]\nbuses = \"vcan0, tcp:x\"\nleg_bus = [0,0,0,1,1,1]\n",
+            "can.toml:5: can.buses: bus 1 \"tcp:x\" has an unknown transport \"tcp\"; accepted: comma-separated \"IFNAME\", "
+            "\"socketcan:IFNAME\" or \"udp:PATH\""},
+        Bad{"bus_empty_udp", "[can]\nbuses = \"udp:\"\n", "bus 0 \"udp:\" needs a directory after \"udp:\""},
+        Bad{"bus_long_name", "[can]\nbuses = \"averyveryverylongname\"\n", "is not an interface name (1..15 characters"},
+        Bad{"bus_twice", "[can]\nbuses = \"vcan0, vcan0\"\n", "bus \"vcan0\" is named twice"},
+        Bad{"bus_array", "[can]\nbuses = [\"vcan0\"]\n", "can.buses"},
+        Bad{"leg_bus_range", "[can]\nbuses = \"vcan0, vcan1\"\nleg_bus = [0, 0, 0, 1, 1, 2]\n",
+            "can.toml:6: can.leg_bus: leg 5 names bus 2 but buses has 2 (\"vcan0\", ...): each entry must be in [0, 1]"},
+        Bad{"leg_bus_int", "[can]\nleg_bus = [0, 0, 0, 0, 0, 0.5]\n", "entry 5 must be an integer in [0, 63], got 0.5"},
+        Bad{"duplicate_node", "[can]\nbuses = \"vcan0, vcan1\"\nleg_bus = [0, 0, 0, 1, 1, 1]\nleg_node = [1, 2, 3, 1, 3, 3]\n",
+            "can.toml:7: can.leg_node: legs 4 and 5 are both node 3 on bus \"vcan1\": node ids must be unique per bus"},
+        Bad{"node_range", "[can]\nleg_node = [1, 2, 3, 4, 5, 128]\n", "can.leg_node"},
+        Bad{"master_node", "[can]\nmaster_node = 3\n", "must differ from every drive's node id; leg 2 is node 3"},
+        Bad{"unused_bus", "[can]\nbuses = \"vcan0, vcan1\"\n", "bus 1 \"vcan1\" has no leg"},
+        Bad{"heartbeat", "[can]\nheartbeat_ms = 50\nheartbeat_timeout_ms = 50\n", "must be > heartbeat_ms = 50"},
+        Bad{"load_limit", "[can]\nload_limit = 1.5\n", "can.load_limit"},
+        Bad{"bitrate", "[can]\nbitrate = 2000000\n", "can.bitrate"},
+        Bad{"unknown_key", "[can]\nbitrat = 500000\n", "can.bitrat"},
+        Bad{"drive_efficiency", "[can.drive]\nefficiency = 0\n", "can.drive.efficiency"},
+        Bad{"drive_torque_limit", "[can.drive]\nmax_torque_permille = 40000\n", "can.drive.max_torque_permille"},
+        Bad{"zero_offset_fit", "[can.drive]\nzero_offset = 500.0\n", "do not fit in the drive's 32-bit position count"}),
+    [](const ::testing::TestParamInfo<Bad>& p) { return std::string(p.param.name); });
+
+TEST(CanConfig, ExampleConfigsLoad) {
+  for (const char* name : {"stewartd-can.toml", "stewartd-can-udp.toml"}) {
+    const auto r = load_runtime_config(std::string(STEWART_CONFIG_DIR) + "/" + name);
+    ASSERT_TRUE(r.ok()) << name << "\n" << errors_of(r);
+    EXPECT_EQ(r.value->backend, Backend::kCan) << name;
+  }
+  const auto r = load_runtime_config(std::string(STEWART_CONFIG_DIR) + "/stewartd-can.toml");
+  EXPECT_EQ(r.value->can.buses, (std::vector<std::string>{"vcan0", "vcan1"}));
+  EXPECT_EQ(r.value->can.leg_bus, (std::array<int, 6>{0, 0, 0, 1, 1, 1}));
+}
+
+TEST(CanConfig, TheShippedDefaultStaysOnTheSimBackend) {
+  const auto r = load_runtime_config(std::string(STEWART_CONFIG_DIR) + "/stewartd.toml");
+  ASSERT_TRUE(r.ok()) << errors_of(r);
+  EXPECT_EQ(r.value->backend, Backend::kSim);
+}
+
+TEST(CanConfig, DescribeRoundTrips) {
+  const auto r = parse("[can]\nbuses = \"udp:/tmp/x, vcan1\"\nleg_bus = [1, 0, 1, 0, 1, 0]\nvelocity_pdo = true\n");
+  ASSERT_TRUE(r.ok()) << errors_of(r);
+  const std::string text = describe(*r.value);
+  EXPECT_NE(text.find("buses = \"udp:/tmp/x, vcan1\""), std::string::npos) << text;
+  const auto back = parse_runtime_config(text, "described.toml", STEWART_CONFIG_DIR);
+  ASSERT_TRUE(back.ok()) << errors_of(back);
+  EXPECT_EQ(back.value->can.buses, r.value->can.buses);
+  EXPECT_EQ(back.value->can.leg_bus, r.value->can.leg_bus);
+  EXPECT_EQ(back.value->can.velocity_pdo, true);
+  EXPECT_EQ(back.value->can.drive.zero_offset, r.value->can.drive.zero_offset);
+}
+
+}  // namespace
+}  // namespace stewart::runtime
