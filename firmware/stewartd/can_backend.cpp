@@ -1,12 +1,178 @@
-// The CAN backend of stewartd (see can_backend.hpp).
+// The CAN backend of stewartd (see can_backend.hpp): opens the buses with
+// receive filters for the configured drives, refuses a bus load above the
+// limit, boots every drive, and picks the loop's clock: CLOCK_MONOTONIC, or
+// in lockstep (simulated drives: [can] lockstep, or --speed max on buses
+// that are all simulated) a clock whose time is cycles x period and whose
+// sleep waits for the drives' answers to the last SYNC.
 #include "can_backend.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <vector>
+
+#include "stewart/can/transport.hpp"
+#include "stewart/canopen/canopen.hpp"
+#include "stewart/drives/bus_load.hpp"
+#include "stewart/drives/can_actuators.hpp"
+#include "stewart/runtime/monotonic.hpp"
 
 namespace stewartd {
 
-CanBackendResult make_can_backend(const stewart::runtime::RuntimeConfig& cfg, const std::string& /*speed*/) {
+namespace {
+
+using stewart::drives::CanActuators;
+
+// The loop's clock with the CAN backend. Before each sleep it lets the
+// master close the cycle (end_cycle(): the SYNC goes out also in cycles the
+// runtime did not write). Real time: CLOCK_MONOTONIC. Lockstep: time is
+// cycles x period, and the sleep waits for the drives' TPDOs answering that
+// SYNC (up to a wall-clock timeout; missing ones then show as stale feedback
+// through the runtime's watchdog).
+class CanClock final : public stewart::hal::Clock {
+ public:
+  CanClock(bool lockstep, std::int64_t timeout_ns) noexcept : lockstep_(lockstep), timeout_ns_(timeout_ns) {}
+  void attach(CanActuators* a) noexcept { act_ = a; }
+  std::int64_t now_ns() noexcept override { return lockstep_ ? now_ : stewart::runtime::monotonic_ns(); }
+  void sleep_until(std::int64_t deadline_ns) noexcept override {
+    if (act_ != nullptr) act_->end_cycle();
+    if (!lockstep_) {
+      stewart::runtime::sleep_until_monotonic_ns(deadline_ns);
+      return;
+    }
+    if (act_ != nullptr && !act_->wait_for_answers(timeout_ns_)) ++timeouts_;
+    if (deadline_ns > now_) now_ = deadline_ns;
+  }
+  std::uint64_t timeouts() const noexcept { return timeouts_; }
+
+ private:
+  bool lockstep_;
+  CanActuators* act_ = nullptr;
+  std::int64_t timeout_ns_;
+  std::int64_t now_ = 0;
+  std::uint64_t timeouts_ = 0;
+};
+
+class Backend final : public CanBackend {
+ public:
+  Backend(bool lockstep, std::int64_t lockstep_timeout_ns) : lockstep_(lockstep), clock_(lockstep, lockstep_timeout_ns) {}
+  stewart::hal::Actuators& actuators() noexcept override { return *act_; }
+  stewart::hal::Clock& clock() noexcept override { return clock_; }
+  std::string summary() const override {
+    std::string s = act_->summary();
+    if (lockstep_) s += "; lockstep, " + std::to_string(clock_.timeouts()) + " cycles timed out waiting for TPDOs";
+    return s;
+  }
+
+  bool lockstep_;
+  CanClock clock_;
+  std::unique_ptr<CanActuators> act_;
+};
+
+// A bus whose drives can only be simulated: the user-space bus, or a vcan.
+bool simulated_bus(const std::string& spec) {
+  if (spec.rfind("udp:", 0) == 0) return true;
+  const std::string ifname = spec.rfind("socketcan:", 0) == 0 ? spec.substr(10) : spec;
+  return ifname.rfind("vcan", 0) == 0;
+}
+
+}  // namespace
+
+CanBackendResult make_can_backend(const stewart::runtime::RuntimeConfig& cfg, const std::string& speed) {
+  using namespace stewart;
+  const runtime::CanConfig& k = cfg.can;
   CanBackendResult r;
-  r.exit_code = 2;
-  r.error = cfg.source + ": backend.type: \"can\" is not available in this build yet (accepted: \"sim\"); nothing was enabled";
+  auto refuse = [&](int code, const std::string& why) {
+    r.backend.reset();
+    r.exit_code = code;
+    r.error = "stewartd: can: " + why;
+    return std::move(r);
+  };
+
+  bool all_simulated = true;
+  for (const auto& b : k.buses) all_simulated = all_simulated && simulated_bus(b);
+  bool lockstep = k.lockstep;
+  if (speed == "max" && !lockstep) {
+    if (all_simulated) {
+      lockstep = true;
+    } else {
+      std::fprintf(stderr, "stewartd: can: --speed max applies to simulated drives only (udp: or vcan buses); running on the wall clock\n");
+    }
+  }
+
+  drives::MasterOptions opt;
+  opt.rate_hz = cfg.loop.rate_hz;
+  opt.master_node = static_cast<std::uint8_t>(k.master_node);
+  opt.heartbeat_ms = k.heartbeat_ms;
+  opt.heartbeat_timeout_ms = k.heartbeat_timeout_ms;
+  opt.master_heartbeat_ms = k.master_heartbeat_ms;
+  opt.sdo_timeout = k.sdo_timeout;
+  opt.boot_timeout = k.boot_timeout;
+  opt.velocity_pdo = k.velocity_pdo;
+  opt.lockstep = lockstep;
+
+  std::array<drives::DriveSpec, hal::kLegs> spec{};
+  for (int i = 0; i < hal::kLegs; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    drives::DriveSpec& d = spec[ui];
+    d.bus = k.leg_bus[ui];
+    d.node = static_cast<std::uint8_t>(k.leg_node[ui]);
+    d.scaling.lead = k.drive.lead;
+    d.scaling.efficiency = k.drive.efficiency;
+    d.scaling.rated_torque = k.drive.rated_torque;
+    d.scaling.max_torque_permille = static_cast<int>(k.drive.max_torque_permille);
+    d.scaling.counts_per_metre = k.drive.counts_per_metre;
+    d.scaling.zero_offset = k.drive.zero_offset[ui];
+  }
+
+  // The bus load, before anything is opened.
+  {
+    std::vector<std::string> refused;
+    for (std::size_t b = 0; b < k.buses.size(); ++b) {
+      drives::BusTraffic t;
+      t.drives = static_cast<int>(std::count(k.leg_bus.begin(), k.leg_bus.end(), static_cast<int>(b)));
+      t.rpdo_bytes = 4;
+      t.tpdo_bytes = k.velocity_pdo ? std::vector<int>{8, 4} : std::vector<int>{8};
+      t.heartbeat_ms = k.heartbeat_ms;
+      t.master_heartbeat_ms = k.master_heartbeat_ms;
+      const std::string why = drives::check_bus_load(k.buses[b], t, cfg.loop.rate_hz, k.bitrate, k.load_limit, hal::kLegs);
+      if (!why.empty()) {
+        refused.push_back(why);
+      } else {
+        std::fprintf(stderr, "stewartd: can: %s\n", drives::describe_bus_load(k.buses[b], t, cfg.loop.rate_hz, k.bitrate).c_str());
+      }
+    }
+    if (!refused.empty()) {
+      std::string all;
+      for (const auto& s : refused) all += (all.empty() ? "" : "\nstewartd: can: ") + s;
+      return refuse(2, all + " ([can] buses/leg_bus, [loop] rate_hz, [can] load_limit in " + cfg.source +
+                           "); nothing was enabled");
+    }
+  }
+
+  // The buses, each with the receive filters of its drives.
+  std::vector<std::unique_ptr<can::Transport>> buses;
+  for (std::size_t b = 0; b < k.buses.size(); ++b) {
+    std::vector<can::Filter> filters;
+    for (int i = 0; i < hal::kLegs; ++i) {
+      if (spec[static_cast<std::size_t>(i)].bus != static_cast<int>(b)) continue;
+      const std::uint8_t n = spec[static_cast<std::size_t>(i)].node;
+      for (const std::uint32_t id : {canopen::tpdo_id(1, n), canopen::tpdo_id(2, n), canopen::emcy_id(n),
+                                     canopen::sdo_response_id(n), canopen::heartbeat_id(n)})
+        filters.push_back({id, 0x7FF});
+    }
+    can::OpenResult o = can::open_transport(k.buses[b], filters, true);
+    if (!o.ok()) return refuse(1, "bus " + std::to_string(b) + " (" + k.buses[b] + "): " + o.error + "; nothing was enabled");
+    buses.push_back(std::move(o.transport));
+  }
+
+  auto backend = std::make_unique<Backend>(lockstep, static_cast<std::int64_t>(k.lockstep_timeout * 1e9));
+  backend->act_ = std::make_unique<CanActuators>(std::move(buses), spec, opt, &backend->clock_);
+  backend->clock_.attach(backend->act_.get());
+  if (hal::Result b = backend->act_->boot(); !b.ok) return refuse(1, b.message);
+  std::fprintf(stderr, "stewartd: can: %d drives booted on %zu bus%s%s\n", hal::kLegs, k.buses.size(),
+               k.buses.size() == 1 ? "" : "es", lockstep ? " (lockstep: loop time = SYNC count x period)" : "");
+  r.backend = std::move(backend);
+  r.exit_code = 0;
   return r;
 }
 
