@@ -25,12 +25,13 @@ struct Booted : ::testing::Test {
 };
 
 TEST_F(Booted, EnableStepsThroughTheControlwordsInAFewCycles) {
-  rig.cycle();
+  rig.idle_cycle();
   EXPECT_TRUE(all(hal::DriveState::kDisabled));
   ASSERT_TRUE(rig.act->enable().ok);
   int cycles = 0;
+  // The runtime does not write() while it waits for kEnabled: end_cycle() carries the sequence.
   while (!all(hal::DriveState::kEnabled) && cycles < 20) {
-    rig.cycle();
+    rig.idle_cycle();
     ++cycles;
   }
   EXPECT_TRUE(all(hal::DriveState::kEnabled));
@@ -191,6 +192,19 @@ TEST_F(Booted, MissingTpdosLeaveTheStampOld) {
   EXPECT_GE(rig.clock.now - rig.fb.leg[1].stamp_ns, 9'000'000);
   EXPECT_LE(rig.clock.now - rig.fb.leg[0].stamp_ns, 2'000'000);
   EXPECT_GE(rig.act->counters(0).tpdo_missing, 9u);
+}
+
+TEST_F(Booted, EveryCycleHasOneSyncWithOrWithoutWrite) {
+  for (int i = 0; i < 10; ++i) (i % 3 == 0) ? rig.idle_cycle() : rig.cycle();
+  rig.act->end_cycle();  // outside a cycle: nothing
+  int syncs = 0, rpdos = 0;
+  for (const Frame& f : rig.bus[0]->log) {
+    syncs += canopen::is_sync(f) ? 1 : 0;
+    rpdos += canopen::classify(f.id).kind == canopen::CobKind::kRpdo ? 1 : 0;
+  }
+  EXPECT_EQ(syncs, 10);
+  EXPECT_EQ(rpdos, 60);
+  EXPECT_EQ(rig.drive(0).rpdo_torque, 0);
 }
 
 TEST_F(Booted, MasterHeartbeatEveryPeriod) {

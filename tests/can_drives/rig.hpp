@@ -48,6 +48,13 @@ struct Rig {
   void cycle(const hal::Command& cmd = {}) {
     act->read(fb);
     act->write(cmd);
+    act->end_cycle();  // as the backend's clock does: a no-op after write()
+    clock.now += 1'000'000;
+  }
+  // A cycle in which the runtime does not write (parked, awaiting enable).
+  void idle_cycle() {
+    act->read(fb);
+    act->end_cycle();
     clock.now += 1'000'000;
   }
 

@@ -98,6 +98,10 @@ std::string CanActuators::summary() const {
                   static_cast<unsigned long long>(c.emcys), static_cast<unsigned long long>(c.heartbeats_lost),
                   static_cast<unsigned long long>(c.tpdo_missing));
     s += buf;
+    if (c.last_emcy_leg >= 0) {
+      std::snprintf(buf, sizeof buf, " (last: 0x%04X %s, leg %d)", c.last_emcy, canopen::emcy_text(c.last_emcy), c.last_emcy_leg);
+      s += buf;
+    }
   }
   return s;
 }
@@ -134,7 +138,7 @@ hal::Result CanActuators::reset_faults() {
   // error frame or missed heartbeat latches them again.
   for (auto& b : buses_) b.link = hal::LinkFault::kNone;
   const std::int64_t now = clock_ != nullptr ? clock_->now_ns() : 0;
-  const std::int64_t wall = wall_ns();
+  const std::int64_t wall = opt_.lockstep ? wall_ns() : now;
   for (int i = 0; i < hal::kLegs; ++i) {
     Drive& d = (*drive_)[u(i)];
     if (d.heartbeat_lost) {
@@ -203,9 +207,21 @@ void CanActuators::process(int bus, const can::Frame& f, std::int64_t now) noexc
         const std::int64_t stamp = cyclic_started_ ? last_sync_ns_ : now;
         d->position = sc.counts_to_metres(counts);
         if (!opt_.velocity_pdo) {
+          // The slope at the newest sample of the parabola through the last
+          // three (a plain difference would be the velocity half a period ago).
           if (d->have_sample && stamp > d->stamp_ns) {
-            const double dt = static_cast<double>(stamp - d->stamp_ns) * 1e-9;
-            d->velocity = sc.count_rate_to_mps(static_cast<double>(counts - d->counts) / dt);
+            const double h1 = static_cast<double>(stamp - d->stamp_ns) * 1e-9;
+            const double d1 = static_cast<double>(counts - d->counts);
+            double rate = d1 / h1;
+            if (d->have_prev && d->stamp_ns > d->prev_stamp_ns) {
+              const double h2 = static_cast<double>(d->stamp_ns - d->prev_stamp_ns) * 1e-9;
+              const double d2 = static_cast<double>(d->counts - d->prev_counts);
+              rate = d1 / h1 + (d1 / h1 - d2 / h2) * h1 / (h1 + h2);
+            }
+            d->velocity = sc.count_rate_to_mps(rate);
+            d->prev_counts = d->counts;
+            d->prev_stamp_ns = d->stamp_ns;
+            d->have_prev = true;
           } else if (!d->have_sample) {
             d->velocity = 0.0;
           }
@@ -227,6 +243,8 @@ void CanActuators::process(int bus, const can::Frame& f, std::int64_t now) noexc
       canopen::Emcy e;
       if (!canopen::decode_emcy(f, node, e)) return;
       ++b.counters.emcys;
+      b.counters.last_emcy = e.code;
+      b.counters.last_emcy_leg = leg;
       d->emcy_code = e.code;
       return;
     }
@@ -302,19 +320,27 @@ void CanActuators::read(hal::Feedback& out) noexcept {
                                              : (d.heartbeat_lost ? hal::LinkFault::kHeartbeatLost : hal::LinkFault::kNone);
   }
   first_read_ = false;
+  cycle_open_ = true;
 }
 
 // ------------------------------------------------------------------ send
 
-void CanActuators::write(const hal::Command& cmd) noexcept {
+void CanActuators::write(const hal::Command& cmd) noexcept { send_cycle(&cmd); }
+
+void CanActuators::end_cycle() noexcept {
+  if (cycle_open_) send_cycle(nullptr);
+}
+
+void CanActuators::send_cycle(const hal::Command* cmd) noexcept {
+  cycle_open_ = false;
   const std::int64_t now = clock_ != nullptr ? clock_->now_ns() : 0;
   const bool first = !cyclic_started_;
   for (int i = 0; i < hal::kLegs; ++i) {
     Drive& d = (*drive_)[u(i)];
     const std::uint16_t cw = d.seq.next(d.power, d.request);
     std::int16_t torque = 0;
-    if (d.request == canopen::DriveRequest::kEnabled && d.power == PowerState::kOperationEnabled)
-      torque = spec_[u(i)].scaling.force_to_permille(cmd.force[u(i)]);
+    if (cmd != nullptr && d.request == canopen::DriveRequest::kEnabled && d.power == PowerState::kOperationEnabled)
+      torque = spec_[u(i)].scaling.force_to_permille(cmd->force[u(i)]);
     d.last_controlword = cw;
     d.last_torque = torque;
     const std::array<std::int64_t, 2> v{cw, torque};

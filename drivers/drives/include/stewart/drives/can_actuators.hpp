@@ -10,7 +10,9 @@
 //
 // Cycle k: read() drains every bus (TPDOs answering SYNC k-1, EMCYs,
 // heartbeats, error frames); write() sends RPDO1 per drive, then SYNC k on
-// every bus, and the master heartbeat when due.
+// every bus, and the master heartbeat when due. The runtime writes only
+// while it drives the legs, so the loop's clock calls end_cycle(), which
+// sends the cycle's frames without torque when write() did not.
 #pragma once
 
 #include <array>
@@ -53,6 +55,8 @@ struct BusCounters {
   std::uint64_t sent = 0, received = 0, busy = 0, send_failed = 0, error_frames = 0;
   std::uint64_t emcys = 0, heartbeats_lost = 0, bus_off = 0, error_passive = 0, controller = 0;
   std::uint64_t tpdo_missing = 0;  // cycles in which a drive's TPDO1 for the last SYNC had not arrived
+  std::uint16_t last_emcy = 0;     // the latest EMCY's code, and its leg (-1: none yet)
+  int last_emcy_leg = -1;
 };
 
 class CanActuators final : public hal::Actuators {
@@ -78,6 +82,13 @@ class CanActuators final : public hal::Actuators {
   void read(hal::Feedback& out) noexcept override;
   void write(const hal::Command& cmd) noexcept override;
 
+  // Once per cycle, after it (the backend's clock calls it before it
+  // sleeps): when the runtime did not write() in this cycle (parked,
+  // waiting for the drives to enable, holding), sends RPDO1 with the
+  // sequencer's controlword and no torque, then SYNC, so SYNC stays periodic
+  // and the power sequence advances. A no-op after write() or outside a cycle.
+  void end_cycle() noexcept;
+
   // Lockstep: receive until every drive has answered the last SYNC or
   // wall-clock timeout_ns passed. True when all answered.
   bool wait_for_answers(std::int64_t timeout_ns) noexcept;
@@ -96,6 +107,7 @@ class CanActuators final : public hal::Actuators {
   struct Bus;
   void process(int bus, const can::Frame& f, std::int64_t now) noexcept;
   void drain(std::int64_t now) noexcept;
+  void send_cycle(const hal::Command* cmd) noexcept;
   bool all_answered() const noexcept;
   std::string who(int leg) const;
   hal::Result boot_bus(int bus);
@@ -113,6 +125,7 @@ class CanActuators final : public hal::Actuators {
   std::int64_t last_master_hb_ns_ = 0, last_master_hb_wall_ = 0;
   bool first_read_ = true;
   bool cyclic_started_ = false;
+  bool cycle_open_ = false;  // read() ran, write()/end_cycle() not yet
 };
 
 // hal::DriveState of a CiA 402 power state.
