@@ -1,6 +1,7 @@
 // Benchmarks of the model and the plant: IK of six legs, warm-started FK
 // along a 1 kHz trajectory, one millisecond of simulated plant (10 RK4 steps
-// at 10 kHz, reported with its real-time factor), and the dynamics pieces.
+// at 10 kHz, reported with its real-time factor), and the dynamics pieces
+// (M and h; one RK4 stage's forward_terms + solve_spd; inverse dynamics).
 #include <cmath>
 
 #include <benchmark/benchmark.h>
@@ -65,6 +66,25 @@ void BM_MassMatrixAndBias(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_MassMatrixAndBias);
+
+void BM_ForwardTermsAndSolve(benchmark::State& state) {
+  // What one RK4 stage of the plant costs in the dynamics: forward_terms and solve_spd.
+  const Dynamics dyn(kRef.geometry, kRef.mass);
+  Vec6 tw;
+  tw << 0.1, 0.2, -0.1, 0.05, 0.02, -0.03;
+  RigidState s = rigid_state(path(0.4), tw);
+  const LegVec tau = dyn.static_forces(path(0.4));
+  ForwardTerms t;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(s);
+    dyn.forward_terms(s, t);
+    Vec6 rhs = -t.h;
+    rhs.noalias() += t.J.transpose() * tau;
+    Vec6 acc = solve_spd(t.M, rhs);
+    benchmark::DoNotOptimize(acc);
+  }
+}
+BENCHMARK(BM_ForwardTermsAndSolve);
 
 void BM_InverseDynamics(benchmark::State& state) {
   const Dynamics dyn(kRef.geometry, kRef.mass);

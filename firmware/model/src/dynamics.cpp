@@ -99,22 +99,20 @@ namespace {
 
 // Inverse of a symmetric 3x3 matrix from its adjugate: the cofactors are
 // independent of each other, so the only serial step is one division.
-Mat3 symmetric_inverse3(const Mat3& a) noexcept {
-  const double c00 = a(1, 1) * a(2, 2) - a(1, 2) * a(1, 2);
-  const double c01 = a(0, 2) * a(1, 2) - a(0, 1) * a(2, 2);
-  const double c02 = a(0, 1) * a(1, 2) - a(0, 2) * a(1, 1);
-  const double c11 = a(0, 0) * a(2, 2) - a(0, 2) * a(0, 2);
-  const double c12 = a(0, 1) * a(0, 2) - a(0, 0) * a(1, 2);
-  const double c22 = a(0, 0) * a(1, 1) - a(0, 1) * a(0, 1);
-  const double k = 1.0 / (a(0, 0) * c00 + a(0, 1) * c01 + a(0, 2) * c02);
-  Mat3 inv;
-  inv(0, 0) = k * c00;
-  inv(1, 1) = k * c11;
-  inv(2, 2) = k * c22;
-  inv(0, 1) = inv(1, 0) = k * c01;
-  inv(0, 2) = inv(2, 0) = k * c02;
-  inv(1, 2) = inv(2, 1) = k * c12;
-  return inv;
+void symmetric_inverse3(const double (&a)[3][3], double (&inv)[3][3]) noexcept {
+  const double c00 = a[1][1] * a[2][2] - a[2][1] * a[2][1];
+  const double c01 = a[2][0] * a[2][1] - a[1][0] * a[2][2];
+  const double c02 = a[1][0] * a[2][1] - a[2][0] * a[1][1];
+  const double c11 = a[0][0] * a[2][2] - a[2][0] * a[2][0];
+  const double c12 = a[1][0] * a[2][0] - a[0][0] * a[2][1];
+  const double c22 = a[0][0] * a[1][1] - a[1][0] * a[1][0];
+  const double k = 1.0 / (a[0][0] * c00 + a[1][0] * c01 + a[2][0] * c02);
+  inv[0][0] = k * c00;
+  inv[1][1] = k * c11;
+  inv[2][2] = k * c22;
+  inv[0][1] = inv[1][0] = k * c01;
+  inv[0][2] = inv[2][0] = k * c02;
+  inv[1][2] = inv[2][1] = k * c12;
 }
 
 }  // namespace
@@ -123,24 +121,30 @@ Mat3 symmetric_inverse3(const Mat3& a) noexcept {
 // S = C - B^T A^-1 B of a symmetric positive definite matrix is symmetric
 // positive definite too, so no pivoting is needed, and the 3x3 inverses by
 // adjugate keep the critical path to two divisions (an L D L^T of the 6x6
-// has six in a chain).
+// has six in a chain). Plain scalars: the arithmetic is a few hundred flops.
 [[gnu::flatten]] Vec6 solve_spd(const Mat6& M, const Vec6& b) noexcept {
-  Mat3 A = M.topLeftCorner<3, 3>(), C = M.bottomRightCorner<3, 3>();
-  A.triangularView<Eigen::StrictlyUpper>() = A.transpose();  // read the lower triangle only
-  C.triangularView<Eigen::StrictlyUpper>() = C.transpose();
-  const Mat3 Bt = M.bottomLeftCorner<3, 3>();  // B^T
-  const Mat3 Ai = symmetric_inverse3(A);
-  Mat3 X;  // A^-1 B
-  X.noalias() = Ai * Bt.transpose();
-  Mat3 S = C;
-  S.noalias() -= Bt * X;
-  const Vec3 y1 = Ai * b.head<3>();
-  Vec3 z = b.tail<3>();
-  z.noalias() -= Bt * y1;
+  double A[3][3], Bt[3][3], C[3][3];  // Bt = B^T, the lower-left block
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      A[r][c] = r >= c ? M(r, c) : M(c, r);
+      C[r][c] = r >= c ? M(3 + r, 3 + c) : M(3 + c, 3 + r);
+      Bt[r][c] = M(3 + r, c);
+    }
+  double Ai[3][3], Si[3][3];
+  symmetric_inverse3(A, Ai);
+  double X[3][3];  // A^-1 B
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) X[r][c] = Ai[r][0] * Bt[c][0] + Ai[r][1] * Bt[c][1] + Ai[r][2] * Bt[c][2];
+  double S[3][3];
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c <= r; ++c) S[r][c] = S[c][r] = C[r][c] - (Bt[r][0] * X[0][c] + Bt[r][1] * X[1][c] + Bt[r][2] * X[2][c]);
+  symmetric_inverse3(S, Si);
+  double y[3], z[3];
+  for (int r = 0; r < 3; ++r) y[r] = Ai[r][0] * b[0] + Ai[r][1] * b[1] + Ai[r][2] * b[2];
+  for (int r = 0; r < 3; ++r) z[r] = b[3 + r] - (Bt[r][0] * y[0] + Bt[r][1] * y[1] + Bt[r][2] * y[2]);
   Vec6 x;
-  x.tail<3>() = symmetric_inverse3(S) * z;
-  x.head<3>() = y1;
-  x.head<3>().noalias() -= X * x.tail<3>();
+  for (int r = 0; r < 3; ++r) x[3 + r] = Si[r][0] * z[0] + Si[r][1] * z[1] + Si[r][2] * z[2];
+  for (int r = 0; r < 3; ++r) x[r] = y[r] - (X[r][0] * x[3] + X[r][1] * x[4] + X[r][2] * x[5]);
   return x;
 }
 
@@ -210,7 +214,10 @@ Dynamics::Dynamics(const Geometry& geometry, const MassProps& mass) noexcept
   const LegArray fy = alpha * aay + c_sd * sdy + c_s * sy;
   const LegArray fz = alpha * aaz + c_sd * sdz + c_s * sz + G * g0;
 
-  // J, with the legs' mass-matrix part J^T diag(beta) J (lower triangle, mirrored).
+  // J, and M's lower triangle: the legs' beta parts J^T diag(beta) J, then the
+  // platform and the legs' alpha parts. Scalars throughout, mirrored once at
+  // the end (small Eigen blocks written piecewise and read back whole stall
+  // on store forwarding).
   out.J.col(0) = sx.matrix();
   out.J.col(1) = sy.matrix();
   out.J.col(2) = sz.matrix();
@@ -218,35 +225,48 @@ Dynamics::Dynamics(const Geometry& geometry, const MassProps& mass) noexcept
   out.J.col(4) = (rz * sx - rx * sz).matrix();
   out.J.col(5) = (rx * sy - ry * sx).matrix();
   const LegArray beta = m_up - alpha;
-  Mat6 BJ;
-  for (int k = 0; k < 6; ++k) BJ.col(k) = (beta * out.J.col(k).array()).matrix();
-  for (int a = 0; a < 6; ++a)
-    for (int b = 0; b <= a; ++b) out.M(a, b) = out.M(b, a) = out.J.col(a).dot(BJ.col(b));
-
-  // The platform and the legs' alpha parts.
-  Mat3 Iw;  // R diag(I) R^T, symmetric
-  for (int a = 0; a < 3; ++a)
-    for (int b = 0; b <= a; ++b)
-      Iw(a, b) = Iw(b, a) = R(a, 0) * m.platform.inertia[0] * R(b, 0) + R(a, 1) * m.platform.inertia[1] * R(b, 1) +
-                            R(a, 2) * m.platform.inertia[2] * R(b, 2);
+  double Ml[6][6];
+  for (int c = 0; c < 6; ++c) {
+    const LegArray bj = beta * out.J.col(c).array();
+    for (int r = c; r < 6; ++r) Ml[r][c] = (out.J.col(r).array() * bj).sum();
+  }
+  const double I0 = m.platform.inertia[0], I1 = m.platform.inertia[1], I2 = m.platform.inertia[2];
+  double Iw[3][3];  // R diag(I) R^T, lower triangle
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c <= r; ++c) Iw[r][c] = R(r, 0) * I0 * R(c, 0) + R(r, 1) * I1 * R(c, 1) + R(r, 2) * I2 * R(c, 2);
   const LegArray arx = alpha * rx, ary = alpha * ry, arz = alpha * rz;
   const double ar2 = (arx * rx + ary * ry + arz * rz).sum();
-  out.M.topLeftCorner<3, 3>().diagonal().array() += m.platform.mass + alpha.sum();
-  const Mat3 S = skew(Vec3(arx.sum(), ary.sum(), arz.sum()));
-  out.M.topRightCorner<3, 3>() -= S;
-  out.M.bottomLeftCorner<3, 3>() += S;
-  const double axy = (arx * ry).sum(), axz = (arx * rz).sum(), ayz = (ary * rz).sum();
-  out.M(3, 3) += Iw(0, 0) + ar2 - (arx * rx).sum();
-  out.M(4, 4) += Iw(1, 1) + ar2 - (ary * ry).sum();
-  out.M(5, 5) += Iw(2, 2) + ar2 - (arz * rz).sum();
-  out.M(3, 4) = out.M(4, 3) += Iw(1, 0) - axy;
-  out.M(3, 5) = out.M(5, 3) += Iw(2, 0) - axz;
-  out.M(4, 5) = out.M(5, 4) += Iw(2, 1) - ayz;
+  const double m_sum = m.platform.mass + alpha.sum();
+  const double sax = arx.sum(), say = ary.sum(), saz = arz.sum();
+  Ml[0][0] += m_sum;
+  Ml[1][1] += m_sum;
+  Ml[2][2] += m_sum;
+  // Lower-left block += skew(sum alpha r).
+  Ml[3][1] -= saz;
+  Ml[3][2] += say;
+  Ml[4][0] += saz;
+  Ml[4][2] -= sax;
+  Ml[5][0] -= say;
+  Ml[5][1] += sax;
+  // Lower-right block += R diag(I) R^T + sum alpha (|r|^2 I - r r^T).
+  Ml[3][3] += Iw[0][0] + ar2 - (arx * rx).sum();
+  Ml[4][4] += Iw[1][1] + ar2 - (ary * ry).sum();
+  Ml[5][5] += Iw[2][2] + ar2 - (arz * rz).sum();
+  Ml[4][3] += Iw[1][0] - (arx * ry).sum();
+  Ml[5][3] += Iw[2][0] - (arx * rz).sum();
+  Ml[5][4] += Iw[2][1] - (ary * rz).sum();
+  for (int c = 0; c < 6; ++c)
+    for (int r = c; r < 6; ++r) out.M(r, c) = out.M(c, r) = Ml[r][c];
 
-  const Vec3 w = st.twist.tail<3>();
-  out.h << fx.sum(), fy.sum(), fz.sum() + m.platform.mass * g0,  //
-      (ry * fz - rz * fy).sum(), (rz * fx - rx * fz).sum(), (rx * fy - ry * fx).sum();
-  out.h.tail<3>() += w.cross(Iw * w);
+  // h: the legs' top-joint forces and their moments, the platform's weight and omega x I omega.
+  const Vec3 Iw_w(Iw[0][0] * wx + Iw[1][0] * wy + Iw[2][0] * wz, Iw[1][0] * wx + Iw[1][1] * wy + Iw[2][1] * wz,
+                  Iw[2][0] * wx + Iw[2][1] * wy + Iw[2][2] * wz);
+  out.h[0] = fx.sum();
+  out.h[1] = fy.sum();
+  out.h[2] = fz.sum() + m.platform.mass * g0;
+  out.h[3] = (ry * fz - rz * fy).sum() + (wy * Iw_w.z() - wz * Iw_w.y());
+  out.h[4] = (rz * fx - rx * fz).sum() + (wz * Iw_w.x() - wx * Iw_w.z());
+  out.h[5] = (rx * fy - ry * fx).sum() + (wx * Iw_w.y() - wy * Iw_w.x());
 
   out.length = l.matrix();
   out.rate = ld.matrix();
