@@ -284,10 +284,20 @@ bool CanActuators::wait_for_answers(std::int64_t timeout_ns) noexcept {
   for (;;) {
     drain(clock_ != nullptr ? clock_->now_ns() : 0);
     if (all_answered()) return true;
-    const std::int64_t left = deadline - wall_ns();
+    const std::int64_t wall = wall_ns();
+    const std::int64_t left = deadline - wall;
     if (left <= 0) return false;
+    // A long wait (slow drives, a loaded machine): the master's heartbeat
+    // still goes out on the wall clock, so the drives do not see it lost.
+    const std::int64_t hb_period = static_cast<std::int64_t>(opt_.master_heartbeat_ms) * 1'000'000;
+    if (opt_.lockstep && cyclic_started_ && wall - last_master_hb_wall_ >= hb_period) {
+      last_master_hb_wall_ = wall;
+      const can::Frame hb = canopen::heartbeat(opt_.master_node, canopen::NmtState::kOperational);
+      for (auto& b : buses_) b.transport->send(hb);
+    }
     for (int b = 0; b < n; ++b) fds[u(b)] = pollfd{buses_[u(b)].transport->fd(), POLLIN, 0};
-    const int ms = static_cast<int>((left + 999'999) / 1'000'000);
+    const std::int64_t slice = left < hb_period || !opt_.lockstep ? left : hb_period;
+    const int ms = static_cast<int>((slice + 999'999) / 1'000'000);
     ::poll(fds.data(), static_cast<nfds_t>(n), ms);
   }
 }
