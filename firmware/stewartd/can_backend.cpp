@@ -30,13 +30,15 @@ using stewart::drives::CanActuators;
 // through the runtime's watchdog).
 class CanClock final : public stewart::hal::Clock {
  public:
-  CanClock(bool lockstep, std::int64_t timeout_ns) noexcept : lockstep_(lockstep), timeout_ns_(timeout_ns) {}
+  // Real time counts from the backend's start, so times read like the sim backend's.
+  CanClock(bool lockstep, std::int64_t timeout_ns) noexcept
+      : lockstep_(lockstep), timeout_ns_(timeout_ns), origin_ns_(stewart::runtime::monotonic_ns()) {}
   void attach(CanActuators* a) noexcept { act_ = a; }
-  std::int64_t now_ns() noexcept override { return lockstep_ ? now_ : stewart::runtime::monotonic_ns(); }
+  std::int64_t now_ns() noexcept override { return lockstep_ ? now_ : stewart::runtime::monotonic_ns() - origin_ns_; }
   void sleep_until(std::int64_t deadline_ns) noexcept override {
     if (act_ != nullptr) act_->end_cycle();
     if (!lockstep_) {
-      stewart::runtime::sleep_until_monotonic_ns(deadline_ns);
+      stewart::runtime::sleep_until_monotonic_ns(deadline_ns + origin_ns_);
       return;
     }
     if (act_ != nullptr && !act_->wait_for_answers(timeout_ns_)) ++timeouts_;
@@ -48,6 +50,7 @@ class CanClock final : public stewart::hal::Clock {
   bool lockstep_;
   CanActuators* act_ = nullptr;
   std::int64_t timeout_ns_;
+  std::int64_t origin_ns_;
   std::int64_t now_ = 0;
   std::uint64_t timeouts_ = 0;
 };
