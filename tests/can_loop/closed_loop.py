@@ -10,7 +10,7 @@ Used on the user-space bus by ctest, and inside the vcan guest on vcan0
 traces, and results.txt.
 
   closed_loop.py --stewartd BIN --drive-sim BIN --platform TOML --out DIR
-      [--bus udp:PATH | --bus socketcan:vcan0 [--bus socketcan:vcan1]]
+      [--bus udp:PATH ... | --bus socketcan:vcan0 --bus socketcan:vcan1]  (default: two user-space buses in --out)
       [--rate 1000] [--speed max|1] [--trajectory paper] [--duration S]
       [--candump] [--compare-sim] [--ratio 1.5] [--drive-fault SPEC ...]
       [--during S -- CMD ...]   (a command run S seconds after stewartd starts,
@@ -53,7 +53,7 @@ rate_hz = {a.rate}
 [watchdog]
 feedback_timeout = {max(0.005, 3.0 / a.rate)}
 [can]
-buses = {toml_list(buses)}
+buses = "{', '.join(buses)}"
 leg_bus = {toml_list(leg_bus)}
 leg_node = [1, 2, 3, 4, 5, 6]
 """
@@ -121,7 +121,8 @@ def main(argv):
     ap.add_argument("cmd", nargs="*")
     a = ap.parse_args(argv)
     os.makedirs(a.out, exist_ok=True)
-    a.bus = a.bus or [f"udp:{os.path.join(a.out, 'bus0')}"]
+    # Two buses, three drives each: six drives on one 1 Mbit/s bus cannot run 1 kHz.
+    a.bus = a.bus or [f"udp:{os.path.join(a.out, 'bus0')}", f"udp:{os.path.join(a.out, 'bus1')}"]
     platform = os.path.abspath(a.platform)
     cfg = os.path.join(a.out, "stewartd-can.toml")
     write(cfg, can_config(a, platform))
