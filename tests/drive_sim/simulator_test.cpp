@@ -233,6 +233,27 @@ TEST_F(SimulatorTest, HeartbeatsRunOnSimulatedTimeOnceSyncsFlow) {
   EXPECT_EQ(hb.size(), 5u) << "20 ms heartbeats over 100 ms of simulated time";
 }
 
+TEST_F(SimulatorTest, HeartbeatsRunOnWallTimeBeforeTheFirstSyncAndAfterSyncsStop) {
+  make();
+  bus.take();
+  for (int k = 0; k < 100; ++k) {  // 100 ms of wall time, no SYNC
+    wall += kMs;
+    sim->poll(wall);
+  }
+  EXPECT_EQ(test::with_id(bus.take(), 0x701).size(), 5u);
+  bus.inject(co::sync_frame());
+  sim->poll(wall);
+  bus.take();
+  // The master stops: the clock stands for idle_wall (0.1 s), then follows the wall clock again.
+  for (int k = 0; k < 200; ++k) {
+    wall += kMs;
+    sim->poll(wall);
+  }
+  const auto hb = test::with_id(bus.take(), 0x701);
+  EXPECT_GE(hb.size(), 4u);
+  EXPECT_LE(hb.size(), 6u);
+}
+
 TEST(DriveSimulatorTwoBuses, ACycleWaitsForTheSyncOfEveryBus) {
   const PlatformDescription p = reference_platform();
   sim::Plant plant(p, sim::PlantConfig{});
