@@ -1,0 +1,165 @@
+// [host]: the shipped defaults, every key's errors at its line, the key file
+// (missing, unreadable, too short, too open: precise errors naming it), the
+// auth default by bind address, and describe()'s loadable [host] table.
+#include <sys/stat.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "../config/config_test_util.hpp"
+#include "stewart/runtime/config_loader.hpp"
+
+namespace stewart::runtime {
+namespace {
+
+using config::test::all;
+using config::test::find_error;
+
+const std::string kSource = "stewartd.toml";
+
+std::string base_text() {
+  return std::string("platform_file = \"") + STEWART_CONFIG_DIR + "/platforms/reference.toml\"\n";
+}
+
+LoadResult<RuntimeConfig> parse(const std::string& host_table) {
+  return parse_runtime_config(base_text() + "[host]\n" + host_table, kSource, STEWART_CONFIG_DIR);
+}
+
+std::string key_file(const std::string& name, std::size_t bytes, mode_t mode = 0600) {
+  const auto p = std::filesystem::temp_directory_path() / ("stewart_hostcfg_" + std::to_string(getpid()) + "_" + name);
+  {
+    std::ofstream f(p, std::ios::binary);
+    for (std::size_t i = 0; i < bytes; ++i) f.put(static_cast<char>(i * 7 + 1));
+  }
+  chmod(p.c_str(), mode);
+  return p.string();
+}
+
+TEST(HostConfig, ShippedFileHasTheHostInterfaceOff) {
+  const auto r = load_runtime_config(STEWART_CONFIG_DIR "/stewartd.toml");
+  ASSERT_TRUE(r.ok()) << all(r.errors);
+  const HostConfig& h = r.value->host;
+  EXPECT_FALSE(h.enable);
+  EXPECT_EQ(h.bind_address, "127.0.0.1");
+  EXPECT_EQ(h.port, 7410);
+  EXPECT_FALSE(h.require_auth);  // loopback
+  EXPECT_TRUE(h.key.empty());
+  EXPECT_EQ(h.replay_window, 64u);
+  EXPECT_EQ(h.telemetry_rate_hz, 50.0);
+}
+
+TEST(HostConfig, EveryKeyIsRead) {
+  const std::string key = key_file("full", 40);
+  const auto r = parse("enable = true\nbind_address = \"0.0.0.0\"\nport = 9000\nkey_file = \"" + key +
+                       "\"\nallow = \"10.0.0.5, 192.168.1.0/24\"\nreplay_window = 128\ninterpolation_delay = 0.03\n"
+                       "max_extrapolation = 0.02\nmax_velocity_ratio = 1.5\ntelemetry_to = \"10.0.0.5:9001\"\n"
+                       "telemetry_reply = true\ntelemetry_rate_hz = 100\n");
+  ASSERT_TRUE(r.ok()) << all(r.errors);
+  const HostConfig& h = r.value->host;
+  EXPECT_TRUE(h.enable);
+  EXPECT_TRUE(h.require_auth);  // not loopback: the default is true
+  EXPECT_EQ(h.port, 9000);
+  EXPECT_EQ(h.key.size(), 40u);
+  ASSERT_EQ(h.allow_parsed.size(), 2u);
+  EXPECT_TRUE(h.allow_parsed[0].matches(0x0a000005));
+  EXPECT_FALSE(h.allow_parsed[0].matches(0x0a000006));
+  EXPECT_TRUE(h.allow_parsed[1].matches(0xc0a801fe));
+  EXPECT_FALSE(h.allow_parsed[1].matches(0xc0a802fe));
+  EXPECT_EQ(h.telemetry_ip, 0x0a000005u);
+  EXPECT_EQ(h.telemetry_port, 9001);
+  EXPECT_EQ(h.replay_window, 128u);
+  EXPECT_TRUE(h.telemetry_reply);
+}
+
+TEST(HostConfig, NonLoopbackWithoutAKeyIsRefused) {
+  const auto r = parse("enable = true\nbind_address = \"0.0.0.0\"\n");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(find_error(r.errors, kSource, 2, "host.key_file").find("required by default"), std::string::npos) << all(r.errors);
+  const auto r2 = parse("require_auth = true\n");
+  ASSERT_FALSE(r2.ok());
+  find_error(r2.errors, kSource, 3, "host.require_auth");
+  EXPECT_TRUE(parse("enable = true\nbind_address = \"0.0.0.0\"\nrequire_auth = false\n").ok());
+}
+
+TEST(HostConfig, KeyFileProblemsNameTheFile) {
+  const auto missing = parse("key_file = \"/nonexistent/host.key\"\n");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(find_error(missing.errors, kSource, 3, "host.key_file").find("cannot read key file \"/nonexistent/host.key\": No such file"),
+            std::string::npos);
+  const std::string short_key = key_file("short", 31);
+  const auto too_short = parse("key_file = \"" + short_key + "\"\n");
+  ASSERT_FALSE(too_short.ok());
+  EXPECT_NE(find_error(too_short.errors, kSource, 3, "host.key_file").find("holds 31 bytes; a key must be 32..4096 bytes"),
+            std::string::npos);
+  const std::string open_key = key_file("open", 32, 0644);
+  const auto too_open = parse("key_file = \"" + open_key + "\"\n");
+  ASSERT_FALSE(too_open.ok());
+  EXPECT_NE(find_error(too_open.errors, kSource, 3, "host.key_file").find("(mode 644); chmod 600 it"), std::string::npos);
+  const auto dir = parse("key_file = \"/tmp\"\n");
+  ASSERT_FALSE(dir.ok());
+  EXPECT_NE(find_error(dir.errors, kSource, 3, "host.key_file").find("not a regular file"), std::string::npos);
+}
+
+TEST(HostConfig, RelativeKeyFileIsResolvedAgainstTheConfigsDirectory) {
+  const std::string key = key_file("rel", 32);
+  const std::filesystem::path p(key);
+  const auto r = parse_runtime_config(base_text() + "[host]\nkey_file = \"" + p.filename().string() + "\"\n",
+                                      (p.parent_path() / "x.toml").string());
+  ASSERT_TRUE(r.ok()) << all(r.errors);
+  EXPECT_EQ(r.value->host.key_file, key);
+}
+
+struct BadHostValue {
+  const char* line;
+  const char* key;
+  const char* message_part;
+};
+
+class HostConfigBadValue : public ::testing::TestWithParam<BadHostValue> {};
+
+TEST_P(HostConfigBadValue, IsReportedAtItsLineAndKey) {
+  const BadHostValue& b = GetParam();
+  const auto r = parse(std::string("enable = false\n") + b.line + "\n");
+  ASSERT_FALSE(r.ok()) << b.line;
+  EXPECT_NE(find_error(r.errors, kSource, 4, std::string("host.") + b.key).find(b.message_part), std::string::npos)
+      << all(r.errors);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryKey, HostConfigBadValue,
+    ::testing::Values(BadHostValue{"telemetry_reply = 1", "telemetry_reply", "true or false"},
+                      BadHostValue{"bind_address = \"localhost\"", "bind_address", "IPv4 address"},
+                      BadHostValue{"bind_address = \"1.2.3.256\"", "bind_address", "IPv4 address"},
+                      BadHostValue{"port = 70000", "port", "65535"},
+                      BadHostValue{"allow = \"10.0.0.0/33\"", "allow", "\"10.0.0.0/33\""},
+                      BadHostValue{"allow = \"10.0.0.1, nope\"", "allow", "\"nope\""},
+                      BadHostValue{"replay_window = 0", "replay_window", "1"},
+                      BadHostValue{"replay_window = 2048", "replay_window", "1024"},
+                      BadHostValue{"interpolation_delay = -0.1", "interpolation_delay", "[0, 1]"},
+                      BadHostValue{"max_extrapolation = 2", "max_extrapolation", "[0, 1]"},
+                      BadHostValue{"max_velocity_ratio = 0.5", "max_velocity_ratio", ">= 1"},
+                      BadHostValue{"telemetry_to = \"127.0.0.1\"", "telemetry_to", "ADDR:PORT"},
+                      BadHostValue{"telemetry_to = \"127.0.0.1:0\"", "telemetry_to", "ADDR:PORT"},
+                      BadHostValue{"telemetry_rate_hz = 0", "telemetry_rate_hz", "(0, 1000]"},
+                      BadHostValue{"telemetry_rate_hz = 2000", "telemetry_rate_hz", "(0, 1000]"},
+                      BadHostValue{"frobnicate = 1", "frobnicate", "unknown key"}));
+
+TEST(HostConfig, DescribeWritesALoadableHostTable) {
+  const std::string key = key_file("describe", 32);
+  const auto r = parse("enable = true\nport = 0\nkey_file = \"" + key +
+                       "\"\nallow = \"127.0.0.1, 10.0.0.0/8\"\ntelemetry_to = \"127.0.0.1:7411\"\ninterpolation_delay = 0.1\n");
+  ASSERT_TRUE(r.ok()) << all(r.errors);
+  const std::string text = describe(*r.value);
+  EXPECT_NE(text.find("[host]\nenable = true\n"), std::string::npos) << text;
+  const auto back = parse_runtime_config(text, "described.toml");
+  ASSERT_TRUE(back.ok()) << all(back.errors) << text;
+  EXPECT_EQ(describe(*back.value).substr(describe(*back.value).find("[host]")), text.substr(text.find("[host]")));
+  EXPECT_EQ(back.value->host.key, r.value->host.key);
+  EXPECT_EQ(back.value->host.allow, r.value->host.allow);
+}
+
+}  // namespace
+}  // namespace stewart::runtime
