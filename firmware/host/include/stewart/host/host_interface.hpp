@@ -1,0 +1,111 @@
+// The host interface of the firmware, put together: a UDP socket and its
+// receiver thread (PacketFilter -> SpscRing), the loop-side reference source
+// (the ring drained into the Interpolator once per cycle; commands posted to
+// the runtime), the loop's snapshot (Seqlock) and the telemetry thread that
+// sends it. Threads are not real-time; the loop side (on_cycle, the source's
+// sample) never allocates, locks or blocks.
+//
+// Commands: engage, park, reset, stop are the runtime's OperatorCommands (at
+// most one posted per cycle, in arrival order). inhibit: setpoints are still
+// checked and counted but ignored; the reference holds the last pose played
+// (no setpoint timeout, no park) until resume.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "stewart/host/filter.hpp"
+#include "stewart/host/handover.hpp"
+#include "stewart/host/interpolator.hpp"
+#include "stewart/runtime/log_record.hpp"
+#include "stewart/runtime/runtime.hpp"
+
+namespace stewart::host {
+
+using NowFn = std::int64_t (*)() noexcept;
+
+// The loop-side half: the ReferenceSource, fed from the ring. Usable without
+// sockets (tests push into ring() directly).
+class HostReference final : public runtime::ReferenceSource {
+ public:
+  HostReference(const runtime::RuntimeConfig& cfg, NowFn now) noexcept;
+
+  bool sample(double t, trajectory::PoseSample& out) noexcept override;
+  bool finished(double) const noexcept override { return false; }
+
+  // Loop thread: takes setpoints from the ring into the interpolator, up to
+  // and including the first command, which is returned (kNone if none).
+  Command drain() noexcept;
+  SpscRing<Setpoint, 256>& ring() noexcept { return ring_; }
+  bool inhibited() const noexcept { return inhibited_; }
+  bool streaming() const noexcept { return interp_.streaming(now_()); }
+  std::uint64_t ignored_inhibited() const noexcept { return ignored_.load(std::memory_order_relaxed); }
+  const Interpolator& interpolator() const noexcept { return interp_; }
+
+ private:
+  NowFn now_;
+  SpscRing<Setpoint, 256> ring_;
+  Interpolator interp_;
+  bool inhibited_ = false;
+  bool have_hold_ = false;
+  trajectory::PoseSample hold_;
+  std::atomic<std::uint64_t> ignored_{0};
+};
+
+// What the loop publishes every cycle for the telemetry thread.
+struct LoopSnapshot {
+  std::int64_t time_ns = 0;
+  std::uint32_t overruns = 0;
+  std::uint8_t state = 0, fault = 0, flags = 0;
+  std::int8_t fault_leg = -1;
+  std::array<double, 6> pose{}, pose_ref{}, q{}, tau{}, dq{}, eps{};
+  double max_abs_dq_engaged = 0.0;
+};
+
+class HostInterface {
+ public:
+  // Start-up: builds the MACs and the socket (bound here, so a bad address or
+  // a port in use is an error before anything is enabled). error() says why
+  // it cannot run.
+  HostInterface(const runtime::RuntimeConfig& cfg, NowFn now);
+  ~HostInterface();
+  HostInterface(const HostInterface&) = delete;
+  HostInterface& operator=(const HostInterface&) = delete;
+
+  const std::string& error() const noexcept { return error_; }
+  std::uint16_t bound_port() const noexcept { return bound_port_; }
+  runtime::ReferenceSource& source() noexcept { return reference_; }
+
+  void on_cycle(runtime::Runtime& rt, const runtime::LogRecord& rec) noexcept;
+  void start();
+  void stop();
+  std::string summary() const;
+
+  // Telemetry as it would be sent now (also used by the telemetry thread).
+  Telemetry telemetry() const noexcept;
+
+ private:
+  void receive_loop();
+  void telemetry_loop();
+
+  runtime::HostConfig hcfg_;
+  NowFn now_;
+  std::unique_ptr<Mac> rx_mac_, tx_mac_;
+  std::unique_ptr<PacketFilter> filter_;
+  HostReference reference_;
+  Seqlock<LoopSnapshot> snapshot_;
+  int fd_ = -1;
+  std::uint16_t bound_port_ = 0;
+  std::string error_;
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> reply_to_{0};  // ip << 16 | port of the newest accepted packet's source; 0 = none
+  std::atomic<std::uint64_t> telemetry_sent_{0};
+  std::atomic<std::uint64_t> telemetry_seq_{0};
+  std::atomic<std::uint64_t> commands_posted_{0};
+  std::thread rx_thread_, tx_thread_;
+};
+
+}  // namespace stewart::host

@@ -1,0 +1,273 @@
+// The host interface: sockets, threads and the loop side (see host_interface.hpp).
+#include "stewart/host/host_interface.hpp"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <algorithm>
+#include <cstring>
+
+#include "stewart/host/hmac.hpp"
+#include "stewart/runtime/faults.hpp"
+#include "stewart/runtime/monotonic.hpp"
+
+namespace stewart::host {
+
+namespace {
+
+InterpolatorOptions interpolator_options(const runtime::RuntimeConfig& cfg) {
+  InterpolatorOptions o;
+  o.delay_ns = static_cast<std::int64_t>(cfg.host.interpolation_delay * 1e9);
+  o.max_extrapolation_ns = static_cast<std::int64_t>(cfg.host.max_extrapolation * 1e9);
+  o.timeout_ns = static_cast<std::int64_t>(cfg.watchdog.reference_timeout * 1e9);
+  return o;
+}
+
+sockaddr_in make_addr(std::uint32_t ip, std::uint16_t port) {
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(ip);
+  a.sin_port = htons(port);
+  return a;
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------ HostReference
+
+HostReference::HostReference(const runtime::RuntimeConfig& cfg, NowFn now) noexcept
+    : now_(now), interp_(interpolator_options(cfg)) {}
+
+Command HostReference::drain() noexcept {
+  Setpoint s;
+  while (ring_.pop(s)) {
+    if (s.has_pose) {
+      if (inhibited_)
+        ignored_.fetch_add(1, std::memory_order_relaxed);
+      else
+        interp_.push(s);
+    }
+    if (s.command == Command::kInhibit) {
+      inhibited_ = true;
+    } else if (s.command == Command::kResume) {
+      if (inhibited_) interp_.clear();  // start afresh from the next setpoint
+      inhibited_ = false;
+    } else if (s.command != Command::kNone) {
+      return s.command;
+    }
+  }
+  return Command::kNone;
+}
+
+bool HostReference::sample(double /*t*/, trajectory::PoseSample& out) noexcept {
+  if (inhibited_) {
+    if (!have_hold_) return false;
+    out = hold_;
+    return true;
+  }
+  if (!interp_.sample(now_(), out)) return false;
+  hold_.pose = out.pose;
+  hold_.rate.setZero();
+  hold_.acc.setZero();
+  have_hold_ = true;
+  return true;
+}
+
+// ------------------------------------------------------------------ HostInterface
+
+HostInterface::HostInterface(const runtime::RuntimeConfig& cfg, NowFn now)
+    : hcfg_(cfg.host), now_(now), reference_(cfg, now) {
+  if (!hcfg_.key.empty()) {
+    auto rx = std::make_unique<HmacSha256>(hcfg_.key);
+    auto tx = std::make_unique<HmacSha256>(hcfg_.key);
+    if (!rx->error().empty()) {
+      error_ = "stewartd: host: HMAC-SHA256: " + rx->error();
+      return;
+    }
+    rx_mac_ = std::move(rx);
+    tx_mac_ = std::move(tx);
+  }
+  // Keep the key only inside the MAC contexts.
+  std::fill(hcfg_.key.begin(), hcfg_.key.end(), std::uint8_t{0});
+  hcfg_.key.clear();
+  filter_ = std::make_unique<PacketFilter>(cfg, rx_mac_.get());
+
+  std::uint32_t ip = 0;
+  runtime::parse_ipv4(hcfg_.bind_address, ip);
+  fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd_ < 0) {
+    error_ = std::string("stewartd: host: socket: ") + std::strerror(errno);
+    return;
+  }
+  const sockaddr_in a = make_addr(ip, hcfg_.port);
+  if (::bind(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
+    error_ = "stewartd: host: cannot bind UDP " + hcfg_.bind_address + ":" + std::to_string(hcfg_.port) + ": " +
+             std::strerror(errno) + " ([host] bind_address/port in " + cfg.source + ")";
+    return;
+  }
+  sockaddr_in bound{};
+  socklen_t len = sizeof bound;
+  ::getsockname(fd_, reinterpret_cast<sockaddr*>(&bound), &len);
+  bound_port_ = ntohs(bound.sin_port);
+}
+
+HostInterface::~HostInterface() {
+  stop();
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void HostInterface::on_cycle(runtime::Runtime& rt, const runtime::LogRecord& rec) noexcept {
+  const Command c = reference_.drain();
+  switch (c) {
+    case Command::kEngage: rt.post(runtime::OperatorCommand::kEngage); break;
+    case Command::kPark: rt.post(runtime::OperatorCommand::kPark); break;
+    case Command::kReset: rt.post(runtime::OperatorCommand::kReset); break;
+    case Command::kStop: rt.post(runtime::OperatorCommand::kStop); break;
+    default: break;
+  }
+  if (c != Command::kNone) commands_posted_.fetch_add(1, std::memory_order_relaxed);
+  LoopSnapshot s;
+  s.time_ns = static_cast<std::int64_t>(rec.t * 1e9);
+  s.overruns = rec.overruns;
+  s.state = static_cast<std::uint8_t>(rec.state);
+  s.fault = rec.fault;
+  s.fault_leg = rec.fault_leg;
+  s.flags = static_cast<std::uint8_t>((reference_.inhibited() ? kTelemetryInhibited : 0) |
+                                      (reference_.streaming() ? kTelemetryStreaming : 0));
+  s.pose = rec.pose;
+  s.pose_ref = rec.pose_ref;
+  s.q = rec.q;
+  s.tau = rec.tau;
+  s.dq = rec.dq;
+  s.eps = rec.eps;
+  s.max_abs_dq_engaged = rt.max_abs_dq_engaged();
+  snapshot_.store(s);
+}
+
+void HostInterface::start() {
+  if (fd_ < 0 || rx_thread_.joinable()) return;
+  stop_.store(false);
+  rx_thread_ = std::thread([this] { receive_loop(); });
+  if (hcfg_.telemetry_port != 0 || hcfg_.telemetry_reply) tx_thread_ = std::thread([this] { telemetry_loop(); });
+}
+
+void HostInterface::stop() {
+  stop_.store(true);
+  if (rx_thread_.joinable()) rx_thread_.join();
+  if (tx_thread_.joinable()) tx_thread_.join();
+}
+
+void HostInterface::receive_loop() {
+  std::uint8_t buf[2048];
+  while (!stop_.load(std::memory_order_relaxed)) {
+    pollfd p{fd_, POLLIN, 0};
+    const int r = ::poll(&p, 1, 50);
+    if (r <= 0) continue;
+    for (;;) {
+      sockaddr_in from{};
+      socklen_t fl = sizeof from;
+      // MSG_TRUNC: the datagram's real length, even when it exceeds buf.
+      const ssize_t n = ::recvfrom(fd_, buf, sizeof buf, MSG_DONTWAIT | MSG_TRUNC, reinterpret_cast<sockaddr*>(&from), &fl);
+      if (n < 0) break;
+      const std::int64_t arrival = now_();
+      // A datagram longer than buf is longer than any packet: clamped, it
+      // is still rejected on its length.
+      const std::size_t len = std::min(static_cast<std::size_t>(n), sizeof buf);
+      Setpoint s;
+      const Reject why = filter_->process(std::span<const std::uint8_t>(buf, len), ntohl(from.sin_addr.s_addr), arrival, s);
+      if (why != Reject::kNone) continue;
+      if (!reference_.ring().push(s)) {
+        filter_->count_dropped();
+        continue;
+      }
+      if (hcfg_.telemetry_reply)
+        reply_to_.store((std::uint64_t{ntohl(from.sin_addr.s_addr)} << 16) | ntohs(from.sin_port), std::memory_order_relaxed);
+    }
+  }
+}
+
+Telemetry HostInterface::telemetry() const noexcept {
+  Telemetry t;
+  LoopSnapshot s;
+  if (snapshot_.load(s)) {
+    t.state = s.state;
+    t.fault = s.fault;
+    t.fault_leg = s.fault_leg;
+    t.flags = s.flags;
+    t.time_ns = s.time_ns;
+    t.overruns = s.overruns;
+    t.pose = s.pose;
+    t.pose_ref = s.pose_ref;
+    t.q = s.q;
+    t.tau = s.tau;
+    t.dq = s.dq;
+    t.eps = s.eps;
+    t.max_abs_dq_engaged = s.max_abs_dq_engaged;
+  }
+  if (hcfg_.require_auth) t.flags |= kTelemetryAuthRequired;
+  const FilterCounters& c = filter_->counters();
+  t.accepted_setpoints = c.accepted_setpoints.load(std::memory_order_relaxed);
+  t.accepted_commands = c.accepted_commands.load(std::memory_order_relaxed);
+  t.ignored_inhibited = reference_.ignored_inhibited();
+  for (std::size_t i = 0; i < kRejectSlots; ++i) t.rejected[i] = c.rejected[i].load(std::memory_order_relaxed);
+  return t;
+}
+
+void HostInterface::telemetry_loop() {
+  const auto period = static_cast<std::int64_t>(1e9 / hcfg_.telemetry_rate_hz);
+  std::int64_t next = runtime::monotonic_ns();
+  std::uint8_t buf[kTelemetryBytes];
+  while (!stop_.load(std::memory_order_relaxed)) {
+    next += period;
+    // Absolute deadlines, in slices so that stop() is never kept waiting long.
+    for (;;) {
+      const std::int64_t now = runtime::monotonic_ns();
+      if (now >= next || stop_.load(std::memory_order_relaxed)) break;
+      runtime::sleep_until_monotonic_ns(std::min(next, now + 50'000'000));
+    }
+    if (stop_.load(std::memory_order_relaxed)) break;
+    const std::int64_t now = runtime::monotonic_ns();
+    if (now > next + period) next = now;  // fell behind: do not burst
+    Telemetry t = telemetry();
+    t.sequence = telemetry_seq_.fetch_add(1, std::memory_order_relaxed) + 1;
+    const std::size_t n = encode_telemetry(t, tx_mac_.get(), buf);
+    if (n == 0) continue;
+    auto send = [&](std::uint32_t ip, std::uint16_t port) {
+      const sockaddr_in a = make_addr(ip, port);
+      if (::sendto(fd_, buf, n, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&a), sizeof a) == static_cast<ssize_t>(n))
+        telemetry_sent_.fetch_add(1, std::memory_order_relaxed);
+    };
+    if (hcfg_.telemetry_port != 0) send(hcfg_.telemetry_ip, hcfg_.telemetry_port);
+    const std::uint64_t reply = reply_to_.load(std::memory_order_relaxed);
+    if (reply != 0) {
+      const auto ip = static_cast<std::uint32_t>(reply >> 16);
+      const auto port = static_cast<std::uint16_t>(reply & 0xffff);
+      if (!(ip == hcfg_.telemetry_ip && port == hcfg_.telemetry_port)) send(ip, port);
+    }
+  }
+}
+
+std::string HostInterface::summary() const {
+  if (!filter_) return {};
+  const FilterCounters& c = filter_->counters();
+  std::string s = "udp " + hcfg_.bind_address + ":" + std::to_string(bound_port_) + ", auth " +
+                  (rx_mac_ ? "hmac-sha256" : "off") + "; received " + std::to_string(c.received.load()) +
+                  ", accepted " + std::to_string(c.accepted_setpoints.load()) + " setpoints and " +
+                  std::to_string(c.accepted_commands.load()) + " commands (" + std::to_string(commands_posted_.load()) +
+                  " posted), " + std::to_string(reference_.ignored_inhibited()) + " ignored while inhibited; rejected " +
+                  std::to_string(c.rejected[0].load());
+  std::string by;
+  for (std::size_t i = 1; i < kRejectSlots; ++i) {
+    const std::uint64_t n = c.rejected[i].load();
+    if (n > 0) by += (by.empty() ? "" : ", ") + std::string(to_string(static_cast<Reject>(i))) + " " + std::to_string(n);
+  }
+  if (!by.empty()) s += " (" + by + ")";
+  s += "; telemetry sent " + std::to_string(telemetry_sent_.load());
+  return s;
+}
+
+}  // namespace stewart::host
