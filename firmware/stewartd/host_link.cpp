@@ -1,8 +1,51 @@
-// The host link of stewartd (see host_link.hpp).
+// The host link of stewartd (see host_link.hpp): a thin adapter from
+// stewart::host::HostInterface (firmware/host) to stewartd's HostLink.
 #include "host_link.hpp"
+
+#include <cstdio>
+
+#include "stewart/host/host_interface.hpp"
+#include "stewart/runtime/monotonic.hpp"
 
 namespace stewartd {
 
-HostLinkResult make_host_link(const stewart::runtime::RuntimeConfig& /*cfg*/) { return {}; }
+namespace {
+
+class UdpHostLink final : public HostLink {
+ public:
+  explicit UdpHostLink(const stewart::runtime::RuntimeConfig& cfg) : host_(cfg, &stewart::runtime::monotonic_ns) {}
+  const std::string& error() const noexcept { return host_.error(); }
+  std::uint16_t port() const noexcept { return host_.bound_port(); }
+
+  stewart::runtime::ReferenceSource& source() noexcept override { return host_.source(); }
+  void on_cycle(stewart::runtime::Runtime& rt, const stewart::runtime::LogRecord& rec) noexcept override {
+    host_.on_cycle(rt, rec);
+  }
+  void start() override { host_.start(); }
+  void stop() override { host_.stop(); }
+  std::string summary() const override { return host_.summary(); }
+
+ private:
+  stewart::host::HostInterface host_;
+};
+
+}  // namespace
+
+HostLinkResult make_host_link(const stewart::runtime::RuntimeConfig& cfg) {
+  HostLinkResult r;
+  if (!cfg.host.enable) return r;
+  auto link = std::make_unique<UdpHostLink>(cfg);
+  if (!link->error().empty()) {
+    r.error = link->error();
+    r.exit_code = 1;
+    return r;
+  }
+  std::fprintf(stderr, "stewartd: host: listening on udp %s:%u, auth %s, telemetry %s\n", cfg.host.bind_address.c_str(),
+               static_cast<unsigned>(link->port()), cfg.host.key.empty() ? "off" : "hmac-sha256",
+               cfg.host.telemetry_to.empty() ? (cfg.host.telemetry_reply ? "to the sender" : "off")
+                                             : cfg.host.telemetry_to.c_str());
+  r.link = std::move(link);
+  return r;
+}
 
 }  // namespace stewartd
