@@ -1,0 +1,24 @@
+# The host interface: wire format, replay window, receive-path filter,
+# interpolation (core, no crypto: builds for every target); HMAC-SHA256
+# against RFC 4231, the hostile flood through the authenticated receive path
+# and the loop side's allocations (need stewart_host, i.e. libcrypto for the
+# target); stewartctl against stewartd over loopback (integration).
+stewart_add_gtest(stewart_host_core_test
+  SOURCES packet_test.cpp replay_test.cpp interpolator_test.cpp
+  LIBS stewart::host_core)
+if(TARGET stewart_host)
+  stewart_add_gtest(stewart_host_test
+    SOURCES hmac_test.cpp receive_test.cpp
+    LIBS stewart::host)
+  target_compile_definitions(stewart_host_test PRIVATE STEWART_CONFIG_DIR="${PROJECT_SOURCE_DIR}/firmware/config")
+endif()
+if(TARGET stewartd AND TARGET stewartctl)
+  stewart_add_gtest(stewart_host_integration_test
+    SOURCES host_integration_test.cpp
+    LIBS stewart::model
+    LABELS integration)
+  target_compile_definitions(stewart_host_integration_test PRIVATE
+    STEWARTD="$<TARGET_FILE:stewartd>"
+    STEWARTCTL="$<TARGET_FILE:stewartctl>"
+    STEWART_CONFIG_DIR="${PROJECT_SOURCE_DIR}/firmware/config")
+endif()

@@ -1,0 +1,158 @@
+// The host protocol's wire format: round trip, the documented byte layout,
+// every structural rejection, and decode() on arbitrary bytes.
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "stewart/host/packet.hpp"
+
+namespace stewart::host {
+namespace {
+
+HostPacket sample_packet() {
+  HostPacket p;
+  p.flags = kFlagPose | kFlagVelocity;
+  p.command = Command::kPark;
+  p.sender = 0xdeadbeef;
+  p.sequence = 0x0102030405060708ull;
+  p.host_time_ns = 123456789;
+  p.pose = {0.01, -0.02, 2.4, 0.1, -0.2, 0.3};
+  p.velocity = {0.5, 0.0, -0.5, 0.01, 0.02, -0.03};
+  return p;
+}
+
+// A Mac good enough for layout tests: tag = bytes summed into 32 slots.
+class ToyMac final : public Mac {
+ public:
+  bool compute(std::span<const std::uint8_t> d, std::span<std::uint8_t, kTagBytes> out) noexcept override {
+    std::memset(out.data(), 0, out.size());
+    for (std::size_t i = 0; i < d.size(); ++i) out[i % kTagBytes] = static_cast<std::uint8_t>(out[i % kTagBytes] + d[i] + 1);
+    return true;
+  }
+};
+
+TEST(HostPacket, RoundTripKeepsEveryField) {
+  const HostPacket p = sample_packet();
+  std::uint8_t buf[kMaxHostPacket];
+  ToyMac mac;
+  ASSERT_EQ(encode_host_packet(p, &mac, buf), kMaxHostPacket);
+  HostPacket q;
+  ASSERT_EQ(decode_host_packet(buf, q), Reject::kNone);
+  EXPECT_EQ(q.flags, p.flags);
+  EXPECT_EQ(q.command, p.command);
+  EXPECT_EQ(q.sender, p.sender);
+  EXPECT_EQ(q.sequence, p.sequence);
+  EXPECT_EQ(q.host_time_ns, p.host_time_ns);
+  EXPECT_EQ(q.pose, p.pose);
+  EXPECT_EQ(q.velocity, p.velocity);
+  std::array<std::uint8_t, kTagBytes> want{};
+  mac.compute(std::span<const std::uint8_t>(buf, kMaxHostPacket - kTagBytes), want);
+  EXPECT_EQ(q.tag, want);
+}
+
+TEST(HostPacket, LayoutIsLittleEndianAsDocumented) {
+  std::uint8_t buf[kMaxHostPacket];
+  ASSERT_EQ(encode_host_packet(sample_packet(), nullptr, buf), 160u);
+  EXPECT_EQ(std::memcmp(buf, "STWH", 4), 0);
+  EXPECT_EQ(buf[4], 1);     // version
+  EXPECT_EQ(buf[5], 3);     // flags
+  EXPECT_EQ(buf[6], 2);     // command park, u16
+  EXPECT_EQ(buf[7], 0);
+  EXPECT_EQ(buf[8], 0xef);  // sender, u32
+  EXPECT_EQ(buf[11], 0xde);
+  EXPECT_EQ(buf[12] | buf[13] | buf[14] | buf[15], 0);  // reserved
+  EXPECT_EQ(buf[16], 0x08);  // sequence, u64
+  EXPECT_EQ(buf[23], 0x01);
+  double z = 0;
+  std::memcpy(&z, buf + 32 + 16, 8);  // pose Z at 32 + 2*8 (this host is little-endian too)
+  EXPECT_EQ(z, 2.4);
+  for (std::size_t i = 128; i < 160; ++i) EXPECT_EQ(buf[i], 0) << i;  // no key: zero tag
+  EXPECT_EQ(host_packet_length(0), 64u);
+  EXPECT_EQ(host_packet_length(kFlagPose), 112u);
+}
+
+TEST(HostPacket, EveryStructuralRejection) {
+  std::uint8_t good[kMaxHostPacket];
+  const std::size_t n = encode_host_packet(sample_packet(), nullptr, good);
+  HostPacket q;
+  auto with = [&](auto edit, std::size_t len) {
+    std::vector<std::uint8_t> b(good, good + n);
+    edit(b);
+    b.resize(len);
+    return decode_host_packet(b, q);
+  };
+  auto none = [](std::vector<std::uint8_t>&) {};
+  EXPECT_EQ(with(none, n), Reject::kNone);
+  EXPECT_EQ(with(none, 0), Reject::kTooShort);
+  EXPECT_EQ(with(none, kMinHostPacket - 1), Reject::kTooShort);
+  EXPECT_EQ(with(none, n - 1), Reject::kBadLength);
+  EXPECT_EQ(with(none, kMaxHostPacket + 1), Reject::kBadLength);
+  EXPECT_EQ(with([](auto& b) { b[0] = static_cast<std::uint8_t>(b[0] ^ 1u); }, n), Reject::kBadMagic);
+  EXPECT_EQ(with([](auto& b) { b[4] = 2; }, n), Reject::kBadVersion);
+  EXPECT_EQ(with([](auto& b) { b[4] = 0; }, n), Reject::kBadVersion);
+  EXPECT_EQ(with([](auto& b) { b[5] = 0x80 | 3; }, n), Reject::kBadFlags);
+  EXPECT_EQ(with([](auto& b) { b[5] = kFlagVelocity; }, n), Reject::kBadFlags);
+  EXPECT_EQ(with([](auto& b) { b[5] = kFlagPose; }, n), Reject::kBadLength);  // flags say 112 bytes
+  EXPECT_EQ(with([](auto& b) { b[6] = 7; }, n), Reject::kBadCommand);
+  EXPECT_EQ(with([](auto& b) { b[7] = 1; }, n), Reject::kBadCommand);
+  EXPECT_EQ(with([](auto& b) { b[13] = 1; }, n), Reject::kBadFlags);  // reserved
+}
+
+TEST(HostPacket, DecodeIsDefinedForArbitraryBytes) {
+  std::mt19937_64 rng(7);
+  std::vector<std::uint8_t> b;
+  HostPacket q;
+  int accepted = 0;
+  for (int k = 0; k < 200000; ++k) {
+    b.resize(rng() % 400);
+    for (auto& x : b) x = static_cast<std::uint8_t>(rng());
+    if (k % 3 == 0 && b.size() >= 8) std::memcpy(b.data(), "STWH\x01", 5);  // get past the magic
+    accepted += decode_host_packet(b, q) == Reject::kNone ? 1 : 0;
+  }
+  EXPECT_LT(accepted, 200000);
+}
+
+TEST(Telemetry, RoundTripAndLayout) {
+  Telemetry t;
+  t.state = 3;
+  t.fault = 12;
+  t.fault_leg = 4;
+  t.flags = kTelemetryInhibited;
+  t.sequence = 99;
+  t.time_ns = 5'000'000'000;
+  t.overruns = 7;
+  t.pose = {1, 2, 3, 4, 5, 6};
+  t.eps = {-1, -2, -3, -4, -5, -6};
+  t.max_abs_dq_engaged = 0.001;
+  t.accepted_setpoints = 600;
+  t.rejected[0] = 10;
+  t.rejected[static_cast<std::size_t>(Reject::kBadTag)] = 10;
+  std::uint8_t buf[kTelemetryBytes];
+  ToyMac mac;
+  ASSERT_EQ(encode_telemetry(t, &mac, buf), 512u);
+  EXPECT_EQ(std::memcmp(buf, "STWT", 4), 0);
+  EXPECT_EQ(buf[29], kRejectSlots);
+  Telemetry u;
+  std::array<std::uint8_t, kTagBytes> tag{};
+  ASSERT_TRUE(decode_telemetry(buf, u, tag));
+  EXPECT_EQ(u.state, 3);
+  EXPECT_EQ(u.fault_leg, 4);
+  EXPECT_EQ(u.time_ns, t.time_ns);
+  EXPECT_EQ(u.pose, t.pose);
+  EXPECT_EQ(u.eps, t.eps);
+  EXPECT_EQ(u.rejected, t.rejected);
+  EXPECT_FALSE(decode_telemetry(std::span<const std::uint8_t>(buf, 511), u, tag));
+}
+
+TEST(Tags, CompareEveryByte) {
+  std::array<std::uint8_t, kTagBytes> a{}, b{};
+  EXPECT_TRUE(tags_equal(a, b));
+  b[31] = 1;
+  EXPECT_FALSE(tags_equal(a, b));
+}
+
+}  // namespace
+}  // namespace stewart::host
