@@ -1,9 +1,11 @@
 # Tests of the log area: ring semantics, a two-thread stress writing a real
 # file, the CSV layout, the status line (on a pseudo-terminal), and a binary
 # that counts heap allocations around try_push.
+# `threads`: the writer and status-line threads; the tsan preset runs these.
 stewart_add_gtest(runtime_log_test
   SOURCES test_log_ring.cpp test_log_writer.cpp test_status_line.cpp
-  LIBS stewart::runtime)
+  LIBS stewart::runtime
+  LABELS unit threads)
 # Own binary: it replaces the global operator new/delete.
 stewart_add_gtest(runtime_log_alloc_test
   SOURCES test_log_alloc.cpp
