@@ -36,7 +36,7 @@ struct CanConfig {
   double sdo_timeout = 0.05;                // [s] per SDO request at boot
   double boot_timeout = 2.0;                // [s] for a boot-up message after NMT reset communication
   bool lockstep = false;                    // the loop's clock is the SYNC count (simulated drives)
-  double lockstep_timeout = 1.0;            // [s] wall-clock wait per lockstep cycle for the TPDOs
+  double lockstep_timeout = 0.1;            // [s] wall-clock wait per lockstep cycle for the TPDOs
   bool velocity_pdo = false;                // TPDO2 = velocity actual; false: velocity from position
   CanDriveConfig drive;
 };
