@@ -8,7 +8,7 @@
 //
 //   stewart-drive-sim [--config FILE] [--bus SPEC]... [--leg-bus B,B,B,B,B,B]
 //                     [--leg-node N,N,N,N,N,N] [--heartbeat-ms MS]
-//                     [--start-pose park|neutral] [--log FILE]
+//                     [--start-pose park|neutral] [--sync-idle S] [--log FILE]
 //                     [--exit-after-idle S] [--fault KIND@SECONDS[:LEG][:ARG]]...
 //
 // --config: stewartd's configuration file; its [platform], [sim] (the
@@ -21,7 +21,7 @@
 //   (0x1017, power-on value --heartbeat-ms), SDO server, PDOs in
 //   operational only, EMCY on faults, the CiA 402 power state machine.
 // Lockstep: one plant step of one SYNC period per SYNC (on every bus in
-//   use); before the first SYNC and whenever SYNCs stop for 0.1 s the
+//   use); before the first SYNC and whenever SYNCs stop for --sync-idle seconds (default 1) the
 //   drives' timers run on the wall clock, otherwise on simulated time.
 // --fault KIND@SECONDS[:LEG][:ARG], SECONDS on simulated time (plant time
 //   since the first SYNC; 0 = at start, before boot-up), LEG 1..6 (default 1):
@@ -163,6 +163,7 @@ int main(int argc, char** argv) {
   std::string start_pose = "park";
   std::string log_path;
   double exit_after_idle = 0.0;
+  double sync_idle = 1.0;
   std::vector<std::string> fault_texts;
   app.add_option("--config", config_path, "stewartd's configuration file: [platform], [sim], [loop] rate_hz, [can]")->capture_default_str();
   app.add_option("--bus", bus_specs, "Bus spec, repeatable or comma-separated (bus 0, 1, ...): socketcan:IFNAME, IFNAME or udp:PATH; overrides [can] buses");
@@ -176,6 +177,11 @@ int main(int argc, char** argv) {
   app.add_option("--heartbeat-ms", heartbeat_ms, "Heartbeat producer time (0x1017) at power-on [ms]; the master rewrites it (default [can] heartbeat_ms, else 20)")
       ->check(CLI::Range(0, 65535));
   app.add_option("--start-pose", start_pose, "Where the plant starts, at rest on its brakes")->capture_default_str()->check(CLI::IsMember({"park", "neutral"}));
+  app.add_option("--sync-idle", sync_idle,
+                 "Wall-clock seconds without SYNC after which the drives' timers (heartbeat, master-heartbeat consumer, SYNC "
+                 "watchdog) run on the wall clock again; shorten for a real-time master")
+      ->capture_default_str()
+      ->check(CLI::Range(0.001, 60.0));
   app.add_option("--log", log_path, "CSV of the plant's truth per SYNC cycle: t,l1..l6,X,Y,Z,alpha,beta,gamma");
   app.add_option("--exit-after-idle", exit_after_idle, "Exit 0 when no SYNC/NMT frame came for this many seconds (0 = never)")
       ->check(CLI::NonNegativeNumber);
@@ -282,6 +288,7 @@ int main(int argc, char** argv) {
   }
   s.heartbeat_ms = plan.heartbeat_ms;
   s.sync_period = 1.0 / cfg.loop.rate_hz;
+  s.idle_wall = sync_idle;
   drive_sim::DriveSimulator sim(plant, s, buses, faults);
 
   std::unique_ptr<CsvLog> log;

@@ -244,8 +244,13 @@ TEST_F(SimulatorTest, HeartbeatsRunOnWallTimeBeforeTheFirstSyncAndAfterSyncsStop
   bus.inject(co::sync_frame());
   sim->poll(wall);
   bus.take();
-  // The master stops: the clock stands for idle_wall (0.1 s), then follows the wall clock again.
-  for (int k = 0; k < 200; ++k) {
+  // The master stops: the clock stands for idle_wall (1 s), then follows the wall clock again.
+  for (int k = 0; k < 1000; ++k) {
+    wall += kMs;
+    sim->poll(wall);
+  }
+  EXPECT_TRUE(test::with_id(bus.take(), 0x701).empty());
+  for (int k = 0; k < 100; ++k) {
     wall += kMs;
     sim->poll(wall);
   }

@@ -212,7 +212,6 @@ void DriveSimulator::advance_clock(std::int64_t wall_ns) noexcept {
 }
 
 int DriveSimulator::poll(std::int64_t wall_ns) noexcept {
-  advance_clock(wall_ns);
   for (Bus& b : bus_) b.flush();
   int taken = 0;
   // Each bus is drained up to its next SYNC; a cycle runs when every bus in
@@ -232,6 +231,9 @@ int DriveSimulator::poll(std::int64_t wall_ns) noexcept {
     maybe_run_cycle(wall_ns);
     if (counters_.cycles != before) progress = true;
   }
+  // After the frames: a SYNC that waited in a queue while this process was
+  // not running must not count as a pause of the master.
+  advance_clock(wall_ns);
   for (auto& d : drives_) d->tick(clock_);
   for (Bus& b : bus_) b.flush();
   return taken;
