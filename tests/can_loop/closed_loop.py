@@ -13,8 +13,11 @@ traces, and results.txt.
       [--bus udp:PATH ... | --bus socketcan:vcan0 --bus socketcan:vcan1]  (default: two user-space buses in --out)
       [--rate 1000] [--speed max|1] [--trajectory paper] [--duration S]
       [--candump] [--compare-sim] [--ratio 1.5] [--drive-fault SPEC ...]
-      [--during S -- CMD ...]   (a command run S seconds after stewartd starts,
-                                 e.g. cansend/cangen/python3-can injecting faults)
+      [--during S [--during-state ENGAGED] -- CMD ...]
+                                (a command run S seconds after the state first
+                                 appears in stewartd's log, e.g. cansend/cangen
+                                 injecting faults)
+      [--relaxed-timing] [--feedback-timeout S] [--max-dq MM]
       [--expect-exit N] [--expect-fault NAME]
 
 Exit 0 when every expectation held; 1 otherwise (the reason printed).
@@ -51,7 +54,9 @@ type = "can"
 [loop]
 rate_hz = {a.rate}
 [watchdog]
-feedback_timeout = {max(0.005, 3.0 / a.rate)}
+feedback_timeout = {a.feedback_timeout if a.feedback_timeout > 0 else max(0.005, 3.0 / a.rate)}
+{"overrun_consecutive = 1000" if a.relaxed_timing else ""}
+{"overrun_max_periods = 100.0" if a.relaxed_timing else ""}
 [can]
 buses = "{', '.join(buses)}"
 leg_bus = {toml_list(leg_bus)}
@@ -72,6 +77,46 @@ latency_cycles = 1
 """
 
 
+def log_complete(path):
+    """'' when the CSV log has contiguous sequence numbers from 0 and a footer with 0 dropped."""
+    try:
+        lines = open(path, encoding="utf-8").read().splitlines()
+    except OSError as e:
+        return f"{path}: {e.strerror}"
+    if len(lines) < 3:
+        return f"{path}: {len(lines)} lines"
+    rows = [l for l in lines[1:] if not l.startswith("#")]
+    for i, row in enumerate(rows):
+        if row.split(",", 1)[0] != str(i):
+            return f"{path}: row {i} has seq {row.split(',', 1)[0]}"
+    footer = lines[-1]
+    if footer != f"# records={len(rows)} dropped=0":
+        return f"{path}: footer {footer!r} for {len(rows)} rows"
+    return ""
+
+
+def state_seen(log, state):
+    try:
+        with open(log, encoding="utf-8", errors="replace") as f:
+            return any(f",{state}," in line for line in f)
+    except OSError:
+        return False
+
+
+def wait_candump(ifaces, timeout=30.0):
+    """True once candump's raw sockets are registered on every interface (no frame lost)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            text = open("/proc/net/can/rcvlist_all", encoding="ascii").read()
+        except OSError:
+            return False
+        if all(f" {i} " in text or f"{i} " in text for i in ifaces):
+            return True
+        time.sleep(0.1)
+    return False
+
+
 def run_stewartd(a, cfg, log, out_name, during=None):
     args = [a.stewartd, "--config", cfg, "--speed", a.speed, "--trajectory", a.trajectory, "--log", log, "--no-status"]
     if a.duration > 0:
@@ -83,7 +128,10 @@ def run_stewartd(a, cfg, log, out_name, during=None):
         injected = None
         if during:
             delay, cmd = during
-            deadline = t0 + delay
+            # Wait for the state in the log (the writer thread appends as it goes), then the delay.
+            while p.poll() is None and not state_seen(log, a.during_state):
+                time.sleep(0.05)
+            deadline = time.monotonic() + delay
             while p.poll() is None and time.monotonic() < deadline:
                 time.sleep(0.01)
             if p.poll() is None:
@@ -115,9 +163,13 @@ def main(argv):
     ap.add_argument("--ratio", type=float, default=1.5)
     ap.add_argument("--drive-fault", action="append", default=[])
     ap.add_argument("--during", type=float, default=-1.0)
-    ap.add_argument("--expect-exit", type=int, default=0)
+    ap.add_argument("--expect-exit", default="0", help="exit code, or 'any' (0 or 1: no crash)")
     ap.add_argument("--expect-fault", default="")
     ap.add_argument("--timeout", type=float, default=300.0)
+    ap.add_argument("--during-state", default="ENGAGED")
+    ap.add_argument("--feedback-timeout", type=float, default=0.0)
+    ap.add_argument("--relaxed-timing", action="store_true", help="loop-overrun watchdog relaxed (an emulated guest's timing)")
+    ap.add_argument("--max-dq", type=float, default=0.0, help="fail when max|dq| while tracking exceeds this [mm]")
     ap.add_argument("cmd", nargs="*")
     a = ap.parse_args(argv)
     os.makedirs(a.out, exist_ok=True)
@@ -135,7 +187,8 @@ def main(argv):
                 continue
             f = open(os.path.join(a.out, f"trace-{iface}.log"), "w", encoding="ascii")
             dumps.append((subprocess.Popen(["candump", "-L", iface], stdout=f, stderr=subprocess.DEVNULL), f, iface))
-        time.sleep(0.3)
+        if dumps and not wait_candump([d[2] for d in dumps]):
+            print("warning: candump not seen in /proc/net/can/rcvlist_all; the trace may miss the first frames", flush=True)
 
     sim_args = [a.drive_sim, "--config", cfg, "--exit-after-idle", "3"]
     for spec in a.drive_fault:
@@ -166,8 +219,16 @@ def main(argv):
     print(text.strip()[-2000:])
     if injected is not None:
         lines.append(f"injected: exit {injected.returncode} {injected.stdout.strip()[:200]} {injected.stderr.strip()[:200]}")
-    if rc != a.expect_exit:
+    if a.expect_exit == "any":
+        if rc not in (0, 1):
+            failures.append(f"stewartd (CAN) exited {rc}, expected 0 or 1")
+    elif rc != int(a.expect_exit):
         failures.append(f"stewartd (CAN) exited {rc}, expected {a.expect_exit}")
+    why = log_complete(os.path.join(a.out, "stewartd-can.csv"))
+    if why:
+        failures.append(f"the CAN run's log is not complete: {why}")
+    if a.max_dq > 0 and (dq is None or dq > a.max_dq):
+        failures.append(f"max|dq| while tracking {dq} mm (allowed {a.max_dq} mm)")
     if a.expect_fault and f"FAULT {a.expect_fault}" not in text:
         failures.append(f"stewartd did not report FAULT {a.expect_fault}")
     if a.compare_sim:

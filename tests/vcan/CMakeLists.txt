@@ -20,3 +20,18 @@ set_tests_properties(vcan.smoke PROPERTIES
   PROCESSORS 2
   RESOURCE_LOCK vcan-vm
   ENVIRONMENT "VCAN_VM_TOOL=${STEWART_VCAN_VM}")
+
+# The CAN backend on SocketCAN: stewartd + stewart-drive-sim on vcan0/vcan1,
+# candump traces checked, faults injected with can-utils (can_loop_vcan.sh).
+if(TARGET stewartd AND TARGET stewart-drive-sim)
+  add_test(NAME vcan.can_loop
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/can_loop_vcan.sh
+      --build ${CMAKE_BINARY_DIR} --out ${CMAKE_CURRENT_BINARY_DIR}/can_loop --timeout 840)
+  set_tests_properties(vcan.can_loop PROPERTIES
+    LABELS "integration;vcan;can"
+    SKIP_RETURN_CODE 77
+    TIMEOUT 900
+    PROCESSORS 2
+    RESOURCE_LOCK vcan-vm
+    ENVIRONMENT "VCAN_VM_TOOL=${STEWART_VCAN_VM}")
+endif()

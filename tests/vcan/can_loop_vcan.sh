@@ -1,0 +1,91 @@
+#!/usr/bin/env bash
+# The CAN backend on a real kernel CAN stack: inside the tools/vcan-vm guest
+# (Debian's PREEMPT_RT kernel, vcan0 + vcan1), stewartd and stewart-drive-sim
+# run as two processes on SocketCAN, three drives per bus, with candump -L
+# recording both buses; the traces are checked (tools/can-trace-check: the
+# NMT/SDO boot sequence, the SYNC period, one RPDO per drive per cycle, no
+# foreign identifiers). Then faults are injected from outside the firmware
+# with can-utils, and the firmware's reaction is checked:
+#   emcy       a foreign EMCY (cansend, node 1's id) while ENGAGED -> drive-fault, safe stop, exit 1
+#   cangen     random frames on identifiers no drive uses (cangen) -> ignored: tracks, parks, exit 0
+#   garbage    fully random identifiers and data (cangen -I r) -> no crash: exit 0 or a latched fault (exit 1), log complete
+#   heartbeat  a drive's heartbeat stops (stewart-drive-sim knob) -> heartbeat-lost, exit 1
+#
+#   tests/vcan/can_loop_vcan.sh --build DIR [--out DIR] [--timeout SEC]   host (CTest: vcan.can_loop)
+#   tests/vcan/can_loop_vcan.sh --guest --build DIR                       inside the guest
+#
+# The real-time run uses 250 Hz and a relaxed overrun watchdog: TCG emulation
+# says nothing about timing (vcan-vm.md); this is a test of correctness.
+# Exit: 0 pass, 1 a check failed, 77 skipped (the "SKIP:" line says why).
+set -euo pipefail
+
+HERE="$(cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")" && pwd)"
+ROOT="$(cd "$HERE/../.." && pwd)"
+VM_TOOL="${VCAN_VM_TOOL:-$ROOT/tools/vcan-vm}"
+
+fail() { echo "vcan.can_loop: FAIL: $*" >&2; exit 1; }
+
+mode=host build="" out="" timeout=900
+while (($#)); do
+  case "$1" in
+    --guest) mode=guest ;;
+    --build) build="$2"; shift ;;
+    --out) out="$2"; shift ;;
+    --timeout) timeout="$2"; shift ;;
+    *) echo "usage: $0 [--guest] --build DIR [--out DIR] [--timeout SEC]" >&2; exit 2 ;;
+  esac
+  shift
+done
+[[ -n "$build" ]] || { echo "$0: --build DIR (the build tree with bin/stewartd) is required" >&2; exit 2; }
+build="$(cd "$build" && pwd)"
+BIN="$build/bin"
+
+loop() { # name, then closed_loop.py arguments
+  local name="$1"; shift
+  echo "=== $name"
+  python3 "$ROOT/tests/can_loop/closed_loop.py" --stewartd "$BIN/stewartd" --drive-sim "$BIN/stewart-drive-sim" \
+    --platform "$ROOT/firmware/config/platforms/reference.toml" --out "$OUTDIR/$name" \
+    --bus socketcan:vcan0 --bus socketcan:vcan1 "$@"
+}
+
+guest() {
+  [[ "${VCAN_VM:-}" == 1 && -n "${VCAN_VM_OUT:-}" ]] || fail "--guest runs inside tools/vcan-vm only"
+  OUTDIR="$VCAN_VM_OUT"
+  uname -a
+  local t0=$SECONDS failed=0
+
+  # 1. Real time on SocketCAN, both buses recorded, traces checked.
+  if loop realtime --speed 1 --rate 250 --duration 10 --relaxed-timing --feedback-timeout 0.1 --candump --max-dq 5; then
+    for bus in vcan0 vcan1; do
+      nodes=$([[ $bus == vcan0 ]] && echo 1,2,3 || echo 4,5,6)
+      echo "--- trace $bus (nodes $nodes)"
+      python3 "$ROOT/tools/can-trace-check" "$OUTDIR/realtime/trace-$bus.log" --bus "$bus" --nodes "$nodes" \
+        --period-ms 4 --period-tolerance 0.25 || failed=1
+    done
+  else
+    failed=1
+  fi
+
+  # 2. Faults from outside the firmware (lockstep: as fast as the guest allows).
+  loop emcy --duration 8 --during 0.5 --expect-exit 1 --expect-fault drive-fault -- \
+    cansend vcan0 081#1023010000000000 || failed=1
+  loop cangen --duration 8 --during 0.2 --expect-exit 0 -- \
+    cangen vcan0 -I 123 -L 8 -D r -g 0.2 -n 2000 || failed=1
+  loop garbage --duration 8 --during 0.2 --expect-exit any -- \
+    cangen vcan1 -I r -L r -D r -g 0.5 -n 1000 || failed=1
+  loop heartbeat --duration 8 --drive-fault heartbeat-stop@5:2 --expect-exit 1 --expect-fault heartbeat-lost || failed=1
+
+  echo "guest checks done in $((SECONDS - t0)) s"
+  exit "$failed"
+}
+
+if [[ "$mode" == guest ]]; then guest; fi
+
+[[ -x "$BIN/stewartd" && -x "$BIN/stewart-drive-sim" ]] || fail "no stewartd / stewart-drive-sim in $BIN"
+args=(--timeout "$timeout")
+[[ -n "$out" ]] && { rm -rf "$out"; mkdir -p "$out"; args+=(--out "$out"); }
+set +e
+"$VM_TOOL" "${args[@]}" -- "$HERE/can_loop_vcan.sh" --guest --build "$build"
+rc=$?
+set -e
+exit "$rc"
