@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "rig.hpp"
+#include "stewart/drives/sdo_client.hpp"
 
 namespace stewart::test {
 namespace {
@@ -183,6 +184,26 @@ TEST_F(Booted, FeedbackIsStampedWithItsSyncAndVelocityDerived) {
   EXPECT_EQ(rig.fb.leg[0].stamp_ns, sync_time + 1'000'000);
   EXPECT_NEAR(rig.fb.leg[0].velocity, 131 / 13107200.0 / 1e-3, 1e-9);
   EXPECT_GT(rig.fb.leg[0].sequence, 2u);
+}
+
+TEST_F(Booted, VelocityFromPositionsIsExactForConstantAcceleration) {
+  // counts(k) = 50 k^2: the velocity at sample k is 100 k counts per cycle.
+  for (int k = 0; k < 6; ++k) {
+    rig.drive(0).position_counts = 1000 + 50 * k * k;
+    rig.cycle();
+  }
+  // The last read saw the sample with k = 4 (one cycle behind the drive).
+  EXPECT_NEAR(rig.fb.leg[0].velocity, 100.0 * 4 / 13107200.0 / 1e-3, 1e-9);
+}
+
+TEST_F(Booted, LockstepWaitReturnsWhenEveryDriveAnswered) {
+  rig.cycle();
+  EXPECT_TRUE(rig.act->wait_for_answers(1'000'000));
+  rig.drive(3).silent = true;
+  rig.cycle();
+  const std::int64_t t0 = drives::wall_ns();
+  EXPECT_FALSE(rig.act->wait_for_answers(2'000'000));
+  EXPECT_GE(drives::wall_ns() - t0, 2'000'000);
 }
 
 TEST_F(Booted, MissingTpdosLeaveTheStampOld) {
