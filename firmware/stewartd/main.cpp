@@ -242,7 +242,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--duration", duration, "Stop (park, exit) after this many seconds of loop time; 0 = when the trajectory is done")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--speed", speed, "Sim backend pace: max (lockstep, as fast as possible) or 1 (wall-clock time)")
+  app.add_option("--speed", speed, "Pace: max (lockstep, as fast as possible: the sim backend, or the can backend on udp:/vcan buses) or 1 (wall-clock time)")
       ->capture_default_str()
       ->check(CLI::IsMember({"max", "1"}));
   app.add_option("--log", log_path, "CSV log file (overrides [log] path)");
