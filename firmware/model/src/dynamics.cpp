@@ -99,20 +99,22 @@ namespace {
 
 // Inverse of a symmetric 3x3 matrix from its adjugate: the cofactors are
 // independent of each other, so the only serial step is one division.
-void symmetric_inverse3(const double (&a)[3][3], double (&inv)[3][3]) noexcept {
-  const double c00 = a[1][1] * a[2][2] - a[2][1] * a[2][1];
-  const double c01 = a[2][0] * a[2][1] - a[1][0] * a[2][2];
-  const double c02 = a[1][0] * a[2][1] - a[2][0] * a[1][1];
-  const double c11 = a[0][0] * a[2][2] - a[2][0] * a[2][0];
-  const double c12 = a[1][0] * a[2][0] - a[0][0] * a[2][1];
-  const double c22 = a[0][0] * a[1][1] - a[1][0] * a[1][0];
-  const double k = 1.0 / (a[0][0] * c00 + a[1][0] * c01 + a[2][0] * c02);
-  inv[0][0] = k * c00;
-  inv[1][1] = k * c11;
-  inv[2][2] = k * c22;
-  inv[0][1] = inv[1][0] = k * c01;
-  inv[0][2] = inv[2][0] = k * c02;
-  inv[1][2] = inv[2][1] = k * c12;
+Mat3 symmetric_inverse3(const Mat3& a) noexcept {
+  const double c00 = a(1, 1) * a(2, 2) - a(1, 2) * a(1, 2);
+  const double c01 = a(0, 2) * a(1, 2) - a(0, 1) * a(2, 2);
+  const double c02 = a(0, 1) * a(1, 2) - a(0, 2) * a(1, 1);
+  const double c11 = a(0, 0) * a(2, 2) - a(0, 2) * a(0, 2);
+  const double c12 = a(0, 1) * a(0, 2) - a(0, 0) * a(1, 2);
+  const double c22 = a(0, 0) * a(1, 1) - a(0, 1) * a(0, 1);
+  const double k = 1.0 / (a(0, 0) * c00 + a(0, 1) * c01 + a(0, 2) * c02);
+  Mat3 inv;
+  inv(0, 0) = k * c00;
+  inv(1, 1) = k * c11;
+  inv(2, 2) = k * c22;
+  inv(0, 1) = inv(1, 0) = k * c01;
+  inv(0, 2) = inv(2, 0) = k * c02;
+  inv(1, 2) = inv(2, 1) = k * c12;
+  return inv;
 }
 
 }  // namespace
@@ -121,30 +123,24 @@ void symmetric_inverse3(const double (&a)[3][3], double (&inv)[3][3]) noexcept {
 // S = C - B^T A^-1 B of a symmetric positive definite matrix is symmetric
 // positive definite too, so no pivoting is needed, and the 3x3 inverses by
 // adjugate keep the critical path to two divisions (an L D L^T of the 6x6
-// has six in a chain). Plain scalars: the arithmetic is a few hundred flops.
+// has six in a chain).
 [[gnu::flatten]] Vec6 solve_spd(const Mat6& M, const Vec6& b) noexcept {
-  double A[3][3], Bt[3][3], C[3][3];  // Bt = B^T, the lower-left block
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) {
-      A[r][c] = r >= c ? M(r, c) : M(c, r);
-      C[r][c] = r >= c ? M(3 + r, 3 + c) : M(3 + c, 3 + r);
-      Bt[r][c] = M(3 + r, c);
-    }
-  double Ai[3][3], Si[3][3];
-  symmetric_inverse3(A, Ai);
-  double X[3][3];  // A^-1 B
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) X[r][c] = Ai[r][0] * Bt[c][0] + Ai[r][1] * Bt[c][1] + Ai[r][2] * Bt[c][2];
-  double S[3][3];
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c <= r; ++c) S[r][c] = S[c][r] = C[r][c] - (Bt[r][0] * X[0][c] + Bt[r][1] * X[1][c] + Bt[r][2] * X[2][c]);
-  symmetric_inverse3(S, Si);
-  double y[3], z[3];
-  for (int r = 0; r < 3; ++r) y[r] = Ai[r][0] * b[0] + Ai[r][1] * b[1] + Ai[r][2] * b[2];
-  for (int r = 0; r < 3; ++r) z[r] = b[3 + r] - (Bt[r][0] * y[0] + Bt[r][1] * y[1] + Bt[r][2] * y[2]);
+  Mat3 A = M.topLeftCorner<3, 3>(), C = M.bottomRightCorner<3, 3>();
+  A.triangularView<Eigen::StrictlyUpper>() = A.transpose();  // read the lower triangle only
+  C.triangularView<Eigen::StrictlyUpper>() = C.transpose();
+  const Mat3 Bt = M.bottomLeftCorner<3, 3>();  // B^T
+  const Mat3 Ai = symmetric_inverse3(A);
+  Mat3 X;  // A^-1 B
+  X.noalias() = Ai * Bt.transpose();
+  Mat3 S = C;
+  S.noalias() -= Bt * X;
+  const Vec3 y1 = Ai * b.head<3>();
+  Vec3 z = b.tail<3>();
+  z.noalias() -= Bt * y1;
   Vec6 x;
-  for (int r = 0; r < 3; ++r) x[3 + r] = Si[r][0] * z[0] + Si[r][1] * z[1] + Si[r][2] * z[2];
-  for (int r = 0; r < 3; ++r) x[r] = y[r] - (X[r][0] * x[3] + X[r][1] * x[4] + X[r][2] * x[5]);
+  x.tail<3>() = symmetric_inverse3(S) * z;
+  x.head<3>() = y1;
+  x.head<3>().noalias() -= X * x.tail<3>();
   return x;
 }
 
