@@ -1,11 +1,13 @@
 # Tests of the log area: ring semantics, a two-thread stress writing a real
 # file, the CSV layout, the status line (on a pseudo-terminal), and a binary
 # that counts heap allocations around try_push.
-# `threads`: the writer and status-line threads; the tsan preset runs these.
+# Label `threads` (the writer and status-line threads): the tsan preset runs
+# these. One label only: stewart_add_gtest hands a list of labels to
+# gtest_discover_tests flattened, so only the first would stick.
 stewart_add_gtest(runtime_log_test
   SOURCES test_log_ring.cpp test_log_writer.cpp test_status_line.cpp
   LIBS stewart::runtime
-  LABELS unit threads)
+  LABELS threads)
 # Own binary: it replaces the global operator new/delete.
 stewart_add_gtest(runtime_log_alloc_test
   SOURCES test_log_alloc.cpp

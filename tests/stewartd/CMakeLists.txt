@@ -2,7 +2,11 @@ if(TARGET stewartd)
   stewart_add_gtest(stewartd_integration_test
     SOURCES stewartd_test.cpp
     LIBS stewart::model
-    LABELS integration threads)  # threads: stewartd's log writer, status and reporter threads (tsan preset)
+    # One label that both filters match (ctest's -L/-LE take regular
+    # expressions): `integration` keeps it out of asan/aarch64, `threads`
+    # (stewartd's log writer, status and reporter threads) puts it in tsan.
+    # A list would not do: stewart_add_gtest passes only its first element on.
+    LABELS integration-threads)
   target_compile_definitions(stewartd_integration_test PRIVATE
     STEWARTD="$<TARGET_FILE:stewartd>"
     STEWART_CONFIG_DIR="${PROJECT_SOURCE_DIR}/firmware/config")
