@@ -10,9 +10,10 @@ stewart_warnings(stewart-soak)
 add_test(NAME stewart_soak_5min COMMAND stewart-soak --minutes 5 --seed 1)
 set_tests_properties(stewart_soak_5min PROPERTIES LABELS "soak;slow" TIMEOUT 600)
 
-# stewart-threads-tests: every binary behind a test labelled `threads` (the
-# tsan preset builds only this, then runs ctest -L threads). A folder with
-# such tests adds its targets with
+# stewart-threads-tests: every binary behind a test whose label contains
+# `threads` (the tsan preset builds only this, then runs the tests whose label
+# matches `threads`, e.g. `threads` or `integration-threads`; one label per
+# stewart_add_gtest). A folder with such tests adds its targets with
 #   set_property(GLOBAL APPEND PROPERTY STEWART_THREADS_TARGETS my_test [my_program])
 # (tests/reliability is added last, so the property is complete here).
 add_custom_target(stewart-threads-tests)
