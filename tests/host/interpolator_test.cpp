@@ -90,11 +90,12 @@ TEST(Interpolator, ExtrapolatesForALimitedTimeThenHoldsThenNothing) {
   for (int k = 0; k <= 5; ++k) in.push(sp(k * 10 * kMs, k * 10 * kMs, 0.01 * k, 1.0));
   trajectory::PoseSample s;
   // Newest at host 50 ms; playback reaches it at local 90 ms.
-  ASSERT_TRUE(in.sample(110 * kMs, s));  // 20 ms past the newest: extrapolated
-  EXPECT_NEAR(s.pose.position.x(), 0.05 + 0.02, 1e-12);
-  EXPECT_EQ(s.rate(0), 1.0);
-  ASSERT_TRUE(in.sample(149 * kMs, s));  // 59 ms past the newest setpoint's arrival: held at +50 ms
-  EXPECT_NEAR(s.pose.position.x(), 0.05 + 0.05, 1e-12);
+  ASSERT_TRUE(in.sample(110 * kMs, s));  // 20 ms past the newest: extrapolated, slowing down over 50 ms
+  EXPECT_NEAR(s.pose.position.x(), 0.05 + (0.02 - 0.02 * 0.02 / 0.1), 1e-12);
+  EXPECT_NEAR(s.rate(0), 1.0 - 0.02 / 0.05, 1e-12);
+  EXPECT_NEAR(s.acc(0), -1.0 / 0.05, 1e-9);
+  ASSERT_TRUE(in.sample(149 * kMs, s));  // 59 ms past: at rest, half the limit past the newest pose
+  EXPECT_NEAR(s.pose.position.x(), 0.05 + 0.025, 1e-12);
   EXPECT_EQ(s.rate(0), 0.0);
   EXPECT_GT(in.held(), 0u);
   EXPECT_FALSE(in.sample(151 * kMs, s));  // newest older than the 100 ms timeout
@@ -105,8 +106,8 @@ TEST(Interpolator, ExtrapolationWithoutVelocityUsesTheLastSlope) {
   Interpolator in(opts());
   for (int k = 0; k <= 5; ++k) in.push(sp(k * 10 * kMs, k * 10 * kMs, 0.02 * k));
   trajectory::PoseSample s;
-  ASSERT_TRUE(in.sample(100 * kMs, s));  // host 60 ms, newest 50 ms
-  EXPECT_NEAR(s.pose.position.x(), 0.12, 1e-9);
+  ASSERT_TRUE(in.sample(100 * kMs, s));  // host 60 ms, newest 50 ms, slope 2 m/s
+  EXPECT_NEAR(s.pose.position.x(), 0.10 + 2.0 * (0.01 - 0.01 * 0.01 / 0.1), 1e-9);
 }
 
 TEST(Interpolator, StartOfAStreamHoldsTheFirstSetpoint) {

@@ -87,12 +87,16 @@ bool Interpolator::sample(std::int64_t now_ns, trajectory::PoseSample& out) noex
   const double e = static_cast<double>(play - z.host_time_ns) * 1e-9;
   const double e_max = static_cast<double>(opt_.max_extrapolation_ns) * 1e-9;
   ++extrapolated_;
-  if (e <= e_max) {
-    out.pose = Pose::from_vec(vec(z.pose) + v * e);
-    out.rate = v;
+  // The velocity decays linearly to zero over e_max: the reference keeps
+  // its direction but comes to rest smoothly, e_max/2 past the newest pose
+  // at most (a late packet at a corner of the host's path overshoots half as far).
+  if (e_max > 0.0 && e < e_max) {
+    out.pose = Pose::from_vec(vec(z.pose) + v * (e - e * e / (2.0 * e_max)));
+    out.rate = v * (1.0 - e / e_max);
+    out.acc = -v / e_max;
   } else {
     ++held_;
-    out.pose = Pose::from_vec(vec(z.pose) + v * e_max);
+    out.pose = Pose::from_vec(vec(z.pose) + v * (0.5 * e_max));
     out.rate.setZero();
   }
   return true;

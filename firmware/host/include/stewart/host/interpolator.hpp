@@ -6,8 +6,8 @@
 // where offset (local arrival - host time) tracks the fastest delivery seen
 // (a late packet pulls it up only slowly; an earlier one resets it). Between
 // two setpoints: cubic Hermite when both carry a velocity, else linear. Past
-// the newest: extrapolated with its velocity for at most max_extrapolation,
-// then held there; once the newest setpoint is older than `timeout`
+// the newest: extrapolated with its velocity (or the last slope), decaying
+// linearly to rest over max_extrapolation, then held there; once the newest setpoint is older than `timeout`
 // ([watchdog] reference_timeout) there is no sample, and the runtime holds,
 // then parks after reference_park_after.
 // Allocation-free, noexcept; time enters as now_ns (no clock inside).
