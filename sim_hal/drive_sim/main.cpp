@@ -21,7 +21,7 @@
 //   (0x1017, power-on value --heartbeat-ms), SDO server, PDOs in
 //   operational only, EMCY on faults, the CiA 402 power state machine.
 // Lockstep: one plant step of one SYNC period per SYNC (on every bus in
-//   use); before the first SYNC and whenever SYNCs stop for --sync-idle seconds (default 1) the
+//   use); before the first SYNC and whenever SYNCs stop for --sync-idle seconds (default lockstep_timeout + 1 s) the
 //   drives' timers run on the wall clock, otherwise on simulated time.
 // --fault KIND@SECONDS[:LEG][:ARG], SECONDS on simulated time (plant time
 //   since the first SYNC; 0 = at start, before boot-up), LEG 1..6 (default 1):
@@ -80,6 +80,7 @@ struct Plan {
   std::array<int, kLegs> leg_bus{0, 0, 0, 0, 0, 0};
   std::array<int, kLegs> leg_node{1, 2, 3, 4, 5, 6};
   std::uint16_t heartbeat_ms = 20;
+  double lockstep_timeout = 1.0;  // the longest a lockstep master waits for TPDOs [s]
   drive_sim::DriveScaling scaling;
   std::array<double, kLegs> zero_offset{};
 };
@@ -98,6 +99,7 @@ void adopt_can(const C& c, Plan& p) {
   if constexpr (requires { c.leg_node[0]; })
     for (int i = 0; i < kLegs; ++i) p.leg_node[static_cast<std::size_t>(i)] = static_cast<int>(c.leg_node[static_cast<std::size_t>(i)]);
   if constexpr (requires { c.heartbeat_ms; }) p.heartbeat_ms = static_cast<std::uint16_t>(c.heartbeat_ms);
+  if constexpr (requires { c.lockstep_timeout; }) p.lockstep_timeout = static_cast<double>(c.lockstep_timeout);
   if constexpr (requires { c.drive; }) {
     const auto& d = c.drive;
     if constexpr (requires { d.lead; }) p.scaling.lead = static_cast<double>(d.lead);
@@ -163,7 +165,7 @@ int main(int argc, char** argv) {
   std::string start_pose = "park";
   std::string log_path;
   double exit_after_idle = 0.0;
-  double sync_idle = 1.0;
+  double sync_idle = 0.0;
   std::vector<std::string> fault_texts;
   app.add_option("--config", config_path, "stewartd's configuration file: [platform], [sim], [loop] rate_hz, [can]")->capture_default_str();
   app.add_option("--bus", bus_specs, "Bus spec, repeatable or comma-separated (bus 0, 1, ...): socketcan:IFNAME, IFNAME or udp:PATH; overrides [can] buses");
@@ -179,8 +181,8 @@ int main(int argc, char** argv) {
   app.add_option("--start-pose", start_pose, "Where the plant starts, at rest on its brakes")->capture_default_str()->check(CLI::IsMember({"park", "neutral"}));
   app.add_option("--sync-idle", sync_idle,
                  "Wall-clock seconds without SYNC after which the drives' timers (heartbeat, master-heartbeat consumer, SYNC "
-                 "watchdog) run on the wall clock again; shorten for a real-time master")
-      ->capture_default_str()
+                 "watchdog) run on the wall clock again (default [can] lockstep_timeout + 1 s: longer than a lockstep master's "
+                 "wait for TPDOs); shorten for a real-time master")
       ->check(CLI::Range(0.001, 60.0));
   app.add_option("--log", log_path, "CSV of the plant's truth per SYNC cycle: t,l1..l6,X,Y,Z,alpha,beta,gamma");
   app.add_option("--exit-after-idle", exit_after_idle, "Exit 0 when no SYNC/NMT frame came for this many seconds (0 = never)")
@@ -288,7 +290,7 @@ int main(int argc, char** argv) {
   }
   s.heartbeat_ms = plan.heartbeat_ms;
   s.sync_period = 1.0 / cfg.loop.rate_hz;
-  s.idle_wall = sync_idle;
+  s.idle_wall = sync_idle > 0.0 ? sync_idle : plan.lockstep_timeout + 1.0;
   drive_sim::DriveSimulator sim(plant, s, buses, faults);
 
   std::unique_ptr<CsvLog> log;
@@ -321,8 +323,8 @@ int main(int argc, char** argv) {
             " = nodes " + (nodes.empty() ? std::string("-") : nodes) + ");";
   }
   char tail[160];
-  std::snprintf(tail, sizeof tail, " SYNC period %.3f ms until 0x1006; plant at %s; %zu fault knob(s)", s.sync_period * 1e3, start_pose.c_str(),
-                faults.size());
+  std::snprintf(tail, sizeof tail, " SYNC period %.3f ms until 0x1006; wall clock after %.2f s without SYNC; plant at %s; %zu fault knob(s)",
+                s.sync_period * 1e3, s.idle_wall, start_pose.c_str(), faults.size());
   std::fprintf(stderr, "%s%s\n", line.c_str(), tail);
 
   std::vector<pollfd> fds(buses.size());

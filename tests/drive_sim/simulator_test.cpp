@@ -244,8 +244,8 @@ TEST_F(SimulatorTest, HeartbeatsRunOnWallTimeBeforeTheFirstSyncAndAfterSyncsStop
   bus.inject(co::sync_frame());
   sim->poll(wall);
   bus.take();
-  // The master stops: the clock stands for idle_wall (1 s), then follows the wall clock again.
-  for (int k = 0; k < 1000; ++k) {
+  // The master stops: the clock stands for idle_wall (2 s), then follows the wall clock again.
+  for (int k = 0; k < 2000; ++k) {
     wall += kMs;
     sim->poll(wall);
   }

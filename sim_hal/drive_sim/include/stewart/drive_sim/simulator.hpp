@@ -11,7 +11,7 @@
 // the wall clock until the first SYNC; from then on it advances by one SYNC
 // period per cycle (simulated time: a lockstep master runs faster than real
 // time), and again with the wall clock whenever no SYNC came for
-// `idle_wall` seconds (1 s) (the master is gone or paused), so heartbeats and the
+// `idle_wall` seconds (2 s) (the master is gone or paused), so heartbeats and the
 // drives' own timeouts go on.
 //
 // Transmission: each bus has a fixed transmit queue (like a controller's
@@ -41,10 +41,10 @@ struct SimulatorSettings {
   std::uint16_t heartbeat_ms = 20;  // 0x1017 at power-on
   double sync_period = 1e-3;        // [s] the loop period while 0x1006 is 0
   // [s] no SYNC for this long (wall clock): the drive clock follows the wall
-  // clock again. Long enough for a lockstep master's pauses (it waits up to
-  // lockstep_timeout = 1 s for TPDOs) and a loaded machine's stalls; a
-  // hardware-in-the-loop rig with a real-time master may shorten it.
-  double idle_wall = 1.0;
+  // clock again. Longer than a lockstep master's pauses (it waits up to
+  // [can] lockstep_timeout = 1 s for a missing TPDO) and a loaded machine's
+  // stalls; a hardware-in-the-loop rig with a real-time master may shorten it.
+  double idle_wall = 2.0;
   double sync_skew_wall = 0.02;     // [s] a SYNC waiting this long for the other buses' runs the cycle alone
 };
 
