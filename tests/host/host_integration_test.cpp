@@ -219,7 +219,7 @@ TEST(HostLink, StewartctlStreamsThePaperTrajectoryAt60HzAndStewartdTracksIt) {
   std::printf("[ host ] tracking error over the 60 Hz stream: max|dq| %.3f mm; overruns %.0f\n", dq_mm, overruns);
   ::testing::Test::RecordProperty("max_abs_dq_mm", std::to_string(dq_mm));
   EXPECT_GE(dq_mm, 0.0);
-  EXPECT_LT(dq_mm, 3.0);  // measured 0.5 .. 1.7 mm on the shared 2-core VM
+  EXPECT_LT(dq_mm, 3.0);  // measured 0.5-0.6 mm on the shared 2-core VM
   EXPECT_NE(err.find("rejected 0;"), std::string::npos) << err;
   const Log log = read_log(s.log);
   const std::vector<std::string> want{"PARKED", "ENGAGING", "ENGAGED", "PARKING", "PARKED"};
@@ -250,7 +250,7 @@ TEST(HostLink, TenThousandHostilePacketsDuringAStreamAreRejectedAndCounted) {
   const double overruns = number_after(err, "cycles), ");
   const double dq_mm = number_after(err, "max|dq| while tracking ");
   std::printf("[ host ] with the flood: max|dq| %.3f mm; overruns %.0f\n", dq_mm, overruns);
-  EXPECT_LT(dq_mm, 3.0);  // measured 0.5 .. 1.7 mm on the shared 2-core VM
+  EXPECT_LT(dq_mm, 3.0);  // measured 0.5-0.6 mm on the shared 2-core VM
   EXPECT_EQ(err.find("FAULT"), std::string::npos) << err;
   const Log log = read_log(s.log);
   const std::vector<std::string> want{"PARKED", "ENGAGING", "ENGAGED", "PARKING", "PARKED"};
