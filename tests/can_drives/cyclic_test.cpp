@@ -97,6 +97,33 @@ TEST_F(Booted, DriveFaultShowsItsEmcyCodeAndResetIsAnEdge) {
   EXPECT_TRUE(rig.act->enable().ok);
 }
 
+// An EMCY with an error code on a drive's EMCY id (from the drive, or any
+// other sender) is a fault on that leg even while the statusword still says
+// operation enabled; EMCY 0x0000 (error reset) or an operator reset clears it.
+TEST_F(Booted, ForeignEmcyIsAFaultUntilErrorResetOrOperatorReset) {
+  ASSERT_TRUE(rig.act->enable().ok);
+  for (int i = 0; i < 6; ++i) rig.cycle();
+  ASSERT_TRUE(all(hal::DriveState::kEnabled));
+  canopen::Emcy e;
+  e.code = 0x4310;  // temperature
+  rig.bus[0]->deliver(canopen::emcy(2, e));
+  rig.cycle();
+  EXPECT_EQ(rig.fb.leg[1].state, hal::DriveState::kFault);
+  EXPECT_EQ(rig.fb.leg[1].fault_code, 0x4310);
+  EXPECT_EQ(rig.fb.leg[0].state, hal::DriveState::kEnabled);
+  EXPECT_FALSE(rig.act->enable().ok);
+  rig.bus[0]->deliver(canopen::emcy(2, canopen::Emcy{}));  // error reset
+  rig.cycle();
+  EXPECT_EQ(rig.fb.leg[1].state, hal::DriveState::kEnabled);
+
+  rig.bus[0]->deliver(canopen::emcy(2, e));
+  rig.cycle();
+  ASSERT_EQ(rig.fb.leg[1].state, hal::DriveState::kFault);
+  ASSERT_TRUE(rig.act->reset_faults().ok);
+  rig.cycle();
+  EXPECT_NE(rig.fb.leg[1].state, hal::DriveState::kFault);
+}
+
 TEST_F(Booted, QuickStopAndDisable) {
   ASSERT_TRUE(rig.act->enable().ok);
   for (int i = 0; i < 6; ++i) rig.cycle();

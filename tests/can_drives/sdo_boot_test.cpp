@@ -98,7 +98,7 @@ TEST(Boot, NamesADriveThatNeverAnswersAndEnablesNothing) {
   Rig rig(2, Rig::default_options(), [](Rig& r) { r.drive(4).silent = true; });
   const hal::Result r = rig.act->boot();
   ASSERT_FALSE(r.ok);
-  EXPECT_NE(r.message.find("leg 4 (node 5 on bus fake1)"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("leg 5 (node 5 on bus fake1)"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("no boot-up message"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("not powered, wrong node id or bus"), std::string::npos) << r.message;
   for (const FakeTransport* t : rig.bus)
@@ -117,7 +117,7 @@ TEST(Boot, AnAbortNamesTheObjectAndItsText) {
   rig.sim[0]->abort_on[FakeDrives::key(0x1017, 0)] = canopen::abort::kReadOnly;
   const hal::Result r = rig.act->boot();
   ASSERT_FALSE(r.ok);
-  EXPECT_NE(r.message.find("leg 0 (node 1 on bus fake0)"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("leg 1 (node 1 on bus fake0)"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("SDO write 0x1017 sub 0"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find(canopen::sdo_abort_text(canopen::abort::kReadOnly)), std::string::npos) << r.message;
 }
@@ -136,7 +136,7 @@ TEST_P(BootRefuses, AWrongDrive) {
   Rig rig(1, Rig::default_options(), [&](Rig& r) { r.drive(3).od[FakeDrives::key(p.index, 0)] = p.value; });
   const hal::Result r = rig.act->boot();
   ASSERT_FALSE(r.ok) << p.name;
-  EXPECT_NE(r.message.find("leg 3 (node 4 on bus fake0)"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("leg 4 (node 4 on bus fake0)"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find(p.says), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("nothing was enabled"), std::string::npos) << r.message;
   for (const Frame& f : rig.bus[0]->log) EXPECT_NE(classify(f.id).kind, CobKind::kRpdo);

@@ -19,3 +19,16 @@ if(TARGET stewartd AND TARGET stewart-drive-sim)
       --out ${CMAKE_CURRENT_BINARY_DIR}/paper_udp --speed max --compare-sim --ratio 1.5)
   set_tests_properties(can_loop.paper_udp PROPERTIES LABELS "integration;can" TIMEOUT 300)
 endif()
+
+if(TARGET stewartd AND TARGET stewart-drive-sim AND TARGET stewart-can)
+  # A foreign EMCY on leg 1's id, sent from outside the firmware while it
+  # tracks: a drive fault on leg 1, the platform stops, exit 1, log complete.
+  add_test(NAME can_loop.foreign_emcy_udp
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop.py
+      --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim>
+      --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
+      --out ${CMAKE_CURRENT_BINARY_DIR}/foreign_emcy_udp --speed max --duration 8
+      --during 0 --expect-exit 1 --expect-fault "drive-fault on leg 1"
+      -- $<TARGET_FILE:stewart-can> send udp:${CMAKE_CURRENT_BINARY_DIR}/foreign_emcy_udp/bus0 081#1023010000000000)
+  set_tests_properties(can_loop.foreign_emcy_udp PROPERTIES LABELS "integration;can" TIMEOUT 300)
+endif()

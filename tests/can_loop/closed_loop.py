@@ -61,6 +61,8 @@ feedback_timeout = {a.feedback_timeout if a.feedback_timeout > 0 else max(0.005,
 buses = "{', '.join(buses)}"
 leg_bus = {toml_list(leg_bus)}
 leg_node = [1, 2, 3, 4, 5, 6]
+sdo_timeout = {a.sdo_timeout}
+boot_timeout = {a.boot_timeout}
 """
 
 
@@ -167,6 +169,8 @@ def main(argv):
     ap.add_argument("--expect-fault", default="")
     ap.add_argument("--timeout", type=float, default=300.0)
     ap.add_argument("--during-state", default="ENGAGED")
+    ap.add_argument("--sdo-timeout", type=float, default=0.05)
+    ap.add_argument("--boot-timeout", type=float, default=2.0)
     ap.add_argument("--feedback-timeout", type=float, default=0.0)
     ap.add_argument("--relaxed-timing", action="store_true", help="loop-overrun watchdog relaxed (an emulated guest's timing)")
     ap.add_argument("--max-dq", type=float, default=0.0, help="fail when max|dq| while tracking exceeds this [mm]")
@@ -196,8 +200,13 @@ def main(argv):
     print("+ " + " ".join(shlex.quote(x) for x in sim_args), flush=True)
     sim_out = open(os.path.join(a.out, "drive-sim.txt"), "w", encoding="utf-8")
     sim = subprocess.Popen(sim_args, stdout=sim_out, stderr=subprocess.STDOUT)
-    time.sleep(0.5)
     failures = []
+    # Ready once it says so (an emulated guest takes seconds to start it).
+    deadline = time.monotonic() + 60
+    while sim.poll() is None and time.monotonic() < deadline:
+        if "ready:" in open(os.path.join(a.out, "drive-sim.txt"), encoding="utf-8", errors="replace").read():
+            break
+        time.sleep(0.05)
     if sim.poll() is not None:
         failures.append(f"stewart-drive-sim exited at start with {sim.returncode}")
 

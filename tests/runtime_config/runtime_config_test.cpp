@@ -236,14 +236,14 @@ TEST(RuntimeConfig, UnknownKeysAreReportedInEveryTableAndAtTheTop) {
   std::string text = shipped_text();
   const int top = insert_after(text, "platform_file =", "frobnicate = 1");
   const int in_loop = insert_after(text, "[loop]", "rate = 500");
-  const int table = append(text, "[can]\n");
-  append(text, "bitrate = 1000000\n");
+  append(text, "[can]\n");
+  const int table = append(text, "bitrat = 1000000\n");
   const auto r = parse(text);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(find_error(r.errors, kSource, in_loop, "loop.rate").find("accepted: rate_hz"), std::string::npos);
   EXPECT_NE(find_error(r.errors, kSource, top, "frobnicate").find("unknown key at the top level"),
             std::string::npos);
-  find_error(r.errors, kSource, table, "can");
+  find_error(r.errors, kSource, table, "can.bitrat");
   EXPECT_EQ(r.errors.size(), 3u) << all(r.errors);
 }
 

@@ -45,7 +45,7 @@ loop() { # name, then closed_loop.py arguments
   echo "=== $name"
   python3 "$ROOT/tests/can_loop/closed_loop.py" --stewartd "$BIN/stewartd" --drive-sim "$BIN/stewart-drive-sim" \
     --platform "$ROOT/firmware/config/platforms/reference.toml" --out "$OUTDIR/$name" \
-    --bus socketcan:vcan0 --bus socketcan:vcan1 "$@"
+    --bus socketcan:vcan0 --bus socketcan:vcan1 --sdo-timeout 1.0 --boot-timeout 20 "$@"
 }
 
 guest() {
@@ -67,7 +67,7 @@ guest() {
   fi
 
   # 2. Faults from outside the firmware (lockstep: as fast as the guest allows).
-  loop emcy --duration 8 --during 0.5 --expect-exit 1 --expect-fault drive-fault -- \
+  loop emcy --duration 8 --during 0 --expect-exit 1 --expect-fault "drive-fault on leg 1" -- \
     cansend vcan0 081#1023010000000000 || failed=1
   loop cangen --duration 8 --during 0.2 --expect-exit 0 -- \
     cangen vcan0 -I 123 -L 8 -D r -g 0.2 -n 2000 || failed=1

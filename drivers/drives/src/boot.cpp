@@ -79,7 +79,7 @@ hal::Result CanActuators::boot_drive(int leg) {
     const std::int64_t now = wall_ns();
     if (now >= deadline) {
       char buf[96];
-      std::snprintf(buf, sizeof buf, ": no boot-up message within %.1f s of NMT reset communication", opt_.boot_timeout);
+      std::snprintf(buf, sizeof buf, ": no boot-up message within %g s of NMT reset communication", opt_.boot_timeout);
       return hal::Result::failure(name + buf + " (not powered, wrong node id or bus, or not connected)");
     }
     t.wait(deadline - now);
@@ -196,7 +196,7 @@ hal::Result CanActuators::prime() {
     Drive& d = (*drive_)[u(i)];
     if (!all && (d.answered1 != sync_count_ || (opt_.velocity_pdo && d.answered2 != sync_count_))) {
       char buf[128];
-      std::snprintf(buf, sizeof buf, ": no TPDO%s within %.1f s of NMT start and the first SYNC", opt_.velocity_pdo ? "1/2" : "1",
+      std::snprintf(buf, sizeof buf, ": no TPDO%s within %g s of NMT start and the first SYNC", opt_.velocity_pdo ? "1/2" : "1",
                     opt_.boot_timeout);
       return hal::Result::failure(who(i) + buf + " (is it operational?); nothing was enabled");
     }

@@ -57,7 +57,7 @@ const std::string& CanActuators::bus_name(int bus) const noexcept { return buses
 
 std::string CanActuators::who(int leg) const {
   const Drive& d = (*drive_)[u(leg)];
-  return "leg " + std::to_string(leg) + " (node " + std::to_string(d.node) + " on bus " + bus_name(d.bus) + ")";
+  return "leg " + std::to_string(leg + 1) + " (node " + std::to_string(d.node) + " on bus " + bus_name(d.bus) + ")";
 }
 
 BusTraffic CanActuators::traffic(int bus) const {
@@ -99,7 +99,7 @@ std::string CanActuators::summary() const {
                   static_cast<unsigned long long>(c.tpdo_missing));
     s += buf;
     if (c.last_emcy_leg >= 0) {
-      std::snprintf(buf, sizeof buf, " (last: 0x%04X %s, leg %d)", c.last_emcy, canopen::emcy_text(c.last_emcy), c.last_emcy_leg);
+      std::snprintf(buf, sizeof buf, " (last: 0x%04X %s, leg %d)", c.last_emcy, canopen::emcy_text(c.last_emcy), c.last_emcy_leg + 1);
       s += buf;
     }
   }
@@ -115,7 +115,7 @@ hal::Result CanActuators::enable() {
     if (b.link != hal::LinkFault::kNone) return hal::Result::failure(who(i) + ": its bus is down (" + link_text(b.link) + ")");
     if (d.heartbeat_lost) return hal::Result::failure(who(i) + ": its heartbeat stopped");
     if (!d.have_sample) return hal::Result::failure(who(i) + ": no feedback from the drive");
-    if (d.power == PowerState::kFault || d.power == PowerState::kFaultReactionActive) {
+    if (d.power == PowerState::kFault || d.power == PowerState::kFaultReactionActive || d.emcy_error) {
       char buf[96];
       std::snprintf(buf, sizeof buf, ": in fault (EMCY 0x%04X, %s)", d.emcy_code, canopen::emcy_text(d.emcy_code));
       return hal::Result::failure(who(i) + buf);
@@ -147,6 +147,7 @@ hal::Result CanActuators::reset_faults() {
       d.last_hb_wall = wall;
     }
     if (d.power == PowerState::kFault) d.seq.request_fault_reset();
+    d.emcy_error = false;
     d.request = canopen::DriveRequest::kDisabled;
   }
   for (int i = 0; i < hal::kLegs; ++i)
@@ -246,6 +247,7 @@ void CanActuators::process(int bus, const can::Frame& f, std::int64_t now) noexc
       b.counters.last_emcy = e.code;
       b.counters.last_emcy_leg = leg;
       d->emcy_code = e.code;
+      d->emcy_error = e.code != 0;
       return;
     }
     case canopen::CobKind::kHeartbeat: {
@@ -321,7 +323,7 @@ void CanActuators::read(hal::Feedback& out) noexcept {
     o.position = d.position;
     o.velocity = d.velocity;
     o.force = sc.permille_to_force(d.torque_permille);
-    o.state = d.have_sample ? drive_state(d.power) : hal::DriveState::kOffline;
+    o.state = d.have_sample ? (d.emcy_error ? hal::DriveState::kFault : drive_state(d.power)) : hal::DriveState::kOffline;
     o.fault_code = d.emcy_code;
     // The boot's priming sample stands for the first cycle (nothing moved: every drive is disabled).
     o.stamp_ns = first_read_ && !cyclic_started_ ? now : d.stamp_ns;

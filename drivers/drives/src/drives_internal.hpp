@@ -30,6 +30,11 @@ struct CanActuators::Drive {
   std::uint32_t sequence = 0;
   std::uint32_t answered1 = 0, answered2 = 0;  // sync_count_ when TPDO1 / TPDO2 last arrived
   std::uint16_t emcy_code = 0;
+  // An EMCY with an error code latched a fault, whatever the statusword says
+  // (a drive may report an error without leaving operation enabled, and a
+  // frame on its EMCY id must not be ignored on a platform with riders).
+  // Cleared by EMCY 0x0000 (error reset) or an operator reset.
+  bool emcy_error = false;
   canopen::NmtState nmt = canopen::NmtState::kBootUp;
   std::int64_t last_hb_ns = 0, last_hb_wall = 0;
   bool heartbeat_lost = false;
