@@ -29,6 +29,6 @@ if(TARGET stewartd AND TARGET stewart-drive-sim AND TARGET stewart-can)
       --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
       --out ${CMAKE_CURRENT_BINARY_DIR}/foreign_emcy_udp --speed max --duration 8
       --during 0 --expect-exit 1 --expect-fault "drive-fault on leg 1"
-      -- $<TARGET_FILE:stewart-can> send udp:${CMAKE_CURRENT_BINARY_DIR}/foreign_emcy_udp/bus0 081#1023010000000000)
+      -- $<TARGET_FILE:stewart-can> send udp:${CMAKE_CURRENT_BINARY_DIR}/foreign_emcy_udp/bus0 "081#1023010000000000")
   set_tests_properties(can_loop.foreign_emcy_udp PROPERTIES LABELS "integration;can" TIMEOUT 300)
 endif()

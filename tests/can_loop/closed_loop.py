@@ -62,6 +62,10 @@ buses = "{', '.join(buses)}"
 leg_bus = {toml_list(leg_bus)}
 leg_node = [1, 2, 3, 4, 5, 6]
 sdo_timeout = {a.sdo_timeout}
+heartbeat_ms = {a.heartbeat_ms}
+lockstep_timeout = {a.lockstep_timeout}
+heartbeat_timeout_ms = {a.heartbeat_timeout_ms}
+master_heartbeat_ms = {a.master_heartbeat_ms}
 boot_timeout = {a.boot_timeout}
 """
 
@@ -170,6 +174,10 @@ def main(argv):
     ap.add_argument("--timeout", type=float, default=300.0)
     ap.add_argument("--during-state", default="ENGAGED")
     ap.add_argument("--sdo-timeout", type=float, default=0.05)
+    ap.add_argument("--heartbeat-ms", type=int, default=20)
+    ap.add_argument("--lockstep-timeout", type=float, default=0.1)
+    ap.add_argument("--heartbeat-timeout-ms", type=int, default=60)
+    ap.add_argument("--master-heartbeat-ms", type=int, default=20)
     ap.add_argument("--boot-timeout", type=float, default=2.0)
     ap.add_argument("--feedback-timeout", type=float, default=0.0)
     ap.add_argument("--relaxed-timing", action="store_true", help="loop-overrun watchdog relaxed (an emulated guest's timing)")

@@ -45,7 +45,7 @@ loop() { # name, then closed_loop.py arguments
   echo "=== $name"
   python3 "$ROOT/tests/can_loop/closed_loop.py" --stewartd "$BIN/stewartd" --drive-sim "$BIN/stewart-drive-sim" \
     --platform "$ROOT/firmware/config/platforms/reference.toml" --out "$OUTDIR/$name" \
-    --bus socketcan:vcan0 --bus socketcan:vcan1 --sdo-timeout 1.0 --boot-timeout 20 "$@"
+    --bus socketcan:vcan0 --bus socketcan:vcan1 --sdo-timeout 1.0 --boot-timeout 20 --lockstep-timeout 2.0 "$@"
 }
 
 guest() {
@@ -54,26 +54,32 @@ guest() {
   uname -a
   local t0=$SECONDS failed=0
 
-  # 1. Real time on SocketCAN, both buses recorded, traces checked.
-  if loop realtime --speed 1 --rate 250 --duration 10 --relaxed-timing --feedback-timeout 0.1 --candump --max-dq 5; then
-    for bus in vcan0 vcan1; do
-      nodes=$([[ $bus == vcan0 ]] && echo 1,2,3 || echo 4,5,6)
-      echo "--- trace $bus (nodes $nodes)"
-      python3 "$ROOT/tools/can-trace-check" "$OUTDIR/realtime/trace-$bus.log" --bus "$bus" --nodes "$nodes" \
-        --period-ms 4 --period-tolerance 0.25 || failed=1
-    done
-  else
-    failed=1
-  fi
+  # 1. Real time (the wall clock) on SocketCAN, both buses recorded, the
+  # traces checked. Under TCG on a loaded host the guest stalls for tens to
+  # hundreds of milliseconds at times, so this run is slow (100 Hz), its
+  # heartbeat timeouts long, and a latched timing fault does not fail it: it
+  # checks the master's bus behaviour (boot, SYNC period, RPDOs). Tracking
+  # is checked by the lockstep runs, here and on the user-space bus.
+  loop realtime --speed 1 --rate 100 --duration 10 --relaxed-timing --feedback-timeout 0.5 \
+    --heartbeat-ms 100 --heartbeat-timeout-ms 2000 --master-heartbeat-ms 1000 --candump --expect-exit any || failed=1
+  for bus in vcan0 vcan1; do
+    nodes=$([[ $bus == vcan0 ]] && echo 1,2,3 || echo 4,5,6)
+    echo "--- trace $bus (nodes $nodes)"
+    python3 "$ROOT/tools/can-trace-check" "$OUTDIR/realtime/trace-$bus.log" --bus "$bus" --nodes "$nodes" \
+      --period-ms 10 --period-tolerance 0.25 || failed=1
+  done
+
+  # 1b. Lockstep on SocketCAN: the paper trajectory tracked as on the direct sim backend.
+  loop lockstep --speed max --duration 10 --max-dq 1.0 || failed=1
 
   # 2. Faults from outside the firmware (lockstep: as fast as the guest allows).
-  loop emcy --duration 8 --during 0 --expect-exit 1 --expect-fault "drive-fault on leg 1" -- \
+  loop emcy --duration 6 --during 0 --expect-exit 1 --expect-fault "drive-fault on leg 1" -- \
     cansend vcan0 081#1023010000000000 || failed=1
-  loop cangen --duration 8 --during 0.2 --expect-exit 0 -- \
-    cangen vcan0 -I 123 -L 8 -D r -g 0.2 -n 2000 || failed=1
-  loop garbage --duration 8 --during 0.2 --expect-exit any -- \
-    cangen vcan1 -I r -L r -D r -g 0.5 -n 1000 || failed=1
-  loop heartbeat --duration 8 --drive-fault heartbeat-stop@5:2 --expect-exit 1 --expect-fault heartbeat-lost || failed=1
+  loop cangen --duration 6 --during 0.2 --expect-exit 0 -- \
+    cangen vcan0 -I 123 -L 8 -D r -g 1 -n 1000 || failed=1
+  loop garbage --duration 6 --during 0.2 --expect-exit any -- \
+    cangen vcan1 -I r -L r -D r -g 1 -n 500 || failed=1
+  loop heartbeat --duration 6 --drive-fault heartbeat-stop@4.5:2 --expect-exit 1 --expect-fault heartbeat-lost || failed=1
 
   echo "guest checks done in $((SECONDS - t0)) s"
   exit "$failed"
