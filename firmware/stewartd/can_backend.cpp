@@ -57,7 +57,26 @@ class CanClock final : public stewart::hal::Clock {
 
 class Backend final : public CanBackend {
  public:
-  Backend(bool lockstep, std::int64_t lockstep_timeout_ns) : lockstep_(lockstep), clock_(lockstep, lockstep_timeout_ns) {}
+  Backend(bool lockstep, std::int64_t lockstep_timeout_ns, double rate_hz)
+      : lockstep_(lockstep), clock_(lockstep, lockstep_timeout_ns), period_ns_(static_cast<std::int64_t>(1e9 / rate_hz)) {}
+  // Leaving stewartd leaves the drives disabled, and says so on the bus: the
+  // loop ends in the cycle it reached PARKED (or FAULT_HOLD), before a
+  // disable could go out, so keep cycling (RPDO1 with controlword 0x0000 and
+  // no torque, then SYNC) until no drive reports operation enabled or quick
+  // stop, for at most kShutdownCycles.
+  ~Backend() override {
+    if (!act_) return;
+    act_->disable();
+    stewart::hal::Feedback fb;
+    for (int i = 0; i < kShutdownCycles; ++i) {
+      act_->read(fb);
+      bool active = false;
+      for (const auto& l : fb.leg)
+        active = active || l.state == stewart::hal::DriveState::kEnabled || l.state == stewart::hal::DriveState::kQuickStop;
+      clock_.sleep_until(clock_.now_ns() + period_ns_);  // end_cycle(): the disable goes out with a SYNC
+      if (!active && i >= 1) break;
+    }
+  }
   stewart::hal::Actuators& actuators() noexcept override { return *act_; }
   stewart::hal::Clock& clock() noexcept override { return clock_; }
   std::string summary() const override {
@@ -66,8 +85,10 @@ class Backend final : public CanBackend {
     return s;
   }
 
+  static constexpr int kShutdownCycles = 200;
   bool lockstep_;
   CanClock clock_;
+  std::int64_t period_ns_;
   std::unique_ptr<CanActuators> act_;
 };
 
@@ -168,7 +189,7 @@ CanBackendResult make_can_backend(const stewart::runtime::RuntimeConfig& cfg, co
     buses.push_back(std::move(o.transport));
   }
 
-  auto backend = std::make_unique<Backend>(lockstep, static_cast<std::int64_t>(k.lockstep_timeout * 1e9));
+  auto backend = std::make_unique<Backend>(lockstep, static_cast<std::int64_t>(k.lockstep_timeout * 1e9), cfg.loop.rate_hz);
   backend->act_ = std::make_unique<CanActuators>(std::move(buses), spec, opt, &backend->clock_);
   backend->clock_.attach(backend->act_.get());
   if (hal::Result b = backend->act_->boot(); !b.ok) return refuse(1, b.message);
