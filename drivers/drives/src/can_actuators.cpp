@@ -326,7 +326,11 @@ void CanActuators::read(hal::Feedback& out) noexcept {
     o.state = d.have_sample ? (d.emcy_error ? hal::DriveState::kFault : drive_state(d.power)) : hal::DriveState::kOffline;
     o.fault_code = d.emcy_code;
     // The boot's priming sample stands for the first cycle (nothing moved: every drive is disabled).
-    o.stamp_ns = first_read_ && !cyclic_started_ ? now : d.stamp_ns;
+    // (Its age counts from there: the drive's answer to the first SYNC is
+    // late only against the loop's start, not against the boot, which may
+    // have taken seconds.)
+    if (first_read_ && !cyclic_started_) d.stamp_ns = now;
+    o.stamp_ns = d.stamp_ns;
     o.sequence = d.sequence;
     o.link = b.link != hal::LinkFault::kNone ? b.link
                                              : (d.heartbeat_lost ? hal::LinkFault::kHeartbeatLost : hal::LinkFault::kNone);
