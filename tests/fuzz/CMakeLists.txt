@@ -66,6 +66,10 @@ stewart_fuzzer(fuzz_config LIBS stewart::runtime stewart::config stewart::sim_co
 # `platform_file = "platforms/reference.toml"` (the seed) loads the real file.
 target_compile_definitions(fuzz_config PRIVATE STEWART_FUZZ_CONFIG_DIR="${STEWART_ROOT}/firmware/config")
 stewart_fuzzer(fuzz_trajectory_csv LIBS stewart::trajectory stewart::model)
+# The host setpoint-packet parser (firmware/host), when that folder is built.
+if(TARGET stewart::host_core)
+  stewart_fuzzer(fuzz_host_packet LIBS stewart::host_core)
+endif()
 
 # The list tools/test reads (one name per line).
 string(REPLACE ";" "\n" _targets "${STEWART_FUZZ_TARGETS}")

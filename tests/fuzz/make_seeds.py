@@ -88,6 +88,20 @@ write("cia402", "raw_controlwords",
 write("cia402", "statuswords",
       b"".join(step(1, sw) for sw in (0x0000, 0x0250, 0x0231, 0x0233, 0x1237, 0x0217, 0x021F, 0x0208, 0xFFFF)))
 
+# ---------------------------------------------------------------- host_packet
+def host_packet(flags, command, pose=None, velocity=None):
+    out = struct.pack("<IBBHIIQq", 0x48575453, 1, flags, command, 0x1234ABCD, 0, 7, 1_000_000_000)
+    for v in (pose, velocity):
+        if v is not None:
+            out += struct.pack("<6d", *v)
+    return out + bytes(32)
+
+
+write("host_packet", "command_engage", host_packet(0x00, 1))
+write("host_packet", "setpoint_pose", host_packet(0x01, 0, [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]))
+write("host_packet", "setpoint_pose_velocity",
+      host_packet(0x03, 0, [0.05, 0.0, 2.02, 0.01, 0.0, 0.0], [0.1, 0.0, 0.0, 0.0, 0.0, 0.0]))
+
 # ---------------------------------------------------------------- text seeds
 def git_show(path):
     """The committed version of a shipped file (the working tree may be mid-edit)."""
