@@ -79,6 +79,7 @@ def expect(name, rc_want, trace, *args, contains=None):
 expect("correct trace passes", 0, good())
 expect("wrong period fails", 1, good(period=0.002), contains="sync  FAIL")
 expect("period 2 ms accepted with --period-ms 2", 0, good(period=0.002), "--period-ms", "2")
+expect("--no-period skips the period", 0, good(period=0.002), "--no-period")
 expect("a missing RPDO fails", 1, good(drop_rpdo=(5, 2)), contains="rpdo  FAIL")
 expect("a foreign id fails", 1, good(extra=(0x123, b"\xde\xad")), contains="ids   FAIL")
 expect("a foreign id allowed", 0, good(extra=(0x123, b"\xde\xad")), "--allow-ids", "0x123")

@@ -69,8 +69,18 @@ guest() {
       --period-ms 10 --period-tolerance 0.25 || failed=1
   done
 
-  # 1b. Lockstep on SocketCAN: the paper trajectory tracked as on the direct sim backend.
-  loop lockstep --speed max --duration 10 --max-dq 1.0 || failed=1
+  # 1b. Lockstep on SocketCAN (the loop waits for the drives' answers): the
+  # closed loop as two processes, both buses recorded and checked (all but
+  # the SYNC period, which follows the drives here, not the wall clock).
+  if loop lockstep --speed max --duration 6 --candump; then
+    for bus in vcan0 vcan1; do
+      nodes=$([[ $bus == vcan0 ]] && echo 1,2,3 || echo 4,5,6)
+      echo "--- trace $bus (nodes $nodes, lockstep)"
+      python3 "$ROOT/tools/can-trace-check" "$OUTDIR/lockstep/trace-$bus.log" --bus "$bus" --nodes "$nodes" --no-period || failed=1
+    done
+  else
+    failed=1
+  fi
 
   # 2. Faults from outside the firmware (lockstep: as fast as the guest allows).
   loop emcy --duration 6 --during 0 --expect-exit 1 --expect-fault "drive-fault on leg 1" -- \
