@@ -4,7 +4,8 @@
 //    them; neither blocks (a full ring refuses the push, which is counted).
 //  - Seqlock: the loop publishes a snapshot every cycle, the telemetry thread
 //    reads a consistent copy (retrying while a write is in progress). The
-//    payload is stored as relaxed atomic words, so there is no data race.
+//    payload is stored as atomic words (release/acquire), so there is no
+//    data race and no stand-alone fence.
 // Both are fixed-size and allocation-free after construction.
 #pragma once
 
@@ -64,8 +65,9 @@ class Seqlock {
     std::memcpy(buf, &v, sizeof(T));
     const std::uint64_t s = seq_.load(std::memory_order_relaxed);
     seq_.store(s + 1, std::memory_order_relaxed);
-    std::atomic_thread_fence(std::memory_order_release);
-    for (std::size_t i = 0; i < kWords; ++i) words_[i].store(buf[i], std::memory_order_relaxed);
+    // Release on each word orders the odd sequence number before it (no
+    // stand-alone fence, which ThreadSanitizer cannot follow).
+    for (std::size_t i = 0; i < kWords; ++i) words_[i].store(buf[i], std::memory_order_release);
     seq_.store(s + 2, std::memory_order_release);
   }
   // Readers: false when nothing was stored yet, or no consistent copy was
@@ -76,8 +78,8 @@ class Seqlock {
       if (s0 == 0) return false;
       if ((s0 & 1) != 0) continue;
       std::uint64_t buf[kWords];
-      for (std::size_t i = 0; i < kWords; ++i) buf[i] = words_[i].load(std::memory_order_relaxed);
-      std::atomic_thread_fence(std::memory_order_acquire);
+      // Acquire on each word keeps the second sequence read after them.
+      for (std::size_t i = 0; i < kWords; ++i) buf[i] = words_[i].load(std::memory_order_acquire);
       if (seq_.load(std::memory_order_relaxed) == s0) {
         std::memcpy(&out, buf, sizeof(T));
         return true;
