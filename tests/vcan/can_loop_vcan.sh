@@ -14,8 +14,8 @@
 #   tests/vcan/can_loop_vcan.sh --build DIR [--out DIR] [--timeout SEC]   host (CTest: vcan.can_loop)
 #   tests/vcan/can_loop_vcan.sh --guest --build DIR                       inside the guest
 #
-# The real-time run uses 250 Hz and a relaxed overrun watchdog: TCG emulation
-# says nothing about timing (vcan-vm.md); this is a test of correctness.
+# The real-time run is parked at 100 Hz with a relaxed overrun watchdog: TCG
+# emulation says nothing about timing (vcan-vm.md); this is a test of correctness.
 # Exit: 0 pass, 1 a check failed, 77 skipped (the "SKIP:" line says why).
 set -euo pipefail
 
@@ -54,19 +54,21 @@ guest() {
   uname -a
   local t0=$SECONDS failed=0
 
-  # 1. Real time (the wall clock) on SocketCAN, both buses recorded, the
-  # traces checked. Under TCG on a loaded host the guest stalls for tens to
-  # hundreds of milliseconds at times, so this run is slow (100 Hz), its
-  # heartbeat timeouts long, and a latched timing fault does not fail it: it
-  # checks the master's bus behaviour (boot, SYNC period, RPDOs). Tracking
-  # is checked by the lockstep runs, here and on the user-space bus.
-  loop realtime --speed 1 --rate 100 --duration 10 --relaxed-timing --feedback-timeout 0.5 \
+  # 1. Real time (the wall clock) on SocketCAN, both buses recorded with
+  # candump (large receive buffers: a TCG guest schedules it late), the
+  # traces checked: boot sequence, SYNC period, one RPDO per drive per
+  # cycle, no foreign ids. The platform stays parked (a silent host link):
+  # under TCG on a loaded host the guest stalls for tens to hundreds of
+  # milliseconds, which no control loop survives, so this run checks the
+  # master's bus behaviour at 100 Hz and the tolerance is wide; tracking is
+  # checked by the lockstep runs, here and on the user-space bus.
+  loop realtime --speed 1 --rate 100 --duration 8 --parked --relaxed-timing --feedback-timeout 0.5 \
     --heartbeat-ms 100 --heartbeat-timeout-ms 2000 --master-heartbeat-ms 1000 --candump --expect-exit any || failed=1
   for bus in vcan0 vcan1; do
     nodes=$([[ $bus == vcan0 ]] && echo 1,2,3 || echo 4,5,6)
     echo "--- trace $bus (nodes $nodes)"
     python3 "$ROOT/tools/can-trace-check" "$OUTDIR/realtime/trace-$bus.log" --bus "$bus" --nodes "$nodes" \
-      --period-ms 10 --period-tolerance 0.25 || failed=1
+      --period-ms 10 --period-tolerance 0.3 || failed=1
   done
 
   # 1b. Lockstep on SocketCAN (the loop waits for the drives' answers): the
