@@ -35,3 +35,18 @@ if(TARGET stewartd AND TARGET stewart-drive-sim)
     RESOURCE_LOCK vcan-vm
     ENVIRONMENT "VCAN_VM_TOOL=${STEWART_VCAN_VM}")
 endif()
+
+# The SocketCAN transport's own tests on a real vcan0 (natively they skip:
+# this kernel has no CAN).
+if(TARGET stewart_can_transport_test)
+  add_test(NAME vcan.socketcan_transport
+    COMMAND ${STEWART_VCAN_VM} --out ${CMAKE_CURRENT_BINARY_DIR}/socketcan_transport --timeout 540 --env STEWART_VCAN=vcan0
+      -- $<TARGET_FILE:stewart_can_transport_test> --gtest_filter=SocketCan.*)
+  set_tests_properties(vcan.socketcan_transport PROPERTIES
+    LABELS "integration;vcan;can"
+    SKIP_RETURN_CODE 77
+    TIMEOUT 600
+    PROCESSORS 2
+    RESOURCE_LOCK vcan-vm
+    FAIL_REGULAR_EXPRESSION "\\[  SKIPPED \\] [1-9][0-9]* test.*SocketCan\\.Vcan")
+endif()
