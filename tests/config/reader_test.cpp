@@ -17,6 +17,29 @@ struct Parsed {
   explicit Parsed(std::string_view text) : doc(Document::parse(text, "t.toml", errors)) {}
 };
 
+// A table header whose key starts with a character no key starts with is a
+// precise syntax error (toml++ 3.3.0 itself would assert on it: found by
+// tests/fuzz/fuzz_config.cpp); arrays of arrays on their own lines still parse.
+TEST(Reader, TableHeaderWithABadKeyStartIsASyntaxError) {
+  for (const char* text : {"a = 1\n[@host]\nb = 2\n", "a = 1\n[[!a]]\n", "a = 1\n  [ =x]\n"}) {
+    ConfigErrors errors;
+    const Document doc = Document::parse(text, "bad.toml", errors);
+    EXPECT_FALSE(doc.ok()) << text;
+    ASSERT_EQ(errors.size(), 1u) << text;
+    EXPECT_EQ(errors.lines()[0].rfind("bad.toml:2: syntax error: a table header must start with a key", 0), 0u) << errors.lines()[0];
+  }
+  {
+    ConfigErrors errors;
+    const Document doc = Document::parse("# \xce\xb1 in a comment\ns = \"\xce\xb1\"\nm = [1, 2\xce\xb1]\n", "u.toml", errors);
+    EXPECT_FALSE(doc.ok());
+    ASSERT_EQ(errors.size(), 1u);
+    EXPECT_EQ(errors.lines()[0], "u.toml:3: syntax error: a non-ASCII character outside a string or comment (byte 0xce); TOML allows them only there (column 10)");
+  }
+  ConfigErrors errors;
+  const Document doc = Document::parse("s = \"\"\"\n[@ not a header]\n\"\"\"\nm = [\n  [1.0, -2.0],\n  [-0.5, 3],\n  [\"a\", 'b'],\n]\n[t]\nx = 1\n", "ok.toml", errors);
+  EXPECT_TRUE(doc.ok()) << errors.text();
+}
+
 TEST(Reader, RangeDescriptionsAndMembership) {
   EXPECT_EQ(Range::positive().describe(), "> 0");
   EXPECT_EQ(Range::non_negative().describe(), ">= 0");

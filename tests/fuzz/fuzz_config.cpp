@@ -71,43 +71,10 @@ void walk(const config::Table& t, int depth) {
   }
 }
 
-// KNOWN BUG, found by this fuzzer (2026-12-12), not yet fixed in
-// firmware/config: Debian 12's toml++ 3.3.0 calls parse_key() on a table
-// header whose key starts with a character that is neither a bare-key
-// character nor a quote (`[=`, `[[!a]]`, `[@host]`, `[` then NUL). Its
-// precondition TOML_ASSERT_ASSUME then aborts a build without NDEBUG and is
-// undefined behaviour (__builtin_assume) in a release build, instead of a
-// parse error (upstream: marzer/tomlplusplus PR #301). Until reader.cpp
-// rejects such headers itself, inputs that contain one are skipped here so
-// the fuzzer can look for other bugs; delete this guard with that fix (the
-// fuzzer then confirms it within seconds).
-bool has_toml_bad_header_key(std::string_view text) {
-  auto bare_or_quote = [](char c) {
-    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '"' ||
-           c == '\'' || c == ']';
-  };
-  std::size_t i = 0;
-  while (i < text.size()) {
-    while (i < text.size() && (text[i] == ' ' || text[i] == '\t')) ++i;
-    if (i < text.size() && text[i] == '[') {
-      ++i;
-      while (i < text.size() && (text[i] == ' ' || text[i] == '\t')) ++i;
-      if (i < text.size() && text[i] == '[') ++i;
-      while (i < text.size() && (text[i] == ' ' || text[i] == '\t')) ++i;
-      if (i < text.size() && !bare_or_quote(text[i])) return true;
-    }
-    const std::size_t nl = text.find('\n', i);
-    if (nl == std::string_view::npos) break;
-    i = nl + 1;
-  }
-  return false;
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
-  if (has_toml_bad_header_key(text)) return 0;  // the known toml++ bug above
 
   {
     config::ConfigErrors errors;

@@ -78,9 +78,11 @@ TEST(HostConfig, NonLoopbackWithoutAKeyIsRefused) {
   const auto r = parse("enable = true\nbind_address = \"0.0.0.0\"\n");
   ASSERT_FALSE(r.ok());
   EXPECT_NE(find_error(r.errors, kSource, 2, "host.key_file").find("required by default"), std::string::npos) << all(r.errors);
-  const auto r2 = parse("require_auth = true\n");
+  const auto r2 = parse("enable = true\nrequire_auth = true\n");
   ASSERT_FALSE(r2.ok());
-  find_error(r2.errors, kSource, 3, "host.require_auth");
+  find_error(r2.errors, kSource, 4, "host.require_auth");
+  // Disabled, it needs no key (and describe() of such a config loads back).
+  EXPECT_TRUE(parse("bind_address = \"254.0.0.1\"\nrequire_auth = true\n").ok());
   EXPECT_TRUE(parse("enable = true\nbind_address = \"0.0.0.0\"\nrequire_auth = false\n").ok());
 }
 

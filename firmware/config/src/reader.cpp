@@ -9,6 +9,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -495,14 +496,143 @@ Document::Document(Document&&) noexcept = default;
 Document& Document::operator=(Document&&) noexcept = default;
 Document::~Document() = default;
 
+namespace {
+
+// Two inputs on which Debian 12's toml++ 3.3.0 reaches an assertion (undefined
+// behaviour in a release build) instead of a parse error, both found by
+// tests/fuzz/fuzz_config.cpp, are reported here before toml++ sees the text:
+//   - a table header whose key starts with neither a bare-key character nor
+//     a quote (`[=a]`, `[[!a]]`, `[@host]`; fixed upstream, PR #301);
+//   - a non-ASCII character outside strings and comments (its whitespace
+//     table has no case for U+00A1..U+0499, e.g. a stray 'é' or 'α' after a
+//     value). TOML allows non-ASCII only in strings and comments anyway.
+// A small lexer tracks strings (basic, literal, and both multi-line forms)
+// and comments; a line whose first character outside them is '[' is taken
+// as a header: inside a multi-line array such a line starts with a value (a
+// digit, '-', a quote, '[' or ']'), which passes.
+struct TextProblem {
+  int line = 0;
+  int column = 0;
+  std::string message;
+};
+
+bool key_start(char c) {
+  return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '"' ||
+         c == '\'' || c == ']';
+}
+
+std::string shown(char c) {
+  const auto u = static_cast<unsigned char>(c);
+  char buf[16];
+  if (u >= 0x21 && u < 0x7f)
+    std::snprintf(buf, sizeof buf, "'%c'", c);
+  else
+    std::snprintf(buf, sizeof buf, "byte 0x%02x", u);
+  return buf;
+}
+
+bool text_problem(std::string_view t, TextProblem& p) {
+  enum class In { kCode, kComment, kBasic, kLiteral, kMlBasic, kMlLiteral } in = In::kCode;
+  int line = 1;
+  std::size_t line_start = 0;
+  bool at_line_start = true;  // only blanks so far on this line (outside strings)
+  auto triple = [&](std::size_t i, char q) { return i + 2 < t.size() && t[i] == q && t[i + 1] == q && t[i + 2] == q; };
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const char c = t[i];
+    if (c == '\n') {
+      ++line;
+      line_start = i + 1;
+      if (in == In::kComment) in = In::kCode;
+      if (in == In::kCode) at_line_start = true;
+      continue;
+    }
+    switch (in) {
+      case In::kComment: break;
+      case In::kBasic:
+        if (c == '\\') ++i;
+        else if (c == '"') in = In::kCode;
+        break;
+      case In::kLiteral:
+        if (c == '\'') in = In::kCode;
+        break;
+      case In::kMlBasic:
+        if (c == '\\') {
+          ++i;
+        } else if (triple(i, '"')) {
+          in = In::kCode;
+          i += 2;
+        }
+        break;
+      case In::kMlLiteral:
+        if (triple(i, '\'')) {
+          in = In::kCode;
+          i += 2;
+        }
+        break;
+      case In::kCode:
+        if (c == ' ' || c == '\t' || c == '\r') break;
+        if (at_line_start && c == '[') {
+          std::size_t j = i + 1;
+          while (j < t.size() && (t[j] == ' ' || t[j] == '\t')) ++j;
+          if (j < t.size() && t[j] == '[') ++j;
+          while (j < t.size() && (t[j] == ' ' || t[j] == '\t')) ++j;
+          if (j < t.size() && !key_start(t[j])) {
+            p = {line, static_cast<int>(j - line_start) + 1,
+                 "a table header must start with a key (a letter, digit, '_', '-' or a quote), got " + shown(t[j])};
+            return true;
+          }
+        }
+        at_line_start = false;
+        if (static_cast<unsigned char>(c) >= 0x80) {
+          p = {line, static_cast<int>(i - line_start) + 1,
+               "a non-ASCII character outside a string or comment (" + shown(c) + "); TOML allows them only there"};
+          return true;
+        }
+        if (c == '#') {
+          in = In::kComment;
+        } else if (triple(i, '"')) {
+          in = In::kMlBasic;
+          i += 2;
+        } else if (triple(i, '\'')) {
+          in = In::kMlLiteral;
+          i += 2;
+        } else if (c == '"') {
+          in = In::kBasic;
+        } else if (c == '\'') {
+          in = In::kLiteral;
+        }
+        break;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
 Document Document::parse(std::string_view text, std::string source_name, ConfigErrors& errors) {
   auto impl = std::make_unique<DocumentImpl>();
   impl->source = std::move(source_name);
   impl->errors = &errors;
+  if (TextProblem p; text_problem(text, p)) {
+    errors.add(impl->source, p.line, "syntax error", p.message + " (column " + std::to_string(p.column) + ")");
+    TableEntry root;
+    root.line = 1;
+    impl->tables.push_back(std::move(root));
+    return Document(std::move(impl));
+  }
   auto result = toml::parse(text, std::string_view(impl->source));
   if (result.failed()) {
     const auto& e = result.error();
-    std::string message(e.description());
+    // toml++ quotes the character it saw, which may be a line break: keep
+    // every error on one line.
+    std::string message;
+    for (const char ch : e.description()) {
+      if (ch == '\n') message += "\\n";
+      else if (ch == '\r') message += "\\r";
+      else if (ch == '\t') message += "\\t";
+      else if (static_cast<unsigned char>(ch) < 0x20) message += '?';
+      else message += ch;
+    }
     message += " (column " + std::to_string(e.source().begin.column) + ")";
     errors.add(impl->source, std::max(1, static_cast<int>(e.source().begin.line)), "syntax error", message);
   } else {

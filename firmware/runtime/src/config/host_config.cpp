@@ -187,7 +187,9 @@ void read_host_config(const config::Document& doc, RuntimeConfig& c) {
 
   if (doc.errors().size() != errors_before) return;
   // Cross-checks, once every value above was read cleanly.
-  if (h.require_auth && h.key_file.empty() && (h.enable || t.has("require_auth"))) {
+  // Only an enabled link needs its key: describe() writes require_auth out
+  // for a disabled one too, and that must load back.
+  if (h.require_auth && h.key_file.empty() && h.enable) {
     const bool explicit_auth = t.has("require_auth");
     const std::string why = explicit_auth ? "require_auth = true"
                                           : "authentication is required by default when bind_address " +
