@@ -30,6 +30,7 @@
 #include "stewart/runtime/process_watchdog.hpp"
 #include "stewart/runtime/realtime.hpp"
 #include "stewart/runtime/runtime.hpp"
+#include "stewart/runtime/stallable_clock.hpp"
 #include "stewart/runtime/status_line.hpp"
 #include "stewart/sim/sim_actuators.hpp"
 #include "stewart/trajectory/csv.hpp"
@@ -98,24 +99,7 @@ bool parse_injection(const std::string& text, Injection& out, std::string& why) 
   return false;
 }
 
-// A clock that can stall once (the machine hangs for a while; the plant goes on).
-class StallableClock final : public hal::Clock {
- public:
-  explicit StallableClock(hal::Clock& inner) noexcept : inner_(inner) {}
-  std::int64_t now_ns() noexcept override {
-    if (pending_ > 0) {
-      inner_.sleep_until(inner_.now_ns() + pending_);
-      pending_ = 0;
-    }
-    return inner_.now_ns();
-  }
-  void sleep_until(std::int64_t d) noexcept override { inner_.sleep_until(d); }
-  void stall(std::int64_t ns) noexcept { pending_ = ns; }
-
- private:
-  hal::Clock& inner_;
-  std::int64_t pending_ = 0;
-};
+using runtime::StallableClock;
 
 class Observer final : public CycleObserver {
  public:

@@ -39,6 +39,7 @@
 #include "stewart/runtime/log_writer.hpp"
 #include "stewart/runtime/loop.hpp"
 #include "stewart/runtime/runtime.hpp"
+#include "stewart/runtime/stallable_clock.hpp"
 #include "stewart/sim/sim_actuators.hpp"
 #include "stewart/trajectory/sinusoid.hpp"
 
@@ -88,24 +89,7 @@ bool parse_args(int argc, char** argv, Options& o) {
   return true;
 }
 
-// A clock that can stall once (the machine hangs; the plant goes on), as in stewartd.
-class StallableClock final : public hal::Clock {
- public:
-  explicit StallableClock(hal::Clock& inner) noexcept : inner_(inner) {}
-  std::int64_t now_ns() noexcept override {
-    if (pending_ > 0) {
-      inner_.sleep_until(inner_.now_ns() + pending_);
-      pending_ = 0;
-    }
-    return inner_.now_ns();
-  }
-  void sleep_until(std::int64_t d) noexcept override { inner_.sleep_until(d); }
-  void stall(std::int64_t ns) noexcept { pending_ = ns; }
-
- private:
-  hal::Clock& inner_;
-  std::int64_t pending_ = 0;
-};
+using runtime::StallableClock;
 
 enum Kind { kDriveFault, kDisable, kFreeze, kNan, kGlitch, kStall, kStop, kKinds };
 constexpr std::array<const char*, kKinds> kKindNames = {"drive-fault", "disable", "freeze", "nan", "glitch", "stall", "stop"};
