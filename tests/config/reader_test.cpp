@@ -40,6 +40,18 @@ TEST(Reader, TableHeaderWithABadKeyStartIsASyntaxError) {
   EXPECT_TRUE(doc.ok()) << errors.text();
 }
 
+// A value quoted in a message may hold control characters (a TOML escape in a
+// path, a quoted key): every error stays on one line, the characters spelled
+// out (found by tests/fuzz/fuzz_config.cpp in CI: `platform_file = "x\ny"`).
+TEST(Reader, ControlCharactersInQuotedValuesAndKeysStayOnOneLine) {
+  Parsed p("\"k\\ney\" = \"a\\nb\\tc\\u0001d\"\n");
+  ASSERT_TRUE(p.doc.ok()) << p.errors.text();
+  const Table root = p.doc.root();
+  root.error("k\ney", "cannot open " + root.optional_string("k\ney", ""));
+  ASSERT_EQ(p.errors.size(), 1u);
+  EXPECT_EQ(p.errors.lines()[0], "t.toml:1: k\\ney: cannot open a\\nb\\tc\\x01d");
+}
+
 TEST(Reader, RangeDescriptionsAndMembership) {
   EXPECT_EQ(Range::positive().describe(), "> 0");
   EXPECT_EQ(Range::non_negative().describe(), ">= 0");

@@ -19,18 +19,43 @@
 
 namespace stewart::config {
 
+namespace {
+
+// Appends `part` with its control characters spelled out, so that a value
+// quoted in a message (a path "a\nb" from a TOML escape, a quoted key, the
+// character toml++ saw) can never break an error across lines.
+void append_one_line(std::string& out, std::string_view part) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  for (const char ch : part) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (ch == '\n') out += "\\n";
+    else if (ch == '\r') out += "\\r";
+    else if (ch == '\t') out += "\\t";
+    else if (u < 0x20 || u == 0x7f) {
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 0xf];
+    } else {
+      out += ch;
+    }
+  }
+}
+
+}  // namespace
+
 void ConfigErrors::add(std::string_view source, int line, std::string_view key, std::string_view message) {
-  std::string s(source);
+  std::string s;
+  append_one_line(s, source);
   if (line > 0) {
     s += ':';
     s += std::to_string(line);
   }
   s += ": ";
   if (!key.empty()) {
-    s += key;
+    append_one_line(s, key);
     s += ": ";
   }
-  s += message;
+  append_one_line(s, message);
   lines_.push_back(std::move(s));
   line_numbers_.push_back(line);
 }
@@ -623,16 +648,9 @@ Document Document::parse(std::string_view text, std::string source_name, ConfigE
   auto result = toml::parse(text, std::string_view(impl->source));
   if (result.failed()) {
     const auto& e = result.error();
-    // toml++ quotes the character it saw, which may be a line break: keep
-    // every error on one line.
-    std::string message;
-    for (const char ch : e.description()) {
-      if (ch == '\n') message += "\\n";
-      else if (ch == '\r') message += "\\r";
-      else if (ch == '\t') message += "\\t";
-      else if (static_cast<unsigned char>(ch) < 0x20) message += '?';
-      else message += ch;
-    }
+    // toml++ quotes the character it saw, which may be a line break:
+    // ConfigErrors::add spells it out.
+    std::string message(e.description());
     message += " (column " + std::to_string(e.source().begin.column) + ")";
     errors.add(impl->source, std::max(1, static_cast<int>(e.source().begin.line)), "syntax error", message);
   } else {
