@@ -93,8 +93,9 @@ else()
   endif()
 endif()
 
-# toml++ is used header-only (one translation unit), so the cross build needs
-# only its headers.
+# toml++ is used header-only (one translation unit, firmware/config/src/reader.cpp),
+# so the cross build needs only its headers. With exceptions: reader.cpp turns
+# toml++'s internal checks into exceptions it catches (see there).
 add_library(stewart_tomlpp INTERFACE)
 target_include_directories(stewart_tomlpp SYSTEM INTERFACE ${TOMLPP_INCLUDE_DIR})
-target_compile_definitions(stewart_tomlpp INTERFACE TOML_HEADER_ONLY=1 TOML_EXCEPTIONS=0)
+target_compile_definitions(stewart_tomlpp INTERFACE TOML_HEADER_ONLY=1 TOML_EXCEPTIONS=1)

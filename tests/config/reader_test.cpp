@@ -40,6 +40,24 @@ TEST(Reader, TableHeaderWithABadKeyStartIsASyntaxError) {
   EXPECT_TRUE(doc.ok()) << errors.text();
 }
 
+// A '}' where an array expects a value is reported with its line (toml++
+// 3.3.0 would reach an internal check on it: found by fuzz_config); braces
+// and brackets nested the right way round, over several lines, still parse.
+TEST(Reader, BraceInsideAnArrayIsASyntaxErrorWithItsLine) {
+  for (const char* text : {"a = 1\nb = [1, }\n", "a = 1\nb = [\n  1,\n}]\n", "a = 1\nb = { c = [ } }\n"}) {
+    ConfigErrors errors;
+    const Document doc = Document::parse(text, "brace.toml", errors);
+    EXPECT_FALSE(doc.ok()) << text;
+    ASSERT_EQ(errors.size(), 1u) << text;
+    EXPECT_NE(errors.lines()[0].find("syntax error: a '}' inside an array"), std::string::npos) << errors.lines()[0];
+    EXPECT_EQ(errors.lines()[0].rfind("brace.toml:", 0), 0u) << errors.lines()[0];
+  }
+  ConfigErrors errors;
+  const Document doc =
+      Document::parse("a = [{ b = [1, 2] }, { c = \"}\" }]\nm = [\n  [1, 2],\n  [3, 4], # ] }\n]\n[t]\nx = { y = [5] }\n", "ok.toml", errors);
+  EXPECT_TRUE(doc.ok()) << errors.text();
+}
+
 // A value quoted in a message may hold control characters (a TOML escape in a
 // path, a quoted key): every error stays on one line, the characters spelled
 // out (found by tests/fuzz/fuzz_config.cpp in CI: `platform_file = "x\ny"`).

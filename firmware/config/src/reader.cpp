@@ -15,7 +15,30 @@
 #include <set>
 #include <sstream>
 
+// toml++ 3.3.0 guards its parser's invariants with TOML_ASSERT_ASSUME: an
+// assert() in a debug build, an optimiser assumption (undefined behaviour
+// when violated) under NDEBUG. The fuzzer found inputs that violate three of
+// them; text_problem() below reports those with their line before toml++
+// sees the text. For any other, each check throws here instead, and
+// Document::parse reports a syntax error without a line: never undefined
+// behaviour, never an abort. The parser propagates exceptions (its own
+// parse_error is one), so its state unwinds cleanly.
+namespace stewart::config::detail {
+struct TomlInternalCheck {
+  const char* expression;
+};
+[[noreturn]] inline void toml_internal_check_failed(const char* expression) { throw TomlInternalCheck{expression}; }
+}  // namespace stewart::config::detail
+#ifdef NDEBUG
+#define STEWART_READER_HAD_NDEBUG 1
+#undef NDEBUG
+#endif
+#define TOML_ASSERT(expr) ((expr) ? static_cast<void>(0) : ::stewart::config::detail::toml_internal_check_failed(#expr))
 #include <toml++/toml.h>
+#ifdef STEWART_READER_HAD_NDEBUG
+#define NDEBUG 1
+#undef STEWART_READER_HAD_NDEBUG
+#endif
 
 namespace stewart::config {
 
@@ -523,18 +546,19 @@ Document::~Document() = default;
 
 namespace {
 
-// Two inputs on which Debian 12's toml++ 3.3.0 reaches an assertion (undefined
-// behaviour in a release build) instead of a parse error, both found by
-// tests/fuzz/fuzz_config.cpp, are reported here before toml++ sees the text:
+// Three inputs on which Debian 12's toml++ 3.3.0 reaches an internal check
+// (undefined behaviour in a release build, see the top of this file) instead
+// of a parse error, all found by tests/fuzz/fuzz_config.cpp, are reported
+// here, with their line, before toml++ sees the text:
 //   - a table header whose key starts with neither a bare-key character nor
 //     a quote (`[=a]`, `[[!a]]`, `[@host]`; fixed upstream, PR #301);
 //   - a non-ASCII character outside strings and comments (its whitespace
 //     table has no case for U+00A1..U+0499, e.g. a stray 'é' or 'α' after a
-//     value). TOML allows non-ASCII only in strings and comments anyway.
-// A small lexer tracks strings (basic, literal, and both multi-line forms)
-// and comments; a line whose first character outside them is '[' is taken
-// as a header: inside a multi-line array such a line starts with a value (a
-// digit, '-', a quote, '[' or ']'), which passes.
+//     value). TOML allows non-ASCII only in strings and comments anyway;
+//   - a '}' where an array expects a value or its ']' (`a = [1, }`).
+// A small lexer tracks strings (basic, literal, and both multi-line forms),
+// comments and the nesting of arrays and inline tables; a '[' first on a
+// line outside any of them starts a table header.
 struct TextProblem {
   int line = 0;
   int column = 0;
@@ -561,6 +585,8 @@ bool text_problem(std::string_view t, TextProblem& p) {
   int line = 1;
   std::size_t line_start = 0;
   bool at_line_start = true;  // only blanks so far on this line (outside strings)
+  bool in_header = false;     // between a header's '[' and the end of its line
+  std::string nesting;        // open '[' (arrays) and '{' (inline tables) of values
   auto triple = [&](std::size_t i, char q) { return i + 2 < t.size() && t[i] == q && t[i + 1] == q && t[i + 2] == q; };
   for (std::size_t i = 0; i < t.size(); ++i) {
     const char c = t[i];
@@ -569,6 +595,7 @@ bool text_problem(std::string_view t, TextProblem& p) {
       line_start = i + 1;
       if (in == In::kComment) in = In::kCode;
       if (in == In::kCode) at_line_start = true;
+      in_header = false;
       continue;
     }
     switch (in) {
@@ -596,7 +623,8 @@ bool text_problem(std::string_view t, TextProblem& p) {
         break;
       case In::kCode:
         if (c == ' ' || c == '\t' || c == '\r') break;
-        if (at_line_start && c == '[') {
+        if (at_line_start && c == '[' && nesting.empty()) {
+          in_header = true;
           std::size_t j = i + 1;
           while (j < t.size() && (t[j] == ' ' || t[j] == '\t')) ++j;
           if (j < t.size() && t[j] == '[') ++j;
@@ -612,6 +640,17 @@ bool text_problem(std::string_view t, TextProblem& p) {
           p = {line, static_cast<int>(i - line_start) + 1,
                "a non-ASCII character outside a string or comment (" + shown(c) + "); TOML allows them only there"};
           return true;
+        }
+        if (!in_header && (c == '[' || c == '{')) {
+          nesting.push_back(c);
+        } else if (!in_header && c == ']' && !nesting.empty() && nesting.back() == '[') {
+          nesting.pop_back();
+        } else if (!in_header && c == '}' && !nesting.empty()) {
+          if (nesting.back() == '[') {
+            p = {line, static_cast<int>(i - line_start) + 1, "a '}' inside an array, where a value or the array's ']' belongs"};
+            return true;
+          }
+          nesting.pop_back();
         }
         if (c == '#') {
           in = In::kComment;
@@ -645,17 +684,19 @@ Document Document::parse(std::string_view text, std::string source_name, ConfigE
     impl->tables.push_back(std::move(root));
     return Document(std::move(impl));
   }
-  auto result = toml::parse(text, std::string_view(impl->source));
-  if (result.failed()) {
-    const auto& e = result.error();
+  try {
+    impl->root = toml::parse(text, std::string_view(impl->source));
+    impl->ok = true;
+  } catch (const toml::parse_error& e) {
     // toml++ quotes the character it saw, which may be a line break:
     // ConfigErrors::add spells it out.
     std::string message(e.description());
     message += " (column " + std::to_string(e.source().begin.column) + ")";
     errors.add(impl->source, std::max(1, static_cast<int>(e.source().begin.line)), "syntax error", message);
-  } else {
-    impl->root = std::move(result.table());
-    impl->ok = true;
+  } catch (const detail::TomlInternalCheck& e) {
+    errors.add(impl->source, 0, "syntax error",
+               std::string("the TOML parser (toml++ 3.3.0) gave up on this text at its internal check `") + e.expression +
+                   "`; look for an unbalanced bracket, brace or quote");
   }
   TableEntry root;
   root.node = impl->ok ? &impl->root : nullptr;
