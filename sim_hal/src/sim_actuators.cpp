@@ -107,7 +107,10 @@ hal::Result SimActuators::reset_faults() {
 void SimActuators::inject_drive_fault(int leg, std::uint16_t code, bool persistent) noexcept {
   if (leg < 0 || leg >= kLegs) return;
   persistent_[static_cast<std::size_t>(leg)] = persistent;
-  brake_position_[leg] = plant_.leg_length()[leg];
+  // The brake engages now if the drive was holding the leg; a disabled
+  // drive's brake has held it all along (where it engaged, not where it sags to).
+  const hal::DriveState was = state_[static_cast<std::size_t>(leg)];
+  if (was == hal::DriveState::kEnabled || was == hal::DriveState::kQuickStop) brake_position_[leg] = plant_.leg_length()[leg];
   state_[static_cast<std::size_t>(leg)] = hal::DriveState::kFault;
   fault_code_[static_cast<std::size_t>(leg)] = code;
   apply_drive_side_forces();
@@ -132,6 +135,10 @@ void SimActuators::drop_enable(int leg) noexcept {
 
 void SimActuators::report_nan(int leg, bool on) noexcept {
   if (leg >= 0 && leg < kLegs) nan_[static_cast<std::size_t>(leg)] = on;
+}
+
+void SimActuators::delay_feedback(int leg, int cycles) noexcept {
+  if (leg >= 0 && leg < kLegs) extra_delay_[static_cast<std::size_t>(leg)] = std::clamp(cycles, 0, SensorConfig::kMaxLatency);
 }
 
 void SimActuators::write(const hal::Command& cmd) noexcept {
@@ -200,8 +207,16 @@ void SimActuators::read(hal::Feedback& out) noexcept {
     if (stamp - history_time_[static_cast<std::size_t>(a)] <= max_age) break;
     --lag;
   }
-  const int at = (head_ - lag + static_cast<int>(history_.size())) % static_cast<int>(history_.size());
+  const int n = static_cast<int>(history_.size());
+  const int at = (head_ - lag + n) % n;
   out = history_[static_cast<std::size_t>(at)];
+  // Legs whose frames are delayed: an older sample, as old as the ring allows.
+  for (int i = 0; i < kLegs; ++i) {
+    const int extra = extra_delay_[static_cast<std::size_t>(i)];
+    if (extra == 0) continue;
+    const int older = std::min(lag + extra, std::min(filled_ - 1, n - 1));
+    out.leg[static_cast<std::size_t>(i)] = history_[static_cast<std::size_t>((head_ - older + n) % n)].leg[static_cast<std::size_t>(i)];
+  }
   // Frozen legs keep their last delivered sample regardless of latency.
   for (int i = 0; i < kLegs; ++i)
     if (frozen_[static_cast<std::size_t>(i)]) out.leg[static_cast<std::size_t>(i)] = last_out_.leg[static_cast<std::size_t>(i)];

@@ -58,6 +58,10 @@ class SimActuators final : public hal::Actuators {
   // The drive of `leg` leaves "operation enabled" on its own (brake engages).
   void drop_enable(int leg) noexcept;
   void report_nan(int leg, bool on) noexcept;
+  // From now on the samples of `leg` arrive `cycles` control cycles later
+  // than the others (on top of the sensor latency; 0 = on time again), each
+  // with the stamp of when it was taken: a drive whose frames are delayed.
+  void delay_feedback(int leg, int cycles) noexcept;
 
   Plant& plant() noexcept { return plant_; }
 
@@ -76,6 +80,7 @@ class SimActuators final : public hal::Actuators {
   std::array<bool, kLegs> persistent_{};
   std::array<double, kLegs> glitch_{};
   std::array<bool, kLegs> nan_{};  // fault survives reset_faults()
+  std::array<int, kLegs> extra_delay_{};  // [cycles] per leg, see delay_feedback()
   std::array<std::uint32_t, kLegs> sequence_{};
   // Latency line: ring of past samples, newest at head_.
   std::array<hal::Feedback, SensorConfig::kMaxLatency + 1> history_{};
