@@ -34,6 +34,7 @@
 //     silent@S:L              the leg's drive sends nothing at all from then on
 //     bus-off@S:L             every drive on the leg's bus stops sending; on the
 //                             user-space bus an error frame (CAN_ERR_BUSOFF) is sent
+//     glitch@S:L:METRES       the leg's next position sample reads METRES off (default 0.02)
 // --log FILE: CSV of the plant's truth after every SYNC cycle:
 //   t,l1..l6,X,Y,Z,alpha,beta,gamma (s, m, rad).
 // --exit-after-idle S: exit 0 once no SYNC or NMT frame came for S seconds
@@ -189,7 +190,7 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--fault", fault_texts,
                  "Fault knob on simulated time, KIND@SECONDS[:LEG][:ARG]: drop@S:L:SECONDS, delay@S:L:PERIODS, heartbeat-stop@S:L, "
-                 "drive-fault@S:L:CODE[:persistent], silent@S:L, bus-off@S:L; repeatable");
+                 "drive-fault@S:L:CODE[:persistent], silent@S:L, bus-off@S:L, glitch@S:L:METRES; repeatable");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

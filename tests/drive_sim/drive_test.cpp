@@ -523,5 +523,22 @@ TEST_F(DriveTest, KnobsDropDelaySilentHeartbeatStopOnTheBus) {
   EXPECT_TRUE(sink.frames.empty());
 }
 
+// glitch: one TPDO reports the position off by the given metres, the next is true again.
+TEST_F(DriveTest, GlitchKnobOffsetsOnePositionSample) {
+  enable();
+  auto position = [](const std::vector<Frame>& frames) {
+    EXPECT_EQ(frames.size(), 1u);
+    const Frame& f = frames.at(0);
+    return static_cast<std::int32_t>(static_cast<std::uint32_t>(f.data[2]) | static_cast<std::uint32_t>(f.data[3]) << 8 |
+                                     static_cast<std::uint32_t>(f.data[4]) << 16 | static_cast<std::uint32_t>(f.data[5]) << 24);
+  };
+  const std::int32_t before = position(cycle(0x000F, 0));
+  drive.glitch_position(0.01);
+  const std::int32_t glitched = position(cycle(0x000F, 0));
+  const std::int32_t after = position(cycle(0x000F, 0));
+  EXPECT_NEAR(static_cast<double>(glitched - before), 0.01 * DriveScaling{}.counts_per_metre, 1.0);
+  EXPECT_EQ(after, before);
+}
+
 }  // namespace
 }  // namespace stewart::drive_sim

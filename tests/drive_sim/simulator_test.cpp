@@ -310,6 +310,11 @@ TEST(ParseFault, AcceptsEveryKind) {
   EXPECT_EQ(f.kind, FaultSpec::Kind::kSilent);
   ASSERT_TRUE(parse_fault("bus-off@3:1", f, why)) << why;
   EXPECT_EQ(f.kind, FaultSpec::Kind::kBusOff);
+  ASSERT_TRUE(parse_fault("glitch@2:5", f, why)) << why;
+  EXPECT_EQ(f.kind, FaultSpec::Kind::kGlitch);
+  EXPECT_DOUBLE_EQ(f.arg, 0.02);
+  ASSERT_TRUE(parse_fault("glitch@2:5:-0.5", f, why)) << why;
+  EXPECT_DOUBLE_EQ(f.arg, -0.5);
 }
 
 TEST(ParseFault, RejectsWithAPreciseReason) {
@@ -318,7 +323,9 @@ TEST(ParseFault, RejectsWithAPreciseReason) {
   EXPECT_FALSE(parse_fault("drop", f, why));
   EXPECT_EQ(why, "expected KIND@SECONDS[:LEG][:ARG]");
   EXPECT_FALSE(parse_fault("melt@1", f, why));
-  EXPECT_EQ(why, "unknown kind 'melt' (accepted: drop, delay, heartbeat-stop, drive-fault, silent, bus-off)");
+  EXPECT_EQ(why, "unknown kind 'melt' (accepted: drop, delay, heartbeat-stop, drive-fault, silent, bus-off, glitch)");
+  EXPECT_FALSE(parse_fault("glitch@1:1:0", f, why));
+  EXPECT_EQ(why, "glitch '0' must be metres, non-zero, |x| <= 10");
   EXPECT_FALSE(parse_fault("drop@x", f, why));
   EXPECT_EQ(why, "time 'x' is not a number of seconds >= 0");
   EXPECT_FALSE(parse_fault("drop@1:7", f, why));

@@ -659,7 +659,8 @@ double SimulatedDrive::actuator_force(const LegSample& s) noexcept {
 void SimulatedDrive::transmit(const LegSample& s, double now) noexcept {
   now_ = now;
   const DriveScaling& k = settings_.scaling;
-  position_counts_ = saturate_i32((s.position - k.zero_offset) * k.counts_per_metre);
+  position_counts_ = saturate_i32((s.position + glitch_ - k.zero_offset) * k.counts_per_metre);
+  glitch_ = 0.0;
   velocity_counts_ = saturate_i32(s.velocity * k.counts_per_metre);
   torque_actual_ = saturate_i16(s.force / k.force_per_permille());
   if (nmt_ != co::NmtState::kOperational) return;

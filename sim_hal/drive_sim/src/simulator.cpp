@@ -22,6 +22,7 @@ const char* to_string(FaultSpec::Kind k) noexcept {
     case FaultSpec::Kind::kDriveFault: return "drive-fault";
     case FaultSpec::Kind::kSilent: return "silent";
     case FaultSpec::Kind::kBusOff: return "bus-off";
+    case FaultSpec::Kind::kGlitch: return "glitch";
   }
   return "?";
 }
@@ -61,7 +62,8 @@ bool parse_fault(const std::string& text, FaultSpec& out, std::string& why) {
   }
   static const std::pair<const char*, FaultSpec::Kind> kinds[] = {
       {"drop", FaultSpec::Kind::kDrop},           {"delay", FaultSpec::Kind::kDelay},   {"heartbeat-stop", FaultSpec::Kind::kHeartbeatStop},
-      {"drive-fault", FaultSpec::Kind::kDriveFault}, {"silent", FaultSpec::Kind::kSilent}, {"bus-off", FaultSpec::Kind::kBusOff}};
+      {"drive-fault", FaultSpec::Kind::kDriveFault}, {"silent", FaultSpec::Kind::kSilent}, {"bus-off", FaultSpec::Kind::kBusOff},
+      {"glitch", FaultSpec::Kind::kGlitch}};
   bool known = false;
   for (const auto& [name, k] : kinds)
     if (kind == name) {
@@ -69,7 +71,7 @@ bool parse_fault(const std::string& text, FaultSpec& out, std::string& why) {
       known = true;
     }
   if (!known) {
-    why = "unknown kind '" + kind + "' (accepted: drop, delay, heartbeat-stop, drive-fault, silent, bus-off)";
+    why = "unknown kind '" + kind + "' (accepted: drop, delay, heartbeat-stop, drive-fault, silent, bus-off, glitch)";
     return false;
   }
   if (!parse_double(parts[0], out.at) || out.at < 0.0) {
@@ -85,7 +87,8 @@ bool parse_fault(const std::string& text, FaultSpec& out, std::string& why) {
     }
     out.leg = static_cast<int>(leg) - 1;
   }
-  const bool takes_arg = out.kind == FaultSpec::Kind::kDrop || out.kind == FaultSpec::Kind::kDelay || out.kind == FaultSpec::Kind::kDriveFault;
+  const bool takes_arg = out.kind == FaultSpec::Kind::kDrop || out.kind == FaultSpec::Kind::kDelay ||
+                         out.kind == FaultSpec::Kind::kDriveFault || out.kind == FaultSpec::Kind::kGlitch;
   const std::size_t max_parts = out.kind == FaultSpec::Kind::kDriveFault ? 4 : takes_arg ? 3 : 2;
   if (parts.size() > max_parts) {
     why = std::string("too many fields for ") + to_string(out.kind) +
@@ -99,6 +102,13 @@ bool parse_fault(const std::string& text, FaultSpec& out, std::string& why) {
       out.arg = 0.1;
       if (parts.size() >= 3 && (!parse_double(parts[2], out.arg) || out.arg <= 0.0)) {
         why = "drop duration '" + parts[2] + "' must be seconds > 0";
+        return false;
+      }
+      break;
+    case FaultSpec::Kind::kGlitch:
+      out.arg = 0.02;
+      if (parts.size() >= 3 && (!parse_double(parts[2], out.arg) || out.arg == 0.0 || std::abs(out.arg) > 10.0)) {
+        why = "glitch '" + parts[2] + "' must be metres, non-zero, |x| <= 10";
         return false;
       }
       break;
@@ -336,6 +346,7 @@ void DriveSimulator::apply_fault(const FaultSpec& f) noexcept {
     case FaultSpec::Kind::kHeartbeatStop: d.stop_heartbeat(); break;
     case FaultSpec::Kind::kDriveFault: d.raise_fault(static_cast<std::uint16_t>(f.arg), f.persistent); break;
     case FaultSpec::Kind::kSilent: d.go_silent(); break;
+    case FaultSpec::Kind::kGlitch: d.glitch_position(f.arg); break;
     case FaultSpec::Kind::kBusOff: {
       const int bi = settings_.leg_bus[static_cast<std::size_t>(f.leg)];
       Bus& b = bus_[static_cast<std::size_t>(bi)];

@@ -113,6 +113,8 @@ class SimulatedDrive {
   void set_bus_off(bool on) noexcept { bus_off_ = on; }
   void drop_tpdos_until(double t) noexcept { drop_until_ = t; }
   void delay_tpdos(int periods) noexcept;
+  // The next sample sent reports the position `metres` off (one glitch).
+  void glitch_position(double metres) noexcept { glitch_ = metres; }
 
   // Object dictionary, as the SDO server sees it: 0 or an SDO abort code.
   std::uint32_t read_object(std::uint16_t index, std::uint8_t sub, std::uint32_t& value, std::uint8_t& size) const noexcept;
@@ -223,6 +225,7 @@ class SimulatedDrive {
   bool bus_off_ = false;
   bool heartbeat_stopped_ = false;
   double drop_until_ = -1.0;
+  double glitch_ = 0.0;  // [m] added to the next position sample sent
   int delay_periods_ = 0;
   std::array<Delayed, kMaxDelayedFrames> delayed_{};
   int delayed_head_ = 0;

@@ -50,11 +50,11 @@ struct SimulatorSettings {
 
 // A fault knob (stewart-drive-sim --fault KIND@SECONDS[:LEG][:ARG]).
 struct FaultSpec {
-  enum class Kind : std::uint8_t { kDrop, kDelay, kHeartbeatStop, kDriveFault, kSilent, kBusOff };
+  enum class Kind : std::uint8_t { kDrop, kDelay, kHeartbeatStop, kDriveFault, kSilent, kBusOff, kGlitch };
   Kind kind = Kind::kDrop;
   double at = 0.0;     // [s] simulated time (plant time since the first SYNC); <= 0: at start
   int leg = 0;         // 0-based
-  double arg = 0.0;    // drop: seconds; delay: SYNC periods; drive-fault: EMCY code
+  double arg = 0.0;    // drop: seconds; delay: SYNC periods; drive-fault: EMCY code; glitch: metres
   bool persistent = false;  // drive-fault only: survives the fault reset
   bool done = false;
 };
