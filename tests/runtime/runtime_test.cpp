@@ -81,6 +81,20 @@ TEST(Watchdog, DriveFaultOnOneLegHoldsThePlatform) {
   EXPECT_EQ(fr.rig->plant.total_end_stop_hits(), 0u);
 }
 
+// A scripted run that ends in FAULT_HOLD ends only once the drives' own stop
+// has finished: a fault at full speed (the paper trajectory's fastest
+// stretch, ~0.5 m/s per leg) leaves the loop running until no leg moves.
+TEST(Watchdog, FaultHoldEndsTheRunOnlyOnceThePlatformIsAtRest) {
+  FaultRun fr = run_with_fault([](SimRig& r) { r.drives->inject_drive_fault(2, 0x2310); }, 8.5, 60000);
+  SimRig& rig = *fr.rig;
+  ASSERT_EQ(rig.runtime->state(), State::kFaultHold);
+  EXPECT_TRUE(rig.runtime->at_rest());
+  const double end = rig.time();
+  EXPECT_GE(end - fr.t_fault, Runtime::kRestTime);
+  EXPECT_LT(end - fr.t_fault, Runtime::kHoldLinger) << "the drives' stop never settled";
+  EXPECT_LT(rig.plant.leg_velocity().cwiseAbs().maxCoeff(), Runtime::kRestVelocity);
+}
+
 TEST(Watchdog, StaleFeedbackIsAFault) {
   FaultRun fr = run_with_fault([](SimRig& r) { r.drives->freeze_feedback(4, true); });
   EXPECT_EQ(fr.rig->runtime->fault().fault, Fault::kFeedbackStale);

@@ -31,8 +31,8 @@ const LoopStats& Loop::run(std::atomic<bool>& stop, std::uint64_t max_cycles) no
       rt_.post(OperatorCommand::kPark);
       park_requested = true;
     }
-    const State s = rt_.state();
-    const bool at_rest = s == State::kParked || s == State::kFaultHold;
+    // Leave only at rest: parked, or holding after the drives' own stop.
+    const bool at_rest = rt_.at_rest();
     if (park_requested && at_rest) break;
     if (rt_.script_done() && at_rest) break;
     if (max_cycles != 0 && stats_.cycles >= max_cycles) break;

@@ -142,6 +142,32 @@ bool Runtime::check_feedback(std::int64_t now_ns) noexcept {
   return ok;
 }
 
+void Runtime::update_rest(std::int64_t now_ns) noexcept {
+  if (state_ == State::kParked) {
+    at_rest_ = true;
+    return;
+  }
+  if (state_ != State::kFaultHold) {
+    at_rest_ = false;
+    still_since_ns_ = -1;
+    return;
+  }
+  const auto timeout_ns = static_cast<std::int64_t>(cfg_.watchdog.feedback_timeout * 1e9);
+  bool moving = false;
+  for (int i = 0; i < kLegs; ++i) {
+    const hal::LegFeedback& f = fb_.leg[idx(i)];
+    const bool live = f.state != hal::DriveState::kOffline && now_ns - f.stamp_ns <= timeout_ns && std::isfinite(f.velocity);
+    if (live && std::abs(f.velocity) > kRestVelocity) moving = true;
+  }
+  if (moving)
+    still_since_ns_ = -1;
+  else if (still_since_ns_ < 0)
+    still_since_ns_ = now_ns;
+  const double still = still_since_ns_ < 0 ? 0.0 : static_cast<double>(now_ns - still_since_ns_) * 1e-9;
+  const double held = static_cast<double>(now_ns - state_since_ns_) * 1e-9;
+  at_rest_ = still >= kRestTime || held >= kHoldLinger;
+}
+
 bool Runtime::cause_gone() const noexcept {
   for (int i = 0; i < kLegs; ++i) {
     const hal::LegFeedback& f = fb_.leg[idx(i)];
@@ -403,6 +429,7 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
     max_eps = std::max(max_eps, std::abs(rec_.eps[idx(i)]));
   }
   if (state_ == State::kSafeStop) worst_stop_eps_ = std::max(worst_stop_eps_, max_eps);
+  update_rest(now_ns);
   if (state_ == State::kEngaged && !approaching_) max_dq_engaged_ = std::max(max_dq_engaged_, max_dq);
   counters_.limiter = limiter_.events();
 }

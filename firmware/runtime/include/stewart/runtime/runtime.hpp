@@ -93,6 +93,14 @@ class Runtime {
   // The scripted run is over: the reference finished and the platform
   // parked, or a fault left it in FAULT_HOLD (nobody is there to reset it).
   bool script_done() const noexcept { return script_done_; }
+  // The platform is at rest: PARKED (on its brakes), or FAULT_HOLD once every
+  // leg with live feedback has been slower than kRestVelocity for kRestTime
+  // (the drives' own stop has finished), or FAULT_HOLD for kHoldLinger
+  // whatever the legs report. stewartd leaves only at rest.
+  bool at_rest() const noexcept { return at_rest_; }
+  static constexpr double kRestVelocity = 0.002;  // [m/s]
+  static constexpr double kRestTime = 0.1;        // [s]
+  static constexpr double kHoldLinger = 3.0;      // [s]
   // Worst |eps| and |dq| while in SAFE_STOP (the synchronisation during a stop).
   double worst_stop_sync_error() const noexcept { return worst_stop_eps_; }
   double max_abs_dq_engaged() const noexcept { return max_dq_engaged_; }
@@ -111,6 +119,7 @@ class Runtime {
   void handle_command(OperatorCommand c, std::int64_t now_ns) noexcept;
   PoseSample reference(double t_state, std::int64_t now_ns) noexcept;
   bool cause_gone() const noexcept;
+  void update_rest(std::int64_t now_ns) noexcept;
   static bool controllable(Fault f) noexcept;
 
   RuntimeConfig cfg_;
@@ -160,6 +169,8 @@ class Runtime {
   LogRecord rec_{};
   RuntimeCounters counters_;
   double worst_stop_eps_ = 0.0;
+  bool at_rest_ = false;
+  std::int64_t still_since_ns_ = -1;  // FAULT_HOLD: since when no live leg moves
   double max_dq_engaged_ = 0.0;
 };
 
