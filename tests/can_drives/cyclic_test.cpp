@@ -231,6 +231,18 @@ TEST_F(Booted, LockstepWaitReturnsWhenEveryDriveAnswered) {
   const std::int64_t t0 = drives::wall_ns();
   EXPECT_FALSE(rig.act->wait_for_answers(2'000'000));
   EXPECT_GE(drives::wall_ns() - t0, 2'000'000);
+  // Silent for a second SYNC: no longer waited for (its feedback goes
+  // stale instead), so the lockstep loop does not crawl at the timeout.
+  rig.cycle();
+  EXPECT_TRUE(rig.act->wait_for_answers(2'000'000));
+  // It answers again: waited for again.
+  rig.drive(3).silent = false;
+  rig.cycle();
+  rig.cycle();
+  EXPECT_TRUE(rig.act->wait_for_answers(2'000'000));
+  rig.drive(3).silent = true;
+  rig.cycle();
+  EXPECT_FALSE(rig.act->wait_for_answers(2'000'000));
 }
 
 TEST_F(Booted, MissingTpdosLeaveTheStampOld) {
