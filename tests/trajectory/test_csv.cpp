@@ -208,3 +208,20 @@ TEST(CsvTrajectory, EndConditionOptionIsUsed) {
   EXPECT_EQ(r.trajectory->end_condition(), st::SplineEnd::kClampedRest);
   EXPECT_LT(r.trajectory->sample(1e-9).rate.norm(), 1e-7);
 }
+
+// With a pose box (stewartd passes its [limits] pose box), a row outside it
+// is refused naming the axis, the value, the bound and the box; the same
+// file without a box still loads (it is inside the soft leg limits).
+TEST(CsvTrajectory, PoseBoxRefusesRowsOutsideItWithTheAxisAndBound) {
+  const std::string text = "t,X,Y,Z,alpha,beta,gamma\n0,0,0,2.2,0,0,0\n1,0,0,3.4,0,0,0\n2,0,0,2.2,0,0,0.2\n";
+  st::CsvLoadOptions opt;
+  Vec6 lo, hi;
+  lo << -0.5, -0.5, 1.6, -0.35, -0.35, -0.1;
+  hi << 0.5, 0.5, 3.3, 0.35, 0.35, 0.1;
+  opt.box = st::PoseBox{lo, hi, "the box"};
+  const auto r = st::parse_csv_trajectory(text, "box.csv", plat().geometry, plat().limits, opt);
+  ASSERT_FALSE(r.ok());
+  EXPECT_TRUE(has_error(r, 3, "Z", "Z = 3.4 m is above the box's max 3.3 m (allowed: 1.6 .. 3.3 m)")) << r.error_text();
+  EXPECT_TRUE(has_error(r, 4, "gamma", "gamma = 0.2 rad is above the box's max 0.1 rad")) << r.error_text();
+  EXPECT_TRUE(st::parse_csv_trajectory(text, "box.csv", plat().geometry, plat().limits).ok());
+}

@@ -86,9 +86,23 @@ class Collector {
 
 // Reports every leg outside the soft limits; returns true if all are inside.
 bool check_pose(const Geometry& g, const LegLimits& limits, const Vec6& x, int line,
-                const std::string& where, Collector& err) {
-  const LegVec l = leg_lengths(g, Pose::from_vec(x));
+                const std::string& where, Collector& err, const std::optional<PoseBox>& box) {
   bool ok = true;
+  if (box) {
+    static constexpr const char* kAxis[6] = {"X", "Y", "Z", "alpha", "beta", "gamma"};
+    for (int i = 0; i < 6; ++i) {
+      const bool angle = i >= 3;
+      const char* unit = angle ? " rad" : " m";
+      if (x[i] >= box->min[i] && x[i] <= box->max[i]) continue;
+      ok = false;
+      const bool low = x[i] < box->min[i];
+      err.add(line, kAxis[i],
+              where + kAxis[i] + " = " + fmt("%.6g", x[i]) + unit + " is " + (low ? "below " : "above ") + box->source + "'s " +
+                  (low ? "min " : "max ") + fmt("%.6g", low ? box->min[i] : box->max[i]) + unit + " (allowed: " +
+                  fmt("%.6g", box->min[i]) + " .. " + fmt("%.6g", box->max[i]) + unit + ")");
+    }
+  }
+  const LegVec l = leg_lengths(g, Pose::from_vec(x));
   for (int i = 0; i < kLegs; ++i) {
     const double li = l[i];
     if (li >= limits.soft_min && li <= limits.soft_max) continue;
@@ -220,7 +234,7 @@ CsvLoadResult parse_csv_trajectory(std::string_view text, std::string_view name,
     have_last_time = true;
     last_time = t;
     last_time_line = line_no;
-    check_pose(g, limits, x, line_no, "", err);
+    check_pose(g, limits, x, line_no, "", err, opt.box);
     times.push_back(t);
     poses.push_back(x);
     lines.push_back(line_no);
@@ -250,7 +264,7 @@ CsvLoadResult parse_csv_trajectory(std::string_view text, std::string_view name,
       const std::string where = "interpolated path between lines " + std::to_string(lines[i]) +
                                 " and " + std::to_string(lines[i + 1]) + " at t = " +
                                 fmt("%.6g", t) + " s: ";
-      if (!check_pose(g, limits, spline->sample(t).pose.as_vec(), lines[i], where, err)) break;
+      if (!check_pose(g, limits, spline->sample(t).pose.as_vec(), lines[i], where, err, opt.box)) break;
     }
   }
   if (err.any()) return result;

@@ -10,7 +10,7 @@
 // 2 rows; every row's pose reachable -- all leg lengths inside
 // [soft_min, soft_max] -- and the interpolated path too (checked at
 // kReachChecksPerSegment points inside every segment, which catches spline
-// overshoot between rows).
+// overshoot between rows), and inside CsvLoadOptions::box when one is given.
 #pragma once
 
 #include <iosfwd>
@@ -44,8 +44,19 @@ struct CsvLoadResult {
   std::string error_text() const;  // all errors, one per line
 };
 
+// An optional box every pose (rows and the interpolated path) must lie in,
+// per axis X, Y, Z [m], alpha, beta, gamma [rad]: stewartd passes its
+// [limits] pose_min/pose_max, so a file outside the workspace is refused
+// before anything moves. `source` names it in messages.
+struct PoseBox {
+  Vec6 min = Vec6::Zero();
+  Vec6 max = Vec6::Zero();
+  std::string source = "the pose box";
+};
+
 struct CsvLoadOptions {
   SplineEnd end = SplineEnd::kNotAKnot;
+  std::optional<PoseBox> box;
 };
 
 // Parses text already in memory; `name` is used as the file name in errors.
