@@ -284,6 +284,10 @@ int main(int argc, char** argv) {
   hostile->add_option("--count", hostile_count, "Number of hostile packets")->capture_default_str()->check(CLI::PositiveNumber);
   hostile->add_option("--rate", hostile_rate, "Packets per second")->capture_default_str()->check(CLI::Range(1.0, 1e6));
   hostile->add_option("--seed", seed, "Random seed")->capture_default_str();
+  std::string hostile_only;
+  hostile->add_option("--only", hostile_only,
+                      "Only these kinds, comma-separated (default all): random-bytes, truncated, oversized, bad-magic, wrong-version, "
+                      "bad-flags, bad-command, bad-tag, no-tag, replayed, nan, infinite, huge, outside-box, outside-legs, velocity");
 
   try {
     app.parse(argc, argv);
@@ -371,7 +375,9 @@ int main(int argc, char** argv) {
       so.amplitude_scale = 0.8;
       traj = std::make_unique<trajectory::DemoSinusoid>(so);
     } else {
-      trajectory::CsvLoadResult csv = trajectory::load_csv_trajectory(traj_name, cfg.platform);
+      trajectory::CsvLoadOptions opt;  // stewartd would reject what is outside its pose box
+      opt.box = trajectory::PoseBox{cfg.limits.pose_min, cfg.limits.pose_max, "the [limits] pose box"};
+      trajectory::CsvLoadResult csv = trajectory::load_csv_trajectory(traj_name, cfg.platform, opt);
       if (!csv.ok()) {
         std::fprintf(stderr, "%s\n", csv.error_text().c_str());
         return 2;
@@ -504,11 +510,28 @@ int main(int argc, char** argv) {
                            "bad-command",  "bad-tag",    "no-tag",        "replayed",    "nan",           "infinite",
                            "huge",         "outside-box", "outside-legs", "velocity"};
     constexpr std::size_t kKinds = sizeof kinds / sizeof kinds[0];
+    std::vector<std::size_t> allowed;
+    for (std::size_t pos = 0; !hostile_only.empty() && pos <= hostile_only.size();) {
+      const std::size_t comma = std::min(hostile_only.find(',', pos), hostile_only.size());
+      const std::string name = hostile_only.substr(pos, comma - pos);
+      std::size_t k = 0;
+      while (k < kKinds && name != kinds[k]) ++k;
+      if (k == kKinds) {
+        std::string all;
+        for (const char* n : kinds) all += (all.empty() ? "" : ", ") + std::string(n);
+        std::fprintf(stderr, "stewartctl: hostile --only: unknown kind '%s' (accepted: %s)\n", name.c_str(), all.c_str());
+        return 2;
+      }
+      allowed.push_back(k);
+      pos = comma + 1;
+    }
+    if (allowed.empty())
+      for (std::size_t k = 0; k < kKinds; ++k) allowed.push_back(k);
     std::array<std::uint64_t, kKinds> sent{};
     const auto gap = static_cast<std::int64_t>(1e9 / hostile_rate);
     std::int64_t next = runtime::monotonic_ns();
     for (std::uint64_t n = 0; n < hostile_count && !g_interrupted; ++n) {
-      const std::size_t kind = static_cast<std::size_t>(rng() % kKinds);
+      const std::size_t kind = allowed[static_cast<std::size_t>(rng() % allowed.size())];
       std::vector<std::uint8_t> b = valid_setpoint(neutral, Vec6::Zero());
       switch (kind) {
         case 0: b.resize(rng() % 300); for (auto& x : b) x = byte(); break;

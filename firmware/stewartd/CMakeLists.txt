@@ -1,6 +1,6 @@
 # stewartd, the firmware program, and its packaging.
 if(STEWART_BUILD_TOOLS)
-  add_executable(stewartd main.cpp can_backend.cpp host_link.cpp)
+  add_executable(stewartd main.cpp can_backend.cpp host_link.cpp injection.cpp)
   target_link_libraries(stewartd PRIVATE stewart::runtime stewart::host CLI11::CLI11)
   target_link_libraries(stewartd PRIVATE stewart::drives stewart::can)  # the CAN backend (can_backend.cpp)
   target_compile_definitions(stewartd PRIVATE STEWART_SOURCE_CONFIG="${PROJECT_SOURCE_DIR}/firmware/config/stewartd.toml")

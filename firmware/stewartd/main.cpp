@@ -20,6 +20,7 @@
 
 #include "can_backend.hpp"
 #include "host_link.hpp"
+#include "injection.hpp"
 
 #include "stewart/runtime/config_loader.hpp"
 #include "stewart/runtime/latency.hpp"
@@ -48,57 +49,6 @@ extern "C" void on_signal(int) { g_stop.store(true); }
 // Everything the loop hands to non-real-time threads, once per cycle:
 // the log record into the ring, the status snapshot, the watchdog kicks, and
 // a latched fault for the reporter thread to print.
-// Faults injected into the sim backend at a loop time (--inject), for
-// integration tests and the fault matrix: the firmware sees them exactly as
-// it would see them from hardware.
-struct Injection {
-  enum Kind { kDriveFault, kDisable, kFreeze, kNan, kGlitch, kStall, kStop } kind;
-  double at = 0.0;  // loop time [s]
-  int leg = 0;      // 0-based
-  bool done = false;
-};
-
-bool parse_injection(const std::string& text, Injection& out, std::string& why) {
-  // KIND@SECONDS[:LEG], LEG 1..6
-  const auto at = text.find('@');
-  if (at == std::string::npos) {
-    why = "expected KIND@SECONDS[:LEG]";
-    return false;
-  }
-  const std::string kind = text.substr(0, at);
-  std::string rest = text.substr(at + 1);
-  int leg = 1;
-  if (const auto colon = rest.find(':'); colon != std::string::npos) {
-    try {
-      leg = std::stoi(rest.substr(colon + 1));
-    } catch (...) {
-      leg = 0;
-    }
-    rest = rest.substr(0, colon);
-    if (leg < 1 || leg > 6) {
-      why = "leg must be 1..6";
-      return false;
-    }
-  }
-  try {
-    out.at = std::stod(rest);
-  } catch (...) {
-    why = "time '" + rest + "' is not a number";
-    return false;
-  }
-  static const std::pair<const char*, Injection::Kind> kinds[] = {
-      {"drive-fault", Injection::kDriveFault}, {"disable", Injection::kDisable}, {"freeze", Injection::kFreeze}, {"nan", Injection::kNan},
-      {"glitch", Injection::kGlitch},         {"stall", Injection::kStall},   {"stop", Injection::kStop}};
-  for (const auto& [name, k] : kinds)
-    if (kind == name) {
-      out.kind = k;
-      out.leg = leg - 1;
-      return true;
-    }
-  why = "unknown kind '" + kind + "' (accepted: drive-fault, disable, freeze, nan, glitch, stall, stop)";
-  return false;
-}
-
 using runtime::StallableClock;
 
 class Observer final : public CycleObserver {
@@ -107,7 +57,7 @@ class Observer final : public CycleObserver {
       : ring_(ring), every_(every == 0 ? 1 : every), status_(status), notifier_(notifier), wd_(wd) {}
 
   double stop_at = 0.0;  // --duration: ask to park and leave at this loop time
-  std::vector<Injection> injections;  // filled before the loop starts; not resized after
+  stewartd::Injector* injector = nullptr;  // --inject
   sim::SimActuators* drives = nullptr;  // sim backend only (fault knobs)
   stewartd::HostLink* host = nullptr;
   StallableClock* clock = nullptr;
@@ -115,19 +65,7 @@ class Observer final : public CycleObserver {
 
   void on_cycle(const Runtime& rt, const LogRecord& rec) noexcept override {
     if (stop_at > 0.0 && rec.t >= stop_at) g_stop.store(true);
-    for (Injection& inj : injections) {
-      if (inj.done || rec.t < inj.at) continue;
-      inj.done = true;
-      switch (inj.kind) {
-        case Injection::kDriveFault: drives->inject_drive_fault(inj.leg, 0x2310); break;
-        case Injection::kDisable: drives->drop_enable(inj.leg); break;
-        case Injection::kFreeze: drives->freeze_feedback(inj.leg, true); break;
-        case Injection::kNan: drives->report_nan(inj.leg, true); break;
-        case Injection::kGlitch: drives->glitch_position(inj.leg, 0.02); break;
-        case Injection::kStall: clock->stall(50'000'000); break;
-        case Injection::kStop: runtime->post(OperatorCommand::kStop); break;
-      }
-    }
+    if (injector != nullptr) injector->on_cycle(rec.t, drives, *clock, *runtime);
     if (host != nullptr) host->on_cycle(*runtime, rec);
     if (ring_ != nullptr && (n_++ % every_ == 0 || rt.counters().faults != faults_seen_)) ring_->try_push(rec);
     double m = 0.0;
@@ -232,8 +170,11 @@ int main(int argc, char** argv) {
   app.add_option("--log", log_path, "CSV log file (overrides [log] path)");
   app.add_option("--controller", controller, "Control law (overrides [controller] name): proposed, proposed-paper, sun, pid, as");
   app.add_option("--inject", inject,
-                 "Sim backend only: inject a fault at a loop time, KIND@SECONDS[:LEG] with KIND one of drive-fault, disable (a drive "
-                 "leaves operation enabled), freeze (stale feedback), nan, glitch (a 20 mm position jump), stall (the loop hangs 50 ms), stop (operator stop); repeatable");
+                 "Inject a fault at a loop time (tests, the fault matrix); repeatable. Sim backend: KIND@SECONDS[:LEG[:ARG]] with KIND "
+                 "drive-fault[:CODE], disable (the drive leaves operation enabled), freeze[:SECONDS] (stale feedback; for good or "
+                 "SECONDS), delay[:CYCLES] (late feedback), nan, glitch[:METRES] (one position jump, default 0.02); both backends: "
+                 "stall[:SECONDS] (the loop hangs, default 0.05), overruns[:COUNT] (COUNT late cycles in a row, default 5), stop "
+                 "(operator stop), sigterm");
   app.add_flag("--no-status", no_status, "No status line on stderr (it is shown only when stderr is a terminal anyway)");
   app.add_flag("--measure-latency", measure, "Run the bare loop and print `latency_us min=... avg=... p99=... max=...` (compare with cyclictest)");
   app.add_option("--rate", rate, "--measure-latency: loop rate [Hz]")->capture_default_str()->check(CLI::Range(1.0, 100000.0));
@@ -283,32 +224,36 @@ int main(int argc, char** argv) {
     so.amplitude_scale = 0.8;  // the demo's full amplitude leaves the soft leg limits (4.68 m > 4.60 m)
     traj = std::make_unique<trajectory::DemoSinusoid>(so);
   } else {
-    trajectory::CsvLoadResult csv = trajectory::load_csv_trajectory(trajectory, cfg.platform);
+    // Refused unless every pose is inside the soft leg limits and the pose box.
+    trajectory::CsvLoadOptions opt;
+    opt.box = trajectory::PoseBox{cfg.limits.pose_min, cfg.limits.pose_max, "the [limits] pose box"};
+    trajectory::CsvLoadResult csv = trajectory::load_csv_trajectory(trajectory, cfg.platform, opt);
     if (!csv.ok()) {
-      std::fprintf(stderr, "%s\n", csv.error_text().c_str());
+      std::fprintf(stderr, "%sstewartd: trajectory %s refused; nothing was enabled\n", csv.error_text().c_str(), trajectory.c_str());
       return 2;
     }
     traj = std::make_unique<trajectory::SplineTrajectory>(std::move(*csv.trajectory));
   }
   TrajectorySource source(*traj);
 
-  std::vector<Injection> injections;
+  std::vector<stewartd::Injection> injections;
   for (const std::string& text : inject) {
-    Injection inj{};
+    stewartd::Injection inj{};
     std::string why;
-    if (!parse_injection(text, inj, why)) {
+    if (!stewartd::parse_injection(text, inj, why)) {
       std::fprintf(stderr, "stewartd: --inject %s: %s\n", text.c_str(), why.c_str());
       return 2;
     }
-    if (cfg.backend == Backend::kCan && inj.kind != Injection::kStall && inj.kind != Injection::kStop) {
+    if (cfg.backend == Backend::kCan && stewartd::is_leg_kind(inj.kind)) {
       std::fprintf(stderr,
                    "stewartd: --inject %s: drive faults are injected in the drives; with backend \"can\" use stewart-drive-sim's fault "
-                   "options (accepted here: stall, stop)\n",
+                   "options (accepted here: stall, overruns, stop, sigterm)\n",
                    text.c_str());
       return 2;
     }
     injections.push_back(inj);
   }
+  stewartd::Injector injector(std::move(injections), 1.0 / cfg.loop.rate_hz);
 
   // 3. The host link, when [host] is enabled: then the host's setpoints are
   // the reference and its commands engage and park (no scripted run).
@@ -377,7 +322,7 @@ int main(int argc, char** argv) {
   SystemdNotifier notifier(cfg.watchdog.systemd);
   Observer observer(ring.get(), cfg.log.every, status, notifier, wd);
   observer.stop_at = duration;
-  observer.injections = injections;
+  observer.injector = injector.empty() ? nullptr : &injector;
   observer.drives = sim_drives.get();
   observer.host = host.link.get();
   observer.clock = &clock;

@@ -11,3 +11,9 @@ if(TARGET stewartd)
     STEWARTD="$<TARGET_FILE:stewartd>"
     STEWART_CONFIG_DIR="${PROJECT_SOURCE_DIR}/firmware/config")
 endif()
+
+# stewartd's --inject parser (firmware/stewartd/injection.cpp, compiled in).
+stewart_add_gtest(stewartd_injection_test
+  SOURCES injection_test.cpp ${PROJECT_SOURCE_DIR}/firmware/stewartd/injection.cpp
+  LIBS stewart::runtime stewart::sim)
+target_include_directories(stewartd_injection_test PRIVATE ${PROJECT_SOURCE_DIR}/firmware/stewartd)

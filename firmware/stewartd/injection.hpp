@@ -1,0 +1,63 @@
+// stewartd --inject: faults injected at a loop time, for the integration
+// tests and the fault matrix (tests/reliability/fault_matrix.py). The
+// firmware sees them exactly as it would see them from hardware: through the
+// sim backend's drives (SimActuators' fault knobs), the clock (a stalled
+// machine) or a real signal. With the CAN backend only the machine-side kinds
+// apply; the drives' faults are stewart-drive-sim's --fault knobs.
+//
+//   KIND@SECONDS[:LEG[:ARG]]   leg kinds (LEG 1..6, default 1), sim backend only:
+//     drive-fault[:CODE]       the drive latches a fault with error code CODE (default 0x2310)
+//     disable                  the drive leaves "operation enabled" on its own
+//     freeze[:SECONDS]         the leg's feedback stops updating (stale), for good or for SECONDS
+//     delay[:CYCLES]           the leg's feedback arrives CYCLES control cycles late from then on (1..16, default 2)
+//     nan                      the leg's position reads NaN from then on
+//     glitch[:METRES]          one sample of the leg's position reads METRES off (default 0.02)
+//   KIND@SECONDS[:ARG]         machine kinds, both backends:
+//     stall[:SECONDS]          the loop hangs once for SECONDS (default 0.05)
+//     overruns[:COUNT]         COUNT cycles in a row each finish 1.5 periods late (default 5)
+//     stop                     an operator stop
+//     sigterm                  SIGTERM to this process (as from systemd or kill)
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "stewart/runtime/runtime.hpp"
+#include "stewart/runtime/stallable_clock.hpp"
+#include "stewart/sim/sim_actuators.hpp"
+
+namespace stewartd {
+
+struct Injection {
+  enum class Kind : std::uint8_t { kDriveFault, kDisable, kFreeze, kDelay, kNan, kGlitch, kStall, kOverruns, kStop, kSigterm };
+  Kind kind = Kind::kStop;
+  double at = 0.0;   // loop time [s]
+  int leg = 0;       // 0-based (leg kinds)
+  double arg = 0.0;  // the kind's argument, its default filled in
+  // Run state (the loop's): 0 pending, 1 active (freeze for a time, overruns), 2 done.
+  int phase = 0;
+  int remaining = 0;
+};
+
+// True for the kinds that act on a simulated drive (sim backend only).
+bool is_leg_kind(Injection::Kind k) noexcept;
+const char* to_string(Injection::Kind k) noexcept;
+
+// Parses one --inject text; false with `why` naming the field and what is accepted.
+bool parse_injection(const std::string& text, Injection& out, std::string& why);
+
+// Applies the injections whose time has come; called once per cycle by the
+// loop's observer (no allocation: the vector is filled before the loop runs).
+class Injector {
+ public:
+  Injector(std::vector<Injection> injections, double period) : injections_(std::move(injections)), period_(period) {}
+  void on_cycle(double t, stewart::sim::SimActuators* drives, stewart::runtime::StallableClock& clock, stewart::runtime::Runtime& rt) noexcept;
+  bool empty() const noexcept { return injections_.empty(); }
+
+ private:
+  std::vector<Injection> injections_;
+  double period_;
+};
+
+}  // namespace stewartd

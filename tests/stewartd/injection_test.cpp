@@ -1,0 +1,70 @@
+// stewartd --inject: every kind parses with its defaults and arguments, and
+// every malformed text is refused with the field and what is accepted.
+#include "injection.hpp"
+
+#include <gtest/gtest.h>
+
+namespace stewartd {
+namespace {
+
+using Kind = Injection::Kind;
+
+Injection parsed(const std::string& text) {
+  Injection inj;
+  std::string why;
+  EXPECT_TRUE(parse_injection(text, inj, why)) << text << ": " << why;
+  return inj;
+}
+
+std::string refused(const std::string& text) {
+  Injection inj;
+  std::string why;
+  EXPECT_FALSE(parse_injection(text, inj, why)) << text;
+  return why;
+}
+
+TEST(Injection, EveryKindWithItsDefaultsAndArguments) {
+  Injection i = parsed("drive-fault@2.5:3");
+  EXPECT_EQ(i.kind, Kind::kDriveFault);
+  EXPECT_DOUBLE_EQ(i.at, 2.5);
+  EXPECT_EQ(i.leg, 2);
+  EXPECT_DOUBLE_EQ(i.arg, 0x2310);
+  EXPECT_DOUBLE_EQ(parsed("drive-fault@1:1:0x7121").arg, 0x7121);
+  EXPECT_EQ(parsed("disable@1").leg, 0);
+  EXPECT_DOUBLE_EQ(parsed("freeze@1:2").arg, 0.0);  // for good
+  EXPECT_DOUBLE_EQ(parsed("freeze@1:2:0.003").arg, 0.003);
+  EXPECT_DOUBLE_EQ(parsed("delay@1:6").arg, 2);
+  EXPECT_DOUBLE_EQ(parsed("delay@1:6:16").arg, 16);
+  EXPECT_EQ(parsed("nan@12:4").kind, Kind::kNan);
+  EXPECT_DOUBLE_EQ(parsed("glitch@1:5").arg, 0.02);
+  EXPECT_DOUBLE_EQ(parsed("glitch@1:5:-0.1").arg, -0.1);
+  EXPECT_DOUBLE_EQ(parsed("stall@3").arg, 0.05);
+  EXPECT_DOUBLE_EQ(parsed("stall@3:0.2").arg, 0.2);
+  EXPECT_DOUBLE_EQ(parsed("overruns@3").arg, 5);
+  EXPECT_DOUBLE_EQ(parsed("overruns@3:2").arg, 2);
+  EXPECT_EQ(parsed("stop@1").kind, Kind::kStop);
+  EXPECT_EQ(parsed("sigterm@0").kind, Kind::kSigterm);
+  EXPECT_TRUE(is_leg_kind(Kind::kGlitch));
+  EXPECT_FALSE(is_leg_kind(Kind::kOverruns));
+}
+
+TEST(Injection, MalformedTextIsRefusedPrecisely) {
+  EXPECT_EQ(refused("stall"), "expected KIND@SECONDS[:LEG[:ARG]] (leg kinds) or KIND@SECONDS[:ARG]");
+  EXPECT_EQ(refused("melt@1"),
+            "unknown kind 'melt' (accepted: drive-fault, disable, freeze, delay, nan, glitch, stall, overruns, stop, sigterm)");
+  EXPECT_EQ(refused("stop@1x"), "time '1x' is not a number of seconds >= 0");
+  EXPECT_EQ(refused("stop@-1"), "time '-1' is not a number of seconds >= 0");
+  EXPECT_EQ(refused("nan@1:7"), "leg '7' must be 1..6");
+  EXPECT_EQ(refused("nan@1:1:2"), "too many fields for nan (KIND@SECONDS[:LEG])");
+  EXPECT_EQ(refused("stall@1:2:3"), "too many fields for stall (KIND@SECONDS[:ARG], no leg)");
+  EXPECT_EQ(refused("sigterm@1:2"), "too many fields for sigterm (KIND@SECONDS, no leg or argument)");
+  EXPECT_EQ(refused("drive-fault@1:1:0"), "error code '0' must be 0x0001..0xFFFF");
+  EXPECT_EQ(refused("delay@1:1:17"), "delay '17' must be a whole number of control cycles in 1..16");
+  EXPECT_EQ(refused("freeze@1:1:0"), "freeze duration '0' must be seconds > 0 (leave it out: frozen for good)");
+  EXPECT_EQ(refused("glitch@1:1:0"), "glitch '0' must be metres, non-zero, |x| <= 10");
+  EXPECT_EQ(refused("stall@1:nan"), "stall 'nan' must be seconds in (0, 60]");
+  EXPECT_EQ(refused("overruns@1:0"), "overruns '0' must be a whole number of cycles in 1..100000");
+}
+
+}  // namespace
+}  // namespace stewartd
