@@ -56,7 +56,7 @@ rate_hz = {a.rate}
 [watchdog]
 feedback_timeout = {a.feedback_timeout if a.feedback_timeout > 0 else max(0.005, 3.0 / a.rate)}
 {"overrun_consecutive = 1000" if a.relaxed_timing else ""}
-{"overrun_max_periods = 100.0" if a.relaxed_timing else ""}
+{f"overrun_max_periods = {getattr(a, 'overrun_max_periods', 100.0)}" if a.relaxed_timing else ""}
 [can]
 buses = "{', '.join(buses)}"
 leg_bus = {toml_list(leg_bus)}

@@ -10,6 +10,20 @@ stewart_warnings(stewart-soak)
 add_test(NAME stewart_soak_5min COMMAND stewart-soak --minutes 5 --seed 1)
 set_tests_properties(stewart_soak_5min PROPERTIES LABELS "soak;slow" TIMEOUT 600)
 
+# The fault-injection matrix (fault_matrix.py): every fault in every state
+# where it can occur, sim backend and CAN over the user-space bus, through
+# the real programs; prints the table (also build/.../fault_matrix/matrix.txt)
+# and asserts every row. ~2 minutes with two rows at a time.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_FOUND AND TARGET stewartd AND TARGET stewart-drive-sim AND TARGET stewartctl)
+  add_test(NAME fault_matrix
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/fault_matrix.py
+      --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim> --stewartctl $<TARGET_FILE:stewartctl>
+      --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
+      --out ${CMAKE_CURRENT_BINARY_DIR}/fault_matrix --jobs 2)
+  set_tests_properties(fault_matrix PROPERTIES LABELS "integration;can;faults" TIMEOUT 900 PROCESSORS 2)
+endif()
+
 # stewart-threads-tests: every binary behind a test whose label contains
 # `threads` (the tsan preset builds only this, then runs the tests whose label
 # matches `threads`, e.g. `threads` or `integration-threads`; one label per

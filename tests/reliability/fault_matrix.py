@@ -1,0 +1,670 @@
+#!/usr/bin/env python3
+"""The fault-injection matrix: every fault stewartd must survive, in each
+state where it can occur, on the sim backend and on the CAN backend over the
+user-space bus (stewart-drive-sim as the six drives), each run through the
+real programs. Prints one table and asserts every row.
+
+  fault_matrix.py --stewartd BIN --drive-sim BIN --stewartctl BIN --platform TOML --out DIR
+                  [--backend sim|can|both] [--only SUBSTRING] [--jobs N] [--list]
+
+A row is one run: the paper trajectory (scripted: engage, track, park), or a
+host link for the PARKED rows and the setpoint-stream rows; one fault
+injected at a loop time chosen to fall in the row's state (stewartd
+--inject, stewart-drive-sim --fault, stewartctl, or a bad trajectory file).
+From stewartd's CSV log (every cycle) the row measures:
+  state        the state of the first record with the fault latched, or at
+               the injection for faults that latch nothing
+  reaction     the fault latched (kind, leg), the states that followed, exit code
+  to rest      from the fault to the first 50 ms in which no leg moves faster
+               than 2 mm/s (position differences); "-" if the platform did not stop
+  to end       from the fault to the end of the run (PARKED, or FAULT_HOLD at rest)
+  sync         worst |eps_i| = |dq_i - dq_(i+1)| (the synchronisation error)
+               from the fault to the end of the run
+  |dq|         worst leg tracking error |dq_i| over the same span
+  log          contiguous sequence numbers, footer with 0 dropped
+and asserts the row's expectation: the state, the fault and its leg, the
+states in order, the exit code, a complete log, every leg inside its soft
+limits, and the bounds on the time to rest, the sync error and |dq|.
+Writes DIR/matrix.txt (the table) and DIR/<row>/ (configs, logs, outputs).
+Exit 0 when every row holds, 1 otherwise.
+"""
+import argparse
+import concurrent.futures
+import csv
+import math
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+import tomllib
+from dataclasses import dataclass, field
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "can_loop"))
+import closed_loop  # noqa: E402  (can_config, log_complete: the CAN loop's own helpers)
+
+# Loop times at which the scripted paper run is in each state (1 kHz, sim
+# and CAN alike): ENGAGING 0-3.75 s, ENGAGED 3.75-23.1 s (fastest, ~0.55 m/s
+# per leg, 0.38 m/s at 13.2-14.1 s), PARKING 23.1-45.6 s (0.07 m/s at 30 s). Each row checks that its fault
+# did land in the state it names.
+T = {"ENGAGING": 2.0, "ENGAGED": 13.6, "PARKING": 30.0, "PARKED": 1.0}
+REST_SPEED = 0.002   # [m/s]
+REST_WINDOW = 0.05   # [s]
+# FAULT_HOLD: each drive stops its own leg (quick stop), so the legs do not
+# stop together; bound on the synchronisation error that leaves [mm].
+# Measured at full speed (0.38 m/s per leg): 2 mm after a drive fault, 5 mm
+# after stale feedback, 13 mm after a 10 ms dropout (the master drove the
+# leg on a frozen sample until the 5 ms timeout, then the real position
+# returned); the drives' hold stops a leg within ~v/w = 0.38/75 s^-1 = 5 mm.
+HOLD_SYNC = 15.0
+PARKED_MOVE = 1e-4   # [m] a fault while parked moves no leg more than this
+
+
+@dataclass
+class Row:
+    key: str                  # short id, the folder name
+    fault: str                # the table's fault column
+    state: str                # where the fault lands
+    backend: str              # sim | can
+    inject: list = field(default_factory=list)       # stewartd --inject
+    drive_faults: list = field(default_factory=list)  # stewart-drive-sim --fault
+    mode: str = "scripted"    # scripted | parked | stream-timeout | stream-outside | bad-trajectory | n/a
+    note: str = ""            # n/a rows: why
+    # Expectation
+    fault_kind: str = ""      # "" = no fault may latch
+    fault_leg: int = 0        # 1..6, 0 = any / none
+    path: list = field(default_factory=list)  # states that follow, in order (a subsequence of the log's)
+    end: str = "PARKED"       # state of the last record
+    exit: int = 0
+    rest_max: float = -1.0    # [s] the platform is at rest within this time of the fault (-1: not checked)
+    sync_max: float = -1.0    # [mm] worst |eps| from the fault on (-1: not checked)
+    dq_max: float = -1.0      # [mm] worst |dq| from the fault on (-1: not checked)
+    stops: bool = True        # the reaction brings the platform to rest (else: rides through)
+    at: float = 0.0           # injection time (filled in)
+
+
+def rows():
+    out = []
+
+    def add(backend, key, fault, state, **kw):
+        r = Row(key=f"{backend}-{key}-{state.lower()}", fault=fault, state=state, backend=backend, **kw)
+        r.at = T.get(state, 0.0)
+        out.append(r)
+
+    for b in ("sim", "can"):
+        can = b == "can"
+        # Faults of a drive or of its feedback: the legs are no longer all
+        # controllable, the drives hold on their own (quick stop), FAULT_HOLD.
+        for st in ("PARKED", "ENGAGING", "ENGAGED", "PARKING"):
+            t = T[st]
+            parked = st == "PARKED"
+            hold = dict(path=[] if parked else ["FAULT_HOLD"], end="PARKED" if parked else "FAULT_HOLD", exit=1,
+                        mode="parked" if parked else "scripted", rest_max=0.5, sync_max=-1.0 if parked else HOLD_SYNC)
+            add(b, "drive-fault", "drive fault + EMCY 0x2310, leg 3", st, fault_kind="drive-fault", fault_leg=3,
+                **({"drive_faults": [f"drive-fault@{t}:3:0x2310"]} if can else {"inject": [f"drive-fault@{t}:3:0x2310"]}), **hold)
+            add(b, "stale", "stale feedback, leg 5 (silent drive)" if can else "stale feedback, leg 5 (frozen)", st,
+                fault_kind="feedback-stale", fault_leg=5,
+                **({"drive_faults": [f"silent@{t}:5"]} if can else {"inject": [f"freeze@{t}:5"]}), **hold)
+            if can:
+                add(b, "heartbeat", "heartbeat loss, leg 2", st, fault_kind="heartbeat-lost", fault_leg=2,
+                    drive_faults=[f"heartbeat-stop@{t}:2"], **hold)
+                add(b, "bus-off", "bus-off, bus of legs 4-6", st, fault_kind="bus-fault", fault_leg=0,
+                    drive_faults=[f"bus-off@{t}:4"], **hold)
+        if not can:
+            for st in ("PARKED", "ENGAGED"):
+                add(b, "heartbeat", "heartbeat loss", st, mode="n/a", note="the sim backend has no heartbeat (CAN rows)")
+                add(b, "bus-off", "bus-off", st, mode="n/a", note="the sim backend has no bus (CAN rows)")
+        for st in ("ENGAGING", "ENGAGED", "PARKING"):
+            t = T[st]
+            hold = dict(path=["FAULT_HOLD"], end="FAULT_HOLD", exit=1, rest_max=0.5, sync_max=HOLD_SYNC)
+            add(b, "glitch", "position glitch +20 mm, leg 6", st, fault_kind="feedback-jump", fault_leg=6,
+                **({"drive_faults": [f"glitch@{t}:6:0.02"]} if can else {"inject": [f"glitch@{t}:6:0.02"]}), **hold)
+            if can:
+                if st == "ENGAGED":
+                    add(b, "nan", "non-finite value from a drive", st, mode="n/a",
+                        note="CiA 402 feedback is integer (0x6064, 0x606C): a drive cannot send one")
+            else:
+                add(b, "nan", "non-finite position, leg 1", st, fault_kind="feedback-non-finite", fault_leg=1,
+                    inject=[f"nan@{t}:1"], **hold)
+            # Short bursts: below the feedback timeout (5 ms), ridden through.
+            ride = dict(path=[], end="PARKED", exit=0, dq_max=2.0, rest_max=-1.0, stops=False)
+            add(b, "lost-2", "lost frames: 2 cycles, leg 4", st,
+                **({"drive_faults": [f"drop@{t}:4:0.0015"]} if can else {"inject": [f"freeze@{t}:4:0.002"]}), **ride)
+        # Longer bursts and delays: beyond the feedback timeout -> stale.
+        add(b, "lost-10", "lost frames: 10 cycles, leg 4", "ENGAGED", fault_kind="feedback-stale", fault_leg=4,
+            **({"drive_faults": [f"drop@{T['ENGAGED']}:4:0.010"]} if can else {"inject": [f"freeze@{T['ENGAGED']}:4:0.010"]}),
+            path=["FAULT_HOLD"], end="FAULT_HOLD", exit=1, rest_max=0.5, sync_max=HOLD_SYNC)
+        add(b, "delay-2", "frames delayed 2 cycles, leg 3", "ENGAGED",
+            **({"drive_faults": [f"delay@{T['ENGAGED']}:3:2"]} if can else {"inject": [f"delay@{T['ENGAGED']}:3:2"]}),
+            path=[], end="PARKED", exit=0, dq_max=2.0, stops=False)
+        add(b, "delay-10", "frames delayed 10 cycles, leg 3", "ENGAGED", fault_kind="feedback-stale", fault_leg=3,
+            **({"drive_faults": [f"delay@{T['ENGAGED']}:3:10"]} if can else {"inject": [f"delay@{T['ENGAGED']}:3:10"]}),
+            path=["FAULT_HOLD"], end="FAULT_HOLD", exit=1, rest_max=0.5, sync_max=HOLD_SYNC)
+        # The machine: loop overruns. Controllable: a synchronised safe stop.
+        safe = dict(fault_kind="loop-overrun", path=["SAFE_STOP", "PARKED"], end="PARKED", exit=1, rest_max=0.6, sync_max=1.0)
+        for st in ("ENGAGING", "ENGAGED", "PARKING"):
+            add(b, "overruns-10", "10 loop overruns in a row", st, inject=[f"overruns@{T[st]}:10"], **safe)
+        add(b, "overruns-3", "3 loop overruns in a row (limit 5)", "ENGAGED", inject=[f"overruns@{T['ENGAGED']}:3"],
+            path=[], end="PARKED", exit=0, dq_max=2.0, stops=False)
+        if can:
+            # No SYNC for 50 ms: every drive's newest sample is 50 ms old when
+            # the loop resumes, so the safe stop escalates to FAULT_HOLD.
+            add(b, "stall", "the loop stalls 50 ms (no SYNC)", "ENGAGED", inject=[f"stall@{T['ENGAGED']}:0.05"],
+                fault_kind="loop-overrun", path=["FAULT_HOLD"], end="FAULT_HOLD", exit=1, rest_max=0.5, sync_max=HOLD_SYNC)
+        else:
+            add(b, "stall", "the loop stalls 50 ms", "ENGAGED", inject=[f"stall@{T['ENGAGED']}:0.05"], **safe)
+        add(b, "stop", "operator stop", "ENGAGED", inject=[f"stop@{T['ENGAGED']}"],
+            fault_kind="operator-stop", path=["SAFE_STOP", "PARKED"], end="PARKED", exit=1, rest_max=0.6, sync_max=1.0)
+        # SIGTERM: park first, then leave, exit 0.
+        for st in ("ENGAGING", "ENGAGED"):
+            add(b, "sigterm", "SIGTERM", st, inject=[f"sigterm@{T[st]}"], path=["PARKING", "PARKED"], end="PARKED", exit=0,
+                sync_max=1.0)
+        # The host's setpoints.
+        add(b, "stream-timeout", "setpoint stream stops mid-motion", "ENGAGED", mode="stream-timeout",
+            path=["PARKING", "PARKED"], end="PARKED", exit=0, sync_max=1.0)
+        add(b, "stream-outside", "setpoints outside the workspace (host)", "ENGAGED", mode="stream-outside",
+            path=["PARKING", "PARKED"], end="PARKED", exit=0, dq_max=2.0, stops=False)
+        add(b, "bad-trajectory", "trajectory outside the workspace (file)", "BOOT", mode="bad-trajectory", end="", exit=2)
+    return out
+
+
+# --------------------------------------------------------------------------- running one row
+
+def write(path, text):
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(text)
+
+
+class CanArgs:
+    """The fields closed_loop.can_config reads."""
+
+    def __init__(self, out, feedback_timeout=0.0, relaxed=False, heartbeat_timeout_ms=60):
+        self.bus = [f"udp:{os.path.join(out, 'bus0')}", f"udp:{os.path.join(out, 'bus1')}"]
+        self.rate = 1000.0
+        self.feedback_timeout = feedback_timeout
+        self.relaxed_timing = relaxed
+        self.sdo_timeout = 0.05
+        self.heartbeat_ms = 20
+        self.lockstep_timeout = 0.1
+        self.heartbeat_timeout_ms = heartbeat_timeout_ms
+        self.master_heartbeat_ms = 20
+        self.boot_timeout = 2.0
+        self.overrun_max_periods = 1000.0  # relaxed rows: one cycle up to 1 s late
+
+
+def host_table(row_dir, port, with_key):
+    text = f"""[host]
+enable = true
+bind_address = "127.0.0.1"
+port = {port}
+telemetry_to = "127.0.0.1:{port + 1}"
+telemetry_rate_hz = 50
+"""
+    if with_key:
+        # Authenticated (stewartctl hostile sends its bad values with valid tags).
+        key = os.path.join(row_dir, "host.key")
+        with open(key, "wb") as f:
+            f.write(os.urandom(32))
+        os.chmod(key, 0o600)
+        text += f'key_file = "{key}"\n'
+    return text
+
+
+def free_port_pair():
+    import socket
+    for _ in range(100):
+        s1 = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        s1.bind(("127.0.0.1", 0))
+        port = s1.getsockname()[1]
+        s2 = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        try:
+            s2.bind(("127.0.0.1", port + 1))
+        except OSError:
+            s1.close()
+            s2.close()
+            continue
+        s1.close()
+        s2.close()
+        return port
+    raise RuntimeError("no free UDP port pair on 127.0.0.1")
+
+
+def config_text(a, row, row_dir):
+    # The setpoint rows run on the wall clock (the host streams in real
+    # time). A shared CI machine is late there now and then; the timing
+    # watchdogs (they have rows of their own) are relaxed for them. On CAN
+    # the drive simulator steps its plant one period per SYNC, so a late
+    # cycle does not move the platform; only the watchdogs would notice.
+    relaxed = row.mode in ("stream-timeout", "stream-outside")
+    if row.backend == "can":
+        ca = CanArgs(row_dir, 0.2, True, 1000) if relaxed else CanArgs(row_dir)
+        text = closed_loop.can_config(ca, os.path.abspath(a.platform))
+    else:
+        text = f"""# Generated by tests/reliability/fault_matrix.py
+platform_file = "{os.path.abspath(a.platform)}"
+[backend]
+type = "sim"
+[loop]
+rate_hz = 1000
+"""
+        if relaxed:
+            text += "[watchdog]\noverrun_consecutive = 1000\noverrun_max_periods = 1000.0\n"
+    # Setpoint rows: the host engages quickly (the scripted run uses the defaults).
+    if row.mode in ("stream-timeout", "stream-outside"):
+        text += "[motion]\nengage_velocity = 0.4\nengage_acceleration = 2.0\n"
+    return text
+
+
+def bad_trajectory(path):
+    # Z climbs to 3.6 m at t = 1 s: outside the pose box and the soft leg limits.
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("t,X,Y,Z,alpha,beta,gamma\n")
+        for k in range(21):
+            t = k * 0.1
+            f.write(f"{t:.1f},0,0,{1.8 + 1.8 * min(t, 1.0):.4f},0,0,0\n")
+
+
+def stream_trajectory(path):
+    # 2.5 s: rest at neutral, then a 0.25 Hz sway in X and heave in Z that is
+    # cut at t = 2.5 s, at its fastest (the host stops sending there).
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("t,X,Y,Z,alpha,beta,gamma\n")
+        n = 251
+        for k in range(n):
+            t = k * 0.01
+            s = 0.0 if t < 0.5 else t - 0.5
+            x = 0.15 * math.sin(2 * math.pi * 0.25 * s) * min(1.0, s / 0.5)
+            z = 2.2 + 0.08 * math.sin(2 * math.pi * 0.25 * s) * min(1.0, s / 0.5)
+            f.write(f"{t:.2f},{x:.6f},0,{z:.6f},0,0,0\n")
+
+
+def run_row(a, row):
+    d = os.path.join(a.out, row.key)
+    shutil.rmtree(d, ignore_errors=True)
+    os.makedirs(d)
+    res = {"row": row, "dir": d, "failures": [], "exit": None}
+    if row.mode == "n/a":
+        return res
+    port = free_port_pair() if row.mode != "scripted" and row.mode != "bad-trajectory" else 0
+    cfg = os.path.join(d, "stewartd.toml")
+    text = config_text(a, row, d)
+    if row.mode in ("parked", "stream-timeout", "stream-outside"):
+        text += host_table(d, port, row.mode != "parked")
+    write(cfg, text)
+    log = os.path.join(d, "stewartd.csv")
+    traj = "paper"
+    if row.mode == "bad-trajectory":
+        traj = os.path.join(d, "outside.csv")
+        bad_trajectory(traj)
+    speed = "1" if row.mode in ("stream-timeout", "stream-outside") else "max"
+    args = [a.stewartd, "--config", cfg, "--speed", speed, "--trajectory", traj, "--log", log, "--no-status"]
+    for spec in row.inject:
+        args += ["--inject", spec]
+    if row.mode == "parked":
+        # Long enough in wall time too for the CAN master's heartbeat
+        # consumer (its timeout must pass on the loop's and the wall clock).
+        args += ["--duration", "5.0" if row.backend == "can" else "2.0"]
+
+    sim = None
+    sim_out = None
+    if row.backend == "can":
+        sim_args = [a.drive_sim, "--config", cfg, "--exit-after-idle", "3"]
+        for spec in row.drive_faults:
+            sim_args += ["--fault", spec]
+        sim_out = open(os.path.join(d, "drive-sim.txt"), "w", encoding="utf-8")
+        sim = subprocess.Popen(sim_args, stdout=sim_out, stderr=subprocess.STDOUT)
+        deadline = time.monotonic() + 30
+        while sim.poll() is None and time.monotonic() < deadline:
+            if "ready:" in open(os.path.join(d, "drive-sim.txt"), encoding="utf-8", errors="replace").read():
+                break
+            time.sleep(0.02)
+        if sim.poll() is not None:
+            res["failures"].append(f"stewart-drive-sim exited at start with {sim.returncode}")
+    write(os.path.join(d, "command.txt"), " ".join(args) + "\n")
+    err = open(os.path.join(d, "stewartd.txt"), "w", encoding="utf-8")
+    t0 = time.monotonic()
+    p = subprocess.Popen(args, stdout=err, stderr=subprocess.STDOUT)
+    ctl_out = []
+    if row.mode in ("stream-timeout", "stream-outside"):
+        ctl_out = drive_host(a, row, d, cfg, port, p, log)
+    try:
+        rc = p.wait(timeout=a.timeout)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        rc = p.wait()
+        res["failures"].append(f"stewartd did not finish within {a.timeout} s")
+    err.close()
+    res["wall"] = time.monotonic() - t0
+    res["exit"] = rc
+    res["ctl"] = ctl_out
+    if ctl_out:
+        write(os.path.join(d, "stewartctl.txt"), "\n".join(ctl_out) + "\n")
+    if sim is not None:
+        sim.send_signal(signal.SIGTERM)
+        try:
+            sim.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            sim.kill()
+            res["failures"].append("stewart-drive-sim did not exit on SIGTERM")
+        sim_out.close()
+        res["drive_sim"] = open(os.path.join(d, "drive-sim.txt"), encoding="utf-8", errors="replace").read()
+    res["stewartd"] = open(os.path.join(d, "stewartd.txt"), encoding="utf-8", errors="replace").read()
+    return res
+
+
+def wait_state(p, log, state, after_t=0.0, timeout=60.0):
+    """Waits until the log (written as the run goes) shows `state` at t >= after_t; returns that t or None."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and p.poll() is None:
+        try:
+            with open(log, encoding="utf-8", errors="replace") as f:
+                for line in f:
+                    parts = line.split(",", 3)
+                    if len(parts) > 3 and parts[2] == state and parts[0].isdigit() and float(parts[1]) >= after_t:
+                        return float(parts[1])
+        except OSError:
+            pass
+        time.sleep(0.1)
+    return None
+
+
+def drive_host(a, row, d, cfg, port, p, log):
+    """The host side of the setpoint rows: engage, stream, then misbehave; SIGTERM once parked."""
+    out = []
+    ctl = [a.stewartctl, "--config", cfg, "--telemetry-port", str(port + 1)]
+    # Wait for the socket.
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline and p.poll() is None:
+        if "listening on" in open(os.path.join(d, "stewartd.txt"), encoding="utf-8", errors="replace").read():
+            break
+        time.sleep(0.05)
+    traj = os.path.join(d, "stream.csv")
+    stream_trajectory(traj)
+    stream = subprocess.Popen(ctl + ["stream", traj, "--rate", "60", "--engage", "--wait-timeout", "30"],
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    if row.mode == "stream-outside":
+        # While the stream plays (once ENGAGED), authenticated setpoints outside the workspace.
+        if wait_state(p, log, "ENGAGED") is not None:
+            time.sleep(1.0)
+            hostile = [a.stewartctl, "--config", cfg, "--telemetry-port", "0"]  # the stream has the telemetry port
+            h = subprocess.run(hostile + ["hostile", "--only", "outside-box,outside-legs", "--count", "100", "--rate", "200"],
+                               capture_output=True, text=True, check=False)
+            out.append(h.stdout.strip() + h.stderr.strip())
+    try:
+        so, _ = stream.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        stream.kill()
+        so, _ = stream.communicate()
+    out.append(so.strip())
+    # The stream is over: stewartd holds, then parks on its own. Leave once parked.
+    t_eng = wait_state(p, log, "ENGAGED")
+    if t_eng is not None:
+        wait_state(p, log, "PARKED", after_t=t_eng, timeout=30)
+    if p.poll() is None:
+        p.send_signal(signal.SIGTERM)
+    return out
+
+
+# --------------------------------------------------------------------------- measuring
+
+def read_log(path):
+    with open(path, encoding="utf-8") as f:
+        rows_ = [r for r in csv.reader(line for line in f if not line.startswith("#"))]
+    if not rows_:
+        return [], {}
+    h = {name: i for i, name in enumerate(rows_[0])}
+    return rows_[1:], h
+
+
+def measure(a, res, limits):
+    row = res["row"]
+    f = res["failures"]
+    m = {"state": "-", "reaction": "-", "rest": None, "end": None, "sync": None, "dq": None, "log": "-"}
+    res["m"] = m
+    if row.mode == "n/a":
+        m["reaction"] = "n/a: " + row.note
+        return
+    rc = res["exit"]
+    text = res.get("stewartd", "")
+    if row.mode == "bad-trajectory":
+        m["state"] = "BOOT"
+        m["reaction"] = f"refused, exit {rc}"
+        if rc != row.exit:
+            f.append(f"exit {rc}, expected {row.exit}")
+        if "nothing was enabled" not in text and "outside" not in text:
+            f.append("stewartd did not say why it refused the trajectory")
+        if os.path.exists(os.path.join(res["dir"], "stewartd.csv")):
+            f.append("a log was opened: stewartd started before refusing the trajectory")
+        if row.backend == "can":
+            ds = res.get("drive_sim", "")
+            mm = re.search(r"(\d+) cycles", ds)
+            if mm and int(mm.group(1)) != 0:
+                f.append(f"the drives saw {mm.group(1)} SYNC cycles: the loop ran")
+            if "NMT" in ds and re.search(r"(\d+) NMT", ds) and int(re.search(r"(\d+) NMT", ds).group(1)) != 0:
+                f.append("the drives saw NMT commands")
+        m["log"] = "none (refused)"
+        m["end"] = 0.0
+        return
+    log = os.path.join(res["dir"], "stewartd.csv")
+    why = closed_loop.log_complete(log)
+    m["log"] = "complete" if not why else "INCOMPLETE"
+    if why:
+        f.append(f"log not complete: {why}")
+    try:
+        recs, h = read_log(log)
+    except OSError as e:
+        f.append(f"no log: {e}")
+        return
+    if not recs:
+        f.append("empty log")
+        return
+    it, ist, ifl, ilg = h["t"], h["state"], h["fault"], h["fault_leg"]
+    iq = [h[f"q{k}"] for k in range(1, 7)]
+    ieps = [h[f"eps{k}"] for k in range(1, 7)]
+    idq = [h[f"dq{k}"] for k in range(1, 7)]
+    t = [float(r[it]) for r in recs]
+    # Where the fault (or the injection) lands.
+    k0 = next((k for k, r in enumerate(recs) if r[ifl] != "none"), None)
+    latched = k0 is not None
+    if not latched:
+        k0 = next((k for k, tk in enumerate(t) if tk >= row.at), len(recs) - 1)
+        if row.mode == "stream-timeout":
+            # The first record after the stream's last accepted setpoint: where the reference stops moving.
+            k0 = stream_end_index(recs, h)
+        elif row.mode == "stream-outside":
+            # The hostile burst starts 1 s into ENGAGED.
+            te = next((tk for tk, r in zip(t, recs) if r[ist] == "ENGAGED"), 0.0)
+            k0 = next((k for k, tk in enumerate(t) if tk >= te + 1.0), len(recs) - 1)
+    state_at = recs[k0 - 1][ist] if latched and k0 > 0 else recs[k0][ist]
+    m["state"] = state_at
+    kind = recs[k0][ifl] if latched else ""
+    leg = int(recs[k0][ilg]) + 1 if latched and int(recs[k0][ilg]) >= 0 else 0
+    path = []
+    for r in recs[k0:]:
+        if not path or path[-1] != r[ist]:
+            path.append(r[ist])
+    if path and path[0] == state_at:
+        path = path[1:]
+    reaction = (f"{kind}" + (f" leg {leg}" if leg else "")) if latched else "no fault"
+    reaction += " -> " + (" -> ".join(path) if path else f"stays {state_at}") + f", exit {rc}"
+    m["reaction"] = reaction
+    # Measurements from the record after k0 on (k0 holds the bad sample of a
+    # glitch), over the finite values (a NaN leg stays NaN).
+    t0 = t[k0]
+    m["end"] = t[-1] - t0
+    after = recs[k0 + 1:] or recs[k0:]
+    if state_at == "PARKED":
+        # Nothing tracks while parked: what matters is that nothing moved.
+        q0 = [float(recs[k0][i]) for i in iq]
+        moved = max(abs(float(r[i]) - q0[j]) for r in after for j, i in enumerate(iq) if math.isfinite(float(r[i])))
+        m["rest"] = 0.0
+        if moved > PARKED_MOVE:
+            f.append(f"a leg moved {moved * 1e3:.3f} mm while parked (allowed {PARKED_MOVE * 1e3} mm)")
+    else:
+        m["sync"] = 1e3 * finite_max(abs(float(r[i])) for r in after for i in ieps)
+        m["dq"] = 1e3 * finite_max(abs(float(r[i])) for r in after for i in idq)
+        m["rest"] = rest_time(recs, t, iq, k0) if row.stops else None
+    # Expectations.
+    if state_at != row.state:
+        f.append(f"the fault landed in {state_at}, not {row.state} (injection at t={row.at} s; adjust the row's time)")
+    if row.fault_kind:
+        if kind != row.fault_kind:
+            f.append(f"fault {kind or 'none'}, expected {row.fault_kind}")
+        if row.fault_leg and leg != row.fault_leg:
+            f.append(f"fault on leg {leg}, expected leg {row.fault_leg}")
+        m_text = f"FAULT {row.fault_kind}"
+        if m_text not in text:
+            f.append(f"stewartd did not print '{m_text}'")
+    elif latched:
+        f.append(f"a fault latched ({kind}), expected none")
+    if not subsequence(row.path, path):
+        f.append(f"states {path}, expected {row.path} in order")
+    if row.end and recs[-1][ist] != row.end:
+        f.append(f"ended in {recs[-1][ist]}, expected {row.end}")
+    if rc != row.exit:
+        f.append(f"exit {rc}, expected {row.exit}")
+    q_all = [float(r[i]) for r in recs for i in iq if math.isfinite(float(r[i]))]
+    if min(q_all) < limits["soft_min"] - 1e-4 or max(q_all) > limits["soft_max"] + 1e-4:
+        f.append(f"a leg left the soft limits: {min(q_all):.4f}..{max(q_all):.4f} m")
+    if row.rest_max >= 0 and (m["rest"] is None or m["rest"] > row.rest_max):
+        f.append(f"at rest after {fmt(m['rest'])} s, allowed {row.rest_max} s")
+    if row.sync_max >= 0 and (m["sync"] is None or m["sync"] > row.sync_max):
+        f.append(f"worst sync error {m['sync']:.3f} mm, allowed {row.sync_max} mm")
+    if row.dq_max >= 0 and (m["dq"] is None or m["dq"] > row.dq_max):
+        f.append(f"worst |dq| {m['dq']:.3f} mm, allowed {row.dq_max} mm")
+    if row.mode == "stream-outside":
+        hm = re.search(r"outside-pose-box (\d+)", text)
+        lm = re.search(r"outside-leg-limits (\d+)", text)
+        rejected = (int(hm.group(1)) if hm else 0) + (int(lm.group(1)) if lm else 0)
+        m["reaction"] = f"{rejected} setpoints rejected, " + m["reaction"]
+        if rejected < 100:
+            f.append(f"only {rejected} of 100 setpoints outside the workspace rejected (stewartd's host summary)")
+    if row.mode == "stream-timeout":
+        # Hold, then park after [watchdog] reference_park_after (2 s).
+        kp = next((k for k in range(k0, len(recs)) if recs[k][ist] == "PARKING"), None)
+        if kp is None:
+            f.append("never parked after the stream stopped")
+        else:
+            waited = t[kp] - t0
+            m["reaction"] = f"hold {waited:.2f} s, then " + m["reaction"]
+            # reference_park_after (2 s) counts from the last setpoint; the
+            # reference stops ~0.1-0.2 s after it (interpolation delay,
+            # extrapolation, the limiter's deceleration).
+            if not 1.7 <= waited <= 2.3:
+                f.append(f"parked {waited:.2f} s after the reference stopped, expected ~2 s ([watchdog] reference_park_after)")
+
+
+def stream_end_index(recs, h):
+    """Index of the first record after which the (host) reference no longer moves while ENGAGED."""
+    ist = h["state"]
+    ix = [h[n] for n in ("Xd", "Yd", "Zd", "alphad", "betad", "gammad")]
+    last_move = None
+    prev = None
+    for k, r in enumerate(recs):
+        if r[ist] != "ENGAGED":
+            prev = None
+            continue
+        cur = [float(r[i]) for i in ix]
+        if prev is not None and max(abs(x - y) for x, y in zip(cur, prev)) > 1e-9:
+            last_move = k
+        prev = cur
+    return (last_move + 1) if last_move is not None else 0
+
+
+def rest_time(recs, t, iq, k0):
+    """Seconds from record k0 to the first REST_WINDOW in which no leg moves faster than REST_SPEED."""
+    q = [[float(r[i]) for i in iq] for r in recs]
+    start = None
+    for k in range(max(k0, 1), len(recs)):
+        dt = t[k] - t[k - 1]
+        fast = dt <= 0 or max(abs(q[k][i] - q[k - 1][i]) for i in range(6)) / dt > REST_SPEED
+        if fast:
+            start = None
+            continue
+        if start is None:
+            start = k
+        if t[k] - t[start] >= REST_WINDOW:
+            return t[start] - t[k0]
+    return None
+
+
+def finite_max(values):
+    best = None
+    for v in values:
+        if math.isfinite(v) and (best is None or v > best):
+            best = v
+    return best
+
+
+def subsequence(want, have):
+    it = iter(have)
+    return all(any(x == y for y in it) for x in want)
+
+
+def fmt(x, digits=3):
+    return "-" if x is None else f"{x:.{digits}f}"
+
+
+# --------------------------------------------------------------------------- main
+
+def main(argv):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--stewartd", required=True)
+    ap.add_argument("--drive-sim", required=True)
+    ap.add_argument("--stewartctl", required=True)
+    ap.add_argument("--platform", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--backend", default="both", choices=["sim", "can", "both"])
+    ap.add_argument("--only", default="", help="run the rows whose key contains this")
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--timeout", type=float, default=120.0)
+    ap.add_argument("--list", action="store_true")
+    a = ap.parse_args(argv)
+    with open(a.platform, "rb") as fp:
+        plat = tomllib.load(fp)
+    legs = plat["platform"]["legs"] if "legs" in plat.get("platform", {}) else plat["legs"]
+    limits = {"soft_min": float(legs["soft_min"]), "soft_max": float(legs["soft_max"])}
+    todo = [r for r in rows() if (a.backend == "both" or r.backend == a.backend) and a.only in r.key]
+    if a.list:
+        for r in todo:
+            print(r.key)
+        return 0
+    os.makedirs(a.out, exist_ok=True)
+    start = time.monotonic()
+    # The wall-clock rows first (they take longest), then the rest.
+    todo.sort(key=lambda r: 0 if r.mode.startswith("stream") else 1)
+    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, a.jobs)) as ex:
+        results = list(ex.map(lambda r: run_row(a, r), todo))
+    for res in results:
+        measure(a, res, limits)
+    order = {r.key: i for i, r in enumerate(rows())}
+    results.sort(key=lambda res: order[res["row"].key])
+
+    head = ("backend", "fault", "state", "reaction", "to rest s", "to end s", "sync mm", "|dq| mm", "log", "row")
+    table = []
+    for res in results:
+        r, m = res["row"], res["m"]
+        table.append((r.backend, r.fault, m["state"], m["reaction"], fmt(m["rest"]), fmt(m["end"], 2), fmt(m["sync"]),
+                      fmt(m["dq"]), m["log"], "n/a" if r.mode == "n/a" else ("ok" if not res["failures"] else "FAIL")))
+    widths = [max(len(str(x[i])) for x in table + [head]) for i in range(len(head))]
+    lines = ["  ".join(str(x[i]).ljust(widths[i]) for i in range(len(head))) for x in [head] + table]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    failed = [res for res in results if res["failures"]]
+    n_rows = sum(1 for res in results if res["row"].mode != "n/a")
+    lines.append("")
+    lines.append(f"fault matrix: {n_rows} rows run, {len(results) - n_rows} n/a, {len(failed)} failed, "
+                 f"{time.monotonic() - start:.0f} s wall ({a.jobs} at a time); rest = no leg faster than "
+                 f"{REST_SPEED * 1e3:.0f} mm/s for {REST_WINDOW * 1e3:.0f} ms; sync = max |dq_i - dq_i+1| from the fault on")
+    for res in failed:
+        for why in res["failures"]:
+            lines.append(f"FAIL {res['row'].key}: {why}  (see {res['dir']})")
+    text = "\n".join(lines) + "\n"
+    write(os.path.join(a.out, "matrix.txt"), text)
+    print(text, end="")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
