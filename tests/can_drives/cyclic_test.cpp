@@ -231,9 +231,12 @@ TEST_F(Booted, LockstepWaitReturnsWhenEveryDriveAnswered) {
   const std::int64_t t0 = drives::wall_ns();
   EXPECT_FALSE(rig.act->wait_for_answers(2'000'000));
   EXPECT_GE(drives::wall_ns() - t0, 2'000'000);
-  // Silent for a second SYNC: no longer waited for (its feedback goes
-  // stale instead), so the lockstep loop does not crawl at the timeout.
+  // Still waited for a few SYNCs (a drive late once must not fall behind)...
   rig.cycle();
+  EXPECT_FALSE(rig.act->wait_for_answers(1'000'000));
+  // ...but silent for ten: no longer (its feedback is stale by then), so the
+  // lockstep loop does not crawl at the timeout.
+  for (int k = 0; k < 10; ++k) rig.cycle();
   EXPECT_TRUE(rig.act->wait_for_answers(2'000'000));
   // It answers again: waited for again.
   rig.drive(3).silent = false;

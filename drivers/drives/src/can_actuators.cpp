@@ -273,11 +273,14 @@ void CanActuators::drain(std::int64_t now) noexcept {
 
 bool CanActuators::all_answered() const noexcept {
   for (const auto& d : *drive_) {
-    // A drive that did not answer the previous SYNC either is not waited
-    // for: a silent drive (or a dead bus) would otherwise cost the lockstep
-    // timeout every cycle. Its feedback goes stale, which is the runtime's
-    // watchdog to see; once it answers again it is waited for again.
-    if (cyclic_started_ && d.answered1 + 1 < sync_count_) continue;
+    // A drive that has not answered the last kGiveUpAfter SYNCs is not
+    // waited for: a silent drive (or a dead bus) would otherwise cost the
+    // lockstep timeout every cycle. Its feedback is stale by then, which is
+    // the runtime's watchdog to see; once it answers it is waited for again.
+    // (Giving up sooner would not do: in lockstep the loop's time runs far
+    // faster than the wall clock, so a drive that was late once and is not
+    // waited for falls many cycles behind at once.)
+    if (cyclic_started_ && d.answered1 + kGiveUpAfter < sync_count_) continue;
     if (d.answered1 != sync_count_) return false;
     if (opt_.velocity_pdo && d.answered2 != sync_count_) return false;
   }

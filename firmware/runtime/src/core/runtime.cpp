@@ -252,6 +252,10 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
   fault_edge_ = false;
   ++counters_.cycles;
   act_.read(fb_);
+  for (int i = 0; i < kLegs; ++i) {
+    fresh_[idx(i)] = fb_.leg[idx(i)].sequence != last_seq_[idx(i)];
+    last_seq_[idx(i)] = fb_.leg[idx(i)].sequence;
+  }
   const bool feedback_ok = check_feedback(now_ns);
 
   control::LegMeasurement meas;
@@ -364,6 +368,7 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
 
   const LegMotion want = leg_motion(cfg_.platform.geometry, ref.pose, ref.rate, ref.acc);
   LegVec force = LegVec::Zero();
+  bool wrote = false;
   if (drive && feedback_ok) {
     const control::LegReference lref{want.q, want.qd, want.qdd};
     control::ControlOutput out;
@@ -397,11 +402,20 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
       // Only write while still in a driving state (a fault above may have changed it).
       if (state_ == State::kEngaging || state_ == State::kEngaged || state_ == State::kParking ||
           state_ == State::kSafeStop) {
-        for (int i = 0; i < kLegs; ++i) cmd_.force[idx(i)] = force[i];
+        // A leg with no new sample this cycle (a lost or late frame) keeps
+        // the force it had: a law fed the same old position again would
+        // read the reference running away from it and push the leg after it.
+        for (int i = 0; i < kLegs; ++i) {
+          if (!fresh_[idx(i)] && wrote_last_cycle_) force[i] = cmd_.force[idx(i)];
+          cmd_.force[idx(i)] = force[i];
+        }
+        wrote = true;
         act_.write(cmd_);
       }
     }
   }
+
+  wrote_last_cycle_ = wrote;
 
   // The record of this cycle.
   rec_.t = static_cast<double>(now_ns - start_ns_) * 1e-9;

@@ -121,6 +121,7 @@ class CanActuators final : public hal::Actuators {
   std::unique_ptr<std::array<Drive, hal::kLegs>> drive_;
   canopen::PdoMap rpdo1_, tpdo1_, tpdo2_;
   std::uint32_t sync_count_ = 0;
+  static constexpr std::uint32_t kGiveUpAfter = 10;  // SYNCs without an answer before lockstep stops waiting
   std::int64_t last_sync_ns_ = 0;
   std::int64_t last_master_hb_ns_ = 0, last_master_hb_wall_ = 0;
   bool first_read_ = true;

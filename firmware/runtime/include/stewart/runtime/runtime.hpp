@@ -154,6 +154,8 @@ class Runtime {
   hal::Feedback fb_{};
   hal::Command cmd_{};
   std::array<std::uint32_t, kLegs> last_seq_{};
+  std::array<bool, kLegs> fresh_{};  // a new sample of the leg arrived this cycle
+  bool wrote_last_cycle_ = false;     // forces were written in the previous cycle
   LegVec last_q_ = LegVec::Zero();
   std::array<std::int64_t, kLegs> last_stamp_{};
   bool have_last_q_ = false;
