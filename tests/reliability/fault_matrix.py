@@ -439,12 +439,13 @@ def measure(a, res, limits):
         if os.path.exists(os.path.join(res["dir"], "stewartd.csv")):
             f.append("a log was opened: stewartd started before refusing the trajectory")
         if row.backend == "can":
+            # Refused before the bus was opened: the drives received nothing at all.
             ds = res.get("drive_sim", "")
-            mm = re.search(r"(\d+) cycles", ds)
-            if mm and int(mm.group(1)) != 0:
-                f.append(f"the drives saw {mm.group(1)} SYNC cycles: the loop ran")
-            if "NMT" in ds and re.search(r"(\d+) NMT", ds) and int(re.search(r"(\d+) NMT", ds).group(1)) != 0:
-                f.append("the drives saw NMT commands")
+            mm = re.search(r"frames received (\d+)", ds)
+            if not mm:
+                f.append("no summary line from stewart-drive-sim")
+            elif int(mm.group(1)) != 0:
+                f.append(f"the drives received {mm.group(1)} frames: stewartd talked to them before refusing")
         m["log"] = "none (refused)"
         m["end"] = 0.0
         return
