@@ -17,7 +17,9 @@ traces, and results.txt.
                                 (a command run S seconds after the state first
                                  appears in stewartd's log, e.g. cansend/cangen
                                  injecting faults)
-      [--relaxed-timing] [--feedback-timeout S] [--max-dq MM]
+      [--relaxed-timing] [--feedback-timeout S] [--max-dq MM] [--velocity-pdo]
+      [--max-force-step-rms N]  (force chatter: RMS cycle-to-cycle change of
+                                 tau1..6 in PARKING, reported in any case)
       [--expect-exit N] [--expect-fault NAME]
 
 Exit 0 when every expectation held; 1 otherwise (the reason printed).
@@ -67,6 +69,7 @@ lockstep_timeout = {a.lockstep_timeout}
 heartbeat_timeout_ms = {a.heartbeat_timeout_ms}
 master_heartbeat_ms = {a.master_heartbeat_ms}
 boot_timeout = {a.boot_timeout}
+{"velocity_pdo = true" if a.velocity_pdo else ""}
 """
 
 
@@ -108,6 +111,29 @@ def log_complete(path):
     if footer != f"# records={len(rows)} dropped=0":
         return f"{path}: footer {footer!r} for {len(rows)} rows"
     return ""
+
+
+def force_steps(path, state="PARKING"):
+    """(RMS, max) of the cycle-to-cycle change of the commanded leg forces
+    tau1..tau6 [N] over the log's rows in `state`; None when it has none."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            rows = [l.rstrip("\n").split(",") for l in f if not l.startswith("#")]
+    except OSError:
+        return None
+    if len(rows) < 2:
+        return None
+    col = {name: i for i, name in enumerate(rows[0])}
+    if "state" not in col or any(f"tau{k}" not in col for k in range(1, 7)):
+        return None
+    sel = [r for r in rows[1:] if len(r) == len(rows[0]) and r[col["state"]] == state]
+    steps = []
+    for k in range(1, 7):
+        tau = [float(r[col[f"tau{k}"]]) for r in sel]
+        steps += [b - a for a, b in zip(tau, tau[1:])]
+    if not steps:
+        return None
+    return (sum(x * x for x in steps) / len(steps)) ** 0.5, max(abs(x) for x in steps)
 
 
 def state_seen(log, state):
@@ -189,9 +215,12 @@ def main(argv):
     ap.add_argument("--heartbeat-timeout-ms", type=int, default=60)
     ap.add_argument("--master-heartbeat-ms", type=int, default=20)
     ap.add_argument("--boot-timeout", type=float, default=2.0)
+    ap.add_argument("--velocity-pdo", action="store_true", help="the drives send their velocity (0x606C) instead of the master differentiating positions")
     ap.add_argument("--feedback-timeout", type=float, default=0.0)
     ap.add_argument("--relaxed-timing", action="store_true", help="loop-overrun watchdog relaxed (an emulated guest's timing)")
     ap.add_argument("--max-dq", type=float, default=0.0, help="fail when max|dq| while tracking exceeds this [mm]")
+    ap.add_argument("--max-force-step-rms", type=float, default=0.0,
+                    help="fail when the RMS cycle-to-cycle change of tau1..6 in PARKING exceeds this [N] (force chatter)")
     ap.add_argument("cmd", nargs="*")
     a = ap.parse_args(argv)
     os.makedirs(a.out, exist_ok=True)
@@ -256,6 +285,11 @@ def main(argv):
         failures.append(f"the CAN run's log is not complete: {why}")
     if a.max_dq > 0 and (dq is None or dq > a.max_dq):
         failures.append(f"max|dq| while tracking {dq} mm (allowed {a.max_dq} mm)")
+    steps = force_steps(os.path.join(a.out, "stewartd-can.csv"))
+    if steps is not None:
+        lines.append(f"can: PARKING force step per cycle RMS {steps[0]:.1f} N, max {steps[1]:.1f} N")
+    if a.max_force_step_rms > 0 and (steps is None or steps[0] > a.max_force_step_rms):
+        failures.append(f"PARKING force step RMS {steps[0] if steps else None} N (allowed {a.max_force_step_rms} N)")
     if a.expect_fault and f"FAULT {a.expect_fault}" not in text:
         failures.append(f"stewartd did not report FAULT {a.expect_fault}")
     if a.compare_sim:
@@ -263,6 +297,9 @@ def main(argv):
         write(scfg, sim_config(a, platform))
         src, sdq, stext, swall, _ = run_stewartd(a, scfg, os.path.join(a.out, "stewartd-sim.csv"), "stewartd-sim.txt")
         lines.append(f"sim (latency 1 cycle): exit {src}, max|dq| while tracking {sdq} mm, {swall:.1f} s wall")
+        ssteps = force_steps(os.path.join(a.out, "stewartd-sim.csv"))
+        if ssteps is not None:
+            lines.append(f"sim: PARKING force step per cycle RMS {ssteps[0]:.1f} N, max {ssteps[1]:.1f} N")
         if src != 0 or sdq is None:
             failures.append(f"the sim backend run failed (exit {src})")
         elif dq is None:
