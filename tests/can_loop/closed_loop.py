@@ -69,7 +69,7 @@ lockstep_timeout = {a.lockstep_timeout}
 heartbeat_timeout_ms = {a.heartbeat_timeout_ms}
 master_heartbeat_ms = {a.master_heartbeat_ms}
 boot_timeout = {a.boot_timeout}
-{"velocity_pdo = true" if a.velocity_pdo else ""}
+{"velocity_pdo = true" if getattr(a, "velocity_pdo", False) else ""}
 """
 
 
