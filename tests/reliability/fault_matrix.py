@@ -54,10 +54,10 @@ REST_SPEED = 0.002   # [m/s]
 REST_WINDOW = 0.05   # [s]
 # FAULT_HOLD: each drive stops its own leg (quick stop), so the legs do not
 # stop together; bound on the synchronisation error that leaves [mm].
-# Measured at full speed (0.38 m/s per leg): 2 mm after a drive fault, 5 mm
-# after stale feedback, 13 mm after a 10 ms dropout (the master drove the
-# leg on a frozen sample until the 5 ms timeout, then the real position
-# returned); the drives' hold stops a leg within ~v/w = 0.38/75 s^-1 = 5 mm.
+# Measured at full speed (0.38 m/s per leg): 2 mm after a drive fault, 3-4 mm
+# after stale feedback or a 10 ms dropout, once 8 mm after a heartbeat loss
+# in PARKING (the quick stop holds the force of that instant); the drives'
+# hold stops a leg within ~v/w = 0.38 m/s / 75 s^-1 = 5 mm.
 HOLD_SYNC = 15.0
 PARKED_MOVE = 1e-4   # [m] a fault while parked moves no leg more than this
 
