@@ -2,8 +2,7 @@
 # file, the CSV layout, the status line (on a pseudo-terminal), and a binary
 # that counts heap allocations around try_push.
 # Label `threads` (the writer and status-line threads): the tsan preset runs
-# these. One label only: stewart_add_gtest hands a list of labels to
-# gtest_discover_tests flattened, so only the first would stick.
+# these.
 stewart_add_gtest(runtime_log_test
   SOURCES test_log_ring.cpp test_log_writer.cpp test_status_line.cpp
   LIBS stewart::runtime

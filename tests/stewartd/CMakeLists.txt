@@ -5,7 +5,6 @@ if(TARGET stewartd)
     # One label that both filters match (ctest's -L/-LE take regular
     # expressions): `integration` keeps it out of asan/aarch64, `threads`
     # (stewartd's log writer, status and reporter threads) puts it in tsan.
-    # A list would not do: stewart_add_gtest passes only its first element on.
     LABELS integration-threads)
   target_compile_definitions(stewartd_integration_test PRIVATE
     STEWARTD="$<TARGET_FILE:stewartd>"
