@@ -34,3 +34,9 @@ add_subdirectory(drivers)
 if(STEWART_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+
+# stewart-selected-tests: the libraries and the binaries of the registered
+# tests (see cmake/StewartTesting.cmake); the asan and aarch64 presets build it.
+if(STEWART_BUILD_TESTS)
+  stewart_add_selected_tests_target()
+endif()

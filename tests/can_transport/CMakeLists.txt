@@ -15,4 +15,5 @@ if(TARGET stewart-can)
     LIBS stewart::can
     LABELS integration)
   target_compile_definitions(stewart_can_tool_test PRIVATE STEWART_CAN_TOOL="$<TARGET_FILE:stewart-can>")
+  add_dependencies(stewart_can_tool_test stewart-can)  # the program it runs
 endif()

@@ -21,4 +21,5 @@ if(TARGET stewartd AND TARGET stewartctl)
     STEWARTD="$<TARGET_FILE:stewartd>"
     STEWARTCTL="$<TARGET_FILE:stewartctl>"
     STEWART_CONFIG_DIR="${PROJECT_SOURCE_DIR}/firmware/config")
+  add_dependencies(stewart_host_integration_test stewartd stewartctl)  # the programs it runs
 endif()

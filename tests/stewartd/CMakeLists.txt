@@ -9,6 +9,7 @@ if(TARGET stewartd)
   target_compile_definitions(stewartd_integration_test PRIVATE
     STEWARTD="$<TARGET_FILE:stewartd>"
     STEWART_CONFIG_DIR="${PROJECT_SOURCE_DIR}/firmware/config")
+  add_dependencies(stewartd_integration_test stewartd)  # the program it runs
 endif()
 
 # stewartd's --inject parser (firmware/stewartd/injection.cpp, compiled in).
