@@ -5,7 +5,7 @@ user-space bus (stewart-drive-sim as the six drives), each run through the
 real programs. Prints one table and asserts every row.
 
   fault_matrix.py --stewartd BIN --drive-sim BIN --stewartctl BIN --platform TOML --out DIR
-                  [--backend sim|can|both] [--only SUBSTRING] [--jobs N] [--list]
+                  [--backend sim|can|both] [--only SUBSTRING] [--jobs N] [--list] [--keep-logs]
 
 A row is one run: the paper trajectory (scripted: engage, track, park), or a
 host link for the PARKED rows and the setpoint-stream rows; one fault
@@ -25,7 +25,8 @@ From stewartd's CSV log (every cycle) the row measures:
 and asserts the row's expectation: the state, the fault and its leg, the
 states in order, the exit code, a complete log, every leg inside its soft
 limits, and the bounds on the time to rest, the sync error and |dq|.
-Writes DIR/matrix.txt (the table) and DIR/<row>/ (configs, logs, outputs).
+Writes DIR/matrix.txt (the table) and DIR/<row>/ (configs, program outputs, and
+the CSV log of a row that failed; --keep-logs keeps every row's, ~30 MB each).
 Exit 0 when every row holds, 1 otherwise.
 """
 import argparse
@@ -623,6 +624,7 @@ def main(argv):
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--timeout", type=float, default=120.0)
     ap.add_argument("--list", action="store_true")
+    ap.add_argument("--keep-logs", action="store_true", help="keep the CSV log of every row (default: only of failed rows)")
     a = ap.parse_args(argv)
     with open(a.platform, "rb") as fp:
         plat = tomllib.load(fp)
@@ -637,10 +639,17 @@ def main(argv):
     start = time.monotonic()
     # The wall-clock rows first (they take longest), then the rest.
     todo.sort(key=lambda r: 0 if r.mode.startswith("stream") else 1)
-    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, a.jobs)) as ex:
-        results = list(ex.map(lambda r: run_row(a, r), todo))
-    for res in results:
+    def run_and_measure(r):
+        res = run_row(a, r)
         measure(a, res, limits)
+        # A row's log is ~30 MB (every cycle): kept only for a row that failed.
+        log = os.path.join(res["dir"], "stewartd.csv")
+        if not res["failures"] and not a.keep_logs and os.path.exists(log):
+            os.remove(log)
+        return res
+
+    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, a.jobs)) as ex:
+        results = list(ex.map(run_and_measure, todo))
     order = {r.key: i for i, r in enumerate(rows())}
     results.sort(key=lambda res: order[res["row"].key])
 
