@@ -23,11 +23,15 @@ endif()
 if(TARGET stewartd AND TARGET stewart-drive-sim AND TARGET stewart-can)
   # A foreign EMCY on leg 1's id, sent from outside the firmware while it
   # tracks: a drive fault on leg 1, the platform stops, exit 1, log complete.
+  # Lockstep runs ~10x faster than the wall clock and the sender starts once
+  # ENGAGED shows in the log: --duration 40 keeps ENGAGED long enough in
+  # wall time (with 8 the run could be over first on a loaded machine); the
+  # fault ends the run anyway.
   add_test(NAME can_loop.foreign_emcy_udp
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop.py
       --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim>
       --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
-      --out ${CMAKE_CURRENT_BINARY_DIR}/foreign_emcy_udp --speed max --duration 8
+      --out ${CMAKE_CURRENT_BINARY_DIR}/foreign_emcy_udp --speed max --duration 40
       --during 0 --expect-exit 1 --expect-fault "drive-fault on leg 1"
       -- $<TARGET_FILE:stewart-can> send udp:${CMAKE_CURRENT_BINARY_DIR}/foreign_emcy_udp/bus0 "081#1023010000000000")
   set_tests_properties(can_loop.foreign_emcy_udp PROPERTIES LABELS "integration;can" TIMEOUT 300)
