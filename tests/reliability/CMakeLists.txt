@@ -26,8 +26,7 @@ endif()
 
 # stewart-threads-tests: every binary behind a test whose label contains
 # `threads` (the tsan preset builds only this, then runs the tests whose label
-# matches `threads`, e.g. `threads` or `integration-threads`; one label per
-# stewart_add_gtest). A folder with such tests adds its targets with
+# matches `threads`, e.g. `threads` or `integration-threads`). A folder with such tests adds its targets with
 #   set_property(GLOBAL APPEND PROPERTY STEWART_THREADS_TARGETS my_test [my_program])
 # (tests/reliability is added last, so the property is complete here).
 add_custom_target(stewart-threads-tests)
