@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "stewart/runtime/stallable_clock.hpp"
+
 #include "fixture.hpp"
 
 namespace stewart::runtime::test {
@@ -128,31 +130,12 @@ TEST(SafeStop, OperatorStopFromFullSpeedTrackingStopsSynchronouslyAndParks) {
   EXPECT_GT(worst, 0.0);
 }
 
-// A clock that stalls once, as if the machine had hung: the plant (and the
-// drives, with their last command) go on for `ns` without the loop.
-class StallingClock final : public hal::Clock {
- public:
-  explicit StallingClock(hal::Clock& inner) : inner_(inner) {}
-  std::int64_t now_ns() noexcept override {
-    if (pending_ > 0) {
-      inner_.sleep_until(inner_.now_ns() + pending_);
-      pending_ = 0;
-    }
-    return inner_.now_ns();
-  }
-  void sleep_until(std::int64_t d) noexcept override { inner_.sleep_until(d); }
-  void stall(std::int64_t ns) { pending_ = ns; }
-
- private:
-  hal::Clock& inner_;
-  std::int64_t pending_ = 0;
-};
 
 TEST(Watchdog, OneLongOverrunTripsTheLoopWatchdogAndTheRuntimeStopsSafely) {
   TrajectorySource src(kPaper);
   SimRig rig(sim_config(), &src);
   rig.runtime->set_scripted(true);
-  StallingClock clock(*rig.clock);
+  StallableClock clock(*rig.clock);
   Loop loop(*rig.runtime, clock, rig.config, &rig.recorder);
   bool stalled = false;
   rig.recorder.hook = [&](const Runtime&, const LogRecord& rec) {
