@@ -16,6 +16,18 @@ option(STEWART_BUILD_TESTS "Build the tests" ON)
 option(STEWART_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 option(STEWART_BUILD_TOOLS "Build the command-line programs" ON)
 
+# ccache (Debian's package, installed by tools/deps) when it is there: paths
+# relative to the source tree and no hashed build directory, so two checkouts
+# (git worktrees, CI clones) share their cached objects.
+option(STEWART_CCACHE "Compile through ccache when it is installed" ON)
+if(STEWART_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(STEWART_CCACHE_PROGRAM ccache)
+  if(STEWART_CCACHE_PROGRAM)
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_CURRENT_SOURCE_DIR} CCACHE_NOHASHDIR=true
+        ${STEWART_CCACHE_PROGRAM})
+  endif()
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(StewartWarnings)
 include(StewartDependencies)
