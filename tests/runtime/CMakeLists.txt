@@ -11,3 +11,9 @@ stewart_add_gtest(stewart_runtime_alloc_test
   LIBS stewart::runtime
   LABELS slow)
 target_include_directories(stewart_runtime_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+# Commands posted from several threads against the loop (also under TSan).
+stewart_add_gtest(stewart_runtime_commands_test
+  SOURCES commands_test.cpp
+  LIBS stewart::runtime
+  LABELS threads)
+set_property(GLOBAL APPEND PROPERTY STEWART_THREADS_TARGETS stewart_runtime_commands_test)

@@ -278,8 +278,25 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
     enter(State::kParked, now_ns);
     if (scripted_ && fault_.fault == Fault::kNone && !script_done_) post(OperatorCommand::kEngage);
   }
-  const OperatorCommand c = pending_.exchange(OperatorCommand::kNone, std::memory_order_acq_rel);
-  if (c != OperatorCommand::kNone) handle_command(c, now_ns);
+  // Every command posted since the last cycle, most restrictive first. What
+  // a stop or a park in the same cycle would undo is dropped: a reset beside
+  // a stop (it would clear the stop at once), an engage beside either.
+  if (const std::uint8_t posted = pending_.exchange(0, std::memory_order_acq_rel); posted != 0) {
+    const auto has = [posted](OperatorCommand k) { return (posted & command_bit(k)) != 0; };
+    const bool stop = has(OperatorCommand::kStop), park = has(OperatorCommand::kPark);
+    const auto take = [&](OperatorCommand k, bool superseded) {
+      if (!has(k)) return;
+      ++counters_.commands;
+      if (superseded)
+        ++counters_.commands_superseded;
+      else
+        handle_command(k, now_ns);
+    };
+    take(OperatorCommand::kStop, false);
+    take(OperatorCommand::kPark, false);
+    take(OperatorCommand::kReset, stop);
+    take(OperatorCommand::kEngage, stop || park);
+  }
   if (reset_until_ns_ >= 0) {
     if (fault_.fault != Fault::kNone && cause_gone()) {
       if (state_ == State::kFaultHold) {

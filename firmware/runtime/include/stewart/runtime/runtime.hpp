@@ -61,6 +61,8 @@ struct RuntimeCounters {
   std::uint64_t controller_saturated = 0;
   std::uint64_t output_clamped = 0;   // cycles a force was clamped to the force limit
   std::uint64_t faults = 0;           // faults latched
+  std::uint64_t commands = 0;         // operator commands taken (each posted kind once per cycle)
+  std::uint64_t commands_superseded = 0;  // dropped for a stop or park of the same cycle
   LimiterEvents limiter;
 };
 
@@ -79,8 +81,16 @@ class Runtime {
   // One control cycle at loop time now_ns (the Clock's now at the deadline).
   void cycle(std::int64_t now_ns) noexcept;
 
-  // Operator commands: posted from any thread, taken by the next cycle.
-  void post(OperatorCommand c) noexcept { pending_.store(c, std::memory_order_release); }
+  // Operator commands: posted from any thread (lock-free), taken by the next
+  // cycle. None is lost: each is a bit of a pending set, and the next cycle
+  // takes the whole set in priority order, stop first, then park, reset and
+  // engage. What a stop or park of the same cycle would undo is dropped
+  // (counted in counters().commands_superseded): a reset beside a stop, an
+  // engage beside a stop or a park. The command that moves the platform less
+  // wins, whoever posted last.
+  void post(OperatorCommand c) noexcept {
+    pending_.fetch_or(command_bit(c), std::memory_order_acq_rel);
+  }
   // The loop reports timing faults here (overruns); latched like any other.
   void raise(Fault f, int leg, std::uint32_t code, std::int64_t now_ns) noexcept;
 
@@ -137,7 +147,11 @@ class Runtime {
   std::int64_t start_ns_ = -1;
   FaultRecord fault_;
   bool fault_edge_ = false;
-  std::atomic<OperatorCommand> pending_{OperatorCommand::kNone};
+  static constexpr std::uint8_t command_bit(OperatorCommand c) noexcept {
+    return c == OperatorCommand::kNone ? 0 : static_cast<std::uint8_t>(1u << static_cast<unsigned>(c));
+  }
+  std::atomic<std::uint8_t> pending_{0};  // a set of command_bit()s
+  static_assert(std::atomic<std::uint8_t>::is_always_lock_free);
   bool scripted_ = false;
   bool script_done_ = false;
   bool drives_enabled_ = false;
