@@ -1,7 +1,11 @@
 // stewartd: the motion-base firmware. Loads and validates one configuration
 // file completely, builds the backend (simulated plant by default), sets up
-// real time, then runs the fixed-rate loop: park -> engage -> the trajectory
-// -> park. SIGINT/SIGTERM park first and exit 0.
+// real time, then runs the fixed-rate loop. Nothing moves unless asked: with
+// --trajectory it is a scripted run (park -> engage -> the trajectory ->
+// park, then exit); with [host] enabled the host's commands engage and park;
+// with neither (a service start without a host) the drives are booted and
+// the platform stays parked until SIGTERM. SIGINT/SIGTERM park first and
+// exit 0.
 //
 // Exit codes: 0 clean run; 1 a fault was latched during the run, or the
 // real-time setup the config requires could not be had; 2 bad configuration
@@ -142,14 +146,16 @@ std::string default_config() {
 
 int main(int argc, char** argv) {
   CLI::App app{"stewartd: Stewart-platform motion-base firmware (fully adaptive synchronised control, Zhao, Li & Gao 2008).\n"
-               "Runs park -> engage -> trajectory -> park on the configured backend (default: the simulated plant).\n"
+               "Nothing moves unless asked: --trajectory runs a scripted park -> engage -> trajectory -> park on the configured\n"
+               "backend (default: the simulated plant); with [host] enabled the host engages and parks; with neither the\n"
+               "platform stays parked until SIGTERM.\n"
                "Exit codes: 0 clean run (also after SIGINT/SIGTERM, which park first), 1 a fault was latched\n"
                "or required real-time setup failed, 2 bad configuration or usage (nothing was enabled)."};
   std::string config_path = default_config();
   std::string check_path;
-  std::string trajectory = "paper";
+  std::string trajectory;  // none: no scripted run
   double duration = 0.0;
-  std::string speed = "max";
+  std::string speed;  // default: max for a scripted run, 1 otherwise
   std::string log_path;
   std::string controller;
   bool measure = false;
@@ -160,12 +166,15 @@ int main(int argc, char** argv) {
   std::vector<std::string> inject;
   app.add_option("--config", config_path, "Configuration file (TOML; see firmware/config/stewartd.toml)")->capture_default_str();
   app.add_option("--check-config", check_path, "Validate FILE, print the resolved configuration (exit 0) or every error (exit 2)");
-  app.add_option("--trajectory", trajectory, "Reference: paper (Section 4 of the paper), demo (the MATLAB demo's sinusoid, scaled 0.8), or a CSV file t,X,Y,Z,alpha,beta,gamma")
-      ->capture_default_str();
+  app.add_option("--trajectory", trajectory,
+                 "Run a scripted run on this reference and exit when it has parked: paper (Section 4 of the paper), demo (the "
+                 "MATLAB demo's sinusoid, scaled 0.8), or a CSV file t,X,Y,Z,alpha,beta,gamma. Without it nothing engages unless "
+                 "a host (enabled [host]) asks. Not with [host] enabled");
   app.add_option("--duration", duration, "Stop (park, exit) after this many seconds of loop time; 0 = when the trajectory is done")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--speed", speed, "Pace: max (lockstep, as fast as possible: the sim backend, or the can backend on udp:/vcan buses) or 1 (wall-clock time)")
-      ->capture_default_str()
+  app.add_option("--speed", speed,
+                 "Pace: max (lockstep, as fast as possible: the sim backend, or the can backend on udp:/vcan buses) or 1 "
+                 "(wall-clock time). Default: max for a scripted run (--trajectory), 1 otherwise")
       ->check(CLI::IsMember({"max", "1"}));
   app.add_option("--log", log_path, "CSV log file (overrides [log] path)");
   app.add_option("--controller", controller, "Control law (overrides [controller] name): proposed, proposed-paper, sun, pid, as");
@@ -215,7 +224,7 @@ int main(int argc, char** argv) {
   }
   if (!log_path.empty()) cfg.log.path = log_path;
 
-  // 2. The reference.
+  // 2. The reference: a scripted run only when a trajectory is given.
   std::unique_ptr<trajectory::Trajectory> traj;
   if (trajectory == "paper") {
     traj = std::make_unique<trajectory::PaperTrajectory>();
@@ -223,7 +232,7 @@ int main(int argc, char** argv) {
     trajectory::SinusoidOptions so;
     so.amplitude_scale = 0.8;  // the demo's full amplitude leaves the soft leg limits (4.68 m > 4.60 m)
     traj = std::make_unique<trajectory::DemoSinusoid>(so);
-  } else {
+  } else if (!trajectory.empty()) {
     // Refused unless every pose is inside the soft leg limits and the pose box.
     trajectory::CsvLoadOptions opt;
     opt.box = trajectory::PoseBox{cfg.limits.pose_min, cfg.limits.pose_max, "the [limits] pose box"};
@@ -234,7 +243,16 @@ int main(int argc, char** argv) {
     }
     traj = std::make_unique<trajectory::SplineTrajectory>(std::move(*csv.trajectory));
   }
-  TrajectorySource source(*traj);
+  if (traj && cfg.host.enable) {
+    std::fprintf(stderr,
+                 "stewartd: --trajectory %s: %s enables [host], whose setpoints are the reference; give either a trajectory (a "
+                 "scripted run) or a host, not both; nothing was enabled\n",
+                 trajectory.c_str(), config_path.c_str());
+    return 2;
+  }
+  std::unique_ptr<TrajectorySource> source;
+  if (traj) source = std::make_unique<TrajectorySource>(*traj);
+  if (speed.empty()) speed = traj ? "max" : "1";  // a host or a parked service runs on the wall clock
 
   std::vector<stewartd::Injection> injections;
   for (const std::string& text : inject) {
@@ -262,7 +280,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", host.error.c_str());
     return host.exit_code != 0 ? host.exit_code : 2;
   }
-  ReferenceSource* reference = host.link ? &host.link->source() : static_cast<ReferenceSource*>(&source);
+  ReferenceSource* reference = host.link ? &host.link->source() : static_cast<ReferenceSource*>(source.get());
+  if (!host.link && !source)
+    std::fprintf(stderr,
+                 "stewartd: no --trajectory and [host] is not enabled: the drives are booted and the platform stays parked "
+                 "until SIGTERM (nothing can engage it); --trajectory paper|demo|FILE runs a scripted run\n");
 
   // 4. The backend.
   std::unique_ptr<sim::Plant> plant;
@@ -295,7 +317,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: controller: %s\n", config_path.c_str(), rt.error().c_str());
     return 2;
   }
-  rt.set_scripted(!host.link);
+  rt.set_scripted(source != nullptr);
 
   // 5. Non-real-time threads first (they must not inherit SCHED_FIFO).
   std::unique_ptr<LogRing> ring;

@@ -159,7 +159,9 @@ def wait_candump(ifaces, timeout=30.0):
 
 
 def run_stewartd(a, cfg, log, out_name, during=None):
-    args = [a.stewartd, "--config", cfg, "--speed", a.speed, "--trajectory", a.trajectory, "--log", log, "--no-status"]
+    args = [a.stewartd, "--config", cfg, "--speed", a.speed, "--log", log, "--no-status"]
+    if not a.parked:
+        args += ["--trajectory", a.trajectory]  # --parked: the host link is the reference (stewartd refuses both)
     if a.duration > 0:
         args += ["--duration", str(a.duration)]
     print("+ " + " ".join(shlex.quote(x) for x in args), flush=True)

@@ -301,7 +301,9 @@ def run_row(a, row):
         traj = os.path.join(d, "outside.csv")
         bad_trajectory(traj)
     speed = "1" if row.mode in ("stream-timeout", "stream-outside") else "max"
-    args = [a.stewartd, "--config", cfg, "--speed", speed, "--trajectory", traj, "--log", log, "--no-status"]
+    args = [a.stewartd, "--config", cfg, "--speed", speed, "--log", log, "--no-status"]
+    if row.mode in ("scripted", "bad-trajectory"):
+        args += ["--trajectory", traj]  # the host rows: the host is the reference (stewartd refuses both)
     for spec in row.inject:
         args += ["--inject", spec]
     if row.mode == "parked":

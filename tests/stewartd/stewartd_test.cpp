@@ -131,7 +131,7 @@ fs::path quick_config() {
 
 TEST(Stewartd, ScriptedRunEngagesTracksThePaperTrajectoryAndParks) {
   const fs::path logp = temp_dir() / "run.csv";
-  const RunResult r = run("--no-status --log " + logp.string());
+  const RunResult r = run("--no-status --trajectory paper --log " + logp.string());
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_NE(r.err.find("PARKED after"), std::string::npos) << r.err;
   const Log log = read_log(logp);
@@ -149,6 +149,43 @@ TEST(Stewartd, ScriptedRunEngagesTracksThePaperTrajectoryAndParks) {
   std::printf("max |dq| while ENGAGED: %.3f mm over %zu records\n", worst * 1e3, log.rows.size());
 }
 
+// The service's command line (no trajectory, no host): the drives are booted
+// and nothing moves. --duration ends the run (1.5 s on the wall clock, the
+// default pace without a scripted run).
+TEST(Stewartd, WithoutATrajectoryOrAHostThePlatformStaysParked) {
+  const fs::path logp = temp_dir() / "service.csv";
+  const RunResult r = run("--no-status --duration 1.5 --log " + logp.string());
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("stays parked"), std::string::npos) << r.err;
+  const Log log = read_log(logp);
+  expect_complete(log);
+  EXPECT_GT(log.rows.size(), 1000u);  // 1.5 s at 1 kHz, paced
+  const std::vector<std::string> want{"PARKED"};
+  EXPECT_EQ(states(log), want);
+  for (int i = 1; i <= 6; ++i) {
+    const auto c = static_cast<std::size_t>(log.col("q" + std::to_string(i)));
+    const auto t = static_cast<std::size_t>(log.col("tau" + std::to_string(i)));
+    for (const auto& row : log.rows) {
+      EXPECT_NEAR(std::stod(row[c]), std::stod(log.rows.front()[c]), 1e-6) << "leg " << i << " moved";
+      EXPECT_EQ(std::stod(row[t]), 0.0) << "leg " << i << " was driven";
+    }
+  }
+}
+
+TEST(Stewartd, ATrajectoryAndAnEnabledHostAreRefused) {
+  const fs::path cfg = temp_dir() / "host-and-trajectory.toml";
+  {
+    std::ofstream f(cfg);
+    f << "platform_file = \"" << STEWART_CONFIG_DIR << "/platforms/reference.toml\"\n"
+      << "[host]\nenable = true\nport = 0\n";
+  }
+  const fs::path logp = temp_dir() / "host-and-trajectory.csv";
+  const RunResult r = run("--no-status --trajectory paper --config " + cfg.string() + " --log " + logp.string());
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_NE(r.err.find("not both"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(logp));
+}
+
 struct WatchdogCase {
   const char* inject;
   const char* fault;
@@ -160,7 +197,7 @@ class Watchdog : public ::testing::TestWithParam<WatchdogCase> {};
 TEST_P(Watchdog, TripsOnItsOwnFaultAndEndsWhereItShould) {
   const WatchdogCase c = GetParam();
   const fs::path logp = temp_dir() / (std::string("wd-") + c.fault + ".csv");
-  const RunResult r = run(std::string("--no-status --inject ") + c.inject + " --log " + logp.string());
+  const RunResult r = run(std::string("--no-status --trajectory paper --inject ") + c.inject + " --log " + logp.string());
   EXPECT_EQ(r.rc, 1) << r.err;  // a fault was latched
   EXPECT_NE(r.err.find(std::string("FAULT ") + c.fault), std::string::npos) << r.err;
   const Log log = read_log(logp);
@@ -186,7 +223,7 @@ INSTANTIATE_TEST_SUITE_P(Faults, Watchdog,
 
 TEST(Stewartd, SigtermWhileEngagedParksFirstThenExitsZero) {
   const fs::path logp = temp_dir() / "sigterm.csv";
-  const std::string cmd = std::string(STEWARTD) + " --no-status --speed 1 --config " + quick_config().string() + " --log " +
+  const std::string cmd = std::string(STEWARTD) + " --no-status --trajectory paper --speed 1 --config " + quick_config().string() + " --log " +
                           logp.string();
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
