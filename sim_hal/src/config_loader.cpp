@@ -64,6 +64,10 @@ std::optional<PlantConfig> read_plant_config(const config::Document& doc) {
   c.sensor.velocity_noise = sensor.optional_double("velocity_noise", c.sensor.velocity_noise, Range::non_negative());
   c.sensor.latency_cycles =
       static_cast<int>(sensor.optional_int("latency_cycles", c.sensor.latency_cycles, 0, SensorConfig::kMaxLatency));
+  const std::string velocity = sensor.optional_string("velocity", to_string(c.sensor.velocity), {"exact", "estimated"});
+  c.sensor.velocity = velocity == "estimated" ? VelocitySource::kEstimated : VelocitySource::kExact;
+  c.sensor.velocity_bandwidth_hz =
+      sensor.optional_double("velocity_bandwidth_hz", c.sensor.velocity_bandwidth_hz, Range::non_negative());
   c.sensor.seed = static_cast<std::uint64_t>(sensor.optional_int("seed", static_cast<std::int64_t>(c.sensor.seed), 0,
                                                                  std::numeric_limits<std::int64_t>::max()));
 

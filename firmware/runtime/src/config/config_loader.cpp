@@ -268,6 +268,8 @@ void read_controller(const Document& doc, RuntimeConfig& c) {
     name = c.controller.name;
   }
   c.controller.name = name;
+  c.controller.feedback_delay_cycles = static_cast<int>(t.optional_int(
+      "feedback_delay_cycles", c.controller.feedback_delay_cycles, 0, ControllerConfig::kMaxFeedbackDelayCycles));
   control::ControllerGains g = control::default_gains(name);
 
   const Table proposed = t.optional_table("proposed");

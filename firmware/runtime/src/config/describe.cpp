@@ -123,6 +123,8 @@ void plant(Out& o, const sim::PlantConfig& s) {
   o.kv("position_noise", num(s.sensor.position_noise));
   o.kv("velocity_noise", num(s.sensor.velocity_noise));
   o.kv("latency_cycles", std::to_string(s.sensor.latency_cycles));
+  o.kv("velocity", str(sim::to_string(s.sensor.velocity)));
+  o.kv("velocity_bandwidth_hz", num(s.sensor.velocity_bandwidth_hz));
   o.kv("seed", std::to_string(s.sensor.seed));
 }
 
@@ -233,6 +235,7 @@ std::string describe(const RuntimeConfig& c) {
 
   o.table("controller");
   o.kv("name", str(c.controller.name));
+  o.kv("feedback_delay_cycles", std::to_string(c.controller.feedback_delay_cycles));
   gains(o, c.controller.gains);
 
   o.table("log");

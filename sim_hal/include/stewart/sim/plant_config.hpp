@@ -26,11 +26,20 @@ struct DriveConfig {
   double force_lag = 0.5e-3;  // first-order lag time constant [s]; 0 = none
 };
 
+// Where the velocity a simulated drive reports comes from: the plant's exact
+// leg velocity (plus velocity_noise), or an estimate from the quantised
+// positions (stewart/estimation/velocity_observer.hpp), as the CAN master
+// makes when the drives send positions only.
+enum class VelocitySource : std::uint8_t { kExact, kEstimated };
+const char* to_string(VelocitySource v) noexcept;
+
 struct SensorConfig {
   double position_quantum = 1.0 / 13107200.0;  // [m]; 0 = none
   double position_noise = 0.0;                 // standard deviation [m]
   double velocity_noise = 0.0;                 // standard deviation [m/s]
   int latency_cycles = 0;                      // feedback delay in control cycles (0..kMaxLatency)
+  VelocitySource velocity = VelocitySource::kExact;
+  double velocity_bandwidth_hz = 0.0;          // estimator bandwidth [Hz]; 0 = the loop rate / 8
   std::uint64_t seed = 1;                      // noise generator seed
   static constexpr int kMaxLatency = 16;
 };

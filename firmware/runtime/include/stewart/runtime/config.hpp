@@ -64,6 +64,13 @@ struct MotionConfig {
 
 struct ControllerConfig {
   std::string name = "proposed";
+  // Control cycles from a measurement to the cycle that uses it: 1 over CAN
+  // (a drive's answer to the SYNC of the cycle before), [sim.sensor]
+  // latency_cycles on the sim backend. The default law's gains are derived
+  // for it; the runtime compares each sample with the reference of the
+  // sample's own instant whatever it is (from its time stamp).
+  int feedback_delay_cycles = 1;
+  static constexpr int kMaxFeedbackDelayCycles = 16;
   control::ControllerGains gains = control::default_gains("proposed");
 };
 
