@@ -114,6 +114,9 @@ class Runtime {
   // Worst |eps| and |dq| while in SAFE_STOP (the synchronisation during a stop).
   double worst_stop_sync_error() const noexcept { return worst_stop_eps_; }
   double max_abs_dq_engaged() const noexcept { return max_dq_engaged_; }
+  // ENGAGED and following the reference (not on the approach to its start
+  // pose): the cycles max_abs_dq_engaged() is taken over.
+  bool tracking() const noexcept { return state_ == State::kEngaged && !approaching_; }
   const control::Controller& controller() const noexcept { return *controller_; }
 
   // Scripted run: engage at start, park when the reference is finished.
