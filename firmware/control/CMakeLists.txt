@@ -5,7 +5,9 @@ add_library(stewart_control STATIC
   src/proposed.cpp
   src/pid.cpp
   src/adaptive_sync.cpp
-  src/factory.cpp)
+  src/factory.cpp
+  src/loop_analysis.cpp
+  src/tuning.cpp)
 add_library(stewart::control ALIAS stewart_control)
 target_include_directories(stewart_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(stewart_control PUBLIC stewart::model)

@@ -2,6 +2,8 @@
 // and the options), its presets and the validation of its gains.
 #include "stewart/control/proposed.hpp"
 
+#include "stewart/control/tuning.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -38,41 +40,9 @@ ProposedGains proposed_paper_gains() noexcept {
 }
 
 ProposedGains proposed_default_gains() noexcept {
-  ProposedGains g;
-  g.coupling = CouplingMode::kConstant;
-  // Tuned in closed loop on the realistic plant (stewart-paper, C2 corners):
-  // μ and Λ as high as the one-cycle delay allows with K̂r anywhere in
-  // [Kr0, Kr_max]; the loop starts a saturating limit cycle near K̂r = 1.6e5
-  // with these μ, Λ, so Kr_max keeps a margin below it.
-  g.mu = 35.0;
-  g.lambda = 50.0;
-  // A leg's effective mass on the reference platform is a few hundred kg;
-  // 450 kg also covers part of the neighbours' inertia a leg feels.
-  g.km = 450.0;
-  g.kc = 0.0;
-  g.kg = 0.0;             // the adaptive bias learns the load (or preload() sets it)
-  g.k_eps = 2.0e5;
-  g.kr_rate = 2.0e5;
-  g.kr0 = 1.0e5;
-  g.kr_max = 1.3e5;
-  g.dm_rate = 1.0;
-  g.dm0 = 0.8;
-  g.dm_max = 200.0;
-  g.dc_rate = 1.0;
-  g.dc0 = 0.8;
-  g.dc_max = 1.0e4;
-  g.dg_rate = 100.0;
-  g.dg0 = 0.0;
-  g.dg_max = 500.0;
-  // Integral zero at bias_rate Λ / (K̂r Λ + bias_rate) ≈ 4 rad/s, well below
-  // the PD corner K̂r Λ / K̂r = Λ.
-  g.bias_rate = 5.0e5;
-  g.bias_max = 1.5e4;
-  g.leakage = 0.01;       // 100 s: long runs forget transients
-  g.dead_zone = 2.0e-4;   // [m/s], about encoder-velocity noise
-  g.phi = 0.02;           // [m/s]
-  g.coupling_integral_max = 0.05;
-  g.force_limit = 16964.0;  // reference actuator: 2π·0.9·(10 N m·3)/0.010 m
+  // Derived once (the tuner allocates; a static local is initialised once,
+  // thread-safely), then copied.
+  static const ProposedGains g = tune_proposed(reference_platform(), TuningInputs{}).gains;
   return g;
 }
 
@@ -114,6 +84,7 @@ std::vector<GainIssue> validate(const ProposedGains& g) {
   bounded("DC0", g.dc0, "DC_max", g.dc_max);
   non_negative("dG", g.dg_rate);
   bounded("DG0", g.dg0, "DG_max", g.dg_max);
+  positive("kn_max", g.kn_max);
   non_negative("bias_rate", g.bias_rate);
   non_negative("bias_max", g.bias_max);
   // σ dt < 1 keeps the Euler step of the leakage from overshooting.
@@ -204,7 +175,7 @@ ControlStatus ProposedController::compute(const LegMeasurement& m, const LegRefe
   std::array<bool, kLegs> wound{};  // saturated and s pushing further into it
   std::array<double, kLegs> sat_sign{};  // +1 / -1 at the upper / lower force limit, else 0
   for (int i = 0; i < kLegs; ++i) {
-    const double kn = dm_hat_[i] * std::abs(w[i]) + dc_hat_[i] * std::abs(v[i]) + dg_hat_[i];
+    const double kn = std::min(dm_hat_[i] * std::abs(w[i]) + dc_hat_[i] * std::abs(v[i]) + dg_hat_[i], g.kn_max);
     ff[i] = g.km * w[i] + g.kc * v[i] + bias_hat_[i];
     fb[i] = switching(s[i], g.phi) * kn + kr_hat_[i] * s[i] + c[i] * g.k_eps * delta[i];
     const double raw = ff[i] + fb[i];

@@ -8,11 +8,15 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <cstring>
 #include <limits>
+#include <map>
+#include <mutex>
 #include <optional>
 #include <vector>
 
 #include "stewart/config/reader.hpp"
+#include "stewart/control/tuning.hpp"
 #include "stewart/runtime/config_sections.hpp"
 #include "stewart/sim/config_loader.hpp"
 
@@ -200,6 +204,7 @@ const GainField<control::ProposedGains> kProposedFields[] = {
     {"dG", &control::ProposedGains::dg_rate},
     {"DG0", &control::ProposedGains::dg0},
     {"DG_max", &control::ProposedGains::dg_max},
+    {"kn_max", &control::ProposedGains::kn_max},
     {"bias_rate", &control::ProposedGains::bias_rate},
     {"bias_max", &control::ProposedGains::bias_max},
     {"leakage", &control::ProposedGains::leakage},
@@ -257,7 +262,83 @@ void report_issues(const Document& doc, const Table& t, const std::vector<contro
   }
 }
 
-void read_controller(const Document& doc, RuntimeConfig& c) {
+// The tuner's inputs for this installation.
+control::TuningInputs tuning_inputs(const RuntimeConfig& c) {
+  control::TuningInputs in;
+  in.timing.rate_hz = c.loop.rate_hz;
+  in.timing.delay_cycles = c.controller.feedback_delay_cycles;
+  in.timing.torque_lag = c.controller.tuning.torque_lag;
+  if (c.backend == Backend::kCan) {
+    in.timing.velocity_estimated = !c.can.velocity_pdo;  // the master estimates it from positions
+  } else {
+    in.timing.velocity_estimated = c.sim.sensor.velocity == sim::VelocitySource::kEstimated;
+    in.timing.observer_bandwidth_hz = c.sim.sensor.velocity_bandwidth_hz;
+  }
+  in.payload_min = c.controller.tuning.payload_min;
+  in.payload_max = c.controller.tuning.payload_max;
+  in.gain_margin_db = c.controller.tuning.gain_margin_db;
+  in.phase_margin_deg = c.controller.tuning.phase_margin_deg;
+  in.pose_min = c.limits.pose_min;
+  in.pose_max = c.limits.pose_max;
+  in.velocity_limit = c.limits.velocity;
+  in.acceleration_limit = c.limits.acceleration;
+  in.force_limit = c.limits.force > 0.0 ? c.limits.force : c.platform.actuator.force_limit();
+  return in;
+}
+
+// tune_proposed() for this installation, remembered: a configuration is
+// loaded more than once (--check-config, tests, the fuzzer's inputs share
+// their platform), and the tuner's bisection takes tens of milliseconds.
+control::TuningResult derive_gains(const RuntimeConfig& c) {
+  const control::TuningInputs in = tuning_inputs(c);
+  // The key: every number the tuner reads, bit for bit.
+  std::string key;
+  const auto add = [&key](const double* v, std::size_t n) { key.append(reinterpret_cast<const char*>(v), n * sizeof(double)); };
+  const double scalars[] = {in.timing.rate_hz, static_cast<double>(in.timing.delay_cycles), in.timing.torque_lag,
+                            in.timing.velocity_estimated ? 1.0 : 0.0, in.timing.observer_bandwidth_hz, in.payload_min,
+                            in.payload_max, in.gain_margin_db, in.phase_margin_deg, in.force_limit,
+                            c.platform.mass.platform.mass, c.platform.mass.upper.mass, c.platform.mass.lower.mass,
+                            c.platform.mass.upper.inertia_transverse, c.platform.mass.lower.inertia_transverse,
+                            c.platform.mass.upper.com_from_joint, c.platform.mass.lower.com_from_joint, c.platform.mass.gravity,
+                            c.platform.limits.soft_min, c.platform.limits.soft_max};
+  add(scalars, std::size(scalars));
+  for (const Vec6* v : {&in.pose_min, &in.pose_max, &in.velocity_limit, &in.acceleration_limit}) add(v->data(), 6);
+  add(c.platform.mass.platform.inertia.data(), 3);
+  for (int i = 0; i < kLegs; ++i) {
+    add(c.platform.geometry.base_joints[static_cast<std::size_t>(i)].data(), 3);
+    add(c.platform.geometry.top_joints[static_cast<std::size_t>(i)].data(), 3);
+  }
+  const Vec6 neutral = c.platform.neutral.as_vec(), park = c.platform.park.as_vec();
+  add(neutral.data(), 6);
+  add(park.data(), 6);
+
+  static std::mutex mutex;
+  static std::map<std::string, control::TuningResult> memo;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (const auto it = memo.find(key); it != memo.end()) return it->second;
+  }
+  control::TuningResult r = control::tune_proposed(c.platform, in);
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (memo.size() >= 256) memo.clear();
+  memo.emplace(key, r);
+  return r;
+}
+
+void read_tuning(const Table& t, RuntimeConfig& c, const ConfigErrors& errors) {
+  const ErrorMark mark(errors);
+  ControllerConfig::Tuning& u = c.controller.tuning;
+  u.torque_lag = t.optional_double("torque_lag", u.torque_lag, Range::closed(0.0, 0.1));
+  u.payload_min = t.optional_double("payload_min", u.payload_min, Range::closed(0.1, 10.0));
+  u.payload_max = t.optional_double("payload_max", u.payload_max, Range::closed(0.1, 10.0));
+  u.gain_margin_db = t.optional_double("gain_margin_db", u.gain_margin_db, Range::closed(0.0, 20.0));
+  u.phase_margin_deg = t.optional_double("phase_margin_deg", u.phase_margin_deg, Range::closed(0.0, 80.0));
+  if (mark.clean() && !(u.payload_max >= u.payload_min)) {
+    t.error("payload_max", "must be >= payload_min = " + format_number(u.payload_min) + ", got " + format_number(u.payload_max));
+  }
+}
+
+void read_controller(const Document& doc, RuntimeConfig& c, bool derive) {
   const Table t = doc.root().optional_table("controller");
   const auto& names = control::controller_names();
   std::string name = t.optional_string("name", c.controller.name);
@@ -270,7 +351,22 @@ void read_controller(const Document& doc, RuntimeConfig& c) {
   c.controller.name = name;
   c.controller.feedback_delay_cycles = static_cast<int>(t.optional_int(
       "feedback_delay_cycles", c.controller.feedback_delay_cycles, 0, ControllerConfig::kMaxFeedbackDelayCycles));
+  const ErrorMark tuning_mark(doc.errors());
+  read_tuning(t.optional_table("tuning"), c, doc.errors());
   control::ControllerGains g = control::default_gains(name);
+  // The default law's gains follow from the installation (the presets
+  // proposed-paper and sun are published gains and stay as they are).
+  if (name != "proposed-paper" && name != "sun") {
+    if (derive && tuning_mark.clean()) {
+      const control::TuningResult r = derive_gains(c);
+      g.proposed = r.gains;
+      c.controller.derivation = r.summary;
+    } else {
+      c.controller.derivation = "not derived (the configuration has errors): the reference platform's 1 kHz gains";
+    }
+  } else {
+    c.controller.derivation = "the published preset \"" + name + "\" (not derived)";
+  }
 
   const Table proposed = t.optional_table("proposed");
   const std::string coupling = proposed.optional_string(
@@ -400,10 +496,11 @@ LoadResult<RuntimeConfig> read_all(const Document& doc, ConfigErrors& errors, co
   const bool limits_ok = read_limits(root, c, errors);
   const bool watchdog_ok = read_watchdog(root, c, errors);
   read_motion(root, c);
-  read_controller(doc, c);
-  read_log(root, c);
   read_can_config(doc, c);
   read_host_config(doc, c);
+  // After everything the default law's gains are derived from.
+  read_controller(doc, c, platform_ok && loop_ok && limits_ok && doc.ok());
+  read_log(root, c);
   if (doc.ok()) cross_checks(doc, c, platform_ok, loop_ok, limits_ok, watchdog_ok);
 
   doc.report_unknown_keys(true);

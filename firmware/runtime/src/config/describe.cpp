@@ -151,6 +151,7 @@ void gains(Out& o, const control::ControllerGains& g) {
   o.kv("dG", num(p.dg_rate));
   o.kv("DG0", num(p.dg0));
   o.kv("DG_max", num(p.dg_max));
+  o.kv("kn_max", num(p.kn_max));
   o.kv("bias_rate", num(p.bias_rate));
   o.kv("bias_max", num(p.bias_max));
   o.kv("leakage", num(p.leakage));
@@ -236,6 +237,14 @@ std::string describe(const RuntimeConfig& c) {
   o.table("controller");
   o.kv("name", str(c.controller.name));
   o.kv("feedback_delay_cycles", std::to_string(c.controller.feedback_delay_cycles));
+  const ControllerConfig::Tuning& tu = c.controller.tuning;
+  o.table("controller.tuning");
+  o.kv("torque_lag", num(tu.torque_lag));
+  o.kv("payload_min", num(tu.payload_min));
+  o.kv("payload_max", num(tu.payload_max));
+  o.kv("gain_margin_db", num(tu.gain_margin_db));
+  o.kv("phase_margin_deg", num(tu.phase_margin_deg));
+  if (!c.controller.derivation.empty()) o.comment("[controller.proposed] " + c.controller.derivation);
   gains(o, c.controller.gains);
 
   o.table("log");

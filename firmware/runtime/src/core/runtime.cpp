@@ -384,10 +384,28 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
   }
 
   const LegMotion want = leg_motion(cfg_.platform.geometry, ref.pose, ref.rate, ref.acc);
+  // Each leg's sample is compared with the reference of the instant it was
+  // taken (its time stamp, whole cycles back into the reference's history):
+  // a delayed sample against the current reference would read the delay as
+  // error (q' T per cycle) and the law would push the leg ahead of its
+  // reference by that much. The feedforward acceleration is the current one
+  // (taking it half a cycle and the torque lag ahead made the corners worse:
+  // 1.29 -> 1.30 mm at 1 kHz, 3.06 -> 3.15 mm at 500 Hz).
+  ref_hist_head_ = (ref_hist_head_ + 1) % kRefHistory;
+  ref_hist_[idx(ref_hist_head_)] = want;
+  ref_hist_filled_ = std::min(ref_hist_filled_ + 1, kRefHistory);
+  LegMotion aligned = want;
+  for (int i = 0; i < kLegs; ++i) {
+    const double age = static_cast<double>(now_ns - fb_.leg[idx(i)].stamp_ns) * 1e-9 / dt_;
+    const int back = std::clamp(static_cast<int>(std::lround(std::isfinite(age) ? age : 0.0)), 0, ref_hist_filled_ - 1);
+    const LegMotion& h = ref_hist_[idx((ref_hist_head_ - back + kRefHistory) % kRefHistory)];
+    aligned.q[i] = h.q[i];
+    aligned.qd[i] = h.qd[i];
+  }
   LegVec force = LegVec::Zero();
   bool wrote = false;
   if (drive && feedback_ok) {
-    const control::LegReference lref{want.q, want.qd, want.qdd};
+    const control::LegReference lref{aligned.q, aligned.qd, aligned.qdd};
     control::ControlOutput out;
     if (controller_->requires_platform_context()) {
       control::PlatformContext ctx;
@@ -448,7 +466,7 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
     rec_.q[idx(i)] = meas.q[i];
     rec_.q_ref[idx(i)] = want.q[i];
     rec_.qdot[idx(i)] = meas.qd[i];
-    rec_.dq[idx(i)] = want.q[i] - meas.q[i];
+    rec_.dq[idx(i)] = aligned.q[i] - meas.q[i];
     rec_.tau[idx(i)] = force[i];
     rec_.kr[idx(i)] = v.kr_hat[i];
     rec_.dg[idx(i)] = v.dg_hat[i];

@@ -1,6 +1,6 @@
 // The paper's law: fully adaptive feedforward-feedback synchronised tracking
 // control (Zhao, Li, Gao 2008, eqs. (9)-(13), (18)-(19), (22)), as
-// /work/shared/docs/paper-notes.md states it, plus the options a firmware
+// docs/control-tuning.md and the paper notes state it, plus the options a firmware
 // needs (bounds, dead zone, boundary layer, leakage, an adaptive bias term).
 // The Sun et al. 2006 fixed-gain law (the paper's Remark 10 / eq. (16)) is the
 // same class with the adaptation rates and gravity terms set to zero.
@@ -78,6 +78,8 @@ struct ProposedGains {
   double dg_rate = 1.0;       // dG: D̂G' = dG |s| [N/m]
   double dg0 = 200.0;         // DG0 [N]
   double dg_max = 1e9;        // DG_max [N]
+  double kn_max = 1e12;       // kn_max: bound of the switching term's amplitude K̂N [N], so that its
+                              // slope inside the boundary layer stays <= kn_max / φ (K̂N grows with |w|, |v|)
 
   // Extras (0 = off, which is the paper).
   double bias_rate = 0.0;     // bias_rate: K̂G' = bias_rate · s [N/m]; 0 keeps K̂G ≡ KG
@@ -93,9 +95,11 @@ struct ProposedGains {
 // (c_i ≈ 0.8-0.9 on the paper trajectory, so Table 1's gains keep their
 // meaning); bounds far above what the 10 s scenario reaches; sign(s).
 ProposedGains proposed_paper_gains() noexcept;
-// First guess for the firmware: the paper's structure with constant coupling,
-// a boundary layer, a dead zone, bounded gains, an adaptive bias, stiffer
-// feedback and realistic feedforward masses. To be tuned in closed loop.
+// The firmware default: the paper's structure with constant coupling, a
+// boundary layer, a dead zone, bounded gains and an adaptive bias, with its
+// loop gains derived (tuning.hpp) for the reference platform at 1 kHz with
+// one cycle of feedback delay. stewartd derives its own for the installation
+// it is configured for.
 ProposedGains proposed_default_gains() noexcept;
 // Sun, Ren, Mills, Wang 2006 (the paper's (16), Remark 10): fixed gains
 // (K̂r ≡ Kr0, D̂M ≡ DM0, D̂C ≡ DC0), no gravity terms (KG = D̂G = 0).

@@ -71,6 +71,17 @@ struct ControllerConfig {
   // sample's own instant whatever it is (from its time stamp).
   int feedback_delay_cycles = 1;
   static constexpr int kMaxFeedbackDelayCycles = 16;
+  // [controller.tuning]: what the default law's gains are derived for
+  // (stewart/control/tuning.hpp); the gains [controller.proposed] gives
+  // override the derived ones key by key.
+  struct Tuning {
+    double torque_lag = 0.5e-3;      // the drive's force rise, first-order time constant [s]
+    double payload_min = 0.8;        // platform mass and inertia factors the gains must hold for
+    double payload_max = 1.6;
+    double gain_margin_db = 6.0;     // both ways
+    double phase_margin_deg = 35.0;
+  } tuning;
+  std::string derivation;            // how the default law's gains were derived (for --check-config)
   control::ControllerGains gains = control::default_gains("proposed");
 };
 

@@ -30,9 +30,9 @@ struct LogRecord {
   std::array<double, 6> pose{};      // X, Y, Z, alpha, beta, gamma (from FK of the measured legs)
   std::array<double, 6> pose_ref{};  // the (limited) reference pose
   std::array<double, 6> q{};         // measured leg lengths [m]
-  std::array<double, 6> q_ref{};     // desired leg lengths [m]
+  std::array<double, 6> q_ref{};     // desired leg lengths of this cycle's instant [m]
   std::array<double, 6> qdot{};      // measured leg velocities [m/s]
-  std::array<double, 6> dq{};        // q_ref - q [m]
+  std::array<double, 6> dq{};        // the desired length of the instant q was measured (its time stamp) - q [m]
   std::array<double, 6> eps{};       // synchronisation errors [m]
   std::array<double, 6> tau{};       // force sent to the drives [N]
   std::array<double, 6> kr{};        // adaptive gains (the proposed law; zero otherwise)

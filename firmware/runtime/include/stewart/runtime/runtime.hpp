@@ -185,6 +185,13 @@ class Runtime {
   bool stop_settled_ = false;
   double stop_settle_t_ = 0.0;
 
+  // The leg reference of the last kRefHistory cycles, newest at
+  // ref_hist_head_: a sample is compared with the reference of its own instant.
+  static constexpr int kRefHistory = ControllerConfig::kMaxFeedbackDelayCycles + 2;
+  std::array<LegMotion, kRefHistory> ref_hist_{};
+  int ref_hist_head_ = 0;
+  int ref_hist_filled_ = 0;
+
   LogRecord rec_{};
   RuntimeCounters counters_;
   double worst_stop_eps_ = 0.0;
