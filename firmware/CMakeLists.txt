@@ -1,5 +1,5 @@
 add_subdirectory(model)
-foreach(dir config trajectory control runtime host apps stewartd stewartctl)
+foreach(dir config trajectory control runtime host apps stewartd stewartctl sweep)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT "firmware/${dir}" IN_LIST STEWART_SKIP_DIRS)
     add_subdirectory(${dir})
   endif()

@@ -1,0 +1,17 @@
+# stewart-sweep: the control law judged over a grid of installations (loop
+# rate, feedback delay, payload, velocity source, noise), one scripted run of
+# the runtime on the simulated plant per cell. The library holds the grid, the
+# cell configurations, the run and the targets (tests/sweep tests it); the
+# program adds the command line and the threads.
+add_library(stewart_sweep STATIC src/grid.cpp src/cell_config.cpp src/run_cell.cpp src/targets.cpp src/report.cpp)
+add_library(stewart::sweep ALIAS stewart_sweep)
+target_include_directories(stewart_sweep PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(stewart_sweep PUBLIC stewart::runtime stewart::trajectory stewart::config)
+stewart_warnings(stewart_sweep)
+
+if(STEWART_BUILD_TOOLS)
+  add_executable(stewart-sweep main.cpp)
+  target_link_libraries(stewart-sweep PRIVATE stewart::sweep CLI11::CLI11)
+  target_compile_definitions(stewart-sweep PRIVATE STEWART_SOURCE_CONFIG="${PROJECT_SOURCE_DIR}/firmware/config/stewartd.toml")
+  stewart_warnings(stewart-sweep)
+endif()

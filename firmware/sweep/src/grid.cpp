@@ -1,0 +1,146 @@
+// The sweep's cells and grids (see grid.hpp).
+#include "stewart/sweep/grid.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+
+#include "stewart/config/reader.hpp"
+
+namespace stewart::sweep {
+
+namespace {
+
+template <typename T>
+bool contains(const std::vector<T>& v, const T& x) {
+  return std::find(v.begin(), v.end(), x) != v.end();
+}
+
+bool contains_number(const std::vector<double>& v, double x) {
+  return std::any_of(v.begin(), v.end(), [x](double y) { return std::abs(x - y) <= 1e-9 * std::max(1.0, std::abs(x)); });
+}
+
+Cell make(double rate, int delay, double payload, sim::VelocitySource v, double noise, const char* controller) {
+  Cell c;
+  c.rate_hz = rate;
+  c.delay_cycles = delay;
+  c.payload_scale = payload;
+  c.velocity = v;
+  c.noise_um = noise;
+  c.controller = controller;
+  return c;
+}
+
+// The (rate, delay) points where the reduced grid varies the other
+// dimensions: tau = 1, 2 and 4 ms, one in each band of the |dq| bounds that
+// payload 1.6 is held to or not.
+constexpr struct {
+  double rate;
+  int delay;
+} kCornerPoints[] = {{2000.0, 1}, {1000.0, 1}, {500.0, 1}};
+
+}  // namespace
+
+std::string payload_text(double scale) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", scale);
+  return buf;
+}
+
+std::string rate_text(double rate_hz) { return config::format_number(rate_hz); }
+
+std::string noise_name(double noise_um) {
+  if (noise_um <= 0.0) return "none";
+  return config::format_number(noise_um) + "um";
+}
+
+std::optional<double> parse_noise(std::string_view text) {
+  if (text == "none") return 0.0;
+  if (text.size() < 3 || text.substr(text.size() - 2) != "um") return std::nullopt;
+  const std::string_view number = text.substr(0, text.size() - 2);
+  double v = 0.0;
+  const auto [end, ec] = std::from_chars(number.data(), number.data() + number.size(), v);
+  if (ec != std::errc{} || end != number.data() + number.size() || !(v > 0.0) || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+std::string Cell::key() const {
+  return "rate=" + rate_text(rate_hz) + " delay=" + std::to_string(delay_cycles) + " payload=" + payload_text(payload_scale) +
+         " velocity=" + sim::to_string(velocity) + " noise=" + noise_name(noise_um) + " controller=" + controller;
+}
+
+std::uint64_t Cell::seed() const noexcept {
+  std::uint64_t h = 14695981039346656037ull;  // FNV-1a, 64 bit
+  for (const char ch : key()) {
+    h ^= static_cast<unsigned char>(ch);
+    h *= 1099511628211ull;
+  }
+  return h & 0x7fffffffffffffffull;  // [sim.sensor] seed is a non-negative TOML integer
+}
+
+Dimensions full_dimensions() {
+  Dimensions d;
+  d.rates_hz = {250.0, 500.0, 1000.0, 2000.0};
+  d.delays = {0, 1, 2, 3};
+  d.payloads = {0.8, 1.0, 1.3, 1.6};
+  d.velocities = {sim::VelocitySource::kExact, sim::VelocitySource::kEstimated};
+  d.noises_um = {0.0, 2.0};
+  d.controllers = {"proposed", "pid"};
+  return d;
+}
+
+std::vector<Cell> product(const Dimensions& d) {
+  std::vector<Cell> out;
+  for (double r : d.rates_hz)
+    for (int dl : d.delays)
+      for (double p : d.payloads)
+        for (auto v : d.velocities)
+          for (double n : d.noises_um)
+            for (const std::string& c : d.controllers) out.push_back(make(r, dl, p, v, n, c.c_str()));
+  return out;
+}
+
+std::vector<Cell> reduced_grid() {
+  using sim::VelocitySource;
+  std::vector<Cell> out;
+  // Every rate x every delay, the default law on the nominal installation.
+  for (double r : {250.0, 500.0, 1000.0, 2000.0})
+    for (int d = 0; d <= 3; ++d) out.push_back(make(r, d, 1.0, VelocitySource::kExact, 0.0, "proposed"));
+  // The other dimensions at three (rate, delay) points.
+  for (const auto& pt : kCornerPoints) {
+    for (double p : {0.8, 1.3, 1.6}) out.push_back(make(pt.rate, pt.delay, p, VelocitySource::kExact, 0.0, "proposed"));
+    out.push_back(make(pt.rate, pt.delay, 1.0, VelocitySource::kEstimated, 0.0, "proposed"));
+    out.push_back(make(pt.rate, pt.delay, 1.0, VelocitySource::kExact, 2.0, "proposed"));
+  }
+  // Two combined corners at 1 kHz with one cycle of delay (CAN).
+  out.push_back(make(1000.0, 1, 1.0, VelocitySource::kEstimated, 2.0, "proposed"));
+  out.push_back(make(1000.0, 1, 1.6, VelocitySource::kEstimated, 2.0, "proposed"));
+  // The PID baseline, reported only.
+  out.push_back(make(1000.0, 0, 1.0, VelocitySource::kExact, 0.0, "pid"));
+  for (const auto& pt : kCornerPoints) out.push_back(make(pt.rate, pt.delay, 1.0, VelocitySource::kExact, 0.0, "pid"));
+  return out;
+}
+
+std::string reduced_grid_description() {
+  return "the reduced grid (37 cells): the default law (proposed) at every rate x every delay with payload 1.0, exact\n"
+         "velocity, no noise (16); at (2000 Hz, 1), (1000 Hz, 1) and (500 Hz, 1) [tau = 1, 2, 4 ms]: payloads 0.8, 1.3,\n"
+         "1.6, estimated velocity, and 2um noise, one at a time (15); at (1000 Hz, 1): estimated velocity with 2um noise,\n"
+         "at payload 1.0 and 1.6 (2); pid at (1000 Hz, 0) and at the three points (4, reported only)";
+}
+
+std::vector<Cell> filter(const std::vector<Cell>& cells, const Dimensions& d) {
+  std::vector<Cell> out;
+  for (const Cell& c : cells) {
+    if (!d.rates_hz.empty() && !contains_number(d.rates_hz, c.rate_hz)) continue;
+    if (!d.delays.empty() && !contains(d.delays, c.delay_cycles)) continue;
+    if (!d.payloads.empty() && !contains_number(d.payloads, c.payload_scale)) continue;
+    if (!d.velocities.empty() && !contains(d.velocities, c.velocity)) continue;
+    if (!d.noises_um.empty() && !contains_number(d.noises_um, c.noise_um)) continue;
+    if (!d.controllers.empty() && !contains(d.controllers, c.controller)) continue;
+    out.push_back(c);
+  }
+  return out;
+}
+
+}  // namespace stewart::sweep
