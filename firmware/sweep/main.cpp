@@ -148,10 +148,10 @@ void check_in_reduced(const Dimensions& d) {
       throw UsageError{"--controllers " + v + ": no cell of the reduced grid has this law (it has proposed, pid)"};
 }
 
-std::string file_safe(std::string s) {
-  for (char& c : s)
-    if (c == ' ') c = '_';
-  return s;
+// DIR/logs/<this>.csv: "rate1000_delay1_payload1.00_exact_none_proposed".
+std::string log_name(const Cell& c) {
+  return "rate" + rate_text(c.rate_hz) + "_delay" + std::to_string(c.delay_cycles) + "_payload" + payload_text(c.payload_scale) + "_" +
+         sim::to_string(c.velocity) + "_" + noise_name(c.noise_um) + "_" + c.controller;
 }
 
 }  // namespace
@@ -177,17 +177,17 @@ int main(int argc, char** argv) {
       "PARKING or SAFE_STOP whose previous cycle also wrote forces, the largest |tau_i(k) - tau_i(k-1)| of the six legs,\n"
       "its RMS and max; fault = none, the latched fault, or timeout.\n"
       "\n"
-      "Writes DIR/sweep.csv (columns: " +
+      "Writes DIR/sweep.csv with the columns\n  " +
       std::string(kCsvHeader) +
-      "),\n"
-      "prints the table and a one-line summary; " +
+      "\nprints the same table (aligned, with tau_ms) and a one-line summary, and writes\n" +
       figure_description() +
       "\n"
       "\n"
-      "--grid full: the product of the lists below (defaults: rates 250,500,1000,2000; delays 0,1,2,3; payloads\n"
-      "0.8,1.0,1.3,1.6; velocity exact,estimated; noise none,2um; controllers proposed,pid: 512 cells). --grid reduced: " +
+      "--grid full (the default): the product of the lists below; by default rates 250,500,1000,2000, delays 0,1,2,3,\n"
+      "payloads 0.8,1.0,1.3,1.6, velocity exact,estimated, noise none,2um, controllers proposed,pid (512 cells).\n"
+      "--grid reduced (what CTest's sweep_reduced runs, ~40 s of CPU): " +
       reduced_grid_description() +
-      "; there the lists select among its cells.\n"
+      ".\nWith --grid reduced the lists select among its cells.\n"
       "\n" +
       targets_description() +
       "\n"
@@ -216,7 +216,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1u, 1024u));
   app.add_flag("--check", check_targets, "Assert the default law's targets (above); exit 1 listing every failed cell and bound");
-  app.add_flag("--logs", logs, "Write the runtime's CSV log of every cycle of every cell into DIR/logs/ (~30 MB per cell)");
+  app.add_flag("--logs", logs, "Write the runtime's CSV log of every cycle of every cell into DIR/logs/ (~50 MB per cell at 1 kHz)");
   app.add_option("--max-sim-seconds", max_sim_seconds, "Cap on a cell's simulated time; a cell still running then is a timeout")
       ->capture_default_str()
       ->check(CLI::Range(50.0, 3600.0));
@@ -297,12 +297,12 @@ int main(int argc, char** argv) {
     for (std::size_t i = next++; i < cells.size(); i = next++) {
       RunOptions opt;
       opt.max_sim_seconds = max_sim_seconds;
-      if (logs) opt.log_path = (fs::path(out_dir) / "logs" / (file_safe(cells[i].key()) + ".csv")).string();
+      if (logs) opt.log_path = (fs::path(out_dir) / "logs" / (log_name(cells[i]) + ".csv")).string();
       results[i] = run_cell(cells[i], configs[i], opt);
       const CellResult& r = results[i];
       const std::lock_guard<std::mutex> lock(print);
-      std::fprintf(stderr, "  [%3zu/%zu] %-70s %s, max|dq| %.3f mm, step RMS %.0f N (%.1f s)\n", ++done, cells.size(), cells[i].key().c_str(),
-                   r.error.empty() ? r.fault.c_str() : ("ERROR " + r.error).c_str(), r.m.max_dq_mm, r.m.force_step_rms_n, r.wall_seconds);
+      std::fprintf(stderr, "  [%3zu/%zu] %-70s %s, max|dq| %.3f mm, step RMS %.0f N (%.1f s wall, %.2f s CPU)\n", ++done, cells.size(), cells[i].key().c_str(),
+                   r.error.empty() ? r.fault.c_str() : ("ERROR " + r.error).c_str(), r.m.max_dq_mm, r.m.force_step_rms_n, r.wall_seconds, r.cpu_seconds);
     }
   };
   std::vector<std::thread> threads;
@@ -316,7 +316,7 @@ int main(int argc, char** argv) {
   print_table(stdout, results, check_targets);
 
   std::size_t faults = 0, faults_default = 0, timeouts = 0, raised = 0, failed_runs = 0;
-  double cell_min = 1e300, cell_max = 0.0, cell_sum = 0.0, worst_mismatch = 0.0;
+  double cpu_min = 1e300, cpu_max = 0.0, cpu_sum = 0.0, worst_mismatch = 0.0;
   for (const CellResult& r : results) {
     if (!r.error.empty()) {
       ++failed_runs;
@@ -328,14 +328,14 @@ int main(int argc, char** argv) {
     }
     if (!r.finished) ++timeouts;
     if (r.feedback_timeout_raised) ++raised;
-    cell_min = std::min(cell_min, r.wall_seconds);
-    cell_max = std::max(cell_max, r.wall_seconds);
-    cell_sum += r.wall_seconds;
+    cpu_min = std::min(cpu_min, r.cpu_seconds);
+    cpu_max = std::max(cpu_max, r.cpu_seconds);
+    cpu_sum += r.cpu_seconds;
     worst_mismatch = std::max(worst_mismatch, r.worst_time_mismatch_s);
   }
   std::printf("\nstewart-sweep: %zu cells, %zu faults (%zu of the default law), %zu did not finish; wall %.1f s on %u jobs "
-              "(a cell %.1f-%.1f s, %.1f s of cells in all)",
-              results.size(), faults, faults_default, timeouts, wall, n_jobs, cell_min, cell_max, cell_sum);
+              "(CPU %.1f s: a cell %.2f-%.2f s)",
+              results.size(), faults, faults_default, timeouts, wall, n_jobs, cpu_sum, cpu_min, cpu_max);
   if (raised > 0) std::printf("; [watchdog] feedback_timeout raised to (d + 2) periods in %zu cells", raised);
   std::printf("\n");
   if (worst_mismatch > 1e-9)

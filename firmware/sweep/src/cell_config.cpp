@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -226,9 +227,12 @@ CellConfig make_cell_config(const BaseConfig& base, const Cell& c) {
   // whole number of plant steps, or the plant would run ahead of the cycle.
   const double steps = r.sim.rate_hz / c.rate_hz;
   if (!(steps >= 1.0) || std::abs(steps - std::round(steps)) > 1e-9) {
+    char period[32];
+    std::snprintf(period, sizeof period, "%.4g", 1e3 / c.rate_hz);
     out.errors.push_back("rate " + format_number(c.rate_hz) + " Hz: the plant steps at [sim] rate_hz = " + format_number(r.sim.rate_hz) +
-                         " Hz, and a control period of " + format_number(1e3 / c.rate_hz) +
-                         " ms is not a whole number of its steps; use a rate that divides " + format_number(r.sim.rate_hz));
+                         " Hz, and a control period of " + period +
+                         " ms is not a whole number of its steps (the plant would not be at the cycle's instant when measured); "
+                         "use a rate that divides " + format_number(r.sim.rate_hz) + " Hz");
   }
   out.feedback_timeout_raised = base.config.watchdog.feedback_timeout < feedback_timeout_floor(c);
   // The payload: the plant's platform body only; the runtime keeps the

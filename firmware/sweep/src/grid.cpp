@@ -123,10 +123,12 @@ std::vector<Cell> reduced_grid() {
 }
 
 std::string reduced_grid_description() {
-  return "the reduced grid (37 cells): the default law (proposed) at every rate x every delay with payload 1.0, exact\n"
-         "velocity, no noise (16); at (2000 Hz, 1), (1000 Hz, 1) and (500 Hz, 1) [tau = 1, 2, 4 ms]: payloads 0.8, 1.3,\n"
-         "1.6, estimated velocity, and 2um noise, one at a time (15); at (1000 Hz, 1): estimated velocity with 2um noise,\n"
-         "at payload 1.0 and 1.6 (2); pid at (1000 Hz, 0) and at the three points (4, reported only)";
+  return "37 cells:\n"
+         "  the default law (proposed) at every rate x every delay, payload 1.0, exact velocity, no noise (16);\n"
+         "  at (2000 Hz, d 1), (1000 Hz, d 1), (500 Hz, d 1), i.e. tau = 1, 2, 4 ms: payloads 0.8, 1.3, 1.6, estimated\n"
+         "    velocity, 2um noise, one at a time (15);\n"
+         "  at (1000 Hz, d 1): estimated velocity with 2um noise at payloads 1.0 and 1.6 (2);\n"
+         "  pid at (1000 Hz, d 0) and at the three points above (4, reported only)";
 }
 
 std::vector<Cell> filter(const std::vector<Cell>& cells, const Dimensions& d) {

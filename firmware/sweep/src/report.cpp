@@ -127,10 +127,11 @@ void print_table(std::FILE* out, const std::vector<CellResult>& results, bool ch
 }
 
 std::string figure_description() {
-  return "DIR/robustness.png (gnuplot): two panels against tau = (d + 1) / rate [ms], one line per rate, for the default law\n"
-         "(proposed) at payload 1.0, exact velocity, no noise: max |dq| while tracking (max_dq_mm, log scale; dashed: the\n"
-         "--check bound) and the force step RMS (force_step_rms_n, log scale; dashed: each rate's bound); crosses mark cells\n"
-         "that faulted. Its data and script stay beside it (robustness.dat, robustness.gp). Without gnuplot it is skipped.";
+  return "DIR/robustness.png (gnuplot-nox): two panels against tau = (d + 1) / rate [ms], one line per rate, for the\n"
+         "default law (proposed) at payload 1.0, exact velocity, no noise: max |dq| while tracking (max_dq_mm; dashed: the\n"
+         "--check bound) and the force step RMS (force_step_rms_n; dashed: each rate's bound), both on log scales; crosses\n"
+         "mark cells that faulted (on the floor: before tracking began). Its data and script stay beside it\n"
+         "(robustness.dat, robustness.gp). Without gnuplot the figure is skipped, with a message.";
 }
 
 FigureResult write_figure(const std::string& dir, const std::vector<CellResult>& results) {
@@ -165,9 +166,17 @@ FigureResult write_figure(const std::string& dir, const std::vector<CellResult>&
       return fr;
     }
   }
-  double max_tau = 4.0;
+  // Log scales from a decade below the smallest figure; a cell that faulted
+  // before tracking began (max_dq_mm 0) is drawn on that floor.
+  double max_tau = 4.0, min_dq = 1.0, min_rms = 300.0;
   for (const auto& [rate, cells] : by_rate)
-    for (const CellResult* r : cells) max_tau = std::max(max_tau, r->cell.tau_ms());
+    for (const CellResult* r : cells) {
+      max_tau = std::max(max_tau, r->cell.tau_ms());
+      if (r->m.max_dq_mm > 0.0) min_dq = std::min(min_dq, r->m.max_dq_mm);
+      if (r->m.force_step_rms_n > 0.0) min_rms = std::min(min_rms, r->m.force_step_rms_n);
+    }
+  const double dq_floor = std::pow(10.0, std::floor(std::log10(min_dq)));
+  const double rms_floor = std::pow(10.0, std::floor(std::log10(min_rms)));
   std::ofstream gp(script);
   gp << "# stewart-sweep's figure: gnuplot " << script.filename().string() << " (data: " << data.filename().string() << ")\n"
      << "set terminal pngcairo size 1400,560 noenhanced font ',10'\n"
@@ -177,7 +186,8 @@ FigureResult write_figure(const std::string& dir, const std::vector<CellResult>&
      << "set xlabel 'tau = (d + 1) / rate [ms]'\nset xrange [0:" << fmt("%.3g", 1.05 * max_tau) << "]\n"
      << "dqbound(x) = x <= 1 ? 1.0 : x <= 2 ? 1.5 : x <= 3 ? 2.0 : x <= 4 ? 3.0 : 1/0\n";
   const auto panel = [&](const char* ylabel, int column, bool dq) {
-    gp << "set ylabel '" << ylabel << "'\nplot ";
+    const std::string ymin = fmt("%g", dq ? dq_floor : rms_floor);
+    gp << "set ylabel '" << ylabel << "'\nset yrange [" << ymin << ":*]\nplot ";
     int i = 0;
     for (const auto& [rate, cells] : by_rate) {
       (void)cells;
@@ -188,8 +198,9 @@ FigureResult write_figure(const std::string& dir, const std::vector<CellResult>&
     i = 0;
     for (const auto& [rate, cells] : by_rate) {
       (void)cells;
-      gp << ", \\\n     " << quoted(data.string()) << " index " << i << " using 1:($4 > 0 ? $" << column
-         << " : 1/0) with points pt 2 ps 2.5 lw 2 lc rgb 'black' " << (i == 0 ? "title 'faulted'" : "notitle");
+      gp << ", \\\n     " << quoted(data.string()) << " index " << i << " using 1:($4 > 0 ? ($" << column << " > 0 ? $" << column
+         << " : " << ymin << ") : 1/0) with points pt 2 ps 2.5 lw 2 lc rgb 'black' "
+         << (i == 0 ? "title 'faulted (on the floor: before tracking)'" : "notitle");
       if (!dq) {
         const double scale = std::max(1.0, 1e3 / rate);
         gp << ", \\\n     (x <= 4 ? " << config::format_number(300.0 * scale) << " : 1/0) with lines dt 2 lc " << i + 1 << " notitle";

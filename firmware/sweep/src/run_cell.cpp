@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <ctime>
 #include <thread>
 
 #include "stewart/runtime/log_ring.hpp"
@@ -29,6 +30,12 @@ bool moving_state(std::uint8_t state) noexcept {
 }
 
 namespace {
+
+double thread_cpu_seconds() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 // Called after every cycle, before the loop advances the plant to the next
 // deadline: the plant is at the cycle's instant.
@@ -101,6 +108,7 @@ CellResult run_cell(const Cell& cell, const CellConfig& config, const RunOptions
   r.cell = cell;
   r.feedback_timeout_raised = config.feedback_timeout_raised;
   const auto wall0 = std::chrono::steady_clock::now();
+  const double cpu0 = thread_cpu_seconds();
   const runtime::RuntimeConfig& cfg = config.runtime;
 
   sim::Plant plant(config.plant_platform, cfg.sim);
@@ -146,6 +154,7 @@ CellResult run_cell(const Cell& cell, const CellConfig& config, const RunOptions
     if (!log.error.empty()) r.error = "log " + opt.log_path + ": " + log.error;
   }
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  r.cpu_seconds = thread_cpu_seconds() - cpu0;
   return r;
 }
 

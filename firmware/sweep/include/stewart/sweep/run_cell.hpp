@@ -37,6 +37,7 @@ struct CellResult {
   std::uint64_t cycles = 0;
   double sim_seconds = 0.0;
   double wall_seconds = 0.0;
+  double cpu_seconds = 0.0;      // the cell's thread's CPU time (wall depends on the machine's load)
   // Largest |plant time - cycle time| the observer saw [s] (0: the plant is
   // read at the cycle's own instant).
   double worst_time_mismatch_s = 0.0;
