@@ -179,10 +179,10 @@ FigureResult write_figure(const std::string& dir, const std::vector<CellResult>&
   const double rms_floor = std::pow(10.0, std::floor(std::log10(min_rms)));
   std::ofstream gp(script);
   gp << "# stewart-sweep's figure: gnuplot " << script.filename().string() << " (data: " << data.filename().string() << ")\n"
-     << "set terminal pngcairo size 1400,560 noenhanced font ',10'\n"
+     << "set terminal pngcairo size 1400,620 noenhanced font ',10'\n"
      << "set output " << quoted(png.string()) << "\n"
      << "set multiplot layout 1,2 title 'stewart-sweep: the default law (proposed), payload 1.0, exact velocity, no noise'\n"
-     << "set grid\nset logscale y\nset samples 1000\nset key top left\n"
+     << "set grid\nset logscale y\nset samples 1000\nset key below horizontal\n"
      << "set xlabel 'tau = (d + 1) / rate [ms]'\nset xrange [0:" << fmt("%.3g", 1.05 * max_tau) << "]\n"
      << "dqbound(x) = x <= 1 ? 1.0 : x <= 2 ? 1.5 : x <= 3 ? 2.0 : x <= 4 ? 3.0 : 1/0\n";
   const auto panel = [&](const char* ylabel, int column, bool dq) {
@@ -200,14 +200,14 @@ FigureResult write_figure(const std::string& dir, const std::vector<CellResult>&
       (void)cells;
       gp << ", \\\n     " << quoted(data.string()) << " index " << i << " using 1:($4 > 0 ? ($" << column << " > 0 ? $" << column
          << " : " << ymin << ") : 1/0) with points pt 2 ps 2.5 lw 2 lc rgb 'black' "
-         << (i == 0 ? "title 'faulted (on the floor: before tracking)'" : "notitle");
+         << (i == 0 ? "title 'faulted'" : "notitle");
       if (!dq) {
         const double scale = std::max(1.0, 1e3 / rate);
         gp << ", \\\n     (x <= 4 ? " << config::format_number(300.0 * scale) << " : 1/0) with lines dt 2 lc " << i + 1 << " notitle";
       }
       ++i;
     }
-    if (dq) gp << ", \\\n     dqbound(x) with lines dt 2 lw 2 lc rgb 'black' title 'bound (payload 0.8-1.3)'";
+    if (dq) gp << ", \\\n     dqbound(x) with lines dt 2 lw 2 lc rgb 'black' title '--check bound (payload 0.8-1.3)'";
     gp << "\n";
   };
   panel("max |dq| while tracking [mm]", 2, true);
