@@ -360,18 +360,21 @@ int main(int argc, char** argv) {
       failed_bounds += f.size();
       for (const Failure& x : f) lines += "  FAIL " + r.cell.key() + ": " + x.text + "\n";
     }
-    std::size_t reported = 0;
+    std::string reported;
+    std::size_t n_reported = 0;
     for (const CellResult& r : results)
-      if (!asserted(r.cell) && r.fault != "none") ++reported;
+      if (!asserted(r.cell) && r.fault != "none") {
+        ++n_reported;
+        reported += "  (not asserted) " + r.cell.key() + ": fault " + r.fault + "\n";
+      }
     if (failed_cells == 0) {
-      std::printf("check: passed: every target met in the %zu cells of the default law", asserted_cells);
+      std::printf("\ncheck: passed: every target met in the %zu cells of the default law\n", asserted_cells);
     } else {
       std::printf("\ncheck: FAILED: %zu of the %zu cells of the default law fail %zu bounds:\n%s", failed_cells, asserted_cells,
                   failed_bounds, lines.c_str());
       rc = 1;
     }
-    if (reported > 0) std::printf("%s(not asserted: %zu cells of other laws faulted)", failed_cells == 0 ? "; " : "", reported);
-    std::printf("\n");
+    if (n_reported > 0) std::printf("check: reported, not asserted: %zu cells of other laws faulted:\n%s", n_reported, reported.c_str());
   }
   return rc;
 }

@@ -111,7 +111,7 @@ config::LoadResult<BaseConfig> load_base(const std::string& path) {
 
 double feedback_timeout_floor(const Cell& c) { return (c.delay_cycles + 2) / c.rate_hz; }
 
-std::vector<OverlayKey> cell_overlay(const Cell& c, const runtime::RuntimeConfig& base) {
+std::vector<OverlayKey> cell_overlay(const Cell& c, bool feedback_timeout) {
   const bool exact = c.velocity == sim::VelocitySource::kExact;
   std::vector<OverlayKey> k = {
       {"loop", "rate_hz", format_number(c.rate_hz)},
@@ -124,8 +124,7 @@ std::vector<OverlayKey> cell_overlay(const Cell& c, const runtime::RuntimeConfig
       {"controller", "name", "\"" + c.controller + "\""},
       {"controller", "feedback_delay_cycles", std::to_string(c.delay_cycles)},
   };
-  const double floor = feedback_timeout_floor(c);
-  if (base.watchdog.feedback_timeout < floor) k.push_back({"watchdog", "feedback_timeout", format_number(floor)});
+  if (feedback_timeout) k.push_back({"watchdog", "feedback_timeout", format_number(feedback_timeout_floor(c))});
   return k;
 }
 
@@ -192,19 +191,47 @@ OverlayResult apply_overlay(std::string_view text, const std::string& source, co
   return {out, {}};
 }
 
+namespace {
+
+struct Parsed {
+  config::LoadResult<runtime::RuntimeConfig> loaded;
+  std::vector<OverlayKey> keys;
+  std::string overlay_error;
+};
+
+Parsed parse_cell(const BaseConfig& base, const Cell& c, const std::string& source, bool feedback_timeout) {
+  Parsed p;
+  p.keys = cell_overlay(c, feedback_timeout);
+  const OverlayResult merged = apply_overlay(base.text, base.path, p.keys);
+  if (!merged.error.empty()) {
+    p.overlay_error = merged.error;
+    return p;
+  }
+  p.loaded = runtime::parse_runtime_config(merged.text, source, base.base_dir);
+  return p;
+}
+
+}  // namespace
+
 CellConfig make_cell_config(const BaseConfig& base, const Cell& c) {
   CellConfig out;
-  const std::vector<OverlayKey> keys = cell_overlay(c, base.config);
   const std::string source = base.path + " (with the sweep's keys for " + c.key() + ")";
-  const OverlayResult merged = apply_overlay(base.text, base.path, keys);
-  if (!merged.error.empty()) {
-    out.errors.push_back(merged.error);
+  // The watchdog as the file (or the loader's default) has it, unless the
+  // loader refuses it or it is shorter than the cell's delay needs.
+  Parsed p = parse_cell(base, c, source, false);
+  const bool timeout_fits = p.overlay_error.empty() && p.loaded.ok() && p.loaded.value->watchdog.feedback_timeout >= feedback_timeout_floor(c);
+  if (p.overlay_error.empty() && !timeout_fits) {
+    p = parse_cell(base, c, source, true);
+    out.feedback_timeout_raised = true;
+  }
+  if (!p.overlay_error.empty()) {
+    out.errors.push_back(p.overlay_error);
     return out;
   }
-  config::LoadResult<runtime::RuntimeConfig> loaded = runtime::parse_runtime_config(merged.text, source, base.base_dir);
+  config::LoadResult<runtime::RuntimeConfig>& loaded = p.loaded;
   if (!loaded.ok()) {
     out.errors = std::move(loaded.errors);
-    out.errors.push_back("(the keys the sweep wrote into " + base.path + ":\n" + overlay_toml(keys) + ")");
+    out.errors.push_back("(the keys the sweep wrote into " + base.path + ":\n" + overlay_toml(p.keys) + ")");
     return out;
   }
   out.runtime = std::move(*loaded.value);
@@ -234,7 +261,6 @@ CellConfig make_cell_config(const BaseConfig& base, const Cell& c) {
                          " ms is not a whole number of its steps (the plant would not be at the cycle's instant when measured); "
                          "use a rate that divides " + format_number(r.sim.rate_hz) + " Hz");
   }
-  out.feedback_timeout_raised = base.config.watchdog.feedback_timeout < feedback_timeout_floor(c);
   // The payload: the plant's platform body only; the runtime keeps the
   // nominal platform its controller (and FK, limits) were configured with.
   out.plant_platform = r.platform;

@@ -37,12 +37,14 @@ struct OverlayKey {
 
 // The keys of a cell: [loop] rate_hz; [sim.sensor] latency_cycles, velocity,
 // position_noise, velocity_noise, seed; [controller] name,
-// feedback_delay_cycles; and [watchdog] feedback_timeout = (d + 2) periods
-// when the base's is shorter (a delayed sample would read stale, or the
-// loader refuse the rate; see feedback_timeout_floor()).
-std::vector<OverlayKey> cell_overlay(const Cell& c, const runtime::RuntimeConfig& base);
-// The shortest feedback timeout a cell runs with: d cycles of delay plus the
-// two periods the loader asks for anyway [s].
+// feedback_delay_cycles; with `feedback_timeout`, also [watchdog]
+// feedback_timeout = feedback_timeout_floor(c).
+std::vector<OverlayKey> cell_overlay(const Cell& c, bool feedback_timeout = false);
+// The shortest feedback timeout a cell runs with [s]: d cycles of delay plus
+// the two periods the loader asks for anyway. make_cell_config() writes it
+// only when the cell's configuration without it (the base's value, or what
+// the loader derives) is shorter or refused: a delayed sample would read
+// stale, or the loader refuse the rate.
 double feedback_timeout_floor(const Cell& c);
 
 // Writes the keys into `text` (a valid TOML document named `source`): a key
