@@ -1,7 +1,8 @@
 # stewart-sweep: its parts (grids, cell configurations, bounds) as unit tests,
 # and the reduced grid through the program, asserting the default law's
-# targets (README, Robustness). The reduced grid takes ~25 s of CPU per core
-# on two cores (37 cells of ~1.1 s each; 80 s wall on a machine loaded by builds).
+# targets (README, Robustness). The reduced grid is 37 cells of ~1 s of CPU
+# each (29-41 s in all): 48-77 s wall on the shared 2-core machine at load 6-8,
+# about 20 s idle. It fails until the default gains meet the targets.
 if(TARGET stewart_sweep)
   stewart_add_gtest(stewart_sweep_test
     SOURCES sweep_test.cpp
