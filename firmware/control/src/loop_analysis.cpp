@@ -61,12 +61,8 @@ Channels one_mode(double mass, double ring_eigenvalue) {
 }
 
 // The observer of one leg as o_{k+1} = F o_k + G q_{k+1} (its state after
-// each update; o(1) is the velocity): the prediction over T, then the update
-// with the gains that put all its poles at r = exp(-2 pi f_o T).
-//   order 2 (alpha-beta):       alpha = 1 - r^2, beta = (1 - r)^2
-//   order 3 (alpha-beta-gamma): alpha = 1 - r^3, gamma = (1 - r)^3 / 2,
-//                               beta = 2 - 3 r + r^3 - gamma
-// with the gains applied as [alpha, beta / T, 2 gamma / T^2].
+// each update: position, velocity): the prediction over T, then the update
+// with alpha = 1 - r^2, beta = (1 - r)^2, both poles at r = exp(-2 pi f_o T).
 struct Observer {
   MatrixXd f;
   Eigen::VectorXd g;
@@ -75,21 +71,11 @@ struct Observer {
 Observer observer(const LoopTiming& t) {
   const double T = t.period();
   const double r = std::exp(-2.0 * std::numbers::pi * t.observer_hz() * T);
-  const int s = t.observer_order >= 3 ? 3 : 2;
-  MatrixXd pred = MatrixXd::Identity(s, s);
-  Eigen::VectorXd k(s);
-  pred(0, 1) = T;
-  if (s == 3) {
-    pred(0, 2) = 0.5 * T * T;
-    pred(1, 2) = T;
-    const double gamma = 0.5 * std::pow(1.0 - r, 3), alpha = 1.0 - r * r * r, beta = 2.0 - 3.0 * r + r * r * r - gamma;
-    k << alpha, beta / T, 2.0 * gamma / (T * T);
-  } else {
-    k << 1.0 - r * r, (1.0 - r) * (1.0 - r) / T;
-  }
-  MatrixXd h = MatrixXd::Zero(1, s);
-  h(0, 0) = 1.0;
-  return {(MatrixXd::Identity(s, s) - k * h) * pred, k};
+  const double alpha = 1.0 - r * r, beta = (1.0 - r) * (1.0 - r);
+  Observer o{MatrixXd(2, 2), Eigen::VectorXd(2)};
+  o.f << 1.0 - alpha, (1.0 - alpha) * T, -beta / T, 1.0 - beta;
+  o.g << alpha, beta / T;
+  return o;
 }
 
 // The closed loop's state matrix A0 + kappa A1 (kappa multiplies every force

@@ -19,16 +19,21 @@ namespace stewart::control {
 namespace {
 
 // The law's corners relative to the crossover, and how K_max is shared.
-const double kLambdaPerHeavyCrossover = std::getenv("T_LH") ? std::atof(std::getenv("T_LH")) : (0.3);   // the P corner just below the heaviest mode's crossover
+const double kLambdaPerHeavyCrossover = std::getenv("T_LH") ? std::atof(std::getenv("T_LH")) : (0.4);   // the P corner just below the heaviest mode's crossover
 const double kMuPerLambda = std::getenv("T_MU") ? std::atof(std::getenv("T_MU")) : (1.0 / 8.0);         // the most coupled mode's corner at 1.5 Lambda
 const double kSwitchingShare = std::getenv("T_SW") ? std::atof(std::getenv("T_SW")) : (0.1);            // of K_max: the switching term's slope
 const double kKr0Share = std::getenv("T_KR0") ? std::atof(std::getenv("T_KR0")) : (0.95);                 // K^r(0) / K^r_max
 const double kEpsPerKLambda = std::getenv("T_EPS") ? std::atof(std::getenv("T_EPS")) : (0.1);             // Keps / (K_min Lambda)
-const double kBiasCornerPerLambda = std::getenv("T_BIAS") ? std::atof(std::getenv("T_BIAS")) : (0.25);      // the adaptive bias's integral corner / Lambda
+const double kBiasCornerPerLambda = std::getenv("T_BIAS") ? std::atof(std::getenv("T_BIAS")) : (0.1);      // the adaptive bias's integral corner / Lambda
 constexpr double kDmMaxPerKm = 0.5;                // DM_max / KM: a 50 % mass error is corrected
 constexpr double kDgMax = 500.0;                   // [N]
 constexpr double kDcMaxPerKmin = 0.05;             // DC_max / K_min
 constexpr double kRingEigenvalues[] = {0.0, 1.0, 3.0, 4.0};
+// Velocity noise -> force steps: each leg's force changes by sqrt(2) D sigma
+// RMS from cycle to cycle, the largest of six by about 2.5 D sigma (measured
+// in the sweep: 2.5 at 1 and 2 kHz).
+constexpr double kNoiseStepPerDSigma = 2.5;
+constexpr double kNoiseStepBudget = 400.0;  // [N] per 1 ms of period (or less)
 // The crossover factor a = omega_c tau is searched in this interval.
 constexpr double kAMin = 0.02, kAMax = 1.5;
 constexpr int kBisections = 12;
@@ -117,6 +122,11 @@ ProposedGains design(double a, const Context& c, double* omega_out = nullptr) {
   for (int k = 0; k < 4; ++k)
     k_max = std::min(k_max, c.mode.lo[static_cast<std::size_t>(k)] * omega - g.km * (g.lambda + kRingEigenvalues[k] * g.mu));
   k_max = std::max(k_max, 0.1 * c.m_lo * omega);  // KM's own derivative gain leaves little: the margins decide
+  if (c.in->velocity_noise > 0.0) {
+    const double budget = kNoiseStepBudget * std::max(1.0, c.in->timing.period() / 1e-3);
+    const double d_noise = budget / (kNoiseStepPerDSigma * c.in->velocity_noise);
+    k_max = std::max(std::min(k_max, d_noise - g.km * g.lambda), 0.05 * d_noise);
+  }
   g.kr_max = (1.0 - kSwitchingShare) * k_max;
   g.kr0 = kKr0Share * g.kr_max;
   const double k_min = g.kr0;
@@ -202,6 +212,12 @@ std::vector<Pose> tuning_poses(const PlatformDescription& platform, const Vec6& 
     }
   }
   return poses;
+}
+
+double observer_velocity_noise(const LoopTiming& timing, double position_noise) {
+  const double r = std::exp(-2.0 * std::numbers::pi * timing.observer_hz() * timing.period());
+  const double alpha = 1.0 - r * r, beta = (1.0 - r) * (1.0 - r);
+  return position_noise / timing.period() * std::sqrt(2.0 * beta * beta / (alpha * (4.0 - 2.0 * alpha - beta)));
 }
 
 LinearLaw linear_law(const ProposedGains& g, double k) {

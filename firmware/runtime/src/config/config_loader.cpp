@@ -283,6 +283,13 @@ control::TuningInputs tuning_inputs(const RuntimeConfig& c) {
   in.velocity_limit = c.limits.velocity;
   in.acceleration_limit = c.limits.acceleration;
   in.force_limit = c.limits.force > 0.0 ? c.limits.force : c.platform.actuator.force_limit();
+  // The velocity noise the gains are sized for: the key, or on the sim
+  // backend the configured sensor's (measured velocity, or the observer's
+  // from the position noise).
+  in.velocity_noise = c.controller.tuning.velocity_noise;
+  if (in.velocity_noise <= 0.0 && c.backend == Backend::kSim)
+    in.velocity_noise = in.timing.velocity_estimated ? control::observer_velocity_noise(in.timing, c.sim.sensor.position_noise)
+                                                     : c.sim.sensor.velocity_noise;
   return in;
 }
 
@@ -296,7 +303,7 @@ control::TuningResult derive_gains(const RuntimeConfig& c) {
   const auto add = [&key](const double* v, std::size_t n) { key.append(reinterpret_cast<const char*>(v), n * sizeof(double)); };
   const double scalars[] = {in.timing.rate_hz, static_cast<double>(in.timing.delay_cycles), in.timing.torque_lag,
                             in.timing.velocity_estimated ? 1.0 : 0.0, in.timing.observer_bandwidth_hz, in.payload_min,
-                            in.payload_max, in.gain_margin_db, in.phase_margin_deg, in.force_limit,
+                            in.payload_max, in.gain_margin_db, in.phase_margin_deg, in.force_limit, in.velocity_noise,
                             c.platform.mass.platform.mass, c.platform.mass.upper.mass, c.platform.mass.lower.mass,
                             c.platform.mass.upper.inertia_transverse, c.platform.mass.lower.inertia_transverse,
                             c.platform.mass.upper.com_from_joint, c.platform.mass.lower.com_from_joint, c.platform.mass.gravity,
@@ -333,6 +340,7 @@ void read_tuning(const Table& t, RuntimeConfig& c, const ConfigErrors& errors) {
   u.payload_max = t.optional_double("payload_max", u.payload_max, Range::closed(0.1, 10.0));
   u.gain_margin_db = t.optional_double("gain_margin_db", u.gain_margin_db, Range::closed(0.0, 20.0));
   u.phase_margin_deg = t.optional_double("phase_margin_deg", u.phase_margin_deg, Range::closed(0.0, 80.0));
+  u.velocity_noise = t.optional_double("velocity_noise", u.velocity_noise, Range::closed(0.0, 1.0));
   if (mark.clean() && !(u.payload_max >= u.payload_min)) {
     t.error("payload_max", "must be >= payload_min = " + format_number(u.payload_min) + ", got " + format_number(u.payload_max));
   }

@@ -244,6 +244,7 @@ std::string describe(const RuntimeConfig& c) {
   o.kv("payload_max", num(tu.payload_max));
   o.kv("gain_margin_db", num(tu.gain_margin_db));
   o.kv("phase_margin_deg", num(tu.phase_margin_deg));
+  o.kv("velocity_noise", num(tu.velocity_noise));
   if (!c.controller.derivation.empty()) o.comment("[controller.proposed] " + c.controller.derivation);
   gains(o, c.controller.gains);
 

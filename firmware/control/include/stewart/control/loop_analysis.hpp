@@ -46,11 +46,13 @@ struct LoopTiming {
   int delay_cycles = 1;                // a sample is used this many cycles after it was taken
   double torque_lag = 0.5e-3;          // the drive's first-order force lag [s]; 0 = none
   bool velocity_estimated = false;     // the velocity is the observer's estimate from positions
-  double observer_bandwidth_hz = 0.0;  // its bandwidth f_o [Hz]; 0 = rate_hz / 8
-  int observer_order = 2;              // 2: alpha-beta (position, velocity); 3: alpha-beta-gamma (+ acceleration)
+  double observer_bandwidth_hz = 0.0;  // its bandwidth f_o [Hz]; 0 = rate_hz / 4
 
   double period() const noexcept { return 1.0 / rate_hz; }
-  double observer_hz() const noexcept { return observer_bandwidth_hz > 0.0 ? observer_bandwidth_hz : rate_hz / 8.0; }
+  // The default: a quarter of the loop rate. Its lag costs the loop about a
+  // third of the crossover it has with measured velocity (docs/control-tuning.md);
+  // rate / 8 would cost half, for half the noise.
+  double observer_hz() const noexcept { return observer_bandwidth_hz > 0.0 ? observer_bandwidth_hz : rate_hz / 4.0; }
 };
 
 // The law's linear part, as above.

@@ -53,7 +53,17 @@ struct TuningInputs {
   Vec6 velocity_limit = Vec6::Ones();      // per pose axis [m/s, rad/s]
   Vec6 acceleration_limit = Vec6::Constant(10.0);
   double force_limit = 16964.0;    // |tau| per leg [N]
+  // The noise of a velocity sample [m/s RMS] (measured, or the observer's
+  // from the positions'): the law's derivative gain D turns it into
+  // cycle-to-cycle force steps of about 2.5 D sigma (the largest of six
+  // legs, RMS). D is capped so that they stay under
+  // 400 N x max(1, period / 1 ms). 0: no cap.
+  double velocity_noise = 0.0;
 };
+
+// The observer's velocity noise for white position noise sigma_q [m] per
+// sample: sigma_q / T sqrt(2 beta^2 / (alpha (4 - 2 alpha - beta))).
+double observer_velocity_noise(const LoopTiming& timing, double position_noise);
 
 struct TuningResult {
   ProposedGains gains;

@@ -80,6 +80,7 @@ struct ControllerConfig {
     double payload_max = 1.6;
     double gain_margin_db = 6.0;     // both ways
     double phase_margin_deg = 35.0;
+    double velocity_noise = 0.0;     // [m/s RMS] of a velocity sample; 0 = the sim sensor's (none on CAN)
   } tuning;
   std::string derivation;            // how the default law's gains were derived (for --check-config)
   control::ControllerGains gains = control::default_gains("proposed");
