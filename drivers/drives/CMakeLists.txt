@@ -8,5 +8,5 @@ add_library(stewart_drives STATIC
   src/boot.cpp)
 add_library(stewart::drives ALIAS stewart_drives)
 target_include_directories(stewart_drives PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(stewart_drives PUBLIC stewart::hal stewart::canopen stewart::can)
+target_link_libraries(stewart_drives PUBLIC stewart::hal stewart::canopen stewart::can PRIVATE stewart::estimation)
 stewart_warnings(stewart_drives)

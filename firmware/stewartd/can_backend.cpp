@@ -132,6 +132,7 @@ CanBackendResult make_can_backend(const stewart::runtime::RuntimeConfig& cfg, co
   opt.sdo_timeout = k.sdo_timeout;
   opt.boot_timeout = k.boot_timeout;
   opt.velocity_pdo = k.velocity_pdo;
+  opt.velocity_bandwidth_hz = k.velocity_bandwidth_hz;
   opt.lockstep = lockstep;
 
   std::array<drives::DriveSpec, hal::kLegs> spec{};

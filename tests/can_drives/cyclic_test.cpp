@@ -209,18 +209,28 @@ TEST_F(Booted, FeedbackIsStampedWithItsSyncAndVelocityDerived) {
   rig.drive(0).position_counts += 131;
   rig.cycle();
   EXPECT_EQ(rig.fb.leg[0].stamp_ns, sync_time + 1'000'000);
-  EXPECT_NEAR(rig.fb.leg[0].velocity, 131 / 13107200.0 / 1e-3, 1e-9);
   EXPECT_GT(rig.fb.leg[0].sequence, 2u);
+  // The velocity observer (tests/can_drives/velocity_test.cpp) has settled
+  // on the ramp within 60 samples: exact, the counts are whole.
+  for (int k = 0; k < 60; ++k) {
+    rig.drive(0).position_counts += 131;
+    rig.cycle();
+  }
+  EXPECT_NEAR(rig.fb.leg[0].velocity, 131 / 13107200.0 / 1e-3, 1e-9);
 }
 
-TEST_F(Booted, VelocityFromPositionsIsExactForConstantAcceleration) {
-  // counts(k) = 50 k^2: the velocity at sample k is 100 k counts per cycle.
-  for (int k = 0; k < 6; ++k) {
+TEST_F(Booted, VelocityFromPositionsLagsConstantAccelerationByTheObserversLag) {
+  // counts(k) = 50 k^2: the velocity at sample k is 100 k counts per cycle;
+  // the observer reads a (alpha/beta - 1/2) T behind it (2.176 T at 125 Hz).
+  for (int k = 0; k < 100; ++k) {
     rig.drive(0).position_counts = 1000 + 50 * k * k;
     rig.cycle();
   }
-  // The last read saw the sample with k = 4 (one cycle behind the drive).
-  EXPECT_NEAR(rig.fb.leg[0].velocity, 100.0 * 4 / 13107200.0 / 1e-3, 1e-9);
+  // The last read saw the sample with k = 98 (one cycle behind the drive).
+  const double alpha = 0.7921204236492381, beta = 0.2960033208187695;  // r = exp(-2 pi 125 Hz 1 ms)
+  const double counts_per_s2 = 100.0 / 1e-6;
+  const double expect = (100.0 * 98 / 1e-3 - counts_per_s2 * 1e-3 * (alpha / beta - 0.5)) / 13107200.0;
+  EXPECT_NEAR(rig.fb.leg[0].velocity, expect, 1e-9);
 }
 
 TEST_F(Booted, LockstepWaitReturnsWhenEveryDriveAnswered) {

@@ -38,6 +38,7 @@ TEST(CanConfig, DefaultsFollowThePlatform) {
   EXPECT_DOUBLE_EQ(c.drive.zero_offset[3], r.value->platform.limits.hard_min);
   EXPECT_FALSE(c.lockstep);
   EXPECT_FALSE(c.velocity_pdo);
+  EXPECT_EQ(c.velocity_bandwidth_hz, 0.0) << "0: the loop rate / 8";
 }
 
 TEST(CanConfig, ReadsEveryKey) {
@@ -45,7 +46,7 @@ TEST(CanConfig, ReadsEveryKey) {
       "[can]\nbuses = \"vcan0, socketcan:vcan1\"\nbitrate = 500000\nload_limit = 0.7\n"
       "leg_bus = [0, 0, 0, 1, 1, 1]\nleg_node = [1, 2, 3, 1, 2, 3]\nmaster_node = 100\nheartbeat_ms = 10\n"
       "heartbeat_timeout_ms = 35\nmaster_heartbeat_ms = 15\nsdo_timeout = 0.1\nboot_timeout = 3.0\nlockstep = true\n"
-      "lockstep_timeout = 0.5\nvelocity_pdo = true\n"
+      "lockstep_timeout = 0.5\nvelocity_pdo = true\nvelocity_bandwidth_hz = 80.5\n"
       "[can.drive]\nlead = 0.02\nefficiency = 0.85\nrated_torque = 12.5\nmax_torque_permille = 2500\n"
       "counts_per_metre = 1048576\nzero_offset = [3.0, 3.0, 3.0, 3.1, 3.1, 3.1]\n");
   ASSERT_TRUE(r.ok()) << errors_of(r);
@@ -63,6 +64,7 @@ TEST(CanConfig, ReadsEveryKey) {
   EXPECT_TRUE(c.lockstep);
   EXPECT_DOUBLE_EQ(c.lockstep_timeout, 0.5);
   EXPECT_TRUE(c.velocity_pdo);
+  EXPECT_DOUBLE_EQ(c.velocity_bandwidth_hz, 80.5);
   EXPECT_DOUBLE_EQ(c.drive.lead, 0.02);
   EXPECT_DOUBLE_EQ(c.drive.efficiency, 0.85);
   EXPECT_DOUBLE_EQ(c.drive.rated_torque, 12.5);
@@ -109,6 +111,8 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"heartbeat", "[can]\nheartbeat_ms = 50\nheartbeat_timeout_ms = 50\n", "must be > heartbeat_ms = 50"},
         Bad{"load_limit", "[can]\nload_limit = 1.5\n", "can.load_limit"},
         Bad{"bitrate", "[can]\nbitrate = 2000000\n", "can.bitrate"},
+        Bad{"velocity_bandwidth", "[can]\nvelocity_bandwidth_hz = -10\n", "can.toml:5: can.velocity_bandwidth_hz"},
+        Bad{"velocity_bandwidth_type", "[can]\nvelocity_bandwidth_hz = \"fast\"\n", "can.velocity_bandwidth_hz"},
         Bad{"unknown_key", "[can]\nbitrat = 500000\n", "can.bitrat"},
         Bad{"drive_efficiency", "[can.drive]\nefficiency = 0\n", "can.drive.efficiency"},
         Bad{"drive_torque_limit", "[can.drive]\nmax_torque_permille = 40000\n", "can.drive.max_torque_permille"},
@@ -133,7 +137,8 @@ TEST(CanConfig, TheShippedDefaultStaysOnTheSimBackend) {
 }
 
 TEST(CanConfig, DescribeRoundTrips) {
-  const auto r = parse("[can]\nbuses = \"udp:/tmp/x, vcan1\"\nleg_bus = [1, 0, 1, 0, 1, 0]\nvelocity_pdo = true\n");
+  const auto r = parse(
+      "[can]\nbuses = \"udp:/tmp/x, vcan1\"\nleg_bus = [1, 0, 1, 0, 1, 0]\nvelocity_pdo = true\nvelocity_bandwidth_hz = 0.1\n");
   ASSERT_TRUE(r.ok()) << errors_of(r);
   const std::string text = describe(*r.value);
   EXPECT_NE(text.find("buses = \"udp:/tmp/x, vcan1\""), std::string::npos) << text;
@@ -142,6 +147,10 @@ TEST(CanConfig, DescribeRoundTrips) {
   EXPECT_EQ(back.value->can.buses, r.value->can.buses);
   EXPECT_EQ(back.value->can.leg_bus, r.value->can.leg_bus);
   EXPECT_EQ(back.value->can.velocity_pdo, true);
+  EXPECT_EQ(back.value->can.velocity_bandwidth_hz, 0.1);
+  // describe() -> parse -> describe() gives the same text (past its first line, which names the source).
+  const std::string again = describe(*back.value);
+  EXPECT_EQ(again.substr(again.find('\n')), text.substr(text.find('\n')));
   EXPECT_EQ(back.value->can.drive.zero_offset, r.value->can.drive.zero_offset);
 }
 

@@ -42,6 +42,7 @@ CanActuators::CanActuators(std::vector<std::unique_ptr<can::Transport>> buses, s
     Drive& d = (*drive_)[u(i)];
     d.bus = spec_[u(i)].bus;
     d.node = spec_[u(i)].node;
+    d.observer = estimation::VelocityObserver(1.0 / opt_.rate_hz, opt_.velocity_bandwidth_hz);
     buses_[u(d.bus)].legs.push_back(i);
   }
   rpdo1_ = rpdo1_map();
@@ -208,24 +209,13 @@ void CanActuators::process(int bus, const can::Frame& f, std::int64_t now) noexc
         const std::int64_t stamp = cyclic_started_ ? last_sync_ns_ : now;
         d->position = sc.counts_to_metres(counts);
         if (!opt_.velocity_pdo) {
-          // The slope at the newest sample of the parabola through the last
-          // three (a plain difference would be the velocity half a period ago).
-          if (d->have_sample && stamp > d->stamp_ns) {
-            const double h1 = static_cast<double>(stamp - d->stamp_ns) * 1e-9;
-            const double d1 = static_cast<double>(counts - d->counts);
-            double rate = d1 / h1;
-            if (d->have_prev && d->stamp_ns > d->prev_stamp_ns) {
-              const double h2 = static_cast<double>(d->stamp_ns - d->prev_stamp_ns) * 1e-9;
-              const double d2 = static_cast<double>(d->counts - d->prev_counts);
-              rate = d1 / h1 + (d1 / h1 - d2 / h2) * h1 / (h1 + h2);
-            }
-            d->velocity = sc.count_rate_to_mps(rate);
-            d->prev_counts = d->counts;
-            d->prev_stamp_ns = d->stamp_ns;
-            d->have_prev = true;
-          } else if (!d->have_sample) {
-            d->velocity = 0.0;
-          }
+          // The observer works in counts (exact integers in a double), so
+          // the innovation of a slow leg far from count 0 loses nothing. Its
+          // h comes from the stamps, the SYNCs the drive sampled at. Two
+          // answers drained after one SYNC (a late frame and the current one)
+          // carry the same stamp: the second is h = 0 and changes nothing in
+          // the estimate, as with the parabola before.
+          d->velocity = sc.count_rate_to_mps(d->observer.update(static_cast<double>(counts), stamp));
         }
         d->counts = counts;
         d->stamp_ns = stamp;

@@ -9,6 +9,7 @@
 #include "stewart/canopen/canopen.hpp"
 #include "stewart/canopen/cia402.hpp"
 #include "stewart/drives/can_actuators.hpp"
+#include "stewart/estimation/velocity_observer.hpp"
 
 namespace stewart::drives {
 
@@ -24,9 +25,9 @@ struct CanActuators::Drive {
   double position = 0.0, velocity = 0.0;
   bool have_sample = false;
   std::int64_t stamp_ns = 0;
-  std::int32_t prev_counts = 0;  // the sample before (velocity from positions)
-  std::int64_t prev_stamp_ns = 0;
-  bool have_prev = false;
+  // Velocity from positions (velocity_pdo = false), in counts and counts/s,
+  // fed with each TPDO1 and the stamp of the SYNC it answers.
+  estimation::VelocityObserver observer;
   std::uint32_t sequence = 0;
   std::uint32_t answered1 = 0, answered2 = 0;  // sync_count_ when TPDO1 / TPDO2 last arrived
   std::uint16_t emcy_code = 0;

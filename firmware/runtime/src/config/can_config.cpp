@@ -146,6 +146,9 @@ void read_can_config(const config::Document& doc, RuntimeConfig& c) {
   k.lockstep = t.optional_bool("lockstep", k.lockstep);
   k.lockstep_timeout = t.optional_double("lockstep_timeout", k.lockstep_timeout, Range::left_open(0.0, 60.0));
   k.velocity_pdo = t.optional_bool("velocity_pdo", k.velocity_pdo);
+  // Any bandwidth > 0 is a stable filter (its double pole exp(-2 pi f T) is
+  // inside the unit circle); 0 stands for the default, the loop rate / 8.
+  k.velocity_bandwidth_hz = t.optional_double("velocity_bandwidth_hz", k.velocity_bandwidth_hz, Range::non_negative());
 
   const Table d = t.optional_table("drive");
   CanDriveConfig& dr = k.drive;
@@ -243,6 +246,7 @@ std::string describe_can_config(const RuntimeConfig& c) {
   s += "lockstep = " + b(k.lockstep) + "\n";
   s += "lockstep_timeout = " + format_number(k.lockstep_timeout) + "\n";
   s += "velocity_pdo = " + b(k.velocity_pdo) + "\n";
+  s += "velocity_bandwidth_hz = " + format_number(k.velocity_bandwidth_hz) + "\n";
   s += "\n[can.drive]\n";
   s += "lead = " + format_number(k.drive.lead) + "\n";
   s += "efficiency = " + format_number(k.drive.efficiency) + "\n";

@@ -44,7 +44,11 @@ struct MasterOptions {
   std::uint32_t master_heartbeat_ms = 20;  // the master's heartbeat period
   double sdo_timeout = 0.05;               // [s] per SDO request
   double boot_timeout = 2.0;               // [s] for a boot-up message, and for the priming TPDOs
-  bool velocity_pdo = false;               // TPDO2 = 0x606C; false: velocity from position differences
+  bool velocity_pdo = false;               // TPDO2 = 0x606C; false: velocity from positions (the observer below)
+  // Bandwidth [Hz] of the velocity observer (stewart/estimation/velocity_observer.hpp)
+  // that estimates each drive's velocity from its positions when velocity_pdo
+  // is false; 0 = rate_hz / 8.
+  double velocity_bandwidth_hz = 0.0;
   // Lockstep (simulated drives): heartbeats are judged late only when late on
   // the wall clock too, and the master heartbeat goes out when either clock
   // says it is due (docs/can-backend.md, "Time").
