@@ -1,7 +1,7 @@
 add_library(stewart_sim STATIC src/plant.cpp src/sim_actuators.cpp)
 add_library(stewart::sim ALIAS stewart_sim)
 target_include_directories(stewart_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(stewart_sim PUBLIC stewart::model stewart::hal)
+target_link_libraries(stewart_sim PUBLIC stewart::model stewart::hal stewart::estimation)
 stewart_warnings(stewart_sim)
 
 if(TARGET stewart_control AND TARGET stewart_trajectory)

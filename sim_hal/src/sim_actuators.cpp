@@ -53,6 +53,9 @@ void SimClock::sleep_until(std::int64_t deadline_ns) noexcept {
 SimActuators::SimActuators(Plant& plant, double control_period) noexcept
     : plant_(plant), period_(control_period), sensor_(plant.config().sensor), rng_(plant.config().sensor.seed) {
   sensor_.latency_cycles = std::clamp(sensor_.latency_cycles, 0, SensorConfig::kMaxLatency);
+  // The observer's nominal period is the loop's: one sample per read().
+  estimated_ = sensor_.velocity == VelocitySource::kEstimated;
+  observer_.fill(estimation::VelocityObserver(period_, sensor_.velocity_bandwidth_hz));
   state_.fill(hal::DriveState::kDisabled);
   brake_position_ = plant_.leg_length();
   brake_capacity_ = 2.0 * plant_.force_limit();
@@ -185,10 +188,16 @@ void SimActuators::read(hal::Feedback& out) noexcept {
     if (sensor_.position_noise > 0.0) q += sensor_.position_noise * normal_(rng_);
     if (sensor_.position_quantum > 0.0) q = std::round(q / sensor_.position_quantum) * sensor_.position_quantum;
     double v = plant_.leg_velocity()[i];
-    if (sensor_.velocity_noise > 0.0) v += sensor_.velocity_noise * normal_(rng_);
+    if (!estimated_ && sensor_.velocity_noise > 0.0) v += sensor_.velocity_noise * normal_(rng_);
     q += glitch_[k];
     glitch_[k] = 0.0;
     if (nan_[k]) q = std::numeric_limits<double>::quiet_NaN();
+    // Estimated: from the position exactly as this sample reports it (a
+    // glitch included, as a master would see it; a NaN is left out by the
+    // observer), now, before the latency line, so the sample carries its own
+    // estimate as a TPDO does. There is no measured velocity, so no
+    // velocity_noise either.
+    if (estimated_) v = observer_[k].update(q, stamp);
     f.position = q;
     f.velocity = v;
     f.force = plant_.actuator_force()[i];

@@ -1,9 +1,13 @@
 // The simulated drives behind the HAL: sensor model, latency, simulated time,
-// enable/disable/quick-stop and fault knobs.
+// enable/disable/quick-stop and fault knobs, the velocity estimated from the
+// reported positions ([sim.sensor] velocity = "estimated").
 #include <cmath>
+#include <cstdio>
+#include <vector>
 
 #include <gtest/gtest.h>
 
+#include "stewart/estimation/velocity_observer.hpp"
 #include "stewart/sim/sim_actuators.hpp"
 
 namespace stewart::sim {
@@ -145,6 +149,162 @@ TEST(SimActuators, FrozenFeedbackKeepsItsOldStampAndSequence) {
   EXPECT_EQ(fb.leg[1].sequence, seq);
   EXPECT_EQ(fb.leg[1].stamp_ns, 0);
   EXPECT_EQ(fb.leg[0].stamp_ns, 5'000'000);
+}
+
+// [sim.sensor] velocity = "estimated": the velocity observer on the positions
+// the drive reports, against the plant's true leg velocity.
+
+PlantConfig estimated_config(double bandwidth_hz = 0.0) {
+  PlantConfig c;
+  c.drive.force_lag = 0.0;
+  c.sensor.velocity = VelocitySource::kEstimated;
+  c.sensor.velocity_bandwidth_hz = bandwidth_hz;
+  return c;
+}
+
+// Drives enabled with no force: the platform falls, every leg shortens with
+// a smoothly varying acceleration. Per read: (reported, true velocity) of
+// every leg, and the reported sample.
+struct Fall {
+  std::vector<hal::Feedback> fb;
+  std::vector<LegVec> truth;  // the plant's leg velocity when the sample was taken
+};
+Fall fall(Plant& plant, SimActuators& act, double period, int cycles, int freeze_leg = -1, int freeze_from = 0, int freeze_for = 0) {
+  SimClock clock(plant);
+  EXPECT_TRUE(act.enable().ok);
+  hal::Command cmd;
+  cmd.force.fill(0.0);
+  act.write(cmd);
+  Fall f;
+  const auto step = static_cast<std::int64_t>(std::llround(period * 1e9));
+  for (int k = 0; k < cycles; ++k) {
+    if (freeze_leg >= 0) act.freeze_feedback(freeze_leg, k >= freeze_from && k < freeze_from + freeze_for);
+    f.truth.push_back(plant.leg_velocity());
+    hal::Feedback fb;
+    act.read(fb);
+    f.fb.push_back(fb);
+    act.write(cmd);
+    clock.sleep_until(clock.now_ns() + step);
+  }
+  return f;
+}
+
+struct EstimatedCase {
+  double period, bandwidth_hz;
+};
+
+class EstimatedVelocity : public ::testing::TestWithParam<EstimatedCase> {};
+
+TEST_P(EstimatedVelocity, FollowsTheTrueLegVelocityWithTheObserversLag) {
+  const EstimatedCase p = GetParam();
+  Plant plant(kRef, estimated_config(p.bandwidth_hz));
+  SimActuators act(plant, p.period);
+  const int cycles = static_cast<int>(0.12 / p.period);
+  const Fall f = fall(plant, act, p.period, cycles);
+  const estimation::ObserverGains g = estimation::design_observer(p.period, p.bandwidth_hz);
+  const double lag = estimation::acceleration_lag(g);
+  double worst = 0.0, worst_lag_model = 0.0, min_lag_err = 1e9;
+  for (int k = 40; k < cycles; ++k) {
+    const auto uk = static_cast<std::size_t>(k);
+    for (int i = 0; i < kLegs; ++i) {
+      const double v = f.fb[uk].leg[static_cast<std::size_t>(i)].velocity, vt = f.truth[uk][i];
+      const double a = (f.truth[uk][i] - f.truth[uk - 1][i]) / p.period;
+      worst = std::max(worst, std::abs(v - vt));
+      worst_lag_model = std::max(worst_lag_model, std::abs(v - (vt - a * lag)));
+      if (k == cycles - 1) min_lag_err = std::min(min_lag_err, std::abs(v - vt) / std::abs(a * lag));
+    }
+  }
+  std::printf("sim estimated velocity: period %.0f ms, f_o %.1f Hz, falling legs (up to %.2f m/s): max |v^ - v| %.3e m/s, max |v^ - (v - a "
+              "lag)| %.3e m/s (lag %.3f ms)\n",
+              p.period * 1e3, g.bandwidth_hz, f.truth.back().cwiseAbs().maxCoeff(), worst, worst_lag_model, lag * 1e3);
+  // The error is the observer's lag behind an accelerating leg, and little
+  // else (the rest: the change of acceleration over the lag, quantisation).
+  EXPECT_LT(worst_lag_model, 0.01 * worst);
+  EXPECT_GT(min_lag_err, 0.9) << "the lag is there: this is an estimate, not the plant's velocity";
+}
+
+INSTANTIATE_TEST_SUITE_P(Sim, EstimatedVelocity,
+                         ::testing::Values(EstimatedCase{1e-3, 0.0}, EstimatedCase{1e-3, 40.0}, EstimatedCase{2e-3, 0.0}),
+                         [](const ::testing::TestParamInfo<EstimatedCase>& i) {
+                           return "period_" + std::to_string(static_cast<int>(i.param.period * 1e3)) + "ms_bandwidth_" +
+                                  std::to_string(static_cast<int>(i.param.bandwidth_hz));
+                         });
+
+TEST(SimActuators, EstimatedVelocityIsTheObserverOnTheReportedSamples) {
+  Plant plant(kRef, estimated_config());
+  SimActuators act(plant, 1e-3);
+  const Fall f = fall(plant, act, 1e-3, 100);
+  estimation::VelocityObserver ref(1e-3, 0.0);
+  for (const hal::Feedback& fb : f.fb) EXPECT_EQ(ref.update(fb.leg[3].position, fb.leg[3].stamp_ns), fb.leg[3].velocity);
+}
+
+TEST(SimActuators, EstimatedVelocityNoiseAtRestMatchesTheFormulaAndIgnoresVelocityNoise) {
+  PlantConfig c = estimated_config();
+  c.sensor.position_noise = 2e-6;
+  c.sensor.velocity_noise = 0.5;  // no measured velocity: must not show
+  Plant plant(kRef, c);
+  SimActuators act(plant, 1e-3);  // disabled: the brakes hold the platform
+  SimClock clock(plant);
+  hal::Feedback fb;
+  double sum2 = 0.0;
+  int n = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const LegVec truth = plant.leg_velocity();
+    act.read(fb);
+    if (k >= 500) {
+      for (int i = 0; i < kLegs; ++i) {
+        const double e = fb.leg[static_cast<std::size_t>(i)].velocity - truth[i];
+        sum2 += e * e;
+        ++n;
+      }
+    }
+    clock.sleep_until(clock.now_ns() + 1'000'000);
+  }
+  const double rms = std::sqrt(sum2 / n);
+  const double formula = estimation::white_noise_gain(estimation::design_observer(1e-3, 0.0)) * 2e-6 / 1e-3;
+  std::printf("sim estimated velocity: 2 um position noise at rest: RMS %.4e m/s, formula %.4e m/s (ratio %.3f)\n", rms, formula,
+              rms / formula);
+  EXPECT_NEAR(rms / formula, 1.0, 0.03);
+}
+
+TEST(SimActuators, EstimatedVelocityTravelsWithItsDelayedSample) {
+  PlantConfig c = estimated_config();
+  c.sensor.position_noise = 1e-6;
+  Plant p0(kRef, c);
+  c.sensor.latency_cycles = 3;
+  Plant p3(kRef, c);
+  SimActuators a0(p0, 1e-3), a3(p3, 1e-3);
+  const Fall f0 = fall(p0, a0, 1e-3, 60), f3 = fall(p3, a3, 1e-3, 60);
+  for (std::size_t k = 3; k < 60; ++k)
+    for (std::size_t i = 0; i < kLegs; ++i) {
+      EXPECT_EQ(f3.fb[k].leg[i].position, f0.fb[k - 3].leg[i].position);
+      EXPECT_EQ(f3.fb[k].leg[i].velocity, f0.fb[k - 3].leg[i].velocity) << "the estimate of its own sample, k = " << k;
+    }
+}
+
+TEST(SimActuators, FrozenLegFeedsNoSampleAndRestartsAfterTheGap) {
+  Plant plant(kRef, estimated_config());
+  SimActuators act(plant, 1e-3);
+  const Fall f = fall(plant, act, 1e-3, 100, /*leg*/ 2, /*from*/ 50, /*for*/ 20);
+  for (std::size_t k = 50; k < 70; ++k) {
+    EXPECT_EQ(f.fb[k].leg[2].velocity, f.fb[49].leg[2].velocity);
+    EXPECT_EQ(f.fb[k].leg[2].stamp_ns, f.fb[49].leg[2].stamp_ns);
+  }
+  // The first sample after 21 ms: the filter restarts at the mean velocity over the gap.
+  const hal::LegFeedback& before = f.fb[49].leg[2];
+  const hal::LegFeedback& after = f.fb[70].leg[2];
+  const double mean = (after.position - before.position) / (static_cast<double>(after.stamp_ns - before.stamp_ns) * 1e-9);
+  EXPECT_NEAR(after.velocity, mean, 1e-12);
+  EXPECT_NE(after.velocity, f.fb[49].leg[2].velocity);
+  // The other legs went on as if nothing happened.
+  EXPECT_NE(f.fb[60].leg[1].velocity, f.fb[49].leg[1].velocity);
+}
+
+TEST(SimActuators, ExactVelocityIsThePlantsWithoutNoise) {
+  Plant plant(kRef, PlantConfig{});
+  SimActuators act(plant, 1e-3);
+  const Fall f = fall(plant, act, 1e-3, 30);
+  for (std::size_t k = 0; k < 30; ++k) EXPECT_EQ(f.fb[k].leg[0].velocity, f.truth[k][0]);
 }
 
 }  // namespace

@@ -64,7 +64,7 @@ RunResult run(const PlatformDescription& platform, const trajectory::Trajectory&
   const trajectory::PoseSample s0 = traj.sample(0.0);
   const Pose start = spec.start_at_reference ? s0.pose : platform.neutral;
   plant.reset_at_rest(start);
-  sim::SimActuators drives(plant);
+  sim::SimActuators drives(plant, 1.0 / spec.control_rate);  // the loop's period: latency and the velocity observer count in it
   sim::SimClock clock(plant);
   if (hal::Result r = drives.enable(); !r.ok) {
     res.error = r.message;

@@ -1,6 +1,8 @@
 // The simulated-plant backend of the HAL: six simulated drives on a Plant,
 // with the sensor model of the drives (position quantisation, seeded noise,
-// feedback latency in control cycles), and a Clock on simulated time.
+// feedback latency in control cycles, the velocity exact or estimated from
+// the reported positions as the CAN master does), and a Clock on simulated
+// time.
 //
 // The firmware sees only hal::Actuators and hal::Clock, so it cannot tell this
 // backend from the CAN drives. SimClock::sleep_until() advances the plant to
@@ -12,6 +14,7 @@
 #include <cstdint>
 #include <random>
 
+#include "stewart/estimation/velocity_observer.hpp"
 #include "stewart/hal/actuators.hpp"
 #include "stewart/sim/plant.hpp"
 
@@ -34,7 +37,9 @@ class SimClock final : public hal::Clock {
 class SimActuators final : public hal::Actuators {
  public:
   // control_period: the loop's period; feedback latency is latency_cycles of
-  // it (after a stalled loop the drives still deliver their latest sample).
+  // it (after a stalled loop the drives still deliver their latest sample),
+  // and with [sim.sensor] velocity = "estimated" it is the velocity
+  // observer's sample period (velocity_bandwidth_hz = 0: 1 / (8 period)).
   explicit SimActuators(Plant& plant, double control_period = 1e-3) noexcept;
 
   hal::Result enable() override;
@@ -82,6 +87,10 @@ class SimActuators final : public hal::Actuators {
   std::array<bool, kLegs> nan_{};  // fault survives reset_faults()
   std::array<int, kLegs> extra_delay_{};  // [cycles] per leg, see delay_feedback()
   std::array<std::uint32_t, kLegs> sequence_{};
+  // velocity = "estimated": each leg's velocity from its reported positions,
+  // one sample per read() that takes a new one (a frozen leg takes none).
+  bool estimated_ = false;
+  std::array<estimation::VelocityObserver, kLegs> observer_{};
   // Latency line: ring of past samples, newest at head_.
   std::array<hal::Feedback, SensorConfig::kMaxLatency + 1> history_{};
   std::array<std::int64_t, SensorConfig::kMaxLatency + 1> history_time_{};
