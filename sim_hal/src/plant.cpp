@@ -160,12 +160,4 @@ std::uint32_t Plant::total_end_stop_hits() const noexcept {
   return n;
 }
 
-const char* to_string(VelocitySource v) noexcept {
-  switch (v) {
-    case VelocitySource::kExact: return "exact";
-    case VelocitySource::kEstimated: return "estimated";
-  }
-  return "unknown";
-}
-
 }  // namespace stewart::sim

@@ -31,7 +31,15 @@ struct DriveConfig {
 // positions (stewart/estimation/velocity_observer.hpp), as the CAN master
 // makes when the drives send positions only.
 enum class VelocitySource : std::uint8_t { kExact, kEstimated };
-const char* to_string(VelocitySource v) noexcept;
+// Inline: the config loader (stewart_sim_config) uses it without linking the
+// plant (stewart_sim).
+inline const char* to_string(VelocitySource v) noexcept {
+  switch (v) {
+    case VelocitySource::kExact: return "exact";
+    case VelocitySource::kEstimated: return "estimated";
+  }
+  return "unknown";
+}
 
 struct SensorConfig {
   double position_quantum = 1.0 / 13107200.0;  // [m]; 0 = none
