@@ -18,6 +18,10 @@ traces, and results.txt.
                                  appears in stewartd's log, e.g. cansend/cangen
                                  injecting faults)
       [--relaxed-timing] [--feedback-timeout S] [--max-dq MM] [--velocity-pdo]
+      [--velocity-bandwidth HZ]  ([can] velocity_bandwidth_hz, and the sim run's)
+      [--sim-velocity exact|estimated]  (the --compare-sim run's [sim.sensor]
+                                 velocity: the plant's, or the CAN master's
+                                 observer on the reported positions)
       [--max-force-step-rms N]  (force chatter: RMS cycle-to-cycle change of
                                  tau1..6 in PARKING, reported in any case)
       [--expect-exit N] [--expect-fault NAME]
@@ -70,6 +74,7 @@ heartbeat_timeout_ms = {a.heartbeat_timeout_ms}
 master_heartbeat_ms = {a.master_heartbeat_ms}
 boot_timeout = {a.boot_timeout}
 {"velocity_pdo = true" if getattr(a, "velocity_pdo", False) else ""}
+{f"velocity_bandwidth_hz = {a.velocity_bandwidth}" if getattr(a, "velocity_bandwidth", 0.0) > 0 else ""}
 """
 
 
@@ -92,6 +97,8 @@ type = "sim"
 rate_hz = {a.rate}
 [sim.sensor]
 latency_cycles = 1
+velocity = "{getattr(a, "sim_velocity", "exact")}"
+velocity_bandwidth_hz = {getattr(a, "velocity_bandwidth", 0.0)}
 """
 
 
@@ -218,6 +225,10 @@ def main(argv):
     ap.add_argument("--master-heartbeat-ms", type=int, default=20)
     ap.add_argument("--boot-timeout", type=float, default=2.0)
     ap.add_argument("--velocity-pdo", action="store_true", help="the drives send their velocity (0x606C) instead of the master differentiating positions")
+    ap.add_argument("--velocity-bandwidth", type=float, default=0.0,
+                    help="[can] velocity_bandwidth_hz (and [sim.sensor]'s for --compare-sim); 0: the default, rate / 8")
+    ap.add_argument("--sim-velocity", default="exact", choices=["exact", "estimated"],
+                    help="[sim.sensor] velocity of the --compare-sim run")
     ap.add_argument("--feedback-timeout", type=float, default=0.0)
     ap.add_argument("--relaxed-timing", action="store_true", help="loop-overrun watchdog relaxed (an emulated guest's timing)")
     ap.add_argument("--max-dq", type=float, default=0.0, help="fail when max|dq| while tracking exceeds this [mm]")
@@ -298,7 +309,8 @@ def main(argv):
         scfg = os.path.join(a.out, "stewartd-sim.toml")
         write(scfg, sim_config(a, platform))
         src, sdq, stext, swall, _ = run_stewartd(a, scfg, os.path.join(a.out, "stewartd-sim.csv"), "stewartd-sim.txt")
-        lines.append(f"sim (latency 1 cycle): exit {src}, max|dq| while tracking {sdq} mm, {swall:.1f} s wall")
+        lines.append(f"sim (latency 1 cycle, velocity {getattr(a, 'sim_velocity', 'exact')}): exit {src}, "
+                     f"max|dq| while tracking {sdq} mm, {swall:.1f} s wall")
         ssteps = force_steps(os.path.join(a.out, "stewartd-sim.csv"))
         if ssteps is not None:
             lines.append(f"sim: PARKING force step per cycle RMS {ssteps[0]:.1f} N, max {ssteps[1]:.1f} N")
