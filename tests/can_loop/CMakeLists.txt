@@ -18,6 +18,16 @@ if(TARGET stewartd AND TARGET stewart-drive-sim)
       --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
       --out ${CMAKE_CURRENT_BINARY_DIR}/paper_udp --speed max --compare-sim --ratio 1.5)
   set_tests_properties(can_loop.paper_udp PROPERTIES LABELS "integration;can" TIMEOUT 300)
+  # The same CAN run against the sim backend whose drives estimate their
+  # velocity from the positions they report ([sim.sensor] velocity =
+  # "estimated"), with the observer the master uses without 0x606C: the two
+  # backends agree (within 1.5x) on the same sensor path.
+  add_test(NAME can_loop.paper_udp_estimated
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop.py
+      --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim>
+      --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
+      --out ${CMAKE_CURRENT_BINARY_DIR}/paper_udp_estimated --speed max --compare-sim --sim-velocity estimated --ratio 1.5)
+  set_tests_properties(can_loop.paper_udp_estimated PROPERTIES LABELS "integration;can" TIMEOUT 300)
 endif()
 
 if(TARGET stewartd AND TARGET stewart-drive-sim AND TARGET stewart-can)
