@@ -100,7 +100,7 @@ TEST_F(Velocity, SinusoidFollowsTheTransferFunction) {
   const std::complex<double> m = measure(rig, f);
   const auto g = estimation::design_observer(kT, 0.0);
   const std::complex<double> h = estimation::velocity_response(g, f) / std::complex<double>(0.0, 2.0 * std::numbers::pi * f);
-  std::printf("can master: %.0f Hz from positions: gain %.4f phase %.2f deg; observer at 125 Hz: %.4f %.2f deg\n", f, std::abs(m),
+  std::printf("can master: %.0f Hz from positions: gain %.4f phase %.2f deg; observer at its default 250 Hz: %.4f %.2f deg\n", f, std::abs(m),
               std::arg(m) * 180.0 / std::numbers::pi, std::abs(h), std::arg(h) * 180.0 / std::numbers::pi);
   EXPECT_NEAR(std::abs(m - h), 0.0, 2e-3);
 }
@@ -119,7 +119,7 @@ TEST_F(Velocity40Hz, ConfiguredBandwidthReachesTheObserver) {
   std::printf("can master: %.0f Hz with velocity_bandwidth_hz = 40: gain %.4f phase %.2f deg; observer at 40 Hz: %.4f %.2f deg\n", f,
               std::abs(m), std::arg(m) * 180.0 / std::numbers::pi, std::abs(h(40.0)), std::arg(h(40.0)) * 180.0 / std::numbers::pi);
   EXPECT_NEAR(std::abs(m - h(40.0)), 0.0, 2e-3);
-  EXPECT_GT(std::abs(m - h(125.0)), 0.1) << "not the default's";
+  EXPECT_GT(std::abs(m - h(250.0)), 0.1) << "not the default's";
 }
 
 TEST_F(Velocity, LostTpdosDoNotDisturbARamp) {

@@ -23,6 +23,8 @@ namespace {
 
 constexpr double kT = 1e-3;                      // 1 kHz
 constexpr std::int64_t kTns = 1'000'000;
+// The figures below are for 125 Hz (an eighth of the rate; the default is a quarter).
+constexpr double kBw = 125.0;
 constexpr double kQuantum = 1.0 / 13107200.0;    // the reference platform's encoder step [m]
 constexpr double kPi = std::numbers::pi;
 
@@ -55,11 +57,11 @@ struct Parabola {
   }
 };
 
-TEST(ObserverDesign, DefaultIsAnEighthOfTheRateAndADoublePole) {
+TEST(ObserverDesign, DefaultIsAQuarterOfTheRateAndADoublePole) {
   const ObserverGains g = design_observer(kT, 0.0);
-  EXPECT_DOUBLE_EQ(g.bandwidth_hz, 125.0);
-  EXPECT_DOUBLE_EQ(default_bandwidth_hz(2e-3), 62.5);
-  EXPECT_NEAR(g.r, std::exp(-2.0 * kPi * 0.125), 1e-15);
+  EXPECT_DOUBLE_EQ(g.bandwidth_hz, 250.0);
+  EXPECT_DOUBLE_EQ(default_bandwidth_hz(2e-3), 125.0);
+  EXPECT_NEAR(g.r, std::exp(-2.0 * kPi * 0.25), 1e-15);
   EXPECT_NEAR(g.alpha, 1.0 - g.r * g.r, 1e-15);
   EXPECT_NEAR(g.beta, (1.0 - g.r) * (1.0 - g.r), 1e-15);
   // The characteristic polynomial z^2 - (2 - alpha - beta) z + (1 - alpha) is (z - r)^2.
@@ -67,7 +69,7 @@ TEST(ObserverDesign, DefaultIsAnEighthOfTheRateAndADoublePole) {
   EXPECT_NEAR(1.0 - g.alpha, g.r * g.r, 1e-15);
   EXPECT_DOUBLE_EQ(design_observer(kT, 40.0).bandwidth_hz, 40.0);
   // Nonsense in, a defined filter out.
-  EXPECT_DOUBLE_EQ(design_observer(-1.0, std::numeric_limits<double>::quiet_NaN()).bandwidth_hz, 125.0);
+  EXPECT_DOUBLE_EQ(design_observer(-1.0, std::numeric_limits<double>::quiet_NaN()).bandwidth_hz, 250.0);
 }
 
 TEST(ObserverDesign, WhiteNoiseGainFormulaIsTheSumOfTheSquaredImpulseResponse) {
@@ -86,13 +88,13 @@ TEST(ObserverDesign, WhiteNoiseGainFormulaIsTheSumOfTheSquaredImpulseResponse) {
                 obs.gains().alpha, obs.gains().beta, formula, std::sqrt(sum));
     EXPECT_NEAR(std::sqrt(sum), formula, 1e-9 * formula) << f;
   }
-  EXPECT_NEAR(white_noise_gain(design_observer(kT, 0.0)), 0.32305, 1e-5);
+  EXPECT_NEAR(white_noise_gain(design_observer(kT, kBw)), 0.32305, 1e-5);
 }
 
 TEST(VelocityObserver, QuantisedRampHasNoBiasAfterSettling) {
   // 0.1234 m/s from 3.2 m, quantised to the encoder step.
   const double v = 0.1234;
-  VelocityObserver obs(kT, 0.0);
+  VelocityObserver obs(kT, kBw);
   double sum = 0.0, max_err = 0.0, sum2 = 0.0;
   int n = 0;
   const int settle = 50;
@@ -135,8 +137,8 @@ TEST(VelocityObserver, ConstantAccelerationLagsByTheAnalyticValue) {
     EXPECT_NEAR(err, -a * lag, 1e-9);
     EXPECT_NEAR(par_err, 0.0, 1e-9) << "the parabola is exact for a parabola";
   }
-  // At the default 125 Hz: (1 + 3r) / (2 (1 - r)) periods.
-  const ObserverGains g = design_observer(kT, 0.0);
+  // At 125 Hz: (1 + 3r) / (2 (1 - r)) periods.
+  const ObserverGains g = design_observer(kT, 125.0);
   EXPECT_NEAR(acceleration_lag(g) / kT, (1.0 + 3.0 * g.r) / (2.0 * (1.0 - g.r)), 1e-12);
   EXPECT_NEAR(acceleration_lag(g), 2.176e-3, 1e-6);
 }
@@ -162,7 +164,7 @@ std::complex<double> measured_response(VelocityObserver& obs, double f, double a
 }
 
 TEST(VelocityObserver, SinusoidsFollowTheTransferFunction) {
-  const ObserverGains g = design_observer(kT, 0.0);
+  const ObserverGains g = design_observer(kT, kBw);
   for (const double f : {5.0, 25.0, 50.0, 100.0, 111.0, 125.0, 200.0, 250.0}) {
     VelocityObserver obs(g);
     const std::complex<double> m = measured_response(obs, f, 1e-3, false);
@@ -185,7 +187,7 @@ TEST(VelocityObserver, SinusoidsFollowTheTransferFunction) {
 
 TEST(VelocityObserver, WhiteNoiseRmsMatchesTheFormulaAndBeatsTheParabola) {
   const double sigma = 2e-6;  // [m] per sample
-  const ObserverGains g = design_observer(kT, 0.0);
+  const ObserverGains g = design_observer(kT, kBw);
   VelocityObserver obs(g);
   Parabola par;
   std::mt19937_64 rng(7);
@@ -218,7 +220,7 @@ TEST(VelocityObserver, WhiteNoiseRmsMatchesTheFormulaAndBeatsTheParabola) {
 
 TEST(VelocityObserver, ShortGapGoesThroughTheRecurrenceLongGapRestarts) {
   const double v = 0.2;
-  VelocityObserver obs(kT, 0.0);
+  VelocityObserver obs(kT, kBw);
   std::int64_t t = 0;
   for (int k = 0; k < 100; ++k, t += kTns) obs.update(3.0 + v * static_cast<double>(t) * 1e-9, t);
   ASSERT_NEAR(obs.velocity(), v, 1e-12);
@@ -228,7 +230,7 @@ TEST(VelocityObserver, ShortGapGoesThroughTheRecurrenceLongGapRestarts) {
   EXPECT_NEAR(obs.velocity(), v, 1e-12);
   EXPECT_EQ(obs.restarts(), 0u);
   // On an accelerating leg the gap costs a bounded transient, then the lag again.
-  VelocityObserver acc(kT, 0.0);
+  VelocityObserver acc(kT, kBw);
   const double a = 3.0;
   auto q_of = [&](std::int64_t ts) { const double s = static_cast<double>(ts) * 1e-9; return 3.0 + 0.5 * a * s * s; };
   t = 0;
@@ -274,7 +276,7 @@ TEST(VelocityObserver, ShortGapGoesThroughTheRecurrenceLongGapRestarts) {
 }
 
 TEST(VelocityObserver, SameOrEarlierStampAndNonFiniteSamplesChangeNothing) {
-  VelocityObserver obs(kT, 0.0);
+  VelocityObserver obs(kT, kBw);
   for (int k = 0; k < 20; ++k) obs.update(3.0 + 0.01 * k * kT, k * kTns);
   const double v = obs.velocity(), q = obs.position();
   const std::int64_t last = 19 * kTns;
@@ -288,7 +290,7 @@ TEST(VelocityObserver, SameOrEarlierStampAndNonFiniteSamplesChangeNothing) {
 }
 
 TEST(VelocityObserver, FirstSampleAndReset) {
-  VelocityObserver obs(kT, 0.0);
+  VelocityObserver obs(kT, kBw);
   EXPECT_FALSE(obs.started());
   EXPECT_EQ(obs.velocity(), 0.0);
   EXPECT_EQ(obs.update(3.1, 5 * kTns), 0.0);
@@ -307,7 +309,7 @@ TEST(VelocityObserver, FirstSampleAndReset) {
 TEST(VelocityObserver, JitteredStampsKeepARampExact) {
   // h from the stamps, not the nominal period: a ramp sampled with +-30 %
   // jitter is still tracked exactly (the prediction uses the real h).
-  VelocityObserver obs(kT, 0.0);
+  VelocityObserver obs(kT, kBw);
   std::mt19937_64 rng(3);
   std::uniform_int_distribution<std::int64_t> jitter(-300'000, 300'000);
   std::int64_t t = 0;

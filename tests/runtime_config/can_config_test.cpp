@@ -38,7 +38,7 @@ TEST(CanConfig, DefaultsFollowThePlatform) {
   EXPECT_DOUBLE_EQ(c.drive.zero_offset[3], r.value->platform.limits.hard_min);
   EXPECT_FALSE(c.lockstep);
   EXPECT_FALSE(c.velocity_pdo);
-  EXPECT_EQ(c.velocity_bandwidth_hz, 0.0) << "0: the loop rate / 8";
+  EXPECT_EQ(c.velocity_bandwidth_hz, 0.0) << "0: the loop rate / 4";
 }
 
 TEST(CanConfig, ReadsEveryKey) {

@@ -6,7 +6,7 @@
 
 namespace stewart::estimation {
 
-double default_bandwidth_hz(double period) noexcept { return 1.0 / (8.0 * period); }
+double default_bandwidth_hz(double period) noexcept { return 1.0 / (4.0 * period); }
 
 ObserverGains design_observer(double period, double bandwidth_hz) noexcept {
   ObserverGains g;

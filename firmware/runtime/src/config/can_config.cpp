@@ -147,7 +147,7 @@ void read_can_config(const config::Document& doc, RuntimeConfig& c) {
   k.lockstep_timeout = t.optional_double("lockstep_timeout", k.lockstep_timeout, Range::left_open(0.0, 60.0));
   k.velocity_pdo = t.optional_bool("velocity_pdo", k.velocity_pdo);
   // Any bandwidth > 0 is a stable filter (its double pole exp(-2 pi f T) is
-  // inside the unit circle); 0 stands for the default, the loop rate / 8.
+  // inside the unit circle); 0 stands for the default, the loop rate / 4.
   k.velocity_bandwidth_hz = t.optional_double("velocity_bandwidth_hz", k.velocity_bandwidth_hz, Range::non_negative());
 
   const Table d = t.optional_table("drive");

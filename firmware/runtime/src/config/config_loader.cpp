@@ -270,6 +270,7 @@ control::TuningInputs tuning_inputs(const RuntimeConfig& c) {
   in.timing.torque_lag = c.controller.tuning.torque_lag;
   if (c.backend == Backend::kCan) {
     in.timing.velocity_estimated = !c.can.velocity_pdo;  // the master estimates it from positions
+    in.timing.observer_bandwidth_hz = c.can.velocity_bandwidth_hz;
   } else {
     in.timing.velocity_estimated = c.sim.sensor.velocity == sim::VelocitySource::kEstimated;
     in.timing.observer_bandwidth_hz = c.sim.sensor.velocity_bandwidth_hz;

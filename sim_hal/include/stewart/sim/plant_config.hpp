@@ -47,7 +47,7 @@ struct SensorConfig {
   double velocity_noise = 0.0;                 // standard deviation [m/s]
   int latency_cycles = 0;                      // feedback delay in control cycles (0..kMaxLatency)
   VelocitySource velocity = VelocitySource::kExact;
-  double velocity_bandwidth_hz = 0.0;          // estimator bandwidth [Hz]; 0 = the loop rate / 8
+  double velocity_bandwidth_hz = 0.0;          // estimator bandwidth [Hz]; 0 = the loop rate / 4
   std::uint64_t seed = 1;                      // noise generator seed
   static constexpr int kMaxLatency = 16;
 };

@@ -47,7 +47,7 @@ struct MasterOptions {
   bool velocity_pdo = false;               // TPDO2 = 0x606C; false: velocity from positions (the observer below)
   // Bandwidth [Hz] of the velocity observer (stewart/estimation/velocity_observer.hpp)
   // that estimates each drive's velocity from its positions when velocity_pdo
-  // is false; 0 = rate_hz / 8.
+  // is false; 0 = rate_hz / 4.
   double velocity_bandwidth_hz = 0.0;
   // Lockstep (simulated drives): heartbeats are judged late only when late on
   // the wall clock too, and the master heartbeat goes out when either clock

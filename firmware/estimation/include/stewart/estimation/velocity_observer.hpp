@@ -41,8 +41,10 @@ struct ObserverGains {
   double beta = 0.0;            // (1 - r)^2
 };
 
-// The default bandwidth, used when the configured one is 0: the loop rate / 8
-// (125 Hz at 1 kHz), i.e. 1 / (8 period).
+// The default bandwidth, used when the configured one is 0: the loop rate / 4
+// (250 Hz at 1 kHz), i.e. 1 / (4 period). Its lag costs the default law about
+// a third of the crossover it has with measured velocity, rate / 8 would cost
+// half (docs/control-tuning.md); its noise is 0.75 sigma / T.
 double default_bandwidth_hz(double period) noexcept;
 
 // The critically damped design for `period` [s] and `bandwidth_hz`; a

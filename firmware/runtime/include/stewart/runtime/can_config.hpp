@@ -38,7 +38,7 @@ struct CanConfig {
   bool lockstep = false;                    // the loop's clock is the SYNC count (simulated drives)
   double lockstep_timeout = 0.1;            // [s] wall-clock wait per lockstep cycle for the TPDOs
   bool velocity_pdo = false;                // TPDO2 = velocity actual; false: velocity from position
-  double velocity_bandwidth_hz = 0.0;       // [Hz] >= 0, the observer's bandwidth when velocity_pdo = false; 0 = the loop rate / 8
+  double velocity_bandwidth_hz = 0.0;       // [Hz] >= 0, the observer's bandwidth when velocity_pdo = false; 0 = the loop rate / 4
   CanDriveConfig drive;
 };
 
