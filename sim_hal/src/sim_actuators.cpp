@@ -61,8 +61,8 @@ SimActuators::SimActuators(Plant& plant, double control_period) noexcept
 
 void SimActuators::engage_brakes() noexcept {
   for (int i = 0; i < kLegs; ++i)
-    if (state_[static_cast<std::size_t>(i)] == hal::DriveState::kEnabled ||
-        state_[static_cast<std::size_t>(i)] == hal::DriveState::kQuickStop)
+    if (!seized_[static_cast<std::size_t>(i)] && (state_[static_cast<std::size_t>(i)] == hal::DriveState::kEnabled ||
+                                                  state_[static_cast<std::size_t>(i)] == hal::DriveState::kQuickStop))
       brake_position_[i] = plant_.leg_length()[i];
 }
 
@@ -110,7 +110,8 @@ void SimActuators::inject_drive_fault(int leg, std::uint16_t code, bool persiste
   // The brake engages now if the drive was holding the leg; a disabled
   // drive's brake has held it all along (where it engaged, not where it sags to).
   const hal::DriveState was = state_[static_cast<std::size_t>(leg)];
-  if (was == hal::DriveState::kEnabled || was == hal::DriveState::kQuickStop) brake_position_[leg] = plant_.leg_length()[leg];
+  if (!seized_[static_cast<std::size_t>(leg)] && (was == hal::DriveState::kEnabled || was == hal::DriveState::kQuickStop))
+    brake_position_[leg] = plant_.leg_length()[leg];
   state_[static_cast<std::size_t>(leg)] = hal::DriveState::kFault;
   fault_code_[static_cast<std::size_t>(leg)] = code;
   apply_drive_side_forces();
@@ -128,7 +129,7 @@ void SimActuators::drop_enable(int leg) noexcept {
   if (leg < 0 || leg >= kLegs) return;
   const auto k = static_cast<std::size_t>(leg);
   if (state_[k] != hal::DriveState::kEnabled) return;
-  brake_position_[leg] = plant_.leg_length()[leg];
+  if (!seized_[k]) brake_position_[leg] = plant_.leg_length()[leg];
   state_[k] = hal::DriveState::kDisabled;
   apply_drive_side_forces();
 }
@@ -141,6 +142,26 @@ void SimActuators::delay_feedback(int leg, int cycles) noexcept {
   if (leg >= 0 && leg < kLegs) extra_delay_[static_cast<std::size_t>(leg)] = std::clamp(cycles, 0, SensorConfig::kMaxLatency);
 }
 
+void SimActuators::seize(int leg) noexcept {
+  if (leg < 0 || leg >= kLegs) return;
+  const auto k = static_cast<std::size_t>(leg);
+  if (seized_[k]) return;
+  // A drive that is not enabled has its brake on already (where it engaged).
+  if (state_[k] == hal::DriveState::kEnabled || state_[k] == hal::DriveState::kQuickStop) brake_position_[leg] = plant_.leg_length()[leg];
+  seized_[k] = true;
+  apply_drive_side_forces();
+}
+
+void SimActuators::scale_force(int leg, double factor) noexcept {
+  if (!std::isfinite(factor)) return;
+  if (leg < 0) {
+    force_scale_.setConstant(factor);
+  } else if (leg < kLegs) {
+    force_scale_[leg] = factor;
+  }
+  apply_drive_side_forces();
+}
+
 void SimActuators::write(const hal::Command& cmd) noexcept {
   for (int i = 0; i < kLegs; ++i) command_[i] = cmd.force[static_cast<std::size_t>(i)];
   apply_drive_side_forces();
@@ -151,8 +172,9 @@ void SimActuators::apply_drive_side_forces() noexcept {
   const LegVec& l = plant_.leg_length();
   const LegVec& ld = plant_.leg_velocity();
   for (int i = 0; i < kLegs; ++i) {
-    switch (state_[static_cast<std::size_t>(i)]) {
-      case hal::DriveState::kEnabled: f[i] = command_[i]; break;
+    const hal::DriveState s = seized_[static_cast<std::size_t>(i)] ? hal::DriveState::kDisabled : state_[static_cast<std::size_t>(i)];
+    switch (s) {
+      case hal::DriveState::kEnabled: f[i] = force_scale_[i] * command_[i]; break;
       case hal::DriveState::kQuickStop:
         f[i] = hold_force_[i] + kHoldStiffness * (hold_position_[i] - l[i]) - kHoldDamping * ld[i];
         break;
@@ -168,6 +190,7 @@ void SimActuators::read(hal::Feedback& out) noexcept {
   // The drive's own hold loop runs at the loop rate too.
   bool own_loop = false;
   for (auto s : state_) own_loop = own_loop || s != hal::DriveState::kEnabled;
+  for (bool s : seized_) own_loop = own_loop || s;
   if (own_loop) apply_drive_side_forces();
 
   head_ = (head_ + 1) % static_cast<int>(history_.size());

@@ -132,6 +132,58 @@ TEST(SimActuators, QuickStopHoldsThePlatformWithoutCommands) {
   EXPECT_EQ(fb.leg[0].state, hal::DriveState::kQuickStop);
 }
 
+TEST(SimActuators, ASeizedLegIsHeldOnItsBrakeWhileItsDriveReportsEnabled) {
+  PlantConfig c;
+  c.drive.force_lag = 0.0;
+  Plant plant(kRef, c);
+  plant.reset(kRef.neutral, Vec6::Zero(), LegVec::Zero());
+  SimActuators act(plant);
+  SimClock clock(plant);
+  ASSERT_TRUE(act.enable().ok);
+  act.seize(1);
+  const double held = plant.leg_length()[1];
+  hal::Command cmd;
+  cmd.force.fill(8000.0);  // pushes every leg out
+  hal::Feedback fb;
+  for (int k = 0; k < 200; ++k) {
+    act.read(fb);
+    act.write(cmd);
+    clock.sleep_until(clock.now_ns() + 1'000'000);
+  }
+  EXPECT_EQ(fb.leg[1].state, hal::DriveState::kEnabled);  // it says nothing
+  EXPECT_LT(std::abs(plant.leg_length()[1] - held), 2e-3);
+  EXPECT_NE(plant.force_command()[1], 8000.0);  // the brake's force, not the command
+  EXPECT_EQ(plant.force_command()[0], 8000.0);
+  // A quick stop or a disable does not release it.
+  act.quick_stop();
+  act.disable();
+  for (int k = 0; k < 200; ++k) {
+    act.read(fb);
+    clock.sleep_until(clock.now_ns() + 1'000'000);
+  }
+  EXPECT_LT(std::abs(plant.leg_length()[1] - held), 2e-3);
+}
+
+TEST(SimActuators, AScaledDriveAppliesItsFactorTimesTheCommand) {
+  PlantConfig c;
+  c.drive.force_lag = 0.0;
+  Plant plant(kRef, c);
+  SimActuators act(plant);
+  ASSERT_TRUE(act.enable().ok);
+  hal::Command cmd;
+  cmd.force.fill(1000.0);
+  act.scale_force(4, 3.0);
+  act.write(cmd);
+  EXPECT_EQ(plant.force_command()[4], 3000.0);
+  EXPECT_EQ(plant.force_command()[3], 1000.0);
+  act.scale_force(-1, 8.0);  // every leg
+  act.write(cmd);
+  EXPECT_EQ(plant.force_command()[0], 8000.0);
+  cmd.force.fill(5000.0);
+  act.write(cmd);
+  EXPECT_EQ(plant.force_command()[5], plant.force_limit());  // the plant's own limit still holds
+}
+
 TEST(SimActuators, FrozenFeedbackKeepsItsOldStampAndSequence) {
   Plant plant(kRef, PlantConfig{});
   SimActuators act(plant);

@@ -62,6 +62,13 @@ class SimActuators final : public hal::Actuators {
   // than the others (on top of the sensor latency; 0 = on time again), each
   // with the stamp of when it was taken: a drive whose frames are delayed.
   void delay_feedback(int leg, int cycles) noexcept;
+  // The leg seizes (or its brake did not release): from now on its brake
+  // holds it at the length it has now, while the drive goes on reporting
+  // "operation enabled" and taking commands that move nothing.
+  void seize(int leg) noexcept;
+  // The drive applies `factor` x the commanded force (a wrong torque scaling:
+  // 0x6076 misconfigured, a gearbox ratio entered wrong); leg -1: every leg.
+  void scale_force(int leg, double factor) noexcept;
 
   Plant& plant() noexcept { return plant_; }
 
@@ -81,6 +88,8 @@ class SimActuators final : public hal::Actuators {
   std::array<double, kLegs> glitch_{};
   std::array<bool, kLegs> nan_{};  // fault survives reset_faults()
   std::array<int, kLegs> extra_delay_{};  // [cycles] per leg, see delay_feedback()
+  std::array<bool, kLegs> seized_{};      // see seize(): held on the brake whatever the state
+  LegVec force_scale_ = LegVec::Ones();   // see scale_force()
   std::array<std::uint32_t, kLegs> sequence_{};
   // Latency line: ring of past samples, newest at head_.
   std::array<hal::Feedback, SensorConfig::kMaxLatency + 1> history_{};
