@@ -35,6 +35,11 @@
 //     bus-off@S:L             every drive on the leg's bus stops sending; on the
 //                             user-space bus an error frame (CAN_ERR_BUSOFF) is sent
 //     glitch@S:L:METRES       the leg's next position sample reads METRES off (default 0.02)
+//     seize@S:L               the leg seizes (or its brake did not release): the brake holds it
+//                             where it is, while the drive reports "operation enabled"
+//     gain@S[:L][:FACTOR]     the motor makes FACTOR x the torque commanded (a wrong torque
+//                             scaling, 0x6076 or a gearbox ratio), FACTOR in (0, 100], default 8;
+//                             L 1..6 or all (default all): gain@S:all:FACTOR for every leg
 // --log FILE: CSV of the plant's truth after every SYNC cycle:
 //   t,l1..l6,X,Y,Z,alpha,beta,gamma (s, m, rad).
 // --exit-after-idle S: exit 0 once no SYNC or NMT frame came for S seconds
@@ -190,7 +195,8 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--fault", fault_texts,
                  "Fault knob on simulated time, KIND@SECONDS[:LEG][:ARG]: drop@S:L:SECONDS, delay@S:L:PERIODS, heartbeat-stop@S:L, "
-                 "drive-fault@S:L:CODE[:persistent], silent@S:L, bus-off@S:L, glitch@S:L:METRES; repeatable");
+                 "drive-fault@S:L:CODE[:persistent], silent@S:L, bus-off@S:L, glitch@S:L:METRES, seize@S:L (held on its brake, the drive still "
+                 "enabled), gain@S[:L|all][:FACTOR] (the motor makes FACTOR x the torque, default every leg, 8); repeatable");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

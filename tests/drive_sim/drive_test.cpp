@@ -540,5 +540,35 @@ TEST_F(DriveTest, GlitchKnobOffsetsOnePositionSample) {
   EXPECT_EQ(after, before);
 }
 
+// seize: the brake holds the leg where it seized, the statusword still says
+// "operation enabled" and torque targets are taken, moving nothing.
+TEST_F(DriveTest, SeizeKnobHoldsTheLegOnItsBrakeWhileOperationEnabled) {
+  enable();
+  cycle(0x000F, 1000);
+  drive.seize(2.0);
+  cycle(0x000F, 3000);
+  EXPECT_EQ(drive.power_state(), co::PowerState::kOperationEnabled);
+  EXPECT_EQ(drive.statusword() & 0x6F, 0x27);  // operation enabled
+  // The brake about 2.0 m (5e6 N/m), whatever the torque target.
+  EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}), 0.0, 1e-9);
+  EXPECT_NEAR(drive.actuator_force({2.001, 0.0, 0.0}), -5.0e3, 1e-6);
+  // A quick stop or a disable does not release it, nor move where it holds.
+  cycle(co::controlword::kQuickStop, 0);
+  EXPECT_NEAR(drive.actuator_force({2.001, 0.0, 0.0}), -5.0e3, 1e-6);
+}
+
+// gain: the motor makes FACTOR x the torque commanded; the hold and the brake are untouched.
+TEST_F(DriveTest, GainKnobScalesTheTorqueCommanded) {
+  enable();
+  const double fpp = DriveScaling{}.force_per_permille();
+  drive.scale_torque(4.0);
+  cycle(0x000F, 500);
+  EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}), 4.0 * 500 * fpp, 1e-9);
+  cycle(0x000F, -4000);  // the drive still clamps its target to 0x6072 = 3000 first
+  EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}), -4.0 * 3000 * fpp, 1e-9);
+  cycle(co::controlword::kQuickStop, 0);
+  EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}), 0.0, 1e-6);  // the hold, about where it began
+}
+
 }  // namespace
 }  // namespace stewart::drive_sim

@@ -315,6 +315,19 @@ TEST(ParseFault, AcceptsEveryKind) {
   EXPECT_DOUBLE_EQ(f.arg, 0.02);
   ASSERT_TRUE(parse_fault("glitch@2:5:-0.5", f, why)) << why;
   EXPECT_DOUBLE_EQ(f.arg, -0.5);
+  ASSERT_TRUE(parse_fault("seize@13.6:3", f, why)) << why;
+  EXPECT_EQ(f.kind, FaultSpec::Kind::kSeize);
+  EXPECT_EQ(f.leg, 2);
+  ASSERT_TRUE(parse_fault("gain@2", f, why)) << why;
+  EXPECT_EQ(f.kind, FaultSpec::Kind::kGain);
+  EXPECT_EQ(f.leg, -1);  // every leg
+  EXPECT_DOUBLE_EQ(f.arg, 8.0);
+  ASSERT_TRUE(parse_fault("gain@2:4", f, why)) << why;
+  EXPECT_EQ(f.leg, 3);
+  EXPECT_DOUBLE_EQ(f.arg, 8.0);
+  ASSERT_TRUE(parse_fault("gain@2:all:2.5", f, why)) << why;
+  EXPECT_EQ(f.leg, -1);
+  EXPECT_DOUBLE_EQ(f.arg, 2.5);
 }
 
 TEST(ParseFault, RejectsWithAPreciseReason) {
@@ -323,7 +336,7 @@ TEST(ParseFault, RejectsWithAPreciseReason) {
   EXPECT_FALSE(parse_fault("drop", f, why));
   EXPECT_EQ(why, "expected KIND@SECONDS[:LEG][:ARG]");
   EXPECT_FALSE(parse_fault("melt@1", f, why));
-  EXPECT_EQ(why, "unknown kind 'melt' (accepted: drop, delay, heartbeat-stop, drive-fault, silent, bus-off, glitch)");
+  EXPECT_EQ(why, "unknown kind 'melt' (accepted: drop, delay, heartbeat-stop, drive-fault, silent, bus-off, glitch, seize, gain)");
   EXPECT_FALSE(parse_fault("glitch@1:1:0", f, why));
   EXPECT_EQ(why, "glitch '0' must be metres, non-zero, |x| <= 10");
   EXPECT_FALSE(parse_fault("drop@x", f, why));
@@ -338,6 +351,18 @@ TEST(ParseFault, RejectsWithAPreciseReason) {
   EXPECT_EQ(why, "'sticky': the only flag after the code is 'persistent'");
   EXPECT_FALSE(parse_fault("silent@1:1:5", f, why));
   EXPECT_EQ(why, "too many fields for silent (KIND@SECONDS[:LEG], no argument)");
+  EXPECT_FALSE(parse_fault("seize@1:2:3", f, why));
+  EXPECT_EQ(why, "too many fields for seize (KIND@SECONDS[:LEG], no argument)");
+  EXPECT_FALSE(parse_fault("seize@1:all", f, why));
+  EXPECT_EQ(why, "leg 'all' must be 1..6");
+  EXPECT_FALSE(parse_fault("gain@1:0", f, why));
+  EXPECT_EQ(why, "leg '0' must be 1..6 or all");
+  EXPECT_FALSE(parse_fault("gain@1:all:0", f, why));
+  EXPECT_EQ(why, "gain factor '0' must be a number in (0, 100] (the motor makes it x the torque commanded; default 8)");
+  EXPECT_FALSE(parse_fault("gain@1:all:1e3", f, why));
+  EXPECT_EQ(why, "gain factor '1e3' must be a number in (0, 100] (the motor makes it x the torque commanded; default 8)");
+  EXPECT_FALSE(parse_fault("gain@1:all:2:3", f, why));
+  EXPECT_EQ(why, "too many fields for gain (KIND@SECONDS:LEG:ARG)");
   EXPECT_FALSE(parse_fault("drop@1:1:-1", f, why));
   EXPECT_EQ(why, "drop duration '-1' must be seconds > 0");
 }

@@ -627,27 +627,33 @@ void SimulatedDrive::comm_loss(std::uint16_t code, double now) noexcept {
   }
 }
 
+void SimulatedDrive::seize(double position) noexcept {
+  if (seized_) return;
+  if (!mech_init_ || mech_ != Mechanics::kBrake) brake_position_ = position;
+  seized_ = true;
+}
+
 double SimulatedDrive::actuator_force(const LegSample& s) noexcept {
   const Mechanics m = mechanics();
   if (!mech_init_) {
     mech_init_ = true;
     mech_ = Mechanics::kBrake;
-    brake_position_ = s.position;
+    if (!seized_) brake_position_ = s.position;
   }
   if (m != mech_) {
     if (m == Mechanics::kHold) {
       hold_position_ = s.position;
       hold_force_ = s.force;
-    } else if (m == Mechanics::kBrake) {
+    } else if (m == Mechanics::kBrake && !seized_) {
       brake_position_ = s.position;
     }
     mech_ = m;
   }
-  switch (m) {
+  switch (seized_ ? Mechanics::kBrake : m) {
     case Mechanics::kTorque: {
       const int limit = max_torque_;
       const int p = std::clamp(static_cast<int>(target_torque_), -limit, limit);
-      return p * settings_.scaling.force_per_permille();
+      return torque_factor_ * p * settings_.scaling.force_per_permille();
     }
     case Mechanics::kHold: return hold_force_ + kHoldStiffness * (hold_position_ - s.position) - kHoldDamping * s.velocity;
     case Mechanics::kBrake: break;

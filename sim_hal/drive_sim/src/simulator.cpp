@@ -23,6 +23,8 @@ const char* to_string(FaultSpec::Kind k) noexcept {
     case FaultSpec::Kind::kSilent: return "silent";
     case FaultSpec::Kind::kBusOff: return "bus-off";
     case FaultSpec::Kind::kGlitch: return "glitch";
+    case FaultSpec::Kind::kSeize: return "seize";
+    case FaultSpec::Kind::kGain: return "gain";
   }
   return "?";
 }
@@ -63,7 +65,7 @@ bool parse_fault(const std::string& text, FaultSpec& out, std::string& why) {
   static const std::pair<const char*, FaultSpec::Kind> kinds[] = {
       {"drop", FaultSpec::Kind::kDrop},           {"delay", FaultSpec::Kind::kDelay},   {"heartbeat-stop", FaultSpec::Kind::kHeartbeatStop},
       {"drive-fault", FaultSpec::Kind::kDriveFault}, {"silent", FaultSpec::Kind::kSilent}, {"bus-off", FaultSpec::Kind::kBusOff},
-      {"glitch", FaultSpec::Kind::kGlitch}};
+      {"glitch", FaultSpec::Kind::kGlitch},       {"seize", FaultSpec::Kind::kSeize},   {"gain", FaultSpec::Kind::kGain}};
   bool known = false;
   for (const auto& [name, k] : kinds)
     if (kind == name) {
@@ -71,24 +73,27 @@ bool parse_fault(const std::string& text, FaultSpec& out, std::string& why) {
       known = true;
     }
   if (!known) {
-    why = "unknown kind '" + kind + "' (accepted: drop, delay, heartbeat-stop, drive-fault, silent, bus-off, glitch)";
+    why = "unknown kind '" + kind + "' (accepted: drop, delay, heartbeat-stop, drive-fault, silent, bus-off, glitch, seize, gain)";
     return false;
   }
   if (!parse_double(parts[0], out.at) || out.at < 0.0) {
     why = "time '" + parts[0] + "' is not a number of seconds >= 0";
     return false;
   }
-  out.leg = 0;
-  if (parts.size() >= 2) {
+  // gain acts on every leg unless one is named; the other kinds on leg 1.
+  const bool all_legs = out.kind == FaultSpec::Kind::kGain;
+  out.leg = all_legs ? -1 : 0;
+  if (parts.size() >= 2 && !(all_legs && parts[1] == "all")) {
     unsigned long leg = 0;
     if (!parse_uint(parts[1], leg) || leg < 1 || leg > 6) {
-      why = "leg '" + parts[1] + "' must be 1..6";
+      why = "leg '" + parts[1] + (all_legs ? "' must be 1..6 or all" : "' must be 1..6");
       return false;
     }
     out.leg = static_cast<int>(leg) - 1;
   }
   const bool takes_arg = out.kind == FaultSpec::Kind::kDrop || out.kind == FaultSpec::Kind::kDelay ||
-                         out.kind == FaultSpec::Kind::kDriveFault || out.kind == FaultSpec::Kind::kGlitch;
+                         out.kind == FaultSpec::Kind::kDriveFault || out.kind == FaultSpec::Kind::kGlitch ||
+                         out.kind == FaultSpec::Kind::kGain;
   const std::size_t max_parts = out.kind == FaultSpec::Kind::kDriveFault ? 4 : takes_arg ? 3 : 2;
   if (parts.size() > max_parts) {
     why = std::string("too many fields for ") + to_string(out.kind) +
@@ -109,6 +114,13 @@ bool parse_fault(const std::string& text, FaultSpec& out, std::string& why) {
       out.arg = 0.02;
       if (parts.size() >= 3 && (!parse_double(parts[2], out.arg) || out.arg == 0.0 || std::abs(out.arg) > 10.0)) {
         why = "glitch '" + parts[2] + "' must be metres, non-zero, |x| <= 10";
+        return false;
+      }
+      break;
+    case FaultSpec::Kind::kGain:
+      out.arg = FaultSpec::kDefaultGain;
+      if (parts.size() >= 3 && (!parse_double(parts[2], out.arg) || out.arg <= 0.0 || out.arg > FaultSpec::kMaxGain)) {
+        why = "gain factor '" + parts[2] + "' must be a number in (0, 100] (the motor makes it x the torque commanded; default 8)";
         return false;
       }
       break;
@@ -337,6 +349,11 @@ void DriveSimulator::apply_due_faults() noexcept {
 }
 
 void DriveSimulator::apply_fault(const FaultSpec& f) noexcept {
+  if (f.kind == FaultSpec::Kind::kGain && f.leg < 0) {  // every drive
+    ++counters_.faults_raised;
+    for (auto& d : drives_) d->scale_torque(f.arg);
+    return;
+  }
   if (f.leg < 0 || f.leg >= kLegs) return;
   ++counters_.faults_raised;
   SimulatedDrive& d = *drives_[static_cast<std::size_t>(f.leg)];
@@ -347,6 +364,8 @@ void DriveSimulator::apply_fault(const FaultSpec& f) noexcept {
     case FaultSpec::Kind::kDriveFault: d.raise_fault(static_cast<std::uint16_t>(f.arg), f.persistent); break;
     case FaultSpec::Kind::kSilent: d.go_silent(); break;
     case FaultSpec::Kind::kGlitch: d.glitch_position(f.arg); break;
+    case FaultSpec::Kind::kSeize: d.seize(plant_.leg_length()[f.leg]); break;
+    case FaultSpec::Kind::kGain: d.scale_torque(f.arg); break;
     case FaultSpec::Kind::kBusOff: {
       const int bi = settings_.leg_bus[static_cast<std::size_t>(f.leg)];
       Bus& b = bus_[static_cast<std::size_t>(bi)];

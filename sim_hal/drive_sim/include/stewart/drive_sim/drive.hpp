@@ -115,6 +115,14 @@ class SimulatedDrive {
   void delay_tpdos(int periods) noexcept;
   // The next sample sent reports the position `metres` off (one glitch).
   void glitch_position(double metres) noexcept { glitch_ = metres; }
+  // The leg seizes (or its brake did not release): from now on the brake
+  // holds it at `position` (where it is; where the brake already holds it if
+  // it is on), whatever the power state, which goes on saying "operation
+  // enabled" and taking torque targets that move nothing.
+  void seize(double position) noexcept;
+  // The motor makes `factor` x the torque commanded (a wrong torque scaling:
+  // 0x6076 misconfigured, a gearbox ratio entered wrong).
+  void scale_torque(double factor) noexcept { torque_factor_ = factor; }
 
   // Object dictionary, as the SDO server sees it: 0 or an SDO abort code.
   std::uint32_t read_object(std::uint16_t index, std::uint8_t sub, std::uint32_t& value, std::uint8_t& size) const noexcept;
@@ -226,6 +234,8 @@ class SimulatedDrive {
   bool heartbeat_stopped_ = false;
   double drop_until_ = -1.0;
   double glitch_ = 0.0;  // [m] added to the next position sample sent
+  bool seized_ = false;
+  double torque_factor_ = 1.0;
   int delay_periods_ = 0;
   std::array<Delayed, kMaxDelayedFrames> delayed_{};
   int delayed_head_ = 0;

@@ -50,17 +50,21 @@ struct SimulatorSettings {
 
 // A fault knob (stewart-drive-sim --fault KIND@SECONDS[:LEG][:ARG]).
 struct FaultSpec {
-  enum class Kind : std::uint8_t { kDrop, kDelay, kHeartbeatStop, kDriveFault, kSilent, kBusOff, kGlitch };
+  enum class Kind : std::uint8_t { kDrop, kDelay, kHeartbeatStop, kDriveFault, kSilent, kBusOff, kGlitch, kSeize, kGain };
+  // gain's FACTOR when none is given (as stewartd --inject gain's).
+  static constexpr double kDefaultGain = 8.0;
+  static constexpr double kMaxGain = 100.0;
   Kind kind = Kind::kDrop;
   double at = 0.0;     // [s] simulated time (plant time since the first SYNC); <= 0: at start
-  int leg = 0;         // 0-based
-  double arg = 0.0;    // drop: seconds; delay: SYNC periods; drive-fault: EMCY code; glitch: metres
+  int leg = 0;         // 0-based; -1 = every leg (gain)
+  double arg = 0.0;    // drop: seconds; delay: SYNC periods; drive-fault: EMCY code; glitch: metres; gain: factor
   bool persistent = false;  // drive-fault only: survives the fault reset
   bool done = false;
 };
 const char* to_string(FaultSpec::Kind k) noexcept;
 // Parses KIND@SECONDS[:LEG][:ARG] (drive-fault also takes a last ":persistent").
-// LEG is 1..6 (default 1). On error returns false with `why` precise.
+// LEG is 1..6 (default 1; gain: 1..6 or all, default all). On error returns
+// false with `why` precise.
 bool parse_fault(const std::string& text, FaultSpec& out, std::string& why);
 
 // Called after every cycle (log writer): plant time and the plant.
