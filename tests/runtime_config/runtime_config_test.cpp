@@ -2,6 +2,7 @@
 // each table (error at the right file, line and key), the checks against the
 // platform, error collection, describe()'s round trip, check_config_main.
 // Expected lines come from the edited text itself (config_test_util.hpp).
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,7 @@
 
 #include "../config/config_test_util.hpp"
 #include "stewart/config/platform_config.hpp"
+#include "stewart/config/reader.hpp"
 #include "stewart/runtime/config_loader.hpp"
 
 namespace stewart::runtime {
@@ -26,6 +28,8 @@ using config::test::replace_line;
 using config::test::replace_line_after;
 
 const std::string kSource = "stewartd.toml";
+
+void expect_round_trip(const RuntimeConfig& c);
 
 std::string shipped_text() { return read_text(STEWARTD_CONFIG); }
 
@@ -156,10 +160,23 @@ INSTANTIATE_TEST_SUITE_P(
         BadValue{"", "jerk =", "jerk = \"high\"", "limits.jerk", "array of 6"},
         BadValue{"", "overrun_consecutive =", "overrun_consecutive = 0", "watchdog.overrun_consecutive", "[1, "},
         BadValue{"", "overrun_max_periods =", "overrun_max_periods = 0.5", "watchdog.overrun_max_periods", ">= 1"},
-        BadValue{"", "feedback_timeout =", "feedback_timeout = 0.0015", "watchdog.feedback_timeout",
-                 "2 control periods = 0.002 s"},
-        BadValue{"", "feedback_timeout =", "feedback_timeout = 0", "watchdog.feedback_timeout", "> 0"},
-        BadValue{"", "feedback_jump =", "feedback_jump = -0.001", "watchdog.feedback_jump", "> 0"},
+        // The derived [watchdog] keys are commented out in the shipped file.
+        BadValue{"", "# feedback_timeout =", "feedback_timeout = 0.0015", "watchdog.feedback_timeout",
+                 "2 control periods = 0.002 s at loop.rate_hz = 1000, got 0.0015"},
+        BadValue{"", "# feedback_timeout =", "feedback_timeout = 0", "watchdog.feedback_timeout", "> 0"},
+        BadValue{"", "# feedback_jump =", "feedback_jump = -0.001", "watchdog.feedback_jump", "> 0"},
+        BadValue{"", "# following_error =", "following_error = 0", "watchdog.following_error", "> 0"},
+        BadValue{"", "# following_error =", "following_error = \"1 cm\"", "watchdog.following_error", "got string"},
+        BadValue{"", "# following_time =", "following_time = 0.0015", "watchdog.following_time",
+                 "2 control periods = 0.002 s at loop.rate_hz = 1000, got 0.0015"},
+        BadValue{"", "# following_time =", "following_time = -1", "watchdog.following_time", "> 0"},
+        BadValue{"", "# oscillation_force =", "oscillation_force = 0", "watchdog.oscillation_force", "> 0"},
+        BadValue{"", "# oscillation_force =", "oscillation_force = 20000", "watchdog.oscillation_force",
+                 "<= the force limit 16964"},
+        BadValue{"", "# oscillation_min_hz =", "oscillation_min_hz = 600", "watchdog.oscillation_min_hz",
+                 "<= half the loop rate = 500 Hz at loop.rate_hz = 1000, got 600"},
+        BadValue{"", "# oscillation_min_hz =", "oscillation_min_hz = nan", "watchdog.oscillation_min_hz", "got nan"},
+        BadValue{"", "# oscillation_time =", "oscillation_time = 0", "watchdog.oscillation_time", "> 0"},
         BadValue{"", "reference_park_after =", "reference_park_after = 0.05", "watchdog.reference_park_after",
                  "reference_timeout = 0.1"},
         BadValue{"", "systemd =", "systemd = 1", "watchdog.systemd", "true or false"},
@@ -177,6 +194,97 @@ INSTANTIATE_TEST_SUITE_P(
         BadValue{"", "every =", "every = 0", "log.every", "[1, 1000000]"},
         BadValue{"", "platform_file =", "platform_file = 7", "platform_file", "a string"},
         BadValue{"", "platform_file =", "platform_file = \"\"", "platform_file", "must name"}));
+
+// The shipped file with [loop] rate_hz and [controller] feedback_delay_cycles changed.
+std::string at_rate(double rate_hz, int delay) {
+  std::string text = shipped_text();
+  replace_line_after(text, "[loop]", "rate_hz =", "rate_hz = " + config::format_number(rate_hz));
+  replace_line(text, "feedback_delay_cycles =", "feedback_delay_cycles = " + std::to_string(delay));
+  return text;
+}
+
+TEST(RuntimeConfig, WatchdogDefaultsFollowTheRateAndTheDelay) {
+  for (const double rate : {250.0, 500.0, 1000.0, 2000.0}) {
+    for (int d = 0; d <= 3; ++d) {
+      SCOPED_TRACE(config::format_number(rate) + " Hz, delay " + std::to_string(d));
+      const auto r = parse(at_rate(rate, d));
+      ASSERT_TRUE(r.ok()) << all(r.errors);  // the rate or the delay alone never makes the file invalid
+      const WatchdogConfig& w = r.value->watchdog;
+      const double T = 1.0 / rate;
+      EXPECT_DOUBLE_EQ(w.feedback_timeout, std::max(0.005, (d + 4) * T));
+      EXPECT_DOUBLE_EQ(w.feedback_jump, 5.0 * T);
+      EXPECT_DOUBLE_EQ(w.following_error, 0.010 + 1.0 * d * T);
+      EXPECT_DOUBLE_EQ(w.following_time, std::max(0.1, (50 + d) * T));
+      EXPECT_DOUBLE_EQ(w.oscillation_force, 2000.0);
+      EXPECT_DOUBLE_EQ(w.oscillation_min_hz, std::min(20.0, rate / (10.0 * (d + 1))));
+      EXPECT_DOUBLE_EQ(w.oscillation_time, 0.2);
+      // Not below what the loader accepts when given.
+      EXPECT_GE(w.feedback_timeout, 2 * T);
+      EXPECT_GE(w.following_time, 2 * T);
+      EXPECT_LE(w.oscillation_min_hz, rate / 2);
+      expect_round_trip(*r.value);
+    }
+  }
+  // The defaults of config.hpp are those of 1 kHz and one cycle: today's
+  // feedback_timeout and feedback_jump (5 ms, 5 mm).
+  const WatchdogConfig w{};
+  EXPECT_DOUBLE_EQ(w.feedback_timeout, 0.005);
+  EXPECT_DOUBLE_EQ(w.feedback_jump, 0.005);
+  EXPECT_DOUBLE_EQ(w.following_error, 0.011);
+  EXPECT_DOUBLE_EQ(w.following_time, 0.1);
+  EXPECT_DOUBLE_EQ(w.oscillation_min_hz, 20.0);
+}
+
+TEST(RuntimeConfig, At250HzWithThreeCyclesOfDelayTheDefaultsAreValid) {
+  // Refused before the defaults followed the rate: feedback_timeout's 5 ms
+  // is less than two 4 ms periods.
+  const auto r = parse(at_rate(250.0, 3));
+  ASSERT_TRUE(r.ok()) << all(r.errors);
+  const WatchdogConfig& w = r.value->watchdog;
+  EXPECT_DOUBLE_EQ(w.feedback_timeout, 0.028);
+  EXPECT_DOUBLE_EQ(w.feedback_jump, 0.02);
+  EXPECT_DOUBLE_EQ(w.following_error, 0.022);
+  EXPECT_DOUBLE_EQ(w.following_time, 0.212);
+  EXPECT_DOUBLE_EQ(w.oscillation_min_hz, 6.25);
+  // describe() writes the resolved values; they load back as given keys.
+  const std::string described = describe(*r.value);
+  EXPECT_NE(described.find("feedback_timeout = 0.028\n"), std::string::npos) << described;
+  EXPECT_NE(described.find("following_time = 0.212\n"), std::string::npos) << described;
+  EXPECT_NE(described.find("oscillation_min_hz = 6.25\n"), std::string::npos) << described;
+  expect_round_trip(*r.value);
+}
+
+TEST(RuntimeConfig, GivenWatchdogKeysAreKeptWhateverTheRate) {
+  std::string text = at_rate(250.0, 3);
+  replace_line(text, "# feedback_timeout =", "feedback_timeout = 0.05");
+  replace_line(text, "# following_error =", "following_error = 0.004");
+  replace_line(text, "# oscillation_force =", "oscillation_force = 3500");
+  replace_line(text, "# oscillation_min_hz =", "oscillation_min_hz = 15");
+  replace_line(text, "# oscillation_time =", "oscillation_time = 0.5");
+  const auto r = parse(text);
+  ASSERT_TRUE(r.ok()) << all(r.errors);
+  const WatchdogConfig& w = r.value->watchdog;
+  EXPECT_EQ(w.feedback_timeout, 0.05);
+  EXPECT_EQ(w.following_error, 0.004);
+  EXPECT_EQ(w.oscillation_force, 3500.0);
+  EXPECT_EQ(w.oscillation_min_hz, 15.0);
+  EXPECT_EQ(w.oscillation_time, 0.5);
+  // The others still follow the rate and the delay.
+  EXPECT_DOUBLE_EQ(w.feedback_jump, 0.02);
+  EXPECT_DOUBLE_EQ(w.following_time, 0.212);
+}
+
+TEST(RuntimeConfig, AGivenWatchdogKeyIsCheckedAgainstTheRateItRunsAt) {
+  // 10 ms is fine at 1 kHz, not at 125 Hz (two periods = 16 ms); the error
+  // names the key's line, the rate and the value.
+  std::string text = at_rate(125.0, 1);
+  const int line = replace_line(text, "# following_time =", "following_time = 0.01");
+  const auto r = parse(text);
+  ASSERT_FALSE(r.ok());
+  const std::string e = find_error(r.errors, kSource, line, "watchdog.following_time");
+  EXPECT_NE(e.find("must be >= 2 control periods = 0.016 s at loop.rate_hz = 125, got 0.01"), std::string::npos) << e;
+  EXPECT_EQ(r.errors.size(), 1u) << all(r.errors);
+}
 
 TEST(RuntimeConfig, BadGainIsReportedUnderItsLawsTable) {
   std::string text = shipped_text();
@@ -298,7 +406,7 @@ TEST(RuntimeConfig, AllErrorsOfOneFileAreCollectedInFileOrder) {
       {"type =", "type = \"x\"", "backend.type"},
       {"priority =", "priority = 0", "realtime.priority"},
       {"velocity =", "velocity = -1", "limits.velocity"},
-      {"feedback_jump =", "feedback_jump = 0", "watchdog.feedback_jump"},
+      {"# feedback_jump =", "feedback_jump = 0", "watchdog.feedback_jump"},
       {"settle_time =", "settle_time = nan", "motion.settle_time"},
       {"name = \"proposed\"", "name = \"none\"", "controller.name"},
       {"ring_capacity =", "ring_capacity = 3", "log.ring_capacity"},

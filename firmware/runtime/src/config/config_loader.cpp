@@ -28,7 +28,8 @@ using config::Table;
 
 constexpr double kMinLoopRateHz = 100.0;
 constexpr double kMaxLoopRateHz = 10000.0;
-// A feedback timeout shorter than two periods would fault on one late frame.
+// A feedback timeout (or a following time) shorter than two periods would
+// fault on one late frame.
 constexpr double kMinFeedbackTimeoutPeriods = 2.0;
 constexpr std::int64_t kMaxRingCapacity = std::int64_t{1} << 30;
 constexpr std::int64_t kMaxPrefaultKib = std::int64_t{1} << 22;  // 4 GiB
@@ -122,16 +123,37 @@ bool read_limits(const Table& root, RuntimeConfig& c, const ConfigErrors& errors
   return true;
 }
 
-bool read_watchdog(const Table& root, RuntimeConfig& c, const ConfigErrors& errors) {
+// The [watchdog] keys whose defaults follow [loop] rate_hz and [controller]
+// feedback_delay_cycles (watchdog_defaults(), config.hpp): read here as given
+// or absent; resolve_watchdog() fills in the absent ones once both are read.
+struct WatchdogGiven {
+  std::optional<double> feedback_timeout, feedback_jump, following_error, following_time, oscillation_force,
+      oscillation_min_hz, oscillation_time;
+};
+
+std::optional<double> given(const Table& t, const char* key, const Range& range) {
+  if (!t.has(key)) {
+    t.accept({key});
+    return std::nullopt;
+  }
+  return t.required_double(key, range);
+}
+
+bool read_watchdog(const Table& root, RuntimeConfig& c, const ConfigErrors& errors, WatchdogGiven& g) {
   const ErrorMark mark(errors);
   WatchdogConfig& w = c.watchdog;
   const Table t = root.optional_table("watchdog");
   w.overrun_consecutive = to_u32(t.optional_int("overrun_consecutive", w.overrun_consecutive, 1, 1000000));
   w.overrun_max_periods = t.optional_double("overrun_max_periods", w.overrun_max_periods, Range::at_least(1.0));
-  w.feedback_timeout = t.optional_double("feedback_timeout", w.feedback_timeout, Range::positive());
-  w.feedback_jump = t.optional_double("feedback_jump", w.feedback_jump, Range::positive());
+  g.feedback_timeout = given(t, "feedback_timeout", Range::positive());
+  g.feedback_jump = given(t, "feedback_jump", Range::positive());
   w.reference_timeout = t.optional_double("reference_timeout", w.reference_timeout, Range::positive());
   w.reference_park_after = t.optional_double("reference_park_after", w.reference_park_after, Range::positive());
+  g.following_error = given(t, "following_error", Range::positive());
+  g.following_time = given(t, "following_time", Range::positive());
+  g.oscillation_force = given(t, "oscillation_force", Range::positive());
+  g.oscillation_min_hz = given(t, "oscillation_min_hz", Range::positive());
+  g.oscillation_time = given(t, "oscillation_time", Range::positive());
   w.systemd = t.optional_bool("systemd", w.systemd);
   w.device = t.optional_string("device", w.device);
   w.device_timeout = t.optional_double("device_timeout", w.device_timeout, Range::positive());
@@ -141,6 +163,20 @@ bool read_watchdog(const Table& root, RuntimeConfig& c, const ConfigErrors& erro
                                         " s, got " + format_number(w.reference_park_after));
   }
   return mark.clean();
+}
+
+// The keys not given, from the loop rate and the delay as read (their own
+// defaults when those were bad: the error is reported there).
+void resolve_watchdog(RuntimeConfig& c, const WatchdogGiven& g) {
+  const WatchdogDefaults d = watchdog_defaults(c.loop.rate_hz, c.controller.feedback_delay_cycles);
+  WatchdogConfig& w = c.watchdog;
+  w.feedback_timeout = g.feedback_timeout.value_or(d.feedback_timeout);
+  w.feedback_jump = g.feedback_jump.value_or(d.feedback_jump);
+  w.following_error = g.following_error.value_or(d.following_error);
+  w.following_time = g.following_time.value_or(d.following_time);
+  w.oscillation_force = g.oscillation_force.value_or(d.oscillation_force);
+  w.oscillation_min_hz = g.oscillation_min_hz.value_or(d.oscillation_min_hz);
+  w.oscillation_time = g.oscillation_time.value_or(d.oscillation_time);
 }
 
 void read_motion(const Table& root, RuntimeConfig& c) {
@@ -360,7 +396,7 @@ void check_poses_in_box(const Table& limits, const PlatformDescription& p, const
 }
 
 void cross_checks(const Document& doc, const RuntimeConfig& c, bool platform_ok, bool loop_ok, bool limits_ok,
-                  bool watchdog_ok) {
+                  bool watchdog_ok, const WatchdogGiven& given) {
   const Table root = doc.root();
   const Table limits = root.optional_table("limits");
   if (platform_ok && limits_ok) {
@@ -372,12 +408,34 @@ void cross_checks(const Document& doc, const RuntimeConfig& c, bool platform_ok,
     }
   }
   if (loop_ok && watchdog_ok) {
-    const double min_timeout = kMinFeedbackTimeoutPeriods / c.loop.rate_hz;
+    // Against the control period: a timeout shorter than two periods would
+    // fault on one late frame; a swing cannot reverse more than once a cycle.
+    const Table wd = root.optional_table("watchdog");
+    const double period = 1.0 / c.loop.rate_hz;
+    const std::string at_rate = " at loop.rate_hz = " + format_number(c.loop.rate_hz) + ", got ";
+    const double min_timeout = kMinFeedbackTimeoutPeriods * period;
     if (c.watchdog.feedback_timeout < min_timeout) {
-      root.optional_table("watchdog")
-          .error("feedback_timeout", "must be >= 2 control periods = " + format_number(min_timeout) +
-                                         " s at loop.rate_hz = " + format_number(c.loop.rate_hz) + ", got " +
-                                         format_number(c.watchdog.feedback_timeout));
+      wd.error("feedback_timeout", "must be >= 2 control periods = " + format_number(min_timeout) + " s" + at_rate +
+                                       format_number(c.watchdog.feedback_timeout));
+    }
+    if (c.watchdog.following_time < min_timeout) {
+      wd.error("following_time", "must be >= 2 control periods = " + format_number(min_timeout) + " s" + at_rate +
+                                     format_number(c.watchdog.following_time));
+    }
+    const double nyquist = 0.5 * c.loop.rate_hz;
+    if (c.watchdog.oscillation_min_hz > nyquist) {
+      wd.error("oscillation_min_hz", "must be <= half the loop rate = " + format_number(nyquist) + " Hz" + at_rate +
+                                         format_number(c.watchdog.oscillation_min_hz));
+    }
+    // (Only when given: the default, 2 kN, is below any force limit that
+    // can hold the platform, ~4 kN per leg at rest.)
+    if (platform_ok && limits_ok && given.oscillation_force) {
+      const double limit = c.limits.force > 0.0 ? c.limits.force : c.platform.actuator.force_limit();
+      if (c.watchdog.oscillation_force > limit) {
+        wd.error("oscillation_force", "must be <= the force limit " + format_number(limit) +
+                                          " N ([limits] force, or the actuator's peak): no force swings by twice more; got " +
+                                          format_number(c.watchdog.oscillation_force));
+      }
     }
   }
 }
@@ -398,13 +456,15 @@ LoadResult<RuntimeConfig> read_all(const Document& doc, ConfigErrors& errors, co
   const bool loop_ok = read_loop(root, c, errors);
   read_realtime(root, c, errors);
   const bool limits_ok = read_limits(root, c, errors);
-  const bool watchdog_ok = read_watchdog(root, c, errors);
+  WatchdogGiven watchdog_given;
+  const bool watchdog_ok = read_watchdog(root, c, errors, watchdog_given);
   read_motion(root, c);
   read_controller(doc, c);
+  resolve_watchdog(c, watchdog_given);
   read_log(root, c);
   read_can_config(doc, c);
   read_host_config(doc, c);
-  if (doc.ok()) cross_checks(doc, c, platform_ok, loop_ok, limits_ok, watchdog_ok);
+  if (doc.ok()) cross_checks(doc, c, platform_ok, loop_ok, limits_ok, watchdog_ok, watchdog_given);
 
   doc.report_unknown_keys(true);
   errors.sort_by_line();

@@ -222,6 +222,11 @@ std::string describe(const RuntimeConfig& c) {
   o.kv("feedback_jump", num(w.feedback_jump));
   o.kv("reference_timeout", num(w.reference_timeout));
   o.kv("reference_park_after", num(w.reference_park_after));
+  o.kv("following_error", num(w.following_error));
+  o.kv("following_time", num(w.following_time));
+  o.kv("oscillation_force", num(w.oscillation_force));
+  o.kv("oscillation_min_hz", num(w.oscillation_min_hz));
+  o.kv("oscillation_time", num(w.oscillation_time));
   o.kv("systemd", boolean(w.systemd));
   o.kv("device", str(w.device));
   o.kv("device_timeout", num(w.device_timeout));

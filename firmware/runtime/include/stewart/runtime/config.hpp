@@ -42,13 +42,65 @@ struct LimitsConfig {
   Vec6 jerk = (Vec6() << 500, 500, 500, 500, 500, 500).finished();          // [m/s^3, rad/s^3]
 };
 
+// The [watchdog] defaults that follow the loop rate and the feedback delay:
+// when the file does not give one of these keys, the loader takes it from
+// here with [loop] rate_hz and [controller] feedback_delay_cycles (the one
+// place for the formulas; stewartd.toml's [watchdog] comments repeat them).
+// With T = 1 / rate_hz and d = feedback_delay_cycles:
+//   feedback_timeout      = max(5 ms, (d + 4) T)      a sample may be d cycles old, plus slack
+//   feedback_jump         = 5 m/s x T                 5 mm at 1 kHz (no leg moves 5 m/s)
+//   following_error       = 10 mm + 1 m/s x d T       the runtime's dq lags a leg moving 1 m/s by d T
+//   following_time        = max(0.1 s, (50 + d) T)
+//   oscillation_force     = 2 kN                      a swing's amplitude (half its peak-to-peak)
+//   oscillation_min_hz    = min(20 Hz, rate_hz / (10 (d + 1)))
+//   oscillation_time      = 0.2 s
+// What the monitors measure and why these figures: stewart/runtime/monitors.hpp.
+struct WatchdogDefaults {
+  double feedback_timeout;
+  double feedback_jump;
+  double following_error;
+  double following_time;
+  double oscillation_force;
+  double oscillation_min_hz;
+  double oscillation_time;
+};
+
+constexpr WatchdogDefaults watchdog_defaults(double rate_hz, int delay_cycles) noexcept {
+  const double period = 1.0 / rate_hz;
+  const double d = static_cast<double>(delay_cycles);
+  const auto max = [](double a, double b) { return a > b ? a : b; };
+  const auto min = [](double a, double b) { return a < b ? a : b; };
+  return WatchdogDefaults{
+      .feedback_timeout = max(0.005, (d + 4.0) * period),
+      .feedback_jump = 5.0 * period,
+      .following_error = 0.010 + 1.0 * d * period,
+      .following_time = max(0.1, (50.0 + d) * period),
+      .oscillation_force = 2000.0,
+      .oscillation_min_hz = min(20.0, rate_hz / (10.0 * (d + 1.0))),
+      .oscillation_time = 0.2,
+  };
+}
+
 struct WatchdogConfig {
+  // The defaults of a 1 kHz loop with a one-cycle delay (the file's defaults
+  // of [loop] and [controller]); the loader derives them for other values.
+  static constexpr WatchdogDefaults kDerived = watchdog_defaults(1000.0, 1);
   std::uint32_t overrun_consecutive = 5;  // this many overruns in a row -> fault
   double overrun_max_periods = 5.0;       // one cycle later than this many periods -> fault
-  double feedback_timeout = 0.005;        // a leg's feedback older than this -> fault [s]
-  double feedback_jump = 0.005;           // position step larger than this in one cycle -> fault [m]
+  double feedback_timeout = kDerived.feedback_timeout;  // a leg's feedback older than this -> fault [s]
+  double feedback_jump = kDerived.feedback_jump;        // position step larger than this in one cycle -> fault [m]
   double reference_timeout = 0.1;         // no setpoint for this long -> hold [s]
   double reference_park_after = 2.0;      // still none after this long -> park [s]
+  // Following error: a leg's |dq| above following_error for longer than
+  // following_time while the runtime drives the legs -> fault (monitors.hpp).
+  double following_error = kDerived.following_error;  // [m]
+  double following_time = kDerived.following_time;    // [s]
+  // Oscillation: a leg's force swinging by >= 2 x oscillation_force, each
+  // reversal within 1 / (2 oscillation_min_hz) of the last, for
+  // oscillation_time (and at least 8 reversals) -> fault (monitors.hpp).
+  double oscillation_force = kDerived.oscillation_force;    // [N]
+  double oscillation_min_hz = kDerived.oscillation_min_hz;  // [Hz]
+  double oscillation_time = kDerived.oscillation_time;      // [s]
   bool systemd = true;                    // sd_notify READY/WATCHDOG when NOTIFY_SOCKET is set
   std::string device;                     // Linux watchdog device (e.g. /dev/watchdog); empty = none
   double device_timeout = 1.0;            // keep-alive timeout to set on the device [s]
