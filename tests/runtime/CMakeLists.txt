@@ -1,6 +1,10 @@
 stewart_add_gtest(stewart_motion_test
   SOURCES motion_test.cpp
   LIBS stewart::runtime)
+# The following-error and oscillation monitors on synthetic signals.
+stewart_add_gtest(stewart_monitors_test
+  SOURCES monitors_test.cpp
+  LIBS stewart::runtime)
 # The runtime on the simulated plant: scripted runs of tens of simulated seconds.
 stewart_add_gtest(stewart_runtime_test
   SOURCES runtime_test.cpp

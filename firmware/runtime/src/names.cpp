@@ -20,6 +20,8 @@ const char* to_string(Fault f) noexcept {
     case Fault::kHeartbeatLost: return "heartbeat-lost";
     case Fault::kReferenceTimeout: return "reference-timeout";
     case Fault::kOperatorStop: return "operator-stop";
+    case Fault::kOscillation: return "oscillation";
+    case Fault::kFollowingError: return "following-error";
     case Fault::kCount: break;
   }
   return "unknown";

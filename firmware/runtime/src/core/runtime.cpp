@@ -35,7 +35,8 @@ Runtime::Runtime(const RuntimeConfig& cfg, hal::Actuators& actuators, ReferenceS
       source_(reference),
       limiter_(cfg.platform, cfg.limits, 1.0 / cfg.loop.rate_hz),
       dt_(1.0 / cfg.loop.rate_hz),
-      force_limit_(cfg.limits.force > 0.0 ? cfg.limits.force : cfg.platform.actuator.force_limit()) {
+      force_limit_(cfg.limits.force > 0.0 ? cfg.limits.force : cfg.platform.actuator.force_limit()),
+      monitors_(cfg.watchdog) {
   model_ = std::make_unique<Dynamics>(cfg.platform.geometry, cfg.platform.mass);
   control::MakeResult made = control::make_controller(cfg.controller.name, cfg.controller.gains, model_.get());
   if (!made) {
@@ -50,7 +51,9 @@ Runtime::~Runtime() = default;
 
 bool Runtime::controllable(Fault f) noexcept {
   // Faults after which every leg still has a working drive and trustworthy
-  // feedback: the loop brings the platform to rest itself.
+  // feedback: the loop brings the platform to rest itself. Not an
+  // oscillation or a following error: then the loop itself cannot be trusted
+  // (monitors.hpp), and the drives' quick stop holds the legs.
   switch (f) {
     case Fault::kLoopOverrun:
     case Fault::kOperatorStop:
@@ -188,6 +191,7 @@ void Runtime::handle_command(OperatorCommand c, std::int64_t now_ns) noexcept {
       }
       drives_enabled_ = true;
       awaiting_enabled_ = true;
+      monitors_.reset();
       {
         LegVec holding;
         for (int i = 0; i < kLegs; ++i) holding[i] = fb_.leg[idx(i)].force;
@@ -433,6 +437,8 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
   }
 
   wrote_last_cycle_ = wrote;
+  // The loop's own behaviour, on the final forces and the dq the record logs.
+  if (const MonitorTrip m = monitors_.update(wrote, want.q - meas.q, force, now_ns)) raise(m.fault, m.leg, m.code, now_ns);
 
   // The record of this cycle.
   rec_.t = static_cast<double>(now_ns - start_ns_) * 1e-9;

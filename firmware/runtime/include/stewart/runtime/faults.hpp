@@ -23,13 +23,18 @@ enum class Fault : std::uint8_t {
   kHeartbeatLost = 11,      // a drive's heartbeat stopped
   kReferenceTimeout = 12,   // the setpoint stream stopped (hold, then park)
   kOperatorStop = 13,       // an operator "stop"
+  // The loop's own behaviour (monitors.hpp); both go to FAULT_HOLD: a loop
+  // that cannot be trusted cannot bring the platform to rest itself.
+  kOscillation = 14,        // a leg's force in a sustained limit cycle (code: amplitude [N] | frequency [Hz] << 16)
+  kFollowingError = 15,     // a leg does not follow: |dq| too large for too long (code: |dq| [um])
   kCount
 };
 
 const char* to_string(Fault f) noexcept;
 
 // A latched fault: what, which leg (-1 = not a single leg), a code (drive
-// error code or overrun size in µs), and when it was latched.
+// error code, overrun size in µs, a following error in µm, an oscillation's
+// amplitude and frequency), and when it was latched.
 struct FaultRecord {
   Fault fault = Fault::kNone;
   std::int8_t leg = -1;

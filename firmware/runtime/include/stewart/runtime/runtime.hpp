@@ -3,7 +3,9 @@
 //
 //   BOOT -> PARKED -> ENGAGING -> ENGAGED -> PARKING -> PARKED
 //   any hard fault -> SAFE_STOP -> PARKED   (legs still controllable)
-//                  -> FAULT_HOLD            (they are not: drives hold on their own)
+//                  -> FAULT_HOLD            (they are not: drives hold on their own;
+//                                            also when the loop cannot be trusted:
+//                                            oscillation, following error, monitors.hpp)
 //
 // cycle() is the whole real-time path: read feedback -> checks -> reference
 // (trajectory or setpoints, limits, IK) -> controller -> output limits ->
@@ -23,6 +25,7 @@
 #include "stewart/runtime/config.hpp"
 #include "stewart/runtime/faults.hpp"
 #include "stewart/runtime/log_record.hpp"
+#include "stewart/runtime/monitors.hpp"
 #include "stewart/runtime/motion.hpp"
 
 namespace stewart::runtime {
@@ -184,6 +187,8 @@ class Runtime {
   double ref_missing_since_ = -1;  // state time the reference stream was lost
   bool stop_settled_ = false;
   double stop_settle_t_ = 0.0;
+
+  Monitors monitors_;  // following error, oscillation (monitors.hpp)
 
   LogRecord rec_{};
   RuntimeCounters counters_;
