@@ -19,6 +19,7 @@ struct KindName {
 constexpr KindName kKinds[] = {
     {"drive-fault", Injection::Kind::kDriveFault}, {"disable", Injection::Kind::kDisable}, {"freeze", Injection::Kind::kFreeze},
     {"delay", Injection::Kind::kDelay},            {"nan", Injection::Kind::kNan},         {"glitch", Injection::Kind::kGlitch},
+    {"seize", Injection::Kind::kSeize},            {"gain", Injection::Kind::kGain},
     {"stall", Injection::Kind::kStall},            {"overruns", Injection::Kind::kOverruns}, {"stop", Injection::Kind::kStop},
     {"sigterm", Injection::Kind::kSigterm}};
 
@@ -97,18 +98,21 @@ bool parse_injection(const std::string& text, Injection& out, std::string& why) 
   const bool leg_kind = is_leg_kind(out.kind);
   const std::size_t max_parts = leg_kind ? 3 : 2;
   const bool takes_arg = out.kind != Injection::Kind::kDisable && out.kind != Injection::Kind::kNan &&
-                         out.kind != Injection::Kind::kStop && out.kind != Injection::Kind::kSigterm;
+                         out.kind != Injection::Kind::kSeize && out.kind != Injection::Kind::kStop &&
+                         out.kind != Injection::Kind::kSigterm;
   if (parts.size() > (takes_arg ? max_parts : max_parts - 1)) {
     why = std::string("too many fields for ") + to_string(out.kind) +
           (leg_kind ? (takes_arg ? " (KIND@SECONDS[:LEG[:ARG]])" : " (KIND@SECONDS[:LEG])")
                     : (takes_arg ? " (KIND@SECONDS[:ARG], no leg)" : " (KIND@SECONDS, no leg or argument)"));
     return false;
   }
-  out.leg = 0;
-  if (leg_kind && parts.size() >= 2) {
+  // gain acts on every leg unless one is named; the other leg kinds on leg 1.
+  const bool all_legs = out.kind == Injection::Kind::kGain;
+  out.leg = all_legs ? -1 : 0;
+  if (leg_kind && parts.size() >= 2 && !(all_legs && parts[1] == "all")) {
     unsigned long leg = 0;
     if (!parse_unsigned(parts[1], leg) || leg < 1 || leg > 6) {
-      why = "leg '" + parts[1] + "' must be 1..6";
+      why = "leg '" + parts[1] + (all_legs ? "' must be 1..6 or all" : "' must be 1..6");
       return false;
     }
     out.leg = static_cast<int>(leg) - 1;
@@ -152,6 +156,13 @@ bool parse_injection(const std::string& text, Injection& out, std::string& why) 
       out.arg = 0.02;
       if (has_arg && (!parse_number(arg, out.arg) || out.arg == 0.0 || std::abs(out.arg) > 10.0)) {
         why = "glitch '" + arg + "' must be metres, non-zero, |x| <= 10";
+        return false;
+      }
+      break;
+    case Injection::Kind::kGain:
+      out.arg = Injection::kDefaultGain;
+      if (has_arg && (!parse_number(arg, out.arg) || out.arg <= 0.0 || out.arg > Injection::kMaxGain)) {
+        why = "gain factor '" + arg + "' must be a number in (0, 100] (the drive applies it to the commanded force; default 8)";
         return false;
       }
       break;
@@ -206,6 +217,8 @@ void Injector::on_cycle(double t, stewart::sim::SimActuators* drives, stewart::r
       case Injection::Kind::kDelay: drives->delay_feedback(inj.leg, static_cast<int>(inj.arg)); break;
       case Injection::Kind::kNan: drives->report_nan(inj.leg, true); break;
       case Injection::Kind::kGlitch: drives->glitch_position(inj.leg, inj.arg); break;
+      case Injection::Kind::kSeize: drives->seize(inj.leg); break;
+      case Injection::Kind::kGain: drives->scale_force(inj.leg, inj.arg); break;
       case Injection::Kind::kStall: clock.stall(static_cast<std::int64_t>(std::llround(inj.arg * 1e9))); break;
       case Injection::Kind::kOverruns:
         if (first) inj.remaining = static_cast<int>(inj.arg);

@@ -12,6 +12,10 @@
 //     delay[:CYCLES]           the leg's feedback arrives CYCLES control cycles late from then on (1..16, default 2)
 //     nan                      the leg's position reads NaN from then on
 //     glitch[:METRES]          one sample of the leg's position reads METRES off (default 0.02)
+//     seize                    the leg seizes (or its brake did not release): held where it is,
+//                              while its drive goes on reporting "operation enabled"
+//   gain@SECONDS[:LEG[:FACTOR]]  the drive applies FACTOR x the commanded force (a wrong torque
+//                              scaling), LEG 1..6 or all (default all), FACTOR in (0, 100] (default 8)
 //   KIND@SECONDS[:ARG]         machine kinds, both backends:
 //     stall[:SECONDS]          the loop hangs once for SECONDS (default 0.05)
 //     overruns[:COUNT]         COUNT cycles in a row each finish 1.5 periods late (default 5)
@@ -30,10 +34,18 @@
 namespace stewartd {
 
 struct Injection {
-  enum class Kind : std::uint8_t { kDriveFault, kDisable, kFreeze, kDelay, kNan, kGlitch, kStall, kOverruns, kStop, kSigterm };
+  enum class Kind : std::uint8_t {
+    kDriveFault, kDisable, kFreeze, kDelay, kNan, kGlitch, kSeize, kGain, kStall, kOverruns, kStop, kSigterm
+  };
+  // gain's FACTOR when none is given: the smallest round factor that makes
+  // today's default law at 1 kHz oscillate within ~20 ms on both backends
+  // (sim without feedback delay: 5 grows slowly, 6 and 8 oscillate at ~250 Hz;
+  // one cycle of delay, as over CAN: 2 already oscillates at ~111 Hz).
+  static constexpr double kDefaultGain = 8.0;
+  static constexpr double kMaxGain = 100.0;
   Kind kind = Kind::kStop;
   double at = 0.0;   // loop time [s]
-  int leg = 0;       // 0-based (leg kinds)
+  int leg = 0;       // 0-based (leg kinds); -1 = every leg (gain)
   double arg = 0.0;  // the kind's argument, its default filled in
   // Run state (the loop's): 0 pending, 1 active (freeze for a time, overruns), 2 done.
   int phase = 0;

@@ -131,6 +131,10 @@ void print_fault(const FaultRecord& f) {
     std::fprintf(stderr, " (%u us late)", f.code);
   else if (f.fault == Fault::kFeedbackJump)
     std::fprintf(stderr, " (a %u um step)", f.code);
+  else if (f.fault == Fault::kFollowingError)
+    std::fprintf(stderr, " (|dq| %.3f mm)", f.code * 1e-3);
+  else if (f.fault == Fault::kOscillation)  // the swings' mean amplitude, their frequency (monitors.hpp)
+    std::fprintf(stderr, " (force swinging +-%u N at %u Hz)", f.code & 0xFFFFu, f.code >> 16);
   else if (f.code != 0)
     std::fprintf(stderr, " (code 0x%04x)", f.code);
   std::fprintf(stderr, " at t=%.3f s\n", static_cast<double>(f.stamp_ns) * 1e-9);
@@ -181,7 +185,9 @@ int main(int argc, char** argv) {
   app.add_option("--inject", inject,
                  "Inject a fault at a loop time (tests, the fault matrix); repeatable. Sim backend: KIND@SECONDS[:LEG[:ARG]] with KIND "
                  "drive-fault[:CODE], disable (the drive leaves operation enabled), freeze[:SECONDS] (stale feedback; for good or "
-                 "SECONDS), delay[:CYCLES] (late feedback), nan, glitch[:METRES] (one position jump, default 0.02); both backends: "
+                 "SECONDS), delay[:CYCLES] (late feedback), nan, glitch[:METRES] (one position jump, default 0.02), seize (the leg is "
+                 "held on its brake, its drive still enabled), gain[:FACTOR] (the drive applies FACTOR x the commanded "
+                 "force, default 8; LEG 1..6 or all, default all); both backends: "
                  "stall[:SECONDS] (the loop hangs, default 0.05), overruns[:COUNT] (COUNT late cycles in a row, default 5), stop "
                  "(operator stop), sigterm");
   app.add_flag("--no-status", no_status, "No status line on stderr (it is shown only when stderr is a terminal anyway)");

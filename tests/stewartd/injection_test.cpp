@@ -44,6 +44,21 @@ TEST(Injection, EveryKindWithItsDefaultsAndArguments) {
   EXPECT_DOUBLE_EQ(parsed("overruns@3:2").arg, 2);
   EXPECT_EQ(parsed("stop@1").kind, Kind::kStop);
   EXPECT_EQ(parsed("sigterm@0").kind, Kind::kSigterm);
+  Injection seize = parsed("seize@3:4");
+  EXPECT_EQ(seize.kind, Kind::kSeize);
+  EXPECT_EQ(seize.leg, 3);
+  EXPECT_EQ(parsed("seize@3").leg, 0);
+  Injection gain = parsed("gain@2");
+  EXPECT_EQ(gain.kind, Kind::kGain);
+  EXPECT_EQ(gain.leg, -1);  // every leg
+  EXPECT_DOUBLE_EQ(gain.arg, 8.0);
+  EXPECT_EQ(parsed("gain@2:3").leg, 2);
+  EXPECT_DOUBLE_EQ(parsed("gain@2:3").arg, 8.0);
+  EXPECT_EQ(parsed("gain@2:all:4.5").leg, -1);
+  EXPECT_DOUBLE_EQ(parsed("gain@2:all:4.5").arg, 4.5);
+  EXPECT_DOUBLE_EQ(parsed("gain@2:6:0.5").arg, 0.5);
+  EXPECT_TRUE(is_leg_kind(Kind::kSeize));
+  EXPECT_TRUE(is_leg_kind(Kind::kGain));
   EXPECT_TRUE(is_leg_kind(Kind::kGlitch));
   EXPECT_FALSE(is_leg_kind(Kind::kOverruns));
 }
@@ -51,7 +66,8 @@ TEST(Injection, EveryKindWithItsDefaultsAndArguments) {
 TEST(Injection, MalformedTextIsRefusedPrecisely) {
   EXPECT_EQ(refused("stall"), "expected KIND@SECONDS[:LEG[:ARG]] (leg kinds) or KIND@SECONDS[:ARG]");
   EXPECT_EQ(refused("melt@1"),
-            "unknown kind 'melt' (accepted: drive-fault, disable, freeze, delay, nan, glitch, stall, overruns, stop, sigterm)");
+            "unknown kind 'melt' (accepted: drive-fault, disable, freeze, delay, nan, glitch, seize, gain, stall, overruns, stop, "
+            "sigterm)");
   EXPECT_EQ(refused("stop@1x"), "time '1x' is not a number of seconds >= 0");
   EXPECT_EQ(refused("stop@-1"), "time '-1' is not a number of seconds >= 0");
   EXPECT_EQ(refused("nan@1:7"), "leg '7' must be 1..6");
@@ -64,6 +80,15 @@ TEST(Injection, MalformedTextIsRefusedPrecisely) {
   EXPECT_EQ(refused("glitch@1:1:0"), "glitch '0' must be metres, non-zero, |x| <= 10");
   EXPECT_EQ(refused("stall@1:nan"), "stall 'nan' must be seconds in (0, 60]");
   EXPECT_EQ(refused("overruns@1:0"), "overruns '0' must be a whole number of cycles in 1..100000");
+  EXPECT_EQ(refused("seize@1:1:2"), "too many fields for seize (KIND@SECONDS[:LEG])");
+  EXPECT_EQ(refused("seize@1:all"), "leg 'all' must be 1..6");
+  EXPECT_EQ(refused("gain@1:7"), "leg '7' must be 1..6 or all");
+  EXPECT_EQ(refused("gain@1:2:3:4"), "too many fields for gain (KIND@SECONDS[:LEG[:ARG]])");
+  const std::string factor = "must be a number in (0, 100] (the drive applies it to the commanded force; default 8)";
+  EXPECT_EQ(refused("gain@1:all:0"), "gain factor '0' " + factor);
+  EXPECT_EQ(refused("gain@1:2:101"), "gain factor '101' " + factor);
+  EXPECT_EQ(refused("gain@1:2:x"), "gain factor 'x' " + factor);
+  EXPECT_EQ(refused("gain@1:2:"), "gain factor '' " + factor);
 }
 
 }  // namespace

@@ -212,6 +212,8 @@ INSTANTIATE_TEST_SUITE_P(Faults, Watchdog,
                                            WatchdogCase{"freeze@15:2", "feedback-stale", "FAULT_HOLD"},
                                            WatchdogCase{"nan@15:1", "feedback-non-finite", "FAULT_HOLD"},
                                            WatchdogCase{"glitch@15:6", "feedback-jump", "FAULT_HOLD"},
+                                           WatchdogCase{"seize@15:3", "following-error", "FAULT_HOLD"},
+                                           WatchdogCase{"gain@15", "oscillation", "FAULT_HOLD"},
                                            WatchdogCase{"stall@15", "loop-overrun", "PARKED"},
                                            WatchdogCase{"stop@15", "operator-stop", "PARKED"}),
                          [](const auto& p) {
