@@ -274,6 +274,18 @@ TEST(RuntimeConfig, GivenWatchdogKeysAreKeptWhateverTheRate) {
   EXPECT_DOUBLE_EQ(w.following_time, 0.212);
 }
 
+TEST(RuntimeConfig, ALowForceLimitLowersTheDerivedOscillationForce) {
+  // A swing of twice 2 kN cannot happen below a 2 kN limit; the derived value
+  // follows the limit, so describe() still loads back (a given value above
+  // the limit is refused).
+  std::string text = shipped_text();
+  replace_line(text, "force =", "force = 1500");
+  const auto r = parse(text);
+  ASSERT_TRUE(r.ok()) << all(r.errors);
+  EXPECT_EQ(r.value->watchdog.oscillation_force, 1500.0);
+  expect_round_trip(*r.value);
+}
+
 TEST(RuntimeConfig, AGivenWatchdogKeyIsCheckedAgainstTheRateItRunsAt) {
   // 10 ms is fine at 1 kHz, not at 125 Hz (two periods = 16 ms); the error
   // names the key's line, the rate and the value.

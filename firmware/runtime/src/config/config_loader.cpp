@@ -165,10 +165,11 @@ bool read_watchdog(const Table& root, RuntimeConfig& c, const ConfigErrors& erro
   return mark.clean();
 }
 
-// The keys not given, from the loop rate and the delay as read (their own
-// defaults when those were bad: the error is reported there).
-void resolve_watchdog(RuntimeConfig& c, const WatchdogGiven& g) {
-  const WatchdogDefaults d = watchdog_defaults(c.loop.rate_hz, c.controller.feedback_delay_cycles);
+// The keys not given, from the loop rate, the delay and the force limit as
+// read (their own defaults when those were bad: the error is reported there).
+void resolve_watchdog(RuntimeConfig& c, const WatchdogGiven& g, bool platform_ok) {
+  const double force_limit = c.limits.force > 0.0 ? c.limits.force : platform_ok ? c.platform.actuator.force_limit() : 1e300;
+  const WatchdogDefaults d = watchdog_defaults(c.loop.rate_hz, c.controller.feedback_delay_cycles, force_limit);
   WatchdogConfig& w = c.watchdog;
   w.feedback_timeout = g.feedback_timeout.value_or(d.feedback_timeout);
   w.feedback_jump = g.feedback_jump.value_or(d.feedback_jump);
@@ -427,8 +428,7 @@ void cross_checks(const Document& doc, const RuntimeConfig& c, bool platform_ok,
       wd.error("oscillation_min_hz", "must be <= half the loop rate = " + format_number(nyquist) + " Hz" + at_rate +
                                          format_number(c.watchdog.oscillation_min_hz));
     }
-    // (Only when given: the default, 2 kN, is below any force limit that
-    // can hold the platform, ~4 kN per leg at rest.)
+    // (The default never exceeds the limit.)
     if (platform_ok && limits_ok && given.oscillation_force) {
       const double limit = c.limits.force > 0.0 ? c.limits.force : c.platform.actuator.force_limit();
       if (c.watchdog.oscillation_force > limit) {
@@ -460,7 +460,7 @@ LoadResult<RuntimeConfig> read_all(const Document& doc, ConfigErrors& errors, co
   const bool watchdog_ok = read_watchdog(root, c, errors, watchdog_given);
   read_motion(root, c);
   read_controller(doc, c);
-  resolve_watchdog(c, watchdog_given);
+  resolve_watchdog(c, watchdog_given, platform_ok);
   read_log(root, c);
   read_can_config(doc, c);
   read_host_config(doc, c);

@@ -51,7 +51,9 @@ struct LimitsConfig {
 //   feedback_jump         = 5 m/s x T                 5 mm at 1 kHz (no leg moves 5 m/s)
 //   following_error       = 10 mm + 1 m/s x d T       the runtime's dq lags a leg moving 1 m/s by d T
 //   following_time        = max(0.1 s, (50 + d) T)
-//   oscillation_force     = 2 kN                      a swing's amplitude (half its peak-to-peak)
+//   oscillation_force     = min(2 kN, force limit)    a swing's amplitude (half its peak-to-peak);
+//                                                     the limit only matters for a [limits] force
+//                                                     below 2 kN (which cannot hold the platform)
 //   oscillation_min_hz    = min(20 Hz, rate_hz / (10 (d + 1)))
 //   oscillation_time      = 0.2 s
 // What the monitors measure and why these figures: stewart/runtime/monitors.hpp.
@@ -65,7 +67,8 @@ struct WatchdogDefaults {
   double oscillation_time;
 };
 
-constexpr WatchdogDefaults watchdog_defaults(double rate_hz, int delay_cycles) noexcept {
+// force_limit: [limits] force, or the actuator's peak force when that is 0.
+constexpr WatchdogDefaults watchdog_defaults(double rate_hz, int delay_cycles, double force_limit = 1e300) noexcept {
   const double period = 1.0 / rate_hz;
   const double d = static_cast<double>(delay_cycles);
   const auto max = [](double a, double b) { return a > b ? a : b; };
@@ -75,7 +78,7 @@ constexpr WatchdogDefaults watchdog_defaults(double rate_hz, int delay_cycles) n
       .feedback_jump = 5.0 * period,
       .following_error = 0.010 + 1.0 * d * period,
       .following_time = max(0.1, (50.0 + d) * period),
-      .oscillation_force = 2000.0,
+      .oscillation_force = min(2000.0, force_limit),
       .oscillation_min_hz = min(20.0, rate_hz / (10.0 * (d + 1.0))),
       .oscillation_time = 0.2,
   };

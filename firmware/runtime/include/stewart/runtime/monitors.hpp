@@ -59,7 +59,7 @@
 // with one cycle, rate / 20 with three (111 Hz at 1 kHz with one cycle, the
 // CAN backend's), with swings of 5–17 kN: a chain starts within 10–30 ms of
 // the onset and trips oscillation_time later. Defaults: oscillation_force =
-// 2 kN, oscillation_min_hz = min(20 Hz, rate / (10 (d + 1))) (half the
+// 2 kN (or the force limit, if lower), oscillation_min_hz = min(20 Hz, rate / (10 (d + 1))) (half the
 // slowest limit cycle measured; not above 20 Hz, where a reference-driven
 // force cannot swing by 2 kN), oscillation_time = 0.2 s.
 //
