@@ -143,6 +143,23 @@ def rows():
         add(b, "delay-10", "frames delayed 10 cycles, leg 3", "ENGAGED", fault_kind="feedback-stale", fault_leg=3,
             **({"drive_faults": [f"delay@{T['ENGAGED']}:3:10"]} if can else {"inject": [f"delay@{T['ENGAGED']}:3:10"]}),
             path=["FAULT_HOLD"], end="FAULT_HOLD", exit=1, rest_max=0.5, sync_max=HOLD_SYNC)
+        # The loop's own behaviour (stewart/runtime/monitors.hpp): the loop
+        # cannot be trusted to stop the platform, so the drives hold on their
+        # own (FAULT_HOLD). A seized leg (its brake holds it, its drive still
+        # says "operation enabled"): following-error on that leg once |dq| has
+        # been above 11 mm for 0.1 s; the other legs have moved on by then, so
+        # the sync error is the seized leg's own ~50 mm (not bounded here).
+        st = "ENGAGED"
+        add(b, "seize", "seized leg 3 (brake not released)", st, fault_kind="following-error", fault_leg=3,
+            **({"drive_faults": [f"seize@{T[st]}:3"]} if can else {"inject": [f"seize@{T[st]}:3"]}),
+            path=["FAULT_HOLD"], end="FAULT_HOLD", exit=1, rest_max=0.5)
+        # A drive whose torque scaling is wrong (x8, leg 2): the loop
+        # oscillates (~160 Hz without delay on the sim, the platform's 111 Hz
+        # twist on CAN, where every leg takes part and the leg whose commanded
+        # force swings most first is named: not asserted there).
+        add(b, "gain", "torque scaling x8, leg 2 (loop unstable)", st, fault_kind="oscillation", fault_leg=0 if can else 2,
+            **({"drive_faults": [f"gain@{T[st]}:2:8"]} if can else {"inject": [f"gain@{T[st]}:2:8"]}),
+            path=["FAULT_HOLD"], end="FAULT_HOLD", exit=1, rest_max=0.5, sync_max=HOLD_SYNC)
         # The machine: loop overruns. Controllable: a synchronised safe stop.
         safe = dict(fault_kind="loop-overrun", path=["SAFE_STOP", "PARKED"], end="PARKED", exit=1, rest_max=0.6, sync_max=1.0)
         for st in ("ENGAGING", "ENGAGED", "PARKING"):
