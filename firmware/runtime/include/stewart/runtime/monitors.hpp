@@ -18,13 +18,13 @@
 // reference leg length minus the measured one) stays above following_error
 // for longer than following_time. The code is |dq| in µm when it trips.
 // Defaults: following_error = 10 mm + 1 m/s x the feedback delay (the
-// runtime's dq of a leg moving at 1 m/s lags by d periods of delayed
-// feedback), following_time = max(0.1 s, 50 + d periods). The tuned law
-// tracks the paper trajectory within ~0.5 mm (3–8 mm with payload 1.6 and
-// the delays of today's law); a 50 ms loop stall, the worst ordinary
-// transient in the fault matrix, gives 19 mm for about 20 ms. A leg seized
-// at full speed trips ~0.13 s after it seized (10 mm at 0.3–0.5 m/s, then
-// following_time).
+// runtime's dq of a leg moving at 1 m/s lags by the d periods of delayed
+// feedback), following_time = max(0.1 s, 50 + d periods). Today's law
+// tracks the paper trajectory within 0.3-0.5 mm, 3.3-3.8 mm at payload 1.6
+// (sim, 250-2000 Hz, 2 µm noise, where it is stable); a 50 ms loop stall,
+// the worst ordinary transient in the fault matrix, gives 19 mm for less
+// than 36 ms. A leg seized at full speed (0.38 m/s) trips 0.13 s after it
+// seized, at |dq| = 50 mm; in PARKING (0.07 m/s) after 0.3 s.
 //
 // Oscillation ([watchdog] oscillation_force, oscillation_min_hz,
 // oscillation_time): a turning-point counter with hysteresis on each leg's
@@ -33,35 +33,48 @@
 // amplitude, half its peak-to-peak, reaches oscillation_force); the leg is
 // in a limit cycle once reversals follow each other, none more than
 // 1 / (2 oscillation_min_hz) after the last, for oscillation_time and at
-// least kMinReversals of them (4 periods). The code is the chain's mean
+// least kMinReversals of them (8: about 4 periods). The code is the chain's mean
 // swing amplitude [N] in its low 16 bits and its frequency [Hz] in the high
 // 16. Why this measure and not the RMS of the cycle-to-cycle change:
-//   - sensor noise: 2 µm of position noise gives force steps of ~40–500 N RMS
+//   - sensor noise: 2 µm of position noise gives force steps of 40-500 N RMS
 //     per cycle; white force noise of 500 N RMS (a swing of 4 kN is 11 of its
 //     standard deviations) never moves the force back by 4 kN, whereas it
 //     reverses the sign of the cycle-to-cycle change on more than half the
 //     cycles, more often than a real limit cycle does (~22 % of the cycles
 //     at 111 Hz and 1 kHz): "reversing on most cycles" would trip on noise.
 //   - a smooth force (engage, the trajectory, a safe stop's deceleration)
-//     reverses at the motion's frequency, a few hertz at most: the reference
-//     limiter's jerk limit (500 m/s^3) keeps a reference-driven force of
-//     2 kN amplitude below ~12 Hz; a step to the force limit, a corner of the
-//     trajectory or a force at its limit are one or two reversals, and their
-//     ringing dies out within a few (at most 0.07 s of chain in every
-//     ordinary run measured, at any amplitude down to 250 N).
+//     reverses at the motion's frequency, a few hertz: the reference
+//     limiter (10 m/s^2, 500 m/s^3; ~250 kg per leg) lets a reference-driven
+//     force swing by 2 kN only below ~10 Hz. A step to the force limit, a
+//     corner of the trajectory or a force at its limit are one or two
+//     reversals, and their ringing dies out within a few: at most 0.07 s of
+//     chain (never 8 reversals) in every ordinary run measured, at any
+//     amplitude down to 250 N (sim, 250-2000 Hz, 2 µm noise, payload 0.8 and
+//     1.6, where today's law is stable; the fault matrix's stall, overrun
+//     and stop rows).
 //   - the RMS of the cycle-to-cycle change weighs frequency (a 5 kN cycle at
 //     50 Hz has the cycle-to-cycle RMS of 1.1 kN at 1 kHz) and a single step
-//     to the limit raises a 0.2 s window's RMS to 1.2–2.4 kN; the swing
+//     to the limit raises a 0.2 s window's RMS to 1.2-2.4 kN; the swing
 //     amplitude does neither.
+// White force noise trips it only from ~1.5 kN RMS steps per cycle on (three
+// times the 500 N above; the sim's 2 µm noise gives 40-100 N).
 // How fast: oscillation_time after the first reversal of full amplitude, or
-// 4 periods if that is longer. The limit cycles of today's default law, with
-// too much gain or delay, are at rate / (3..5) without delay, rate / (8..11)
-// with one cycle, rate / 20 with three (111 Hz at 1 kHz with one cycle, the
-// CAN backend's), with swings of 5–17 kN: a chain starts within 10–30 ms of
-// the onset and trips oscillation_time later. Defaults: oscillation_force =
-// 2 kN (or the force limit, if lower), oscillation_min_hz = min(20 Hz, rate / (10 (d + 1))) (half the
-// slowest limit cycle measured; not above 20 Hz, where a reference-driven
-// force cannot swing by 2 kN), oscillation_time = 0.2 s.
+// 8 reversals if that is longer. The limit cycles of today's default law
+// (with too much gain, the `gain` injection, or too much delay) are at
+// rate / (3..5) without delay, rate / (8..11) with one cycle and about
+// rate / 20 with three (111 Hz at 1 kHz with one cycle: the CAN backend's),
+// except 10 Hz at 500 Hz with three cycles, with swings of 2-17 kN: a chain
+// starts within 10-30 ms of the onset and trips oscillation_time later
+// (0.2-0.23 s after a `gain` injection at 1 kHz). The leg named is the one
+// whose commanded force swings most when its chain trips: when the whole
+// platform oscillates (the CAN backend's twist of legs 1, 3, 5 against 2, 4,
+// 6) it need not be the leg whose drive is at fault; a drive that makes too
+// much force is commanded smaller swings than its neighbours.
+// Defaults: oscillation_force = 2 kN (or the force limit, if lower),
+// oscillation_min_hz = min(20 Hz, rate / (10 (d + 1))) (at most half the
+// frequency of each limit cycle above but the 10 Hz one, which it misses;
+// never above 20 Hz; below ~10 Hz it would start to count strong motion
+// cues), oscillation_time = 0.2 s.
 //
 // All of it is allocation-, lock- and throw-free, O(1) per leg and cycle.
 #pragma once
