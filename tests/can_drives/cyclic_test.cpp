@@ -1,5 +1,8 @@
 // The cyclic path: enable sequence, drive faults and the fault-reset edge,
 // heartbeat and bus faults as link faults, back-pressure, the SYNC delay.
+#include <cmath>
+#include <numbers>
+
 #include <gtest/gtest.h>
 
 #include "rig.hpp"
@@ -227,7 +230,8 @@ TEST_F(Booted, VelocityFromPositionsLagsConstantAccelerationByTheObserversLag) {
     rig.cycle();
   }
   // The last read saw the sample with k = 98 (one cycle behind the drive).
-  const double alpha = 0.7921204236492381, beta = 0.2960033208187695;  // r = exp(-2 pi 125 Hz 1 ms)
+  const double r = std::exp(-2.0 * std::numbers::pi * 250.0 * 1e-3);  // the default bandwidth, a quarter of the rate
+  const double alpha = 1.0 - r * r, beta = (1.0 - r) * (1.0 - r);
   const double counts_per_s2 = 100.0 / 1e-6;
   const double expect = (100.0 * 98 / 1e-3 - counts_per_s2 * 1e-3 * (alpha / beta - 0.5)) / 13107200.0;
   EXPECT_NEAR(rig.fb.leg[0].velocity, expect, 1e-9);

@@ -78,6 +78,7 @@ TEST(RuntimeConfig, ShippedFileLoadsWithTheDocumentedDefaults) {
   RuntimeConfig expected;
   expected.source = c.source;
   expected.platform = *platform.value;
+  expected.sim.sensor.latency_cycles = 1;  // the file's one [sim] key: the CAN loop's delay
   // The file states every default of config.hpp; describe() covers every field.
   EXPECT_EQ(describe(c), describe(expected));
   EXPECT_EQ(c.backend, Backend::kSim);
@@ -91,8 +92,12 @@ TEST(RuntimeConfig, ShippedFileLoadsWithTheDocumentedDefaults) {
 TEST(RuntimeConfig, InlinePlatformTableWorksLikePlatformFile) {
   std::string text = shipped_text();
   replace_line(text, "platform_file =", "");
-  // reference.toml carries [platform] and [sim]; both are read from this file now.
+  // reference.toml carries [platform] and [sim]; both are read from this file
+  // now, so the shipped file's own [sim.sensor] (latency 1) moves into it.
+  replace_line(text, "[sim.sensor]", "");
+  replace_line(text, "latency_cycles = 1", "");
   text += read_text(STEWART_REFERENCE_CONFIG);
+  replace_line(text, "latency_cycles = 0", "latency_cycles = 1");
   const auto inline_r = parse(text);
   ASSERT_TRUE(inline_r.ok()) << all(inline_r.errors);
   const auto file_r = load_runtime_config(STEWARTD_CONFIG);
@@ -199,7 +204,7 @@ INSTANTIATE_TEST_SUITE_P(
 std::string at_rate(double rate_hz, int delay) {
   std::string text = shipped_text();
   replace_line_after(text, "[loop]", "rate_hz =", "rate_hz = " + config::format_number(rate_hz));
-  replace_line(text, "feedback_delay_cycles =", "feedback_delay_cycles = " + std::to_string(delay));
+  replace_line_after(text, "[controller]", "name =", "name = \"proposed\"\nfeedback_delay_cycles = " + std::to_string(delay));
   return text;
 }
 
@@ -378,6 +383,8 @@ TEST(RuntimeConfig, MissingPlatformIsReported) {
 TEST(RuntimeConfig, PlatformFileAndPlatformTableAreExclusive) {
   std::string text = shipped_text();
   const int line = line_of(text, "platform_file =");
+  replace_line(text, "[sim.sensor]", "");  // reference.toml has one
+  replace_line(text, "latency_cycles = 1", "");
   text += read_text(STEWART_REFERENCE_CONFIG);
   const auto r = parse(text);
   ASSERT_FALSE(r.ok());
@@ -493,7 +500,8 @@ TEST(RuntimeConfig, DescribeReadsBackToTheSameConfig) {
   append(text,
          "[controller.as]\nP0 = [1000, 50, 60]\nk0 = 2e4\n[controller.proposed]\ncoupling = \"constant\"\n"
          "force_limit = 1e12\n[controller.pid]\npreload_force = 4000.125\n"
-         "[sim]\nrate_hz = 20000\n[sim.friction]\ncoulomb = [1, 2, 3, 4, 5, 6]\n[sim.sensor]\nseed = 123456789\n");
+         "[sim]\nrate_hz = 20000\n[sim.friction]\ncoulomb = [1, 2, 3, 4, 5, 6]\n");
+  replace_line(text, "latency_cycles = 1", "latency_cycles = 1\nseed = 123456789");  // in the file's [sim.sensor]
   const auto custom = parse(text);
   ASSERT_TRUE(custom.ok()) << all(custom.errors);
   EXPECT_EQ(custom.value->watchdog.device, "/dev/watch\"dog\\1");

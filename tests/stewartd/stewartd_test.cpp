@@ -162,12 +162,19 @@ TEST(Stewartd, WithoutATrajectoryOrAHostThePlatformStaysParked) {
   EXPECT_GT(log.rows.size(), 1000u);  // 1.5 s at 1 kHz, paced
   const std::vector<std::string> want{"PARKED"};
   EXPECT_EQ(states(log), want);
+  // Nothing is commanded, and the legs stay on their brakes: the simulated
+  // spring-applied brake gives under the platform's weight (about 4 kN on
+  // 5e6 N/m: 0.8 mm) in the first tenth of a second, then nothing moves.
+  const std::size_t settled = log.rows.size() / 2;
   for (int i = 1; i <= 6; ++i) {
     const auto c = static_cast<std::size_t>(log.col("q" + std::to_string(i)));
     const auto t = static_cast<std::size_t>(log.col("tau" + std::to_string(i)));
-    for (const auto& row : log.rows) {
-      EXPECT_NEAR(std::stod(row[c]), std::stod(log.rows.front()[c]), 1e-6) << "leg " << i << " moved";
+    for (std::size_t k = 0; k < log.rows.size(); ++k) {
+      const auto& row = log.rows[k];
       EXPECT_EQ(std::stod(row[t]), 0.0) << "leg " << i << " was driven";
+      EXPECT_NEAR(std::stod(row[c]), std::stod(log.rows.front()[c]), 1.5e-3) << "leg " << i << " moved";
+      if (k >= settled)
+        EXPECT_NEAR(std::stod(row[c]), std::stod(log.rows[settled][c]), 1e-6) << "leg " << i << " moved after settling";
     }
   }
 }

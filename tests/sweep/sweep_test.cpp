@@ -126,9 +126,10 @@ TEST(SweepCellConfig, TheLoaderReadsTheCellBack) {
   EXPECT_TRUE(cc.plant_platform.mass.platform.inertia.isApprox(1.6 * nominal.mass.platform.inertia));
   EXPECT_EQ(cc.plant_platform.mass.upper.mass, nominal.mass.upper.mass);
   EXPECT_EQ(cc.plant_platform.mass.lower.mass, nominal.mass.lower.mass);
-  // 4 periods of delay + 2 at 500 Hz = 8 ms > the shipped 5 ms.
-  EXPECT_TRUE(cc.feedback_timeout_raised);
-  EXPECT_DOUBLE_EQ(r.watchdog.feedback_timeout, 0.008);
+  // The loader derives the timeout from the rate and the delay: max(5 ms,
+  // (d + 4) periods) = 12 ms, above the sweep's floor of (d + 2) periods.
+  EXPECT_FALSE(cc.feedback_timeout_raised);
+  EXPECT_DOUBLE_EQ(r.watchdog.feedback_timeout, 0.012);
 }
 
 TEST(SweepCellConfig, EstimatedVelocityCarriesNoVelocityNoiseAndTheBaseTimeoutStaysWhereItFits) {

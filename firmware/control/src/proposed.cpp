@@ -42,8 +42,7 @@ ProposedGains proposed_paper_gains() noexcept {
 ProposedGains proposed_default_gains() noexcept {
   // Derived once (the tuner allocates; a static local is initialised once,
   // thread-safely), then copied.
-  static const ProposedGains g = tune_proposed(reference_platform(), TuningInputs{}).gains;
-  return g;
+  return proposed_default_tuning().gains;
 }
 
 ProposedGains sun_gains() noexcept {

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <numbers>
 #include <vector>
 
@@ -19,12 +18,12 @@ namespace stewart::control {
 namespace {
 
 // The law's corners relative to the crossover, and how K_max is shared.
-const double kLambdaPerHeavyCrossover = std::getenv("T_LH") ? std::atof(std::getenv("T_LH")) : (0.4);   // the P corner just below the heaviest mode's crossover
-const double kMuPerLambda = std::getenv("T_MU") ? std::atof(std::getenv("T_MU")) : (1.0 / 8.0);         // the most coupled mode's corner at 1.5 Lambda
-const double kSwitchingShare = std::getenv("T_SW") ? std::atof(std::getenv("T_SW")) : (0.1);            // of K_max: the switching term's slope
-const double kKr0Share = std::getenv("T_KR0") ? std::atof(std::getenv("T_KR0")) : (0.95);                 // K^r(0) / K^r_max
-const double kEpsPerKLambda = std::getenv("T_EPS") ? std::atof(std::getenv("T_EPS")) : (0.1);             // Keps / (K_min Lambda)
-const double kBiasCornerPerLambda = std::getenv("T_BIAS") ? std::atof(std::getenv("T_BIAS")) : (0.1);      // the adaptive bias's integral corner / Lambda
+constexpr double kLambdaPerHeavyCrossover = 0.4;   // the P corner just below the heaviest mode's crossover
+constexpr double kMuPerLambda = 1.0 / 8.0;         // the most coupled mode's corner at 1.5 Lambda
+constexpr double kSwitchingShare = 0.1;            // of K_max: the switching term's slope
+constexpr double kKr0Share = 0.95;                 // K^r(0) / K^r_max
+constexpr double kEpsPerKLambda = 0.1;             // Keps / (K_min Lambda)
+constexpr double kBiasCornerPerLambda = 0.1;      // the adaptive bias's integral corner / Lambda
 constexpr double kDmMaxPerKm = 0.5;                // DM_max / KM: a 50 % mass error is corrected
 constexpr double kDgMax = 500.0;                   // [N]
 constexpr double kDcMaxPerKmin = 0.05;             // DC_max / K_min
@@ -233,6 +232,16 @@ LinearLaw linear_law(const ProposedGains& g, double k) {
 
 double max_loop_gain(const ProposedGains& g) {
   return g.kr_max + (g.phi > 0.0 ? g.kn_max / g.phi : 1e12);
+}
+
+const TuningResult& proposed_default_tuning() {
+  static const TuningResult r = [] {
+    TuningInputs in;
+    const PlatformDescription p = reference_platform();
+    in.force_limit = p.actuator.force_limit();
+    return tune_proposed(p, in);
+  }();
+  return r;
 }
 
 TuningResult tune_proposed(const PlatformDescription& platform, const TuningInputs& in) {

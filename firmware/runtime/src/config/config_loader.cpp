@@ -395,8 +395,11 @@ void read_controller(const Document& doc, RuntimeConfig& c, bool derive) {
     name = c.controller.name;
   }
   c.controller.name = name;
-  c.controller.feedback_delay_cycles = static_cast<int>(t.optional_int(
-      "feedback_delay_cycles", c.controller.feedback_delay_cycles, 0, ControllerConfig::kMaxFeedbackDelayCycles));
+  // Default: one cycle over CAN (a drive answers the SYNC of the cycle
+  // before); on the sim backend the simulated sensor's latency, known exactly.
+  const int delay_default = c.backend == Backend::kSim ? c.sim.sensor.latency_cycles : 1;
+  c.controller.feedback_delay_cycles = static_cast<int>(
+      t.optional_int("feedback_delay_cycles", delay_default, 0, ControllerConfig::kMaxFeedbackDelayCycles));
   const ErrorMark tuning_mark(doc.errors());
   read_tuning(t.optional_table("tuning"), c, doc.errors());
   control::ControllerGains g = control::default_gains(name);
@@ -407,6 +410,17 @@ void read_controller(const Document& doc, RuntimeConfig& c, bool derive) {
       const control::TuningResult r = derive_gains(c);
       g.proposed = r.gains;
       c.controller.derivation = r.summary;
+      if (!r.met) {
+        // No gains: refuse rather than run a law without the margins asked for.
+        const Table tuning = t.optional_table("tuning");
+        tuning.error("phase_margin_deg",
+                     "no gains of the default law keep a gain margin of " + format_number(c.controller.tuning.gain_margin_db) +
+                         " dB and a phase margin of " + format_number(c.controller.tuning.phase_margin_deg) + " deg at loop.rate_hz = " +
+                         format_number(c.loop.rate_hz) + " with controller.feedback_delay_cycles = " +
+                         std::to_string(c.controller.feedback_delay_cycles) + " and torque_lag = " +
+                         format_number(c.controller.tuning.torque_lag) +
+                         " s; accepted: smaller margins, a higher rate, a shorter delay, or a narrower payload range");
+      }
     } else {
       c.controller.derivation = "not derived (the configuration has errors): the reference platform's 1 kHz gains";
     }

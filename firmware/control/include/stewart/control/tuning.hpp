@@ -82,6 +82,8 @@ struct TuningResult {
 // default inputs (1 kHz, one cycle of delay, 0.5 ms torque lag, measured
 // velocity, payloads 0.8..1.6, 6 dB / 35 deg).
 TuningResult tune_proposed(const PlatformDescription& platform, const TuningInputs& in);
+// That result (computed once; proposed_default_gains() returns its gains).
+const TuningResult& proposed_default_tuning();
 
 // The leg-space mass matrix J^-T M J^-1 at a pose with the platform's mass
 // and inertia scaled by payload (the legs' bodies as they are).

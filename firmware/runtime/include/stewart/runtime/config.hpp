@@ -8,6 +8,7 @@
 #include <string>
 
 #include "stewart/control/factory.hpp"
+#include "stewart/control/tuning.hpp"
 #include "stewart/model/platform.hpp"
 #include "stewart/runtime/can_config.hpp"
 #include "stewart/runtime/host_config.hpp"
@@ -137,7 +138,8 @@ struct ControllerConfig {
     double phase_margin_deg = 35.0;
     double velocity_noise = 0.0;     // [m/s RMS] of a velocity sample; 0 = the sim sensor's (none on CAN)
   } tuning;
-  std::string derivation;            // how the default law's gains were derived (for --check-config)
+  // How the default law's gains were derived (for --check-config).
+  std::string derivation = control::proposed_default_tuning().summary;
   control::ControllerGains gains = control::default_gains("proposed");
 };
 
