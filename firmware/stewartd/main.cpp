@@ -12,6 +12,7 @@
 // or usage (nothing was enabled, nothing moved).
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -217,17 +218,22 @@ int main(int argc, char** argv) {
   }
 
   // 1. Configuration, completely, before anything else.
-  LoadResult<RuntimeConfig> loaded = load_runtime_config(config_path);
+  if (!controller.empty()) {
+    const auto& names = control::controller_names();
+    if (std::find(names.begin(), names.end(), controller) == names.end()) {
+      std::string accepted;
+      for (const auto& n : names) accepted += (accepted.empty() ? "" : ", ") + n;
+      std::fprintf(stderr, "stewartd: --controller %s: accepted: %s; nothing was enabled\n", controller.c_str(), accepted.c_str());
+      return 2;
+    }
+  }
+  LoadResult<RuntimeConfig> loaded = load_runtime_config(config_path, controller);
   if (!loaded.ok()) {
     for (const std::string& e : loaded.errors) std::fprintf(stderr, "%s\n", e.c_str());
     std::fprintf(stderr, "stewartd: %zu error(s) in %s; nothing was enabled\n", loaded.errors.size(), config_path.c_str());
     return 2;
   }
   RuntimeConfig cfg = *loaded.value;
-  if (!controller.empty()) {
-    cfg.controller.name = controller;
-    cfg.controller.gains = control::default_gains(controller);
-  }
   if (!log_path.empty()) cfg.log.path = log_path;
 
   // 2. The reference: a scripted run only when a trajectory is given.

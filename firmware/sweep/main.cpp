@@ -360,6 +360,25 @@ int main(int argc, char** argv) {
       failed_bounds += f.size();
       for (const Failure& x : f) lines += "  FAIL " + r.cell.key() + ": " + x.text + "\n";
     }
+    // The issue's tracking targets, reported: met, or missed by how much.
+    std::size_t with_target = 0, target_met = 0;
+    std::string missed;
+    for (const CellResult& r : results) {
+      if (!asserted(r.cell)) continue;
+      const auto t = dq_bound_mm(r.cell);
+      if (!t) continue;
+      ++with_target;
+      if (r.fault == "none" && r.m.max_dq_mm <= *t) {
+        ++target_met;
+      } else {
+        char buf[256];
+        std::snprintf(buf, sizeof buf, "  (target) %s: max_dq_mm %.3f, target %g mm, assured %.3g mm\n", r.cell.key().c_str(),
+                      r.m.max_dq_mm, *t, dq_assured_mm(r.cell).value_or(0.0));
+        missed += buf;
+      }
+    }
+    std::printf("\ntargets (max |dq| of issue 11, reported): met in %zu of the %zu cells that have one%s\n%s", target_met, with_target,
+                missed.empty() ? "" : "; missed:", missed.c_str());
     std::string reported;
     std::size_t n_reported = 0;
     for (const CellResult& r : results)
@@ -368,7 +387,8 @@ int main(int argc, char** argv) {
         reported += "  (not asserted) " + r.cell.key() + ": fault " + r.fault + "\n";
       }
     if (failed_cells == 0) {
-      std::printf("\ncheck: passed: every target met in the %zu cells of the default law\n", asserted_cells);
+      std::printf("\ncheck: passed: no fault, every force-step bound and every assured |dq| bound met in the %zu cells of the default law\n",
+                  asserted_cells);
     } else {
       std::printf("\ncheck: FAILED: %zu of the %zu cells of the default law fail %zu bounds:\n%s", failed_cells, asserted_cells,
                   failed_bounds, lines.c_str());

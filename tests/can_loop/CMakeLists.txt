@@ -10,13 +10,18 @@ set_tests_properties(can_loop.trace_check PROPERTIES LABELS "unit" TIMEOUT 60)
 
 if(TARGET stewartd AND TARGET stewart-drive-sim)
   # stewartd (CAN backend, lockstep on the SYNCs) and stewart-drive-sim on the
-  # user-space bus track the paper trajectory; the direct sim backend with the
-  # same one-cycle delay runs next to it; CAN within 1.5x of it.
+  # user-space bus track the paper trajectory with the drives' own velocity
+  # (0x606C in TPDO2: three buses of two drives, the most that fits 1 kHz);
+  # the direct sim backend with the same one-cycle delay and exact velocity
+  # runs next to it; CAN within 1.5x of it, and no force chatter in the park
+  # descent (cycle-to-cycle change <= 300 N RMS; the old gains: 3 kN).
   add_test(NAME can_loop.paper_udp
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop.py
       --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim>
       --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
-      --out ${CMAKE_CURRENT_BINARY_DIR}/paper_udp --speed max --compare-sim --ratio 1.5)
+      --out ${CMAKE_CURRENT_BINARY_DIR}/paper_udp --speed max --compare-sim --ratio 1.5 --velocity-pdo
+      --bus udp:${CMAKE_CURRENT_BINARY_DIR}/paper_udp/bus0 --bus udp:${CMAKE_CURRENT_BINARY_DIR}/paper_udp/bus1
+      --bus udp:${CMAKE_CURRENT_BINARY_DIR}/paper_udp/bus2 --max-force-step-rms 300)
   set_tests_properties(can_loop.paper_udp PROPERTIES LABELS "integration;can" TIMEOUT 300)
   # The same CAN run against the sim backend whose drives estimate their
   # velocity from the positions they report ([sim.sensor] velocity =
@@ -26,8 +31,22 @@ if(TARGET stewartd AND TARGET stewart-drive-sim)
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop.py
       --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim>
       --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
-      --out ${CMAKE_CURRENT_BINARY_DIR}/paper_udp_estimated --speed max --compare-sim --sim-velocity estimated --ratio 1.5)
+      --out ${CMAKE_CURRENT_BINARY_DIR}/paper_udp_estimated --speed max --compare-sim --sim-velocity estimated --ratio 1.5
+      --max-force-step-rms 300)
   set_tests_properties(can_loop.paper_udp_estimated PROPERTIES LABELS "integration;can" TIMEOUT 300)
+  # The shipped one-bus configuration: six drives on one bus at 500 Hz,
+  # positions only (firmware/config/stewartd-can-udp-500.toml as it is, its
+  # bus moved into the build tree): the paper trajectory, within the
+  # tracking the sweep measures for 500 Hz with an estimated velocity
+  # (5.8 mm; README, Robustness) and the 500 Hz force-step bound (600 N).
+  add_test(NAME can_loop.one_bus_500hz
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop.py
+      --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim>
+      --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
+      --base-config ${PROJECT_SOURCE_DIR}/firmware/config/stewartd-can-udp-500.toml
+      --out ${CMAKE_CURRENT_BINARY_DIR}/one_bus_500hz --speed max --compare-sim --sim-velocity estimated --ratio 1.5
+      --max-dq 6.5 --max-force-step-rms 600)
+  set_tests_properties(can_loop.one_bus_500hz PROPERTIES LABELS "integration;can" TIMEOUT 300)
 endif()
 
 if(TARGET stewartd AND TARGET stewart-drive-sim AND TARGET stewart-can)

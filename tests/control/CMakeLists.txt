@@ -4,6 +4,12 @@
 stewart_add_gtest(control_test
   SOURCES test_proposed.cpp test_pid.cpp test_faults.cpp test_closed_loop.cpp test_adaptive_sync.cpp
   LIBS stewart::control)
+# The loop analysis and the derived gains (MIMO margins over the sweep's
+# installations: a few seconds natively, minutes under qemu).
+stewart_add_gtest(control_tuning_test
+  SOURCES test_tuning.cpp
+  LIBS stewart::control
+  LABELS slow)
 # Own binary: it replaces the global operator new/delete.
 stewart_add_gtest(control_alloc_test
   SOURCES test_alloc.cpp

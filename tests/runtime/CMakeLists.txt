@@ -21,3 +21,10 @@ stewart_add_gtest(stewart_runtime_commands_test
   LIBS stewart::runtime
   LABELS threads)
 set_property(GLOBAL APPEND PROPERTY STEWART_THREADS_TARGETS stewart_runtime_commands_test)
+# The computed gain margin against the simulated plant (~10 s).
+stewart_add_gtest(stewart_margin_validation_test
+  SOURCES margin_validation_test.cpp
+  LIBS stewart::runtime
+  LABELS slow)
+target_compile_definitions(stewart_margin_validation_test PRIVATE
+  STEWARTD_CONFIG="${PROJECT_SOURCE_DIR}/firmware/config/stewartd.toml")

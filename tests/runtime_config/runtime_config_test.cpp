@@ -218,7 +218,7 @@ TEST(RuntimeConfig, WatchdogDefaultsFollowTheRateAndTheDelay) {
       const double T = 1.0 / rate;
       EXPECT_DOUBLE_EQ(w.feedback_timeout, std::max(0.005, (d + 4) * T));
       EXPECT_DOUBLE_EQ(w.feedback_jump, 5.0 * T);
-      EXPECT_DOUBLE_EQ(w.following_error, 0.010 + 1.0 * d * T);
+      EXPECT_DOUBLE_EQ(w.following_error, 0.010 + 5.0 * (d + 1) * T);
       EXPECT_DOUBLE_EQ(w.following_time, std::max(0.1, (50 + d) * T));
       EXPECT_DOUBLE_EQ(w.oscillation_force, 2000.0);
       EXPECT_DOUBLE_EQ(w.oscillation_min_hz, std::min(20.0, rate / (10.0 * (d + 1))));

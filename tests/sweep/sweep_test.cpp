@@ -169,18 +169,24 @@ TEST(SweepTargets, Bounds) {
   EXPECT_EQ(force_step_rms_bound_n(cell(250.0, 0)), 1200.0);
   EXPECT_EQ(force_step_rms_bound_n(cell(250.0, 0, 1.0, 2.0)), 2000.0);
   EXPECT_FALSE(force_step_rms_bound_n(cell(250.0, 1)));
+  // Assured: the target, or 1.25 mm per ms of tau (an estimated velocity one period more), 3.5 mm above payload 1.3.
+  EXPECT_EQ(dq_assured_mm(cell(2000.0, 0)), 1.0);   // tau 0.5 ms: the target
+  EXPECT_EQ(dq_assured_mm(cell(1000.0, 1)), 2.5);   // 2 ms
+  EXPECT_EQ(dq_assured_mm(cell(1000.0, 1, 1.0, 0.0, sim::VelocitySource::kEstimated)), 3.75);  // 2 ms + 1 period
+  EXPECT_EQ(dq_assured_mm(cell(1000.0, 1, 1.6)), 3.5);
+  EXPECT_FALSE(dq_assured_mm(cell(500.0, 2)));      // no target there, nothing asserted
 }
 
 TEST(SweepTargets, OnlyTheDefaultLawIsAsserted) {
   CellResult r;
   r.cell = cell(1000.0, 1);
-  r.m.max_dq_mm = 1.6;
+  r.m.max_dq_mm = 2.6;
   r.m.force_step_rms_n = 301.0;
   r.fault = "feedback-jump";
   const std::vector<Failure> f = check(r);
   ASSERT_EQ(f.size(), 3u);
   EXPECT_EQ(f[0].metric, "fault");
-  EXPECT_EQ(f[1].text, "max_dq_mm 1.600 > 1.5 (tau 2 ms, payload 1.00)");
+  EXPECT_EQ(f[1].text, "max_dq_mm 2.600 > 2.5 (assured) (tau 2 ms, payload 1.00)");  // 1.25 mm/ms x 2 ms, above the target 1.5
   EXPECT_EQ(f[2].bound, 300.0);
   r.cell.controller = "pid";
   EXPECT_TRUE(check(r).empty());

@@ -184,7 +184,7 @@ double first_failure(const double* grid, int n, double start, double cap, F stab
       continue;
     }
     double bad = grid[i];
-    for (int k = 0; k < 14; ++k) {
+    for (int k = 0; k < 8; ++k) {
       const double mid = 0.5 * (good + bad);
       (stable(mid) ? good : bad) = mid;
     }

@@ -35,6 +35,14 @@ constexpr double kNoiseStepPerDSigma = 2.5;
 constexpr double kNoiseStepBudget = 400.0;  // [N] per 1 ms of period (or less)
 // The crossover factor a = omega_c tau is searched in this interval.
 constexpr double kAMin = 0.02, kAMax = 1.5;
+// The ring modes are checked one by one with their Rayleigh masses; the mass
+// matrix couples them a little (3-fold symmetry), which the six-leg analysis
+// (loop_margins) sees and they do not: they must keep this much more, so that
+// the six legs keep what was asked (stewart-margins --check, over the sweep's
+// rates, delays and velocity sources).
+// (2 degrees: at 2 kHz with no delay the six legs had 25 degrees with none.)
+constexpr double kSisoExtraDb = 0.0;
+constexpr double kSisoExtraDeg = 2.0;
 constexpr int kBisections = 12;
 
 MassProps scaled(const MassProps& m, double payload) {
@@ -116,16 +124,11 @@ ProposedGains design(double a, const Context& c, double* omega_out = nullptr) {
   const double omega = a / c.tau;
   g.lambda = kLambdaPerHeavyCrossover * omega * c.m_lo / c.mode.hi[0];
   g.mu = kMuPerLambda * g.lambda;
-  g.km = c.m_ff * (std::getenv("T_KMS") ? std::atof(std::getenv("T_KMS")) : 1.0);
+  g.km = c.m_ff;
   double k_max = 1e300;
   for (int k = 0; k < 4; ++k)
     k_max = std::min(k_max, c.mode.lo[static_cast<std::size_t>(k)] * omega - g.km * (g.lambda + kRingEigenvalues[k] * g.mu));
   k_max = std::max(k_max, 0.1 * c.m_lo * omega);  // KM's own derivative gain leaves little: the margins decide
-  if (c.in->velocity_noise > 0.0) {
-    const double budget = kNoiseStepBudget * std::max(1.0, c.in->timing.period() / 1e-3);
-    const double d_noise = budget / (kNoiseStepPerDSigma * c.in->velocity_noise);
-    k_max = std::max(std::min(k_max, d_noise - g.km * g.lambda), 0.05 * d_noise);
-  }
   g.kr_max = (1.0 - kSwitchingShare) * k_max;
   g.kr0 = kKr0Share * g.kr_max;
   const double k_min = g.kr0;
@@ -154,7 +157,8 @@ bool meets(const ProposedGains& g, const Context& c) {
     const double lam = kRingEigenvalues[k];
     for (const double m : {c.mode.lo[k], c.mode.hi[k]}) {
       for (const LinearLaw* law : {&lo, &hi}) {
-        if (!mode_has_margins(m, lam, *law, in.timing, in.gain_margin_db, in.phase_margin_deg)) return false;
+        if (!mode_has_margins(m, lam, *law, in.timing, in.gain_margin_db + kSisoExtraDb, in.phase_margin_deg + kSisoExtraDeg))
+          return false;
       }
     }
   }
@@ -272,8 +276,18 @@ TuningResult tune_proposed(const PlatformDescription& platform, const TuningInpu
   c.a_max = (jp.cwiseAbs() * in.acceleration_limit).maxCoeff();
 
   // The largest crossover factor with the margins (bisection; the margins
-  // fall as a grows).
-  double lo = kAMin, hi = kAMax;
+  // fall as a grows), and not above the one whose derivative gain turns the
+  // velocity noise into more force steps than the budget. Every gain of the
+  // design grows with a, so its derivative gain D = K_max + KM Lambda is
+  // a D(1).
+  double a_max = kAMax;
+  if (in.velocity_noise > 0.0) {
+    const double budget = kNoiseStepBudget * std::max(1.0, t.period() / 1e-3);
+    const double d_noise = budget / (kNoiseStepPerDSigma * in.velocity_noise);
+    const ProposedGains unit = design(1.0, c);
+    a_max = std::clamp(d_noise / (max_loop_gain(unit) + unit.km * unit.lambda), kAMin, kAMax);
+  }
+  double lo = kAMin, hi = a_max;
   const bool any = meets(design(lo, c), c);
   if (any && meets(design(hi, c), c)) {
     lo = hi;

@@ -299,37 +299,6 @@ void report_issues(const Document& doc, const Table& t, const std::vector<contro
   }
 }
 
-// The tuner's inputs for this installation.
-control::TuningInputs tuning_inputs(const RuntimeConfig& c) {
-  control::TuningInputs in;
-  in.timing.rate_hz = c.loop.rate_hz;
-  in.timing.delay_cycles = c.controller.feedback_delay_cycles;
-  in.timing.torque_lag = c.controller.tuning.torque_lag;
-  if (c.backend == Backend::kCan) {
-    in.timing.velocity_estimated = !c.can.velocity_pdo;  // the master estimates it from positions
-    in.timing.observer_bandwidth_hz = c.can.velocity_bandwidth_hz;
-  } else {
-    in.timing.velocity_estimated = c.sim.sensor.velocity == sim::VelocitySource::kEstimated;
-    in.timing.observer_bandwidth_hz = c.sim.sensor.velocity_bandwidth_hz;
-  }
-  in.payload_min = c.controller.tuning.payload_min;
-  in.payload_max = c.controller.tuning.payload_max;
-  in.gain_margin_db = c.controller.tuning.gain_margin_db;
-  in.phase_margin_deg = c.controller.tuning.phase_margin_deg;
-  in.pose_min = c.limits.pose_min;
-  in.pose_max = c.limits.pose_max;
-  in.velocity_limit = c.limits.velocity;
-  in.acceleration_limit = c.limits.acceleration;
-  in.force_limit = c.limits.force > 0.0 ? c.limits.force : c.platform.actuator.force_limit();
-  // The velocity noise the gains are sized for: the key, or on the sim
-  // backend the configured sensor's (measured velocity, or the observer's
-  // from the position noise).
-  in.velocity_noise = c.controller.tuning.velocity_noise;
-  if (in.velocity_noise <= 0.0 && c.backend == Backend::kSim)
-    in.velocity_noise = in.timing.velocity_estimated ? control::observer_velocity_noise(in.timing, c.sim.sensor.position_noise)
-                                                     : c.sim.sensor.velocity_noise;
-  return in;
-}
 
 // tune_proposed() for this installation, remembered: a configuration is
 // loaded more than once (--check-config, tests, the fuzzer's inputs share
@@ -384,10 +353,11 @@ void read_tuning(const Table& t, RuntimeConfig& c, const ConfigErrors& errors) {
   }
 }
 
-void read_controller(const Document& doc, RuntimeConfig& c, bool derive) {
+void read_controller(const Document& doc, RuntimeConfig& c, bool derive, const std::string& name_override) {
   const Table t = doc.root().optional_table("controller");
   const auto& names = control::controller_names();
   std::string name = t.optional_string("name", c.controller.name);
+  if (!name_override.empty()) name = name_override;  // stewartd --controller (checked by the caller)
   if (std::find(names.begin(), names.end(), name) == names.end()) {
     std::string allowed;
     for (const auto& n : names) allowed += (allowed.empty() ? "\"" : ", \"") + n + "\"";
@@ -559,7 +529,8 @@ void cross_checks(const Document& doc, const RuntimeConfig& c, bool platform_ok,
   }
 }
 
-LoadResult<RuntimeConfig> read_all(const Document& doc, ConfigErrors& errors, const std::string& base_dir) {
+LoadResult<RuntimeConfig> read_all(const Document& doc, ConfigErrors& errors, const std::string& base_dir,
+                                   const std::string& controller_name) {
   RuntimeConfig c;
   c.source = doc.source();
   ConfigErrors included;
@@ -581,7 +552,7 @@ LoadResult<RuntimeConfig> read_all(const Document& doc, ConfigErrors& errors, co
   read_can_config(doc, c);
   read_host_config(doc, c);
   // After everything the default law's gains are derived from.
-  read_controller(doc, c, platform_ok && loop_ok && limits_ok && doc.ok());
+  read_controller(doc, c, platform_ok && loop_ok && limits_ok && doc.ok(), controller_name);
   resolve_watchdog(c, watchdog_given, platform_ok);
   read_log(root, c);
   if (doc.ok()) cross_checks(doc, c, platform_ok, loop_ok, limits_ok, watchdog_ok, watchdog_given);
@@ -598,17 +569,48 @@ LoadResult<RuntimeConfig> read_all(const Document& doc, ConfigErrors& errors, co
 
 }  // namespace
 
-LoadResult<RuntimeConfig> load_runtime_config(const std::string& path) {
+control::TuningInputs tuning_inputs(const RuntimeConfig& c) {
+  control::TuningInputs in;
+  in.timing.rate_hz = c.loop.rate_hz;
+  in.timing.delay_cycles = c.controller.feedback_delay_cycles;
+  in.timing.torque_lag = c.controller.tuning.torque_lag;
+  if (c.backend == Backend::kCan) {
+    in.timing.velocity_estimated = !c.can.velocity_pdo;  // the master estimates it from positions
+    in.timing.observer_bandwidth_hz = c.can.velocity_bandwidth_hz;
+  } else {
+    in.timing.velocity_estimated = c.sim.sensor.velocity == sim::VelocitySource::kEstimated;
+    in.timing.observer_bandwidth_hz = c.sim.sensor.velocity_bandwidth_hz;
+  }
+  in.payload_min = c.controller.tuning.payload_min;
+  in.payload_max = c.controller.tuning.payload_max;
+  in.gain_margin_db = c.controller.tuning.gain_margin_db;
+  in.phase_margin_deg = c.controller.tuning.phase_margin_deg;
+  in.pose_min = c.limits.pose_min;
+  in.pose_max = c.limits.pose_max;
+  in.velocity_limit = c.limits.velocity;
+  in.acceleration_limit = c.limits.acceleration;
+  in.force_limit = c.limits.force > 0.0 ? c.limits.force : c.platform.actuator.force_limit();
+  // The velocity noise the gains are sized for: the key, or on the sim
+  // backend the configured sensor's (measured velocity, or the observer's
+  // from the position noise).
+  in.velocity_noise = c.controller.tuning.velocity_noise;
+  if (in.velocity_noise <= 0.0 && c.backend == Backend::kSim)
+    in.velocity_noise = in.timing.velocity_estimated ? control::observer_velocity_noise(in.timing, c.sim.sensor.position_noise)
+                                                     : c.sim.sensor.velocity_noise;
+  return in;
+}
+
+LoadResult<RuntimeConfig> load_runtime_config(const std::string& path, const std::string& controller_name) {
   ConfigErrors errors;
   const Document doc = Document::load(path, errors);
-  return read_all(doc, errors, std::filesystem::path(path).parent_path().string());
+  return read_all(doc, errors, std::filesystem::path(path).parent_path().string(), controller_name);
 }
 
 LoadResult<RuntimeConfig> parse_runtime_config(std::string_view text, std::string source_name, std::string base_dir) {
   if (base_dir.empty()) base_dir = std::filesystem::path(source_name).parent_path().string();
   ConfigErrors errors;
   const Document doc = Document::parse(text, std::move(source_name), errors);
-  return read_all(doc, errors, base_dir);
+  return read_all(doc, errors, base_dir, {});
 }
 
 int check_config_main(const std::string& path, std::FILE* out, std::FILE* err) {

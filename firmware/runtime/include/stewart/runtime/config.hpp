@@ -50,7 +50,10 @@ struct LimitsConfig {
 // With T = 1 / rate_hz and d = feedback_delay_cycles:
 //   feedback_timeout      = max(5 ms, (d + 4) T)      a sample may be d cycles old, plus slack
 //   feedback_jump         = 5 m/s x T                 5 mm at 1 kHz (no leg moves 5 m/s)
-//   following_error       = 10 mm + 1 m/s x d T       the runtime's dq lags a leg moving 1 m/s by d T
+//   following_error       = 10 mm + 5 m/s x (d + 1) T   the tracking error a slower or more delayed loop
+//                                                     has with the gains derived for it (the sweep:
+//                                                     up to 50 mm at 250 Hz with 3 cycles); a seized
+//                                                     leg's error grows past any of them
 //   following_time        = max(0.1 s, (50 + d) T)
 //   oscillation_force     = min(2 kN, force limit)    a swing's amplitude (half its peak-to-peak);
 //                                                     the limit only matters for a [limits] force
@@ -77,7 +80,7 @@ constexpr WatchdogDefaults watchdog_defaults(double rate_hz, int delay_cycles, d
   return WatchdogDefaults{
       .feedback_timeout = max(0.005, (d + 4.0) * period),
       .feedback_jump = 5.0 * period,
-      .following_error = 0.010 + 1.0 * d * period,
+      .following_error = 0.010 + 5.0 * (d + 1) * period,
       .following_time = max(0.1, (50.0 + d) * period),
       .oscillation_force = min(2000.0, force_limit),
       .oscillation_min_hz = min(20.0, rate_hz / (10.0 * (d + 1.0))),

@@ -25,7 +25,11 @@ namespace stewart::runtime {
 using config::LoadResult;
 
 // Reads and validates the file at `path`. RuntimeConfig::source is set to path.
-LoadResult<RuntimeConfig> load_runtime_config(const std::string& path);
+// A `controller_name` (one of control::controller_names(); stewartd
+// --controller) replaces [controller] name: the file's gains for that law,
+// and the gains derived for the installation, apply as they would had the
+// file named it.
+LoadResult<RuntimeConfig> load_runtime_config(const std::string& path, const std::string& controller_name = {});
 
 // The same from text (tests, stdin). `source_name` names the text in errors
 // and becomes RuntimeConfig::source; `platform_file` is resolved against
@@ -37,6 +41,11 @@ LoadResult<RuntimeConfig> parse_runtime_config(std::string_view text, std::strin
 // the same values: every key, defaults included, the platform inline (joints
 // as explicit points), numbers in their shortest exact form.
 std::string describe(const RuntimeConfig& c);
+
+// What the default law's gains are derived from (stewart/control/tuning.hpp)
+// for this configuration: the loop rate, the feedback delay, [controller.tuning],
+// the velocity source of the backend, the pose box and the reference limits.
+control::TuningInputs tuning_inputs(const RuntimeConfig& c);
 
 // `stewartd --check-config FILE`: on success prints describe() to `out` and
 // returns 0; otherwise prints every error, one per line, to `err` and returns 2.

@@ -17,11 +17,12 @@
 // |dq| (the runtime's dq of the cycle, the one its log record holds: the
 // reference leg length minus the measured one) stays above following_error
 // for longer than following_time. The code is |dq| in µm when it trips.
-// Defaults: following_error = 10 mm + 1 m/s x the feedback delay (the
-// runtime's dq of a leg moving at 1 m/s lags by the d periods of delayed
-// feedback), following_time = max(0.1 s, 50 + d periods). Today's law
-// tracks the paper trajectory within 0.3-0.5 mm, 3.3-3.8 mm at payload 1.6
-// (sim, 250-2000 Hz, 2 µm noise, where it is stable); a 50 ms loop stall,
+// Defaults (config.hpp): following_error = 10 mm + 5 m/s x (d + 1)
+// periods (20 mm at 1 kHz with one cycle of delay, 90 mm at 250 Hz with
+// three: the derived gains track the paper trajectory within 1.3 mm and
+// up to 50 mm there; the runtime compares each sample with the reference of
+// its own instant, so the delay itself adds nothing), following_time =
+// max(0.1 s, 50 + d periods). A 50 ms loop stall,
 // the worst ordinary transient in the fault matrix, gives 19 mm for less
 // than 36 ms. A leg seized at full speed (0.38 m/s) trips 0.13 s after it
 // seized, at |dq| = 50 mm; in PARKING (0.07 m/s) after 0.3 s.
