@@ -195,6 +195,10 @@ def run_stewartd(a, cfg, log, out_name, during=None):
     if a.duration > 0:
         args += ["--duration", str(a.duration)]
     print("+ " + " ".join(shlex.quote(x) for x in args), flush=True)
+    # A log left by an earlier run in the same --out would show its states
+    # before this run has written any: --during would fire at once.
+    if os.path.exists(log):
+        os.remove(log)
     t0 = time.monotonic()
     with open(os.path.join(a.out, out_name), "w", encoding="utf-8") as err:
         p = subprocess.Popen(args, stdout=err, stderr=subprocess.STDOUT)
@@ -282,7 +286,11 @@ def main(argv):
         if dumps and not wait_candump([d[2] for d in dumps]):
             print("warning: candump not seen in /proc/net/can/rcvlist_all; the trace may miss the first frames", flush=True)
 
-    sim_args = [a.drive_sim, "--config", cfg, "--exit-after-idle", "3"]
+    # The drives give up after this long without a SYNC (a safety net: the
+    # test stops them with SIGTERM). Long enough for stewartd to boot them
+    # in an emulated guest, where loading the configuration (the gains are
+    # derived then) takes seconds.
+    sim_args = [a.drive_sim, "--config", cfg, "--exit-after-idle", "30"]
     for spec in a.drive_fault:
         sim_args += ["--fault", spec]
     print("+ " + " ".join(shlex.quote(x) for x in sim_args), flush=True)

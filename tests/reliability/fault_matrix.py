@@ -51,6 +51,11 @@ import closed_loop  # noqa: E402  (can_config, log_complete: the CAN loop's own 
 # per leg, 0.38 m/s at 13.2-14.1 s), PARKING 23.1-45.6 s (0.07 m/s at 30 s). Each row checks that its fault
 # did land in the state it names.
 T = {"ENGAGING": 2.0, "ENGAGED": 13.6, "PARKING": 30.0, "PARKED": 1.0}
+# |dq| allowed where a fault is ridden through. The CAN rows run two buses of
+# three drives at 1 kHz with the velocity estimated from positions: that loop
+# tracks the paper trajectory within 2.45 mm with no fault at all (the sim
+# rows, measured velocity: 1.45 mm), so it gets 3 mm.
+RIDE_DQ = {"sim": 2.0, "can": 3.0}
 REST_SPEED = 0.002   # [m/s]
 REST_WINDOW = 0.05   # [s]
 # FAULT_HOLD: each drive stops its own leg (quick stop), so the legs do not
@@ -130,7 +135,7 @@ def rows():
                 add(b, "nan", "non-finite position, leg 1", st, fault_kind="feedback-non-finite", fault_leg=1,
                     inject=[f"nan@{t}:1"], **hold)
             # Short bursts: below the feedback timeout (5 ms), ridden through.
-            ride = dict(path=[], end="PARKED", exit=0, dq_max=2.0, rest_max=-1.0, stops=False)
+            ride = dict(path=[], end="PARKED", exit=0, dq_max=RIDE_DQ[b], rest_max=-1.0, stops=False)
             add(b, "lost-2", "lost frames: 2 cycles, leg 4", st,
                 **({"drive_faults": [f"drop@{t}:4:0.0015"]} if can else {"inject": [f"freeze@{t}:4:0.002"]}), **ride)
         # Longer bursts and delays: beyond the feedback timeout -> stale.
@@ -139,7 +144,7 @@ def rows():
             path=["FAULT_HOLD"], end="FAULT_HOLD", exit=1, rest_max=0.5, sync_max=HOLD_SYNC)
         add(b, "delay-2", "frames delayed 2 cycles, leg 3", "ENGAGED",
             **({"drive_faults": [f"delay@{T['ENGAGED']}:3:2"]} if can else {"inject": [f"delay@{T['ENGAGED']}:3:2"]}),
-            path=[], end="PARKED", exit=0, dq_max=2.0, stops=False)
+            path=[], end="PARKED", exit=0, dq_max=RIDE_DQ[b], stops=False)
         add(b, "delay-10", "frames delayed 10 cycles, leg 3", "ENGAGED", fault_kind="feedback-stale", fault_leg=3,
             **({"drive_faults": [f"delay@{T['ENGAGED']}:3:10"]} if can else {"inject": [f"delay@{T['ENGAGED']}:3:10"]}),
             path=["FAULT_HOLD"], end="FAULT_HOLD", exit=1, rest_max=0.5, sync_max=HOLD_SYNC)
@@ -165,7 +170,7 @@ def rows():
         for st in ("ENGAGING", "ENGAGED", "PARKING"):
             add(b, "overruns-10", "10 loop overruns in a row", st, inject=[f"overruns@{T[st]}:10"], **safe)
         add(b, "overruns-3", "3 loop overruns in a row (limit 5)", "ENGAGED", inject=[f"overruns@{T['ENGAGED']}:3"],
-            path=[], end="PARKED", exit=0, dq_max=2.0, stops=False)
+            path=[], end="PARKED", exit=0, dq_max=RIDE_DQ[b], stops=False)
         if can:
             # No SYNC for 50 ms: every drive's newest sample is 50 ms old when
             # the loop resumes, so the safe stop escalates to FAULT_HOLD.

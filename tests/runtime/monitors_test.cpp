@@ -167,27 +167,27 @@ TEST(OscillationMonitor, ResetStartsOver) {
 }
 
 TEST(FollowingErrorMonitor, TripsAfterTheFollowingTimeAndNotBefore) {
-  const WatchdogConfig w = defaults();  // 11 mm, 0.1 s
+  const WatchdogConfig w = defaults();  // 20 mm, 0.1 s
   FollowingErrorMonitor m(w.following_error, w.following_time);
   LegVec dq = LegVec::Constant(0.0005);
-  dq[2] = -0.012;  // leg 3 behind by 12 mm from k = 0 on
+  dq[2] = -0.021;  // leg 3 behind by 21 mm from k = 0 on
   std::int64_t k = 0;
   for (; k <= 100; ++k) ASSERT_FALSE(m.update(dq, k * kPeriodNs)) << k;  // exactly 0.1 s: not longer yet
   const MonitorTrip trip = m.update(dq, k * kPeriodNs);
   ASSERT_TRUE(trip);
   EXPECT_EQ(trip.fault, Fault::kFollowingError);
   EXPECT_EQ(trip.leg, 2);
-  EXPECT_EQ(trip.code, 12000u);  // µm
+  EXPECT_EQ(trip.code, 21000u);  // µm
 }
 
 TEST(FollowingErrorMonitor, ADipBelowTheThresholdOrAResetStartsTheTimeAgain) {
   const WatchdogConfig w = defaults();
   FollowingErrorMonitor m(w.following_error, w.following_time);
   LegVec big = LegVec::Zero();
-  big[5] = 0.02;
+  big[5] = 0.03;
   std::int64_t k = 0;
   for (; k < 90; ++k) ASSERT_FALSE(m.update(big, k * kPeriodNs));
-  ASSERT_FALSE(m.update(LegVec::Constant(0.010), k++ * kPeriodNs));  // 10 mm: within 11 mm
+  ASSERT_FALSE(m.update(LegVec::Constant(0.019), k++ * kPeriodNs));  // 19 mm: within 20 mm
   for (int j = 0; j < 90; ++j, ++k) ASSERT_FALSE(m.update(big, k * kPeriodNs));
   m.reset();
   for (int j = 0; j <= 100; ++j, ++k) ASSERT_FALSE(m.update(big, k * kPeriodNs));

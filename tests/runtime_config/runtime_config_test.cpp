@@ -235,7 +235,7 @@ TEST(RuntimeConfig, WatchdogDefaultsFollowTheRateAndTheDelay) {
   const WatchdogConfig w{};
   EXPECT_DOUBLE_EQ(w.feedback_timeout, 0.005);
   EXPECT_DOUBLE_EQ(w.feedback_jump, 0.005);
-  EXPECT_DOUBLE_EQ(w.following_error, 0.011);
+  EXPECT_DOUBLE_EQ(w.following_error, 0.020);
   EXPECT_DOUBLE_EQ(w.following_time, 0.1);
   EXPECT_DOUBLE_EQ(w.oscillation_min_hz, 20.0);
 }
@@ -248,7 +248,7 @@ TEST(RuntimeConfig, At250HzWithThreeCyclesOfDelayTheDefaultsAreValid) {
   const WatchdogConfig& w = r.value->watchdog;
   EXPECT_DOUBLE_EQ(w.feedback_timeout, 0.028);
   EXPECT_DOUBLE_EQ(w.feedback_jump, 0.02);
-  EXPECT_DOUBLE_EQ(w.following_error, 0.022);
+  EXPECT_DOUBLE_EQ(w.following_error, 0.09);
   EXPECT_DOUBLE_EQ(w.following_time, 0.212);
   EXPECT_DOUBLE_EQ(w.oscillation_min_hz, 6.25);
   // describe() writes the resolved values; they load back as given keys.

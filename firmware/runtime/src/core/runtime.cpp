@@ -191,6 +191,7 @@ void Runtime::handle_command(OperatorCommand c, std::int64_t now_ns) noexcept {
       }
       drives_enabled_ = true;
       awaiting_enabled_ = true;
+      enabled_at_ns_ = now_ns;
       monitors_.reset();
       {
         LegVec holding;
@@ -326,7 +327,10 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
     case State::kEngaging:
       if (awaiting_enabled_) {
         bool all = true;
-        for (const auto& f : fb_.leg) all = all && f.state == hal::DriveState::kEnabled;
+        // Only a sample taken after the enable counts: with delayed
+        // feedback the newest one may be from before it (or, right after a
+        // park, from before the disable: still "enabled").
+        for (const auto& f : fb_.leg) all = all && f.state == hal::DriveState::kEnabled && f.stamp_ns > enabled_at_ns_;
         if (all) {
           awaiting_enabled_ = false;
           state_since_ns_ = now_ns;  // the rise starts now

@@ -164,6 +164,7 @@ class Runtime {
   // After enable(), the drives' statuswords take a few cycles to say
   // "operation enabled" (longer over CAN); ENGAGING waits for all six.
   bool awaiting_enabled_ = false;
+  std::int64_t enabled_at_ns_ = 0;  // when enable() was called
   // A reset was asked for and the drives' faults were reset: the fault is
   // cleared once the feedback shows the cause gone, within kResetWindow.
   std::int64_t reset_until_ns_ = -1;
