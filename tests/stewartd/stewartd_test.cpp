@@ -173,8 +173,9 @@ TEST(Stewartd, WithoutATrajectoryOrAHostThePlatformStaysParked) {
       const auto& row = log.rows[k];
       EXPECT_EQ(std::stod(row[t]), 0.0) << "leg " << i << " was driven";
       EXPECT_NEAR(std::stod(row[c]), std::stod(log.rows.front()[c]), 1.5e-3) << "leg " << i << " moved";
-      if (k >= settled)
+      if (k >= settled) {
         EXPECT_NEAR(std::stod(row[c]), std::stod(log.rows[settled][c]), 1e-6) << "leg " << i << " moved after settling";
+      }
     }
   }
 }

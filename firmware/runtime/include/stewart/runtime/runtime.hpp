@@ -154,7 +154,7 @@ class Runtime {
   FaultRecord fault_;
   bool fault_edge_ = false;
   static constexpr std::uint8_t command_bit(OperatorCommand c) noexcept {
-    return c == OperatorCommand::kNone ? 0 : static_cast<std::uint8_t>(1u << static_cast<unsigned>(c));
+    return static_cast<std::uint8_t>(c == OperatorCommand::kNone ? 0u : 1u << static_cast<unsigned>(c));
   }
   std::atomic<std::uint8_t> pending_{0};  // a set of command_bit()s
   static_assert(std::atomic<std::uint8_t>::is_always_lock_free);
