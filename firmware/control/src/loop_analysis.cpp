@@ -11,7 +11,6 @@
 namespace stewart::control {
 namespace {
 
-using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 
 // The channels the loop is built on: n legs (6) or one ring mode (1), their
@@ -166,8 +165,21 @@ ClosedLoop build(const Channels& ch, const LinearLaw& law, const LoopTiming& tm)
 }
 
 double spectral_radius(const ClosedLoop& cl, std::complex<double> kappa) {
-  const MatrixXcd a = cl.a0.cast<std::complex<double>>() + kappa * cl.a1.cast<std::complex<double>>();
-  const Eigen::ComplexEigenSolver<MatrixXcd> es(a, /*computeEigenvectors=*/false);
+  // For a complex gain the real matrix [[X, -Y], [Y, X]] of X + jY = A0 + kappa A1
+  // has the eigenvalues of X + jY and their conjugates: the same radius, and
+  // one (real) eigensolver to compile and to run.
+  const Eigen::Index n = cl.a0.rows();
+  MatrixXd a;
+  if (kappa.imag() == 0.0) {
+    a = cl.a0 + kappa.real() * cl.a1;
+  } else {
+    a.resize(2 * n, 2 * n);
+    a.topLeftCorner(n, n) = cl.a0 + kappa.real() * cl.a1;
+    a.bottomRightCorner(n, n) = a.topLeftCorner(n, n);
+    a.bottomLeftCorner(n, n) = kappa.imag() * cl.a1;
+    a.topRightCorner(n, n) = -a.bottomLeftCorner(n, n);
+  }
+  const Eigen::EigenSolver<MatrixXd> es(a, /*computeEigenvectors=*/false);
   return es.eigenvalues().cwiseAbs().maxCoeff();
 }
 
@@ -236,11 +248,11 @@ std::complex<double> observer_velocity_response(double omega, const LoopTiming& 
   const double T = timing.period();
   const Observer obs = observer(timing);
   const std::complex<double> z = std::polar(1.0, omega * T);
-  // O_{k+1} = F O_k + G q_{k+1}  =>  O = z (zI - F)^-1 G q.
-  const auto s = obs.g.size();
-  const MatrixXcd zf = z * MatrixXcd::Identity(s, s) - obs.f.cast<std::complex<double>>();
-  const Eigen::VectorXcd o = z * zf.partialPivLu().solve(obs.g.cast<std::complex<double>>());
-  return o(1) / std::complex<double>(0.0, omega);
+  // O_{k+1} = F O_k + G q_{k+1}  =>  O = z (zI - F)^-1 G q, (zI - F) 2 x 2.
+  const std::complex<double> m00 = z - obs.f(0, 0), m01 = -obs.f(0, 1), m10 = -obs.f(1, 0), m11 = z - obs.f(1, 1);
+  const std::complex<double> det = m00 * m11 - m01 * m10;
+  const std::complex<double> o1 = z * (m00 * obs.g(1) - m10 * obs.g(0)) / det;
+  return o1 / std::complex<double>(0.0, omega);
 }
 
 }  // namespace stewart::control

@@ -43,7 +43,7 @@ constexpr double kAMin = 0.02, kAMax = 1.5;
 // (2 degrees: at 2 kHz with no delay the six legs had 25 degrees with none.)
 constexpr double kSisoExtraDb = 0.0;
 constexpr double kSisoExtraDeg = 2.0;
-constexpr int kBisections = 12;
+constexpr int kBisections = 9;  // a to within 1.5 % (the search interval spans a factor 75)
 
 MassProps scaled(const MassProps& m, double payload) {
   MassProps s = m;
