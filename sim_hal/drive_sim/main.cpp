@@ -219,7 +219,7 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  runtime::LoadResult<runtime::RuntimeConfig> loaded = runtime::load_runtime_config(config_path);
+  runtime::LoadResult<runtime::RuntimeConfig> loaded = runtime::load_runtime_config_for_drives(config_path);
   if (!loaded.ok()) {
     for (const std::string& e : loaded.errors) std::fprintf(stderr, "%s\n", e.c_str());
     std::fprintf(stderr, "stewart-drive-sim: %zu error(s) in %s\n", loaded.errors.size(), config_path.c_str());

@@ -530,7 +530,7 @@ void cross_checks(const Document& doc, const RuntimeConfig& c, bool platform_ok,
 }
 
 LoadResult<RuntimeConfig> read_all(const Document& doc, ConfigErrors& errors, const std::string& base_dir,
-                                   const std::string& controller_name) {
+                                   const std::string& controller_name, bool derive = true) {
   RuntimeConfig c;
   c.source = doc.source();
   ConfigErrors included;
@@ -552,7 +552,7 @@ LoadResult<RuntimeConfig> read_all(const Document& doc, ConfigErrors& errors, co
   read_can_config(doc, c);
   read_host_config(doc, c);
   // After everything the default law's gains are derived from.
-  read_controller(doc, c, platform_ok && loop_ok && limits_ok && doc.ok(), controller_name);
+  read_controller(doc, c, derive && platform_ok && loop_ok && limits_ok && doc.ok(), controller_name);
   resolve_watchdog(c, watchdog_given, platform_ok);
   read_log(root, c);
   if (doc.ok()) cross_checks(doc, c, platform_ok, loop_ok, limits_ok, watchdog_ok, watchdog_given);
@@ -604,6 +604,12 @@ LoadResult<RuntimeConfig> load_runtime_config(const std::string& path, const std
   ConfigErrors errors;
   const Document doc = Document::load(path, errors);
   return read_all(doc, errors, std::filesystem::path(path).parent_path().string(), controller_name);
+}
+
+LoadResult<RuntimeConfig> load_runtime_config_for_drives(const std::string& path) {
+  ConfigErrors errors;
+  const Document doc = Document::load(path, errors);
+  return read_all(doc, errors, std::filesystem::path(path).parent_path().string(), {}, /*derive=*/false);
 }
 
 LoadResult<RuntimeConfig> parse_runtime_config(std::string_view text, std::string source_name, std::string base_dir) {

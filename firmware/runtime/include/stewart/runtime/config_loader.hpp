@@ -30,6 +30,11 @@ using config::LoadResult;
 // and the gains derived for the installation, apply as they would had the
 // file named it.
 LoadResult<RuntimeConfig> load_runtime_config(const std::string& path, const std::string& controller_name = {});
+// The same, for a program that runs the drives, not the control law
+// (stewart-drive-sim): every table is read and checked, but the default law's
+// gains are not derived (the file's and the built-in ones stay; the
+// derivation is what takes time on a slow machine or an emulated guest).
+LoadResult<RuntimeConfig> load_runtime_config_for_drives(const std::string& path);
 
 // The same from text (tests, stdin). `source_name` names the text in errors
 // and becomes RuntimeConfig::source; `platform_file` is resolved against
