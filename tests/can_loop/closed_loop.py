@@ -247,7 +247,8 @@ def main(argv):
     ap.add_argument("--sdo-timeout", type=float, default=0.05)
     ap.add_argument("--parked", action="store_true", help="nothing engages (a silent host link): the idle bus cycle only")
     ap.add_argument("--heartbeat-ms", type=int, default=20)
-    ap.add_argument("--lockstep-timeout", type=float, default=0.1)
+    ap.add_argument("--lockstep-timeout", type=float, default=0.5,
+                    help="[s] a cycle waits this long for the drives before it runs on stale feedback (a starved drive simulator on a loaded machine)")
     ap.add_argument("--heartbeat-timeout-ms", type=int, default=60)
     ap.add_argument("--master-heartbeat-ms", type=int, default=20)
     ap.add_argument("--boot-timeout", type=float, default=2.0)

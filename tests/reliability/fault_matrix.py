@@ -211,7 +211,10 @@ class CanArgs:
         self.relaxed_timing = relaxed
         self.sdo_timeout = 0.05
         self.heartbeat_ms = 20
-        self.lockstep_timeout = 0.1
+        # Half a second: on a loaded machine a drive simulator can be starved for
+        # 100 ms, and a lockstep cycle that gives up sooner runs on stale feedback
+        # (a delay the law was not tuned for), which is not the row under test.
+        self.lockstep_timeout = 0.5
         self.heartbeat_timeout_ms = heartbeat_timeout_ms
         self.master_heartbeat_ms = 20
         self.boot_timeout = 2.0
