@@ -172,6 +172,7 @@ int main(int argc, char** argv) {
   std::string log_path;
   double exit_after_idle = 0.0;
   double sync_idle = 0.0;
+  bool real_time = false;
   std::vector<std::string> fault_texts;
   app.add_option("--config", config_path, "stewartd's configuration file: [platform], [sim], [loop] rate_hz, [can]")->capture_default_str();
   app.add_option("--bus", bus_specs, "Bus spec, repeatable or comma-separated (bus 0, 1, ...): socketcan:IFNAME, IFNAME or udp:PATH; overrides [can] buses");
@@ -190,6 +191,9 @@ int main(int argc, char** argv) {
                  "watchdog) run on the wall clock again (default [can] lockstep_timeout + 1 s: longer than a lockstep master's "
                  "wait for TPDOs); shorten for a real-time master")
       ->check(CLI::Range(0.001, 60.0));
+  app.add_flag("--real-time", real_time,
+               "The master runs in real time (not lockstep): a SYNC one or more periods late moves the plant through the "
+               "cycles the master skipped, as real axes would (default: one SYNC period per SYNC, whatever its timing)");
   app.add_option("--log", log_path, "CSV of the plant's truth per SYNC cycle: t,l1..l6,X,Y,Z,alpha,beta,gamma");
   app.add_option("--exit-after-idle", exit_after_idle, "Exit 0 when no SYNC/NMT frame came for this many seconds (0 = never)")
       ->check(CLI::NonNegativeNumber);
@@ -297,6 +301,7 @@ int main(int argc, char** argv) {
   }
   s.heartbeat_ms = plan.heartbeat_ms;
   s.sync_period = 1.0 / cfg.loop.rate_hz;
+  s.real_time = real_time;
   s.idle_wall = sync_idle > 0.0 ? sync_idle : plan.lockstep_timeout + 1.0;
   drive_sim::DriveSimulator sim(plant, s, buses, faults);
 
@@ -329,9 +334,10 @@ int main(int argc, char** argv) {
     line += " bus " + std::to_string(b) + " " + buses[b]->name() + " (legs " + (legs.empty() ? std::string("none") : leg_list(legs)) +
             " = nodes " + (nodes.empty() ? std::string("-") : nodes) + ");";
   }
-  char tail[160];
-  std::snprintf(tail, sizeof tail, " SYNC period %.3f ms until 0x1006; wall clock after %.2f s without SYNC; plant at %s; %zu fault knob(s)",
-                s.sync_period * 1e3, s.idle_wall, start_pose.c_str(), faults.size());
+  char tail[200];
+  std::snprintf(tail, sizeof tail, " SYNC period %.3f ms until 0x1006%s; wall clock after %.2f s without SYNC; plant at %s; %zu fault knob(s)",
+                s.sync_period * 1e3, s.real_time ? ", skipped SYNC slots moved through (--real-time)" : "", s.idle_wall,
+                start_pose.c_str(), faults.size());
   std::fprintf(stderr, "%s%s\n", line.c_str(), tail);
 
   std::vector<pollfd> fds(buses.size());

@@ -36,7 +36,9 @@ class SimulatorTest : public ::testing::Test {
     buses[0] = &bus;
   }
   void make(std::span<const FaultSpec> faults = {}) {
-    sim = std::make_unique<DriveSimulator>(plant, settings_for(platform), std::span<can::Transport* const>(buses.data(), 1), faults);
+    SimulatorSettings s = settings_for(platform);
+    s.real_time = real_time;
+    sim = std::make_unique<DriveSimulator>(plant, s, std::span<can::Transport* const>(buses.data(), 1), faults);
     sim->start(wall);
   }
   void sdo_write(std::uint8_t node, std::uint16_t index, std::uint8_t sub, std::uint32_t v, std::uint8_t size) {
@@ -74,6 +76,7 @@ class SimulatorTest : public ::testing::Test {
   std::array<can::Transport*, 1> buses{};
   std::unique_ptr<DriveSimulator> sim;
   std::int64_t wall = 1000 * kMs;
+  bool real_time = false;
 };
 
 TEST_F(SimulatorTest, SixBootUpMessagesAtStart) {
@@ -216,6 +219,42 @@ TEST_F(SimulatorTest, BusyTransportIsRetriedNotLost) {
   EXPECT_EQ(out[0].id, 0x581u);
   EXPECT_EQ(out[1].id, 0x582u);
   EXPECT_EQ(sim->counters().tx_retries, 3u);
+}
+
+TEST_F(SimulatorTest, InRealTimeASkippedSyncSlotIsAPeriodThePlantMovesThrough) {
+  real_time = true;
+  make();
+  enable_all(static_torque());
+  const auto periods = [&](std::initializer_list<std::int64_t> gaps_us) {
+    std::vector<long> n;
+    for (const std::int64_t g : gaps_us) {
+      const double t0 = plant.time();
+      for (int i = 0; i < kLegs; ++i) bus.inject(rpdo(static_cast<std::uint8_t>(i + 1), co::controlword::kEnableOperation, 0));
+      bus.inject(co::sync_frame());
+      wall += g * 1000;
+      sim->poll(wall);
+      n.push_back(std::lround((plant.time() - t0) / 1e-3));
+    }
+    return n;
+  };
+  // On time; one slot left out; jitter (0.6 ms late, then on time again) is no skip.
+  EXPECT_EQ(periods({1000, 1000, 2000, 1000, 1600, 400, 1000}), (std::vector<long>{1, 1, 2, 1, 1, 1, 1}));
+  // The master paused (a second): at most four periods, then one per slot again.
+  EXPECT_EQ(periods({1'000'000, 1000, 1000}), (std::vector<long>{4, 1, 1}));
+  // Lockstep-fast SYNCs: one period each.
+  EXPECT_EQ(periods({10, 10, 10}), (std::vector<long>{1, 1, 1}));
+}
+
+TEST_F(SimulatorTest, InLockstepEverySyncIsOnePeriodWhateverItsTiming) {
+  make();
+  enable_all(static_torque());
+  for (const std::int64_t g_us : {1000, 2000, 5000, 10}) {
+    const double t0 = plant.time();
+    bus.inject(co::sync_frame());
+    wall += g_us * 1000;
+    sim->poll(wall);
+    EXPECT_NEAR(plant.time() - t0, 1e-3, 1e-12) << "a SYNC " << g_us << " us after the previous one";
+  }
 }
 
 TEST_F(SimulatorTest, HeartbeatsRunOnSimulatedTimeOnceSyncsFlow) {

@@ -308,7 +308,39 @@ LegSample DriveSimulator::sample(int leg) noexcept {
   return s;
 }
 
+// The master's SYNC slots since the previous SYNC, from the SYNCs' arrival
+// times w_k: slot_k = max(slot_(k-1) + 1, floor((w_k - origin) / T + 1/4)),
+// origin = min over k of (w_k - slot_k T), the earliest phase seen. A SYNC up
+// to 3/4 of a period late in its slot (jitter) is in its own slot; one that
+// comes after an empty slot counts two. (A lockstep master's SYNCs come
+// faster than T, always one; but one slower than real time would be taken
+// for one that skips: hence SimulatorSettings::real_time.) If this process itself was not running, a burst of
+// queued SYNCs arrives at once: the first may count several slots (at most
+// kMaxSlots), the rest one each, and the origin moves back so the count
+// recovers (the plant's time is then a little ahead of the master's, which
+// shifts no sample against the next).
+std::int64_t DriveSimulator::slots_since_last_sync(std::int64_t wall_ns, double period) noexcept {
+  constexpr std::int64_t kMaxSlots = 4;
+  const auto period_ns = static_cast<std::int64_t>(std::llround(period * 1e9));
+  if (!slot_started_ || period_ns <= 0) {
+    slot_started_ = true;
+    slot_ = 0;
+    slot_origin_ns_ = wall_ns;
+    return 1;
+  }
+  const auto est = static_cast<std::int64_t>(std::floor(static_cast<double>(wall_ns - slot_origin_ns_) / static_cast<double>(period_ns) + 0.25));
+  const std::int64_t slot = std::max(slot_ + 1, est);
+  if (wall_ns - slot * period_ns < slot_origin_ns_) slot_origin_ns_ = wall_ns - slot * period_ns;
+  const std::int64_t n = std::min(slot - slot_, kMaxSlots);
+  if (slot - slot_ > kMaxSlots) slot_origin_ns_ = wall_ns - (slot_ + n) * period_ns;  // a pause of the master: start over
+  slot_ += n;
+  return n;
+}
+
 void DriveSimulator::run_cycle(std::int64_t wall_ns) noexcept {
+  std::int64_t sync_wall = wall_ns;  // when the SYNC came (the first bus's)
+  for (const Bus& b : bus_)
+    if (b.sync_pending) sync_wall = std::min(sync_wall, b.sync_wall_ns);
   for (Bus& b : bus_) b.sync_pending = false;
   if (!synced_) {
     synced_ = true;
@@ -332,11 +364,14 @@ void DriveSimulator::run_cycle(std::int64_t wall_ns) noexcept {
   // ... the feedback sampled at t_k goes out ...
   for (int i = 0; i < kLegs; ++i) drives_[static_cast<std::size_t>(i)]->transmit(s[static_cast<std::size_t>(i)], clock_);
   for (Bus& b : bus_) b.flush();
-  // ... and the plant moves on to t_(k+1).
-  plant_target_ += period;
+  // ... and the plant moves on to t_(k+1): one period, or more when the
+  // master left out SYNC slots (a real-time master that woke too late skips
+  // its missed cycles: a real drive's axis moves on through them).
+  const double advance = settings_.real_time ? period * static_cast<double>(slots_since_last_sync(sync_wall, period)) : period;
+  plant_target_ += advance;
   plant_.advance_to_step(static_cast<std::int64_t>(std::llround(plant_target_ / plant_.dt())));
-  sim_time_ += period;
-  clock_ += period;
+  sim_time_ += advance;
+  clock_ += advance;
   if (observer_ != nullptr) observer_->on_cycle(plant_.time(), plant_);
 }
 

@@ -5,7 +5,10 @@
 // drive applies the RPDOs it received since SYNC k-1, its force acts on the
 // plant from t_k on, it samples position/velocity/torque at t_k and sends
 // its TPDOs; then the plant advances one SYNC period (0x1006 of the first
-// drive when the master wrote it, else SimulatorSettings::sync_period).
+// drive when the master wrote it, else SimulatorSettings::sync_period); with
+// SimulatorSettings::real_time, several when the SYNC came a slot or more
+// late (a real-time master skips the cycles it woke too late for: real axes
+// move on through them).
 //
 // The drive clock (heartbeats, timeouts, the master-heartbeat consumer) is
 // the wall clock until the first SYNC; from then on it advances by one SYNC
@@ -46,6 +49,11 @@ struct SimulatorSettings {
   // stalls; a hardware-in-the-loop rig with a real-time master may shorten it.
   double idle_wall = 2.0;
   double sync_skew_wall = 0.02;     // [s] a SYNC waiting this long for the other buses' runs the cycle alone
+  // A real-time master (not lockstep): a SYNC that comes a slot or more late
+  // moves the plant through the slots the master skipped (see
+  // slots_since_last_sync()). Off: one period per SYNC, whatever its timing
+  // (lockstep, and a master slower than real time, e.g. in an emulated guest).
+  bool real_time = false;
 };
 
 // A fault knob (stewart-drive-sim --fault KIND@SECONDS[:LEG][:ARG]).
@@ -143,6 +151,8 @@ class DriveSimulator {
   void advance_clock(std::int64_t wall_ns) noexcept;
   void dispatch(int bus, const can::Frame& f, std::int64_t wall_ns) noexcept;
   void maybe_run_cycle(std::int64_t wall_ns) noexcept;
+  // Periods the plant advances for the SYNC that came at wall_ns (real_time).
+  std::int64_t slots_since_last_sync(std::int64_t wall_ns, double period) noexcept;
   void apply_due_faults() noexcept;
   LegSample sample(int leg) noexcept;
 
@@ -163,6 +173,10 @@ class DriveSimulator {
   std::int64_t wall_prev_ns_ = 0;
   std::int64_t last_sync_ns_ = 0;
   std::int64_t last_activity_ns_ = 0;
+  // The master's SYNC slots (slots_since_last_sync()).
+  bool slot_started_ = false;
+  std::int64_t slot_ = 0;
+  std::int64_t slot_origin_ns_ = 0;
 };
 
 }  // namespace stewart::drive_sim
