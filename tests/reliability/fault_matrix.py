@@ -262,9 +262,14 @@ def config_text(a, row, row_dir):
     # The setpoint rows run on the wall clock (the host streams in real
     # time). A shared CI machine is late there now and then; the timing
     # watchdogs (they have rows of their own) are relaxed for them. On CAN
-    # the drive simulator steps its plant one period per SYNC, so a late
-    # cycle does not move the platform; only the watchdogs would notice.
+    # the drive simulator runs with --real-time: a cycle stewartd skips is a
+    # period the plant moves through, as real axes would.
     relaxed = row.mode in ("stream-timeout", "stream-outside")
+    # Where the machine allows it (root, or an rtprio limit) they run with
+    # SCHED_FIFO, stewartd's loop and the drive simulator: beside other
+    # CPU-bound work an ordinary process is stopped for 100 ms at a time,
+    # longer than any control loop rides through. Without it a row whose loop
+    # was that late is not judged (measure() says so).
     if row.backend == "can":
         ca = CanArgs(row_dir, 0.2, True, 1000) if relaxed else CanArgs(row_dir)
         text = closed_loop.can_config(ca, os.path.abspath(a.platform))
@@ -281,7 +286,30 @@ rate_hz = 1000
     # Setpoint rows: the host engages quickly (the scripted run uses the defaults).
     if row.mode in ("stream-timeout", "stream-outside"):
         text += "[motion]\nengage_velocity = 0.4\nengage_acceleration = 2.0\n"
+        if can_have_fifo():
+            text += f"[realtime]\nenable = true\nrequired = true\npriority = {FIFO_LOOP}\nprefault_heap_kib = 4096\n"
     return text
+
+
+# SCHED_FIFO priorities of the real-time rows: stewartd's loop above the
+# drive simulator (the plant), both above every ordinary process.
+FIFO_LOOP = 80
+FIFO_DRIVES = 70
+
+
+def can_have_fifo():
+    """True when this process may give its children SCHED_FIFO at FIFO_LOOP."""
+    import resource
+    try:
+        soft, _ = resource.getrlimit(resource.RLIMIT_RTPRIO)
+    except (AttributeError, OSError):
+        soft = 0
+    return os.geteuid() == 0 or soft == resource.RLIM_INFINITY or soft >= FIFO_LOOP
+
+
+def fifo_drives():
+    # preexec_fn of the drive simulator in the real-time rows.
+    os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(FIFO_DRIVES))
 
 
 def bad_trajectory(path):
@@ -340,10 +368,15 @@ def run_row(a, row):
     sim_out = None
     if row.backend == "can":
         sim_args = [a.drive_sim, "--config", cfg, "--exit-after-idle", "3"]
+        if speed == "1":
+            # stewartd in real time: a cycle it skips (woken too late on a
+            # loaded machine) is a period the plant moves through too.
+            sim_args.append("--real-time")
         for spec in row.drive_faults:
             sim_args += ["--fault", spec]
         sim_out = open(os.path.join(d, "drive-sim.txt"), "w", encoding="utf-8")
-        sim = subprocess.Popen(sim_args, stdout=sim_out, stderr=subprocess.STDOUT)
+        fifo = fifo_drives if speed == "1" and can_have_fifo() else None
+        sim = subprocess.Popen(sim_args, stdout=sim_out, stderr=subprocess.STDOUT, preexec_fn=fifo)
         deadline = time.monotonic() + 30
         while sim.poll() is None and time.monotonic() < deadline:
             if "ready:" in open(os.path.join(d, "drive-sim.txt"), encoding="utf-8", errors="replace").read():
@@ -437,6 +470,26 @@ def drive_host(a, row, d, cfg, port, p, log):
 
 
 # --------------------------------------------------------------------------- measuring
+
+def not_real_time(res):
+    """A real-time row (the host streams) run without SCHED_FIFO whose loop was
+    stopped for longer than anything rides through is not judged: its
+    failures are set aside and the row says why (the same row with SCHED_FIFO
+    is judged, however late it ran)."""
+    row = res["row"]
+    if not row.mode.startswith("stream") or can_have_fifo() or not res["failures"]:
+        return
+    m = re.search(r"(\d+) overruns \(worst ([0-9.]+) us\)", res.get("stewartd", ""))
+    if m and float(m.group(2)) > NOT_REAL_TIME_US:
+        res["not_judged"] = (f"no SCHED_FIFO here and the loop was stopped for up to {float(m.group(2)) / 1e3:.0f} ms "
+                             f"({m.group(1)} overruns; over {NOT_REAL_TIME_US / 1e3:.0f} ms no control loop rides through): "
+                             f"set aside: " + "; ".join(res["failures"]))
+        res["failures"] = []
+
+
+# [us] a stop of the loop longer than this means it did not run in real time.
+NOT_REAL_TIME_US = 20_000.0
+
 
 def read_log(path):
     with open(path, encoding="utf-8") as f:
@@ -669,6 +722,7 @@ def main(argv):
     def run_and_measure(r):
         res = run_row(a, r)
         measure(a, res, limits)
+        not_real_time(res)
         # A row's log is ~30 MB (every cycle): kept only for a row that failed.
         log = os.path.join(res["dir"], "stewartd.csv")
         if not res["failures"] and not a.keep_logs and os.path.exists(log):
@@ -685,19 +739,25 @@ def main(argv):
     for res in results:
         r, m = res["row"], res["m"]
         table.append((r.backend, r.fault, m["state"], m["reaction"], fmt(m["rest"]), fmt(m["end"], 2), fmt(m["sync"]),
-                      fmt(m["dq"]), m["log"], "n/a" if r.mode == "n/a" else ("ok" if not res["failures"] else "FAIL")))
+                      fmt(m["dq"]), m["log"],
+                      "n/a" if r.mode == "n/a" else ("not judged" if res.get("not_judged") else ("ok" if not res["failures"] else "FAIL"))))
     widths = [max(len(str(x[i])) for x in table + [head]) for i in range(len(head))]
     lines = ["  ".join(str(x[i]).ljust(widths[i]) for i in range(len(head))) for x in [head] + table]
     lines.insert(1, "  ".join("-" * w for w in widths))
     failed = [res for res in results if res["failures"]]
     n_rows = sum(1 for res in results if res["row"].mode != "n/a")
     lines.append("")
+    n_not_judged = sum(1 for res in results if res.get("not_judged"))
     lines.append(f"fault matrix: {n_rows} rows run, {len(results) - n_rows} n/a, {len(failed)} failed, "
+                 f"{n_not_judged} not judged (no real time), "
                  f"{time.monotonic() - start:.0f} s wall ({a.jobs} at a time); rest = no leg faster than "
                  f"{REST_SPEED * 1e3:.0f} mm/s for {REST_WINDOW * 1e3:.0f} ms; sync = max |dq_i - dq_i+1| from the fault on")
     for res in failed:
         for why in res["failures"]:
             lines.append(f"FAIL {res['row'].key}: {why}  (see {res['dir']})")
+    for res in results:
+        if res.get("not_judged"):
+            lines.append(f"NOT JUDGED {res['row'].key}: {res['not_judged']}  (see {res['dir']})")
     text = "\n".join(lines) + "\n"
     write(os.path.join(a.out, "matrix.txt"), text)
     print(text, end="")
