@@ -38,7 +38,7 @@ if(TARGET stewartd AND TARGET stewart-drive-sim)
   # positions only (firmware/config/stewartd-can-udp-500.toml as it is, its
   # bus moved into the build tree): the paper trajectory, within the
   # tracking the sweep measures for 500 Hz with an estimated velocity
-  # (5.8 mm; README, Robustness) and the 500 Hz force-step bound (600 N).
+  # (6.1 mm; README, Robustness) and the 500 Hz force-step bound (600 N).
   add_test(NAME can_loop.one_bus_500hz
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop.py
       --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim>
