@@ -34,21 +34,6 @@ struct Row {
   std::string error;
 };
 
-// The firmware default before its gains were derived (git 220017d): tuned by
-// hand at 1 kHz with no delay, K^r up to 1.3e5 N s/m. For comparison only.
-control::ProposedGains previous_default() {
-  control::ProposedGains g;
-  g.coupling = control::CouplingMode::kConstant;
-  g.mu = 35.0;
-  g.lambda = 50.0;
-  g.km = 450.0;
-  g.k_eps = 2.0e5;
-  g.kr0 = 1.0e5;
-  g.kr_max = 1.3e5;
-  g.bias_rate = 5.0e5;
-  return g;
-}
-
 // Parses "250,500" into numbers; false (and a message) on anything else.
 template <typename T>
 bool parse_list(const std::string& text, std::vector<T>& out, std::string& why) {
@@ -85,17 +70,10 @@ control::Margins worst_mimo(const runtime::RuntimeConfig& cfg, const control::Tu
     return a.position.z() < b.position.z();
   });
   if (highest != all.end()) poses.push_back(*highest);
-  control::Margins w;
-  w.stable = true;
-  w.gain_margin_db = w.lower_gain_margin_db = control::Margins::kMaxMarginDb;
-  w.phase_margin_deg = 90.0;
+  control::Margins w = control::Margins::best();
   for (const Pose& pose : poses) {
     for (const auto& [payload, law] : {std::pair{in.payload_min, &most}, std::pair{in.payload_max, &least}}) {
-      const control::Margins m = control::loop_margins(control::leg_mass_matrix(cfg.platform, pose, payload), *law, in.timing);
-      w.stable = w.stable && m.stable;
-      w.gain_margin_db = std::min(w.gain_margin_db, m.gain_margin_db);
-      w.lower_gain_margin_db = std::min(w.lower_gain_margin_db, m.lower_gain_margin_db);
-      w.phase_margin_deg = std::min(w.phase_margin_deg, m.phase_margin_deg);
+      w = control::Margins::worse_of(w, control::loop_margins(control::leg_mass_matrix(cfg.platform, pose, payload), *law, in.timing));
     }
   }
   return w;
@@ -171,7 +149,7 @@ int main(int argc, char** argv) {
           row.tuning = control::tune_proposed(cc.runtime.platform, in);
           row.mimo = worst_mimo(cc.runtime, in);
           runtime::RuntimeConfig old = cc.runtime;
-          old.controller.gains.proposed = previous_default();
+          old.controller.gains.proposed = control::hand_tuned_gains();
           old.controller.gains.proposed.phi = 0.02;  // its boundary layer: the slope k^n / phi is not counted below
           old.controller.gains.proposed.kn_max = 0.0;
           row.previous = worst_mimo(old, in);

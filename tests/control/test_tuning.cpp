@@ -17,20 +17,6 @@ namespace {
 
 const PlatformDescription kRef = reference_platform();
 
-// The firmware default before it was derived (git 220017d, proposed.cpp).
-ProposedGains old_default() {
-  ProposedGains g;
-  g.coupling = CouplingMode::kConstant;
-  g.mu = 35.0;
-  g.lambda = 50.0;
-  g.km = 450.0;
-  g.k_eps = 2.0e5;
-  g.kr0 = 1.0e5;
-  g.kr_max = 1.3e5;
-  g.bias_rate = 5.0e5;
-  return g;
-}
-
 LoopTiming timing(double rate, int delay, bool estimated = false) {
   LoopTiming t;
   t.rate_hz = rate;
@@ -40,7 +26,7 @@ LoopTiming timing(double rate, int delay, bool estimated = false) {
 }
 
 TEST(LoopAnalysis, ExplainsWhatTheOldGainsDidOnThePlant) {
-  const LinearLaw at_bound = linear_law(old_default(), 1.3e5);
+  const LinearLaw at_bound = linear_law(hand_tuned_gains(), 1.3e5);
   // 1 kHz, no delay: the point they were tuned at; stable with margin.
   const Margins d0 = loop_margins(leg_mass_matrix(kRef, kRef.neutral), at_bound, timing(1000.0, 0));
   EXPECT_TRUE(d0.stable);
@@ -117,11 +103,13 @@ TEST_P(DerivedGains, KeepTheMarginsOnTheSixLegs) {
   EXPECT_LT(r.crossover * r.delay, 1.2);
 }
 
+// 2 kHz with no delay has the least six-leg phase margin to spare (37.5 deg;
+// stewart-margins --check over every pose and payload is the stricter check).
 INSTANTIATE_TEST_SUITE_P(Sweep, DerivedGains,
                          ::testing::Values(Installation{250, 0, false}, Installation{250, 3, false}, Installation{500, 1, false},
                                            Installation{500, 1, true}, Installation{1000, 0, false}, Installation{1000, 1, false},
-                                           Installation{1000, 1, true}, Installation{1000, 3, false}, Installation{2000, 1, false},
-                                           Installation{2000, 3, true}),
+                                           Installation{1000, 1, true}, Installation{1000, 3, false}, Installation{2000, 0, false},
+                                           Installation{2000, 1, false}, Installation{2000, 3, true}),
                          [](const auto& param_info) {
                            const Installation& p = param_info.param;
                            return std::to_string(static_cast<int>(p.rate)) + "Hz_d" + std::to_string(p.delay) +

@@ -165,21 +165,17 @@ ClosedLoop build(const Channels& ch, const LinearLaw& law, const LoopTiming& tm)
 }
 
 double spectral_radius(const ClosedLoop& cl, std::complex<double> kappa) {
-  // For a complex gain the real matrix [[X, -Y], [Y, X]] of X + jY = A0 + kappa A1
-  // has the eigenvalues of X + jY and their conjugates: the same radius, and
-  // one (real) eigensolver to compile and to run.
-  const Eigen::Index n = cl.a0.rows();
-  MatrixXd a;
-  if (kappa.imag() == 0.0) {
-    a = cl.a0 + kappa.real() * cl.a1;
-  } else {
-    a.resize(2 * n, 2 * n);
-    a.topLeftCorner(n, n) = cl.a0 + kappa.real() * cl.a1;
-    a.bottomRightCorner(n, n) = a.topLeftCorner(n, n);
-    a.bottomLeftCorner(n, n) = kappa.imag() * cl.a1;
-    a.topRightCorner(n, n) = -a.bottomLeftCorner(n, n);
+  if (kappa.imag() == 0.0) {  // a real gain: the real eigensolver, a few times faster
+    const MatrixXd a = cl.a0 + kappa.real() * cl.a1;
+    const Eigen::EigenSolver<MatrixXd> es(a, /*computeEigenvectors=*/false);
+    return es.eigenvalues().cwiseAbs().maxCoeff();
   }
-  const Eigen::EigenSolver<MatrixXd> es(a, /*computeEigenvectors=*/false);
+  // Not the real 2n x 2n embedding [[X, -Y], [Y, X]] of X + jY: it has the
+  // same spectrum, but every eigenvalue twice, and the slow integrator modes
+  // (|z| within 1e-5 of 1 at 2 kHz) then come out above 1 - 1e-10 where they
+  // are not (2 kHz, no delay: 3 degrees of phase margin instead of 37).
+  const Eigen::MatrixXcd a = cl.a0.cast<std::complex<double>>() + kappa * cl.a1.cast<std::complex<double>>();
+  const Eigen::ComplexEigenSolver<Eigen::MatrixXcd> es(a, /*computeEigenvectors=*/false);
   return es.eigenvalues().cwiseAbs().maxCoeff();
 }
 

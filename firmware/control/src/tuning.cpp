@@ -43,7 +43,7 @@ constexpr double kAMin = 0.02, kAMax = 1.5;
 // (2 degrees: at 2 kHz with no delay the six legs had 25 degrees with none.)
 constexpr double kSisoExtraDb = 0.0;
 constexpr double kSisoExtraDeg = 2.0;
-constexpr int kBisections = 9;  // a to within 1.5 % (the search interval spans a factor 75)
+constexpr int kBisections = 12;
 
 MassProps scaled(const MassProps& m, double payload) {
   MassProps s = m;
@@ -167,19 +167,12 @@ bool meets(const ProposedGains& g, const Context& c) {
 
 Margins worst_of(const ProposedGains& g, const Context& c) {
   const LinearLaw lo = linear_law(g, g.kr0), hi = linear_law(g, max_loop_gain(g));
-  Margins w;
-  w.stable = true;
-  w.gain_margin_db = w.lower_gain_margin_db = Margins::kMaxMarginDb;
-  w.phase_margin_deg = 90.0;
+  Margins w = Margins::best();
   for (std::size_t k = 0; k < 4; ++k) {
     const double lam = kRingEigenvalues[k];
     for (const double m : {c.mode.lo[k], c.mode.hi[k]}) {
       for (const LinearLaw* law : {&lo, &hi}) {
-        const Margins x = mode_margins(m, lam, *law, c.in->timing);
-        w.stable = w.stable && x.stable;
-        w.gain_margin_db = std::min(w.gain_margin_db, x.gain_margin_db);
-        w.lower_gain_margin_db = std::min(w.lower_gain_margin_db, x.lower_gain_margin_db);
-        w.phase_margin_deg = std::min(w.phase_margin_deg, x.phase_margin_deg);
+        w = Margins::worse_of(w, mode_margins(m, lam, *law, c.in->timing));
       }
     }
   }
@@ -322,6 +315,19 @@ TuningResult tune_proposed(const PlatformDescription& platform, const TuningInpu
                 any ? "" : " (NOT the margins asked for: no gains reach them)");
   r.summary = buf;
   return r;
+}
+
+ProposedGains hand_tuned_gains() {
+  ProposedGains g;
+  g.coupling = CouplingMode::kConstant;
+  g.mu = 35.0;
+  g.lambda = 50.0;
+  g.km = 450.0;
+  g.k_eps = 2.0e5;
+  g.kr0 = 1.0e5;
+  g.kr_max = 1.3e5;
+  g.bias_rate = 5.0e5;
+  return g;
 }
 
 }  // namespace stewart::control

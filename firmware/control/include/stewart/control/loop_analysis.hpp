@@ -71,6 +71,15 @@ struct Margins {
   double lower_gain_margin_db = 0.0; // how far the loop gain may fall; capped at kMaxMarginDb
   double phase_margin_deg = 0.0;     // capped at 90
   static constexpr double kMaxMarginDb = 40.0;
+
+  // The start of a worst-case search: stable, every margin at its cap.
+  static Margins best() noexcept { return {true, kMaxMarginDb, kMaxMarginDb, 90.0}; }
+  // Stable only if both are; each margin the smaller of the two.
+  static Margins worse_of(const Margins& a, const Margins& b) noexcept {
+    return {a.stable && b.stable, a.gain_margin_db < b.gain_margin_db ? a.gain_margin_db : b.gain_margin_db,
+            a.lower_gain_margin_db < b.lower_gain_margin_db ? a.lower_gain_margin_db : b.lower_gain_margin_db,
+            a.phase_margin_deg < b.phase_margin_deg ? a.phase_margin_deg : b.phase_margin_deg};
+  }
 };
 
 // The six legs with their leg-space mass matrix (symmetric positive definite).

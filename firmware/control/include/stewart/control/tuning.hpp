@@ -92,6 +92,12 @@ Mat6 leg_mass_matrix(const PlatformDescription& platform, const Pose& pose, doub
 // The poses tune_proposed() takes the masses over.
 std::vector<Pose> tuning_poses(const PlatformDescription& platform, const Vec6& pose_min, const Vec6& pose_max);
 
+// The firmware default before the gains were derived (git 220017d,
+// proposed.cpp): tuned by hand at 1 kHz with no delay, K^r up to 1.3e5 N s/m.
+// For comparison only (stewart-margins, the tuning tests): it limit-cycles at
+// most installations.
+ProposedGains hand_tuned_gains();
+
 // The linear law (loop_analysis.hpp) of a set of gains with a given K.
 LinearLaw linear_law(const ProposedGains& g, double k);
 // The largest K the law can reach: K^r_max + k^n_max / phi (phi > 0), or
