@@ -1,7 +1,8 @@
 # Stewart platform motion-base controller firmware.
-# Layout: hal/ (interfaces), firmware/ (model, config, controllers, runtime),
-# sim_hal/ (simulated plant backend), drivers/ (CAN servo-drive backend),
-# tests/ (unit, integration tests and benchmarks).
+# Layout (docs/architecture.md): hal/ (interfaces), firmware/ (common, model,
+# config, control, runtime, host; stewartd, the composition root, and the
+# programs), sim_hal/ (simulated plant backend), drivers/ (CAN servo-drive
+# backend), tests/ (unit, integration tests and benchmarks).
 cmake_minimum_required(VERSION 3.25)
 project(stewart VERSION 0.1.0 DESCRIPTION "Stewart platform motion-base controller" LANGUAGES CXX)
 
@@ -15,6 +16,11 @@ option(STEWART_WERROR "Treat compiler warnings as errors (CI)" OFF)
 option(STEWART_BUILD_TESTS "Build the tests" ON)
 option(STEWART_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 option(STEWART_BUILD_TOOLS "Build the command-line programs" ON)
+option(STEWART_WITH_CAN "Build the CAN servo-drive backend (drivers/) and stewart-drive-sim" ON)
+if(STEWART_WITH_CAN AND NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/drivers/CMakeLists.txt)
+  message(FATAL_ERROR "STEWART_WITH_CAN is ON but ${CMAKE_CURRENT_SOURCE_DIR}/drivers/ is missing; "
+                      "restore it, or configure with -DSTEWART_WITH_CAN=OFF (stewartd then has the sim backend only)")
+endif()
 
 # ccache (Debian's package, installed by tools/deps) when it is there: paths
 # relative to the source tree and no hashed build directory, so two checkouts
@@ -38,10 +44,18 @@ if(STEWART_BUILD_TESTS)
   enable_testing()
 endif()
 
+# Layers bottom up; a folder uses only the ones added before it.
 add_subdirectory(hal)
 add_subdirectory(firmware)
 add_subdirectory(sim_hal)
-add_subdirectory(drivers)
+if(STEWART_WITH_CAN)
+  add_subdirectory(drivers)
+endif()
+# The composition root and the programs that join the runtime to the backends.
+add_subdirectory(firmware/stewartd)
+add_subdirectory(firmware/sweep)
+add_subdirectory(firmware/stewartctl)
+add_subdirectory(firmware/apps)
 
 if(STEWART_BUILD_TESTS)
   add_subdirectory(tests)

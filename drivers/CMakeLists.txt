@@ -1,9 +1,7 @@
-# The CAN servo-drive backend of the HAL:
+# The CAN servo-drive backend of the HAL (STEWART_WITH_CAN):
 #   can/      CAN frames and transports (SocketCAN, the user-space bus), stewart-can
 #   canopen/  CANopen (CiA 301) and CiA 402 frame codecs, pure code
-#   drives/   the CANopen master and CiA 402 drives as hal::Actuators
-foreach(dir can canopen drives)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT "drivers/${dir}" IN_LIST STEWART_SKIP_DIRS)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+#   drives/   the CANopen master and CiA 402 drives as hal::Actuators, and [can]
+add_subdirectory(can)
+add_subdirectory(canopen)
+add_subdirectory(drives)

@@ -1,7 +1,13 @@
+# The firmware's layers, bottom up (docs/architecture.md): common and config
+# (shared by all), model, estimation, trajectory, control, the runtime, the
+# host interface. The composition root and the programs that join the runtime
+# to the backends (stewartd, sweep, stewartctl, apps) are added by the
+# top-level CMakeLists.txt after sim_hal/ and drivers/.
+add_subdirectory(common)
 add_subdirectory(model)
-# estimation before every folder that links it (sim_hal, drivers).
-foreach(dir estimation config trajectory control runtime host apps stewartd stewartctl sweep)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT "firmware/${dir}" IN_LIST STEWART_SKIP_DIRS)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+add_subdirectory(config)
+add_subdirectory(estimation)
+add_subdirectory(trajectory)
+add_subdirectory(control)
+add_subdirectory(runtime)
+add_subdirectory(host)

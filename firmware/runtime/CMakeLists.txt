@@ -1,17 +1,52 @@
-# The firmware runtime (stewartd's library): state machine, loop, limits,
-# watchdogs, log ring and writer, real-time setup, configuration.
-# Sources are collected by area; each area's files are added below.
-set(STEWART_RUNTIME_SOURCES src/names.cpp)
-foreach(area log rt config core)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${area}/sources.cmake AND NOT "runtime/${area}" IN_LIST STEWART_SKIP_DIRS)
-    include(${CMAKE_CURRENT_SOURCE_DIR}/src/${area}/sources.cmake)
-  endif()
-endforeach()
-add_library(stewart_runtime STATIC ${STEWART_RUNTIME_SOURCES})
+# stewart_runtime, stewartd's library: the state machine, the loop, limits,
+# watchdogs, the log ring and writer, real-time setup, and the loader of the
+# runtime's own configuration tables. It uses hal, model, control, trajectory
+# and the configuration layer, never a backend (sim_hal/, drivers/): the
+# composition root, firmware/stewartd, joins them (tests/architecture checks).
+add_library(stewart_runtime STATIC
+  src/names.cpp
+  # log: the SPSC log ring, the CSV log writer thread, the terminal status line
+  src/log/log_ring.cpp
+  src/log/log_writer.cpp
+  src/log/status_line.cpp
+  # rt: process real-time set-up, latency measurement,
+  # systemd and /dev/watchdog watchdogs
+  src/rt/realtime.cpp
+  src/rt/latency.cpp
+  src/rt/process_watchdog.cpp
+  # config: the runtime's tables, their checks and describe()
+  src/config/config_loader.cpp
+  src/config/describe.cpp
+  src/config/host_config.cpp
+  # core: the state machine, motion paths, monitors, the loop
+  src/core/motion.cpp
+  src/core/runtime.cpp
+  src/core/loop.cpp
+  src/core/monitors.cpp)
 add_library(stewart::runtime ALIAS stewart_runtime)
 target_include_directories(stewart_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(stewart_runtime PUBLIC stewart::model stewart::hal stewart::control stewart::trajectory stewart::sim Threads::Threads)
-foreach(extra ${STEWART_RUNTIME_LINK})
-  target_link_libraries(stewart_runtime PUBLIC ${extra})
-endforeach()
+target_link_libraries(stewart_runtime PUBLIC stewart::model stewart::hal stewart::control stewart::trajectory stewart::config
+                      Threads::Threads)
 stewart_warnings(stewart_runtime)
+
+# libsystemd (sd_notify) is optional: the aarch64 cross build has none, and
+# host pkg-config would hand it the x86_64 library. Without it SystemdNotifier
+# compiles to a no-op (SystemdNotifier::available() is false).
+set(_stewart_systemd OFF)
+if(NOT CMAKE_CROSSCOMPILING)
+  find_package(PkgConfig QUIET)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(SYSTEMD QUIET IMPORTED_TARGET GLOBAL libsystemd)
+    if(TARGET PkgConfig::SYSTEMD)
+      set(_stewart_systemd ON)
+    endif()
+  endif()
+endif()
+if(_stewart_systemd)
+  target_link_libraries(stewart_runtime PUBLIC PkgConfig::SYSTEMD)
+  set_source_files_properties(src/rt/process_watchdog.cpp PROPERTIES COMPILE_DEFINITIONS STEWART_HAVE_SYSTEMD=1)
+  message(STATUS "stewart_runtime: libsystemd ${SYSTEMD_VERSION} found, sd_notify enabled")
+else()
+  message(STATUS "stewart_runtime: libsystemd not used (cross build or not found): SystemdNotifier is a no-op")
+endif()
+unset(_stewart_systemd)

@@ -35,7 +35,7 @@
 #include "stewart/host/hmac.hpp"
 #include "stewart/host/packet.hpp"
 #include "stewart/model/kinematics.hpp"
-#include "stewart/runtime/config_loader.hpp"
+#include "stewart/daemon/daemon_config.hpp"
 #include "stewart/runtime/faults.hpp"
 #include "stewart/runtime/log_record.hpp"
 #include "stewart/runtime/monotonic.hpp"
@@ -113,7 +113,7 @@ class Client {
   bool send(HostPacket p, std::vector<std::uint8_t>* copy = nullptr, std::int64_t host_time_ns = -1) {
     p.sender = sender_;
     p.sequence = next_sequence();
-    p.host_time_ns = host_time_ns >= 0 ? host_time_ns : runtime::monotonic_ns();
+    p.host_time_ns = host_time_ns >= 0 ? host_time_ns : stewart::monotonic_ns();
     std::uint8_t buf[host::kMaxHostPacket];
     const std::size_t n = host::encode_host_packet(p, mac_.get(), buf);
     if (n == 0) return false;
@@ -220,7 +220,7 @@ bool read_key(const std::string& path, std::vector<std::uint8_t>& key, std::stri
 }
 
 // Sleeps until an absolute CLOCK_MONOTONIC time.
-void sleep_until(std::int64_t t) { runtime::sleep_until_monotonic_ns(t); }
+void sleep_until(std::int64_t t) { stewart::sleep_until_monotonic_ns(t); }
 
 HostPacket setpoint(const trajectory::PoseSample& s, bool with_velocity) {
   HostPacket p;
@@ -296,13 +296,13 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : 2;
   }
 
-  const auto loaded = runtime::load_runtime_config(config_path);
+  const auto loaded = daemon::load_daemon_config(config_path);
   if (!loaded.ok()) {
     for (const auto& e : loaded.errors) std::fprintf(stderr, "%s\n", e.c_str());
     std::fprintf(stderr, "stewartctl: %zu error(s) in %s\n", loaded.errors.size(), config_path.c_str());
     return 2;
   }
-  const runtime::RuntimeConfig& cfg = *loaded.value;
+  const daemon::DaemonConfig& cfg = *loaded.value;
   std::uint32_t ip = 0;
   std::uint16_t port = cfg.host.port;
   if (host_text.empty()) {
@@ -392,7 +392,7 @@ int main(int argc, char** argv) {
     };
     trajectory::PoseSample start = traj->sample(0.0);
     start.rate.setZero();
-    std::int64_t next = runtime::monotonic_ns();
+    std::int64_t next = stewart::monotonic_ns();
     // Each pose is stamped with its nominal instant on the send grid.
     auto send_at_rate = [&](const trajectory::PoseSample& s) {
       client.send(setpoint(s, !no_velocity), nullptr, next);
@@ -404,11 +404,11 @@ int main(int argc, char** argv) {
       HostPacket p;
       p.command = Command::kEngage;
       client.send(p);
-      const std::int64_t give_up = runtime::monotonic_ns() + static_cast<std::int64_t>(wait_timeout * 1e9);
+      const std::int64_t give_up = stewart::monotonic_ns() + static_cast<std::int64_t>(wait_timeout * 1e9);
       bool there = false;
       while (!there && !g_interrupted) {
         send_at_rate(start);
-        if (runtime::monotonic_ns() > give_up) break;
+        if (stewart::monotonic_ns() > give_up) break;
         if (!have_t) continue;
         if (t.state == static_cast<std::uint8_t>(runtime::State::kParked) && t.fault == 0) client.send(p);  // engage again
         double off = 0.0;
@@ -423,7 +423,7 @@ int main(int argc, char** argv) {
         return 1;
       }
     }
-    const std::int64_t t0 = runtime::monotonic_ns();
+    const std::int64_t t0 = stewart::monotonic_ns();
     next = t0;
     std::uint64_t streamed = 0;
     for (std::int64_t k = 0; !g_interrupted; ++k) {
@@ -435,7 +435,7 @@ int main(int argc, char** argv) {
     trajectory::PoseSample end = traj->sample(traj->duration());
     end.rate.setZero();
     for (std::int64_t k = 0; k < static_cast<std::int64_t>(hold_end * rate) && !g_interrupted; ++k) send_at_rate(end);
-    const double seconds = static_cast<double>(runtime::monotonic_ns() - t0) * 1e-9;
+    const double seconds = static_cast<double>(stewart::monotonic_ns() - t0) * 1e-9;
     // The tracking error as it stood at the end of the trajectory.
     const Telemetry tracked = t;
     int rc = 0;
@@ -443,9 +443,9 @@ int main(int argc, char** argv) {
       HostPacket p;
       p.command = Command::kPark;
       client.send(p);
-      const std::int64_t give_up = runtime::monotonic_ns() + static_cast<std::int64_t>(wait_timeout * 1e9);
+      const std::int64_t give_up = stewart::monotonic_ns() + static_cast<std::int64_t>(wait_timeout * 1e9);
       bool parked = false;
-      while (!parked && runtime::monotonic_ns() < give_up && !g_interrupted) {
+      while (!parked && stewart::monotonic_ns() < give_up && !g_interrupted) {
         if (client.telemetry(t, 100)) have_t = true;
         parked = have_t && (t.state == static_cast<std::uint8_t>(runtime::State::kParked) ||
                             t.state == static_cast<std::uint8_t>(runtime::State::kFaultHold));
@@ -501,7 +501,7 @@ int main(int argc, char** argv) {
       }
       p.sender = client.sender();
       p.sequence = client.next_sequence();
-      p.host_time_ns = runtime::monotonic_ns();
+      p.host_time_ns = stewart::monotonic_ns();
       std::vector<std::uint8_t> b(host::kMaxHostPacket);
       b.resize(host::encode_host_packet(p, client.mac(), b));
       return b;
@@ -529,7 +529,7 @@ int main(int argc, char** argv) {
       for (std::size_t k = 0; k < kKinds; ++k) allowed.push_back(k);
     std::array<std::uint64_t, kKinds> sent{};
     const auto gap = static_cast<std::int64_t>(1e9 / hostile_rate);
-    std::int64_t next = runtime::monotonic_ns();
+    std::int64_t next = stewart::monotonic_ns();
     for (std::uint64_t n = 0; n < hostile_count && !g_interrupted; ++n) {
       const std::size_t kind = allowed[static_cast<std::size_t>(rng() % allowed.size())];
       std::vector<std::uint8_t> b = valid_setpoint(neutral, Vec6::Zero());

@@ -1,11 +1,24 @@
-# stewartd, the firmware program, and its packaging.
+# stewartd, the composition root: stewart_daemon joins the runtime and the
+# backends this build links (the configuration of both from one file, the
+# backend registry by [backend] type); stewartd, the program; its packaging.
+add_library(stewart_daemon STATIC src/daemon_config.cpp)
+add_library(stewart::daemon ALIAS stewart_daemon)
+target_include_directories(stewart_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(stewart_daemon PUBLIC stewart::runtime stewart::sim_config)
+if(STEWART_WITH_CAN)
+  target_link_libraries(stewart_daemon PUBLIC stewart::can_config)
+  target_compile_definitions(stewart_daemon PUBLIC STEWART_WITH_CAN=1)
+endif()
+stewart_warnings(stewart_daemon)
+
 if(STEWART_BUILD_TOOLS)
-  add_executable(stewartd main.cpp can_backend.cpp host_link.cpp injection.cpp)
-  target_link_libraries(stewartd PRIVATE stewart::runtime stewart::host CLI11::CLI11)
-  target_link_libraries(stewartd PRIVATE stewart::drives stewart::can)  # the CAN backend (can_backend.cpp)
+  add_executable(stewartd main.cpp host_link.cpp injection.cpp)
+  target_link_libraries(stewartd PRIVATE stewart::daemon stewart::sim stewart::host CLI11::CLI11)
+  if(STEWART_WITH_CAN)
+    target_sources(stewartd PRIVATE can_backend.cpp)
+    target_link_libraries(stewartd PRIVATE stewart::drives stewart::can)
+  endif()
   target_compile_definitions(stewartd PRIVATE STEWART_SOURCE_CONFIG="${PROJECT_SOURCE_DIR}/firmware/config/stewartd.toml")
   stewart_warnings(stewartd)
 endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/packaging/install.cmake)
-  include(${CMAKE_CURRENT_SOURCE_DIR}/packaging/install.cmake)
-endif()
+include(${CMAKE_CURRENT_SOURCE_DIR}/packaging/install.cmake)

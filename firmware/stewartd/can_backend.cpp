@@ -32,13 +32,13 @@ class CanClock final : public stewart::hal::Clock {
  public:
   // Real time counts from the backend's start, so times read like the sim backend's.
   CanClock(bool lockstep, std::int64_t timeout_ns) noexcept
-      : lockstep_(lockstep), timeout_ns_(timeout_ns), origin_ns_(stewart::runtime::monotonic_ns()) {}
+      : lockstep_(lockstep), timeout_ns_(timeout_ns), origin_ns_(stewart::monotonic_ns()) {}
   void attach(CanActuators* a) noexcept { act_ = a; }
-  std::int64_t now_ns() noexcept override { return lockstep_ ? now_ : stewart::runtime::monotonic_ns() - origin_ns_; }
+  std::int64_t now_ns() noexcept override { return lockstep_ ? now_ : stewart::monotonic_ns() - origin_ns_; }
   void sleep_until(std::int64_t deadline_ns) noexcept override {
     if (act_ != nullptr) act_->end_cycle();
     if (!lockstep_) {
-      stewart::runtime::sleep_until_monotonic_ns(deadline_ns + origin_ns_);
+      stewart::sleep_until_monotonic_ns(deadline_ns + origin_ns_);
       return;
     }
     if (act_ != nullptr && !act_->wait_for_answers(timeout_ns_)) ++timeouts_;
@@ -101,9 +101,9 @@ bool simulated_bus(const std::string& spec) {
 
 }  // namespace
 
-CanBackendResult make_can_backend(const stewart::runtime::RuntimeConfig& cfg, const std::string& speed) {
+CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, const std::string& speed) {
   using namespace stewart;
-  const runtime::CanConfig& k = cfg.can;
+  const drives::CanConfig& k = cfg.can;
   CanBackendResult r;
   auto refuse = [&](int code, const std::string& why) {
     r.backend.reset();

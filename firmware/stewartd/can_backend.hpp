@@ -10,7 +10,7 @@
 #include <string>
 
 #include "stewart/hal/actuators.hpp"
-#include "stewart/runtime/config.hpp"
+#include "stewart/daemon/daemon_config.hpp"
 
 namespace stewartd {
 
@@ -30,6 +30,6 @@ struct CanBackendResult {
 };
 
 // speed: stewartd's --speed ("max" or "1").
-CanBackendResult make_can_backend(const stewart::runtime::RuntimeConfig& cfg, const std::string& speed);
+CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, const std::string& speed);
 
 }  // namespace stewartd

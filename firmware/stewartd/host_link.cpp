@@ -13,7 +13,7 @@ namespace {
 
 class UdpHostLink final : public HostLink {
  public:
-  explicit UdpHostLink(const stewart::runtime::RuntimeConfig& cfg) : host_(cfg, &stewart::runtime::monotonic_ns) {}
+  explicit UdpHostLink(const stewart::runtime::RuntimeConfig& cfg) : host_(cfg, &stewart::monotonic_ns) {}
   const std::string& error() const noexcept { return host_.error(); }
   std::uint16_t port() const noexcept { return host_.bound_port(); }
 

@@ -23,11 +23,14 @@
 
 #include <CLI/CLI.hpp>
 
+#if STEWART_WITH_CAN
 #include "can_backend.hpp"
+#endif
 #include "host_link.hpp"
 #include "injection.hpp"
 
 #include "stewart/runtime/config_loader.hpp"
+#include "stewart/daemon/daemon_config.hpp"
 #include "stewart/runtime/latency.hpp"
 #include "stewart/runtime/log_ring.hpp"
 #include "stewart/runtime/log_writer.hpp"
@@ -205,7 +208,7 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : 2;
   }
 
-  if (!check_path.empty()) return check_config_main(check_path, stdout, stderr);
+  if (!check_path.empty()) return daemon::check_config_main(check_path, stdout, stderr);
 
   if (measure) {
     const LatencyStats st = measure_latency(rate, cycles, priority);
@@ -227,13 +230,13 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  LoadResult<RuntimeConfig> loaded = load_runtime_config(config_path, controller);
+  LoadResult<daemon::DaemonConfig> loaded = daemon::load_daemon_config(config_path, LoadOptions{.controller_name = controller});
   if (!loaded.ok()) {
     for (const std::string& e : loaded.errors) std::fprintf(stderr, "%s\n", e.c_str());
     std::fprintf(stderr, "stewartd: %zu error(s) in %s; nothing was enabled\n", loaded.errors.size(), config_path.c_str());
     return 2;
   }
-  RuntimeConfig cfg = *loaded.value;
+  daemon::DaemonConfig cfg = *loaded.value;
   if (!log_path.empty()) cfg.log.path = log_path;
 
   // 2. The reference: a scripted run only when a trajectory is given.
@@ -274,7 +277,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "stewartd: --inject %s: %s\n", text.c_str(), why.c_str());
       return 2;
     }
-    if (cfg.backend == Backend::kCan && stewartd::is_leg_kind(inj.kind)) {
+    if (cfg.backend != "sim" && stewartd::is_leg_kind(inj.kind)) {
       std::fprintf(stderr,
                    "stewartd: --inject %s: drive faults are injected in the drives; with backend \"can\" use stewart-drive-sim's fault "
                    "options (accepted here: stall, overruns, stop, sigterm)\n",
@@ -302,10 +305,13 @@ int main(int argc, char** argv) {
   std::unique_ptr<sim::Plant> plant;
   std::unique_ptr<sim::SimActuators> sim_drives;
   std::unique_ptr<sim::SimClock> sim_clock;
+#if STEWART_WITH_CAN
   std::unique_ptr<stewartd::CanBackend> can;
+#endif
   hal::Actuators* drives = nullptr;
   hal::Clock* base_clock = nullptr;
-  if (cfg.backend == Backend::kCan) {
+#if STEWART_WITH_CAN
+  if (cfg.backend == "can") {
     stewartd::CanBackendResult made = stewartd::make_can_backend(cfg, speed);
     if (!made.backend) {
       std::fprintf(stderr, "%s\n", made.error.c_str());
@@ -314,7 +320,9 @@ int main(int argc, char** argv) {
     can = std::move(made.backend);
     drives = &can->actuators();
     base_clock = &can->clock();
-  } else {
+  }
+#endif
+  if (cfg.backend == "sim") {
     plant = std::make_unique<sim::Plant>(cfg.platform, cfg.sim);
     plant->reset_at_rest(cfg.platform.park);
     sim_drives = std::make_unique<sim::SimActuators>(*plant, 1.0 / cfg.loop.rate_hz);

@@ -6,7 +6,7 @@
 add_library(stewart_sweep STATIC src/grid.cpp src/cell_config.cpp src/run_cell.cpp src/targets.cpp src/report.cpp)
 add_library(stewart::sweep ALIAS stewart_sweep)
 target_include_directories(stewart_sweep PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(stewart_sweep PUBLIC stewart::runtime stewart::trajectory stewart::config stewart::estimation)
+target_link_libraries(stewart_sweep PUBLIC stewart::daemon stewart::sim stewart::trajectory stewart::config stewart::estimation)
 stewart_warnings(stewart_sweep)
 
 if(STEWART_BUILD_TOOLS)

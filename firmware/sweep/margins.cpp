@@ -16,7 +16,7 @@
 #include <CLI/CLI.hpp>
 
 #include "stewart/control/tuning.hpp"
-#include "stewart/runtime/config_loader.hpp"
+#include "stewart/daemon/daemon_config.hpp"
 #include "stewart/sweep/cell_config.hpp"
 #include "stewart/sweep/report.hpp"
 
@@ -60,7 +60,7 @@ bool parse_list(const std::string& text, std::vector<T>& out, std::string& why) 
 // The worst MIMO margins of a configuration's gains: the light end of the
 // payload range with the most loop gain the law can reach, the heavy end with
 // the least, at neutral, park and the highest pose the tuner considers.
-control::Margins worst_mimo(const runtime::RuntimeConfig& cfg, const control::TuningInputs& in) {
+control::Margins worst_mimo(const daemon::DaemonConfig& cfg, const control::TuningInputs& in) {
   const control::ProposedGains& g = cfg.controller.gains.proposed;
   const control::LinearLaw most = control::linear_law(g, control::max_loop_gain(g));
   const control::LinearLaw least = control::linear_law(g, g.kr0);
@@ -148,7 +148,7 @@ int main(int argc, char** argv) {
           const control::TuningInputs in = runtime::tuning_inputs(cc.runtime);
           row.tuning = control::tune_proposed(cc.runtime.platform, in);
           row.mimo = worst_mimo(cc.runtime, in);
-          runtime::RuntimeConfig old = cc.runtime;
+          daemon::DaemonConfig old = cc.runtime;
           old.controller.gains.proposed = control::hand_tuned_gains();
           old.controller.gains.proposed.phi = 0.02;  // its boundary layer: the slope k^n / phi is not counted below
           old.controller.gains.proposed.kn_max = 0.0;

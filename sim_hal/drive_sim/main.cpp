@@ -56,16 +56,19 @@
 #include <csignal>
 #include <cstdio>
 #include <ctime>
+#include <filesystem>
 #include <memory>
 #include <string>
-#include <type_traits>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "stewart/can/transport.hpp"
+#include "stewart/common/clock.hpp"
 #include "stewart/drive_sim/simulator.hpp"
-#include "stewart/runtime/config_loader.hpp"
+#include "stewart/config/platform_config.hpp"
+#include "stewart/drives/can_config.hpp"
+#include "stewart/sim/config_loader.hpp"
 #include "stewart/sim/plant.hpp"
 
 using namespace stewart;
@@ -74,12 +77,6 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop.store(true); }
-
-std::int64_t monotonic_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 struct Plan {
   std::vector<std::string> buses{"can0"};
@@ -91,37 +88,36 @@ struct Plan {
   std::array<double, kLegs> zero_offset{};
 };
 
-// [can] as far as CanConfig has it (its loader is written separately; each
-// field is taken only if it exists, under the names docs/can-backend.md gives).
-template <class C>
-void adopt_can(const C& c, Plan& p) {
-  if constexpr (requires { c.buses.size(); c.buses[0]; })
-    if (!c.buses.empty()) {
-      p.buses.clear();
-      for (const auto& b : c.buses) p.buses.push_back(std::string(b));
-    }
-  if constexpr (requires { c.leg_bus[0]; })
-    for (int i = 0; i < kLegs; ++i) p.leg_bus[static_cast<std::size_t>(i)] = static_cast<int>(c.leg_bus[static_cast<std::size_t>(i)]);
-  if constexpr (requires { c.leg_node[0]; })
-    for (int i = 0; i < kLegs; ++i) p.leg_node[static_cast<std::size_t>(i)] = static_cast<int>(c.leg_node[static_cast<std::size_t>(i)]);
-  if constexpr (requires { c.heartbeat_ms; }) p.heartbeat_ms = static_cast<std::uint16_t>(c.heartbeat_ms);
-  if constexpr (requires { c.lockstep_timeout; }) p.lockstep_timeout = static_cast<double>(c.lockstep_timeout);
-  if constexpr (requires { c.drive; }) {
-    const auto& d = c.drive;
-    if constexpr (requires { d.lead; }) p.scaling.lead = static_cast<double>(d.lead);
-    if constexpr (requires { d.efficiency; }) p.scaling.efficiency = static_cast<double>(d.efficiency);
-    if constexpr (requires { d.rated_torque; }) p.scaling.rated_torque = static_cast<double>(d.rated_torque);
-    if constexpr (requires { d.max_torque_permille; }) p.scaling.max_torque_permille = static_cast<std::uint16_t>(d.max_torque_permille);
-    if constexpr (requires { d.counts_per_metre; }) p.scaling.counts_per_metre = static_cast<double>(d.counts_per_metre);
-    if constexpr (requires { d.zero_offset; }) {
-      using Z = std::remove_cvref_t<decltype(d.zero_offset)>;
-      if constexpr (std::is_arithmetic_v<Z>) {
-        p.zero_offset.fill(static_cast<double>(d.zero_offset));
-      } else if constexpr (requires { d.zero_offset[0]; }) {
-        for (int i = 0; i < kLegs; ++i) p.zero_offset[static_cast<std::size_t>(i)] = static_cast<double>(d.zero_offset[i]);
-      }
-    }
-  }
+// What stewart-drive-sim reads of stewartd's file, with the readers stewartd
+// uses: [platform] (or platform_file), [loop] rate_hz (the SYNC period),
+// [sim] (the plant) and [can] (buses, nodes, scaling, timing). The other
+// tables are stewartd's: not read, not judged here.
+struct DriveSimConfig {
+  PlatformDescription platform;
+  double rate_hz = 1000.0;
+  sim::PlantConfig sim;
+  drives::CanConfig can;
+};
+
+config::LoadResult<DriveSimConfig> load_drive_sim_config(const std::string& path) {
+  config::ConfigErrors errors, included;
+  const config::Document doc = config::Document::load(path, errors);
+  DriveSimConfig c;
+  const std::size_t before = errors.size();
+  const auto platform = config::read_platform_or_file(doc, std::filesystem::path(path).parent_path().string(), included);
+  if (platform) c.platform = *platform;
+  const config::Table loop = doc.root().optional_table("loop");
+  c.rate_hz = loop.optional_double("rate_hz", c.rate_hz, config::Range::closed(100.0, 10000.0));
+  for (const std::string& k : loop.keys()) loop.accept({k});  // the rest of [loop] is stewartd's
+  if (auto s = sim::read_plant_config(doc)) c.sim = *s;
+  drives::read_can_config(doc, config::BackendContext{.platform = c.platform, .rate_hz = c.rate_hz, .selected = true}, c.can);
+  doc.report_unknown_keys(false);
+  errors.sort_by_line();
+  config::LoadResult<DriveSimConfig> r;
+  r.errors = errors.lines();
+  r.errors.insert(r.errors.end(), included.lines().begin(), included.lines().end());
+  if (r.errors.empty() && doc.ok() && platform && errors.size() == before) r.value = std::move(c);
+  return r;
 }
 
 std::string leg_list(const std::vector<int>& legs) {
@@ -223,22 +219,27 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  runtime::LoadResult<runtime::RuntimeConfig> loaded = runtime::load_runtime_config_for_drives(config_path);
+  config::LoadResult<DriveSimConfig> loaded = load_drive_sim_config(config_path);
   if (!loaded.ok()) {
     for (const std::string& e : loaded.errors) std::fprintf(stderr, "%s\n", e.c_str());
     std::fprintf(stderr, "stewart-drive-sim: %zu error(s) in %s\n", loaded.errors.size(), config_path.c_str());
     return 2;
   }
-  const runtime::RuntimeConfig& cfg = *loaded.value;
+  const DriveSimConfig& cfg = *loaded.value;
 
+  // [can] (its drive scaling defaults to the platform's actuator).
   Plan plan;
-  plan.zero_offset.fill(cfg.platform.limits.hard_min);
-  plan.scaling.lead = cfg.platform.actuator.screw_lead;
-  plan.scaling.efficiency = cfg.platform.actuator.efficiency;
-  plan.scaling.rated_torque = cfg.platform.actuator.rated_torque;
-  plan.scaling.counts_per_metre = cfg.platform.actuator.counts_per_metre;
-  plan.scaling.max_torque_permille = static_cast<std::uint16_t>(std::lround(1000.0 * cfg.platform.actuator.peak_torque_ratio));
-  adopt_can(cfg.can, plan);
+  plan.buses = cfg.can.buses;
+  plan.leg_bus = cfg.can.leg_bus;
+  plan.leg_node = cfg.can.leg_node;
+  plan.heartbeat_ms = static_cast<std::uint16_t>(cfg.can.heartbeat_ms);
+  plan.lockstep_timeout = cfg.can.lockstep_timeout;
+  plan.scaling.lead = cfg.can.drive.lead;
+  plan.scaling.efficiency = cfg.can.drive.efficiency;
+  plan.scaling.rated_torque = cfg.can.drive.rated_torque;
+  plan.scaling.max_torque_permille = static_cast<std::uint16_t>(cfg.can.drive.max_torque_permille);
+  plan.scaling.counts_per_metre = cfg.can.drive.counts_per_metre;
+  plan.zero_offset = cfg.can.drive.zero_offset;
   if (!bus_specs.empty()) {
     // Repeatable, and each may be a comma-separated list like [can] buses.
     plan.buses.clear();
@@ -300,7 +301,7 @@ int main(int argc, char** argv) {
     s.scaling[k].zero_offset = plan.zero_offset[k];
   }
   s.heartbeat_ms = plan.heartbeat_ms;
-  s.sync_period = 1.0 / cfg.loop.rate_hz;
+  s.sync_period = 1.0 / cfg.rate_hz;
   s.real_time = real_time;
   s.idle_wall = sync_idle > 0.0 ? sync_idle : plan.lockstep_timeout + 1.0;
   drive_sim::DriveSimulator sim(plant, s, buses, faults);

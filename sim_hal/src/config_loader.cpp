@@ -6,6 +6,8 @@
 #include <limits>
 #include <vector>
 
+#include "stewart/config/toml_writer.hpp"
+
 namespace stewart::sim {
 
 namespace {
@@ -86,5 +88,60 @@ config::LoadResult<PlantConfig> parse_plant_config(std::string_view text, std::s
   const config::Document doc = config::Document::parse(text, std::move(source_name), errors);
   return finish(doc, errors, read_plant_config);
 }
+
+std::string describe_plant_config(const PlantConfig& s) {
+  using config::toml_array;
+  using config::toml_number;
+  config::TomlWriter o;
+  o.table("sim");
+  o.kv("rate_hz", toml_number(s.rate_hz));
+  o.table("sim.end_stop");
+  o.kv("stiffness", toml_number(s.end_stop.stiffness));
+  o.kv("damping", toml_number(s.end_stop.damping));
+  o.table("sim.friction");
+  o.kv("viscous", toml_array(s.friction.viscous));
+  o.kv("coulomb", toml_array(s.friction.coulomb));
+  o.kv("coulomb_smoothing", toml_number(s.friction.coulomb_smoothing));
+  o.table("sim.drive");
+  o.kv("force_limit", toml_number(s.drive.force_limit));
+  o.kv("force_lag", toml_number(s.drive.force_lag));
+  o.table("sim.sensor");
+  o.kv("position_quantum", toml_number(s.sensor.position_quantum));
+  o.kv("position_noise", toml_number(s.sensor.position_noise));
+  o.kv("velocity_noise", toml_number(s.sensor.velocity_noise));
+  o.kv("latency_cycles", std::to_string(s.sensor.latency_cycles));
+  o.kv("velocity", config::toml_string(to_string(s.sensor.velocity)));
+  o.kv("velocity_bandwidth_hz", toml_number(s.sensor.velocity_bandwidth_hz));
+  o.kv("seed", std::to_string(s.sensor.seed));
+  return "\n" + o.take();
+}
+
+namespace {
+
+class SimSection final : public config::BackendSection {
+ public:
+  explicit SimSection(PlantConfig& into) : into_(into) {}
+  std::string_view type() const noexcept override { return "sim"; }
+  void read(const config::Document& doc, const config::BackendContext&) override {
+    // After an error the defaults stay (the error fails the load).
+    if (auto c = read_plant_config(doc)) into_ = *c;
+  }
+  config::FeedbackTraits feedback() const override {
+    const SensorConfig& s = into_.sensor;
+    return config::FeedbackTraits{.delay_cycles = s.latency_cycles,
+                                  .velocity_estimated = s.velocity == VelocitySource::kEstimated,
+                                  .observer_bandwidth_hz = s.velocity_bandwidth_hz,
+                                  .velocity_noise = s.velocity_noise,
+                                  .position_noise = s.position_noise};
+  }
+  std::string describe(const PlatformDescription&) const override { return describe_plant_config(into_); }
+
+ private:
+  PlantConfig& into_;
+};
+
+}  // namespace
+
+std::unique_ptr<config::BackendSection> config_section(PlantConfig& into) { return std::make_unique<SimSection>(into); }
 
 }  // namespace stewart::sim

@@ -61,7 +61,7 @@ endfunction()
 
 stewart_fuzzer(fuzz_canopen LIBS stewart::canopen)
 stewart_fuzzer(fuzz_cia402 LIBS stewart::canopen)
-stewart_fuzzer(fuzz_config LIBS stewart::runtime stewart::config stewart::sim_config)
+stewart_fuzzer(fuzz_config LIBS stewart::daemon stewart::config stewart::sim_config)
 # platform_file in an input resolves against the shipped config folder, so
 # `platform_file = "platforms/reference.toml"` (the seed) loads the real file.
 target_compile_definitions(fuzz_config PRIVATE STEWART_FUZZ_CONFIG_DIR="${STEWART_ROOT}/firmware/config")

@@ -26,6 +26,7 @@
 
 #include "stewart/config/platform_config.hpp"
 #include "stewart/config/reader.hpp"
+#include "stewart/daemon/daemon_config.hpp"
 #include "stewart/runtime/config_loader.hpp"
 #include "stewart/sim/config_loader.hpp"
 
@@ -89,18 +90,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   check_result(config::parse_platform(text, "fuzz.toml"));
   check_result(sim::parse_plant_config(text, "fuzz.toml"));
 
-  const config::LoadResult<runtime::RuntimeConfig> loaded =
-      runtime::parse_runtime_config(text, "fuzz.toml", STEWART_FUZZ_CONFIG_DIR);
+  const config::LoadResult<daemon::DaemonConfig> loaded =
+      daemon::parse_daemon_config(text, "fuzz.toml", STEWART_FUZZ_CONFIG_DIR);
   check_result(loaded);
   if (loaded.ok()) {
-    const std::string described = runtime::describe(*loaded.value);
-    const config::LoadResult<runtime::RuntimeConfig> again =
-        runtime::parse_runtime_config(described, "fuzz.toml", STEWART_FUZZ_CONFIG_DIR);  // same name: describe() prints it
+    const std::string described = daemon::describe(*loaded.value);
+    const config::LoadResult<daemon::DaemonConfig> again =
+        daemon::parse_daemon_config(described, "fuzz.toml", STEWART_FUZZ_CONFIG_DIR);  // same name: describe() prints it
     if (!again.ok()) {
       for (const std::string& e : again.errors) std::fprintf(stderr, "fuzz_config: describe() output does not load back: %s\n", e.c_str());
       std::abort();
     }
-    const std::string twice = runtime::describe(*again.value);
+    const std::string twice = daemon::describe(*again.value);
     if (twice != described) {
       std::size_t at = 0;
       while (at < twice.size() && at < described.size() && twice[at] == described[at]) ++at;

@@ -9,7 +9,7 @@ stewart_add_gtest(stewart_host_core_test
 if(TARGET stewart_host)
   stewart_add_gtest(stewart_host_test
     SOURCES hmac_test.cpp receive_test.cpp
-    LIBS stewart::host)
+    LIBS stewart::host stewart::daemon)
   target_compile_definitions(stewart_host_test PRIVATE STEWART_CONFIG_DIR="${PROJECT_SOURCE_DIR}/firmware/config")
 endif()
 if(TARGET stewartd AND TARGET stewartctl)

@@ -16,6 +16,7 @@
 #include "stewart/host/hmac.hpp"
 #include "stewart/host/host_interface.hpp"
 #include "stewart/model/kinematics.hpp"
+#include "stewart/daemon/daemon_config.hpp"
 #include "stewart/runtime/config_loader.hpp"
 
 namespace stewart::host {
@@ -23,10 +24,10 @@ namespace {
 
 constexpr std::int64_t kMs = 1'000'000;
 
-runtime::RuntimeConfig config() {
-  auto r = runtime::load_runtime_config(STEWART_CONFIG_DIR "/stewartd.toml");
+daemon::DaemonConfig config() {
+  auto r = daemon::load_daemon_config(STEWART_CONFIG_DIR "/stewartd.toml");
   EXPECT_TRUE(r.ok());
-  runtime::RuntimeConfig c = *r.value;
+  daemon::DaemonConfig c = *r.value;
   c.host.enable = true;
   c.host.require_auth = true;
   return c;
@@ -35,7 +36,7 @@ runtime::RuntimeConfig config() {
 const std::vector<std::uint8_t> kKey(32, 0x5a);
 
 // A pose inside the pose box that the legs cannot reach (grid search).
-Vec6 unreachable_in_box(const runtime::RuntimeConfig& c) {
+Vec6 unreachable_in_box(const daemon::DaemonConfig& c) {
   const Vec6 lo = c.limits.pose_min, hi = c.limits.pose_max;
   for (int k = 0; k < 15625; ++k) {
     Vec6 x;
@@ -74,7 +75,7 @@ struct Sender {
 
 class Receive : public ::testing::Test {
  protected:
-  runtime::RuntimeConfig cfg = config();
+  daemon::DaemonConfig cfg = config();
   HmacSha256 mac{kKey};
   Vec6 neutral = cfg.platform.neutral.as_vec();
   Sender host;
@@ -220,7 +221,7 @@ std::int64_t g_now = 0;
 std::int64_t fake_now() noexcept { return g_now; }
 
 TEST(HostReference, CommandsOnePerDrainAndInhibitHolds) {
-  runtime::RuntimeConfig cfg = config();
+  daemon::DaemonConfig cfg = config();
   HostReference ref(cfg, &fake_now);
   g_now = 1000 * kMs;
   Setpoint s;
@@ -264,7 +265,7 @@ TEST(HostReference, CommandsOnePerDrainAndInhibitHolds) {
 // The loop side (drain, sample, publish) allocates nothing, over 100 000
 // cycles with a 1 kHz stream and commands flowing in.
 TEST(HostReference, LoopSideAllocatesNothing) {
-  runtime::RuntimeConfig cfg = config();
+  daemon::DaemonConfig cfg = config();
   HostReference ref(cfg, &fake_now);
   Seqlock<LoopSnapshot> snap;
   g_now = 0;

@@ -1,10 +1,6 @@
 # Tests of the install rules and the Debian package
 # (firmware/stewartd/packaging/install.cmake): install the build tree into
 # scratch roots and look at what arrived; build the .deb and list it.
-# The install rules come with firmware/stewartd; without that folder they are
-# included from here, so the configuration and unit are still checked.
-include(${PROJECT_SOURCE_DIR}/firmware/stewartd/packaging/install.cmake)
-
 find_program(STEWART_SYSTEMD_ANALYZE systemd-analyze)
 set(_args
   -DBUILD_DIR=${CMAKE_BINARY_DIR}

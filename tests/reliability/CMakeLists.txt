@@ -1,7 +1,7 @@
 # Reliability: the soak program (stewart-soak, see soak.cpp) and its short CI
 # run, and the target the ThreadSanitizer preset builds.
 add_executable(stewart-soak soak.cpp)
-target_link_libraries(stewart-soak PRIVATE stewart::runtime stewart::sim stewart::trajectory)
+target_link_libraries(stewart-soak PRIVATE stewart::daemon stewart::sim stewart::trajectory)
 target_compile_definitions(stewart-soak PRIVATE
   STEWART_SOAK_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/firmware/config/stewartd.toml")
 stewart_warnings(stewart-soak)

@@ -34,6 +34,7 @@
 #include <string>
 #include <string_view>
 
+#include "stewart/daemon/daemon_config.hpp"
 #include "stewart/runtime/config_loader.hpp"
 #include "stewart/runtime/log_ring.hpp"
 #include "stewart/runtime/log_writer.hpp"
@@ -298,13 +299,13 @@ int main(int argc, char** argv) {
     std::fputs(kUsage, stderr);
     return 2;
   }
-  LoadResult<RuntimeConfig> loaded = load_runtime_config(opt.config);
+  LoadResult<daemon::DaemonConfig> loaded = daemon::load_daemon_config(opt.config);
   if (!loaded.ok()) {
     for (const std::string& e : loaded.errors) std::fprintf(stderr, "%s\n", e.c_str());
     return 2;
   }
-  RuntimeConfig cfg = *loaded.value;
-  if (cfg.backend != Backend::kSim) {
+  daemon::DaemonConfig cfg = *loaded.value;
+  if (cfg.backend != "sim") {
     std::fprintf(stderr, "stewart-soak: %s: the soak runs on the sim backend (backend = \"sim\")\n", opt.config.c_str());
     return 2;
   }

@@ -7,6 +7,7 @@
 #include <memory>
 #include <vector>
 
+#include "stewart/daemon/daemon_config.hpp"
 #include "stewart/runtime/loop.hpp"
 #include "stewart/runtime/runtime.hpp"
 #include "stewart/sim/sim_actuators.hpp"
@@ -14,8 +15,8 @@
 
 namespace stewart::runtime::test {
 
-inline RuntimeConfig sim_config() {
-  RuntimeConfig c;
+inline daemon::DaemonConfig sim_config() {
+  daemon::DaemonConfig c;
   c.platform = reference_platform();
   c.sim.sensor.latency_cycles = 1;  // as over CAN
   return c;
@@ -33,7 +34,7 @@ class Recorder final : public CycleObserver {
 };
 
 struct SimRig {
-  explicit SimRig(const RuntimeConfig& cfg, ReferenceSource* source)
+  explicit SimRig(const daemon::DaemonConfig& cfg, ReferenceSource* source)
       : config(cfg), plant(cfg.platform, cfg.sim) {
     plant.reset_at_rest(cfg.platform.park);
     drives = std::make_unique<sim::SimActuators>(plant);
@@ -44,7 +45,7 @@ struct SimRig {
   const LoopStats& run(std::uint64_t max_cycles) { return loop->run(stop, max_cycles); }
   double time() const { return plant.time(); }
 
-  RuntimeConfig config;
+  daemon::DaemonConfig config;
   sim::Plant plant;
   std::unique_ptr<sim::SimActuators> drives;
   std::unique_ptr<sim::SimClock> clock;

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "stewart/control/tuning.hpp"
+#include "stewart/daemon/daemon_config.hpp"
 #include "stewart/runtime/config_loader.hpp"
 
 #include "fixture.hpp"
@@ -25,7 +26,7 @@ struct Outcome {
   double step_rms = 0.0;  // cycle-to-cycle force change, RMS over the legs and the last 0.3 s [N]
 };
 
-Outcome run_scaled(const RuntimeConfig& cfg, double factor) {
+Outcome run_scaled(const daemon::DaemonConfig& cfg, double factor) {
   SimRig rig(cfg, nullptr);  // no reference: ENGAGED holds neutral
   rig.runtime->post(OperatorCommand::kEngage);
   double engaged_at = -1.0, sum = 0.0;
@@ -59,9 +60,9 @@ Outcome run_scaled(const RuntimeConfig& cfg, double factor) {
 }
 
 TEST(MarginValidation, ThePlantOscillatesJustAboveTheComputedGainMarginAndNotBelow) {
-  const auto loaded = load_runtime_config(STEWARTD_CONFIG);
+  const auto loaded = daemon::load_daemon_config(STEWARTD_CONFIG);
   ASSERT_TRUE(loaded.ok());
-  RuntimeConfig cfg = *loaded.value;
+  daemon::DaemonConfig cfg = *loaded.value;
   // Engaging takes ~4 s at the shipped speed; quicker here.
   cfg.motion.engage_velocity = 0.4;
   cfg.motion.engage_acceleration = 2.0;

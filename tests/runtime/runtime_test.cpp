@@ -49,7 +49,7 @@ struct FaultRun {
 };
 
 FaultRun run_with_fault(std::function<void(SimRig&)> inject, double at = 3.0, std::uint64_t cycles = 20000,
-                        RuntimeConfig cfg = sim_config()) {
+                        daemon::DaemonConfig cfg = sim_config()) {
   FaultRun fr;
   fr.src = std::make_unique<TrajectorySource>(kPaper);
   fr.rig = std::make_unique<SimRig>(cfg, fr.src.get());
@@ -172,7 +172,7 @@ class DyingStream final : public ReferenceSource {
 
 TEST(Watchdog, LostReferenceStreamHoldsThenParks) {
   DyingStream stream(2.0);
-  RuntimeConfig cfg = sim_config();
+  daemon::DaemonConfig cfg = sim_config();
   SimRig rig(cfg, &stream);
   rig.runtime->post(OperatorCommand::kEngage);
   double held_pose_x = 0.0;
@@ -245,7 +245,7 @@ TEST(Runtime, StopRequestParksFirstThenTheLoopEnds) {
 }
 
 TEST(Runtime, BadControllerIsAConfigureError) {
-  RuntimeConfig cfg = sim_config();
+  daemon::DaemonConfig cfg = sim_config();
   cfg.controller.name = "no-such-law";
   TrajectorySource src(kPaper);
   SimRig rig(cfg, &src);

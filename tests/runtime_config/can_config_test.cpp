@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "stewart/daemon/daemon_config.hpp"
 #include "stewart/runtime/config_loader.hpp"
 
 namespace stewart::runtime {
@@ -13,11 +14,11 @@ namespace {
 
 const std::string kHead = "platform_file = \"platforms/reference.toml\"\n[backend]\ntype = \"can\"\n";
 
-LoadResult<RuntimeConfig> parse(const std::string& can_text) {
-  return parse_runtime_config(kHead + can_text, "can.toml", STEWART_CONFIG_DIR);
+LoadResult<daemon::DaemonConfig> parse(const std::string& can_text) {
+  return daemon::parse_daemon_config(kHead + can_text, "can.toml", STEWART_CONFIG_DIR);
 }
 
-std::string errors_of(const LoadResult<RuntimeConfig>& r) {
+std::string errors_of(const LoadResult<daemon::DaemonConfig>& r) {
   std::string s;
   for (const auto& e : r.errors) s += e + "\n";
   return s;
@@ -26,7 +27,7 @@ std::string errors_of(const LoadResult<RuntimeConfig>& r) {
 TEST(CanConfig, DefaultsFollowThePlatform) {
   const auto r = parse("");
   ASSERT_TRUE(r.ok()) << errors_of(r);
-  const CanConfig& c = r.value->can;
+  const drives::CanConfig& c = r.value->can;
   EXPECT_EQ(c.buses, std::vector<std::string>{"can0"});
   EXPECT_EQ(c.bitrate, 1000000u);
   EXPECT_DOUBLE_EQ(c.load_limit, 0.8);
@@ -50,7 +51,7 @@ TEST(CanConfig, ReadsEveryKey) {
       "[can.drive]\nlead = 0.02\nefficiency = 0.85\nrated_torque = 12.5\nmax_torque_permille = 2500\n"
       "counts_per_metre = 1048576\nzero_offset = [3.0, 3.0, 3.0, 3.1, 3.1, 3.1]\n");
   ASSERT_TRUE(r.ok()) << errors_of(r);
-  const CanConfig& c = r.value->can;
+  const drives::CanConfig& c = r.value->can;
   EXPECT_EQ(c.buses, (std::vector<std::string>{"vcan0", "socketcan:vcan1"}));
   EXPECT_EQ(c.bitrate, 500000u);
   EXPECT_EQ(c.leg_bus, (std::array<int, 6>{0, 0, 0, 1, 1, 1}));
@@ -121,35 +122,35 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(CanConfig, ExampleConfigsLoad) {
   for (const char* name : {"stewartd-can.toml", "stewartd-can-udp.toml"}) {
-    const auto r = load_runtime_config(std::string(STEWART_CONFIG_DIR) + "/" + name);
+    const auto r = daemon::load_daemon_config(std::string(STEWART_CONFIG_DIR) + "/" + name);
     ASSERT_TRUE(r.ok()) << name << "\n" << errors_of(r);
-    EXPECT_EQ(r.value->backend, Backend::kCan) << name;
+    EXPECT_EQ(r.value->backend, "can") << name;
   }
-  const auto r = load_runtime_config(std::string(STEWART_CONFIG_DIR) + "/stewartd-can.toml");
+  const auto r = daemon::load_daemon_config(std::string(STEWART_CONFIG_DIR) + "/stewartd-can.toml");
   EXPECT_EQ(r.value->can.buses, (std::vector<std::string>{"vcan0", "vcan1"}));
   EXPECT_EQ(r.value->can.leg_bus, (std::array<int, 6>{0, 0, 0, 1, 1, 1}));
 }
 
 TEST(CanConfig, TheShippedDefaultStaysOnTheSimBackend) {
-  const auto r = load_runtime_config(std::string(STEWART_CONFIG_DIR) + "/stewartd.toml");
+  const auto r = daemon::load_daemon_config(std::string(STEWART_CONFIG_DIR) + "/stewartd.toml");
   ASSERT_TRUE(r.ok()) << errors_of(r);
-  EXPECT_EQ(r.value->backend, Backend::kSim);
+  EXPECT_EQ(r.value->backend, "sim");
 }
 
 TEST(CanConfig, DescribeRoundTrips) {
   const auto r = parse(
       "[can]\nbuses = \"udp:/tmp/x, vcan1\"\nleg_bus = [1, 0, 1, 0, 1, 0]\nvelocity_pdo = true\nvelocity_bandwidth_hz = 0.1\n");
   ASSERT_TRUE(r.ok()) << errors_of(r);
-  const std::string text = describe(*r.value);
+  const std::string text = daemon::describe(*r.value);
   EXPECT_NE(text.find("buses = \"udp:/tmp/x, vcan1\""), std::string::npos) << text;
-  const auto back = parse_runtime_config(text, "described.toml", STEWART_CONFIG_DIR);
+  const auto back = daemon::parse_daemon_config(text, "described.toml", STEWART_CONFIG_DIR);
   ASSERT_TRUE(back.ok()) << errors_of(back);
   EXPECT_EQ(back.value->can.buses, r.value->can.buses);
   EXPECT_EQ(back.value->can.leg_bus, r.value->can.leg_bus);
   EXPECT_EQ(back.value->can.velocity_pdo, true);
   EXPECT_EQ(back.value->can.velocity_bandwidth_hz, 0.1);
   // describe() -> parse -> describe() gives the same text (past its first line, which names the source).
-  const std::string again = describe(*back.value);
+  const std::string again = daemon::describe(*back.value);
   EXPECT_EQ(again.substr(again.find('\n')), text.substr(text.find('\n')));
   EXPECT_EQ(back.value->can.drive.zero_offset, r.value->can.drive.zero_offset);
 }

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "../config/config_test_util.hpp"
+#include "stewart/daemon/daemon_config.hpp"
 #include "stewart/runtime/config_loader.hpp"
 
 namespace stewart::runtime {
@@ -24,8 +25,8 @@ std::string base_text() {
   return std::string("platform_file = \"") + STEWART_CONFIG_DIR + "/platforms/reference.toml\"\n";
 }
 
-LoadResult<RuntimeConfig> parse(const std::string& host_table) {
-  return parse_runtime_config(base_text() + "[host]\n" + host_table, kSource, STEWART_CONFIG_DIR);
+LoadResult<daemon::DaemonConfig> parse(const std::string& host_table) {
+  return daemon::parse_daemon_config(base_text() + "[host]\n" + host_table, kSource, STEWART_CONFIG_DIR);
 }
 
 std::string key_file(const std::string& name, std::size_t bytes, mode_t mode = 0600) {
@@ -39,7 +40,7 @@ std::string key_file(const std::string& name, std::size_t bytes, mode_t mode = 0
 }
 
 TEST(HostConfig, ShippedFileHasTheHostInterfaceOff) {
-  const auto r = load_runtime_config(STEWART_CONFIG_DIR "/stewartd.toml");
+  const auto r = daemon::load_daemon_config(STEWART_CONFIG_DIR "/stewartd.toml");
   ASSERT_TRUE(r.ok()) << all(r.errors);
   const HostConfig& h = r.value->host;
   EXPECT_FALSE(h.enable);
@@ -108,7 +109,7 @@ TEST(HostConfig, KeyFileProblemsNameTheFile) {
 TEST(HostConfig, RelativeKeyFileIsResolvedAgainstTheConfigsDirectory) {
   const std::string key = key_file("rel", 32);
   const std::filesystem::path p(key);
-  const auto r = parse_runtime_config(base_text() + "[host]\nkey_file = \"" + p.filename().string() + "\"\n",
+  const auto r = daemon::parse_daemon_config(base_text() + "[host]\nkey_file = \"" + p.filename().string() + "\"\n",
                                       (p.parent_path() / "x.toml").string());
   ASSERT_TRUE(r.ok()) << all(r.errors);
   EXPECT_EQ(r.value->host.key_file, key);
@@ -154,11 +155,11 @@ TEST(HostConfig, DescribeWritesALoadableHostTable) {
   const auto r = parse("enable = true\nport = 0\nkey_file = \"" + key +
                        "\"\nallow = \"127.0.0.1, 10.0.0.0/8\"\ntelemetry_to = \"127.0.0.1:7411\"\ninterpolation_delay = 0.1\n");
   ASSERT_TRUE(r.ok()) << all(r.errors);
-  const std::string text = describe(*r.value);
+  const std::string text = daemon::describe(*r.value);
   EXPECT_NE(text.find("[host]\nenable = true\n"), std::string::npos) << text;
-  const auto back = parse_runtime_config(text, "described.toml");
+  const auto back = daemon::parse_daemon_config(text, "described.toml");
   ASSERT_TRUE(back.ok()) << all(back.errors) << text;
-  EXPECT_EQ(describe(*back.value).substr(describe(*back.value).find("[host]")), text.substr(text.find("[host]")));
+  EXPECT_EQ(daemon::describe(*back.value).substr(daemon::describe(*back.value).find("[host]")), text.substr(text.find("[host]")));
   EXPECT_EQ(back.value->host.key, r.value->host.key);
   EXPECT_EQ(back.value->host.allow, r.value->host.allow);
 }

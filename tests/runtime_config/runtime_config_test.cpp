@@ -14,6 +14,7 @@
 #include "../config/config_test_util.hpp"
 #include "stewart/config/platform_config.hpp"
 #include "stewart/config/reader.hpp"
+#include "stewart/daemon/daemon_config.hpp"
 #include "stewart/runtime/config_loader.hpp"
 
 namespace stewart::runtime {
@@ -29,12 +30,12 @@ using config::test::replace_line_after;
 
 const std::string kSource = "stewartd.toml";
 
-void expect_round_trip(const RuntimeConfig& c);
+void expect_round_trip(const daemon::DaemonConfig& c);
 
 std::string shipped_text() { return read_text(STEWARTD_CONFIG); }
 
-LoadResult<RuntimeConfig> parse(const std::string& text) {
-  return parse_runtime_config(text, kSource, STEWART_CONFIG_DIR);
+LoadResult<daemon::DaemonConfig> parse(const std::string& text) {
+  return daemon::parse_daemon_config(text, kSource, STEWART_CONFIG_DIR);
 }
 
 // Appends lines; returns the number of the last one.
@@ -67,21 +68,21 @@ std::string read_stream(std::FILE* f) {
 }
 
 TEST(RuntimeConfig, ShippedFileLoadsWithTheDocumentedDefaults) {
-  const auto r = load_runtime_config(STEWARTD_CONFIG);
+  const auto r = daemon::load_daemon_config(STEWARTD_CONFIG);
   ASSERT_TRUE(r.ok()) << all(r.errors);
-  const RuntimeConfig& c = *r.value;
+  const daemon::DaemonConfig& c = *r.value;
   EXPECT_EQ(c.source, STEWARTD_CONFIG);
 
   // The platform is reference.toml's, read through platform_file.
   const auto platform = config::load_platform(STEWART_REFERENCE_CONFIG);
   ASSERT_TRUE(platform.ok()) << all(platform.errors);
-  RuntimeConfig expected;
+  daemon::DaemonConfig expected;
   expected.source = c.source;
   expected.platform = *platform.value;
   expected.sim.sensor.latency_cycles = 1;  // the file's one [sim] key: the CAN loop's delay
   // The file states every default of config.hpp; describe() covers every field.
-  EXPECT_EQ(describe(c), describe(expected));
-  EXPECT_EQ(c.backend, Backend::kSim);
+  EXPECT_EQ(daemon::describe(c), daemon::describe(expected));
+  EXPECT_EQ(c.backend, "sim");
   EXPECT_EQ(c.loop.rate_hz, 1000.0);
   EXPECT_FALSE(c.realtime.enable);
   EXPECT_EQ(c.controller.name, "proposed");
@@ -100,11 +101,11 @@ TEST(RuntimeConfig, InlinePlatformTableWorksLikePlatformFile) {
   replace_line(text, "latency_cycles = 0", "latency_cycles = 1");
   const auto inline_r = parse(text);
   ASSERT_TRUE(inline_r.ok()) << all(inline_r.errors);
-  const auto file_r = load_runtime_config(STEWARTD_CONFIG);
+  const auto file_r = daemon::load_daemon_config(STEWARTD_CONFIG);
   ASSERT_TRUE(file_r.ok()) << all(file_r.errors);
-  RuntimeConfig a = *inline_r.value;
+  daemon::DaemonConfig a = *inline_r.value;
   a.source = file_r.value->source;
-  EXPECT_EQ(describe(a), describe(*file_r.value));
+  EXPECT_EQ(daemon::describe(a), daemon::describe(*file_r.value));
 }
 
 struct BadValue {
@@ -252,7 +253,7 @@ TEST(RuntimeConfig, At250HzWithThreeCyclesOfDelayTheDefaultsAreValid) {
   EXPECT_DOUBLE_EQ(w.following_time, 0.212);
   EXPECT_DOUBLE_EQ(w.oscillation_min_hz, 6.25);
   // describe() writes the resolved values; they load back as given keys.
-  const std::string described = describe(*r.value);
+  const std::string described = daemon::describe(*r.value);
   EXPECT_NE(described.find("feedback_timeout = 0.028\n"), std::string::npos) << described;
   EXPECT_NE(described.find("following_time = 0.212\n"), std::string::npos) << described;
   EXPECT_NE(described.find("oscillation_min_hz = 6.25\n"), std::string::npos) << described;
@@ -357,6 +358,25 @@ TEST(RuntimeConfig, GainOverridesStartFromTheNamedLawsDefaults) {
   EXPECT_EQ(g.pid.kp, control::PidGains{}.kp);
 }
 
+// stewartd --controller NAME: the law is NAME, and the gains the file gives
+// for it are kept (not replaced by the law's defaults).
+TEST(RuntimeConfig, AControllerGivenOnTheCommandLineKeepsTheFilesGainsForIt) {
+  std::string text = shipped_text();
+  append(text, "[controller.pid]\nKp = 12345\n[controller.proposed]\nmu = 7.5\n");
+  runtime::LoadOptions options;
+  options.controller_name = "pid";
+  const auto pid = daemon::parse_daemon_config(text, kSource, STEWART_CONFIG_DIR, options);
+  ASSERT_TRUE(pid.ok()) << all(pid.errors);
+  EXPECT_EQ(pid.value->controller.name, "pid");
+  EXPECT_EQ(pid.value->controller.gains.pid.kp, 12345.0);
+  options.controller_name = "sun";
+  const auto sun = daemon::parse_daemon_config(text, kSource, STEWART_CONFIG_DIR, options);
+  ASSERT_TRUE(sun.ok()) << all(sun.errors);
+  EXPECT_EQ(sun.value->controller.name, "sun");
+  EXPECT_EQ(sun.value->controller.gains.proposed.mu, 7.5);
+  EXPECT_EQ(sun.value->controller.gains.proposed.kg, control::sun_gains().kg);
+}
+
 TEST(RuntimeConfig, UnknownKeysAreReportedInEveryTableAndAtTheTop) {
   std::string text = shipped_text();
   const int top = insert_after(text, "platform_file =", "frobnicate = 1");
@@ -459,14 +479,14 @@ TEST(RuntimeConfig, SyntaxErrorIsReportedAlone) {
   EXPECT_EQ(r.errors.size(), 1u) << all(r.errors);
 }
 
-void expect_round_trip(const RuntimeConfig& c) {
-  const std::string text = describe(c);
-  const auto again = parse_runtime_config(text, "described.toml");
+void expect_round_trip(const daemon::DaemonConfig& c) {
+  const std::string text = daemon::describe(c);
+  const auto again = daemon::parse_daemon_config(text, "described.toml");
   ASSERT_TRUE(again.ok()) << all(again.errors) << text;
-  RuntimeConfig d = *again.value;
+  daemon::DaemonConfig d = *again.value;
   EXPECT_EQ(d.source, "described.toml");
   d.source = c.source;
-  EXPECT_EQ(describe(d), text);
+  EXPECT_EQ(daemon::describe(d), text);
   // A few fields directly, so a describe() that drops a value cannot hide it.
   EXPECT_EQ(d.platform.geometry.base_joints[3], c.platform.geometry.base_joints[3]);
   EXPECT_EQ(d.platform.neutral.as_vec(), c.platform.neutral.as_vec());
@@ -479,7 +499,7 @@ void expect_round_trip(const RuntimeConfig& c) {
 }
 
 TEST(RuntimeConfig, DescribeReadsBackToTheSameConfig) {
-  const auto shipped = load_runtime_config(STEWARTD_CONFIG);
+  const auto shipped = daemon::load_daemon_config(STEWARTD_CONFIG);
   ASSERT_TRUE(shipped.ok()) << all(shipped.errors);
   expect_round_trip(*shipped.value);
 
@@ -513,12 +533,12 @@ TEST(RuntimeConfig, CheckConfigMainPrintsTheConfigOrEveryError) {
   std::FILE* err = std::tmpfile();
   ASSERT_NE(out, nullptr);
   ASSERT_NE(err, nullptr);
-  EXPECT_EQ(check_config_main(STEWARTD_CONFIG, out, err), 0);
+  EXPECT_EQ(daemon::check_config_main(STEWARTD_CONFIG, out, err), 0);
   const std::string printed = read_stream(out);
   EXPECT_TRUE(read_stream(err).empty());
-  const auto shipped = load_runtime_config(STEWARTD_CONFIG);
+  const auto shipped = daemon::load_daemon_config(STEWARTD_CONFIG);
   ASSERT_TRUE(shipped.ok());
-  EXPECT_EQ(printed, describe(*shipped.value));
+  EXPECT_EQ(printed, daemon::describe(*shipped.value));
   std::fclose(out);
   std::fclose(err);
 
@@ -529,7 +549,7 @@ TEST(RuntimeConfig, CheckConfigMainPrintsTheConfigOrEveryError) {
   write_file(bad, text);
   out = std::tmpfile();
   err = std::tmpfile();
-  EXPECT_EQ(check_config_main(bad, out, err), 2);
+  EXPECT_EQ(daemon::check_config_main(bad, out, err), 2);
   EXPECT_TRUE(read_stream(out).empty());
   const std::string errors = read_stream(err);
   EXPECT_NE(errors.find(bad + ":" + std::to_string(priority) + ": realtime.priority: "), std::string::npos) << errors;
@@ -539,7 +559,7 @@ TEST(RuntimeConfig, CheckConfigMainPrintsTheConfigOrEveryError) {
 
   out = std::tmpfile();
   err = std::tmpfile();
-  EXPECT_EQ(check_config_main(temp_path("does_not_exist.toml"), out, err), 2);
+  EXPECT_EQ(daemon::check_config_main(temp_path("does_not_exist.toml"), out, err), 2);
   EXPECT_NE(read_stream(err).find("cannot open"), std::string::npos);
   std::fclose(out);
   std::fclose(err);

@@ -13,9 +13,9 @@ using stewart::runtime::format_latency;
 using stewart::runtime::measure_latency;
 
 TEST(Latency, PlausibleStatsAt1kHz) {
-  const std::int64_t t0 = stewart::runtime::monotonic_ns();
+  const std::int64_t t0 = stewart::monotonic_ns();
   const auto s = measure_latency(1000.0, 200, 0);
-  const std::int64_t elapsed = stewart::runtime::monotonic_ns() - t0;
+  const std::int64_t elapsed = stewart::monotonic_ns() - t0;
   ASSERT_TRUE(s.ok) << s.error;
   EXPECT_EQ(s.cycles, 200U);
   EXPECT_GE(s.min_us, 0.0);

@@ -111,7 +111,7 @@ TEST(SweepCellConfig, TheLoaderReadsTheCellBack) {
   const Cell c = cell(500.0, 2, 1.6, 2.0, sim::VelocitySource::kExact, "pid");
   const CellConfig cc = make_cell_config(*base.value, c);
   ASSERT_TRUE(cc.errors.empty()) << cc.errors.front();
-  const runtime::RuntimeConfig& r = cc.runtime;
+  const daemon::DaemonConfig& r = cc.runtime;
   EXPECT_EQ(r.loop.rate_hz, 500.0);
   EXPECT_EQ(r.sim.sensor.latency_cycles, 2);
   EXPECT_EQ(r.controller.feedback_delay_cycles, 2);

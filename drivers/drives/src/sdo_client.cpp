@@ -1,18 +1,13 @@
 #include "stewart/drives/sdo_client.hpp"
 
-#include <time.h>
-
 #include <cstdio>
 
 #include "stewart/canopen/canopen.hpp"
+#include "stewart/common/clock.hpp"
 
 namespace stewart::drives {
 
-std::int64_t wall_ns() noexcept {
-  timespec ts{};
-  ::clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
+std::int64_t wall_ns() noexcept { return monotonic_ns(); }
 
 std::string object_name(std::uint16_t index, std::uint8_t sub) {
   char buf[32];

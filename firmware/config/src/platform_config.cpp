@@ -6,6 +6,7 @@
 #include "stewart/config/platform_config.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 
 #include "stewart/model/kinematics.hpp"
@@ -343,6 +344,35 @@ std::vector<std::string> check_platform(const PlatformDescription& description) 
   }
   for (const Issue& i : cross_checks(d, have, GeometryKeys{})) out.push_back(full_key(i.table, i.key) + ": " + i.message);
   return out;
+}
+
+std::optional<PlatformDescription> read_platform_or_file(const Document& doc, const std::string& base_dir,
+                                                         ConfigErrors& included) {
+  const Table root = doc.root();
+  if (!root.has("platform_file")) {
+    root.accept({"platform_file"});
+    return read_platform(doc);
+  }
+  const std::size_t errors_before = doc.errors().size();
+  const std::string file = root.optional_string("platform_file", "");
+  if (root.has("platform")) {
+    root.accept({"platform"});
+    root.error("platform_file", "give either platform_file or a [platform] table, not both");
+    return std::nullopt;
+  }
+  if (file.empty()) {
+    if (doc.errors().size() == errors_before) {
+      root.error("platform_file", "must name a platform file (relative to this file's directory)");
+    }
+    return std::nullopt;
+  }
+  std::filesystem::path p(file);
+  if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
+  const Document inc = Document::load(p.lexically_normal().string(), included);
+  auto platform = read_platform(inc);
+  inc.report_unknown_keys(false);
+  included.sort_by_line();
+  return included.empty() ? platform : std::nullopt;
 }
 
 }  // namespace stewart::config

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <limits>
 #include <set>
+#include <span>
 #include <sstream>
 
 // toml++ 3.3.0 guards its parser's invariants with TOML_ASSERT_ASSUME: an
@@ -269,7 +270,7 @@ std::optional<std::vector<double>> read_array(DocumentImpl& d, const toml::node&
   return out;
 }
 
-std::string allowed_phrase(std::initializer_list<std::string_view> allowed) {
+std::string allowed_phrase(std::span<const std::string_view> allowed) {
   if (allowed.size() == 0) return "a string";
   std::string s = "one of ";
   bool first = true;
@@ -282,7 +283,7 @@ std::string allowed_phrase(std::initializer_list<std::string_view> allowed) {
 }
 
 std::optional<std::string> read_string(DocumentImpl& d, const toml::node& n, const std::string& key,
-                                       std::initializer_list<std::string_view> allowed) {
+                                       std::span<const std::string_view> allowed) {
   const auto* s = n.as_string();
   if (s == nullptr) {
     d.report(node_line(n), key, "expected " + allowed_phrase(allowed) + ", got " + describe_node(n));
@@ -442,8 +443,7 @@ bool Table::optional_bool(std::string_view key, bool fallback) const {
   return fallback;
 }
 
-std::optional<std::string> Table::required_string(std::string_view key,
-                                                  std::initializer_list<std::string_view> allowed) const {
+std::optional<std::string> Table::required_string(std::string_view key, std::span<const std::string_view> allowed) const {
   if (doc_ == nullptr) return std::nullopt;
   const toml::node* n = doc_->lookup(index_, key);
   if (n == nullptr) {
@@ -454,7 +454,7 @@ std::optional<std::string> Table::required_string(std::string_view key,
 }
 
 std::string Table::optional_string(std::string_view key, std::string_view fallback,
-                                   std::initializer_list<std::string_view> allowed) const {
+                                   std::span<const std::string_view> allowed) const {
   if (doc_ == nullptr) return std::string(fallback);
   const toml::node* n = doc_->lookup(index_, key);
   if (n == nullptr) return std::string(fallback);

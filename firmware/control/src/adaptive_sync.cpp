@@ -19,30 +19,56 @@ constexpr double kFilterSettleTimeConstants = 3.0;
 
 }  // namespace
 
+namespace {
+using A = AsGains;
+constexpr GainKey<A> kAsKeys[] = {
+    {"Kr", &A::kr},
+    {"Ke", &A::ke},
+    {"mu", &A::mu},
+    {"lambda", &A::lambda},
+    {"theta0", nullptr, &A::theta0},
+    {"theta_min", nullptr, &A::theta_min},
+    {"theta_max", nullptr, &A::theta_max},
+    {"P0", nullptr, &A::p0},
+    {"prediction_weight", &A::prediction_weight},
+    {"lambda0", &A::lambda0},
+    {"k0", &A::k0},
+    {"filter_bandwidth", &A::filter_bandwidth},
+    {"coupling_integral_max", &A::coupling_integral_max},
+    {"force_limit", &A::force_limit},
+};
+}  // namespace
+
+std::span<const GainKey<AsGains>> as_gain_keys() noexcept { return kAsKeys; }
+
 std::vector<GainIssue> validate(const AsGains& g) {
   std::vector<GainIssue> issues;
-  auto check = [&](const std::string& key, double v, bool ok, const char* accepted) {
-    if (!std::isfinite(v) || !ok) issues.push_back({key, v, accepted});
+  auto check = [&](double A::*m, bool ok, const char* accepted) {
+    if (!std::isfinite(g.*m) || !ok) issues.push_back({key_of(kAsKeys, m), g.*m, accepted});
   };
-  check("Kr", g.kr, g.kr >= 0.0, "a finite number >= 0 [N s/m]");
-  check("Ke", g.ke, g.ke >= 0.0, "a finite number >= 0 [N/m]");
-  check("mu", g.mu, g.mu > 0.0, "a finite number > 0 [1/s]");
-  check("lambda", g.lambda, g.lambda > 0.0, "a finite number > 0 [1/s]");
+  auto check_entry = [&](Vec3 A::*m, int k, bool ok, const char* accepted) {
+    const double v = (g.*m)[k];
+    if (!std::isfinite(v) || !ok)
+      issues.push_back({std::string(key_of(kAsKeys, m)) + "[" + std::to_string(k) + "]", v, accepted});
+  };
+  check(&A::kr, g.kr >= 0.0, "a finite number >= 0 [N s/m]");
+  check(&A::ke, g.ke >= 0.0, "a finite number >= 0 [N/m]");
+  check(&A::mu, g.mu > 0.0, "a finite number > 0 [1/s]");
+  check(&A::lambda, g.lambda > 0.0, "a finite number > 0 [1/s]");
   for (int k = 0; k < 3; ++k) {
-    const std::string idx = "[" + std::to_string(k) + "]";
-    check("theta_min" + idx, g.theta_min[k], g.theta_min[k] >= 0.0, "a finite mass >= 0 [kg]");
-    check("theta_max" + idx, g.theta_max[k], g.theta_max[k] >= g.theta_min[k], "a finite mass >= theta_min");
-    check("theta0" + idx, g.theta0[k], g.theta0[k] >= g.theta_min[k] && g.theta0[k] <= g.theta_max[k],
-          "a finite mass in [theta_min, theta_max] [kg]");
-    check("P0" + idx, g.p0[k], g.p0[k] > 0.0, "a finite number > 0 [kg s^2/m^2]");
+    check_entry(&A::theta_min, k, g.theta_min[k] >= 0.0, "a finite mass >= 0 [kg]");
+    check_entry(&A::theta_max, k, g.theta_max[k] >= g.theta_min[k], "a finite mass >= theta_min");
+    check_entry(&A::theta0, k, g.theta0[k] >= g.theta_min[k] && g.theta0[k] <= g.theta_max[k],
+                "a finite mass in [theta_min, theta_max] [kg]");
+    check_entry(&A::p0, k, g.p0[k] > 0.0, "a finite number > 0 [kg s^2/m^2]");
   }
-  check("prediction_weight", g.prediction_weight, g.prediction_weight >= 0.0, "a finite number >= 0 [s/kg]");
-  check("lambda0", g.lambda0, g.lambda0 >= 0.0 && g.lambda0 * kMaxDt < 1.0, "a finite number in [0, 100) [1/s]");
-  check("k0", g.k0, g.k0 > g.p0.norm(), "a finite number > |P0| (Frobenius norm of diag(P0))");
-  check("filter_bandwidth", g.filter_bandwidth, g.filter_bandwidth > 0.0 && g.filter_bandwidth * kMaxDt < 1.0,
+  check(&A::prediction_weight, g.prediction_weight >= 0.0, "a finite number >= 0 [s/kg]");
+  check(&A::lambda0, g.lambda0 >= 0.0 && g.lambda0 * kMaxDt < 1.0, "a finite number in [0, 100) [1/s]");
+  check(&A::k0, g.k0 > g.p0.norm(), "a finite number > |P0| (Frobenius norm of diag(P0))");
+  check(&A::filter_bandwidth, g.filter_bandwidth > 0.0 && g.filter_bandwidth * kMaxDt < 1.0,
         "a finite number in (0, 100) [rad/s]");
-  check("coupling_integral_max", g.coupling_integral_max, g.coupling_integral_max > 0.0, "a finite number > 0 [m s]");
-  check("force_limit", g.force_limit, g.force_limit > 0.0, "a finite number > 0 [N]");
+  check(&A::coupling_integral_max, g.coupling_integral_max > 0.0, "a finite number > 0 [m s]");
+  check(&A::force_limit, g.force_limit > 0.0, "a finite number > 0 [N]");
   return issues;
 }
 

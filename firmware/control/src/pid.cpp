@@ -10,16 +10,28 @@ double pid_demo_preload(const stewart::MassProps& mass) noexcept {
   return (mass.upper.mass + mass.lower.mass + 1.3 * mass.platform.mass / 6.0) * mass.gravity;
 }
 
+namespace {
+constexpr GainKey<PidGains> kPidKeys[] = {
+    {"Kp", &PidGains::kp},
+    {"Ki", &PidGains::ki},
+    {"Kd", &PidGains::kd},
+    {"F_max", &PidGains::force_max},
+    {"preload_force", &PidGains::preload_force},
+};
+}  // namespace
+
+std::span<const GainKey<PidGains>> pid_gain_keys() noexcept { return kPidKeys; }
+
 std::vector<GainIssue> validate(const PidGains& g) {
   std::vector<GainIssue> issues;
-  auto check = [&](const char* key, double v, bool ok, const char* accepted) {
-    if (!std::isfinite(v) || !ok) issues.push_back({key, v, accepted});
+  auto check = [&](double PidGains::*m, bool ok, const char* accepted) {
+    if (!std::isfinite(g.*m) || !ok) issues.push_back({key_of(kPidKeys, m), g.*m, accepted});
   };
-  check("Kp", g.kp, g.kp >= 0.0, "a finite number >= 0 [N/m]");
-  check("Ki", g.ki, g.ki > 0.0, "a finite number > 0 [N/(m s)] (the preload divides by it)");
-  check("Kd", g.kd, g.kd >= 0.0, "a finite number >= 0 [N s/m]");
-  check("F_max", g.force_max, g.force_max > 0.0, "a finite number > 0 [N]");
-  check("preload_force", g.preload_force, std::abs(g.preload_force) <= g.force_max,
+  check(&PidGains::kp, g.kp >= 0.0, "a finite number >= 0 [N/m]");
+  check(&PidGains::ki, g.ki > 0.0, "a finite number > 0 [N/(m s)] (the preload divides by it)");
+  check(&PidGains::kd, g.kd >= 0.0, "a finite number >= 0 [N s/m]");
+  check(&PidGains::force_max, g.force_max > 0.0, "a finite number > 0 [N]");
+  check(&PidGains::preload_force, std::abs(g.preload_force) <= g.force_max,
         "a finite number with |preload_force| <= F_max [N]");
   return issues;
 }

@@ -56,43 +56,79 @@ ProposedGains sun_gains() noexcept {
   return g;
 }
 
+namespace {
+
+using P = ProposedGains;
+constexpr GainKey<P> kProposedKeys[] = {
+    {"q_ref", &P::q_ref},
+    {"mu", &P::mu},
+    {"lambda", &P::lambda},
+    {"KM", &P::km},
+    {"KC", &P::kc},
+    {"KG", &P::kg},
+    {"Keps", &P::k_eps},
+    {"kr", &P::kr_rate},
+    {"Kr0", &P::kr0},
+    {"Kr_max", &P::kr_max},
+    {"dM", &P::dm_rate},
+    {"DM0", &P::dm0},
+    {"DM_max", &P::dm_max},
+    {"dC", &P::dc_rate},
+    {"DC0", &P::dc0},
+    {"DC_max", &P::dc_max},
+    {"dG", &P::dg_rate},
+    {"DG0", &P::dg0},
+    {"DG_max", &P::dg_max},
+    {"kn_max", &P::kn_max},
+    {"bias_rate", &P::bias_rate},
+    {"bias_max", &P::bias_max},
+    {"leakage", &P::leakage},
+    {"dead_zone", &P::dead_zone},
+    {"phi", &P::phi},
+    {"coupling_integral_max", &P::coupling_integral_max},
+    {"force_limit", &P::force_limit},
+};
+
+}  // namespace
+
+std::span<const GainKey<ProposedGains>> proposed_gain_keys() noexcept { return kProposedKeys; }
+
 std::vector<GainIssue> validate(const ProposedGains& g) {
   std::vector<GainIssue> issues;
-  auto check = [&](const char* key, double v, bool ok, const char* accepted) {
-    if (!std::isfinite(v) || !ok) issues.push_back({key, v, accepted});
+  auto check = [&](double P::*m, bool ok, const char* accepted) {
+    if (!std::isfinite(g.*m) || !ok) issues.push_back({key_of(kProposedKeys, m), g.*m, accepted});
   };
-  auto positive = [&](const char* key, double v) { check(key, v, v > 0.0, "a finite number > 0"); };
-  auto non_negative = [&](const char* key, double v) { check(key, v, v >= 0.0, "a finite number >= 0"); };
-  auto bounded = [&](const char* key, double initial, const char* max_key, double max) {
-    non_negative(key, initial);
-    check(max_key, max, max >= initial, "a finite number >= the initial value");
+  auto positive = [&](double P::*m) { check(m, g.*m > 0.0, "a finite number > 0"); };
+  auto non_negative = [&](double P::*m) { check(m, g.*m >= 0.0, "a finite number >= 0"); };
+  auto bounded = [&](double P::*initial, double P::*max) {
+    non_negative(initial);
+    check(max, g.*max >= g.*initial, "a finite number >= the initial value");
   };
-  if (g.coupling == CouplingMode::kLengthNormalised) positive("q_ref", g.q_ref);
-  positive("mu", g.mu);
-  positive("lambda", g.lambda);
-  non_negative("KM", g.km);
-  non_negative("KC", g.kc);
-  check("KG", g.kg, std::abs(g.kg) <= g.bias_max, "a finite number with |KG| <= bias_max");
-  non_negative("Keps", g.k_eps);
-  non_negative("kr", g.kr_rate);
-  positive("Kr0", g.kr0);
-  check("Kr_max", g.kr_max, g.kr_max >= g.kr0, "a finite number >= Kr0");
-  non_negative("dM", g.dm_rate);
-  bounded("DM0", g.dm0, "DM_max", g.dm_max);
-  non_negative("dC", g.dc_rate);
-  bounded("DC0", g.dc0, "DC_max", g.dc_max);
-  non_negative("dG", g.dg_rate);
-  bounded("DG0", g.dg0, "DG_max", g.dg_max);
-  positive("kn_max", g.kn_max);
-  non_negative("bias_rate", g.bias_rate);
-  non_negative("bias_max", g.bias_max);
+  if (g.coupling == CouplingMode::kLengthNormalised) positive(&P::q_ref);
+  positive(&P::mu);
+  positive(&P::lambda);
+  non_negative(&P::km);
+  non_negative(&P::kc);
+  check(&P::kg, std::abs(g.kg) <= g.bias_max, "a finite number with |KG| <= bias_max");
+  non_negative(&P::k_eps);
+  non_negative(&P::kr_rate);
+  positive(&P::kr0);
+  check(&P::kr_max, g.kr_max >= g.kr0, "a finite number >= Kr0");
+  non_negative(&P::dm_rate);
+  bounded(&P::dm0, &P::dm_max);
+  non_negative(&P::dc_rate);
+  bounded(&P::dc0, &P::dc_max);
+  non_negative(&P::dg_rate);
+  bounded(&P::dg0, &P::dg_max);
+  positive(&P::kn_max);
+  non_negative(&P::bias_rate);
+  non_negative(&P::bias_max);
   // σ dt < 1 keeps the Euler step of the leakage from overshooting.
-  check("leakage", g.leakage, g.leakage >= 0.0 && g.leakage * kMaxDt < 1.0,
-        "a finite number in [0, 100) [1/s]");
-  non_negative("dead_zone", g.dead_zone);
-  non_negative("phi", g.phi);
-  positive("coupling_integral_max", g.coupling_integral_max);
-  positive("force_limit", g.force_limit);
+  check(&P::leakage, g.leakage >= 0.0 && g.leakage * kMaxDt < 1.0, "a finite number in [0, 100) [1/s]");
+  non_negative(&P::dead_zone);
+  non_negative(&P::phi);
+  positive(&P::coupling_integral_max);
+  positive(&P::force_limit);
   return issues;
 }
 

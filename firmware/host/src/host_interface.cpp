@@ -219,18 +219,18 @@ Telemetry HostInterface::telemetry() const noexcept {
 
 void HostInterface::telemetry_loop() {
   const auto period = static_cast<std::int64_t>(1e9 / hcfg_.telemetry_rate_hz);
-  std::int64_t next = runtime::monotonic_ns();
+  std::int64_t next = stewart::monotonic_ns();
   std::uint8_t buf[kTelemetryBytes];
   while (!stop_.load(std::memory_order_relaxed)) {
     next += period;
     // Absolute deadlines, in slices so that stop() is never kept waiting long.
     for (;;) {
-      const std::int64_t now = runtime::monotonic_ns();
+      const std::int64_t now = stewart::monotonic_ns();
       if (now >= next || stop_.load(std::memory_order_relaxed)) break;
-      runtime::sleep_until_monotonic_ns(std::min(next, now + 50'000'000));
+      stewart::sleep_until_monotonic_ns(std::min(next, now + 50'000'000));
     }
     if (stop_.load(std::memory_order_relaxed)) break;
-    const std::int64_t now = runtime::monotonic_ns();
+    const std::int64_t now = stewart::monotonic_ns();
     if (now > next + period) next = now;  // fell behind: do not burst
     Telemetry t = telemetry();
     t.sequence = telemetry_seq_.fetch_add(1, std::memory_order_relaxed) + 1;

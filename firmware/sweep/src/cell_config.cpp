@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "stewart/config/reader.hpp"
-#include "stewart/runtime/config_loader.hpp"
+#include "stewart/daemon/daemon_config.hpp"
 
 namespace stewart::sweep {
 
@@ -83,7 +83,7 @@ bool same(double a, double b) { return std::abs(a - b) <= 1e-12 * std::max(1.0, 
 
 config::LoadResult<BaseConfig> load_base(const std::string& path) {
   config::LoadResult<BaseConfig> out;
-  config::LoadResult<runtime::RuntimeConfig> loaded = runtime::load_runtime_config(path);
+  config::LoadResult<daemon::DaemonConfig> loaded = daemon::load_daemon_config(path);
   if (!loaded.ok()) {
     out.errors = std::move(loaded.errors);
     return out;
@@ -100,7 +100,7 @@ config::LoadResult<BaseConfig> load_base(const std::string& path) {
   b.text = text.str();
   b.base_dir = std::filesystem::path(path).parent_path().string();
   b.config = std::move(*loaded.value);
-  if (b.config.backend == runtime::Backend::kCan)
+  if (b.config.backend != "sim")
     b.notes.push_back("[backend] type = \"can\" is not used: every cell runs on the simulated plant");
   if (b.config.host.enable) b.notes.push_back("[host] enable = true is not used: every cell is a scripted run");
   if (!b.config.log.path.empty())
@@ -194,7 +194,7 @@ OverlayResult apply_overlay(std::string_view text, const std::string& source, co
 namespace {
 
 struct Parsed {
-  config::LoadResult<runtime::RuntimeConfig> loaded;
+  config::LoadResult<daemon::DaemonConfig> loaded;
   std::vector<OverlayKey> keys;
   std::string overlay_error;
 };
@@ -207,7 +207,7 @@ Parsed parse_cell(const BaseConfig& base, const Cell& c, const std::string& sour
     p.overlay_error = merged.error;
     return p;
   }
-  p.loaded = runtime::parse_runtime_config(merged.text, source, base.base_dir);
+  p.loaded = daemon::parse_daemon_config(merged.text, source, base.base_dir);
   return p;
 }
 
@@ -228,14 +228,14 @@ CellConfig make_cell_config(const BaseConfig& base, const Cell& c) {
     out.errors.push_back(p.overlay_error);
     return out;
   }
-  config::LoadResult<runtime::RuntimeConfig>& loaded = p.loaded;
+  config::LoadResult<daemon::DaemonConfig>& loaded = p.loaded;
   if (!loaded.ok()) {
     out.errors = std::move(loaded.errors);
     out.errors.push_back("(the keys the sweep wrote into " + base.path + ":\n" + overlay_toml(p.keys) + ")");
     return out;
   }
   out.runtime = std::move(*loaded.value);
-  const runtime::RuntimeConfig& r = out.runtime;
+  const daemon::DaemonConfig& r = out.runtime;
   const sim::SensorConfig& s = r.sim.sensor;
   const bool exact = c.velocity == sim::VelocitySource::kExact;
   // The loader read the cell's values back, or the overlay went wrong.

@@ -109,7 +109,7 @@ CellResult run_cell(const Cell& cell, const CellConfig& config, const RunOptions
   r.feedback_timeout_raised = config.feedback_timeout_raised;
   const auto wall0 = std::chrono::steady_clock::now();
   const double cpu0 = thread_cpu_seconds();
-  const runtime::RuntimeConfig& cfg = config.runtime;
+  const daemon::DaemonConfig& cfg = config.runtime;
 
   sim::Plant plant(config.plant_platform, cfg.sim);
   plant.reset_at_rest(cfg.platform.park);

@@ -13,12 +13,12 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "stewart/config/reader.hpp"
 #include "stewart/control/tuning.hpp"
 #include "stewart/runtime/config_sections.hpp"
-#include "stewart/sim/config_loader.hpp"
 
 namespace stewart::runtime {
 
@@ -64,10 +64,29 @@ std::uint32_t to_u32(std::int64_t v) { return static_cast<std::uint32_t>(v); }
 
 // ------------------------------------------------------------------ tables
 
-void read_backend(const Table& root, RuntimeConfig& c) {
+// [backend] type: one of the sections' types; the default "sim" when the
+// program links it, else the first. Returns the selected section (null after
+// an error).
+config::BackendSection* read_backend(const Table& root, RuntimeConfig& c, BackendSections backends) {
+  std::vector<std::string_view> types;
+  config::BackendSection* fallback = backends.empty() ? nullptr : backends.front();
+  for (config::BackendSection* b : backends) {
+    types.push_back(b->type());
+    if (b->type() == "sim") fallback = b;
+  }
   const Table t = root.optional_table("backend");
-  const std::string type = t.optional_string("type", c.backend == Backend::kCan ? "can" : "sim", {"sim", "can"});
-  c.backend = type == "can" ? Backend::kCan : Backend::kSim;
+  if (types.empty()) {
+    t.error("type", "this program links no backend");
+    return nullptr;
+  }
+  const std::string type = t.optional_string("type", fallback->type(), types);
+  for (config::BackendSection* b : backends)
+    if (b->type() == type) {
+      c.backend = type;
+      return b;
+    }
+  c.backend = std::string(fallback->type());  // reported by optional_string
+  return nullptr;
 }
 
 bool read_loop(const Table& root, RuntimeConfig& c, const ConfigErrors& errors) {
@@ -215,77 +234,18 @@ void read_log(const Table& root, RuntimeConfig& c) {
 
 // ------------------------------------------------------------------ gains
 
+// A law's table, key by key from the law's own list (control::GainKey).
 template <typename Gains>
-struct GainField {
-  const char* key;
-  double Gains::*member;
-};
-
-const GainField<control::ProposedGains> kProposedFields[] = {
-    {"q_ref", &control::ProposedGains::q_ref},
-    {"mu", &control::ProposedGains::mu},
-    {"lambda", &control::ProposedGains::lambda},
-    {"KM", &control::ProposedGains::km},
-    {"KC", &control::ProposedGains::kc},
-    {"KG", &control::ProposedGains::kg},
-    {"Keps", &control::ProposedGains::k_eps},
-    {"kr", &control::ProposedGains::kr_rate},
-    {"Kr0", &control::ProposedGains::kr0},
-    {"Kr_max", &control::ProposedGains::kr_max},
-    {"dM", &control::ProposedGains::dm_rate},
-    {"DM0", &control::ProposedGains::dm0},
-    {"DM_max", &control::ProposedGains::dm_max},
-    {"dC", &control::ProposedGains::dc_rate},
-    {"DC0", &control::ProposedGains::dc0},
-    {"DC_max", &control::ProposedGains::dc_max},
-    {"dG", &control::ProposedGains::dg_rate},
-    {"DG0", &control::ProposedGains::dg0},
-    {"DG_max", &control::ProposedGains::dg_max},
-    {"kn_max", &control::ProposedGains::kn_max},
-    {"bias_rate", &control::ProposedGains::bias_rate},
-    {"bias_max", &control::ProposedGains::bias_max},
-    {"leakage", &control::ProposedGains::leakage},
-    {"dead_zone", &control::ProposedGains::dead_zone},
-    {"phi", &control::ProposedGains::phi},
-    {"coupling_integral_max", &control::ProposedGains::coupling_integral_max},
-    {"force_limit", &control::ProposedGains::force_limit},
-};
-
-const GainField<control::PidGains> kPidFields[] = {
-    {"Kp", &control::PidGains::kp},
-    {"Ki", &control::PidGains::ki},
-    {"Kd", &control::PidGains::kd},
-    {"F_max", &control::PidGains::force_max},
-    {"preload_force", &control::PidGains::preload_force},
-};
-
-const GainField<control::AsGains> kAsScalars[] = {
-    {"Kr", &control::AsGains::kr},
-    {"Ke", &control::AsGains::ke},
-    {"mu", &control::AsGains::mu},
-    {"lambda", &control::AsGains::lambda},
-    {"prediction_weight", &control::AsGains::prediction_weight},
-    {"lambda0", &control::AsGains::lambda0},
-    {"k0", &control::AsGains::k0},
-    {"filter_bandwidth", &control::AsGains::filter_bandwidth},
-    {"coupling_integral_max", &control::AsGains::coupling_integral_max},
-    {"force_limit", &control::AsGains::force_limit},
-};
-
-struct AsVectorField {
-  const char* key;
-  Vec3 control::AsGains::*member;
-};
-const AsVectorField kAsVectors[] = {
-    {"theta0", &control::AsGains::theta0},
-    {"theta_min", &control::AsGains::theta_min},
-    {"theta_max", &control::AsGains::theta_max},
-    {"P0", &control::AsGains::p0},
-};
-
-template <typename Gains, std::size_t N>
-void read_scalars(const Table& t, Gains& g, const GainField<Gains> (&fields)[N]) {
-  for (const auto& f : fields) g.*f.member = t.optional_double(f.key, g.*f.member);
+void read_gains(const Table& t, Gains& g, std::span<const control::GainKey<Gains>> keys) {
+  for (const auto& k : keys) {
+    if (k.number != nullptr) {
+      g.*k.number = t.optional_double(k.key, g.*k.number);
+    } else if (!t.has(k.key)) {
+      t.accept({k.key});
+    } else if (const auto v = t.required_array(k.key, 3)) {
+      g.*k.vector = Vec3((*v)[0], (*v)[1], (*v)[2]);
+    }
+  }
 }
 
 // Turns validate()'s issues into file:line errors at the key's line ("theta0[1]"
@@ -365,9 +325,10 @@ void read_controller(const Document& doc, RuntimeConfig& c, bool derive, const s
     name = c.controller.name;
   }
   c.controller.name = name;
-  // Default: one cycle over CAN (a drive answers the SYNC of the cycle
-  // before); on the sim backend the simulated sensor's latency, known exactly.
-  const int delay_default = c.backend == Backend::kSim ? c.sim.sensor.latency_cycles : 1;
+  // Default: the backend's (one cycle over CAN, where a drive answers the
+  // SYNC of the cycle before; the simulated sensor's latency on the sim
+  // backend, known exactly).
+  const int delay_default = std::clamp(c.feedback.delay_cycles, 0, ControllerConfig::kMaxFeedbackDelayCycles);
   c.controller.feedback_delay_cycles = static_cast<int>(
       t.optional_int("feedback_delay_cycles", delay_default, 0, ControllerConfig::kMaxFeedbackDelayCycles));
   const ErrorMark tuning_mark(doc.errors());
@@ -403,20 +364,13 @@ void read_controller(const Document& doc, RuntimeConfig& c, bool derive, const s
       "coupling", control::to_string(g.proposed.coupling), {"constant", "length_normalised"});
   g.proposed.coupling =
       coupling == "constant" ? control::CouplingMode::kConstant : control::CouplingMode::kLengthNormalised;
-  read_scalars(proposed, g.proposed, kProposedFields);
+  read_gains(proposed, g.proposed, control::proposed_gain_keys());
 
   const Table pid = t.optional_table("pid");
-  read_scalars(pid, g.pid, kPidFields);
+  read_gains(pid, g.pid, control::pid_gain_keys());
 
   const Table as = t.optional_table("as");
-  read_scalars(as, g.as, kAsScalars);
-  for (const auto& f : kAsVectors) {
-    if (!as.has(f.key)) {
-      as.accept({f.key});
-      continue;
-    }
-    if (const auto v = as.required_array(f.key, 3)) g.as.*f.member = Vec3((*v)[0], (*v)[1], (*v)[2]);
-  }
+  read_gains(as, g.as, control::as_gain_keys());
 
   // Every law's gains are checked, not only the selected one's: a bad value
   // in the file is a mistake whichever law runs today.
@@ -427,37 +381,6 @@ void read_controller(const Document& doc, RuntimeConfig& c, bool derive, const s
 }
 
 // ------------------------------------------------------------------ platform
-
-// [platform] from this document, or from the file named by platform_file
-// (whose errors, in its own name, go to `included`).
-std::optional<PlatformDescription> read_platform_section(const Document& doc, const std::string& base_dir,
-                                                         ConfigErrors& included) {
-  const Table root = doc.root();
-  if (!root.has("platform_file")) {
-    root.accept({"platform_file"});
-    return config::read_platform(doc);
-  }
-  const ErrorMark mark(doc.errors());
-  const std::string file = root.optional_string("platform_file", "");
-  if (root.has("platform")) {
-    root.accept({"platform"});
-    root.error("platform_file", "give either platform_file or a [platform] table, not both");
-    return std::nullopt;
-  }
-  if (file.empty()) {
-    if (mark.clean()) {
-      root.error("platform_file", "must name a platform file (relative to this file's directory)");
-    }
-    return std::nullopt;
-  }
-  std::filesystem::path p(file);
-  if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
-  const Document inc = Document::load(p.lexically_normal().string(), included);
-  auto platform = config::read_platform(inc);
-  inc.report_unknown_keys(false);
-  included.sort_by_line();
-  return included.empty() ? platform : std::nullopt;
-}
 
 // ------------------------------------------------------------------ cross-checks
 
@@ -530,29 +453,31 @@ void cross_checks(const Document& doc, const RuntimeConfig& c, bool platform_ok,
 }
 
 LoadResult<RuntimeConfig> read_all(const Document& doc, ConfigErrors& errors, const std::string& base_dir,
-                                   const std::string& controller_name, bool derive = true) {
+                                   BackendSections backends, const LoadOptions& options) {
   RuntimeConfig c;
   c.source = doc.source();
   ConfigErrors included;
   const Table root = doc.root();
 
   const ErrorMark platform_mark(errors);
-  auto platform = read_platform_section(doc, base_dir, included);
+  auto platform = config::read_platform_or_file(doc, base_dir, included);
   const bool platform_ok = platform.has_value() && platform_mark.clean();
   if (platform) c.platform = *platform;
 
-  if (auto sim = sim::read_plant_config(doc)) c.sim = *sim;
-  read_backend(root, c);
+  config::BackendSection* selected = read_backend(root, c, backends);
   const bool loop_ok = read_loop(root, c, errors);
+  // Every backend's tables, whichever runs (each reads only its own).
+  for (config::BackendSection* b : backends)
+    b->read(doc, config::BackendContext{.platform = c.platform, .rate_hz = c.loop.rate_hz, .selected = b == selected});
+  if (selected) c.feedback = selected->feedback();
   read_realtime(root, c, errors);
   const bool limits_ok = read_limits(root, c, errors);
   WatchdogGiven watchdog_given;
   const bool watchdog_ok = read_watchdog(root, c, errors, watchdog_given);
   read_motion(root, c);
-  read_can_config(doc, c);
   read_host_config(doc, c);
   // After everything the default law's gains are derived from.
-  read_controller(doc, c, derive && platform_ok && loop_ok && limits_ok && doc.ok(), controller_name);
+  read_controller(doc, c, options.derive_gains && platform_ok && loop_ok && limits_ok && doc.ok(), options.controller_name);
   resolve_watchdog(c, watchdog_given, platform_ok);
   read_log(root, c);
   if (doc.ok()) cross_checks(doc, c, platform_ok, loop_ok, limits_ok, watchdog_ok, watchdog_given);
@@ -574,13 +499,8 @@ control::TuningInputs tuning_inputs(const RuntimeConfig& c) {
   in.timing.rate_hz = c.loop.rate_hz;
   in.timing.delay_cycles = c.controller.feedback_delay_cycles;
   in.timing.torque_lag = c.controller.tuning.torque_lag;
-  if (c.backend == Backend::kCan) {
-    in.timing.velocity_estimated = !c.can.velocity_pdo;  // the master estimates it from positions
-    in.timing.observer_bandwidth_hz = c.can.velocity_bandwidth_hz;
-  } else {
-    in.timing.velocity_estimated = c.sim.sensor.velocity == sim::VelocitySource::kEstimated;
-    in.timing.observer_bandwidth_hz = c.sim.sensor.velocity_bandwidth_hz;
-  }
+  in.timing.velocity_estimated = c.feedback.velocity_estimated;  // e.g. the CAN master's observer on positions
+  in.timing.observer_bandwidth_hz = c.feedback.observer_bandwidth_hz;
   in.payload_min = c.controller.tuning.payload_min;
   in.payload_max = c.controller.tuning.payload_max;
   in.gain_margin_db = c.controller.tuning.gain_margin_db;
@@ -590,44 +510,29 @@ control::TuningInputs tuning_inputs(const RuntimeConfig& c) {
   in.velocity_limit = c.limits.velocity;
   in.acceleration_limit = c.limits.acceleration;
   in.force_limit = c.limits.force > 0.0 ? c.limits.force : c.platform.actuator.force_limit();
-  // The velocity noise the gains are sized for: the key, or on the sim
-  // backend the configured sensor's (measured velocity, or the observer's
-  // from the position noise).
+  // The velocity noise the gains are sized for: the key, or the backend's
+  // (measured velocity, or the observer's from the position noise; the sim
+  // sensor's as configured, none known on CAN).
   in.velocity_noise = c.controller.tuning.velocity_noise;
-  if (in.velocity_noise <= 0.0 && c.backend == Backend::kSim)
-    in.velocity_noise = in.timing.velocity_estimated ? control::observer_velocity_noise(in.timing, c.sim.sensor.position_noise)
-                                                     : c.sim.sensor.velocity_noise;
+  if (in.velocity_noise <= 0.0)
+    in.velocity_noise = in.timing.velocity_estimated ? control::observer_velocity_noise(in.timing, c.feedback.position_noise)
+                                                     : c.feedback.velocity_noise;
   return in;
 }
 
-LoadResult<RuntimeConfig> load_runtime_config(const std::string& path, const std::string& controller_name) {
+LoadResult<RuntimeConfig> load_runtime_config(const std::string& path, BackendSections backends,
+                                              const LoadOptions& options) {
   ConfigErrors errors;
   const Document doc = Document::load(path, errors);
-  return read_all(doc, errors, std::filesystem::path(path).parent_path().string(), controller_name);
+  return read_all(doc, errors, std::filesystem::path(path).parent_path().string(), backends, options);
 }
 
-LoadResult<RuntimeConfig> load_runtime_config_for_drives(const std::string& path) {
-  ConfigErrors errors;
-  const Document doc = Document::load(path, errors);
-  return read_all(doc, errors, std::filesystem::path(path).parent_path().string(), {}, /*derive=*/false);
-}
-
-LoadResult<RuntimeConfig> parse_runtime_config(std::string_view text, std::string source_name, std::string base_dir) {
+LoadResult<RuntimeConfig> parse_runtime_config(std::string_view text, std::string source_name, BackendSections backends,
+                                               std::string base_dir, const LoadOptions& options) {
   if (base_dir.empty()) base_dir = std::filesystem::path(source_name).parent_path().string();
   ConfigErrors errors;
   const Document doc = Document::parse(text, std::move(source_name), errors);
-  return read_all(doc, errors, base_dir, {});
-}
-
-int check_config_main(const std::string& path, std::FILE* out, std::FILE* err) {
-  const auto r = load_runtime_config(path);
-  if (!r.ok()) {
-    for (const auto& e : r.errors) std::fprintf(err, "%s\n", e.c_str());
-    return 2;
-  }
-  const std::string text = describe(*r.value);
-  std::fputs(text.c_str(), out);
-  return 0;
+  return read_all(doc, errors, base_dir, backends, options);
 }
 
 }  // namespace stewart::runtime

@@ -1,12 +1,12 @@
-// describe(): the resolved RuntimeConfig as TOML, every value written out, in
-// the schema load_runtime_config reads (so the output is itself a complete,
-// loadable config: `stewartd --check-config` shows what would run).
-#include <charconv>
-#include <cmath>
-#include <cstdio>
+// describe(): the resolved RuntimeConfig and the backends' tables as TOML,
+// every value written out, in the schema the loader reads (so the output is
+// itself a complete, loadable config: `stewartd --check-config` shows what
+// would run).
+#include <span>
 #include <string>
+#include <string_view>
 
-#include "stewart/config/reader.hpp"
+#include "stewart/config/toml_writer.hpp"
 #include "stewart/runtime/config_loader.hpp"
 #include "stewart/runtime/config_sections.hpp"
 
@@ -14,55 +14,19 @@ namespace stewart::runtime {
 
 namespace {
 
-// Shortest exact form; a large whole number gets an exponent, since TOML would
-// read a long digit string as an integer that may not fit 64 bits.
-std::string num(double v) {
-  std::string s = config::format_number(v);
-  if (s.find_first_not_of("-0123456789") == std::string::npos && std::fabs(v) >= 1e15) {
-    char buf[64];
-    const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific);
-    s.assign(buf, res.ptr);
-  }
-  return s;
-}
+using config::toml_array;
+using config::toml_bool;
+using config::toml_number;
+using config::toml_string;
+using Out = config::TomlWriter;
 
-std::string str(const std::string& s) {
-  std::string out = "\"";
-  for (const char ch : s) {
-    const auto u = static_cast<unsigned char>(ch);
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (u < 0x20 || u == 0x7f) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", u);
-      out += buf;
-    } else {
-      out += ch;
-    }
-  }
-  return out + "\"";
-}
-
+std::string num(double v) { return toml_number(v); }
+std::string str(std::string_view s) { return toml_string(s); }
 template <typename V>
 std::string arr(const V& v) {
-  std::string s = "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + num(v(i));
-  return s + "]";
+  return toml_array(v);
 }
-
-std::string boolean(bool b) { return b ? "true" : "false"; }
-
-class Out {
- public:
-  void table(const std::string& name) { text_ += (text_.empty() ? "[" : "\n[") + name + "]\n"; }
-  void kv(const char* key, const std::string& value) { text_ += std::string(key) + " = " + value + "\n"; }
-  void comment(const std::string& c) { text_ += "# " + c + "\n"; }
-  std::string take() { return std::move(text_); }
-
- private:
-  std::string text_;
-};
+std::string boolean(bool b) { return toml_bool(b); }
 
 void platform(Out& o, const PlatformDescription& p) {
   o.table("platform");
@@ -105,94 +69,29 @@ void platform(Out& o, const PlatformDescription& p) {
   o.kv("park", arr(p.park.as_vec()));
 }
 
-void plant(Out& o, const sim::PlantConfig& s) {
-  o.table("sim");
-  o.kv("rate_hz", num(s.rate_hz));
-  o.table("sim.end_stop");
-  o.kv("stiffness", num(s.end_stop.stiffness));
-  o.kv("damping", num(s.end_stop.damping));
-  o.table("sim.friction");
-  o.kv("viscous", arr(s.friction.viscous));
-  o.kv("coulomb", arr(s.friction.coulomb));
-  o.kv("coulomb_smoothing", num(s.friction.coulomb_smoothing));
-  o.table("sim.drive");
-  o.kv("force_limit", num(s.drive.force_limit));
-  o.kv("force_lag", num(s.drive.force_lag));
-  o.table("sim.sensor");
-  o.kv("position_quantum", num(s.sensor.position_quantum));
-  o.kv("position_noise", num(s.sensor.position_noise));
-  o.kv("velocity_noise", num(s.sensor.velocity_noise));
-  o.kv("latency_cycles", std::to_string(s.sensor.latency_cycles));
-  o.kv("velocity", str(sim::to_string(s.sensor.velocity)));
-  o.kv("velocity_bandwidth_hz", num(s.sensor.velocity_bandwidth_hz));
-  o.kv("seed", std::to_string(s.sensor.seed));
+template <typename Gains>
+void gain_table(Out& o, const Gains& g, std::span<const control::GainKey<Gains>> keys) {
+  for (const auto& k : keys) o.kv(k.key, k.number != nullptr ? num(g.*k.number) : arr(g.*k.vector));
 }
 
 void gains(Out& o, const control::ControllerGains& g) {
-  const control::ProposedGains& p = g.proposed;
   o.table("controller.proposed");
-  o.kv("coupling", str(control::to_string(p.coupling)));
-  o.kv("q_ref", num(p.q_ref));
-  o.kv("mu", num(p.mu));
-  o.kv("lambda", num(p.lambda));
-  o.kv("KM", num(p.km));
-  o.kv("KC", num(p.kc));
-  o.kv("KG", num(p.kg));
-  o.kv("Keps", num(p.k_eps));
-  o.kv("kr", num(p.kr_rate));
-  o.kv("Kr0", num(p.kr0));
-  o.kv("Kr_max", num(p.kr_max));
-  o.kv("dM", num(p.dm_rate));
-  o.kv("DM0", num(p.dm0));
-  o.kv("DM_max", num(p.dm_max));
-  o.kv("dC", num(p.dc_rate));
-  o.kv("DC0", num(p.dc0));
-  o.kv("DC_max", num(p.dc_max));
-  o.kv("dG", num(p.dg_rate));
-  o.kv("DG0", num(p.dg0));
-  o.kv("DG_max", num(p.dg_max));
-  o.kv("kn_max", num(p.kn_max));
-  o.kv("bias_rate", num(p.bias_rate));
-  o.kv("bias_max", num(p.bias_max));
-  o.kv("leakage", num(p.leakage));
-  o.kv("dead_zone", num(p.dead_zone));
-  o.kv("phi", num(p.phi));
-  o.kv("coupling_integral_max", num(p.coupling_integral_max));
-  o.kv("force_limit", num(p.force_limit));
-
+  o.kv("coupling", str(control::to_string(g.proposed.coupling)));
+  gain_table(o, g.proposed, control::proposed_gain_keys());
   o.table("controller.pid");
-  o.kv("Kp", num(g.pid.kp));
-  o.kv("Ki", num(g.pid.ki));
-  o.kv("Kd", num(g.pid.kd));
-  o.kv("F_max", num(g.pid.force_max));
-  o.kv("preload_force", num(g.pid.preload_force));
-
-  const control::AsGains& a = g.as;
+  gain_table(o, g.pid, control::pid_gain_keys());
   o.table("controller.as");
-  o.kv("Kr", num(a.kr));
-  o.kv("Ke", num(a.ke));
-  o.kv("mu", num(a.mu));
-  o.kv("lambda", num(a.lambda));
-  o.kv("theta0", arr(a.theta0));
-  o.kv("theta_min", arr(a.theta_min));
-  o.kv("theta_max", arr(a.theta_max));
-  o.kv("P0", arr(a.p0));
-  o.kv("prediction_weight", num(a.prediction_weight));
-  o.kv("lambda0", num(a.lambda0));
-  o.kv("k0", num(a.k0));
-  o.kv("filter_bandwidth", num(a.filter_bandwidth));
-  o.kv("coupling_integral_max", num(a.coupling_integral_max));
-  o.kv("force_limit", num(a.force_limit));
+  gain_table(o, g.as, control::as_gain_keys());
 }
 
 }  // namespace
 
-std::string describe(const RuntimeConfig& c) {
+std::string describe(const RuntimeConfig& c, BackendSections backends) {
   Out o;
   o.comment("stewartd configuration as resolved from " + (c.source.empty() ? std::string("(built in code)") : c.source));
   o.comment("Every value, defaults included; load it back with stewartd --check-config.");
   o.table("backend");
-  o.kv("type", str(c.backend == Backend::kCan ? "can" : "sim"));
+  o.kv("type", str(c.backend));
 
   o.table("loop");
   o.kv("rate_hz", num(c.loop.rate_hz));
@@ -259,10 +158,9 @@ std::string describe(const RuntimeConfig& c) {
   o.kv("every", std::to_string(c.log.every));
 
   platform(o, c.platform);
-  plant(o, c.sim);
   std::string text = o.take();
-  // The optional subsystems write their own tables (config_sections.hpp).
-  text += describe_can_config(c);
+  // The backends and the optional subsystems write their own tables.
+  for (const config::BackendSection* b : backends) text += b->describe(c.platform);
   text += describe_host_config(c);
   return text;
 }

@@ -5,10 +5,12 @@
 // `file:line: key: message` lines.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 
+#include "stewart/config/backend.hpp"
 #include "stewart/config/platform_config.hpp"
 #include "stewart/config/reader.hpp"
 #include "stewart/sim/plant_config.hpp"
@@ -22,5 +24,13 @@ std::optional<PlantConfig> read_plant_config(const config::Document& doc);
 // Whole-file forms: parse, read [sim], report unknown keys in the tables read.
 config::LoadResult<PlantConfig> load_plant_config(const std::string& path);
 config::LoadResult<PlantConfig> parse_plant_config(std::string_view text, std::string source_name);
+
+// [sim] as TOML that read_plant_config reads back to the same values.
+std::string describe_plant_config(const PlantConfig& c);
+
+// The sim backend's section of stewartd's configuration (type "sim"): reads
+// [sim] into `into` (which must outlive it); its feedback is the simulated
+// sensor's (latency, velocity source, noise).
+std::unique_ptr<config::BackendSection> config_section(PlantConfig& into);
 
 }  // namespace stewart::sim

@@ -31,6 +31,14 @@ struct LoadResult {
 // loader has run on the document).
 std::optional<PlatformDescription> read_platform(const Document& doc);
 
+// The platform of a file that holds other tables too (stewartd's): either its
+// own [platform] table, or the file named by the top-level key
+// `platform_file` (relative to `base_dir`, the naming file's directory), of
+// which only [platform] is read. Errors in the named file, in its own name,
+// go to `included`; nullopt after any error.
+std::optional<PlatformDescription> read_platform_or_file(const Document& doc, const std::string& base_dir,
+                                                         ConfigErrors& included);
+
 // Whole-file convenience forms: parse, read [platform], report unknown keys in
 // the tables read. Other top-level tables are left to their own loaders.
 LoadResult<PlatformDescription> load_platform(const std::string& path);

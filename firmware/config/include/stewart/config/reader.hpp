@@ -19,6 +19,7 @@
 #include <initializer_list>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -111,10 +112,17 @@ class Table {
   bool optional_bool(std::string_view key, bool fallback) const;
 
   // A string that must be one of `allowed` (empty list: any string).
-  std::optional<std::string> required_string(std::string_view key,
-                                             std::initializer_list<std::string_view> allowed = {}) const;
+  std::optional<std::string> required_string(std::string_view key, std::span<const std::string_view> allowed) const;
   std::string optional_string(std::string_view key, std::string_view fallback,
-                              std::initializer_list<std::string_view> allowed = {}) const;
+                              std::span<const std::string_view> allowed) const;
+  std::optional<std::string> required_string(std::string_view key,
+                                             std::initializer_list<std::string_view> allowed = {}) const {
+    return required_string(key, std::span<const std::string_view>(allowed.begin(), allowed.size()));
+  }
+  std::string optional_string(std::string_view key, std::string_view fallback,
+                              std::initializer_list<std::string_view> allowed = {}) const {
+    return optional_string(key, fallback, std::span<const std::string_view>(allowed.begin(), allowed.size()));
+  }
 
   // An array of exactly n finite numbers, each inside `range`.
   std::optional<std::vector<double>> required_array(std::string_view key, std::size_t n,

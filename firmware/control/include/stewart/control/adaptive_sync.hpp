@@ -54,6 +54,9 @@ struct AsGains {
   double force_limit = 1e12;             // |τ| bound [N]
 };
 
+// The keys of [controller.as], in describe() order (numbers and 3-vectors).
+std::span<const GainKey<AsGains>> as_gain_keys() noexcept;
+
 std::vector<GainIssue> validate(const AsGains& g);
 
 class AsController final : public Controller {

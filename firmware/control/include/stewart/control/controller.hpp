@@ -10,7 +10,9 @@
 // Construction and the factory (factory.hpp) may allocate.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -119,6 +121,31 @@ struct GainIssue {
 };
 // "key = value: accepted" (for a loader to prefix with file and line).
 std::string to_string(const GainIssue& issue);
+
+// One key of a law's gains table ([controller.NAME] in stewartd.toml): the
+// name a file and validate()'s issues use, and the member it is (a number or
+// a 3-vector). Each law lists its keys once, in the order describe() writes
+// them (proposed_gain_keys(), pid_gain_keys(), as_gain_keys()); the loader,
+// describe() and validate() all take the names from that list.
+template <typename Gains>
+struct GainKey {
+  const char* key;
+  double Gains::*number = nullptr;
+  Vec3 Gains::*vector = nullptr;
+};
+
+template <typename Gains, std::size_t N>
+constexpr const char* key_of(const GainKey<Gains> (&keys)[N], double Gains::*m) noexcept {
+  for (const auto& k : keys)
+    if (k.number == m) return k.key;
+  return "?";
+}
+template <typename Gains, std::size_t N>
+constexpr const char* key_of(const GainKey<Gains> (&keys)[N], Vec3 Gains::*m) noexcept {
+  for (const auto& k : keys)
+    if (k.vector == m) return k.key;
+  return "?";
+}
 
 class Controller {
  public:

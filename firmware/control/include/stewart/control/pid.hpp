@@ -28,6 +28,9 @@ struct PidGains {
 // The demo's static-load estimate per leg [N]: (m_upper + m_lower + 1.3 m_platform/6) g.
 double pid_demo_preload(const stewart::MassProps& mass) noexcept;
 
+// The keys of [controller.pid], in describe() order.
+std::span<const GainKey<PidGains>> pid_gain_keys() noexcept;
+
 std::vector<GainIssue> validate(const PidGains& g);
 
 class PidController final : public Controller {

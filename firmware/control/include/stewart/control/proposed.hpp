@@ -105,6 +105,10 @@ ProposedGains proposed_default_gains() noexcept;
 // (K̂r ≡ Kr0, D̂M ≡ DM0, D̂C ≡ DC0), no gravity terms (KG = D̂G = 0).
 ProposedGains sun_gains() noexcept;
 
+// The keys of [controller.proposed] (also of the presets' tables), in
+// describe() order; `coupling`, a string, is read apart.
+std::span<const GainKey<ProposedGains>> proposed_gain_keys() noexcept;
+
 // Every problem with the gains, empty when they are valid.
 std::vector<GainIssue> validate(const ProposedGains& g);
 

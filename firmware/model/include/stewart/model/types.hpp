@@ -12,9 +12,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-namespace stewart {
+#include "stewart/common/legs.hpp"
 
-inline constexpr int kLegs = 6;
+namespace stewart {
 
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;

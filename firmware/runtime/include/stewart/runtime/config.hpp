@@ -1,22 +1,22 @@
-// Everything stewartd is configured with, as plain values. One TOML file holds
-// it all ([platform], [sim], [backend], [loop], [realtime], [limits],
-// [watchdog], [motion], [controller], [log], [can], [host]); stewart/runtime/config_loader.hpp
-// reads and validates it completely before any drive is enabled.
+// What the runtime is configured with, as plain values: [platform],
+// [backend] type, [loop], [realtime], [limits], [watchdog], [motion],
+// [controller], [log] and [host] of stewartd's one TOML file.
+// stewart/runtime/config_loader.hpp reads and validates them completely
+// before any drive is enabled. The backends' own tables ([sim], [can]) are
+// read by the backends (stewart/config/backend.hpp); stewartd's
+// configuration (stewart/daemon/daemon_config.hpp) holds both.
 #pragma once
 
 #include <cstdint>
 #include <string>
 
+#include "stewart/config/backend.hpp"
 #include "stewart/control/factory.hpp"
 #include "stewart/control/tuning.hpp"
 #include "stewart/model/platform.hpp"
-#include "stewart/runtime/can_config.hpp"
 #include "stewart/runtime/host_config.hpp"
-#include "stewart/sim/plant_config.hpp"
 
 namespace stewart::runtime {
-
-enum class Backend : std::uint8_t { kSim, kCan };
 
 struct LoopConfig {
   double rate_hz = 1000.0;         // control rate [Hz]
@@ -123,9 +123,9 @@ struct MotionConfig {
 
 struct ControllerConfig {
   std::string name = "proposed";
-  // Control cycles from a measurement to the cycle that uses it: 1 over CAN
-  // (a drive's answer to the SYNC of the cycle before), [sim.sensor]
-  // latency_cycles on the sim backend. The default law's gains are derived
+  // Control cycles from a measurement to the cycle that uses it; default the
+  // backend's (config::FeedbackTraits): 1 over CAN (a drive's answer to the
+  // SYNC of the cycle before), [sim.sensor] latency_cycles on the sim backend. The default law's gains are derived
   // for it; the runtime compares each sample with the reference of the
   // sample's own instant whatever it is (from its time stamp).
   int feedback_delay_cycles = 1;
@@ -139,7 +139,7 @@ struct ControllerConfig {
     double payload_max = 1.6;
     double gain_margin_db = 6.0;     // both ways
     double phase_margin_deg = 35.0;
-    double velocity_noise = 0.0;     // [m/s RMS] of a velocity sample; 0 = the sim sensor's (none on CAN)
+    double velocity_noise = 0.0;     // [m/s RMS] of a velocity sample; 0 = the backend's (the sim sensor's; none on CAN)
   } tuning;
   // How the default law's gains were derived (for --check-config).
   std::string derivation = control::proposed_default_tuning().summary;
@@ -155,8 +155,8 @@ struct LogConfig {
 struct RuntimeConfig {
   std::string source;                // the file it came from
   PlatformDescription platform;
-  Backend backend = Backend::kSim;
-  sim::PlantConfig sim;
+  std::string backend = "sim";       // [backend] type: the backend section that runs
+  config::FeedbackTraits feedback;   // that backend's (what the default law's gains are derived for)
   LoopConfig loop;
   RealtimeConfig realtime;
   LimitsConfig limits;
@@ -164,7 +164,6 @@ struct RuntimeConfig {
   MotionConfig motion;
   ControllerConfig controller;
   LogConfig log;
-  CanConfig can;    // [can], used when backend == kCan
   HostConfig host;  // [host]
 };
 

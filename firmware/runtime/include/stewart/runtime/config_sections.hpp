@@ -1,9 +1,9 @@
-// Extension points of the config loader for the tables of the optional
-// subsystems ([can], [host]): each has its own reader and its own part of
-// describe(), in its own source file, so the loader's core stays small.
-// Readers run inside load_runtime_config before unknown keys are reported,
-// after the [backend]/[loop] tables have been read into `c` (so a reader may
-// cross-check against c.loop, c.platform, c.backend).
+// Extension point of the config loader for the table of an optional
+// subsystem ([host]): its own reader and its own part of describe(), in its
+// own source file, so the loader's core stays small. Readers run inside the
+// loader before unknown keys are reported, after the [backend]/[loop] tables
+// have been read into `c` (so a reader may cross-check against c.loop,
+// c.platform, c.backend).
 #pragma once
 
 #include <string>
@@ -13,11 +13,9 @@
 
 namespace stewart::runtime {
 
-void read_can_config(const config::Document& doc, RuntimeConfig& c);
 void read_host_config(const config::Document& doc, RuntimeConfig& c);
 
 // TOML text (tables with every resolved value) appended to describe().
-std::string describe_can_config(const RuntimeConfig& c);
 std::string describe_host_config(const RuntimeConfig& c);
 
 }  // namespace stewart::runtime

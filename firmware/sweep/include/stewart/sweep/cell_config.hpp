@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "stewart/config/platform_config.hpp"
-#include "stewart/runtime/config.hpp"
+#include "stewart/daemon/daemon_config.hpp"
 #include "stewart/sweep/grid.hpp"
 
 namespace stewart::sweep {
@@ -21,7 +21,7 @@ struct BaseConfig {
   std::string path;               // as given
   std::string text;               // the file's text
   std::string base_dir;           // its directory: platform_file is relative to it
-  runtime::RuntimeConfig config;  // the file alone, as stewartd loads it
+  daemon::DaemonConfig config;  // the file alone, as stewartd loads it
   std::vector<std::string> notes; // what the sweep does not take from it (backend, host, log)
 };
 
@@ -61,7 +61,7 @@ OverlayResult apply_overlay(std::string_view text, const std::string& source, co
 std::string overlay_toml(const std::vector<OverlayKey>& keys);
 
 struct CellConfig {
-  runtime::RuntimeConfig runtime;     // what the runtime (and its controller) is told
+  daemon::DaemonConfig runtime;     // what the runtime (and its controller) is told
   PlatformDescription plant_platform; // the plant's platform: the payload applied
   bool feedback_timeout_raised = false;
   std::vector<std::string> errors;    // empty when the cell can run

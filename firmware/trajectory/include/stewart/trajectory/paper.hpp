@@ -1,5 +1,5 @@
 // The desired trajectory of the paper's Section 4, eqs. (30)-(34) as
-// /work/shared/docs/paper-notes.md reads them (t in s, X, Y, Z in m, alpha in rad):
+// ../shared/docs/paper-notes.md (beside this repository) reads them (t in s, X, Y, Z in m, alpha in rad):
 //
 //   X(t) = 0.1 (t <= 1), 0.2t - 0.1 (1..2), 0.3 (2..3), -0.2t + 0.9 (3..4), 0.1 (t >= 4)
 //   Y(t) = 0.1 (t <= 2), 0.2t - 0.3 (2..3), 0.3 (3..4), -0.2t + 1.1 (4..5), 0.1 (t >= 5)

@@ -1,16 +1,19 @@
 // The CAN backend's configuration ([can] in stewartd.toml): buses, which leg
-// is which drive, the drive's scaling and the protocol timing. Plain values;
-// read and checked by src/config/can_config.cpp, used by drivers/drives
-// (through stewartd's can_backend.cpp) and by the simulated drives. The
-// contract behind each key: docs/can-backend.md.
+// is which drive, the drive's scaling and the protocol timing. Plain values,
+// read and checked by src/can_config.cpp; used by the master (through
+// stewartd's can_backend.cpp) and by stewart-drive-sim, which read the table
+// with the same reader. The contract behind each key: docs/can-backend.md.
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
-namespace stewart::runtime {
+#include "stewart/config/backend.hpp"
+
+namespace stewart::drives {
 
 // One CiA 402 drive's scaling, the same for the six legs except zero_offset.
 struct CanDriveConfig {
@@ -42,4 +45,17 @@ struct CanConfig {
   CanDriveConfig drive;
 };
 
-}  // namespace stewart::runtime
+// Reads [can] (every key optional; the drive's scaling defaults to the
+// platform's actuator and leg limits) into `into`; errors go to doc.errors().
+// `context.selected`: the checks that only matter when this backend runs.
+void read_can_config(const config::Document& doc, const config::BackendContext& context, CanConfig& into);
+// [can] and [can.drive] as TOML that read_can_config reads back to the same values.
+std::string describe_can_config(const CanConfig& c, const PlatformDescription& platform);
+
+// The CAN backend's section of stewartd's configuration (type "can"): reads
+// [can] into `into` (which must outlive it). Its feedback: one cycle late (a
+// drive answers the SYNC of the cycle before), velocity measured by the drive
+// (velocity_pdo) or estimated by the master from positions.
+std::unique_ptr<config::BackendSection> config_section(CanConfig& into);
+
+}  // namespace stewart::drives

@@ -1,4 +1,4 @@
-// [can]: the CAN backend's table (see stewart/runtime/can_config.hpp and
+// [can]: the CAN backend's table (see stewart/drives/can_config.hpp and
 // docs/can-backend.md). Defaults of the drive's scaling come from the
 // platform's [platform.actuator] and [platform.legs], so a file that names a
 // platform needs no [can.drive] unless the drives differ from it. The bus-load
@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "stewart/config/reader.hpp"
-#include "stewart/runtime/config_sections.hpp"
+#include "stewart/drives/can_config.hpp"
 
-namespace stewart::runtime {
+namespace stewart::drives {
 
 namespace {
 
@@ -21,7 +21,6 @@ using config::format_number;
 using config::Range;
 using config::Table;
 
-constexpr int kLegCount = 6;
 constexpr std::size_t kMaxIfName = 15;  // IFNAMSIZ - 1
 
 std::string quote(const std::string& s) { return "\"" + s + "\""; }
@@ -57,22 +56,22 @@ std::string check_bus_spec(const std::string& spec) {
   return "has an unknown transport \"" + kind + "\"";
 }
 
-std::string ints(const std::array<int, kLegCount>& v) {
+std::string ints(const std::array<int, kLegs>& v) {
   std::string s = "[";
-  for (int i = 0; i < kLegCount; ++i) s += (i ? ", " : "") + std::to_string(v[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < kLegs; ++i) s += (i ? ", " : "") + std::to_string(v[static_cast<std::size_t>(i)]);
   return s + "]";
 }
 
 // Six integers in [lo, hi]; false (after reporting) otherwise.
-bool read_int6(const Table& t, const char* key, int lo, int hi, std::array<int, kLegCount>& out) {
+bool read_int6(const Table& t, const char* key, int lo, int hi, std::array<int, kLegs>& out) {
   if (!t.has(key)) {
     t.accept({key});
     return true;
   }
-  const auto v = t.required_array(key, kLegCount, Range::closed(lo, hi));
+  const auto v = t.required_array(key, kLegs, Range::closed(lo, hi));
   if (!v) return false;
-  std::array<int, kLegCount> r{};
-  for (int i = 0; i < kLegCount; ++i) {
+  std::array<int, kLegs> r{};
+  for (int i = 0; i < kLegs; ++i) {
     const double x = (*v)[static_cast<std::size_t>(i)];
     if (x != std::floor(x)) {
       t.error(key, "entry " + std::to_string(i) + " must be an integer in [" + std::to_string(lo) + ", " +
@@ -87,16 +86,16 @@ bool read_int6(const Table& t, const char* key, int lo, int hi, std::array<int, 
 
 }  // namespace
 
-void read_can_config(const config::Document& doc, RuntimeConfig& c) {
-  CanConfig& k = c.can;
+void read_can_config(const config::Document& doc, const config::BackendContext& context, CanConfig& k) {
+  const PlatformDescription& platform = context.platform;
   // Defaults that follow the platform.
-  const ActuatorProps& a = c.platform.actuator;
+  const ActuatorProps& a = platform.actuator;
   k.drive.lead = a.screw_lead;
   k.drive.efficiency = a.efficiency;
   k.drive.rated_torque = a.rated_torque;
   k.drive.max_torque_permille = static_cast<std::uint32_t>(std::lround(std::min(32767.0, 1000.0 * a.peak_torque_ratio)));
   k.drive.counts_per_metre = a.counts_per_metre;
-  k.drive.zero_offset.fill(c.platform.limits.hard_min);
+  k.drive.zero_offset.fill(platform.limits.hard_min);
 
   const Table t = doc.root().optional_table("can");
   const std::size_t errors_before = doc.errors().size();
@@ -158,8 +157,8 @@ void read_can_config(const config::Document& doc, RuntimeConfig& c) {
   dr.max_torque_permille =
       static_cast<std::uint32_t>(d.optional_int("max_torque_permille", dr.max_torque_permille, 1, 32767));
   dr.counts_per_metre = d.optional_double("counts_per_metre", dr.counts_per_metre, Range::positive());
-  if (const auto z = d.optional_scalar_or_array("zero_offset", kLegCount)) {
-    for (int i = 0; i < kLegCount; ++i) dr.zero_offset[static_cast<std::size_t>(i)] = (*z)[static_cast<std::size_t>(i)];
+  if (const auto z = d.optional_scalar_or_array("zero_offset", kLegs)) {
+    for (int i = 0; i < kLegs; ++i) dr.zero_offset[static_cast<std::size_t>(i)] = (*z)[static_cast<std::size_t>(i)];
     dr.zero_offset_given = true;
   }
 
@@ -167,7 +166,7 @@ void read_can_config(const config::Document& doc, RuntimeConfig& c) {
   // Cross-checks, once every value above was read cleanly.
   const int nbus = static_cast<int>(k.buses.size());
   if (bus_ok) {
-    for (int i = 0; i < kLegCount; ++i) {
+    for (int i = 0; i < kLegs; ++i) {
       if (k.leg_bus[static_cast<std::size_t>(i)] >= nbus) {
         t.error("leg_bus", "leg " + std::to_string(i) + " names bus " + std::to_string(k.leg_bus[static_cast<std::size_t>(i)]) +
                                " but buses has " + std::to_string(nbus) + " (" + quote(k.buses.empty() ? "" : k.buses[0]) +
@@ -177,7 +176,7 @@ void read_can_config(const config::Document& doc, RuntimeConfig& c) {
     }
   }
   if (bus_ok && node_ok) {
-    for (int i = 0; i < kLegCount; ++i)
+    for (int i = 0; i < kLegs; ++i)
       for (int j = 0; j < i; ++j) {
         const auto ui = static_cast<std::size_t>(i), uj = static_cast<std::size_t>(j);
         if (k.leg_bus[ui] == k.leg_bus[uj] && k.leg_node[ui] == k.leg_node[uj]) {
@@ -188,7 +187,7 @@ void read_can_config(const config::Document& doc, RuntimeConfig& c) {
           return;
         }
       }
-    for (int i = 0; i < kLegCount; ++i)
+    for (int i = 0; i < kLegs; ++i)
       if (k.leg_node[static_cast<std::size_t>(i)] == k.master_node) {
         t.error("master_node", "must differ from every drive's node id; leg " + std::to_string(i) + " is node " +
                                    std::to_string(k.master_node));
@@ -197,7 +196,7 @@ void read_can_config(const config::Document& doc, RuntimeConfig& c) {
   }
   for (int b = 0; b < nbus; ++b) {
     bool used = false;
-    for (int i = 0; i < kLegCount; ++i) used = used || k.leg_bus[static_cast<std::size_t>(i)] == b;
+    for (int i = 0; i < kLegs; ++i) used = used || k.leg_bus[static_cast<std::size_t>(i)] == b;
     if (!used) {
       t.error("buses", "bus " + std::to_string(b) + " " + quote(k.buses[static_cast<std::size_t>(b)]) +
                            " has no leg (leg_bus = " + ints(k.leg_bus) + "); remove it or move legs to it");
@@ -210,24 +209,23 @@ void read_can_config(const config::Document& doc, RuntimeConfig& c) {
                                         std::to_string(k.heartbeat_timeout_ms));
   }
   // Position counts are i32 on the wire: every leg length must fit.
-  const double span_max = (c.platform.limits.hard_max + 0.1) * dr.counts_per_metre;
-  for (int i = 0; i < kLegCount; ++i) {
+  const double span_max = (platform.limits.hard_max + 0.1) * dr.counts_per_metre;
+  for (int i = 0; i < kLegs; ++i) {
     const double z = dr.zero_offset[static_cast<std::size_t>(i)];
     if (std::abs(span_max - z * dr.counts_per_metre) > 2147483647.0 ||
-        std::abs((c.platform.limits.hard_min - 0.1 - z) * dr.counts_per_metre) > 2147483647.0) {
+        std::abs((platform.limits.hard_min - 0.1 - z) * dr.counts_per_metre) > 2147483647.0) {
       d.error("zero_offset", "leg " + std::to_string(i) + ": leg lengths in [hard_min, hard_max] of the platform do not fit in "
                              "the drive's 32-bit position count with zero_offset = " + format_number(z) + " m and counts_per_metre = " +
                              format_number(dr.counts_per_metre));
       return;
     }
   }
-  if (c.backend == Backend::kCan && k.lockstep && k.lockstep_timeout * c.loop.rate_hz < 1.0) {
-    t.error("lockstep_timeout", "must be >= one control period = " + format_number(1.0 / c.loop.rate_hz) + " s");
+  if (context.selected && k.lockstep && k.lockstep_timeout * context.rate_hz < 1.0) {
+    t.error("lockstep_timeout", "must be >= one control period = " + format_number(1.0 / context.rate_hz) + " s");
   }
 }
 
-std::string describe_can_config(const RuntimeConfig& c) {
-  const CanConfig& k = c.can;
+std::string describe_can_config(const CanConfig& k, const PlatformDescription& platform) {
   auto b = [](bool v) { return std::string(v ? "true" : "false"); };
   std::string buses;
   for (const auto& s : k.buses) buses += (buses.empty() ? "" : ", ") + s;
@@ -255,12 +253,40 @@ std::string describe_can_config(const RuntimeConfig& c) {
   s += "counts_per_metre = " + format_number(k.drive.counts_per_metre) + "\n";
   if (k.drive.zero_offset_given) {
     std::string z = "[";
-    for (int i = 0; i < kLegCount; ++i) z += (i ? ", " : "") + format_number(k.drive.zero_offset[static_cast<std::size_t>(i)]);
+    for (int i = 0; i < kLegs; ++i) z += (i ? ", " : "") + format_number(k.drive.zero_offset[static_cast<std::size_t>(i)]);
     s += "zero_offset = " + z + "]\n";
   } else {
-    s += "# zero_offset: the platform's legs.hard_min = " + format_number(c.platform.limits.hard_min) + "\n";
+    s += "# zero_offset: the platform's legs.hard_min = " + format_number(platform.limits.hard_min) + "\n";
   }
   return s;
 }
 
-}  // namespace stewart::runtime
+namespace {
+
+class CanSection final : public config::BackendSection {
+ public:
+  explicit CanSection(CanConfig& into) : into_(into) {}
+  std::string_view type() const noexcept override { return "can"; }
+  void read(const config::Document& doc, const config::BackendContext& context) override {
+    read_can_config(doc, context, into_);
+  }
+  config::FeedbackTraits feedback() const override {
+    return config::FeedbackTraits{.delay_cycles = 1,
+                                  .velocity_estimated = !into_.velocity_pdo,
+                                  .observer_bandwidth_hz = into_.velocity_bandwidth_hz,
+                                  .velocity_noise = 0.0,
+                                  .position_noise = 0.0};
+  }
+  std::string describe(const PlatformDescription& platform) const override {
+    return describe_can_config(into_, platform);
+  }
+
+ private:
+  CanConfig& into_;
+};
+
+}  // namespace
+
+std::unique_ptr<config::BackendSection> config_section(CanConfig& into) { return std::make_unique<CanSection>(into); }
+
+}  // namespace stewart::drives

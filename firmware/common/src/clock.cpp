@@ -1,10 +1,9 @@
-// CLOCK_MONOTONIC time and absolute-deadline sleeps for the hardware loop.
-#include "stewart/runtime/monotonic.hpp"
+#include "stewart/common/clock.hpp"
 
 #include <cerrno>
 #include <ctime>
 
-namespace stewart::runtime {
+namespace stewart {
 
 namespace {
 constexpr std::int64_t kNsPerS = 1'000'000'000;
@@ -27,4 +26,4 @@ void sleep_until_monotonic_ns(std::int64_t deadline_ns) noexcept {
   }
 }
 
-}  // namespace stewart::runtime
+}  // namespace stewart
