@@ -6,15 +6,11 @@
 #include <ctime>
 #include <limits>
 
+#include "stewart/common/clock.hpp"
+
 namespace stewart::sim {
 
 namespace {
-
-std::int64_t monotonic_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 // Drive-side position hold used for quick stop: the stiffness and damping of
 // the MATLAB demo's PID, on top of the force the drive had when it began.
@@ -43,10 +39,7 @@ void SimClock::sleep_until(std::int64_t deadline_ns) noexcept {
   const auto target = static_cast<std::int64_t>(std::ceil(static_cast<double>(deadline_ns) * 1e-9 / plant_.dt() - 1e-9));
   plant_.advance_to_step(target);
   if (pace_ > 0.0) {
-    const auto wall = wall_origin_ns_ + static_cast<std::int64_t>(static_cast<double>(deadline_ns) / pace_);
-    timespec ts{static_cast<time_t>(wall / 1'000'000'000), static_cast<long>(wall % 1'000'000'000)};
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-    }
+    sleep_until_monotonic_ns(wall_origin_ns_ + static_cast<std::int64_t>(static_cast<double>(deadline_ns) / pace_));
   }
 }
 
@@ -69,16 +62,15 @@ void SimActuators::engage_brakes() noexcept {
       brake_position_[i] = plant_.leg_length()[i];
 }
 
-hal::Result SimActuators::enable() {
+hal::RequestResult SimActuators::request_enable() noexcept {
   for (int i = 0; i < kLegs; ++i) {
     if (state_[static_cast<std::size_t>(i)] == hal::DriveState::kFault)
-      return hal::Result::failure("simulated drive of leg " + std::to_string(i + 1) + " is in fault (code 0x" +
-                                  std::to_string(fault_code_[static_cast<std::size_t>(i)]) + ")");
+      return hal::RequestResult::refused(hal::Refusal::kDriveFault, i, fault_code_[static_cast<std::size_t>(i)]);
   }
   state_.fill(hal::DriveState::kEnabled);
   command_ = plant_.actuator_force();  // bumpless: the drive starts from the force it holds
   apply_drive_side_forces();
-  return hal::Result::success();
+  return hal::RequestResult::accepted();
 }
 
 void SimActuators::disable() noexcept {
@@ -96,15 +88,15 @@ void SimActuators::quick_stop() noexcept {
   apply_drive_side_forces();
 }
 
-hal::Result SimActuators::reset_faults() {
+hal::RequestResult SimActuators::request_fault_reset() noexcept {
   for (int i = 0; i < kLegs; ++i) {
     const auto k = static_cast<std::size_t>(i);
     if (state_[k] != hal::DriveState::kFault) continue;
-    if (persistent_[k]) return hal::Result::failure("simulated drive of leg " + std::to_string(i + 1) + " is still in fault");
+    if (persistent_[k]) return hal::RequestResult::refused(hal::Refusal::kFaultPersists, i, fault_code_[k]);
     state_[k] = hal::DriveState::kDisabled;
     fault_code_[k] = 0;
   }
-  return hal::Result::success();
+  return hal::RequestResult::accepted();
 }
 
 void SimActuators::inject_drive_fault(int leg, std::uint16_t code, bool persistent) noexcept {

@@ -19,7 +19,7 @@ TEST(CanActuatorsAlloc, NoAllocationOver100kCycles) {
   }
   for (auto& s : rig.sim)
     for (auto& d : s->all()) d.controlwords.clear();
-  ASSERT_TRUE(rig.act->enable().ok);
+  ASSERT_TRUE(rig.act->request_enable().ok());
   hal::Command cmd;
   rig.cycle(cmd);
   const long long before = allocations();

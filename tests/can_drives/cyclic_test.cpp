@@ -31,7 +31,7 @@ struct Booted : ::testing::Test {
 TEST_F(Booted, EnableStepsThroughTheControlwordsInAFewCycles) {
   rig.idle_cycle();
   EXPECT_TRUE(all(hal::DriveState::kDisabled));
-  ASSERT_TRUE(rig.act->enable().ok);
+  ASSERT_TRUE(rig.act->request_enable().ok());
   int cycles = 0;
   // The runtime does not write() while it waits for kEnabled: end_cycle() carries the sequence.
   while (!all(hal::DriveState::kEnabled) && cycles < 20) {
@@ -53,7 +53,7 @@ TEST_F(Booted, TorqueOnlyWhileEnabledAndOneCycleLate) {
   cmd.force.fill(1000.0);
   rig.cycle(cmd);
   EXPECT_EQ(rig.drive(0).rpdo_torque, 0) << "no torque to a disabled drive";
-  ASSERT_TRUE(rig.act->enable().ok);
+  ASSERT_TRUE(rig.act->request_enable().ok());
   for (int i = 0; i < 6; ++i) rig.cycle(cmd);
   const drives::DriveScaling sc{};
   const int p = sc.force_to_permille(1000.0);
@@ -64,7 +64,7 @@ TEST_F(Booted, TorqueOnlyWhileEnabledAndOneCycleLate) {
 }
 
 TEST_F(Booted, NonFiniteForceSendsZero) {
-  ASSERT_TRUE(rig.act->enable().ok);
+  ASSERT_TRUE(rig.act->request_enable().ok());
   for (int i = 0; i < 6; ++i) rig.cycle();
   hal::Command cmd;
   cmd.force.fill(std::numeric_limits<double>::quiet_NaN());
@@ -75,7 +75,7 @@ TEST_F(Booted, NonFiniteForceSendsZero) {
 }
 
 TEST_F(Booted, DriveFaultShowsItsEmcyCodeAndResetIsAnEdge) {
-  ASSERT_TRUE(rig.act->enable().ok);
+  ASSERT_TRUE(rig.act->request_enable().ok());
   for (int i = 0; i < 6; ++i) rig.cycle();
   ASSERT_TRUE(all(hal::DriveState::kEnabled));
   rig.sim[0]->fault(3, 0x2310);  // leg 2: overcurrent
@@ -84,12 +84,12 @@ TEST_F(Booted, DriveFaultShowsItsEmcyCodeAndResetIsAnEdge) {
   EXPECT_EQ(rig.fb.leg[2].state, hal::DriveState::kFault);
   EXPECT_EQ(rig.fb.leg[2].fault_code, 0x2310);
   EXPECT_EQ(rig.fb.leg[1].state, hal::DriveState::kEnabled);
-  EXPECT_FALSE(rig.act->enable().ok);
+  EXPECT_FALSE(rig.act->request_enable().ok());
   EXPECT_EQ(rig.act->counters(0).emcys, 1u);
 
   rig.act->disable();
   rig.drive(2).controlwords.clear();
-  ASSERT_TRUE(rig.act->reset_faults().ok);
+  ASSERT_TRUE(rig.act->request_fault_reset().ok());
   for (int i = 0; i < 4; ++i) rig.cycle();
   const auto& cw = rig.drive(2).controlwords;
   ASSERT_GE(cw.size(), 2u);
@@ -97,14 +97,14 @@ TEST_F(Booted, DriveFaultShowsItsEmcyCodeAndResetIsAnEdge) {
   EXPECT_EQ(cw[1], 0x0080) << "then the rising edge";
   EXPECT_EQ(rig.fb.leg[2].state, hal::DriveState::kDisabled);
   EXPECT_EQ(rig.fb.leg[2].fault_code, 0);
-  EXPECT_TRUE(rig.act->enable().ok);
+  EXPECT_TRUE(rig.act->request_enable().ok());
 }
 
 // An EMCY with an error code on a drive's EMCY id (from the drive, or any
 // other sender) is a fault on that leg even while the statusword still says
 // operation enabled; EMCY 0x0000 (error reset) or an operator reset clears it.
 TEST_F(Booted, ForeignEmcyIsAFaultUntilErrorResetOrOperatorReset) {
-  ASSERT_TRUE(rig.act->enable().ok);
+  ASSERT_TRUE(rig.act->request_enable().ok());
   for (int i = 0; i < 6; ++i) rig.cycle();
   ASSERT_TRUE(all(hal::DriveState::kEnabled));
   canopen::Emcy e;
@@ -114,7 +114,7 @@ TEST_F(Booted, ForeignEmcyIsAFaultUntilErrorResetOrOperatorReset) {
   EXPECT_EQ(rig.fb.leg[1].state, hal::DriveState::kFault);
   EXPECT_EQ(rig.fb.leg[1].fault_code, 0x4310);
   EXPECT_EQ(rig.fb.leg[0].state, hal::DriveState::kEnabled);
-  EXPECT_FALSE(rig.act->enable().ok);
+  EXPECT_FALSE(rig.act->request_enable().ok());
   rig.bus[0]->deliver(canopen::emcy(2, canopen::Emcy{}));  // error reset
   rig.cycle();
   EXPECT_EQ(rig.fb.leg[1].state, hal::DriveState::kEnabled);
@@ -122,13 +122,13 @@ TEST_F(Booted, ForeignEmcyIsAFaultUntilErrorResetOrOperatorReset) {
   rig.bus[0]->deliver(canopen::emcy(2, e));
   rig.cycle();
   ASSERT_EQ(rig.fb.leg[1].state, hal::DriveState::kFault);
-  ASSERT_TRUE(rig.act->reset_faults().ok);
+  ASSERT_TRUE(rig.act->request_fault_reset().ok());
   rig.cycle();
   EXPECT_NE(rig.fb.leg[1].state, hal::DriveState::kFault);
 }
 
 TEST_F(Booted, QuickStopAndDisable) {
-  ASSERT_TRUE(rig.act->enable().ok);
+  ASSERT_TRUE(rig.act->request_enable().ok());
   for (int i = 0; i < 6; ++i) rig.cycle();
   rig.act->quick_stop();
   rig.cycle();
@@ -146,11 +146,11 @@ TEST_F(Booted, HeartbeatTimeoutIsALinkFaultOfThatLegOnly) {
   for (int i = 0; i < 6; ++i)
     EXPECT_EQ(rig.fb.leg[static_cast<std::size_t>(i)].link, i == 4 ? hal::LinkFault::kHeartbeatLost : hal::LinkFault::kNone) << i;
   EXPECT_EQ(rig.act->counters(0).heartbeats_lost, 1u);
-  EXPECT_FALSE(rig.act->enable().ok);
+  EXPECT_FALSE(rig.act->request_enable().ok());
   // Back: a reset clears it.
   rig.drive(4).heartbeats = true;
   for (int i = 0; i < 25; ++i) rig.cycle();
-  ASSERT_TRUE(rig.act->reset_faults().ok);
+  ASSERT_TRUE(rig.act->request_fault_reset().ok());
   rig.cycle();
   EXPECT_EQ(rig.fb.leg[4].link, hal::LinkFault::kNone);
 }

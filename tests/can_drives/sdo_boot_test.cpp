@@ -109,7 +109,7 @@ TEST(Boot, NamesADriveThatNeverAnswersAndEnablesNothing) {
         EXPECT_NE(f.data[0], 0x01) << "NMT start sent";
       }
     }
-  EXPECT_FALSE(rig.act->enable().ok);
+  EXPECT_FALSE(rig.act->request_enable().ok());
 }
 
 TEST(Boot, AnAbortNamesTheObjectAndItsText) {

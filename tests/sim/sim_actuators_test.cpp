@@ -93,7 +93,7 @@ TEST(SimActuators, DisabledDrivesHoldOnTheirBrakesEnabledOnesFollowTheCommand) {
   }
   EXPECT_LT((plant.leg_length() - start).cwiseAbs().maxCoeff(), 2e-3);
   EXPECT_LT(plant.rigid_state().twist.norm(), 1e-3);
-  ASSERT_TRUE(act.enable().ok);
+  ASSERT_TRUE(act.request_enable().ok());
   act.write(cmd);
   EXPECT_EQ(plant.force_command()[4], 1000.0);
   hal::Feedback fb;
@@ -104,7 +104,7 @@ TEST(SimActuators, DisabledDrivesHoldOnTheirBrakesEnabledOnesFollowTheCommand) {
 TEST(SimActuators, DriveFaultRemovesForceAndIsReported) {
   Plant plant(kRef, PlantConfig{});
   SimActuators act(plant);
-  ASSERT_TRUE(act.enable().ok);
+  ASSERT_TRUE(act.request_enable().ok());
   act.inject_drive_fault(2, 0x2310);
   hal::Command cmd;
   cmd.force.fill(500.0);
@@ -115,16 +115,19 @@ TEST(SimActuators, DriveFaultRemovesForceAndIsReported) {
   act.read(fb);
   EXPECT_EQ(fb.leg[2].state, hal::DriveState::kFault);
   EXPECT_EQ(fb.leg[2].fault_code, 0x2310);
-  const hal::Result r = act.enable();
-  EXPECT_FALSE(r.ok);
-  EXPECT_NE(r.message.find("leg 3"), std::string::npos);
+  const hal::RequestResult r = act.request_enable();
+  EXPECT_FALSE(r.ok());
+  EXPECT_EQ(r.refusal, hal::Refusal::kDriveFault);
+  EXPECT_EQ(r.leg, 2);
+  EXPECT_EQ(r.code, 0x2310);
+  EXPECT_EQ(hal::describe(r), "leg 3: in fault (code 0x2310)");
 }
 
 TEST(SimActuators, QuickStopHoldsThePlatformWithoutCommands) {
   Plant plant(kRef, PlantConfig{});
   SimActuators act(plant);
   SimClock clock(plant);
-  ASSERT_TRUE(act.enable().ok);
+  ASSERT_TRUE(act.request_enable().ok());
   const LegVec start = plant.leg_length();
   act.quick_stop();
   hal::Feedback fb;
@@ -143,7 +146,7 @@ TEST(SimActuators, ASeizedLegIsHeldOnItsBrakeWhileItsDriveReportsEnabled) {
   plant.reset(kRef.neutral, Vec6::Zero(), LegVec::Zero());
   SimActuators act(plant);
   SimClock clock(plant);
-  ASSERT_TRUE(act.enable().ok);
+  ASSERT_TRUE(act.request_enable().ok());
   act.seize(1);
   const double held = plant.leg_length()[1];
   hal::Command cmd;
@@ -173,7 +176,7 @@ TEST(SimActuators, AScaledDriveAppliesItsFactorTimesTheCommand) {
   c.drive.force_lag = 0.0;
   Plant plant(kRef, c);
   SimActuators act(plant);
-  ASSERT_TRUE(act.enable().ok);
+  ASSERT_TRUE(act.request_enable().ok());
   hal::Command cmd;
   cmd.force.fill(1000.0);
   act.scale_force(4, 3.0);
@@ -223,7 +226,7 @@ struct Fall {
 };
 Fall fall(Plant& plant, SimActuators& act, double period, int cycles, int freeze_leg = -1, int freeze_from = 0, int freeze_for = 0) {
   SimClock clock(plant);
-  EXPECT_TRUE(act.enable().ok);
+  EXPECT_TRUE(act.request_enable().ok());
   hal::Command cmd;
   cmd.force.fill(0.0);
   act.write(cmd);

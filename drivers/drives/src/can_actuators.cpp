@@ -109,21 +109,19 @@ std::string CanActuators::summary() const {
 
 // ------------------------------------------------------------------ requests
 
-hal::Result CanActuators::enable() {
+hal::RequestResult CanActuators::request_enable() noexcept {
   for (int i = 0; i < hal::kLegs; ++i) {
     const Drive& d = (*drive_)[u(i)];
     const Bus& b = buses_[u(d.bus)];
-    if (b.link != hal::LinkFault::kNone) return hal::Result::failure(who(i) + ": its bus is down (" + link_text(b.link) + ")");
-    if (d.heartbeat_lost) return hal::Result::failure(who(i) + ": its heartbeat stopped");
-    if (!d.have_sample) return hal::Result::failure(who(i) + ": no feedback from the drive");
-    if (d.power == PowerState::kFault || d.power == PowerState::kFaultReactionActive || d.emcy_error) {
-      char buf[96];
-      std::snprintf(buf, sizeof buf, ": in fault (EMCY 0x%04X, %s)", d.emcy_code, canopen::emcy_text(d.emcy_code));
-      return hal::Result::failure(who(i) + buf);
-    }
+    if (b.link != hal::LinkFault::kNone)
+      return hal::RequestResult::refused(hal::Refusal::kBusDown, i, static_cast<std::uint16_t>(b.link));
+    if (d.heartbeat_lost) return hal::RequestResult::refused(hal::Refusal::kHeartbeatLost, i);
+    if (!d.have_sample) return hal::RequestResult::refused(hal::Refusal::kNoFeedback, i);
+    if (d.power == PowerState::kFault || d.power == PowerState::kFaultReactionActive || d.emcy_error)
+      return hal::RequestResult::refused(hal::Refusal::kDriveFault, i, d.emcy_code);
   }
   for (auto& d : *drive_) d.request = canopen::DriveRequest::kEnabled;
-  return hal::Result::success();
+  return hal::RequestResult::accepted();
 }
 
 void CanActuators::disable() noexcept {
@@ -134,7 +132,7 @@ void CanActuators::quick_stop() noexcept {
   for (auto& d : *drive_) d.request = canopen::DriveRequest::kQuickStop;
 }
 
-hal::Result CanActuators::reset_faults() {
+hal::RequestResult CanActuators::request_fault_reset() noexcept {
   // Latched link faults are cleared: if the cause is still there, the next
   // error frame or missed heartbeat latches them again.
   for (auto& b : buses_) b.link = hal::LinkFault::kNone;
@@ -152,8 +150,8 @@ hal::Result CanActuators::reset_faults() {
     d.request = canopen::DriveRequest::kDisabled;
   }
   for (int i = 0; i < hal::kLegs; ++i)
-    if (!(*drive_)[u(i)].have_sample) return hal::Result::failure(who(i) + ": no feedback from the drive");
-  return hal::Result::success();
+    if (!(*drive_)[u(i)].have_sample) return hal::RequestResult::refused(hal::Refusal::kNoFeedback, i);
+  return hal::RequestResult::accepted();
 }
 
 // ------------------------------------------------------------------ receive

@@ -66,8 +66,8 @@ RunResult run(const PlatformDescription& platform, const trajectory::Trajectory&
   plant.reset_at_rest(start);
   sim::SimActuators drives(plant, 1.0 / spec.control_rate);  // the loop's period: latency and the velocity observer count in it
   sim::SimClock clock(plant);
-  if (hal::Result r = drives.enable(); !r.ok) {
-    res.error = r.message;
+  if (const hal::RequestResult r = drives.request_enable(); !r.ok()) {
+    res.error = "simulated drives: " + hal::describe(r);
     return res;
   }
   ctl.reset();

@@ -18,6 +18,20 @@ std::size_t idx(int i) { return static_cast<std::size_t>(i); }
 constexpr double kOutOfRangeMargin = 0.02;  // [m]
 }  // namespace
 
+const char* to_string(Phase p) noexcept {
+  switch (p) {
+    case Phase::kNone: return "none";
+    case Phase::kWaitingForDrives: return "waiting_for_drives";
+    case Phase::kRising: return "rising";
+    case Phase::kApproaching: return "approaching";
+    case Phase::kTracking: return "tracking";
+    case Phase::kDecelerating: return "decelerating";
+    case Phase::kSettling: return "settling";
+    case Phase::kDescending: return "descending";
+  }
+  return "unknown";
+}
+
 const char* to_string(OperatorCommand c) noexcept {
   switch (c) {
     case OperatorCommand::kNone: return "none";
@@ -66,9 +80,15 @@ bool Runtime::controllable(Fault f) noexcept {
   }
 }
 
-void Runtime::enter(State s, std::int64_t now_ns) noexcept {
+void Runtime::enter(State s, Phase p, std::int64_t now_ns) noexcept {
   state_ = s;
+  phase_ = p;
   state_since_ns_ = now_ns;
+}
+
+void Runtime::start_stop(State s, std::int64_t now_ns) noexcept {
+  stop_ = StopPath(limiter_.current(), cfg_.motion.stop_deceleration);
+  enter(s, Phase::kDecelerating, now_ns);
 }
 
 void Runtime::raise(Fault f, int leg, std::uint32_t code, std::int64_t now_ns) noexcept {
@@ -76,7 +96,7 @@ void Runtime::raise(Fault f, int leg, std::uint32_t code, std::int64_t now_ns) n
     // Already latched: only an escalation changes what we do.
     if (state_ == State::kSafeStop && !controllable(f)) {
       act_.quick_stop();
-      enter(State::kFaultHold, now_ns);
+      enter(State::kFaultHold, Phase::kNone, now_ns);
       if (scripted_) script_done_ = true;
     }
     return;
@@ -86,15 +106,21 @@ void Runtime::raise(Fault f, int leg, std::uint32_t code, std::int64_t now_ns) n
   ++counters_.faults;
   const bool moving = state_ == State::kEngaging || state_ == State::kEngaged || state_ == State::kParking;
   if (moving && controllable(f)) {
-    stop_ = StopPath(limiter_.current(), cfg_.motion.stop_deceleration);
-    stop_settled_ = false;
-    enter(State::kSafeStop, now_ns);
+    start_stop(State::kSafeStop, now_ns);
   } else if (moving || state_ == State::kSafeStop) {
     act_.quick_stop();
-    enter(State::kFaultHold, now_ns);
+    enter(State::kFaultHold, Phase::kNone, now_ns);
     if (scripted_) script_done_ = true;  // nobody is there to reset it: the run ends holding
   }
   // PARKED / BOOT / FAULT_HOLD: drives are off or holding; the latch blocks engage.
+}
+
+void Runtime::read_feedback() noexcept {
+  act_.read(fb_);
+  for (int i = 0; i < kLegs; ++i) {
+    fresh_[idx(i)] = fb_.leg[idx(i)].sequence != last_seq_[idx(i)];
+    last_seq_[idx(i)] = fb_.leg[idx(i)].sequence;
+  }
 }
 
 bool Runtime::check_feedback(std::int64_t now_ns) noexcept {
@@ -117,8 +143,7 @@ bool Runtime::check_feedback(std::int64_t now_ns) noexcept {
     if (f.state == hal::DriveState::kFault) {
       raise(Fault::kDriveFault, i, f.fault_code, now_ns);
       ok = false;
-    } else if (active && drives_enabled_ && !awaiting_enabled_ && f.state != hal::DriveState::kEnabled &&
-               state_ != State::kFaultHold) {
+    } else if (active && power_ == Power::kOn && f.state != hal::DriveState::kEnabled && state_ != State::kFaultHold) {
       raise(Fault::kDriveDisabled, i, static_cast<std::uint32_t>(f.state), now_ns);
       ok = false;
     }
@@ -145,124 +170,8 @@ bool Runtime::check_feedback(std::int64_t now_ns) noexcept {
   return ok;
 }
 
-void Runtime::update_rest(std::int64_t now_ns) noexcept {
-  if (state_ == State::kParked) {
-    at_rest_ = true;
-    return;
-  }
-  if (state_ != State::kFaultHold) {
-    at_rest_ = false;
-    still_since_ns_ = -1;
-    return;
-  }
-  const auto timeout_ns = static_cast<std::int64_t>(cfg_.watchdog.feedback_timeout * 1e9);
-  bool moving = false;
-  for (int i = 0; i < kLegs; ++i) {
-    const hal::LegFeedback& f = fb_.leg[idx(i)];
-    const bool live = f.state != hal::DriveState::kOffline && now_ns - f.stamp_ns <= timeout_ns && std::isfinite(f.velocity);
-    if (live && std::abs(f.velocity) > kRestVelocity) moving = true;
-  }
-  if (moving)
-    still_since_ns_ = -1;
-  else if (still_since_ns_ < 0)
-    still_since_ns_ = now_ns;
-  const double still = still_since_ns_ < 0 ? 0.0 : static_cast<double>(now_ns - still_since_ns_) * 1e-9;
-  const double held = static_cast<double>(now_ns - state_since_ns_) * 1e-9;
-  at_rest_ = still >= kRestTime || held >= kHoldLinger;
-}
-
-bool Runtime::cause_gone() const noexcept {
-  for (int i = 0; i < kLegs; ++i) {
-    const hal::LegFeedback& f = fb_.leg[idx(i)];
-    if (f.state == hal::DriveState::kFault || f.state == hal::DriveState::kOffline) return false;
-    if (f.link != hal::LinkFault::kNone) return false;
-    if (!std::isfinite(f.position) || !std::isfinite(f.velocity)) return false;
-  }
-  return true;
-}
-
-void Runtime::handle_command(OperatorCommand c, std::int64_t now_ns) noexcept {
-  switch (c) {
-    case OperatorCommand::kEngage:
-      if (state_ != State::kParked || fault_.fault != Fault::kNone) return;
-      if (!act_.enable().ok) {  // enable() names the drive; the fault carries the code
-        raise(Fault::kDriveFault, -1, 0, now_ns);
-        return;
-      }
-      drives_enabled_ = true;
-      awaiting_enabled_ = true;
-      enabled_at_ns_ = now_ns;
-      monitors_.reset();
-      {
-        LegVec holding;
-        for (int i = 0; i < kLegs; ++i) holding[i] = fb_.leg[idx(i)].force;
-        controller_->reset();
-        controller_->preload(holding);
-      }
-      move_ = MovePath(pose_, cfg_.platform.neutral, cfg_.motion.engage_velocity, cfg_.motion.engage_acceleration);
-      limiter_.reset(pose_);
-      enter(State::kEngaging, now_ns);
-      return;
-    case OperatorCommand::kPark:
-      if (state_ != State::kEngaging && state_ != State::kEngaged) return;
-      stop_ = StopPath(limiter_.current(), cfg_.motion.stop_deceleration);
-      stop_settled_ = false;
-      enter(State::kParking, now_ns);
-      return;
-    case OperatorCommand::kStop:
-      raise(Fault::kOperatorStop, -1, 0, now_ns);
-      return;
-    case OperatorCommand::kReset:
-      if (fault_.fault == Fault::kNone) return;
-      if (state_ != State::kFaultHold && state_ != State::kParked) return;  // a safe stop finishes first
-      if (!act_.reset_faults().ok) return;  // a drive's fault persists: refused
-      reset_until_ns_ = now_ns + kResetWindow;
-      return;
-    case OperatorCommand::kNone:
-      return;
-  }
-}
-
-PoseSample Runtime::reference(double t, std::int64_t now_ns) noexcept {
-  if (approaching_) {
-    const PoseSample s = move_.sample(t);
-    if (t >= move_.duration()) {
-      approaching_ = false;
-      engaged_t0_ = t;
-      limiter_.reset(s.pose);
-    }
-    return limiter_.step(s);
-  }
-  PoseSample raw = limiter_.current();
-  raw.rate.setZero();
-  raw.acc.setZero();
-  const double ts = t - engaged_t0_;
-  if (source_ != nullptr) {
-    PoseSample s;
-    if (source_->sample(ts, s)) {
-      raw = s;
-      ref_missing_since_ = -1.0;
-    } else {
-      if (ref_missing_since_ < 0.0) ref_missing_since_ = t;
-      if (t - ref_missing_since_ > cfg_.watchdog.reference_park_after) post(OperatorCommand::kPark);
-    }
-    if (scripted_ && source_->finished(ts)) post(OperatorCommand::kPark);
-  }
-  (void)now_ns;
-  return limiter_.step(raw);
-}
-
-void Runtime::cycle(std::int64_t now_ns) noexcept {
-  if (start_ns_ < 0) start_ns_ = now_ns;
-  fault_edge_ = false;
-  ++counters_.cycles;
-  act_.read(fb_);
-  for (int i = 0; i < kLegs; ++i) {
-    fresh_[idx(i)] = fb_.leg[idx(i)].sequence != last_seq_[idx(i)];
-    last_seq_[idx(i)] = fb_.leg[idx(i)].sequence;
-  }
-  const bool feedback_ok = check_feedback(now_ns);
-
+// The legs as measured, and the platform's pose from them (FK).
+control::LegMeasurement Runtime::measure(std::int64_t now_ns) noexcept {
   control::LegMeasurement meas;
   for (int i = 0; i < kLegs; ++i) {
     meas.q[i] = fb_.leg[idx(i)].position;
@@ -277,128 +186,227 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
     else if (state_ != State::kFaultHold && state_ != State::kParked)
       raise(Fault::kForwardKinematics, -1, static_cast<std::uint32_t>(fk.status), now_ns);
   }
+  return meas;
+}
 
-  if (state_ == State::kBoot) {
-    // The first cycle with feedback from every drive: the platform rests on its brakes.
-    enter(State::kParked, now_ns);
-    if (scripted_ && fault_.fault == Fault::kNone && !script_done_) post(OperatorCommand::kEngage);
+void Runtime::update_rest(std::int64_t now_ns) noexcept {
+  if (state_ == State::kParked) {
+    at_rest_ = true;
+    return;
   }
-  // Every command posted since the last cycle, most restrictive first. What
-  // a stop or a park in the same cycle would undo is dropped: a reset beside
-  // a stop (it would clear the stop at once), an engage beside either.
-  if (const std::uint8_t posted = pending_.exchange(0, std::memory_order_acq_rel); posted != 0) {
-    const auto has = [posted](OperatorCommand k) { return (posted & command_bit(k)) != 0; };
-    const bool stop = has(OperatorCommand::kStop), park = has(OperatorCommand::kPark);
-    const auto take = [&](OperatorCommand k, bool superseded) {
-      if (!has(k)) return;
-      ++counters_.commands;
-      if (superseded)
-        ++counters_.commands_superseded;
-      else
-        handle_command(k, now_ns);
-    };
-    take(OperatorCommand::kStop, false);
-    take(OperatorCommand::kPark, false);
-    take(OperatorCommand::kReset, stop);
-    take(OperatorCommand::kEngage, stop || park);
+  if (state_ != State::kFaultHold) {
+    at_rest_ = false;
+    still_since_ns_.reset();
+    return;
   }
-  if (reset_until_ns_ >= 0) {
-    if (fault_.fault != Fault::kNone && cause_gone()) {
-      if (state_ == State::kFaultHold) {
-        act_.disable();
-        drives_enabled_ = false;
-        enter(State::kParked, now_ns);
+  const auto timeout_ns = static_cast<std::int64_t>(cfg_.watchdog.feedback_timeout * 1e9);
+  bool moving = false;
+  for (int i = 0; i < kLegs; ++i) {
+    const hal::LegFeedback& f = fb_.leg[idx(i)];
+    const bool live = f.state != hal::DriveState::kOffline && now_ns - f.stamp_ns <= timeout_ns && std::isfinite(f.velocity);
+    if (live && std::abs(f.velocity) > kRestVelocity) moving = true;
+  }
+  if (moving)
+    still_since_ns_.reset();
+  else if (!still_since_ns_)
+    still_since_ns_ = now_ns;
+  const double still = still_since_ns_ ? static_cast<double>(now_ns - *still_since_ns_) * 1e-9 : 0.0;
+  const double held = static_cast<double>(now_ns - state_since_ns_) * 1e-9;
+  at_rest_ = still >= kRestTime || held >= kHoldLinger;
+}
+
+bool Runtime::cause_gone() const noexcept {
+  for (int i = 0; i < kLegs; ++i) {
+    const hal::LegFeedback& f = fb_.leg[idx(i)];
+    if (f.state == hal::DriveState::kFault || f.state == hal::DriveState::kOffline) return false;
+    if (f.link != hal::LinkFault::kNone) return false;
+    if (!std::isfinite(f.position) || !std::isfinite(f.velocity)) return false;
+  }
+  return true;
+}
+
+// Every command posted since the last cycle, most restrictive first. What a
+// stop or a park in the same cycle would undo is dropped: a reset beside a
+// stop (it would clear the stop at once), an engage beside either.
+void Runtime::take_commands(std::int64_t now_ns) noexcept {
+  const std::uint8_t posted = pending_.exchange(0, std::memory_order_acq_rel);
+  if (posted == 0) return;
+  const auto has = [posted](OperatorCommand k) { return (posted & command_bit(k)) != 0; };
+  const bool stop = has(OperatorCommand::kStop), park = has(OperatorCommand::kPark);
+  const auto take = [&](OperatorCommand k, bool superseded) {
+    if (!has(k)) return;
+    ++counters_.commands;
+    if (superseded)
+      ++counters_.commands_superseded;
+    else
+      handle_command(k, now_ns);
+  };
+  take(OperatorCommand::kStop, false);
+  take(OperatorCommand::kPark, false);
+  take(OperatorCommand::kReset, stop);
+  take(OperatorCommand::kEngage, stop || park);
+}
+
+void Runtime::handle_command(OperatorCommand c, std::int64_t now_ns) noexcept {
+  switch (c) {
+    case OperatorCommand::kEngage: {
+      if (state_ != State::kParked || fault_.fault != Fault::kNone) return;
+      if (const hal::RequestResult r = act_.request_enable(); !r.ok()) {  // the fault names the leg and its code
+        raise(Fault::kDriveFault, r.leg, r.code, now_ns);
+        return;
       }
-      fault_ = FaultRecord{};
-      reset_until_ns_ = -1;
-    } else if (now_ns > reset_until_ns_) {
-      reset_until_ns_ = -1;  // the cause did not go: the fault stays latched
+      power_ = Power::kRequested;
+      enabled_at_ns_ = now_ns;
+      monitors_.reset();
+      LegVec holding;
+      for (int i = 0; i < kLegs; ++i) holding[i] = fb_.leg[idx(i)].force;
+      controller_->reset();
+      controller_->preload(holding);
+      move_ = MovePath(pose_, cfg_.platform.neutral, cfg_.motion.engage_velocity, cfg_.motion.engage_acceleration);
+      limiter_.reset(pose_);
+      enter(State::kEngaging, Phase::kWaitingForDrives, now_ns);
+      return;
+    }
+    case OperatorCommand::kPark:
+      if (state_ != State::kEngaging && state_ != State::kEngaged) return;
+      start_stop(State::kParking, now_ns);
+      return;
+    case OperatorCommand::kStop:
+      raise(Fault::kOperatorStop, -1, 0, now_ns);
+      return;
+    case OperatorCommand::kReset:
+      if (fault_.fault == Fault::kNone) return;
+      if (state_ != State::kFaultHold && state_ != State::kParked) return;  // a safe stop finishes first
+      if (!act_.request_fault_reset().ok()) return;  // a drive's fault persists: refused
+      reset_until_ns_ = now_ns + kResetWindow;
+      return;
+    case OperatorCommand::kNone:
+      return;
+  }
+}
+
+// A requested reset clears the fault once the feedback shows its cause gone,
+// within kResetWindow; FAULT_HOLD then ends with the drives disabled.
+void Runtime::finish_reset(std::int64_t now_ns) noexcept {
+  if (!reset_until_ns_) return;
+  if (fault_.fault != Fault::kNone && cause_gone()) {
+    if (state_ == State::kFaultHold) {
+      act_.disable();
+      power_ = Power::kOff;
+      enter(State::kParked, Phase::kNone, now_ns);
+    }
+    fault_ = FaultRecord{};
+    reset_until_ns_.reset();
+  } else if (now_ns > *reset_until_ns_) {
+    reset_until_ns_.reset();  // the cause did not go: the fault stays latched
+  }
+}
+
+// ENGAGING: wait for every drive to report "operation enabled" (the brakes
+// hold until then), then rise from park to neutral; then ENGAGED, first
+// approaching the reference's start pose when there is one.
+Runtime::Step Runtime::step_engaging(double t, std::int64_t now_ns) noexcept {
+  if (phase_ == Phase::kWaitingForDrives) {
+    bool all = true;
+    // Only a sample taken after the enable counts: with delayed feedback the
+    // newest one may be from before it (or, right after a park, from before
+    // the disable: still "enabled").
+    for (const auto& f : fb_.leg) all = all && f.state == hal::DriveState::kEnabled && f.stamp_ns > enabled_at_ns_;
+    if (all) {
+      power_ = Power::kOn;
+      enter(State::kEngaging, Phase::kRising, now_ns);  // the rise starts now
+    } else if (t > kEnableTimeout) {
+      int leg = 0;
+      for (int i = 0; i < kLegs; ++i)
+        if (fb_.leg[idx(i)].state != hal::DriveState::kEnabled) leg = i;
+      raise(Fault::kDriveDisabled, leg, static_cast<std::uint32_t>(fb_.leg[idx(leg)].state), now_ns);
+    }
+    return {limiter_.current(), false};
+  }
+  const PoseSample ref = limiter_.step(move_.sample(t));
+  if (t >= move_.duration()) {
+    enter(State::kEngaged, Phase::kTracking, now_ns);
+    engaged_t0_ = 0.0;
+    ref_missing_since_.reset();
+    if (source_ != nullptr) {
+      PoseSample first;
+      if (source_->sample(0.0, first)) {
+        move_ = MovePath(ref.pose, first.pose, cfg_.motion.engage_velocity, cfg_.motion.engage_acceleration);
+        if (move_.duration() > 0.0) phase_ = Phase::kApproaching;
+      }
     }
   }
+  return {ref, true};
+}
 
-  const double t = static_cast<double>(now_ns - state_since_ns_) * 1e-9;
-  bool drive = false;
-  PoseSample ref = limiter_.current();
-  switch (state_) {
-    case State::kBoot:
-    case State::kParked:
-    case State::kFaultHold:
-      break;
-    case State::kEngaging:
-      if (awaiting_enabled_) {
-        bool all = true;
-        // Only a sample taken after the enable counts: with delayed
-        // feedback the newest one may be from before it (or, right after a
-        // park, from before the disable: still "enabled").
-        for (const auto& f : fb_.leg) all = all && f.state == hal::DriveState::kEnabled && f.stamp_ns > enabled_at_ns_;
-        if (all) {
-          awaiting_enabled_ = false;
-          state_since_ns_ = now_ns;  // the rise starts now
-        } else if (t > kEnableTimeout) {
-          awaiting_enabled_ = false;
-          int leg = 0;
-          for (int i = 0; i < kLegs; ++i)
-            if (fb_.leg[idx(i)].state != hal::DriveState::kEnabled) leg = i;
-          raise(Fault::kDriveDisabled, leg, static_cast<std::uint32_t>(fb_.leg[idx(leg)].state), now_ns);
-        }
-        break;  // brakes still hold until every drive is enabled
-      }
-      ref = limiter_.step(move_.sample(t));
-      drive = true;
-      if (t >= move_.duration()) {
-        enter(State::kEngaged, now_ns);
-        approaching_ = false;
-        engaged_t0_ = 0.0;
-        ref_missing_since_ = -1.0;
-        if (source_ != nullptr) {
-          PoseSample first;
-          if (source_->sample(0.0, first)) {
-            move_ = MovePath(ref.pose, first.pose, cfg_.motion.engage_velocity, cfg_.motion.engage_acceleration);
-            approaching_ = move_.duration() > 0.0;
-          }
-        }
-      }
-      break;
-    case State::kEngaged:
-      ref = reference(t, now_ns);
-      drive = true;
-      break;
-    case State::kParking:
-    case State::kSafeStop:
-      drive = true;
-      if (!stop_settled_) {
-        ref = limiter_.step(stop_.sample(t));
-        const double settle = state_ == State::kSafeStop ? cfg_.motion.settle_time : 0.0;
-        if (t >= stop_.duration() + settle) {
-          stop_settled_ = true;
-          stop_settle_t_ = t;
-          // The descent to park is slower after a fault.
-          const double slow = state_ == State::kSafeStop ? 0.5 : 1.0;
-          move_ = MovePath(ref.pose, cfg_.platform.park, slow * cfg_.motion.engage_velocity,
-                           slow * cfg_.motion.engage_acceleration);
-        }
-      } else {
-        const double tm = t - stop_settle_t_;
-        ref = limiter_.step(move_.sample(tm));
-        if (tm >= move_.duration()) {
-          act_.disable();
-          drives_enabled_ = false;
-          if (scripted_) script_done_ = true;
-          enter(State::kParked, now_ns);
-          drive = false;
-        }
-      }
-      break;
+Runtime::Step Runtime::step_engaged(double t) noexcept { return {reference(t), true}; }
+
+// ENGAGED's reference: the approach path, then the source's (held when it
+// has none; a park is posted when it stays away, or when a scripted run's
+// trajectory is finished), through the limiter.
+PoseSample Runtime::reference(double t) noexcept {
+  if (phase_ == Phase::kApproaching) {
+    const PoseSample s = move_.sample(t);
+    if (t >= move_.duration()) {
+      phase_ = Phase::kTracking;
+      engaged_t0_ = t;
+      limiter_.reset(s.pose);
+    }
+    return limiter_.step(s);
   }
+  PoseSample raw = limiter_.current();
+  raw.rate.setZero();
+  raw.acc.setZero();
+  const double ts = t - engaged_t0_;
+  if (source_ != nullptr) {
+    PoseSample s;
+    if (source_->sample(ts, s)) {
+      raw = s;
+      ref_missing_since_.reset();
+    } else {
+      if (!ref_missing_since_) ref_missing_since_ = t;
+      if (t - *ref_missing_since_ > cfg_.watchdog.reference_park_after) post(OperatorCommand::kPark);
+    }
+    if (scripted_ && source_->finished(ts)) post(OperatorCommand::kPark);
+  }
+  return limiter_.step(raw);
+}
 
-  const LegMotion want = leg_motion(cfg_.platform.geometry, ref.pose, ref.rate, ref.acc);
-  // Each leg's sample is compared with the reference of the instant it was
-  // taken (its time stamp, whole cycles back into the reference's history):
-  // a delayed sample against the current reference would read the delay as
-  // error (q' T per cycle) and the law would push the leg ahead of its
-  // reference by that much. The feedforward acceleration is the current one
-  // (taking it half a cycle and the torque lag ahead made the corners worse:
-  // 1.29 -> 1.30 mm at 1 kHz, 3.06 -> 3.15 mm at 500 Hz).
+// PARKING and SAFE_STOP: every axis to rest together, at rest for
+// settle_time (SAFE_STOP), then down to park (slower after a fault), then
+// the drives are disabled: PARKED.
+Runtime::Step Runtime::step_stopping(double t, std::int64_t now_ns) noexcept {
+  if (phase_ != Phase::kDescending) {
+    const PoseSample ref = limiter_.step(stop_.sample(t));
+    const bool safe = state_ == State::kSafeStop;
+    const double settle = safe ? cfg_.motion.settle_time : 0.0;
+    if (phase_ == Phase::kDecelerating && t >= stop_.duration()) phase_ = Phase::kSettling;
+    if (t >= stop_.duration() + settle) {
+      phase_ = Phase::kDescending;
+      stop_settle_t_ = t;
+      const double slow = safe ? 0.5 : 1.0;
+      move_ = MovePath(ref.pose, cfg_.platform.park, slow * cfg_.motion.engage_velocity, slow * cfg_.motion.engage_acceleration);
+    }
+    return {ref, true};
+  }
+  const double tm = t - stop_settle_t_;
+  const PoseSample ref = limiter_.step(move_.sample(tm));
+  if (tm < move_.duration()) return {ref, true};
+  act_.disable();
+  power_ = Power::kOff;
+  if (scripted_) script_done_ = true;
+  enter(State::kParked, Phase::kNone, now_ns);
+  return {ref, false};
+}
+
+// Each leg's sample is compared with the reference of the instant it was
+// taken (its time stamp, whole cycles back into the reference's history): a
+// delayed sample against the current reference would read the delay as
+// error (q' T per cycle) and the law would push the leg ahead of its
+// reference by that much. The feedforward acceleration is the current one
+// (taking it half a cycle and the torque lag ahead made the corners worse:
+// 1.29 -> 1.30 mm at 1 kHz, 3.06 -> 3.15 mm at 500 Hz).
+LegMotion Runtime::align_reference(const LegMotion& want, std::int64_t now_ns) noexcept {
   ref_hist_head_ = (ref_hist_head_ + 1) % kRefHistory;
   ref_hist_[idx(ref_hist_head_)] = want;
   ref_hist_filled_ = std::min(ref_hist_filled_ + 1, kRefHistory);
@@ -410,60 +418,59 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
     aligned.q[i] = h.q[i];
     aligned.qd[i] = h.qd[i];
   }
-  LegVec force = LegVec::Zero();
-  bool wrote = false;
-  if (drive && feedback_ok) {
-    const control::LegReference lref{aligned.q, aligned.qd, aligned.qdd};
-    control::ControlOutput out;
-    if (controller_->requires_platform_context()) {
-      control::PlatformContext ctx;
-      const LegGeometry legs = inverse_kinematics(cfg_.platform.geometry, pose_);
-      ctx.position = pose_.position;
-      ctx.rotation = rotation_from_angles(pose_.angles);
-      ctx.twist = jacobian(legs).partialPivLu().solve(meas.qd);
-      ctx.twist_ref = twist_from_pose_rate(ref.pose.angles, ref.rate);
-      ctx.twist_dot_ref = twist_dot_from_pose_acc(ref.pose.angles, ref.rate, ref.acc);
-      out = controller_->step(meas, lref, ctx, dt_);
-    } else {
-      out = controller_->step(meas, lref, dt_);
-    }
-    if (control::is_fault(out.status)) {
-      raise(Fault::kControllerFault, out.leg, static_cast<std::uint32_t>(out.status), now_ns);
-    } else {
-      if (out.status == control::ControlStatus::kSaturated) ++counters_.controller_saturated;
-      bool clamped = false;
-      for (int i = 0; i < kLegs; ++i) {
-        double f = out.force[i];
-        if (!std::isfinite(f)) f = 0.0;  // never reached (the controller checks), kept as the last guard
-        if (std::abs(f) > force_limit_) {
-          f = std::clamp(f, -force_limit_, force_limit_);
-          clamped = true;
-        }
-        force[i] = f;
-      }
-      if (clamped) ++counters_.output_clamped;
-      // Only write while still in a driving state (a fault above may have changed it).
-      if (state_ == State::kEngaging || state_ == State::kEngaged || state_ == State::kParking ||
-          state_ == State::kSafeStop) {
-        // A leg with no new sample this cycle (a lost or late frame) keeps
-        // the force it had: a law fed the same old position again would
-        // read the reference running away from it and push the leg after it.
-        for (int i = 0; i < kLegs; ++i) {
-          if (!fresh_[idx(i)] && wrote_last_cycle_) force[i] = cmd_.force[idx(i)];
-          cmd_.force[idx(i)] = force[i];
-        }
-        wrote = true;
-        act_.write(cmd_);
-      }
-    }
+  return aligned;
+}
+
+// The law, the force limit and the write; false when nothing was written.
+bool Runtime::control_and_write(const control::LegMeasurement& meas, const LegMotion& aligned, const PoseSample& ref,
+                                LegVec& force, std::int64_t now_ns) noexcept {
+  const control::LegReference lref{aligned.q, aligned.qd, aligned.qdd};
+  control::ControlOutput out;
+  if (controller_->requires_platform_context()) {
+    control::PlatformContext ctx;
+    const LegGeometry legs = inverse_kinematics(cfg_.platform.geometry, pose_);
+    ctx.position = pose_.position;
+    ctx.rotation = rotation_from_angles(pose_.angles);
+    ctx.twist = jacobian(legs).partialPivLu().solve(meas.qd);
+    ctx.twist_ref = twist_from_pose_rate(ref.pose.angles, ref.rate);
+    ctx.twist_dot_ref = twist_dot_from_pose_acc(ref.pose.angles, ref.rate, ref.acc);
+    out = controller_->step(meas, lref, ctx, dt_);
+  } else {
+    out = controller_->step(meas, lref, dt_);
   }
+  if (control::is_fault(out.status)) {
+    raise(Fault::kControllerFault, out.leg, static_cast<std::uint32_t>(out.status), now_ns);
+    return false;
+  }
+  if (out.status == control::ControlStatus::kSaturated) ++counters_.controller_saturated;
+  bool clamped = false;
+  for (int i = 0; i < kLegs; ++i) {
+    double f = out.force[i];
+    if (!std::isfinite(f)) f = 0.0;  // never reached (the controller checks), kept as the last guard
+    if (std::abs(f) > force_limit_) {
+      f = std::clamp(f, -force_limit_, force_limit_);
+      clamped = true;
+    }
+    force[i] = f;
+  }
+  if (clamped) ++counters_.output_clamped;
+  // Only write while still in a driving state (a fault above may have changed it).
+  if (state_ != State::kEngaging && state_ != State::kEngaged && state_ != State::kParking && state_ != State::kSafeStop)
+    return false;
+  // A leg with no new sample this cycle (a lost or late frame) keeps the
+  // force it had: a law fed the same old position again would read the
+  // reference running away from it and push the leg after it.
+  for (int i = 0; i < kLegs; ++i) {
+    if (!fresh_[idx(i)] && wrote_last_cycle_) force[i] = cmd_.force[idx(i)];
+    cmd_.force[idx(i)] = force[i];
+  }
+  act_.write(cmd_);
+  return true;
+}
 
-  wrote_last_cycle_ = wrote;
-  // The loop's own behaviour, on the final forces and the dq the record logs.
-  if (const MonitorTrip m = monitors_.update(wrote, aligned.q - meas.q, force, now_ns)) raise(m.fault, m.leg, m.code, now_ns);
-
-  // The record of this cycle.
-  rec_.t = static_cast<double>(now_ns - start_ns_) * 1e-9;
+void Runtime::record(const control::LegMeasurement& meas, const LegMotion& want, const LegMotion& aligned,
+                     const PoseSample& ref, const LegVec& force, std::int64_t now_ns) noexcept {
+  rec_.t = static_cast<double>(now_ns - *start_ns_) * 1e-9;
   rec_.state = state_;
   rec_.fault = static_cast<std::uint8_t>(fault_.fault);
   rec_.fault_leg = fault_.leg;
@@ -488,8 +495,45 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
     max_eps = std::max(max_eps, std::abs(rec_.eps[idx(i)]));
   }
   if (state_ == State::kSafeStop) worst_stop_eps_ = std::max(worst_stop_eps_, max_eps);
+  if (tracking()) max_dq_engaged_ = std::max(max_dq_engaged_, max_dq);
+}
+
+void Runtime::cycle(std::int64_t now_ns) noexcept {
+  if (!start_ns_) start_ns_ = now_ns;
+  fault_edge_ = false;
+  ++counters_.cycles;
+  read_feedback();
+  const bool feedback_ok = check_feedback(now_ns);
+  const control::LegMeasurement meas = measure(now_ns);
+  if (state_ == State::kBoot) {
+    // The first cycle with feedback from every drive: the platform rests on its brakes.
+    enter(State::kParked, Phase::kNone, now_ns);
+    if (scripted_ && fault_.fault == Fault::kNone && !script_done_) post(OperatorCommand::kEngage);
+  }
+  take_commands(now_ns);
+  finish_reset(now_ns);
+
+  const double t = static_cast<double>(now_ns - state_since_ns_) * 1e-9;
+  Step step{limiter_.current(), false};
+  switch (state_) {
+    case State::kBoot:
+    case State::kParked:
+    case State::kFaultHold: break;
+    case State::kEngaging: step = step_engaging(t, now_ns); break;
+    case State::kEngaged: step = step_engaged(t); break;
+    case State::kParking:
+    case State::kSafeStop: step = step_stopping(t, now_ns); break;
+  }
+
+  const LegMotion want = leg_motion(cfg_.platform.geometry, step.ref.pose, step.ref.rate, step.ref.acc);
+  const LegMotion aligned = align_reference(want, now_ns);
+  LegVec force = LegVec::Zero();
+  const bool wrote = step.drive && feedback_ok && control_and_write(meas, aligned, step.ref, force, now_ns);
+  wrote_last_cycle_ = wrote;
+  // The loop's own behaviour, on the final forces and the dq the record logs.
+  if (const MonitorTrip m = monitors_.update(wrote, aligned.q - meas.q, force, now_ns)) raise(m.fault, m.leg, m.code, now_ns);
+  record(meas, want, aligned, step.ref, force, now_ns);
   update_rest(now_ns);
-  if (state_ == State::kEngaged && !approaching_) max_dq_engaged_ = std::max(max_dq_engaged_, max_dq);
   counters_.limiter = limiter_.events();
 }
 

@@ -4,18 +4,23 @@
 // chosen by configuration at start-up.
 //
 // Lifecycle (after ros2_control): construct and configure off the real-time
-// path (may allocate, may block, may fail with a message), enable() arms the
-// drives, then read()/write() run every cycle and never allocate, lock, block,
-// throw or log.
+// path (may allocate, may block, may fail with a message); then everything
+// runs on the cyclic path and never allocates, locks, blocks, throws or logs:
+// read()/write() every cycle, and the requests (enable, fault reset, disable,
+// quick stop), which the backend completes over the next cycles (the
+// feedback's DriveState shows when). A refused request is a value
+// (RequestResult), turned into text by describe() off that path.
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <string>
 
+#include "stewart/common/legs.hpp"
+
 namespace stewart::hal {
 
-inline constexpr int kLegs = 6;
+using ::stewart::kLegs;
 
 // What a drive says about itself. Mirrors the CiA 402 power states the loop
 // cares about.
@@ -60,6 +65,8 @@ struct Command {
   std::array<double, kLegs> force{};
 };
 
+// The outcome of a configuration step off the cyclic path (boot, opening a
+// device): a message names what failed.
 struct Result {
   bool ok = true;
   std::string message;  // why not, when !ok
@@ -67,21 +74,48 @@ struct Result {
   static Result failure(std::string why) { return {false, std::move(why)}; }
 };
 
+// Why a drive refused a request.
+enum class Refusal : std::uint8_t {
+  kNone,
+  kBusDown,        // the leg's bus is down (code: its LinkFault)
+  kHeartbeatLost,  // the drive's heartbeat stopped
+  kNoFeedback,     // no sample from the drive yet
+  kDriveFault,     // the drive is in fault (code: its error code)
+  kFaultPersists,  // a fault reset did not clear it (code: its error code)
+};
+const char* to_string(Refusal r) noexcept;
+
+// A request's answer, from the cyclic path: no text.
+struct RequestResult {
+  Refusal refusal = Refusal::kNone;
+  std::int8_t leg = -1;     // the first leg (0..5) that refused
+  std::uint16_t code = 0;   // the LinkFault or the drive's error code
+  constexpr bool ok() const noexcept { return refusal == Refusal::kNone; }
+  static constexpr RequestResult accepted() noexcept { return {}; }
+  static constexpr RequestResult refused(Refusal r, int leg, std::uint16_t code = 0) noexcept {
+    return {r, static_cast<std::int8_t>(leg), code};
+  }
+};
+// "leg 3: in fault (code 0x2310)": for messages, off the cyclic path.
+std::string describe(const RequestResult& r);
+
 class Actuators {
  public:
   virtual ~Actuators() = default;
 
-  // Off the real-time path: bring every drive to "operation enabled". On
-  // failure nothing is enabled and the message names the drive.
-  virtual Result enable() = 0;
+  // Ask every drive for "operation enabled" (bumpless: from the force it
+  // holds). Refused, naming the first leg that cannot, when a drive is in
+  // fault, offline or cut off; then nothing is requested.
+  virtual RequestResult request_enable() noexcept = 0;
   // Remove force (drives disabled). Safe to call at any time.
   virtual void disable() noexcept = 0;
   // Ask the drives to stop and hold on their own, without the loop's commands
   // (used when feedback is lost).
   virtual void quick_stop() noexcept = 0;
-  // Off the real-time path: clear latched drive faults (the CiA 402
-  // fault-reset edge). Fails, naming the drive, when a fault persists.
-  virtual Result reset_faults() = 0;
+  // Ask the drives to clear their latched faults (the CiA 402 fault-reset
+  // edge) and the backend its latched link faults. Refused, naming the leg,
+  // when a fault is known to persist.
+  virtual RequestResult request_fault_reset() noexcept = 0;
 
   // Cyclic path. read() fills the newest feedback; write() sends one command.
   virtual void read(Feedback& out) noexcept = 0;

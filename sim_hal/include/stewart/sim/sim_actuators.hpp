@@ -42,10 +42,10 @@ class SimActuators final : public hal::Actuators {
   // observer's sample period (velocity_bandwidth_hz = 0: 1 / (8 period)).
   explicit SimActuators(Plant& plant, double control_period = 1e-3) noexcept;
 
-  hal::Result enable() override;
+  hal::RequestResult request_enable() noexcept override;
   void disable() noexcept override;
   void quick_stop() noexcept override;
-  hal::Result reset_faults() override;
+  hal::RequestResult request_fault_reset() noexcept override;
   void read(hal::Feedback& out) noexcept override;
   void write(const hal::Command& cmd) noexcept override;
 
@@ -91,7 +91,7 @@ class SimActuators final : public hal::Actuators {
   std::array<bool, kLegs> frozen_{};
   std::array<bool, kLegs> persistent_{};
   std::array<double, kLegs> glitch_{};
-  std::array<bool, kLegs> nan_{};  // fault survives reset_faults()
+  std::array<bool, kLegs> nan_{};  // fault survives request_fault_reset()
   std::array<int, kLegs> extra_delay_{};  // [cycles] per leg, see delay_feedback()
   std::array<bool, kLegs> seized_{};      // see seize(): held on the brake whatever the state
   LegVec force_scale_ = LegVec::Ones();   // see scale_force()

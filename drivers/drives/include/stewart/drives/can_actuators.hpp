@@ -4,7 +4,7 @@
 // Lifecycle: construct with opened transports and the drive table, boot()
 // (blocking, off the real-time path: NMT reset, SDO checks and PDO mapping,
 // NMT start, one priming SYNC), then the cyclic read()/write(), which never
-// allocate, block, throw or log. enable()/reset_faults() only set requests:
+// allocate, block, throw or log. request_enable()/request_fault_reset() only set requests:
 // the CiA 402 controlword sequence advances in write(), one step per
 // statusword; the runtime waits for every leg to read kEnabled.
 //
@@ -79,10 +79,10 @@ class CanActuators final : public hal::Actuators {
   // enable bits was sent.
   hal::Result boot();
 
-  hal::Result enable() override;
+  hal::RequestResult request_enable() noexcept override;
   void disable() noexcept override;
   void quick_stop() noexcept override;
-  hal::Result reset_faults() override;
+  hal::RequestResult request_fault_reset() noexcept override;
   void read(hal::Feedback& out) noexcept override;
   void write(const hal::Command& cmd) noexcept override;
 

@@ -7,9 +7,18 @@
 //                                            also when the loop cannot be trusted:
 //                                            oscillation, following error, monitors.hpp)
 //
-// cycle() is the whole real-time path: read feedback -> checks -> reference
-// (trajectory or setpoints, limits, IK) -> controller -> output limits ->
-// write. It never allocates, locks, throws or logs; faults are values
+// The states that move the platform have phases (Phase):
+//   ENGAGING   waiting_for_drives -> rising (park -> neutral)
+//   ENGAGED    approaching (neutral -> the reference's start) -> tracking
+//   PARKING,
+//   SAFE_STOP  decelerating -> settling (SAFE_STOP: settle_time at rest) -> descending (to park)
+// Each has one step function in runtime.cpp; enter() sets state and phase.
+//
+// cycle() is the whole real-time path: read feedback -> checks -> commands
+// -> the state's step (reference: trajectory or setpoints, limits) -> IK ->
+// controller -> output limits -> write. Drive requests (enable, fault reset)
+// are noexcept calls that answer with a code and complete over the next
+// cycles (hal/actuators.hpp). It never allocates, locks, throws or logs; faults are values
 // (FaultRecord), latched, reported once through the log record and the
 // `fault_latched()` edge, and cleared only by an operator reset once their
 // cause is gone. The loop timing (deadlines, overruns) lives in loop.hpp.
@@ -18,6 +27,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "stewart/control/controller.hpp"
@@ -32,6 +42,20 @@ namespace stewart::runtime {
 
 enum class OperatorCommand : std::uint8_t { kNone, kEngage, kPark, kReset, kStop };
 const char* to_string(OperatorCommand c) noexcept;
+
+// The phase of the state (see the top of this file); kNone in BOOT, PARKED
+// and FAULT_HOLD.
+enum class Phase : std::uint8_t {
+  kNone,
+  kWaitingForDrives,  // ENGAGING: enable requested, until every drive reports "operation enabled"
+  kRising,            // ENGAGING: park -> neutral
+  kApproaching,       // ENGAGED: neutral -> the reference's start pose
+  kTracking,          // ENGAGED: following the reference
+  kDecelerating,      // PARKING, SAFE_STOP: every axis brought to rest together
+  kSettling,          // PARKING, SAFE_STOP: at rest (SAFE_STOP: for settle_time)
+  kDescending,        // PARKING, SAFE_STOP: down to the park pose
+};
+const char* to_string(Phase p) noexcept;
 
 // Where ENGAGED takes its reference from.
 class ReferenceSource {
@@ -98,6 +122,7 @@ class Runtime {
   void raise(Fault f, int leg, std::uint32_t code, std::int64_t now_ns) noexcept;
 
   State state() const noexcept { return state_; }
+  Phase phase() const noexcept { return phase_; }
   const FaultRecord& fault() const noexcept { return fault_; }
   // True for exactly one cycle after a fault was latched (report it once).
   bool fault_latched() const noexcept { return fault_edge_; }
@@ -119,7 +144,7 @@ class Runtime {
   double max_abs_dq_engaged() const noexcept { return max_dq_engaged_; }
   // ENGAGED and following the reference (not on the approach to its start
   // pose): the cycles max_abs_dq_engaged() is taken over.
-  bool tracking() const noexcept { return state_ == State::kEngaged && !approaching_; }
+  bool tracking() const noexcept { return state_ == State::kEngaged && phase_ == Phase::kTracking; }
   const control::Controller& controller() const noexcept { return *controller_; }
 
   // Scripted run: engage at start, park when the reference is finished.
@@ -130,10 +155,35 @@ class Runtime {
   }
 
  private:
-  void enter(State s, std::int64_t now_ns) noexcept;
+  // What a state's step gives the rest of the cycle.
+  struct Step {
+    PoseSample ref;      // the platform reference of this cycle
+    bool drive = false;  // the legs are driven (the law runs and its forces are written)
+  };
+  // The drives' power as requested by the runtime.
+  enum class Power : std::uint8_t {
+    kOff,        // disabled (or never enabled)
+    kRequested,  // enable requested, not yet confirmed by every drive
+    kOn,         // every drive confirmed "operation enabled"
+  };
+
+  void enter(State s, Phase p, std::int64_t now_ns) noexcept;
+  void start_stop(State s, std::int64_t now_ns) noexcept;  // PARKING or SAFE_STOP from the current reference
+  void read_feedback() noexcept;
   bool check_feedback(std::int64_t now_ns) noexcept;
+  control::LegMeasurement measure(std::int64_t now_ns) noexcept;
+  void take_commands(std::int64_t now_ns) noexcept;
   void handle_command(OperatorCommand c, std::int64_t now_ns) noexcept;
-  PoseSample reference(double t_state, std::int64_t now_ns) noexcept;
+  void finish_reset(std::int64_t now_ns) noexcept;
+  Step step_engaging(double t, std::int64_t now_ns) noexcept;
+  Step step_engaged(double t) noexcept;
+  Step step_stopping(double t, std::int64_t now_ns) noexcept;
+  PoseSample reference(double t) noexcept;
+  LegMotion align_reference(const LegMotion& want, std::int64_t now_ns) noexcept;
+  bool control_and_write(const control::LegMeasurement& meas, const LegMotion& aligned, const PoseSample& ref,
+                         LegVec& force, std::int64_t now_ns) noexcept;
+  void record(const control::LegMeasurement& meas, const LegMotion& want, const LegMotion& aligned,
+              const PoseSample& ref, const LegVec& force, std::int64_t now_ns) noexcept;
   bool cause_gone() const noexcept;
   void update_rest(std::int64_t now_ns) noexcept;
   static bool controllable(Fault f) noexcept;
@@ -149,8 +199,9 @@ class Runtime {
   double force_limit_;
 
   State state_ = State::kBoot;
+  Phase phase_ = Phase::kNone;
   std::int64_t state_since_ns_ = 0;
-  std::int64_t start_ns_ = -1;
+  std::optional<std::int64_t> start_ns_;  // the first cycle's time
   FaultRecord fault_;
   bool fault_edge_ = false;
   static constexpr std::uint8_t command_bit(OperatorCommand c) noexcept {
@@ -160,14 +211,14 @@ class Runtime {
   static_assert(std::atomic<std::uint8_t>::is_always_lock_free);
   bool scripted_ = false;
   bool script_done_ = false;
-  bool drives_enabled_ = false;
-  // After enable(), the drives' statuswords take a few cycles to say
-  // "operation enabled" (longer over CAN); ENGAGING waits for all six.
-  bool awaiting_enabled_ = false;
-  std::int64_t enabled_at_ns_ = 0;  // when enable() was called
+  Power power_ = Power::kOff;
+  // After the enable request, the drives' statuswords take a few cycles to
+  // say "operation enabled" (longer over CAN); ENGAGING waits for all six,
+  // counting only samples taken after this instant.
+  std::int64_t enabled_at_ns_ = 0;
   // A reset was asked for and the drives' faults were reset: the fault is
-  // cleared once the feedback shows the cause gone, within kResetWindow.
-  std::int64_t reset_until_ns_ = -1;
+  // cleared once the feedback shows the cause gone, before this instant.
+  std::optional<std::int64_t> reset_until_ns_;
   static constexpr std::int64_t kResetWindow = 200'000'000;  // [ns]
   static constexpr double kEnableTimeout = 0.5;  // [s]
 
@@ -183,11 +234,9 @@ class Runtime {
   Pose pose_;           // measured, from FK
   MovePath move_;       // engage / park / approach / descend
   StopPath stop_;
-  double engaged_t0_ = 0.0;        // when the reference clock started [s, state time]
-  bool approaching_ = false;       // ENGAGED: moving to the reference's start pose
-  double ref_missing_since_ = -1;  // state time the reference stream was lost
-  bool stop_settled_ = false;
-  double stop_settle_t_ = 0.0;
+  double engaged_t0_ = 0.0;                // when the reference clock started [s, state time]
+  std::optional<double> ref_missing_since_;  // state time the reference stream was lost
+  double stop_settle_t_ = 0.0;             // state time the descent began
 
   // The leg reference of the last kRefHistory cycles, newest at
   // ref_hist_head_: a sample is compared with the reference of its own instant.
@@ -201,7 +250,7 @@ class Runtime {
   RuntimeCounters counters_;
   double worst_stop_eps_ = 0.0;
   bool at_rest_ = false;
-  std::int64_t still_since_ns_ = -1;  // FAULT_HOLD: since when no live leg moves
+  std::optional<std::int64_t> still_since_ns_;  // FAULT_HOLD: since when no live leg moves
   double max_dq_engaged_ = 0.0;
 };
 
