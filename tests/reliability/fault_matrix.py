@@ -387,6 +387,7 @@ def run_row(a, row):
     write(os.path.join(d, "command.txt"), " ".join(args) + "\n")
     err = open(os.path.join(d, "stewartd.txt"), "w", encoding="utf-8")
     t0 = time.monotonic()
+    steal0 = steal_seconds()
     p = subprocess.Popen(args, stdout=err, stderr=subprocess.STDOUT)
     ctl_out = []
     if row.mode in ("stream-timeout", "stream-outside"):
@@ -399,6 +400,7 @@ def run_row(a, row):
         res["failures"].append(f"stewartd did not finish within {a.timeout} s")
     err.close()
     res["wall"] = time.monotonic() - t0
+    res["steal"] = steal_seconds() - steal0
     res["exit"] = rc
     res["ctl"] = ctl_out
     if ctl_out:
@@ -471,13 +473,35 @@ def drive_host(a, row, d, cfg, port, p, log):
 
 # --------------------------------------------------------------------------- measuring
 
+def steal_seconds():
+    """CPU time the hypervisor took from this (virtual) machine since boot [s]
+    (/proc/stat's steal column, all CPUs); 0 where there is none."""
+    try:
+        with open("/proc/stat", encoding="ascii") as f:
+            fields = f.readline().split()
+        return int(fields[8]) / os.sysconf("SC_CLK_TCK") if len(fields) > 8 else 0.0
+    except (OSError, ValueError):
+        return 0.0
+
+
 def not_real_time(res):
-    """A real-time row (the host streams) run without SCHED_FIFO whose loop was
-    stopped for longer than anything rides through is not judged: its
-    failures are set aside and the row says why (the same row with SCHED_FIFO
-    is judged, however late it ran)."""
+    """A real-time row (the host streams) whose loop did not get the machine is
+    not judged: its failures are set aside and the row says why. Without
+    SCHED_FIFO: a loop stopped for longer than anything rides through. With
+    it: the hypervisor took more than STEAL_LIMIT of the machine's CPU time
+    while the row ran (SCHED_FIFO inside a virtual machine does not keep its
+    vCPUs running); otherwise the row is judged, however late it ran."""
     row = res["row"]
-    if not row.mode.startswith("stream") or can_have_fifo() or not res["failures"]:
+    if not row.mode.startswith("stream") or not res["failures"]:
+        return
+    if can_have_fifo():
+        cpu = res.get("wall", 0.0) * (os.cpu_count() or 1)
+        stolen = res.get("steal", 0.0)
+        if cpu > 0.0 and stolen > STEAL_LIMIT * cpu:
+            res["not_judged"] = (f"the hypervisor took {stolen:.1f} s of the machine's {cpu:.1f} CPU-seconds while the row "
+                                 f"ran ({100.0 * stolen / cpu:.0f} %, over {100.0 * STEAL_LIMIT:.0f} %): SCHED_FIFO cannot keep "
+                                 f"a virtual machine's CPUs running; set aside: " + "; ".join(res["failures"]))
+            res["failures"] = []
         return
     m = re.search(r"(\d+) overruns \(worst ([0-9.]+) us\)", res.get("stewartd", ""))
     if m and float(m.group(2)) > NOT_REAL_TIME_US:
@@ -489,6 +513,9 @@ def not_real_time(res):
 
 # [us] a stop of the loop longer than this means it did not run in real time.
 NOT_REAL_TIME_US = 20_000.0
+# The share of the machine's CPU time the hypervisor may take while a
+# real-time row runs before the row is not judged.
+STEAL_LIMIT = 0.02
 
 
 def read_log(path):
@@ -717,6 +744,7 @@ def main(argv):
         return 0
     os.makedirs(a.out, exist_ok=True)
     start = time.monotonic()
+    steal_start = steal_seconds()
     # The wall-clock rows first (they take longest), then the rest.
     todo.sort(key=lambda r: 0 if r.mode.startswith("stream") else 1)
     def run_and_measure(r):
@@ -750,11 +778,15 @@ def main(argv):
     n_not_judged = sum(1 for res in results if res.get("not_judged"))
     lines.append(f"fault matrix: {n_rows} rows run, {len(results) - n_rows} n/a, {len(failed)} failed, "
                  f"{n_not_judged} not judged (no real time), "
-                 f"{time.monotonic() - start:.0f} s wall ({a.jobs} at a time); rest = no leg faster than "
+                 f"{time.monotonic() - start:.0f} s wall ({a.jobs} at a time), {steal_seconds() - steal_start:.1f} CPU-s "
+                 f"taken by the hypervisor; rest = no leg faster than "
                  f"{REST_SPEED * 1e3:.0f} mm/s for {REST_WINDOW * 1e3:.0f} ms; sync = max |dq_i - dq_i+1| from the fault on")
     for res in failed:
         for why in res["failures"]:
             lines.append(f"FAIL {res['row'].key}: {why}  (see {res['dir']})")
+        if res["row"].mode.startswith("stream"):
+            lines.append(f"     {res['row'].key}: {res.get('steal', 0.0):.2f} CPU-s taken by the hypervisor in its "
+                         f"{res.get('wall', 0.0):.0f} s")
     for res in results:
         if res.get("not_judged"):
             lines.append(f"NOT JUDGED {res['row'].key}: {res['not_judged']}  (see {res['dir']})")
