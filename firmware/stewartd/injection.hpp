@@ -3,9 +3,10 @@
 // firmware sees them exactly as it would see them from hardware: through the
 // sim backend's drives (SimActuators' fault knobs), the clock (a stalled
 // machine) or a real signal. With the CAN backend only the machine-side kinds
-// apply; the drives' faults are stewart-drive-sim's --fault knobs.
+// apply; the drives' faults are stewart-drive-sim's --fault knobs. Both read
+// the one grammar of stewart/common/injection.hpp.
 //
-//   KIND@SECONDS[:LEG[:ARG]]   leg kinds (LEG 1..6, default 1), sim backend only:
+//   KIND@SECONDS[:LEG][:ARG]   leg kinds (LEG 1..6, default 1), sim backend only:
 //     drive-fault[:CODE]       the drive latches a fault with error code CODE (default 0x2310)
 //     disable                  the drive leaves "operation enabled" on its own
 //     freeze[:SECONDS]         the leg's feedback stops updating (stale), for good or for SECONDS

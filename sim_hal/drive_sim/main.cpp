@@ -23,7 +23,8 @@
 // Lockstep: one plant step of one SYNC period per SYNC (on every bus in
 //   use); before the first SYNC and whenever SYNCs stop for --sync-idle seconds (default lockstep_timeout + 1 s) the
 //   drives' timers run on the wall clock, otherwise on simulated time.
-// --fault KIND@SECONDS[:LEG][:ARG], SECONDS on simulated time (plant time
+// --fault KIND@SECONDS[:LEG][:ARG] (the grammar of stewart/common/injection.hpp,
+//   which stewartd --inject shares), SECONDS on simulated time (plant time
 //   since the first SYNC; 0 = at start, before boot-up), LEG 1..6 (default 1):
 //     drop@S:L:SECONDS        the leg's TPDOs are not sent for SECONDS (default 0.1)
 //     delay@S:L:N             the leg's TPDOs go out N SYNC periods late (1..100, default 2)

@@ -387,11 +387,11 @@ TEST(ParseFault, RejectsWithAPreciseReason) {
   EXPECT_FALSE(parse_fault("drive-fault@1:1:0x10000", f, why));
   EXPECT_EQ(why, "EMCY code '0x10000' must be 0x0001..0xFFFF");
   EXPECT_FALSE(parse_fault("drive-fault@1:1:0x2310:sticky", f, why));
-  EXPECT_EQ(why, "'sticky': the only flag after the code is 'persistent'");
+  EXPECT_EQ(why, "'sticky': the only flag after the EMCY code is 'persistent'");
   EXPECT_FALSE(parse_fault("silent@1:1:5", f, why));
-  EXPECT_EQ(why, "too many fields for silent (KIND@SECONDS[:LEG], no argument)");
+  EXPECT_EQ(why, "too many fields for silent (silent@SECONDS[:LEG], no argument)");
   EXPECT_FALSE(parse_fault("seize@1:2:3", f, why));
-  EXPECT_EQ(why, "too many fields for seize (KIND@SECONDS[:LEG], no argument)");
+  EXPECT_EQ(why, "too many fields for seize (seize@SECONDS[:LEG], no argument)");
   EXPECT_FALSE(parse_fault("seize@1:all", f, why));
   EXPECT_EQ(why, "leg 'all' must be 1..6");
   EXPECT_FALSE(parse_fault("gain@1:0", f, why));
@@ -401,7 +401,7 @@ TEST(ParseFault, RejectsWithAPreciseReason) {
   EXPECT_FALSE(parse_fault("gain@1:all:1e3", f, why));
   EXPECT_EQ(why, "gain factor '1e3' must be a number in (0, 100] (the motor makes it x the torque commanded; default 8)");
   EXPECT_FALSE(parse_fault("gain@1:all:2:3", f, why));
-  EXPECT_EQ(why, "too many fields for gain (KIND@SECONDS:LEG:ARG)");
+  EXPECT_EQ(why, "too many fields for gain (gain@SECONDS[:LEG][:FACTOR])");
   EXPECT_FALSE(parse_fault("drop@1:1:-1", f, why));
   EXPECT_EQ(why, "drop duration '-1' must be seconds > 0");
 }

@@ -64,26 +64,26 @@ TEST(Injection, EveryKindWithItsDefaultsAndArguments) {
 }
 
 TEST(Injection, MalformedTextIsRefusedPrecisely) {
-  EXPECT_EQ(refused("stall"), "expected KIND@SECONDS[:LEG[:ARG]] (leg kinds) or KIND@SECONDS[:ARG]");
+  EXPECT_EQ(refused("stall"), "expected KIND@SECONDS[:LEG][:ARG]");
   EXPECT_EQ(refused("melt@1"),
             "unknown kind 'melt' (accepted: drive-fault, disable, freeze, delay, nan, glitch, seize, gain, stall, overruns, stop, "
             "sigterm)");
   EXPECT_EQ(refused("stop@1x"), "time '1x' is not a number of seconds >= 0");
   EXPECT_EQ(refused("stop@-1"), "time '-1' is not a number of seconds >= 0");
   EXPECT_EQ(refused("nan@1:7"), "leg '7' must be 1..6");
-  EXPECT_EQ(refused("nan@1:1:2"), "too many fields for nan (KIND@SECONDS[:LEG])");
-  EXPECT_EQ(refused("stall@1:2:3"), "too many fields for stall (KIND@SECONDS[:ARG], no leg)");
-  EXPECT_EQ(refused("sigterm@1:2"), "too many fields for sigterm (KIND@SECONDS, no leg or argument)");
+  EXPECT_EQ(refused("nan@1:1:2"), "too many fields for nan (nan@SECONDS[:LEG], no argument)");
+  EXPECT_EQ(refused("stall@1:2:3"), "too many fields for stall (stall@SECONDS[:SECONDS], no leg)");
+  EXPECT_EQ(refused("sigterm@1:2"), "too many fields for sigterm (sigterm@SECONDS, no leg or argument)");
   EXPECT_EQ(refused("drive-fault@1:1:0"), "error code '0' must be 0x0001..0xFFFF");
   EXPECT_EQ(refused("delay@1:1:17"), "delay '17' must be a whole number of control cycles in 1..16");
   EXPECT_EQ(refused("freeze@1:1:0"), "freeze duration '0' must be seconds > 0 (leave it out: frozen for good)");
   EXPECT_EQ(refused("glitch@1:1:0"), "glitch '0' must be metres, non-zero, |x| <= 10");
   EXPECT_EQ(refused("stall@1:nan"), "stall 'nan' must be seconds in (0, 60]");
   EXPECT_EQ(refused("overruns@1:0"), "overruns '0' must be a whole number of cycles in 1..100000");
-  EXPECT_EQ(refused("seize@1:1:2"), "too many fields for seize (KIND@SECONDS[:LEG])");
+  EXPECT_EQ(refused("seize@1:1:2"), "too many fields for seize (seize@SECONDS[:LEG], no argument)");
   EXPECT_EQ(refused("seize@1:all"), "leg 'all' must be 1..6");
   EXPECT_EQ(refused("gain@1:7"), "leg '7' must be 1..6 or all");
-  EXPECT_EQ(refused("gain@1:2:3:4"), "too many fields for gain (KIND@SECONDS[:LEG[:ARG]])");
+  EXPECT_EQ(refused("gain@1:2:3:4"), "too many fields for gain (gain@SECONDS[:LEG][:FACTOR])");
   const std::string factor = "must be a number in (0, 100] (the drive applies it to the commanded force; default 8)";
   EXPECT_EQ(refused("gain@1:all:0"), "gain factor '0' " + factor);
   EXPECT_EQ(refused("gain@1:2:101"), "gain factor '101' " + factor);

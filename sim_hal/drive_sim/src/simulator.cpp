@@ -6,6 +6,7 @@
 #include <cstdlib>
 
 #include "stewart/canopen/canopen.hpp"
+#include "stewart/common/injection.hpp"
 
 namespace stewart::drive_sim {
 
@@ -14,149 +15,49 @@ using can::Frame;
 
 // ------------------------------------------------------------------ fault knobs
 
-const char* to_string(FaultSpec::Kind k) noexcept {
-  switch (k) {
-    case FaultSpec::Kind::kDrop: return "drop";
-    case FaultSpec::Kind::kDelay: return "delay";
-    case FaultSpec::Kind::kHeartbeatStop: return "heartbeat-stop";
-    case FaultSpec::Kind::kDriveFault: return "drive-fault";
-    case FaultSpec::Kind::kSilent: return "silent";
-    case FaultSpec::Kind::kBusOff: return "bus-off";
-    case FaultSpec::Kind::kGlitch: return "glitch";
-    case FaultSpec::Kind::kSeize: return "seize";
-    case FaultSpec::Kind::kGain: return "gain";
-  }
-  return "?";
-}
-
 namespace {
 
-bool parse_double(const std::string& s, double& out) {
-  if (s.empty()) return false;
-  char* end = nullptr;
-  out = std::strtod(s.c_str(), &end);
-  return end == s.c_str() + s.size() && std::isfinite(out);
-}
+using injection::ArgSpec;
+using injection::KindSpec;
+using K = FaultSpec::Kind;
+constexpr ArgSpec kNoArg{};
+constexpr int id(K k) { return static_cast<int>(k); }
 
-bool parse_uint(const std::string& s, unsigned long& out) {
-  if (s.empty() || s[0] == '-' || s[0] == '+') return false;
-  char* end = nullptr;
-  out = std::strtoul(s.c_str(), &end, 0);  // 0x2310 or 8976
-  return end == s.c_str() + s.size();
-}
+// The kinds of --fault in the common grammar (stewart/common/injection.hpp).
+const KindSpec kKinds[] = {
+    {"drop", id(K::kDrop), KindSpec::Legs::kOne,
+     {ArgSpec::Type::kNumber, "SECONDS", 0.1, 0.0, 1e300, true, false, "drop duration", "must be seconds > 0"}},
+    {"delay", id(K::kDelay), KindSpec::Legs::kOne,
+     {ArgSpec::Type::kWhole, "N", 2, 1, 100, false, false, "delay", "must be a whole number of SYNC periods in 1..100"}},
+    {"heartbeat-stop", id(K::kHeartbeatStop), KindSpec::Legs::kOne, kNoArg},
+    {"drive-fault", id(K::kDriveFault), KindSpec::Legs::kOne,
+     {ArgSpec::Type::kWhole, "CODE", 0x2310, 1, 0xFFFF, false, false, "EMCY code", "must be 0x0001..0xFFFF"}, "persistent"},
+    {"silent", id(K::kSilent), KindSpec::Legs::kOne, kNoArg},
+    {"bus-off", id(K::kBusOff), KindSpec::Legs::kOne, kNoArg},
+    {"glitch", id(K::kGlitch), KindSpec::Legs::kOne,
+     {ArgSpec::Type::kNumber, "METRES", 0.02, -10.0, 10.0, false, true, "glitch", "must be metres, non-zero, |x| <= 10"}},
+    {"seize", id(K::kSeize), KindSpec::Legs::kOne, kNoArg},
+    {"gain", id(K::kGain), KindSpec::Legs::kOneOrAll,
+     {ArgSpec::Type::kNumber, "FACTOR", FaultSpec::kDefaultGain, 0.0, FaultSpec::kMaxGain, true, false, "gain factor",
+      "must be a number in (0, 100] (the motor makes it x the torque commanded; default 8)"}},
+};
 
 }  // namespace
 
+const char* to_string(FaultSpec::Kind k) noexcept {
+  for (const KindSpec& s : kKinds)
+    if (s.id == id(k)) return s.name;
+  return "?";
+}
+
 bool parse_fault(const std::string& text, FaultSpec& out, std::string& why) {
-  const auto at = text.find('@');
-  if (at == std::string::npos) {
-    why = "expected KIND@SECONDS[:LEG][:ARG]";
-    return false;
-  }
-  const std::string kind = text.substr(0, at);
-  std::vector<std::string> parts;
-  std::string rest = text.substr(at + 1);
-  for (std::size_t pos = 0;;) {
-    const auto colon = rest.find(':', pos);
-    parts.push_back(rest.substr(pos, colon == std::string::npos ? std::string::npos : colon - pos));
-    if (colon == std::string::npos) break;
-    pos = colon + 1;
-  }
-  static const std::pair<const char*, FaultSpec::Kind> kinds[] = {
-      {"drop", FaultSpec::Kind::kDrop},           {"delay", FaultSpec::Kind::kDelay},   {"heartbeat-stop", FaultSpec::Kind::kHeartbeatStop},
-      {"drive-fault", FaultSpec::Kind::kDriveFault}, {"silent", FaultSpec::Kind::kSilent}, {"bus-off", FaultSpec::Kind::kBusOff},
-      {"glitch", FaultSpec::Kind::kGlitch},       {"seize", FaultSpec::Kind::kSeize},   {"gain", FaultSpec::Kind::kGain}};
-  bool known = false;
-  for (const auto& [name, k] : kinds)
-    if (kind == name) {
-      out.kind = k;
-      known = true;
-    }
-  if (!known) {
-    why = "unknown kind '" + kind + "' (accepted: drop, delay, heartbeat-stop, drive-fault, silent, bus-off, glitch, seize, gain)";
-    return false;
-  }
-  if (!parse_double(parts[0], out.at) || out.at < 0.0) {
-    why = "time '" + parts[0] + "' is not a number of seconds >= 0";
-    return false;
-  }
-  // gain acts on every leg unless one is named; the other kinds on leg 1.
-  const bool all_legs = out.kind == FaultSpec::Kind::kGain;
-  out.leg = all_legs ? -1 : 0;
-  if (parts.size() >= 2 && !(all_legs && parts[1] == "all")) {
-    unsigned long leg = 0;
-    if (!parse_uint(parts[1], leg) || leg < 1 || leg > 6) {
-      why = "leg '" + parts[1] + (all_legs ? "' must be 1..6 or all" : "' must be 1..6");
-      return false;
-    }
-    out.leg = static_cast<int>(leg) - 1;
-  }
-  const bool takes_arg = out.kind == FaultSpec::Kind::kDrop || out.kind == FaultSpec::Kind::kDelay ||
-                         out.kind == FaultSpec::Kind::kDriveFault || out.kind == FaultSpec::Kind::kGlitch ||
-                         out.kind == FaultSpec::Kind::kGain;
-  const std::size_t max_parts = out.kind == FaultSpec::Kind::kDriveFault ? 4 : takes_arg ? 3 : 2;
-  if (parts.size() > max_parts) {
-    why = std::string("too many fields for ") + to_string(out.kind) +
-          (takes_arg ? (out.kind == FaultSpec::Kind::kDriveFault ? " (KIND@SECONDS:LEG:CODE[:persistent])" : " (KIND@SECONDS:LEG:ARG)")
-                     : " (KIND@SECONDS[:LEG], no argument)");
-    return false;
-  }
-  out.persistent = false;
-  switch (out.kind) {
-    case FaultSpec::Kind::kDrop:
-      out.arg = 0.1;
-      if (parts.size() >= 3 && (!parse_double(parts[2], out.arg) || out.arg <= 0.0)) {
-        why = "drop duration '" + parts[2] + "' must be seconds > 0";
-        return false;
-      }
-      break;
-    case FaultSpec::Kind::kGlitch:
-      out.arg = 0.02;
-      if (parts.size() >= 3 && (!parse_double(parts[2], out.arg) || out.arg == 0.0 || std::abs(out.arg) > 10.0)) {
-        why = "glitch '" + parts[2] + "' must be metres, non-zero, |x| <= 10";
-        return false;
-      }
-      break;
-    case FaultSpec::Kind::kGain:
-      out.arg = FaultSpec::kDefaultGain;
-      if (parts.size() >= 3 && (!parse_double(parts[2], out.arg) || out.arg <= 0.0 || out.arg > FaultSpec::kMaxGain)) {
-        why = "gain factor '" + parts[2] + "' must be a number in (0, 100] (the motor makes it x the torque commanded; default 8)";
-        return false;
-      }
-      break;
-    case FaultSpec::Kind::kDelay: {
-      out.arg = 2;
-      unsigned long n = 0;
-      if (parts.size() >= 3) {
-        if (!parse_uint(parts[2], n) || n < 1 || n > 100) {
-          why = "delay '" + parts[2] + "' must be a whole number of SYNC periods in 1..100";
-          return false;
-        }
-        out.arg = static_cast<double>(n);
-      }
-      break;
-    }
-    case FaultSpec::Kind::kDriveFault: {
-      out.arg = 0x2310;
-      unsigned long code = 0;
-      if (parts.size() >= 3) {
-        if (!parse_uint(parts[2], code) || code < 1 || code > 0xFFFF) {
-          why = "EMCY code '" + parts[2] + "' must be 0x0001..0xFFFF";
-          return false;
-        }
-        out.arg = static_cast<double>(code);
-      }
-      if (parts.size() == 4) {
-        if (parts[3] != "persistent") {
-          why = "'" + parts[3] + "': the only flag after the code is 'persistent'";
-          return false;
-        }
-        out.persistent = true;
-      }
-      break;
-    }
-    default: out.arg = 0.0; break;
-  }
+  injection::Parsed p;
+  if (!injection::parse(text, kKinds, p, why)) return false;
+  out.kind = static_cast<FaultSpec::Kind>(p.id);
+  out.at = p.at;
+  out.leg = p.leg;
+  out.arg = p.arg;
+  out.persistent = p.flag;
   out.done = false;
   return true;
 }
