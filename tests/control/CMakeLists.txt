@@ -2,22 +2,22 @@
 # bounds, closed loop against a per-leg mass and (A-S) the full model, and a
 # binary that counts heap allocations around the cyclic step.
 stewart_add_gtest(control_test
-  SOURCES test_proposed.cpp test_pid.cpp test_faults.cpp test_closed_loop.cpp test_adaptive_sync.cpp
+  SOURCES proposed_test.cpp pid_test.cpp faults_test.cpp closed_loop_test.cpp adaptive_sync_test.cpp
   LIBS stewart::control)
 # The loop analysis and the derived gains (MIMO margins over the sweep's
 # installations: a few seconds natively, minutes under qemu).
 stewart_add_gtest(control_tuning_test
-  SOURCES test_tuning.cpp
+  SOURCES tuning_test.cpp
   LIBS stewart::control
   LABELS slow)
 # Own binary: it replaces the global operator new/delete.
 stewart_add_gtest(control_alloc_test
-  SOURCES test_alloc.cpp
+  SOURCES alloc_test.cpp
   LIBS stewart::control
   LABELS slow)
 
 if(STEWART_BUILD_BENCHMARKS)
-  add_executable(stewart-control-bench bench_control.cpp)
+  add_executable(stewart-control-bench control_bench.cpp)
   target_link_libraries(stewart-control-bench PRIVATE stewart::control benchmark::benchmark)
   stewart_warnings(stewart-control-bench)
 endif()

@@ -1,6 +1,6 @@
 # Tests of the reference trajectories (firmware/trajectory).
 stewart_add_gtest(trajectory_test
-  SOURCES test_paper.cpp test_sinusoid.cpp test_spline.cpp test_csv.cpp
+  SOURCES paper_test.cpp sinusoid_test.cpp spline_test.cpp csv_test.cpp
   LIBS stewart::trajectory stewart::model)
 target_compile_definitions(trajectory_test PRIVATE
   STEWART_TRAJ_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
@@ -8,5 +8,5 @@ target_compile_definitions(trajectory_test PRIVATE
 
 # Separate binary: it replaces the global operator new to count allocations.
 stewart_add_gtest(trajectory_alloc_test
-  SOURCES test_alloc.cpp
+  SOURCES alloc_test.cpp
   LIBS stewart::trajectory stewart::model)
