@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <regex>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -375,6 +377,54 @@ TEST(RuntimeConfig, AControllerGivenOnTheCommandLineKeepsTheFilesGainsForIt) {
   EXPECT_EQ(sun.value->controller.name, "sun");
   EXPECT_EQ(sun.value->controller.gains.proposed.mu, 7.5);
   EXPECT_EQ(sun.value->controller.gains.proposed.kg, control::sun_gains().kg);
+}
+
+// The shipped files are the schema's documentation: every key describe()
+// writes (every key the loaders read) is named in its table's part of
+// stewartd.toml, or of platforms/reference.toml for [platform] and [sim] (as
+// a key, a commented-out key, or in the list of a law's gain keys). A key
+// added to a loader without its line in the documentation fails here.
+TEST(RuntimeConfig, EveryKeyIsDocumentedInTheShippedFiles) {
+  const auto r = daemon::load_daemon_config(STEWARTD_CONFIG);
+  ASSERT_TRUE(r.ok()) << all(r.errors);
+  // The lines of `doc` from the header of [table] (a "[table]" or "# [table]"
+  // line, or one that starts with it), with the comment block just above it,
+  // to the next such header of another table.
+  const auto section = [](const std::string& doc, const std::string& table) {
+    const std::regex header(R"(^\s*#?\s*\[([A-Za-z0-9_.]+)\])");
+    std::istringstream in(doc);
+    std::string line, out, comments;
+    bool inside = false;
+    while (std::getline(in, line)) {
+      std::smatch m;
+      if (std::regex_search(line, m, header)) {
+        inside = m[1] == table;
+        if (inside) out += comments;
+      }
+      if (inside) out += line + "\n";
+      comments = !line.empty() && line[0] == '#' ? comments + line + "\n" : std::string();
+    }
+    return out;
+  };
+  const std::string shipped = shipped_text(), reference = read_text(STEWART_REFERENCE_CONFIG);
+  std::istringstream described(daemon::describe(*r.value));
+  std::string line, table, missing;
+  int keys = 0;
+  while (std::getline(described, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (line[0] == '[') {
+      table = line.substr(1, line.find(']') - 1);
+      continue;
+    }
+    const std::string key = line.substr(0, line.find(' '));
+    const bool plant = table.rfind("platform", 0) == 0 || table.rfind("sim", 0) == 0;
+    const std::string text = section(plant ? reference : shipped, table);
+    ++keys;
+    if (!std::regex_search(text, std::regex("(^|[^A-Za-z0-9_])" + key + "([^A-Za-z0-9_]|$)")))
+      missing += "\n  [" + table + "] " + key + (plant ? " (platforms/reference.toml)" : " (stewartd.toml)");
+  }
+  EXPECT_GT(keys, 150);
+  EXPECT_TRUE(missing.empty()) << "keys describe() writes that the shipped files do not document:" << missing;
 }
 
 TEST(RuntimeConfig, UnknownKeysAreReportedInEveryTableAndAtTheTop) {
