@@ -28,3 +28,10 @@ stewart_add_gtest(stewart_margin_validation_test
   LABELS slow)
 target_compile_definitions(stewart_margin_validation_test PRIVATE
   STEWARTD_CONFIG="${PROJECT_SOURCE_DIR}/firmware/config/stewartd.toml")
+
+# One cycle of the runtime alone (a stand-in plant that follows perfectly).
+if(STEWART_BUILD_BENCHMARKS)
+  add_executable(stewart-runtime-bench runtime_bench.cpp)
+  target_link_libraries(stewart-runtime-bench PRIVATE stewart::runtime benchmark::benchmark)
+  stewart_warnings(stewart-runtime-bench)
+endif()
