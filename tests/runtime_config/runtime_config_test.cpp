@@ -427,6 +427,33 @@ TEST(RuntimeConfig, EveryKeyIsDocumentedInTheShippedFiles) {
   EXPECT_TRUE(missing.empty()) << "keys describe() writes that the shipped files do not document:" << missing;
 }
 
+// The tables declared as key lists (stewart/config/section.hpp): each key's
+// line in stewartd.toml (the key, or the key commented out) names the key's
+// unit and what it accepts, as the list has them.
+TEST(RuntimeConfig, TheShippedFileDocumentsEachListedKeysUnitAndRange) {
+  const std::string shipped = shipped_text();
+  const std::vector<config::KeyDoc> docs = runtime::documented_keys();
+  ASSERT_GE(docs.size(), 12u);
+  std::string wrong;
+  for (const config::KeyDoc& k : docs) {
+    std::istringstream in(shipped);
+    std::string line, table, found;
+    while (std::getline(in, line)) {
+      std::smatch m;
+      if (std::regex_search(line, m, std::regex(R"(^\s*#?\s*\[([A-Za-z0-9_.]+)\])"))) table = m[1];
+      if (table == k.table && std::regex_search(line, std::regex(std::string(R"(^\s*#?\s*)") + k.name + R"(\s*=)"))) found = line;
+    }
+    if (found.empty()) {
+      wrong += "\n  [" + std::string(k.table) + "] " + k.name + ": no line";
+      continue;
+    }
+    if (found.find(k.unit) == std::string::npos) wrong += "\n  [" + std::string(k.table) + "] " + k.name + ": no " + k.unit;
+    if (found.find(k.accepted) == std::string::npos)
+      wrong += "\n  [" + std::string(k.table) + "] " + k.name + ": does not say " + k.accepted;
+  }
+  EXPECT_TRUE(wrong.empty()) << "stewartd.toml does not match the key lists:" << wrong;
+}
+
 TEST(RuntimeConfig, UnknownKeysAreReportedInEveryTableAndAtTheTop) {
   std::string text = shipped_text();
   const int top = insert_after(text, "platform_file =", "frobnicate = 1");

@@ -19,6 +19,7 @@
 #include "stewart/config/reader.hpp"
 #include "stewart/control/tuning.hpp"
 #include "stewart/runtime/config_sections.hpp"
+#include "section_keys.hpp"
 
 namespace stewart::runtime {
 
@@ -36,8 +37,6 @@ constexpr double kMaxLoopRateHz = 10000.0;
 // fault on one late frame.
 constexpr double kMinFeedbackTimeoutPeriods = 2.0;
 constexpr std::int64_t kMaxRingCapacity = std::int64_t{1} << 30;
-constexpr std::int64_t kMaxPrefaultKib = std::int64_t{1} << 22;  // 4 GiB
-constexpr std::int64_t kMaxCpu = 1023;
 
 const char* const kAxisNames[6] = {"X", "Y", "Z", "alpha", "beta", "gamma"};
 const char* const kAxisUnits[6] = {"m", "m", "m", "rad", "rad", "rad"};
@@ -100,12 +99,7 @@ void read_realtime(const Table& root, RuntimeConfig& c, const ConfigErrors& erro
   const ErrorMark mark(errors);
   RealtimeConfig& r = c.realtime;
   const Table t = root.optional_table("realtime");
-  r.enable = t.optional_bool("enable", r.enable);
-  r.required = t.optional_bool("required", r.required);
-  r.priority = static_cast<int>(t.optional_int("priority", r.priority, 1, 99));
-  r.cpu = static_cast<int>(t.optional_int("cpu", r.cpu, -1, kMaxCpu));
-  r.prefault_stack_kib = to_u32(t.optional_int("prefault_stack_kib", r.prefault_stack_kib, 0, kMaxPrefaultKib));
-  r.prefault_heap_kib = to_u32(t.optional_int("prefault_heap_kib", r.prefault_heap_kib, 0, kMaxPrefaultKib));
+  config::read_keys<RealtimeConfig>(t, r, keys::kRealtime);
   if (mark.clean() && r.required && !r.enable) {
     t.error("required", "true needs enable = true (nothing is attempted while enable = false)");
   }
@@ -204,18 +198,13 @@ void resolve_watchdog(RuntimeConfig& c, const WatchdogGiven& g, bool platform_ok
 }
 
 void read_motion(const Table& root, RuntimeConfig& c) {
-  MotionConfig& m = c.motion;
-  const Table t = root.optional_table("motion");
-  m.engage_velocity = t.optional_double("engage_velocity", m.engage_velocity, Range::positive());
-  m.engage_acceleration = t.optional_double("engage_acceleration", m.engage_acceleration, Range::positive());
-  m.stop_deceleration = t.optional_double("stop_deceleration", m.stop_deceleration, Range::positive());
-  m.settle_time = t.optional_double("settle_time", m.settle_time, Range::non_negative());
+  config::read_keys<MotionConfig>(root.optional_table("motion"), c.motion, keys::kMotion);
 }
 
 void read_log(const Table& root, RuntimeConfig& c) {
   LogConfig& l = c.log;
   const Table t = root.optional_table("log");
-  l.path = t.optional_string("path", l.path);
+  config::read_keys<LogConfig>(t, l, keys::kLog);
   // The ring indexes with a mask, hence the power of two.
   if (t.has("ring_capacity")) {
     if (const auto v = t.required_int("ring_capacity", 2, kMaxRingCapacity)) {
@@ -229,7 +218,6 @@ void read_log(const Table& root, RuntimeConfig& c) {
   } else {
     t.accept({"ring_capacity"});
   }
-  l.every = to_u32(t.optional_int("every", l.every, 1, 1000000));
 }
 
 // ------------------------------------------------------------------ gains
@@ -518,6 +506,14 @@ control::TuningInputs tuning_inputs(const RuntimeConfig& c) {
     in.velocity_noise = in.timing.velocity_estimated ? control::observer_velocity_noise(in.timing, c.feedback.position_noise)
                                                      : c.feedback.velocity_noise;
   return in;
+}
+
+std::vector<config::KeyDoc> documented_keys() {
+  std::vector<config::KeyDoc> out;
+  config::add_docs<RealtimeConfig>(out, "realtime", keys::kRealtime);
+  config::add_docs<MotionConfig>(out, "motion", keys::kMotion);
+  config::add_docs<LogConfig>(out, "log", keys::kLog);
+  return out;
 }
 
 LoadResult<RuntimeConfig> load_runtime_config(const std::string& path, BackendSections backends,

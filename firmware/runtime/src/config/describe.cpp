@@ -9,6 +9,7 @@
 #include "stewart/config/toml_writer.hpp"
 #include "stewart/runtime/config_loader.hpp"
 #include "stewart/runtime/config_sections.hpp"
+#include "section_keys.hpp"
 
 namespace stewart::runtime {
 
@@ -96,14 +97,8 @@ std::string describe(const RuntimeConfig& c, BackendSections backends) {
   o.table("loop");
   o.kv("rate_hz", num(c.loop.rate_hz));
 
-  const RealtimeConfig& r = c.realtime;
   o.table("realtime");
-  o.kv("enable", boolean(r.enable));
-  o.kv("required", boolean(r.required));
-  o.kv("priority", std::to_string(r.priority));
-  o.kv("cpu", std::to_string(r.cpu));
-  o.kv("prefault_stack_kib", std::to_string(r.prefault_stack_kib));
-  o.kv("prefault_heap_kib", std::to_string(r.prefault_heap_kib));
+  config::describe_keys<RealtimeConfig>(o, c.realtime, keys::kRealtime);
 
   const LimitsConfig& l = c.limits;
   o.table("limits");
@@ -131,12 +126,8 @@ std::string describe(const RuntimeConfig& c, BackendSections backends) {
   o.kv("device", str(w.device));
   o.kv("device_timeout", num(w.device_timeout));
 
-  const MotionConfig& m = c.motion;
   o.table("motion");
-  o.kv("engage_velocity", num(m.engage_velocity));
-  o.kv("engage_acceleration", num(m.engage_acceleration));
-  o.kv("stop_deceleration", num(m.stop_deceleration));
-  o.kv("settle_time", num(m.settle_time));
+  config::describe_keys<MotionConfig>(o, c.motion, keys::kMotion);
 
   o.table("controller");
   o.kv("name", str(c.controller.name));
@@ -153,9 +144,10 @@ std::string describe(const RuntimeConfig& c, BackendSections backends) {
   gains(o, c.controller.gains);
 
   o.table("log");
-  o.kv("path", str(c.log.path));
+  const std::span<const config::Key<LogConfig>> log_keys(keys::kLog);
+  config::describe_keys(o, c.log, log_keys.first(1));  // path, then ring_capacity (read apart), then the rest
   o.kv("ring_capacity", std::to_string(c.log.ring_capacity));
-  o.kv("every", std::to_string(c.log.every));
+  config::describe_keys(o, c.log, log_keys.subspan(1));
 
   platform(o, c.platform);
   std::string text = o.take();

@@ -19,9 +19,11 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "stewart/config/backend.hpp"
 #include "stewart/config/platform_config.hpp"
+#include "stewart/config/section.hpp"
 #include "stewart/runtime/config.hpp"
 
 namespace stewart::runtime {
@@ -62,5 +64,9 @@ std::string describe(const RuntimeConfig& c, BackendSections backends);
 // the backend's feedback (velocity source, noise), the pose box and the
 // reference limits.
 control::TuningInputs tuning_inputs(const RuntimeConfig& c);
+
+// The keys of the runtime's tables declared as key lists
+// (stewart/config/section.hpp), for the documentation check.
+std::vector<config::KeyDoc> documented_keys();
 
 }  // namespace stewart::runtime

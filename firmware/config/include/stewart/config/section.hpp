@@ -1,0 +1,102 @@
+// A configuration table declared once, as a list of its keys: each key's
+// name, the member of the section's struct it sets, what it accepts, its unit
+// and a line of help. The list drives the reading (range checks and
+// `file:line: key: message` errors, through reader.hpp), describe() (every
+// value written back) and the check that the shipped stewartd.toml documents
+// each key with its unit (tests/runtime_config). Checks between keys stay in
+// the section's reader, after read_keys().
+//
+// Start-up code only.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "stewart/config/reader.hpp"
+#include "stewart/config/toml_writer.hpp"
+
+namespace stewart::config {
+
+template <typename S>
+struct Key {
+  const char* name;
+  std::variant<double S::*, bool S::*, int S::*, std::uint32_t S::*, std::string S::*> member;
+  Range range = Range::any();      // a number's accepted values
+  std::int64_t min = 0, max = 0;   // an integer's
+  const char* unit = "";           // as the documentation writes it: "[m/s]"; "" for none
+  const char* help = "";
+};
+
+// What the documentation check needs of a key, whatever its section's type:
+// the documentation line of the key must name its unit and what it accepts.
+struct KeyDoc {
+  const char* table;
+  const char* name;
+  const char* unit;
+  std::string accepted;  // "integer in [1, 99]", "> 0"; "" for a flag or a string
+};
+
+template <typename S>
+void add_docs(std::vector<KeyDoc>& out, const char* table, std::span<const Key<S>> keys) {
+  for (const Key<S>& k : keys) {
+    std::string accepted = std::visit(
+        [&](auto m) -> std::string {
+          using T = std::remove_reference_t<decltype(std::declval<S&>().*m)>;
+          if constexpr (std::is_same_v<T, double>) return k.range.describe();
+          else if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, std::string>) return "";
+          else return "integer in [" + std::to_string(k.min) + ", " + std::to_string(k.max) + "]";
+        },
+        k.member);
+    out.push_back({table, k.name, k.unit, std::move(accepted)});
+  }
+}
+
+// Reads every key of the list from `t` into `s`; an absent key keeps the
+// member's value (its default).
+template <typename S>
+void read_keys(const Table& t, S& s, std::span<const Key<S>> keys) {
+  for (const Key<S>& k : keys) {
+    std::visit(
+        [&](auto m) {
+          using T = std::remove_reference_t<decltype(s.*m)>;
+          if constexpr (std::is_same_v<T, double>) {
+            s.*m = t.optional_double(k.name, s.*m, k.range);
+          } else if constexpr (std::is_same_v<T, bool>) {
+            s.*m = t.optional_bool(k.name, s.*m);
+          } else if constexpr (std::is_same_v<T, std::string>) {
+            s.*m = t.optional_string(k.name, s.*m);
+          } else {
+            s.*m = static_cast<T>(t.optional_int(k.name, static_cast<std::int64_t>(s.*m), k.min, k.max));
+          }
+        },
+        k.member);
+  }
+}
+
+// Writes every key of the list with the value `s` has.
+template <typename S>
+void describe_keys(TomlWriter& o, const S& s, std::span<const Key<S>> keys) {
+  for (const Key<S>& k : keys) {
+    std::visit(
+        [&](auto m) {
+          using T = std::remove_cvref_t<decltype(s.*m)>;
+          if constexpr (std::is_same_v<T, double>) {
+            o.kv(k.name, toml_number(s.*m));
+          } else if constexpr (std::is_same_v<T, bool>) {
+            o.kv(k.name, toml_bool(s.*m));
+          } else if constexpr (std::is_same_v<T, std::string>) {
+            o.kv(k.name, toml_string(s.*m));
+          } else {
+            o.kv(k.name, std::to_string(s.*m));
+          }
+        },
+        k.member);
+  }
+}
+
+}  // namespace stewart::config
