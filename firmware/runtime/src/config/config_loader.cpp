@@ -290,12 +290,7 @@ control::TuningResult derive_gains(const RuntimeConfig& c) {
 void read_tuning(const Table& t, RuntimeConfig& c, const ConfigErrors& errors) {
   const ErrorMark mark(errors);
   ControllerConfig::Tuning& u = c.controller.tuning;
-  u.torque_lag = t.optional_double("torque_lag", u.torque_lag, Range::closed(0.0, 0.1));
-  u.payload_min = t.optional_double("payload_min", u.payload_min, Range::closed(0.1, 10.0));
-  u.payload_max = t.optional_double("payload_max", u.payload_max, Range::closed(0.1, 10.0));
-  u.gain_margin_db = t.optional_double("gain_margin_db", u.gain_margin_db, Range::closed(0.0, 20.0));
-  u.phase_margin_deg = t.optional_double("phase_margin_deg", u.phase_margin_deg, Range::closed(0.0, 80.0));
-  u.velocity_noise = t.optional_double("velocity_noise", u.velocity_noise, Range::closed(0.0, 1.0));
+  config::read_keys<ControllerConfig::Tuning>(t, u, keys::kTuning);
   if (mark.clean() && !(u.payload_max >= u.payload_min)) {
     t.error("payload_max", "must be >= payload_min = " + format_number(u.payload_min) + ", got " + format_number(u.payload_max));
   }
@@ -513,6 +508,7 @@ std::vector<config::KeyDoc> documented_keys() {
   config::add_docs<RealtimeConfig>(out, "realtime", keys::kRealtime);
   config::add_docs<MotionConfig>(out, "motion", keys::kMotion);
   config::add_docs<LogConfig>(out, "log", keys::kLog);
+  config::add_docs<ControllerConfig::Tuning>(out, "controller.tuning", keys::kTuning);
   return out;
 }
 

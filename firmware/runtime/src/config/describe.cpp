@@ -132,14 +132,8 @@ std::string describe(const RuntimeConfig& c, BackendSections backends) {
   o.table("controller");
   o.kv("name", str(c.controller.name));
   o.kv("feedback_delay_cycles", std::to_string(c.controller.feedback_delay_cycles));
-  const ControllerConfig::Tuning& tu = c.controller.tuning;
   o.table("controller.tuning");
-  o.kv("torque_lag", num(tu.torque_lag));
-  o.kv("payload_min", num(tu.payload_min));
-  o.kv("payload_max", num(tu.payload_max));
-  o.kv("gain_margin_db", num(tu.gain_margin_db));
-  o.kv("phase_margin_deg", num(tu.phase_margin_deg));
-  o.kv("velocity_noise", num(tu.velocity_noise));
+  config::describe_keys<ControllerConfig::Tuning>(o, c.controller.tuning, keys::kTuning);
   if (!c.controller.derivation.empty()) o.comment("[controller.proposed] " + c.controller.derivation);
   gains(o, c.controller.gains);
 

@@ -38,4 +38,15 @@ inline const Key<LogConfig> kLog[] = {
     {"every", &LogConfig::every, {}, 1, 1000000, "", "log every Nth control cycle"},
 };
 
+using Tuning = ControllerConfig::Tuning;
+inline const Key<Tuning> kTuning[] = {
+    {"torque_lag", &Tuning::torque_lag, Range::closed(0.0, 0.1), 0, 0, "[s]", "the drives' force rise, first-order time constant"},
+    {"payload_min", &Tuning::payload_min, Range::closed(0.1, 10.0), 0, 0, "", "platform mass and inertia factors the gains must hold for"},
+    {"payload_max", &Tuning::payload_max, Range::closed(0.1, 10.0), 0, 0, "", "(the light end has the least margin)"},
+    {"gain_margin_db", &Tuning::gain_margin_db, Range::closed(0.0, 20.0), 0, 0, "[dB]", "the loop gain may grow or fall this much"},
+    {"phase_margin_deg", &Tuning::phase_margin_deg, Range::closed(0.0, 80.0), 0, 0, "[deg]", ""},
+    {"velocity_noise", &Tuning::velocity_noise, Range::closed(0.0, 1.0), 0, 0, "[m/s RMS]",
+     "of a velocity sample; caps the derivative gain; 0 = the backend's"},
+};
+
 }  // namespace stewart::runtime::keys
