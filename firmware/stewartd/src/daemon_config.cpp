@@ -14,13 +14,6 @@ Backends::Backends(DaemonConfig& into) {
   for (const auto& s : owned_) pointers_.push_back(s.get());
 }
 
-std::vector<std::string> backend_types() {
-  DaemonConfig scratch;
-  std::vector<std::string> out;
-  for (const config::BackendSection* s : Backends(scratch).sections()) out.emplace_back(s->type());
-  return out;
-}
-
 namespace {
 
 template <typename Load>

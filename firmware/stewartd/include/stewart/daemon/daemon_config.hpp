@@ -43,9 +43,6 @@ class Backends {
   std::vector<config::BackendSection*> pointers_;
 };
 
-// The [backend] types this build accepts ("sim", and "can" with the CAN backend).
-std::vector<std::string> backend_types();
-
 config::LoadResult<DaemonConfig> load_daemon_config(const std::string& path, const runtime::LoadOptions& options = {});
 config::LoadResult<DaemonConfig> parse_daemon_config(std::string_view text, std::string source_name,
                                                      std::string base_dir = {},
