@@ -5,11 +5,10 @@
 add_library(stewart_can_config STATIC src/can_config.cpp)
 add_library(stewart::can_config ALIAS stewart_can_config)
 target_include_directories(stewart_can_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(stewart_can_config PUBLIC stewart::config)
+target_link_libraries(stewart_can_config PUBLIC stewart::config stewart::canopen)
 stewart_warnings(stewart_can_config)
 
 add_library(stewart_drives STATIC
-  src/scaling.cpp
   src/bus_load.cpp
   src/sdo_client.cpp
   src/can_actuators.cpp

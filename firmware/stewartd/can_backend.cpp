@@ -141,12 +141,7 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
     drives::DriveSpec& d = spec[ui];
     d.bus = k.leg_bus[ui];
     d.node = static_cast<std::uint8_t>(k.leg_node[ui]);
-    d.scaling.lead = k.drive.lead;
-    d.scaling.efficiency = k.drive.efficiency;
-    d.scaling.rated_torque = k.drive.rated_torque;
-    d.scaling.max_torque_permille = static_cast<int>(k.drive.max_torque_permille);
-    d.scaling.counts_per_metre = k.drive.counts_per_metre;
-    d.scaling.zero_offset = k.drive.zero_offset[ui];
+    d.scaling = k.drive.for_leg(i);
   }
 
   // The bus load, before anything is opened.

@@ -85,8 +85,7 @@ struct Plan {
   std::array<int, kLegs> leg_node{1, 2, 3, 4, 5, 6};
   std::uint16_t heartbeat_ms = 20;
   double lockstep_timeout = 1.0;  // the longest a lockstep master waits for TPDOs [s]
-  drive_sim::DriveScaling scaling;
-  std::array<double, kLegs> zero_offset{};
+  drives::CanDriveConfig drive;  // scaling, zero_offset per leg
 };
 
 // What stewart-drive-sim reads of stewartd's file, with the readers stewartd
@@ -235,12 +234,7 @@ int main(int argc, char** argv) {
   plan.leg_node = cfg.can.leg_node;
   plan.heartbeat_ms = static_cast<std::uint16_t>(cfg.can.heartbeat_ms);
   plan.lockstep_timeout = cfg.can.lockstep_timeout;
-  plan.scaling.lead = cfg.can.drive.lead;
-  plan.scaling.efficiency = cfg.can.drive.efficiency;
-  plan.scaling.rated_torque = cfg.can.drive.rated_torque;
-  plan.scaling.max_torque_permille = static_cast<std::uint16_t>(cfg.can.drive.max_torque_permille);
-  plan.scaling.counts_per_metre = cfg.can.drive.counts_per_metre;
-  plan.zero_offset = cfg.can.drive.zero_offset;
+  plan.drive = cfg.can.drive;
   if (!bus_specs.empty()) {
     // Repeatable, and each may be a comma-separated list like [can] buses.
     plan.buses.clear();
@@ -298,8 +292,7 @@ int main(int argc, char** argv) {
     const auto k = static_cast<std::size_t>(i);
     s.leg_bus[k] = plan.leg_bus[k];
     s.leg_node[k] = static_cast<std::uint8_t>(plan.leg_node[k]);
-    s.scaling[k] = plan.scaling;
-    s.scaling[k].zero_offset = plan.zero_offset[k];
+    s.scaling[k] = plan.drive.for_leg(static_cast<int>(k));
   }
   s.heartbeat_ms = plan.heartbeat_ms;
   s.sync_period = 1.0 / cfg.rate_hz;

@@ -10,21 +10,6 @@
 
 namespace stewart::sim {
 
-namespace {
-
-// Drive-side position hold used for quick stop: the stiffness and damping of
-// the MATLAB demo's PID, on top of the force the drive had when it began.
-constexpr double kHoldStiffness = 2.0e6;  // [N/m]
-constexpr double kHoldDamping = 4.5e4;    // [N s/m]
-// Holding brake of a disabled (or faulted) drive: electric actuators of a
-// motion base carry a spring-applied brake that engages whenever the drive
-// is not enabled. Modelled as a stiff spring-damper about the length where it
-// engaged, up to the brake's holding capacity.
-constexpr double kBrakeStiffness = 5.0e6;  // [N/m]
-constexpr double kBrakeDamping = 1.0e5;    // [N s/m]
-
-}  // namespace
-
 SimClock::SimClock(Plant& plant, double pace) noexcept : plant_(plant), pace_(pace) {
   wall_origin_ns_ = monotonic_ns() - now_ns_unpaced(plant);
 }
@@ -50,16 +35,10 @@ SimActuators::SimActuators(Plant& plant, double control_period) noexcept
   estimated_ = sensor_.velocity == VelocitySource::kEstimated;
   observer_.fill(estimation::VelocityObserver(period_, sensor_.velocity_bandwidth_hz));
   state_.fill(hal::DriveState::kDisabled);
-  brake_position_ = plant_.leg_length();
-  brake_capacity_ = 2.0 * plant_.force_limit();
+  // A disabled (or faulted) drive's spring-applied brake holds up to twice
+  // the force limit.
+  mechanics_.fill(DriveMechanics(2.0 * plant_.force_limit()));
   apply_drive_side_forces();
-}
-
-void SimActuators::engage_brakes() noexcept {
-  for (int i = 0; i < kLegs; ++i)
-    if (!seized_[static_cast<std::size_t>(i)] && (state_[static_cast<std::size_t>(i)] == hal::DriveState::kEnabled ||
-                                                  state_[static_cast<std::size_t>(i)] == hal::DriveState::kQuickStop))
-      brake_position_[i] = plant_.leg_length()[i];
 }
 
 hal::RequestResult SimActuators::request_enable() noexcept {
@@ -74,15 +53,12 @@ hal::RequestResult SimActuators::request_enable() noexcept {
 }
 
 void SimActuators::disable() noexcept {
-  engage_brakes();
   for (auto& s : state_)
     if (s != hal::DriveState::kFault) s = hal::DriveState::kDisabled;
   apply_drive_side_forces();
 }
 
 void SimActuators::quick_stop() noexcept {
-  hold_position_ = plant_.leg_length();
-  hold_force_ = plant_.actuator_force();
   for (auto& s : state_)
     if (s == hal::DriveState::kEnabled) s = hal::DriveState::kQuickStop;
   apply_drive_side_forces();
@@ -104,9 +80,6 @@ void SimActuators::inject_drive_fault(int leg, std::uint16_t code, bool persiste
   persistent_[static_cast<std::size_t>(leg)] = persistent;
   // The brake engages now if the drive was holding the leg; a disabled
   // drive's brake has held it all along (where it engaged, not where it sags to).
-  const hal::DriveState was = state_[static_cast<std::size_t>(leg)];
-  if (!seized_[static_cast<std::size_t>(leg)] && (was == hal::DriveState::kEnabled || was == hal::DriveState::kQuickStop))
-    brake_position_[leg] = plant_.leg_length()[leg];
   state_[static_cast<std::size_t>(leg)] = hal::DriveState::kFault;
   fault_code_[static_cast<std::size_t>(leg)] = code;
   apply_drive_side_forces();
@@ -124,7 +97,6 @@ void SimActuators::drop_enable(int leg) noexcept {
   if (leg < 0 || leg >= kLegs) return;
   const auto k = static_cast<std::size_t>(leg);
   if (state_[k] != hal::DriveState::kEnabled) return;
-  if (!seized_[k]) brake_position_[leg] = plant_.leg_length()[leg];
   state_[k] = hal::DriveState::kDisabled;
   apply_drive_side_forces();
 }
@@ -139,11 +111,8 @@ void SimActuators::delay_feedback(int leg, int cycles) noexcept {
 
 void SimActuators::seize(int leg) noexcept {
   if (leg < 0 || leg >= kLegs) return;
-  const auto k = static_cast<std::size_t>(leg);
-  if (seized_[k]) return;
   // A drive that is not enabled has its brake on already (where it engaged).
-  if (state_[k] == hal::DriveState::kEnabled || state_[k] == hal::DriveState::kQuickStop) brake_position_[leg] = plant_.leg_length()[leg];
-  seized_[k] = true;
+  mechanics_[static_cast<std::size_t>(leg)].seize(plant_.leg_length()[leg]);
   apply_drive_side_forces();
 }
 
@@ -166,17 +135,13 @@ void SimActuators::apply_drive_side_forces() noexcept {
   LegVec f;
   const LegVec& l = plant_.leg_length();
   const LegVec& ld = plant_.leg_velocity();
+  const LegVec& fa = plant_.actuator_force();
   for (int i = 0; i < kLegs; ++i) {
-    const hal::DriveState s = seized_[static_cast<std::size_t>(i)] ? hal::DriveState::kDisabled : state_[static_cast<std::size_t>(i)];
-    switch (s) {
-      case hal::DriveState::kEnabled: f[i] = force_scale_[i] * command_[i]; break;
-      case hal::DriveState::kQuickStop:
-        f[i] = hold_force_[i] + kHoldStiffness * (hold_position_[i] - l[i]) - kHoldDamping * ld[i];
-        break;
-      default:
-        f[i] = std::clamp(kBrakeStiffness * (brake_position_[i] - l[i]) - kBrakeDamping * ld[i], -brake_capacity_, brake_capacity_);
-        break;
-    }
+    const auto k = static_cast<std::size_t>(i);
+    Mechanics m = Mechanics::kBrake;
+    if (state_[k] == hal::DriveState::kEnabled) m = Mechanics::kTorque;
+    if (state_[k] == hal::DriveState::kQuickStop) m = Mechanics::kHold;
+    f[i] = mechanics_[k].force(m, force_scale_[i] * command_[i], LegSample{l[i], ld[i], fa[i]});
   }
   plant_.set_force_command(f);
 }
@@ -185,7 +150,7 @@ void SimActuators::read(hal::Feedback& out) noexcept {
   // The drive's own hold loop runs at the loop rate too.
   bool own_loop = false;
   for (auto s : state_) own_loop = own_loop || s != hal::DriveState::kEnabled;
-  for (bool s : seized_) own_loop = own_loop || s;
+  for (const DriveMechanics& m : mechanics_) own_loop = own_loop || m.seized();
   if (own_loop) apply_drive_side_forces();
 
   head_ = (head_ + 1) % static_cast<int>(history_.size());

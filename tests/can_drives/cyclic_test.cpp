@@ -55,7 +55,7 @@ TEST_F(Booted, TorqueOnlyWhileEnabledAndOneCycleLate) {
   EXPECT_EQ(rig.drive(0).rpdo_torque, 0) << "no torque to a disabled drive";
   ASSERT_TRUE(rig.act->request_enable().ok());
   for (int i = 0; i < 6; ++i) rig.cycle(cmd);
-  const drives::DriveScaling sc{};
+  const canopen::DriveScaling sc{};
   const int p = sc.force_to_permille(1000.0);
   EXPECT_EQ(rig.drive(0).rpdo_torque, p);
   // The drive applied it at the last SYNC; its torque reading comes back in the next read.

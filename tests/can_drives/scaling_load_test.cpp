@@ -4,13 +4,13 @@
 #include <cmath>
 
 #include "stewart/drives/bus_load.hpp"
-#include "stewart/drives/scaling.hpp"
+#include "stewart/canopen/scaling.hpp"
 
 namespace stewart::drives {
 namespace {
 
 TEST(Scaling, ForceRoundTripsWithinOneLsb) {
-  DriveScaling s;  // 10 mm lead, 0.9, 10 N m: 5.655 N per 0.1 %
+  canopen::DriveScaling s;  // 10 mm lead, 0.9, 10 N m: 5.655 N per 0.1 %
   EXPECT_NEAR(s.newtons_per_permille(), 2 * M_PI * 0.9 / 0.01 * 0.01, 1e-12);
   for (double f = -16000; f <= 16000; f += 137.3) {
     const std::int16_t p = s.force_to_permille(f);
@@ -23,7 +23,7 @@ TEST(Scaling, ForceRoundTripsWithinOneLsb) {
 }
 
 TEST(Scaling, CountsToMetresBothWays) {
-  DriveScaling s;
+  canopen::DriveScaling s;
   s.zero_offset = 3.1;
   EXPECT_DOUBLE_EQ(s.counts_to_metres(0), 3.1);
   EXPECT_DOUBLE_EQ(s.counts_to_metres(13107200), 4.1);

@@ -37,7 +37,7 @@ TEST(DriveSimAlloc, TenThousandSyncsAllocateNothing) {
   const LegVec f = plant.dynamics().static_forces(p.neutral);
   std::array<std::int16_t, 6> torque{};
   for (int i = 0; i < 6; ++i)
-    torque[static_cast<std::size_t>(i)] = static_cast<std::int16_t>(std::lround(f[i] / DriveScaling{}.force_per_permille()));
+    torque[static_cast<std::size_t>(i)] = static_cast<std::int16_t>(std::lround(f[i] / DriveScaling{}.newtons_per_permille()));
   auto cycle = [&](std::uint16_t cw) {
     for (int i = 0; i < 6; ++i) {
       const auto t = static_cast<std::uint16_t>(torque[static_cast<std::size_t>(i)]);

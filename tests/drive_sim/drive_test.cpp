@@ -272,7 +272,7 @@ TEST_F(DriveTest, RemappingSequenceIsHonouredInTheTpdoBytes) {
   expect_ok_download(0x1801, 1, 0x80000283, 4);
   expect_ok_download(0x6060, 0, 10, 1);
   start();
-  const LegSample s{2.0, 0.0, -3.0 * DriveScaling{}.force_per_permille() * 100.0};  // -300 (0.1 %)
+  const LegSample s{2.0, 0.0, -3.0 * DriveScaling{}.newtons_per_permille() * 100.0};  // -300 (0.1 %)
   drive.on_sync(0.0);
   sink.frames.clear();
   drive.transmit(s, 0.0);
@@ -379,7 +379,7 @@ TEST_F(DriveTest, PowerStateMachineThroughRpdoControlwords) {
 TEST_F(DriveTest, TorqueScalingAndFeedbackScaling) {
   enable();
   const double fpp = 10.0 / 1000.0 * 2.0 * std::numbers::pi * 0.9 / 0.01;
-  EXPECT_NEAR(DriveScaling{}.force_per_permille(), fpp, 1e-12);
+  EXPECT_NEAR(DriveScaling{}.newtons_per_permille(), fpp, 1e-12);
   cycle(0x000F, 1234);
   EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}), 1234 * fpp, 1e-9);
   cycle(0x000F, -4000);  // saturated to 0x6072 = 3000
@@ -560,7 +560,7 @@ TEST_F(DriveTest, SeizeKnobHoldsTheLegOnItsBrakeWhileOperationEnabled) {
 // gain: the motor makes FACTOR x the torque commanded; the hold and the brake are untouched.
 TEST_F(DriveTest, GainKnobScalesTheTorqueCommanded) {
   enable();
-  const double fpp = DriveScaling{}.force_per_permille();
+  const double fpp = DriveScaling{}.newtons_per_permille();
   drive.scale_torque(4.0);
   cycle(0x000F, 500);
   EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}), 4.0 * 500 * fpp, 1e-9);

@@ -65,7 +65,7 @@ class SimulatorTest : public ::testing::Test {
   std::array<std::int16_t, kLegs> static_torque() const {
     const LegVec f = plant.dynamics().static_forces(platform.neutral);
     std::array<std::int16_t, kLegs> t{};
-    const double fpp = DriveScaling{}.force_per_permille();
+    const double fpp = DriveScaling{}.newtons_per_permille();
     for (int i = 0; i < kLegs; ++i) t[static_cast<std::size_t>(i)] = static_cast<std::int16_t>(std::lround(f[i] / fpp));
     return t;
   }
@@ -117,7 +117,7 @@ TEST_F(SimulatorTest, TorqueScalingToPlantForce) {
   enable_all(t);
   t[2] = 1500;
   cycle(co::controlword::kEnableOperation, t);
-  EXPECT_NEAR(plant.force_command()[2], 1500 * DriveScaling{}.force_per_permille(), 1e-6);
+  EXPECT_NEAR(plant.force_command()[2], 1500 * DriveScaling{}.newtons_per_permille(), 1e-6);
   // 1500 x 0.1 % of 10 N m = 15 N m -> 15 * 2 pi 0.9 / 0.01 N.
   EXPECT_NEAR(plant.force_command()[2], 15.0 * 2.0 * M_PI * 0.9 / 0.01, 1e-6);
 }

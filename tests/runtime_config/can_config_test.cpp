@@ -32,10 +32,10 @@ TEST(CanConfig, DefaultsFollowThePlatform) {
   EXPECT_EQ(c.bitrate, 1000000u);
   EXPECT_DOUBLE_EQ(c.load_limit, 0.8);
   EXPECT_EQ(c.leg_node, (std::array<int, 6>{1, 2, 3, 4, 5, 6}));
-  EXPECT_DOUBLE_EQ(c.drive.lead, r.value->platform.actuator.screw_lead);
-  EXPECT_DOUBLE_EQ(c.drive.rated_torque, 10.0);
-  EXPECT_EQ(c.drive.max_torque_permille, 3000u);
-  EXPECT_DOUBLE_EQ(c.drive.counts_per_metre, 13107200);
+  EXPECT_DOUBLE_EQ(c.drive.scaling.lead, r.value->platform.actuator.screw_lead);
+  EXPECT_DOUBLE_EQ(c.drive.scaling.rated_torque, 10.0);
+  EXPECT_EQ(c.drive.scaling.max_torque_permille, 3000);
+  EXPECT_DOUBLE_EQ(c.drive.scaling.counts_per_metre, 13107200);
   EXPECT_DOUBLE_EQ(c.drive.zero_offset[3], r.value->platform.limits.hard_min);
   EXPECT_FALSE(c.lockstep);
   EXPECT_FALSE(c.velocity_pdo);
@@ -66,11 +66,11 @@ TEST(CanConfig, ReadsEveryKey) {
   EXPECT_DOUBLE_EQ(c.lockstep_timeout, 0.5);
   EXPECT_TRUE(c.velocity_pdo);
   EXPECT_DOUBLE_EQ(c.velocity_bandwidth_hz, 80.5);
-  EXPECT_DOUBLE_EQ(c.drive.lead, 0.02);
-  EXPECT_DOUBLE_EQ(c.drive.efficiency, 0.85);
-  EXPECT_DOUBLE_EQ(c.drive.rated_torque, 12.5);
-  EXPECT_EQ(c.drive.max_torque_permille, 2500u);
-  EXPECT_DOUBLE_EQ(c.drive.counts_per_metre, 1048576);
+  EXPECT_DOUBLE_EQ(c.drive.scaling.lead, 0.02);
+  EXPECT_DOUBLE_EQ(c.drive.scaling.efficiency, 0.85);
+  EXPECT_DOUBLE_EQ(c.drive.scaling.rated_torque, 12.5);
+  EXPECT_EQ(c.drive.scaling.max_torque_permille, 2500);
+  EXPECT_DOUBLE_EQ(c.drive.scaling.counts_per_metre, 1048576);
   EXPECT_DOUBLE_EQ(c.drive.zero_offset[4], 3.1);
 }
 

@@ -190,7 +190,7 @@ void CanActuators::process(int bus, const can::Frame& f, std::int64_t now) noexc
     }
   }
   if (d == nullptr) return;
-  const DriveScaling& sc = spec_[u(leg)].scaling;
+  const canopen::DriveScaling& sc = spec_[u(leg)].scaling;
   switch (ci.kind) {
     case canopen::CobKind::kTpdo: {
       std::array<std::int64_t, canopen::PdoMap::kMaxEntries> v{};
@@ -315,7 +315,7 @@ void CanActuators::read(hal::Feedback& out) noexcept {
       ++b.counters.heartbeats_lost;
     }
     hal::LegFeedback& o = out.leg[u(i)];
-    const DriveScaling& sc = spec_[u(i)].scaling;
+    const canopen::DriveScaling& sc = spec_[u(i)].scaling;
     o.position = d.position;
     o.velocity = d.velocity;
     o.force = sc.permille_to_force(d.torque_permille);

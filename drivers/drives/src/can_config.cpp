@@ -90,11 +90,12 @@ void read_can_config(const config::Document& doc, const config::BackendContext& 
   const PlatformDescription& platform = context.platform;
   // Defaults that follow the platform.
   const ActuatorProps& a = platform.actuator;
-  k.drive.lead = a.screw_lead;
-  k.drive.efficiency = a.efficiency;
-  k.drive.rated_torque = a.rated_torque;
-  k.drive.max_torque_permille = static_cast<std::uint32_t>(std::lround(std::min(32767.0, 1000.0 * a.peak_torque_ratio)));
-  k.drive.counts_per_metre = a.counts_per_metre;
+  canopen::DriveScaling& sc = k.drive.scaling;
+  sc.lead = a.screw_lead;
+  sc.efficiency = a.efficiency;
+  sc.rated_torque = a.rated_torque;
+  sc.max_torque_permille = static_cast<int>(std::lround(std::min(32767.0, 1000.0 * a.peak_torque_ratio)));
+  sc.counts_per_metre = a.counts_per_metre;
   k.drive.zero_offset.fill(platform.limits.hard_min);
 
   const Table t = doc.root().optional_table("can");
@@ -151,12 +152,11 @@ void read_can_config(const config::Document& doc, const config::BackendContext& 
 
   const Table d = t.optional_table("drive");
   CanDriveConfig& dr = k.drive;
-  dr.lead = d.optional_double("lead", dr.lead, Range::positive());
-  dr.efficiency = d.optional_double("efficiency", dr.efficiency, Range::left_open(0.0, 1.0));
-  dr.rated_torque = d.optional_double("rated_torque", dr.rated_torque, Range::left_open(0.0, 4294967.0));
-  dr.max_torque_permille =
-      static_cast<std::uint32_t>(d.optional_int("max_torque_permille", dr.max_torque_permille, 1, 32767));
-  dr.counts_per_metre = d.optional_double("counts_per_metre", dr.counts_per_metre, Range::positive());
+  sc.lead = d.optional_double("lead", sc.lead, Range::positive());
+  sc.efficiency = d.optional_double("efficiency", sc.efficiency, Range::left_open(0.0, 1.0));
+  sc.rated_torque = d.optional_double("rated_torque", sc.rated_torque, Range::left_open(0.0, 4294967.0));
+  sc.max_torque_permille = static_cast<int>(d.optional_int("max_torque_permille", sc.max_torque_permille, 1, 32767));
+  sc.counts_per_metre = d.optional_double("counts_per_metre", sc.counts_per_metre, Range::positive());
   if (const auto z = d.optional_scalar_or_array("zero_offset", kLegs)) {
     for (int i = 0; i < kLegs; ++i) dr.zero_offset[static_cast<std::size_t>(i)] = (*z)[static_cast<std::size_t>(i)];
     dr.zero_offset_given = true;
@@ -209,14 +209,14 @@ void read_can_config(const config::Document& doc, const config::BackendContext& 
                                         std::to_string(k.heartbeat_timeout_ms));
   }
   // Position counts are i32 on the wire: every leg length must fit.
-  const double span_max = (platform.limits.hard_max + 0.1) * dr.counts_per_metre;
+  const double span_max = (platform.limits.hard_max + 0.1) * dr.scaling.counts_per_metre;
   for (int i = 0; i < kLegs; ++i) {
     const double z = dr.zero_offset[static_cast<std::size_t>(i)];
-    if (std::abs(span_max - z * dr.counts_per_metre) > 2147483647.0 ||
-        std::abs((platform.limits.hard_min - 0.1 - z) * dr.counts_per_metre) > 2147483647.0) {
+    if (std::abs(span_max - z * dr.scaling.counts_per_metre) > 2147483647.0 ||
+        std::abs((platform.limits.hard_min - 0.1 - z) * dr.scaling.counts_per_metre) > 2147483647.0) {
       d.error("zero_offset", "leg " + std::to_string(i) + ": leg lengths in [hard_min, hard_max] of the platform do not fit in "
                              "the drive's 32-bit position count with zero_offset = " + format_number(z) + " m and counts_per_metre = " +
-                             format_number(dr.counts_per_metre));
+                             format_number(dr.scaling.counts_per_metre));
       return;
     }
   }
@@ -246,11 +246,12 @@ std::string describe_can_config(const CanConfig& k, const PlatformDescription& p
   s += "velocity_pdo = " + b(k.velocity_pdo) + "\n";
   s += "velocity_bandwidth_hz = " + format_number(k.velocity_bandwidth_hz) + "\n";
   s += "\n[can.drive]\n";
-  s += "lead = " + format_number(k.drive.lead) + "\n";
-  s += "efficiency = " + format_number(k.drive.efficiency) + "\n";
-  s += "rated_torque = " + format_number(k.drive.rated_torque) + "\n";
-  s += "max_torque_permille = " + std::to_string(k.drive.max_torque_permille) + "\n";
-  s += "counts_per_metre = " + format_number(k.drive.counts_per_metre) + "\n";
+  const canopen::DriveScaling& sc = k.drive.scaling;
+  s += "lead = " + format_number(sc.lead) + "\n";
+  s += "efficiency = " + format_number(sc.efficiency) + "\n";
+  s += "rated_torque = " + format_number(sc.rated_torque) + "\n";
+  s += "max_torque_permille = " + std::to_string(sc.max_torque_permille) + "\n";
+  s += "counts_per_metre = " + format_number(sc.counts_per_metre) + "\n";
   if (k.drive.zero_offset_given) {
     std::string z = "[";
     for (int i = 0; i < kLegs; ++i) z += (i ? ", " : "") + format_number(k.drive.zero_offset[static_cast<std::size_t>(i)]);

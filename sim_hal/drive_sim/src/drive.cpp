@@ -14,25 +14,8 @@ using can::Frame;
 
 namespace {
 
-// The drive-side hold and brake models of sim::SimActuators (same constants):
-// quick stop holds the position where it began on top of the force the drive
-// had then; a drive that is not enabled holds its leg with a spring-applied
-// brake, a stiff spring-damper about the length where it engaged.
-constexpr double kHoldStiffness = 2.0e6;   // [N/m]
-constexpr double kHoldDamping = 4.5e4;     // [N s/m]
-constexpr double kBrakeStiffness = 5.0e6;  // [N/m]
-constexpr double kBrakeDamping = 1.0e5;    // [N s/m]
-
 constexpr std::uint32_t kInvalid = 0x80000000u;
 constexpr std::uint32_t kExtended = 0x20000000u;
-
-std::int32_t saturate_i32(double x) noexcept {
-  if (!std::isfinite(x)) return 0;
-  const double r = std::round(x);
-  if (r >= static_cast<double>(std::numeric_limits<std::int32_t>::max())) return std::numeric_limits<std::int32_t>::max();
-  if (r <= static_cast<double>(std::numeric_limits<std::int32_t>::min())) return std::numeric_limits<std::int32_t>::min();
-  return static_cast<std::int32_t>(r);
-}
 
 std::int16_t saturate_i16(double x) noexcept {
   if (!std::isfinite(x)) return 0;
@@ -51,16 +34,13 @@ bool restricted_cob_id(std::uint32_t id) noexcept {
 
 }  // namespace
 
-double DriveScaling::force_per_permille() const noexcept {
-  return rated_torque / 1000.0 * 2.0 * std::numbers::pi * efficiency / lead;
-}
-
-SimulatedDrive::SimulatedDrive(const DriveSettings& settings, FrameSink& sink) noexcept : settings_(settings), sink_(sink) {
+SimulatedDrive::SimulatedDrive(const DriveSettings& settings, FrameSink& sink) noexcept
+    : settings_(settings), sink_(sink), mech_(settings.brake_capacity) {
   reset_application();
   // Communication objects at their defaults, without the boot-up message
   // (power_on() sends it).
   sync_cob_id_ = 0x80;
-  max_torque_ = settings_.scaling.max_torque_permille;
+  max_torque_ = static_cast<std::uint16_t>(settings_.scaling.max_torque_permille);
 }
 
 // ------------------------------------------------------------------ resets
@@ -70,7 +50,7 @@ void SimulatedDrive::reset_application() noexcept {
   machine_.update();  // not ready to switch on -> switch on disabled
   mode_ = 0;
   target_torque_ = 0;
-  max_torque_ = settings_.scaling.max_torque_permille;
+  max_torque_ = static_cast<std::uint16_t>(settings_.scaling.max_torque_permille);
   comm_stop_ = false;
   if (persistent_ && fault_code_ != 0) {
     machine_.fault();
@@ -627,48 +607,26 @@ void SimulatedDrive::comm_loss(std::uint16_t code, double now) noexcept {
   }
 }
 
-void SimulatedDrive::seize(double position) noexcept {
-  if (seized_) return;
-  if (!mech_init_ || mech_ != Mechanics::kBrake) brake_position_ = position;
-  seized_ = true;
-}
+void SimulatedDrive::seize(double position) noexcept { mech_.seize(position); }
 
 double SimulatedDrive::actuator_force(const LegSample& s) noexcept {
   const Mechanics m = mechanics();
-  if (!mech_init_) {
-    mech_init_ = true;
-    mech_ = Mechanics::kBrake;
-    if (!seized_) brake_position_ = s.position;
+  double command = 0.0;
+  if (m == Mechanics::kTorque) {
+    const int limit = max_torque_;
+    const int p = std::clamp(static_cast<int>(target_torque_), -limit, limit);
+    command = torque_factor_ * p * settings_.scaling.newtons_per_permille();
   }
-  if (m != mech_) {
-    if (m == Mechanics::kHold) {
-      hold_position_ = s.position;
-      hold_force_ = s.force;
-    } else if (m == Mechanics::kBrake && !seized_) {
-      brake_position_ = s.position;
-    }
-    mech_ = m;
-  }
-  switch (seized_ ? Mechanics::kBrake : m) {
-    case Mechanics::kTorque: {
-      const int limit = max_torque_;
-      const int p = std::clamp(static_cast<int>(target_torque_), -limit, limit);
-      return torque_factor_ * p * settings_.scaling.force_per_permille();
-    }
-    case Mechanics::kHold: return hold_force_ + kHoldStiffness * (hold_position_ - s.position) - kHoldDamping * s.velocity;
-    case Mechanics::kBrake: break;
-  }
-  return std::clamp(kBrakeStiffness * (brake_position_ - s.position) - kBrakeDamping * s.velocity, -settings_.brake_capacity,
-                    settings_.brake_capacity);
+  return mech_.force(m, command, s);
 }
 
 void SimulatedDrive::transmit(const LegSample& s, double now) noexcept {
   now_ = now;
   const DriveScaling& k = settings_.scaling;
-  position_counts_ = saturate_i32((s.position + glitch_ - k.zero_offset) * k.counts_per_metre);
+  position_counts_ = k.metres_to_counts(s.position + glitch_);
   glitch_ = 0.0;
-  velocity_counts_ = saturate_i32(s.velocity * k.counts_per_metre);
-  torque_actual_ = saturate_i16(s.force / k.force_per_permille());
+  velocity_counts_ = k.mps_to_count_rate(s.velocity);
+  torque_actual_ = saturate_i16(s.force / k.newtons_per_permille());
   if (nmt_ != co::NmtState::kOperational) return;
   // TPDOs held back by the delay knob whose time has come go first, in order.
   while (delayed_count_ > 0 && delayed_[static_cast<std::size_t>(delayed_head_)].release <= counters_.syncs) {

@@ -16,6 +16,7 @@
 
 #include "stewart/estimation/velocity_observer.hpp"
 #include "stewart/hal/actuators.hpp"
+#include "stewart/sim/drive_mechanics.hpp"
 #include "stewart/sim/plant.hpp"
 
 namespace stewart::sim {
@@ -79,7 +80,6 @@ class SimActuators final : public hal::Actuators {
 
  private:
   void apply_drive_side_forces() noexcept;
-  void engage_brakes() noexcept;
 
   Plant& plant_;
   double period_;
@@ -93,7 +93,6 @@ class SimActuators final : public hal::Actuators {
   std::array<double, kLegs> glitch_{};
   std::array<bool, kLegs> nan_{};  // fault survives request_fault_reset()
   std::array<int, kLegs> extra_delay_{};  // [cycles] per leg, see delay_feedback()
-  std::array<bool, kLegs> seized_{};      // see seize(): held on the brake whatever the state
   LegVec force_scale_ = LegVec::Ones();   // see scale_force()
   std::array<std::uint32_t, kLegs> sequence_{};
   // velocity = "estimated": each leg's velocity from its reported positions,
@@ -107,12 +106,9 @@ class SimActuators final : public hal::Actuators {
   int filled_ = 0;
   hal::Feedback last_out_{};
   LegVec command_ = LegVec::Zero();
-  // Drive-side hold (quick stop): position and force at the moment it began.
-  LegVec hold_position_ = LegVec::Zero();
-  LegVec hold_force_ = LegVec::Zero();
-  // Holding brakes of drives that are not enabled: where each engaged.
-  LegVec brake_position_ = LegVec::Zero();
-  double brake_capacity_ = 0.0;
+  // What each drive does to its leg: force, quick-stop hold or holding
+  // brake (the drive model drive_sim::SimulatedDrive uses too), seized or not.
+  std::array<DriveMechanics, kLegs> mechanics_{};
 };
 
 }  // namespace stewart::sim

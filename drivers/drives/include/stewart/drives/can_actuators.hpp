@@ -24,8 +24,8 @@
 #include "stewart/can/transport.hpp"
 #include "stewart/canopen/canopen.hpp"
 #include "stewart/canopen/cia402.hpp"
+#include "stewart/canopen/scaling.hpp"
 #include "stewart/drives/bus_load.hpp"
-#include "stewart/drives/scaling.hpp"
 #include "stewart/hal/actuators.hpp"
 
 namespace stewart::drives {
@@ -33,7 +33,7 @@ namespace stewart::drives {
 struct DriveSpec {
   int bus = 0;           // index into the transports
   std::uint8_t node = 1; // CANopen node id
-  DriveScaling scaling;
+  canopen::DriveScaling scaling;
 };
 
 struct MasterOptions {

@@ -11,19 +11,26 @@
 #include <string>
 #include <vector>
 
+#include "stewart/canopen/scaling.hpp"
 #include "stewart/config/backend.hpp"
 
 namespace stewart::drives {
 
-// One CiA 402 drive's scaling, the same for the six legs except zero_offset.
+// [can.drive]: the drives' scaling, the same for the six legs except
+// zero_offset. Defaults: lead, efficiency, rated_torque and counts_per_metre
+// from [platform.actuator], max_torque_permille 1000 x its peak_torque_ratio
+// (0x6072), zero_offset [platform.legs] hard_min. rated_torque is checked
+// against the drive's 0x6076 at boot.
 struct CanDriveConfig {
-  double lead = 0.010;             // [m/rev] screw lead (default: [platform.actuator] screw_lead)
-  double efficiency = 0.9;         // [-] screw efficiency (default: the platform's)
-  double rated_torque = 10.0;      // [N m] motor rated torque, checked against 0x6076 (default: the platform's)
-  std::uint32_t max_torque_permille = 3000;  // 0x6072 [0.1 % of rated] (default: 1000 x peak_torque_ratio)
-  double counts_per_metre = 13107200;        // position counts per metre (default: the platform's)
-  std::array<double, 6> zero_offset{};       // [m] leg length at count 0 (default: [platform.legs] hard_min)
-  bool zero_offset_given = false;            // false: zero_offset was filled from the platform
+  canopen::DriveScaling scaling;        // its zero_offset is unused: see below
+  std::array<double, 6> zero_offset{};  // [m] leg length at count 0, per leg
+  bool zero_offset_given = false;       // false: zero_offset was filled from the platform
+  // The scaling of one leg's drive (zero_offset included).
+  canopen::DriveScaling for_leg(int leg) const noexcept {
+    canopen::DriveScaling s = scaling;
+    s.zero_offset = zero_offset[static_cast<std::size_t>(leg)];
+    return s;
+  }
 };
 
 struct CanConfig {

@@ -12,7 +12,7 @@
 // owner keeps (DriveSimulator: simulated time while SYNCs flow). The physics
 // side is actuator_force() (what the drive applies to its leg: the target
 // torque scaled to a force, a position hold in quick stop, or the holding
-// brake, the same models as sim::SimActuators) and transmit() (feedback
+// brake: sim::DriveMechanics, the model sim::SimActuators uses) and transmit() (feedback
 // sampled from the plant). Everything after construction is allocation-free.
 #pragma once
 
@@ -22,6 +22,8 @@
 #include "stewart/can/frame.hpp"
 #include "stewart/canopen/canopen.hpp"
 #include "stewart/canopen/cia402.hpp"
+#include "stewart/canopen/scaling.hpp"
+#include "stewart/sim/drive_mechanics.hpp"
 
 namespace stewart::drive_sim {
 
@@ -32,19 +34,9 @@ class FrameSink {
   virtual void send(const can::Frame& f) noexcept = 0;
 };
 
-// The drive's units, docs/can-backend.md "Scaling": motor torque [N m] =
-// F lead / (2 pi eta); torque objects in 0.1 % of rated torque; position in
-// counts from zero_offset.
-struct DriveScaling {
-  double lead = 0.01;                      // [m/rev]
-  double efficiency = 0.9;                 // [-]
-  double rated_torque = 10.0;              // [N m] (0x6076 in mN m)
-  std::uint16_t max_torque_permille = 3000;  // 0x6072 at power-on
-  double counts_per_metre = 13107200.0;
-  double zero_offset = 0.0;                // [m] leg length at count 0
-  // Leg force of one unit of 0x6071 / 0x6077 [N per 0.1 %].
-  double force_per_permille() const noexcept;
-};
+// The drive's units are the master's (stewart/canopen/scaling.hpp):
+// max_torque_permille is 0x6072 at power-on, rated_torque 0x6076.
+using canopen::DriveScaling;
 
 struct DriveSettings {
   std::uint8_t node = 1;
@@ -59,12 +51,10 @@ struct DriveSettings {
   std::uint32_t revision = 0x00010000;
 };
 
-// The plant's truth for one leg at a SYNC.
-struct LegSample {
-  double position = 0.0;  // [m]
-  double velocity = 0.0;  // [m/s]
-  double force = 0.0;     // actuator force [N]
-};
+// The plant's truth for one leg at a SYNC, and what the drive does to it:
+// the one drive mechanics model of the sim backend too.
+using sim::LegSample;
+using sim::Mechanics;
 
 struct DriveCounters {
   std::uint64_t received = 0;   // frames addressed to this drive (NMT, SYNC, SDO, RPDO, heartbeats it consumes)
@@ -77,8 +67,6 @@ struct DriveCounters {
   std::uint64_t emcys = 0;
   std::uint64_t rpdo_length_errors = 0;
 };
-
-enum class Mechanics : std::uint8_t { kTorque, kHold, kBrake };
 
 class SimulatedDrive {
  public:
@@ -221,12 +209,8 @@ class SimulatedDrive {
   bool watchdog_tripped_ = false;
   double now_ = 0.0;
 
-  // Mechanics (hold and brake positions at the moment each began).
-  Mechanics mech_ = Mechanics::kBrake;
-  bool mech_init_ = false;
-  double hold_position_ = 0.0;
-  double hold_force_ = 0.0;
-  double brake_position_ = 0.0;
+  // What the drive does to its leg (hold and brake positions where each began; seized).
+  sim::DriveMechanics mech_;
 
   // Fault knobs.
   bool silent_ = false;
@@ -234,7 +218,6 @@ class SimulatedDrive {
   bool heartbeat_stopped_ = false;
   double drop_until_ = -1.0;
   double glitch_ = 0.0;  // [m] added to the next position sample sent
-  bool seized_ = false;
   double torque_factor_ = 1.0;
   int delay_periods_ = 0;
   std::array<Delayed, kMaxDelayedFrames> delayed_{};

@@ -1,0 +1,60 @@
+// What a servo drive does to its leg, the one model of it that both
+// simulated drives use: the sim backend's (sim::SimActuators, six drives
+// behind hal::Actuators) and the CAN ones (drive_sim::SimulatedDrive, a
+// CiA 402 drive on a bus). A drive follows its force command while enabled,
+// holds the position where a quick stop began (on top of the force it had
+// then), and otherwise its spring-applied holding brake holds the leg where
+// the brake engaged: a stiff spring-damper up to the brake's capacity.
+// A seized leg (or a brake that did not release) is held by the brake
+// whatever the drive does. Pure and allocation-free; the positions where a
+// hold or the brake began are taken at the first force() call in that mode.
+#pragma once
+
+#include <cstdint>
+
+namespace stewart::sim {
+
+enum class Mechanics : std::uint8_t { kTorque, kHold, kBrake };
+
+// The plant's truth for one leg at this instant.
+struct LegSample {
+  double position = 0.0;  // [m]
+  double velocity = 0.0;  // [m/s]
+  double force = 0.0;     // actuator force [N] (what the drive applies now)
+};
+
+class DriveMechanics {
+ public:
+  // Drive-side position hold (quick stop): the stiffness and damping of the
+  // MATLAB demo's PID.
+  static constexpr double kHoldStiffness = 2.0e6;  // [N/m]
+  static constexpr double kHoldDamping = 4.5e4;    // [N s/m]
+  static constexpr double kBrakeStiffness = 5.0e6;  // [N/m]
+  static constexpr double kBrakeDamping = 1.0e5;    // [N s/m]
+
+  DriveMechanics() noexcept = default;
+  explicit DriveMechanics(double brake_capacity) noexcept : brake_capacity_(brake_capacity) {}
+
+  // The force on the leg from now until the next call, in mode `m`
+  // (`command`: the force the drive makes in kTorque, its torque factor
+  // applied by the caller). A change of mode takes the hold or brake
+  // position from `s`.
+  double force(Mechanics m, double command, const LegSample& s) noexcept;
+  // The brake holds the leg at `position` (where it is now; where the brake
+  // already holds it if it is on) from now on, whatever the mode.
+  void seize(double position) noexcept;
+  bool seized() const noexcept { return seized_; }
+  // The mode of the last force() call (kBrake before the first).
+  Mechanics mode() const noexcept { return mode_; }
+
+ private:
+  double brake_capacity_ = 0.0;  // [N]
+  Mechanics mode_ = Mechanics::kBrake;
+  bool started_ = false;  // no force() yet: the brake position is not known
+  bool seized_ = false;
+  double hold_position_ = 0.0;
+  double hold_force_ = 0.0;
+  double brake_position_ = 0.0;
+};
+
+}  // namespace stewart::sim
