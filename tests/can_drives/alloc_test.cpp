@@ -17,15 +17,14 @@ TEST(CanActuatorsAlloc, NoAllocationOver100kCycles) {
     b->record = false;
     b->log.clear();
   }
-  for (auto& s : rig.sim)
-    for (auto& d : s->all()) d.controlwords.clear();
+  for (auto& s : rig.sim) s->for_each([](drive_sim::SimulatedDrive&, std::vector<std::uint16_t>& cw) { cw.clear(); });
   ASSERT_TRUE(rig.act->request_enable().ok());
   hal::Command cmd;
   rig.cycle(cmd);
   const long long before = allocations();
   for (int k = 0; k < 100000; ++k) {
     for (int i = 0; i < hal::kLegs; ++i) cmd.force[static_cast<std::size_t>(i)] = 5000.0 * std::sin(1e-3 * k + i);
-    rig.drive(k % 6).position_counts += (k & 1) ? 7 : -7;
+    rig.move_counts(k % 6, (k & 1) ? 7 : -7);
     rig.cycle(cmd);
   }
   const long long after = allocations();

@@ -41,7 +41,7 @@ TEST_F(Booted, EnableStepsThroughTheControlwordsInAFewCycles) {
   EXPECT_TRUE(all(hal::DriveState::kEnabled));
   EXPECT_LE(cycles, 5);
   // Shutdown -> Switch on -> Enable operation, each applied once at a SYNC.
-  const auto& cw = rig.drive(2).controlwords;
+  const auto& cw = rig.controlwords(2);
   std::vector<std::uint16_t> distinct;
   for (const auto c : cw)
     if (distinct.empty() || distinct.back() != c) distinct.push_back(c);
@@ -52,12 +52,12 @@ TEST_F(Booted, TorqueOnlyWhileEnabledAndOneCycleLate) {
   hal::Command cmd;
   cmd.force.fill(1000.0);
   rig.cycle(cmd);
-  EXPECT_EQ(rig.drive(0).rpdo_torque, 0) << "no torque to a disabled drive";
+  EXPECT_EQ(rig.drive(0).target_torque(), 0) << "no torque to a disabled drive";
   ASSERT_TRUE(rig.act->request_enable().ok());
   for (int i = 0; i < 6; ++i) rig.cycle(cmd);
   const canopen::DriveScaling sc{};
   const int p = sc.force_to_permille(1000.0);
-  EXPECT_EQ(rig.drive(0).rpdo_torque, p);
+  EXPECT_EQ(rig.drive(0).target_torque(), p);
   // The drive applied it at the last SYNC; its torque reading comes back in the next read.
   rig.act->read(rig.fb);
   EXPECT_NEAR(rig.fb.leg[0].force, 1000.0, sc.newtons_per_permille());
@@ -70,15 +70,15 @@ TEST_F(Booted, NonFiniteForceSendsZero) {
   cmd.force.fill(std::numeric_limits<double>::quiet_NaN());
   cmd.force[1] = 1e9;
   rig.cycle(cmd);
-  EXPECT_EQ(rig.drive(0).rpdo_torque, 0);
-  EXPECT_EQ(rig.drive(1).rpdo_torque, 3000) << "saturated to max_torque_permille";
+  EXPECT_EQ(rig.drive(0).target_torque(), 0);
+  EXPECT_EQ(rig.drive(1).target_torque(), 3000) << "saturated to max_torque_permille";
 }
 
 TEST_F(Booted, DriveFaultShowsItsEmcyCodeAndResetIsAnEdge) {
   ASSERT_TRUE(rig.act->request_enable().ok());
   for (int i = 0; i < 6; ++i) rig.cycle();
   ASSERT_TRUE(all(hal::DriveState::kEnabled));
-  rig.sim[0]->fault(3, 0x2310);  // leg 2: overcurrent
+  rig.drive(2).raise_fault(0x2310, false);  // leg 2: overcurrent
   rig.cycle();
   rig.cycle();
   EXPECT_EQ(rig.fb.leg[2].state, hal::DriveState::kFault);
@@ -88,10 +88,10 @@ TEST_F(Booted, DriveFaultShowsItsEmcyCodeAndResetIsAnEdge) {
   EXPECT_EQ(rig.act->counters(0).emcys, 1u);
 
   rig.act->disable();
-  rig.drive(2).controlwords.clear();
+  rig.controlwords(2).clear();
   ASSERT_TRUE(rig.act->request_fault_reset().ok());
   for (int i = 0; i < 4; ++i) rig.cycle();
-  const auto& cw = rig.drive(2).controlwords;
+  const auto& cw = rig.controlwords(2);
   ASSERT_GE(cw.size(), 2u);
   EXPECT_EQ(cw[0], 0x0000) << "bit 7 clear first";
   EXPECT_EQ(cw[1], 0x0080) << "then the rising edge";
@@ -141,14 +141,14 @@ TEST_F(Booted, QuickStopAndDisable) {
 }
 
 TEST_F(Booted, HeartbeatTimeoutIsALinkFaultOfThatLegOnly) {
-  rig.drive(4).heartbeats = false;
+  rig.drive(4).stop_heartbeat();
   for (int i = 0; i < 100; ++i) rig.cycle();  // 100 ms, timeout 60 ms
   for (int i = 0; i < 6; ++i)
     EXPECT_EQ(rig.fb.leg[static_cast<std::size_t>(i)].link, i == 4 ? hal::LinkFault::kHeartbeatLost : hal::LinkFault::kNone) << i;
   EXPECT_EQ(rig.act->counters(0).heartbeats_lost, 1u);
   EXPECT_FALSE(rig.act->request_enable().ok());
   // Back: a reset clears it.
-  rig.drive(4).heartbeats = true;
+  rig.drive(4).stop_heartbeat(false);
   for (int i = 0; i < 25; ++i) rig.cycle();
   ASSERT_TRUE(rig.act->request_fault_reset().ok());
   rig.cycle();
@@ -207,16 +207,16 @@ TEST_F(Booted, BusyTransmitQueueIsCountedNotRetried) {
 TEST_F(Booted, FeedbackIsStampedWithItsSyncAndVelocityDerived) {
   rig.cycle();
   const std::int64_t sync_time = rig.clock.now - 1'000'000;  // the last write's SYNC
-  rig.drive(0).position_counts += 131;  // per cycle
+  rig.move_counts(0, 131);  // per cycle
   rig.cycle();
-  rig.drive(0).position_counts += 131;
+  rig.move_counts(0, 131);
   rig.cycle();
   EXPECT_EQ(rig.fb.leg[0].stamp_ns, sync_time + 1'000'000);
   EXPECT_GT(rig.fb.leg[0].sequence, 2u);
   // The velocity observer (tests/can_drives/velocity_test.cpp) has settled
   // on the ramp within 60 samples: exact, the counts are whole.
   for (int k = 0; k < 60; ++k) {
-    rig.drive(0).position_counts += 131;
+    rig.move_counts(0, 131);
     rig.cycle();
   }
   EXPECT_NEAR(rig.fb.leg[0].velocity, 131 / 13107200.0 / 1e-3, 1e-9);
@@ -226,7 +226,7 @@ TEST_F(Booted, VelocityFromPositionsLagsConstantAccelerationByTheObserversLag) {
   // counts(k) = 50 k^2: the velocity at sample k is 100 k counts per cycle;
   // the observer reads a (alpha/beta - 1/2) T behind it (2.176 T at 125 Hz).
   for (int k = 0; k < 100; ++k) {
-    rig.drive(0).position_counts = 1000 + 50 * k * k;
+    rig.set_counts(0, 1000 + 50 * k * k);
     rig.cycle();
   }
   // The last read saw the sample with k = 98 (one cycle behind the drive).
@@ -240,7 +240,7 @@ TEST_F(Booted, VelocityFromPositionsLagsConstantAccelerationByTheObserversLag) {
 TEST_F(Booted, LockstepWaitReturnsWhenEveryDriveAnswered) {
   rig.cycle();
   EXPECT_TRUE(rig.act->wait_for_answers(1'000'000));
-  rig.drive(3).silent = true;
+  rig.drive(3).go_silent();
   rig.cycle();
   const std::int64_t t0 = drives::wall_ns();
   EXPECT_FALSE(rig.act->wait_for_answers(2'000'000));
@@ -253,18 +253,18 @@ TEST_F(Booted, LockstepWaitReturnsWhenEveryDriveAnswered) {
   for (int k = 0; k < 10; ++k) rig.cycle();
   EXPECT_TRUE(rig.act->wait_for_answers(2'000'000));
   // It answers again: waited for again.
-  rig.drive(3).silent = false;
+  rig.drive(3).go_silent(false);
   rig.cycle();
   rig.cycle();
   EXPECT_TRUE(rig.act->wait_for_answers(2'000'000));
-  rig.drive(3).silent = true;
+  rig.drive(3).go_silent();
   rig.cycle();
   EXPECT_FALSE(rig.act->wait_for_answers(2'000'000));
 }
 
 TEST_F(Booted, MissingTpdosLeaveTheStampOld) {
   rig.cycle();
-  rig.drive(1).silent = true;
+  rig.drive(1).go_silent();
   for (int i = 0; i < 10; ++i) rig.cycle();
   EXPECT_GE(rig.clock.now - rig.fb.leg[1].stamp_ns, 9'000'000);
   EXPECT_LE(rig.clock.now - rig.fb.leg[0].stamp_ns, 2'000'000);
@@ -281,7 +281,7 @@ TEST_F(Booted, EveryCycleHasOneSyncWithOrWithoutWrite) {
   }
   EXPECT_EQ(syncs, 10);
   EXPECT_EQ(rpdos, 60);
-  EXPECT_EQ(rig.drive(0).rpdo_torque, 0);
+  EXPECT_EQ(rig.drive(0).target_torque(), 0);
 }
 
 TEST_F(Booted, MasterHeartbeatEveryPeriod) {

@@ -28,9 +28,9 @@ TEST(SdoClient, TimesOutNamingTheObject) {
 
 TEST(SdoClient, DecodesAbortCodes) {
   FakeTransport t("fake0");
-  FakeDrives d(t);
-  d.add(5);
-  d.abort_on[FakeDrives::key(0x6060, 0)] = canopen::abort::kValueRange;
+  const std::int64_t clock = 0;
+  SimDrives d(t, clock);
+  d.add(5).refuse_object(0x6060, 0, canopen::abort::kValueRange);
   drives::SdoClient c(t, 5, 50'000'000);
   drives::SdoResult r = c.read(0x2000, 3);
   EXPECT_FALSE(r.ok);
@@ -95,7 +95,7 @@ TEST(Boot, SendsTheDocumentedSequence) {
 }
 
 TEST(Boot, NamesADriveThatNeverAnswersAndEnablesNothing) {
-  Rig rig(2, Rig::default_options(), [](Rig& r) { r.drive(4).silent = true; });
+  Rig rig(2, Rig::default_options(), [](Rig& r) { r.drive(4).go_silent(); });
   const hal::Result r = rig.act->boot();
   ASSERT_FALSE(r.ok);
   EXPECT_NE(r.message.find("leg 5 (node 5 on bus fake1)"), std::string::npos) << r.message;
@@ -114,7 +114,7 @@ TEST(Boot, NamesADriveThatNeverAnswersAndEnablesNothing) {
 
 TEST(Boot, AnAbortNamesTheObjectAndItsText) {
   Rig rig;
-  rig.sim[0]->abort_on[FakeDrives::key(0x1017, 0)] = canopen::abort::kReadOnly;
+  rig.drive(0).refuse_object(0x1017, 0, canopen::abort::kReadOnly);
   const hal::Result r = rig.act->boot();
   ASSERT_FALSE(r.ok);
   EXPECT_NE(r.message.find("leg 1 (node 1 on bus fake0)"), std::string::npos) << r.message;
@@ -133,7 +133,12 @@ class BootRefuses : public ::testing::TestWithParam<Refusal> {};
 
 TEST_P(BootRefuses, AWrongDrive) {
   const Refusal p = GetParam();
-  Rig rig(1, Rig::default_options(), [&](Rig& r) { r.drive(3).od[FakeDrives::key(p.index, 0)] = p.value; });
+  Rig rig(1, Rig::default_options(), {}, [&](int leg, drive_sim::DriveSettings& d) {
+    if (leg != 3) return;
+    if (p.index == 0x1000) d.device_type = p.value;
+    if (p.index == 0x6502) d.supported_modes = p.value;
+    if (p.index == 0x6076) d.scaling.rated_torque = p.value / 1000.0;
+  });
   const hal::Result r = rig.act->boot();
   ASSERT_FALSE(r.ok) << p.name;
   EXPECT_NE(r.message.find("leg 4 (node 4 on bus fake0)"), std::string::npos) << r.message;
@@ -154,10 +159,15 @@ TEST(Boot, MapsTpdo2WithVelocityPdo) {
   o.velocity_pdo = true;
   Rig rig(1, o);
   ASSERT_TRUE(rig.act->boot().ok);
-  auto& od = rig.drive(0).od;
-  EXPECT_EQ(od[FakeDrives::key(0x1A01, 1)], 0x606C0020u);
-  EXPECT_EQ(od[FakeDrives::key(0x1801, 1)], 0x281u);
-  rig.drive(0).velocity_counts = 131072;  // 1 cm/s
+  auto object = [&](std::uint16_t index, std::uint8_t sub) {
+    std::uint32_t v = 0;
+    std::uint8_t size = 0;
+    EXPECT_EQ(rig.drive(0).read_object(index, sub, v, size), 0u) << std::hex << index;
+    return v;
+  };
+  EXPECT_EQ(object(0x1A01, 1), 0x606C0020u);
+  EXPECT_EQ(object(0x1801, 1), 0x281u);
+  rig.leg(0).velocity = 0.01;  // 1 cm/s, 131072 counts/s
   rig.cycle();
   rig.cycle();
   EXPECT_NEAR(rig.fb.leg[0].velocity, 0.01, 1e-12);

@@ -34,7 +34,7 @@ void run(Rig& rig, int cycles, const std::function<double(double)>& metres,
          const std::function<void(double v, double t)>& seen) {
   for (int k = 0; k < cycles; ++k) {
     const double t = static_cast<double>(rig.clock.now) * 1e-9;  // this cycle's SYNC
-    rig.drive(0).position_counts = static_cast<std::int32_t>(std::lround(metres(t) * kCpm));
+    rig.set_counts(0, static_cast<std::int32_t>(std::lround(metres(t) * kCpm)));
     rig.cycle();
     if (k > 0) seen(rig.fb.leg[0].velocity, static_cast<double>(rig.fb.leg[0].stamp_ns) * 1e-9);
   }
@@ -127,9 +127,9 @@ TEST_F(Velocity, LostTpdosDoNotDisturbARamp) {
   auto q = [&](double t) { return 0.4 + v * t; };
   run(rig, 100, q, [](double, double) {});
   // Two SYNCs unanswered: the next sample comes 3 T after the last one.
-  rig.drive(0).silent = true;
+  rig.drive(0).go_silent();
   run(rig, 2, q, [](double, double) {});
-  rig.drive(0).silent = false;
+  rig.drive(0).go_silent(false);
   double worst = 0.0;
   run(rig, 10, q, [&](double est, double) { worst = std::max(worst, std::abs(est - v)); });
   std::printf("can master: ramp with two lost TPDOs: max error %.2e m/s\n", worst);

@@ -139,6 +139,17 @@ TEST_F(DriveTest, ResetCommunicationBootsAgainWithDefaultCommunicationObjects) {
   EXPECT_EQ(read(co::od::kProducerHeartbeat, 0), 20u);
 }
 
+// The knob the master's tests use for a drive that lacks an object or
+// refuses a value: both transfers abort with the given code until lifted.
+TEST_F(DriveTest, ARefusedObjectAbortsUntilLifted) {
+  drive.refuse_object(0x6060, 0, co::abort::kValueRange);
+  expect_abort(download(0x6060, 0, 10, 1), 0x6060, 0, co::abort::kValueRange);
+  expect_abort(upload(0x6060, 0), 0x6060, 0, co::abort::kValueRange);
+  EXPECT_EQ(upload(0x1000, 0), co::sdo_upload_reply(kNode, 0x1000, 0, 0x00020192, 4)) << "other objects answer";
+  drive.refuse_object(0x6060, 0, 0);
+  expect_ok_download(0x6060, 0, 10, 1);
+}
+
 TEST_F(DriveTest, StoppedDriveAnswersNoSdo) {
   drive.on_frame(co::nmt(co::NmtCommand::kStop, kNode), 0.0);
   sink.frames.clear();

@@ -195,6 +195,13 @@ void SimulatedDrive::on_sdo(const Frame& f, double now) noexcept {
   const auto index = static_cast<std::uint16_t>(co::get_le(&f.data[1], 2));
   const std::uint8_t sub = f.data[3];
   std::uint32_t code = 0;
+  const std::uint32_t key = (std::uint32_t{index} << 8) | sub;
+  for (const Refusal& r : refusals_)
+    if (r.code != 0 && r.key == key && (s.kind == co::SdoKind::kUploadRequest || s.kind == co::SdoKind::kDownloadRequest)) {
+      ++counters_.sdo_aborts;
+      send(co::sdo_abort(node, index, sub, r.code, true));
+      return;
+    }
   switch (s.kind) {
     case co::SdoKind::kUploadRequest: {
       std::uint32_t value = 0;
@@ -289,7 +296,7 @@ std::uint32_t SimulatedDrive::read_object(std::uint16_t index, std::uint8_t sub,
   size = o.size;
   std::uint32_t v = 0;
   switch (index) {
-    case co::od::kDeviceType: v = kDeviceType; break;
+    case co::od::kDeviceType: v = settings_.device_type; break;
     case co::od::kErrorRegister: v = error_register(); break;
     case co::od::kSyncCobId: v = sync_cob_id_; break;
     case co::od::kSyncPeriod: v = sync_period_us_; break;
@@ -315,7 +322,7 @@ std::uint32_t SimulatedDrive::read_object(std::uint16_t index, std::uint8_t sub,
     case co::od::kMaxTorque: v = max_torque_; break;
     case co::od::kRatedTorque: v = static_cast<std::uint32_t>(std::llround(settings_.scaling.rated_torque * 1000.0)); break;
     case co::od::kTorqueActual: v = static_cast<std::uint16_t>(torque_actual_); break;
-    case co::od::kSupportedModes: v = kSupportedModes; break;
+    case co::od::kSupportedModes: v = settings_.supported_modes; break;
     default: {
       const std::uint16_t base = index & 0xFF00;
       const Pdo& p = (base == 0x1400 || base == 0x1600) ? rpdo_[index & 0xFF] : tpdo_[index & 0xFF];
@@ -474,6 +481,20 @@ void SimulatedDrive::after_power_change(co::PowerState before) noexcept {
     enabled_at_ = now_;
     watchdog_tripped_ = false;
   }
+}
+
+void SimulatedDrive::refuse_object(std::uint16_t index, std::uint8_t sub, std::uint32_t abort_code) noexcept {
+  const std::uint32_t key = (std::uint32_t{index} << 8) | sub;
+  for (Refusal& r : refusals_)
+    if (r.code != 0 && r.key == key) {
+      r.code = abort_code;
+      return;
+    }
+  for (Refusal& r : refusals_)
+    if (r.code == 0) {
+      r = Refusal{key, abort_code};
+      return;
+    }
 }
 
 void SimulatedDrive::raise_fault(std::uint16_t code, bool persistent) noexcept {

@@ -46,6 +46,8 @@ struct DriveSettings {
   int watchdog_periods = 5;          // no SYNC / RPDO for this many periods while enabled -> EMCY 0x8250
   double comm_stop_hold = 0.05;      // [s] quick stop after a communication loss, then "switch on disabled"
   double brake_capacity = 3.4e4;     // [N] holding brake force limit (SimActuators: 2 x the force limit)
+  std::uint32_t device_type = 0x00020192;     // 0x1000: CiA 402, servo drive
+  std::uint32_t supported_modes = (1u << 7) | (1u << 8) | (1u << 9);  // 0x6502: CSP, CSV, CST
   std::uint32_t vendor_id = 0x00535457;  // 0x1018 sub 1 ("STW")
   std::uint32_t product_code = 0x00000402;
   std::uint32_t revision = 0x00010000;
@@ -70,10 +72,9 @@ struct DriveCounters {
 
 class SimulatedDrive {
  public:
-  static constexpr std::uint32_t kDeviceType = 0x00020192;  // CiA 402, servo drive
-  static constexpr std::uint32_t kSupportedModes = (1u << 7) | (1u << 8) | (1u << 9);  // CSP, CSV, CST
   static constexpr int kPdos = 4;
   static constexpr int kMaxDelayedFrames = 512;
+  static constexpr int kMaxRefusals = 8;
 
   SimulatedDrive(const DriveSettings& settings, FrameSink& sink) noexcept;
 
@@ -96,8 +97,13 @@ class SimulatedDrive {
 
   // Fault knobs.
   void raise_fault(std::uint16_t code, bool persistent) noexcept;
-  void stop_heartbeat() noexcept { heartbeat_stopped_ = true; }
-  void go_silent() noexcept { silent_ = true; }
+  void stop_heartbeat(bool on = true) noexcept { heartbeat_stopped_ = on; }
+  // Sends nothing at all (not there, or unplugged) while `on`; still listens.
+  void go_silent(bool on = true) noexcept { silent_ = on; }
+  // SDO requests for this object are answered with this abort code (0: no
+  // longer), as a drive that lacks it or refuses its value does. At most
+  // kMaxRefusals objects; further ones are ignored.
+  void refuse_object(std::uint16_t index, std::uint8_t sub, std::uint32_t abort_code) noexcept;
   void set_bus_off(bool on) noexcept { bus_off_ = on; }
   void drop_tpdos_until(double t) noexcept { drop_until_ = t; }
   void delay_tpdos(int periods) noexcept;
@@ -119,6 +125,8 @@ class SimulatedDrive {
   std::uint8_t node() const noexcept { return settings_.node; }
   canopen::NmtState nmt_state() const noexcept { return nmt_; }
   canopen::PowerState power_state() const noexcept { return machine_.state(); }
+  // The controlword the power machine applied last (0x6040).
+  std::uint16_t controlword() const noexcept { return machine_.last_controlword(); }
   std::uint16_t statusword() const noexcept;
   std::int16_t target_torque() const noexcept { return target_torque_; }
   Mechanics mechanics() const noexcept;
@@ -219,6 +227,11 @@ class SimulatedDrive {
   double drop_until_ = -1.0;
   double glitch_ = 0.0;  // [m] added to the next position sample sent
   double torque_factor_ = 1.0;
+  struct Refusal {
+    std::uint32_t key = 0;  // index << 8 | sub
+    std::uint32_t code = 0;
+  };
+  std::array<Refusal, kMaxRefusals> refusals_{};
   int delay_periods_ = 0;
   std::array<Delayed, kMaxDelayedFrames> delayed_{};
   int delayed_head_ = 0;
