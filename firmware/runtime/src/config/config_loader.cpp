@@ -41,12 +41,6 @@ constexpr std::int64_t kMaxRingCapacity = std::int64_t{1} << 30;
 const char* const kAxisNames[6] = {"X", "Y", "Z", "alpha", "beta", "gamma"};
 const char* const kAxisUnits[6] = {"m", "m", "m", "rad", "rad", "rad"};
 
-Vec6 vec6(const std::vector<double>& v) {
-  Vec6 out;
-  for (int i = 0; i < 6; ++i) out(i) = v[static_cast<std::size_t>(i)];
-  return out;
-}
-
 // Counts the errors a block of reads adds, so cross-checks can be skipped when
 // their inputs were bad.
 class ErrorMark {
@@ -109,22 +103,7 @@ bool read_limits(const Table& root, RuntimeConfig& c, const ConfigErrors& errors
   const ErrorMark mark(errors);
   LimitsConfig& l = c.limits;
   const Table t = root.optional_table("limits");
-  l.force = t.optional_double("force", l.force, Range::non_negative());
-  auto pose = [&](const char* key, Vec6& out) {
-    if (!t.has(key)) {
-      t.accept({key});
-      return;
-    }
-    if (const auto v = t.required_array(key, 6)) out = vec6(*v);
-  };
-  pose("pose_min", l.pose_min);
-  pose("pose_max", l.pose_max);
-  auto rate = [&](const char* key, Vec6& out) {
-    if (const auto v = t.optional_scalar_or_array(key, 6, Range::positive())) out = vec6(*v);
-  };
-  rate("velocity", l.velocity);
-  rate("acceleration", l.acceleration);
-  rate("jerk", l.jerk);
+  config::read_keys<LimitsConfig>(t, l, keys::kLimits);
   if (!mark.clean()) return false;
   std::string bad;
   for (int i = 0; i < 6; ++i) {
@@ -140,40 +119,17 @@ bool read_limits(const Table& root, RuntimeConfig& c, const ConfigErrors& errors
   return true;
 }
 
-// The [watchdog] keys whose defaults follow [loop] rate_hz and [controller]
-// feedback_delay_cycles (watchdog_defaults(), config.hpp): read here as given
-// or absent; resolve_watchdog() fills in the absent ones once both are read.
+// Which [watchdog] keys the file gave (the others are derived).
 struct WatchdogGiven {
-  std::optional<double> feedback_timeout, feedback_jump, following_error, following_time, oscillation_force,
-      oscillation_min_hz, oscillation_time;
+  bool oscillation_force = false;
 };
-
-std::optional<double> given(const Table& t, const char* key, const Range& range) {
-  if (!t.has(key)) {
-    t.accept({key});
-    return std::nullopt;
-  }
-  return t.required_double(key, range);
-}
 
 bool read_watchdog(const Table& root, RuntimeConfig& c, const ConfigErrors& errors, WatchdogGiven& g) {
   const ErrorMark mark(errors);
   WatchdogConfig& w = c.watchdog;
   const Table t = root.optional_table("watchdog");
-  w.overrun_consecutive = to_u32(t.optional_int("overrun_consecutive", w.overrun_consecutive, 1, 1000000));
-  w.overrun_max_periods = t.optional_double("overrun_max_periods", w.overrun_max_periods, Range::at_least(1.0));
-  g.feedback_timeout = given(t, "feedback_timeout", Range::positive());
-  g.feedback_jump = given(t, "feedback_jump", Range::positive());
-  w.reference_timeout = t.optional_double("reference_timeout", w.reference_timeout, Range::positive());
-  w.reference_park_after = t.optional_double("reference_park_after", w.reference_park_after, Range::positive());
-  g.following_error = given(t, "following_error", Range::positive());
-  g.following_time = given(t, "following_time", Range::positive());
-  g.oscillation_force = given(t, "oscillation_force", Range::positive());
-  g.oscillation_min_hz = given(t, "oscillation_min_hz", Range::positive());
-  g.oscillation_time = given(t, "oscillation_time", Range::positive());
-  w.systemd = t.optional_bool("systemd", w.systemd);
-  w.device = t.optional_string("device", w.device);
-  w.device_timeout = t.optional_double("device_timeout", w.device_timeout, Range::positive());
+  config::read_keys<WatchdogConfig>(t, w, keys::kWatchdog);
+  g.oscillation_force = !std::isnan(w.oscillation_force);
   if (!mark.clean()) return false;
   if (!(w.reference_park_after >= w.reference_timeout)) {
     t.error("reference_park_after", "must be >= reference_timeout = " + format_number(w.reference_timeout) +
@@ -182,19 +138,23 @@ bool read_watchdog(const Table& root, RuntimeConfig& c, const ConfigErrors& erro
   return mark.clean();
 }
 
-// The keys not given, from the loop rate, the delay and the force limit as
-// read (their own defaults when those were bad: the error is reported there).
-void resolve_watchdog(RuntimeConfig& c, const WatchdogGiven& g, bool platform_ok) {
+// The derived keys the file did not give (NaN after reading), from the loop
+// rate, the delay and the force limit as read (their own defaults when those
+// were bad: the error is reported there).
+void resolve_watchdog(RuntimeConfig& c, bool platform_ok) {
   const double force_limit = c.limits.force > 0.0 ? c.limits.force : platform_ok ? c.platform.actuator.force_limit() : 1e300;
   const WatchdogDefaults d = watchdog_defaults(c.loop.rate_hz, c.controller.feedback_delay_cycles, force_limit);
   WatchdogConfig& w = c.watchdog;
-  w.feedback_timeout = g.feedback_timeout.value_or(d.feedback_timeout);
-  w.feedback_jump = g.feedback_jump.value_or(d.feedback_jump);
-  w.following_error = g.following_error.value_or(d.following_error);
-  w.following_time = g.following_time.value_or(d.following_time);
-  w.oscillation_force = g.oscillation_force.value_or(d.oscillation_force);
-  w.oscillation_min_hz = g.oscillation_min_hz.value_or(d.oscillation_min_hz);
-  w.oscillation_time = g.oscillation_time.value_or(d.oscillation_time);
+  auto fill = [](double& v, double derived) {
+    if (std::isnan(v)) v = derived;
+  };
+  fill(w.feedback_timeout, d.feedback_timeout);
+  fill(w.feedback_jump, d.feedback_jump);
+  fill(w.following_error, d.following_error);
+  fill(w.following_time, d.following_time);
+  fill(w.oscillation_force, d.oscillation_force);
+  fill(w.oscillation_min_hz, d.oscillation_min_hz);
+  fill(w.oscillation_time, d.oscillation_time);
 }
 
 void read_motion(const Table& root, RuntimeConfig& c) {
@@ -461,7 +421,7 @@ LoadResult<RuntimeConfig> read_all(const Document& doc, ConfigErrors& errors, co
   read_host_config(doc, c);
   // After everything the default law's gains are derived from.
   read_controller(doc, c, options.derive_gains && platform_ok && loop_ok && limits_ok && doc.ok(), options.controller_name);
-  resolve_watchdog(c, watchdog_given, platform_ok);
+  resolve_watchdog(c, platform_ok);
   read_log(root, c);
   if (doc.ok()) cross_checks(doc, c, platform_ok, loop_ok, limits_ok, watchdog_ok, watchdog_given);
 
@@ -506,6 +466,8 @@ control::TuningInputs tuning_inputs(const RuntimeConfig& c) {
 std::vector<config::KeyDoc> documented_keys() {
   std::vector<config::KeyDoc> out;
   config::add_docs<RealtimeConfig>(out, "realtime", keys::kRealtime);
+  config::add_docs<LimitsConfig>(out, "limits", keys::kLimits);
+  config::add_docs<WatchdogConfig>(out, "watchdog", keys::kWatchdog);
   config::add_docs<MotionConfig>(out, "motion", keys::kMotion);
   config::add_docs<LogConfig>(out, "log", keys::kLog);
   config::add_docs<ControllerConfig::Tuning>(out, "controller.tuning", keys::kTuning);

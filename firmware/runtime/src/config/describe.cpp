@@ -27,7 +27,6 @@ template <typename V>
 std::string arr(const V& v) {
   return toml_array(v);
 }
-std::string boolean(bool b) { return toml_bool(b); }
 
 void platform(Out& o, const PlatformDescription& p) {
   o.table("platform");
@@ -100,31 +99,10 @@ std::string describe(const RuntimeConfig& c, BackendSections backends) {
   o.table("realtime");
   config::describe_keys<RealtimeConfig>(o, c.realtime, keys::kRealtime);
 
-  const LimitsConfig& l = c.limits;
   o.table("limits");
-  o.kv("force", num(l.force));
-  o.kv("pose_min", arr(l.pose_min));
-  o.kv("pose_max", arr(l.pose_max));
-  o.kv("velocity", arr(l.velocity));
-  o.kv("acceleration", arr(l.acceleration));
-  o.kv("jerk", arr(l.jerk));
-
-  const WatchdogConfig& w = c.watchdog;
+  config::describe_keys<LimitsConfig>(o, c.limits, keys::kLimits);
   o.table("watchdog");
-  o.kv("overrun_consecutive", std::to_string(w.overrun_consecutive));
-  o.kv("overrun_max_periods", num(w.overrun_max_periods));
-  o.kv("feedback_timeout", num(w.feedback_timeout));
-  o.kv("feedback_jump", num(w.feedback_jump));
-  o.kv("reference_timeout", num(w.reference_timeout));
-  o.kv("reference_park_after", num(w.reference_park_after));
-  o.kv("following_error", num(w.following_error));
-  o.kv("following_time", num(w.following_time));
-  o.kv("oscillation_force", num(w.oscillation_force));
-  o.kv("oscillation_min_hz", num(w.oscillation_min_hz));
-  o.kv("oscillation_time", num(w.oscillation_time));
-  o.kv("systemd", boolean(w.systemd));
-  o.kv("device", str(w.device));
-  o.kv("device_timeout", num(w.device_timeout));
+  config::describe_keys<WatchdogConfig>(o, c.watchdog, keys::kWatchdog);
 
   o.table("motion");
   config::describe_keys<MotionConfig>(o, c.motion, keys::kMotion);

@@ -23,6 +23,37 @@ inline const Key<RealtimeConfig> kRealtime[] = {
     {"prefault_heap_kib", &RealtimeConfig::prefault_heap_kib, {}, 0, kMaxPrefaultKib, "[KiB]", "heap touched at start"},
 };
 
+// pose_max > pose_min per axis is checked by the reader.
+inline const Key<LimitsConfig> kLimits[] = {
+    {"force", &LimitsConfig::force, Range::non_negative(), 0, 0, "[N]", "|force| per leg; 0 = the actuator's peak"},
+    {"pose_min", &LimitsConfig::pose_min, {}, 0, 0, "[m, rad]", "X, Y, Z [m], alpha, beta, gamma [rad]"},
+    {"pose_max", &LimitsConfig::pose_max, {}, 0, 0, "[m, rad]", "each entry > the same entry of pose_min"},
+    {"velocity", &LimitsConfig::velocity, Range::positive(), 0, 0, "[m/s, rad/s]", "per axis", false, true},
+    {"acceleration", &LimitsConfig::acceleration, Range::positive(), 0, 0, "[m/s^2, rad/s^2]", "per axis", false, true},
+    {"jerk", &LimitsConfig::jerk, Range::positive(), 0, 0, "[m/s^3, rad/s^3]", "per axis", false, true},
+};
+
+// The derived keys' defaults follow [loop] rate_hz and [controller]
+// feedback_delay_cycles (watchdog_defaults(), config.hpp): the reader fills
+// them in once both are read. Checks between keys stay in the reader.
+inline const Key<WatchdogConfig> kWatchdog[] = {
+    {"overrun_consecutive", &WatchdogConfig::overrun_consecutive, {}, 1, 1000000, "", "overrun cycles in a row -> fault"},
+    {"overrun_max_periods", &WatchdogConfig::overrun_max_periods, Range::at_least(1.0), 0, 0, "",
+     "one cycle later than this many periods -> fault"},
+    {"feedback_timeout", &WatchdogConfig::feedback_timeout, Range::positive(), 0, 0, "[s]", "a leg's feedback older -> fault", true},
+    {"feedback_jump", &WatchdogConfig::feedback_jump, Range::positive(), 0, 0, "[m]", "a position step in one cycle -> fault", true},
+    {"reference_timeout", &WatchdogConfig::reference_timeout, Range::positive(), 0, 0, "[s]", "no setpoint -> hold"},
+    {"reference_park_after", &WatchdogConfig::reference_park_after, Range::positive(), 0, 0, "[s]", "still none -> park"},
+    {"following_error", &WatchdogConfig::following_error, Range::positive(), 0, 0, "[m]", "a leg's |dq| above it ...", true},
+    {"following_time", &WatchdogConfig::following_time, Range::positive(), 0, 0, "[s]", "... for longer -> fault", true},
+    {"oscillation_force", &WatchdogConfig::oscillation_force, Range::positive(), 0, 0, "[N]", "half the swing counted", true},
+    {"oscillation_min_hz", &WatchdogConfig::oscillation_min_hz, Range::positive(), 0, 0, "[Hz]", "the slowest counted", true},
+    {"oscillation_time", &WatchdogConfig::oscillation_time, Range::positive(), 0, 0, "[s]", "how long the swings go on", true},
+    {"systemd", &WatchdogConfig::systemd, {}, 0, 0, "", "sd_notify READY/WATCHDOG when NOTIFY_SOCKET is set"},
+    {"device", &WatchdogConfig::device, {}, 0, 0, "", "Linux watchdog device; \"\" = none"},
+    {"device_timeout", &WatchdogConfig::device_timeout, Range::positive(), 0, 0, "[s]", "keep-alive timeout set on the device"},
+};
+
 inline const Key<MotionConfig> kMotion[] = {
     {"engage_velocity", &MotionConfig::engage_velocity, Range::positive(), 0, 0, "[m/s]",
      "peak platform speed on the engage/park paths"},

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <type_traits>
@@ -17,19 +18,29 @@
 #include <variant>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "stewart/config/reader.hpp"
 #include "stewart/config/toml_writer.hpp"
 
 namespace stewart::config {
 
+// Six numbers, one per pose axis (X, Y, Z, alpha, beta, gamma) or per leg.
+using Six = Eigen::Matrix<double, 6, 1>;
+
 template <typename S>
 struct Key {
   const char* name;
-  std::variant<double S::*, bool S::*, int S::*, std::uint32_t S::*, std::string S::*> member;
-  Range range = Range::any();      // a number's accepted values
+  std::variant<double S::*, bool S::*, int S::*, std::uint32_t S::*, std::string S::*, Six S::*> member;
+  Range range = Range::any();      // a number's accepted values (each of six)
   std::int64_t min = 0, max = 0;   // an integer's
   const char* unit = "";           // as the documentation writes it: "[m/s]"; "" for none
   const char* help = "";
+  // A number whose default follows other tables: absent, the member is NaN
+  // after read_keys() and the section's reader fills it in.
+  bool derived = false;
+  // Six numbers: one number is accepted for all six too.
+  bool one_for_all = false;
 };
 
 // What the documentation check needs of a key, whatever its section's type:
@@ -47,7 +58,7 @@ void add_docs(std::vector<KeyDoc>& out, const char* table, std::span<const Key<S
     std::string accepted = std::visit(
         [&](auto m) -> std::string {
           using T = std::remove_reference_t<decltype(std::declval<S&>().*m)>;
-          if constexpr (std::is_same_v<T, double>) return k.range.describe();
+          if constexpr (std::is_same_v<T, double> || std::is_same_v<T, Six>) return k.range.describe();
           else if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, std::string>) return "";
           else return "integer in [" + std::to_string(k.min) + ", " + std::to_string(k.max) + "]";
         },
@@ -65,7 +76,11 @@ void read_keys(const Table& t, S& s, std::span<const Key<S>> keys) {
         [&](auto m) {
           using T = std::remove_reference_t<decltype(s.*m)>;
           if constexpr (std::is_same_v<T, double>) {
-            s.*m = t.optional_double(k.name, s.*m, k.range);
+            s.*m = t.optional_double(k.name, k.derived ? std::numeric_limits<double>::quiet_NaN() : s.*m, k.range);
+          } else if constexpr (std::is_same_v<T, Six>) {
+            const auto v = k.one_for_all ? t.optional_scalar_or_array(k.name, 6, k.range)
+                                         : (t.has(k.name) ? t.required_array(k.name, 6, k.range) : (t.accept({k.name}), std::nullopt));
+            if (v) s.*m = Eigen::Map<const Six>(v->data());
           } else if constexpr (std::is_same_v<T, bool>) {
             s.*m = t.optional_bool(k.name, s.*m);
           } else if constexpr (std::is_same_v<T, std::string>) {
@@ -87,6 +102,8 @@ void describe_keys(TomlWriter& o, const S& s, std::span<const Key<S>> keys) {
           using T = std::remove_cvref_t<decltype(s.*m)>;
           if constexpr (std::is_same_v<T, double>) {
             o.kv(k.name, toml_number(s.*m));
+          } else if constexpr (std::is_same_v<T, Six>) {
+            o.kv(k.name, toml_array(s.*m));
           } else if constexpr (std::is_same_v<T, bool>) {
             o.kv(k.name, toml_bool(s.*m));
           } else if constexpr (std::is_same_v<T, std::string>) {
