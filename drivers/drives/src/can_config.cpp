@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "stewart/config/reader.hpp"
+#include "stewart/config/section.hpp"
+#include "stewart/config/toml_writer.hpp"
 #include "stewart/drives/can_config.hpp"
 
 namespace stewart::drives {
@@ -18,8 +20,41 @@ namespace stewart::drives {
 namespace {
 
 using config::format_number;
+using config::Key;
 using config::Range;
 using config::Table;
+
+// [can]'s scalar keys, in the order of the file. buses, leg_bus and leg_node
+// (lists, checked against each other) are read apart, between the first two
+// and the rest; the checks between keys follow the reading.
+const Key<CanConfig> kCanKeys[] = {
+    {"bitrate", &CanConfig::bitrate, {}, 10000, 1000000, "[bit/s]", "of every bus, for the bus-load check"},
+    {"load_limit", &CanConfig::load_limit, Range::left_open(0.0, 1.0), 0, 0, "", "worst-case bus load per cycle allowed"},
+    {"master_node", &CanConfig::master_node, {}, 1, 127, "", "node id of the master's heartbeat"},
+    {"heartbeat_ms", &CanConfig::heartbeat_ms, {}, 1, 65535, "[ms]", "the drives' heartbeat producer time (0x1017)"},
+    {"heartbeat_timeout_ms", &CanConfig::heartbeat_timeout_ms, {}, 1, 65535, "[ms]", "the master's consumer timeout per drive"},
+    {"master_heartbeat_ms", &CanConfig::master_heartbeat_ms, {}, 1, 21845, "[ms]", "the master's heartbeat"},
+    {"sdo_timeout", &CanConfig::sdo_timeout, Range::left_open(0.0, 10.0), 0, 0, "[s]", "per SDO request at boot"},
+    {"boot_timeout", &CanConfig::boot_timeout, Range::left_open(0.0, 60.0), 0, 0, "[s]", "for a boot-up message"},
+    {"lockstep", &CanConfig::lockstep, {}, 0, 0, "", "the loop's clock is the SYNC count (simulated drives)"},
+    {"lockstep_timeout", &CanConfig::lockstep_timeout, Range::left_open(0.0, 60.0), 0, 0, "[s]", "wall-clock wait per cycle"},
+    {"velocity_pdo", &CanConfig::velocity_pdo, {}, 0, 0, "", "TPDO2 = velocity actual; false: from positions"},
+    // Any bandwidth > 0 is a stable filter (its double pole exp(-2 pi f T) is
+    // inside the unit circle); 0 stands for the default, the loop rate / 4.
+    {"velocity_bandwidth_hz", &CanConfig::velocity_bandwidth_hz, Range::non_negative(), 0, 0, "[Hz]",
+     "the observer's when velocity_pdo = false; 0 = rate / 4"},
+};
+constexpr std::size_t kCanKeysBeforeLegs = 2;  // bitrate, load_limit
+
+// [can.drive] but zero_offset (six, or one for all, read apart).
+const Key<canopen::DriveScaling> kDriveKeys[] = {
+    {"lead", &canopen::DriveScaling::lead, Range::positive(), 0, 0, "[m/rev]", "screw lead"},
+    {"efficiency", &canopen::DriveScaling::efficiency, Range::left_open(0.0, 1.0), 0, 0, "", "screw efficiency"},
+    {"rated_torque", &canopen::DriveScaling::rated_torque, Range::left_open(0.0, 4294967.0), 0, 0, "[N m]",
+     "motor rated torque, checked against 0x6076"},
+    {"max_torque_permille", &canopen::DriveScaling::max_torque_permille, {}, 1, 32767, "[0.1 %]", "0x6072"},
+    {"counts_per_metre", &canopen::DriveScaling::counts_per_metre, Range::positive(), 0, 0, "[counts/m]", ""},
+};
 
 constexpr std::size_t kMaxIfName = 15;  // IFNAMSIZ - 1
 
@@ -131,32 +166,15 @@ void read_can_config(const config::Document& doc, const config::BackendContext& 
   } else {
     t.accept({"buses"});
   }
-  k.bitrate = static_cast<std::uint32_t>(t.optional_int("bitrate", k.bitrate, 10000, 1000000));
-  k.load_limit = t.optional_double("load_limit", k.load_limit, Range::left_open(0.0, 1.0));
+  const std::span<const Key<CanConfig>> keys(kCanKeys);
+  config::read_keys(t, k, keys.first(kCanKeysBeforeLegs));
   const bool bus_ok = read_int6(t, "leg_bus", 0, 63, k.leg_bus);
   const bool node_ok = read_int6(t, "leg_node", 1, 127, k.leg_node);
-  k.master_node = static_cast<int>(t.optional_int("master_node", k.master_node, 1, 127));
-  k.heartbeat_ms = static_cast<std::uint32_t>(t.optional_int("heartbeat_ms", k.heartbeat_ms, 1, 65535));
-  k.heartbeat_timeout_ms =
-      static_cast<std::uint32_t>(t.optional_int("heartbeat_timeout_ms", k.heartbeat_timeout_ms, 1, 65535));
-  k.master_heartbeat_ms =
-      static_cast<std::uint32_t>(t.optional_int("master_heartbeat_ms", k.master_heartbeat_ms, 1, 21845));
-  k.sdo_timeout = t.optional_double("sdo_timeout", k.sdo_timeout, Range::left_open(0.0, 10.0));
-  k.boot_timeout = t.optional_double("boot_timeout", k.boot_timeout, Range::left_open(0.0, 60.0));
-  k.lockstep = t.optional_bool("lockstep", k.lockstep);
-  k.lockstep_timeout = t.optional_double("lockstep_timeout", k.lockstep_timeout, Range::left_open(0.0, 60.0));
-  k.velocity_pdo = t.optional_bool("velocity_pdo", k.velocity_pdo);
-  // Any bandwidth > 0 is a stable filter (its double pole exp(-2 pi f T) is
-  // inside the unit circle); 0 stands for the default, the loop rate / 4.
-  k.velocity_bandwidth_hz = t.optional_double("velocity_bandwidth_hz", k.velocity_bandwidth_hz, Range::non_negative());
+  config::read_keys(t, k, keys.subspan(kCanKeysBeforeLegs));
 
   const Table d = t.optional_table("drive");
   CanDriveConfig& dr = k.drive;
-  sc.lead = d.optional_double("lead", sc.lead, Range::positive());
-  sc.efficiency = d.optional_double("efficiency", sc.efficiency, Range::left_open(0.0, 1.0));
-  sc.rated_torque = d.optional_double("rated_torque", sc.rated_torque, Range::left_open(0.0, 4294967.0));
-  sc.max_torque_permille = static_cast<int>(d.optional_int("max_torque_permille", sc.max_torque_permille, 1, 32767));
-  sc.counts_per_metre = d.optional_double("counts_per_metre", sc.counts_per_metre, Range::positive());
+  config::read_keys<canopen::DriveScaling>(d, sc, kDriveKeys);
   if (const auto z = d.optional_scalar_or_array("zero_offset", kLegs)) {
     for (int i = 0; i < kLegs; ++i) dr.zero_offset[static_cast<std::size_t>(i)] = (*z)[static_cast<std::size_t>(i)];
     dr.zero_offset_given = true;
@@ -226,40 +244,26 @@ void read_can_config(const config::Document& doc, const config::BackendContext& 
 }
 
 std::string describe_can_config(const CanConfig& k, const PlatformDescription& platform) {
-  auto b = [](bool v) { return std::string(v ? "true" : "false"); };
+  config::TomlWriter o;
   std::string buses;
-  for (const auto& s : k.buses) buses += (buses.empty() ? "" : ", ") + s;
-  std::string s = "\n[can]\n";
-  s += "buses = " + quote(buses) + "\n";
-  s += "bitrate = " + std::to_string(k.bitrate) + "\n";
-  s += "load_limit = " + format_number(k.load_limit) + "\n";
-  s += "leg_bus = " + ints(k.leg_bus) + "\n";
-  s += "leg_node = " + ints(k.leg_node) + "\n";
-  s += "master_node = " + std::to_string(k.master_node) + "\n";
-  s += "heartbeat_ms = " + std::to_string(k.heartbeat_ms) + "\n";
-  s += "heartbeat_timeout_ms = " + std::to_string(k.heartbeat_timeout_ms) + "\n";
-  s += "master_heartbeat_ms = " + std::to_string(k.master_heartbeat_ms) + "\n";
-  s += "sdo_timeout = " + format_number(k.sdo_timeout) + "\n";
-  s += "boot_timeout = " + format_number(k.boot_timeout) + "\n";
-  s += "lockstep = " + b(k.lockstep) + "\n";
-  s += "lockstep_timeout = " + format_number(k.lockstep_timeout) + "\n";
-  s += "velocity_pdo = " + b(k.velocity_pdo) + "\n";
-  s += "velocity_bandwidth_hz = " + format_number(k.velocity_bandwidth_hz) + "\n";
-  s += "\n[can.drive]\n";
-  const canopen::DriveScaling& sc = k.drive.scaling;
-  s += "lead = " + format_number(sc.lead) + "\n";
-  s += "efficiency = " + format_number(sc.efficiency) + "\n";
-  s += "rated_torque = " + format_number(sc.rated_torque) + "\n";
-  s += "max_torque_permille = " + std::to_string(sc.max_torque_permille) + "\n";
-  s += "counts_per_metre = " + format_number(sc.counts_per_metre) + "\n";
+  for (const auto& b : k.buses) buses += (buses.empty() ? "" : ", ") + b;
+  const std::span<const Key<CanConfig>> keys(kCanKeys);
+  o.table("can");
+  o.kv("buses", config::toml_string(buses));
+  config::describe_keys(o, k, keys.first(kCanKeysBeforeLegs));
+  o.kv("leg_bus", ints(k.leg_bus));
+  o.kv("leg_node", ints(k.leg_node));
+  config::describe_keys(o, k, keys.subspan(kCanKeysBeforeLegs));
+  o.table("can.drive");
+  config::describe_keys<canopen::DriveScaling>(o, k.drive.scaling, kDriveKeys);
   if (k.drive.zero_offset_given) {
     std::string z = "[";
-    for (int i = 0; i < kLegs; ++i) z += (i ? ", " : "") + format_number(k.drive.zero_offset[static_cast<std::size_t>(i)]);
-    s += "zero_offset = " + z + "]\n";
+    for (int i = 0; i < kLegs; ++i) z += (i ? ", " : "") + config::toml_number(k.drive.zero_offset[static_cast<std::size_t>(i)]);
+    o.kv("zero_offset", z + "]");
   } else {
-    s += "# zero_offset: the platform's legs.hard_min = " + format_number(platform.limits.hard_min) + "\n";
+    o.comment("zero_offset: the platform's legs.hard_min = " + config::toml_number(platform.limits.hard_min));
   }
-  return s;
+  return "\n" + o.take();
 }
 
 namespace {
