@@ -4,19 +4,48 @@
 
 #include <cstdint>
 #include <limits>
+#include <span>
 #include <vector>
 
+#include "stewart/config/section.hpp"
 #include "stewart/config/toml_writer.hpp"
 
 namespace stewart::sim {
 
 namespace {
 
-LegVec leg_vec(const std::vector<double>& v) {
-  LegVec out;
-  for (int i = 0; i < kLegs; ++i) out(i) = v[static_cast<std::size_t>(i)];
-  return out;
-}
+using config::Key;
+using config::Range;
+
+// [sim] and its tables, each key once. [sim.sensor] velocity (a choice of
+// two) is read apart.
+const Key<PlantConfig> kSim[] = {
+    {"rate_hz", &PlantConfig::rate_hz, Range::positive(), 0, 0, "[Hz]", "RK4 steps per second"},
+};
+const Key<EndStopConfig> kEndStop[] = {
+    {"stiffness", &EndStopConfig::stiffness, Range::positive(), 0, 0, "[N/m]", "spring beyond a hard limit"},
+    {"damping", &EndStopConfig::damping, Range::non_negative(), 0, 0, "[N s/m]", "damper while in contact"},
+};
+const Key<FrictionConfig> kFriction[] = {
+    {"viscous", &FrictionConfig::viscous, Range::non_negative(), 0, 0, "[N s/m]", "per leg", false, true},
+    {"coulomb", &FrictionConfig::coulomb, Range::non_negative(), 0, 0, "[N]", "per leg", false, true},
+    {"coulomb_smoothing", &FrictionConfig::coulomb_smoothing, Range::positive(), 0, 0, "[m/s]", "tanh(v / this) for sign(v)"},
+};
+const Key<DriveConfig> kDrive[] = {
+    // 0 keeps PlantConfig's meaning "the actuator's peak force".
+    {"force_limit", &DriveConfig::force_limit, Range::non_negative(), 0, 0, "[N]", "0 = the actuator's peak"},
+    {"force_lag", &DriveConfig::force_lag, Range::non_negative(), 0, 0, "[s]", "first-order lag; 0 = none"},
+};
+// Split around velocity (read apart), in the order of the file.
+const Key<SensorConfig> kSensor[] = {
+    {"position_quantum", &SensorConfig::position_quantum, Range::non_negative(), 0, 0, "[m]", "0 = none"},
+    {"position_noise", &SensorConfig::position_noise, Range::non_negative(), 0, 0, "[m]", "standard deviation"},
+    {"velocity_noise", &SensorConfig::velocity_noise, Range::non_negative(), 0, 0, "[m/s]", "standard deviation"},
+    {"latency_cycles", &SensorConfig::latency_cycles, {}, 0, SensorConfig::kMaxLatency, "", "feedback delay in cycles"},
+    {"velocity_bandwidth_hz", &SensorConfig::velocity_bandwidth_hz, Range::non_negative(), 0, 0, "[Hz]", "0 = rate / 4"},
+    {"seed", &SensorConfig::seed, {}, 0, std::numeric_limits<std::int64_t>::max(), "", "noise generator seed"},
+};
+constexpr std::size_t kSensorBeforeVelocity = 4;
 
 template <typename Read>
 config::LoadResult<PlantConfig> finish(const config::Document& doc, config::ConfigErrors& errors, Read read) {
@@ -32,46 +61,21 @@ config::LoadResult<PlantConfig> finish(const config::Document& doc, config::Conf
 }  // namespace
 
 std::optional<PlantConfig> read_plant_config(const config::Document& doc) {
-  using config::Range;
   const std::size_t errors_before = doc.errors().size();
   PlantConfig c;
   const config::Table sim = doc.root().optional_table("sim");
   if (!sim.present()) return doc.ok() && doc.errors().size() == errors_before ? std::optional(c) : std::nullopt;
 
-  c.rate_hz = sim.optional_double("rate_hz", c.rate_hz, Range::positive());
-
-  const config::Table end_stop = sim.optional_table("end_stop");
-  c.end_stop.stiffness = end_stop.optional_double("stiffness", c.end_stop.stiffness, Range::positive());
-  c.end_stop.damping = end_stop.optional_double("damping", c.end_stop.damping, Range::non_negative());
-
-  const config::Table friction = sim.optional_table("friction");
-  if (const auto v = friction.optional_scalar_or_array("viscous", kLegs, Range::non_negative())) {
-    c.friction.viscous = leg_vec(*v);
-  }
-  if (const auto v = friction.optional_scalar_or_array("coulomb", kLegs, Range::non_negative())) {
-    c.friction.coulomb = leg_vec(*v);
-  }
-  c.friction.coulomb_smoothing =
-      friction.optional_double("coulomb_smoothing", c.friction.coulomb_smoothing, Range::positive());
-
-  const config::Table drive = sim.optional_table("drive");
-  // 0 keeps PlantConfig's meaning "the actuator's peak force".
-  c.drive.force_limit = drive.optional_double("force_limit", c.drive.force_limit, Range::non_negative());
-  c.drive.force_lag = drive.optional_double("force_lag", c.drive.force_lag, Range::non_negative());
-
+  config::read_keys<PlantConfig>(sim, c, kSim);
+  config::read_keys<EndStopConfig>(sim.optional_table("end_stop"), c.end_stop, kEndStop);
+  config::read_keys<FrictionConfig>(sim.optional_table("friction"), c.friction, kFriction);
+  config::read_keys<DriveConfig>(sim.optional_table("drive"), c.drive, kDrive);
   const config::Table sensor = sim.optional_table("sensor");
-  c.sensor.position_quantum =
-      sensor.optional_double("position_quantum", c.sensor.position_quantum, Range::non_negative());
-  c.sensor.position_noise = sensor.optional_double("position_noise", c.sensor.position_noise, Range::non_negative());
-  c.sensor.velocity_noise = sensor.optional_double("velocity_noise", c.sensor.velocity_noise, Range::non_negative());
-  c.sensor.latency_cycles =
-      static_cast<int>(sensor.optional_int("latency_cycles", c.sensor.latency_cycles, 0, SensorConfig::kMaxLatency));
+  const std::span<const Key<SensorConfig>> sensor_keys(kSensor);
+  config::read_keys(sensor, c.sensor, sensor_keys.first(kSensorBeforeVelocity));
   const std::string velocity = sensor.optional_string("velocity", to_string(c.sensor.velocity), {"exact", "estimated"});
   c.sensor.velocity = velocity == "estimated" ? VelocitySource::kEstimated : VelocitySource::kExact;
-  c.sensor.velocity_bandwidth_hz =
-      sensor.optional_double("velocity_bandwidth_hz", c.sensor.velocity_bandwidth_hz, Range::non_negative());
-  c.sensor.seed = static_cast<std::uint64_t>(sensor.optional_int("seed", static_cast<std::int64_t>(c.sensor.seed), 0,
-                                                                 std::numeric_limits<std::int64_t>::max()));
+  config::read_keys(sensor, c.sensor, sensor_keys.subspan(kSensorBeforeVelocity));
 
   if (doc.errors().size() != errors_before) return std::nullopt;
   return c;
@@ -90,29 +94,20 @@ config::LoadResult<PlantConfig> parse_plant_config(std::string_view text, std::s
 }
 
 std::string describe_plant_config(const PlantConfig& s) {
-  using config::toml_array;
-  using config::toml_number;
   config::TomlWriter o;
   o.table("sim");
-  o.kv("rate_hz", toml_number(s.rate_hz));
+  config::describe_keys<PlantConfig>(o, s, kSim);
   o.table("sim.end_stop");
-  o.kv("stiffness", toml_number(s.end_stop.stiffness));
-  o.kv("damping", toml_number(s.end_stop.damping));
+  config::describe_keys<EndStopConfig>(o, s.end_stop, kEndStop);
   o.table("sim.friction");
-  o.kv("viscous", toml_array(s.friction.viscous));
-  o.kv("coulomb", toml_array(s.friction.coulomb));
-  o.kv("coulomb_smoothing", toml_number(s.friction.coulomb_smoothing));
+  config::describe_keys<FrictionConfig>(o, s.friction, kFriction);
   o.table("sim.drive");
-  o.kv("force_limit", toml_number(s.drive.force_limit));
-  o.kv("force_lag", toml_number(s.drive.force_lag));
+  config::describe_keys<DriveConfig>(o, s.drive, kDrive);
   o.table("sim.sensor");
-  o.kv("position_quantum", toml_number(s.sensor.position_quantum));
-  o.kv("position_noise", toml_number(s.sensor.position_noise));
-  o.kv("velocity_noise", toml_number(s.sensor.velocity_noise));
-  o.kv("latency_cycles", std::to_string(s.sensor.latency_cycles));
+  const std::span<const Key<SensorConfig>> sensor_keys(kSensor);
+  config::describe_keys(o, s.sensor, sensor_keys.first(kSensorBeforeVelocity));
   o.kv("velocity", config::toml_string(to_string(s.sensor.velocity)));
-  o.kv("velocity_bandwidth_hz", toml_number(s.sensor.velocity_bandwidth_hz));
-  o.kv("seed", std::to_string(s.sensor.seed));
+  config::describe_keys(o, s.sensor, sensor_keys.subspan(kSensorBeforeVelocity));
   return "\n" + o.take();
 }
 
