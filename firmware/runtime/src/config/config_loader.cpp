@@ -471,6 +471,7 @@ std::vector<config::KeyDoc> documented_keys() {
   config::add_docs<MotionConfig>(out, "motion", keys::kMotion);
   config::add_docs<LogConfig>(out, "log", keys::kLog);
   config::add_docs<ControllerConfig::Tuning>(out, "controller.tuning", keys::kTuning);
+  for (config::KeyDoc& k : documented_host_keys()) out.push_back(std::move(k));
   return out;
 }
 

@@ -13,6 +13,8 @@
 #include <iterator>
 
 #include "stewart/config/reader.hpp"
+#include "stewart/config/section.hpp"
+#include "stewart/config/toml_writer.hpp"
 #include "stewart/runtime/config_sections.hpp"
 
 namespace stewart::runtime {
@@ -29,6 +31,28 @@ constexpr std::int64_t kMaxReplayWindow = 1024;
 constexpr std::size_t kMaxAllow = 32;  // the receive path's fixed table
 
 std::string quote(const std::string& s) { return "\"" + s + "\""; }
+
+using config::Key;
+
+// [host], each key once, in the order of the file: the link, then (read
+// apart, between the two lists) key_file (a path resolved against the file's
+// folder), require_auth (its default follows bind_address) and allow (a list
+// of addresses), then the stream and telemetry keys. Addresses are parsed
+// and the keys checked against each other after reading.
+const Key<HostConfig> kLink[] = {
+    {"enable", &HostConfig::enable, {}, 0, 0, "", "listen for a host"},
+    {"bind_address", &HostConfig::bind_address, {}, 0, 0, "", "IPv4 address a.b.c.d"},
+    {"port", &HostConfig::port, {}, 0, 65535, "", "UDP port; 0 = an ephemeral one"},
+};
+const Key<HostConfig> kStream[] = {
+    {"replay_window", &HostConfig::replay_window, {}, 1, kMaxReplayWindow, "", "sequence numbers remembered"},
+    {"interpolation_delay", &HostConfig::interpolation_delay, Range::closed(0.0, 1.0), 0, 0, "[s]", "setpoints played this far behind"},
+    {"max_extrapolation", &HostConfig::max_extrapolation, Range::closed(0.0, 1.0), 0, 0, "[s]", "then hold"},
+    {"max_velocity_ratio", &HostConfig::max_velocity_ratio, Range::at_least(1.0), 0, 0, "", "x [limits] velocity"},
+    {"telemetry_to", &HostConfig::telemetry_to, {}, 0, 0, "", "\"ADDR:PORT\"; \"\" = none"},
+    {"telemetry_reply", &HostConfig::telemetry_reply, {}, 0, 0, "", "also to the newest packet's source"},
+    {"telemetry_rate_hz", &HostConfig::telemetry_rate_hz, Range::left_open(0.0, 1000.0), 0, 0, "[Hz]", "<= loop.rate_hz"},
+};
 
 // "ADDR:PORT" with a dotted-quad address and a port in [1, 65535].
 bool parse_endpoint(const std::string& text, std::uint32_t& ip, std::uint16_t& port) {
@@ -115,16 +139,13 @@ void read_host_config(const config::Document& doc, RuntimeConfig& c) {
   HostConfig& h = c.host;
   const Table t = doc.root().optional_table("host");
   const std::size_t errors_before = doc.errors().size();
-  h.enable = t.optional_bool("enable", h.enable);
-
-  h.bind_address = t.optional_string("bind_address", h.bind_address);
+  config::read_keys<HostConfig>(t, h, kLink);
   std::uint32_t bind_ip = 0;
   const bool bind_ok = parse_ipv4(h.bind_address, bind_ip);
   if (!bind_ok) {
     t.error("bind_address", "must be an IPv4 address a.b.c.d (e.g. \"127.0.0.1\", \"0.0.0.0\" for every interface), got " +
                                 quote(h.bind_address));
   }
-  h.port = static_cast<std::uint16_t>(t.optional_int("port", h.port, 0, 65535));
 
   h.key_file = t.optional_string("key_file", h.key_file);
   h.key.clear();
@@ -170,20 +191,13 @@ void read_host_config(const config::Document& doc, RuntimeConfig& c) {
     t.accept({"allow"});
   }
 
-  h.replay_window = static_cast<std::uint32_t>(t.optional_int("replay_window", h.replay_window, 1, kMaxReplayWindow));
-  h.interpolation_delay = t.optional_double("interpolation_delay", h.interpolation_delay, Range::closed(0.0, 1.0));
-  h.max_extrapolation = t.optional_double("max_extrapolation", h.max_extrapolation, Range::closed(0.0, 1.0));
-  h.max_velocity_ratio = t.optional_double("max_velocity_ratio", h.max_velocity_ratio, Range::at_least(1.0));
-
-  h.telemetry_to = t.optional_string("telemetry_to", h.telemetry_to);
+  config::read_keys<HostConfig>(t, h, kStream);
   h.telemetry_ip = 0;
   h.telemetry_port = 0;
   if (!h.telemetry_to.empty() && !parse_endpoint(h.telemetry_to, h.telemetry_ip, h.telemetry_port)) {
     t.error("telemetry_to", "must be \"ADDR:PORT\" with an IPv4 address and a port in [1, 65535] (or \"\" for none), got " +
                                 quote(h.telemetry_to));
   }
-  h.telemetry_reply = t.optional_bool("telemetry_reply", h.telemetry_reply);
-  h.telemetry_rate_hz = t.optional_double("telemetry_rate_hz", h.telemetry_rate_hz, Range::left_open(0.0, 1000.0));
 
   if (doc.errors().size() != errors_before) return;
   // Cross-checks, once every value above was read cleanly.
@@ -205,32 +219,23 @@ void read_host_config(const config::Document& doc, RuntimeConfig& c) {
 
 std::string describe_host_config(const RuntimeConfig& c) {
   const HostConfig& h = c.host;
-  auto b = [](bool v) { return std::string(v ? "true" : "false"); };
-  auto esc = [](const std::string& s) {
-    std::string out = "\"";
-    for (const char ch : s) {
-      if (ch == '"' || ch == '\\') out += '\\';
-      out += ch;
-    }
-    return out + "\"";
-  };
   std::string allow;
   for (const auto& a : h.allow) allow += (allow.empty() ? "" : ", ") + a;
-  std::string s = "\n[host]\n";
-  s += "enable = " + b(h.enable) + "\n";
-  s += "bind_address = " + esc(h.bind_address) + "\n";
-  s += "port = " + std::to_string(h.port) + "\n";
-  s += "key_file = " + esc(h.key_file) + "\n";
-  s += "require_auth = " + b(h.require_auth) + "\n";
-  s += "allow = " + esc(allow) + "\n";
-  s += "replay_window = " + std::to_string(h.replay_window) + "\n";
-  s += "interpolation_delay = " + format_number(h.interpolation_delay) + "\n";
-  s += "max_extrapolation = " + format_number(h.max_extrapolation) + "\n";
-  s += "max_velocity_ratio = " + format_number(h.max_velocity_ratio) + "\n";
-  s += "telemetry_to = " + esc(h.telemetry_to) + "\n";
-  s += "telemetry_reply = " + b(h.telemetry_reply) + "\n";
-  s += "telemetry_rate_hz = " + format_number(h.telemetry_rate_hz) + "\n";
-  return s;
+  config::TomlWriter o;
+  o.table("host");
+  config::describe_keys<HostConfig>(o, h, kLink);
+  o.kv("key_file", config::toml_string(h.key_file));
+  o.kv("require_auth", config::toml_bool(h.require_auth));
+  o.kv("allow", config::toml_string(allow));
+  config::describe_keys<HostConfig>(o, h, kStream);
+  return "\n" + o.take();
+}
+
+std::vector<config::KeyDoc> documented_host_keys() {
+  std::vector<config::KeyDoc> out;
+  config::add_docs<HostConfig>(out, "host", kLink);
+  config::add_docs<HostConfig>(out, "host", kStream);
+  return out;
 }
 
 }  // namespace stewart::runtime

@@ -31,7 +31,9 @@ using Six = Eigen::Matrix<double, 6, 1>;
 template <typename S>
 struct Key {
   const char* name;
-  std::variant<double S::*, bool S::*, int S::*, std::uint32_t S::*, std::uint64_t S::*, std::string S::*, Six S::*> member;
+  std::variant<double S::*, bool S::*, int S::*, std::uint16_t S::*, std::uint32_t S::*, std::uint64_t S::*, std::string S::*,
+               Six S::*>
+      member;
   Range range = Range::any();      // a number's accepted values (each of six)
   std::int64_t min = 0, max = 0;   // an integer's
   const char* unit = "";           // as the documentation writes it: "[m/s]"; "" for none

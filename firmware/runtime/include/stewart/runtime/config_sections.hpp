@@ -6,6 +6,10 @@
 // c.platform, c.backend).
 #pragma once
 
+#include <vector>
+
+#include "stewart/config/section.hpp"
+
 #include <string>
 
 #include "stewart/config/reader.hpp"
@@ -17,5 +21,7 @@ void read_host_config(const config::Document& doc, RuntimeConfig& c);
 
 // TOML text (tables with every resolved value) appended to describe().
 std::string describe_host_config(const RuntimeConfig& c);
+// [host]'s keys for the documentation check (documented_keys()).
+std::vector<config::KeyDoc> documented_host_keys();
 
 }  // namespace stewart::runtime
