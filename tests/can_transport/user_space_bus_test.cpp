@@ -208,6 +208,48 @@ TEST_F(BusTest, APeerThatLeavesIsRemovedWithoutAnError) {
   EXPECT_EQ(drain(*c), std::vector<Frame>{numbered(0x1, 1)});
 }
 
+// A peer that bound its sockets with another spelling of the bus's path
+// (relative to its own working directory) is found by the scan and then
+// heard from under that spelling: it is still one peer, and each frame
+// reaches it once (it used to be two peers, every frame sent twice).
+TEST_F(BusTest, APeerSpelledRelativelyIsOnePeerAndGetsEachFrameOnce) {
+  auto keep = open();  // creates the directory
+  const std::filesystem::path cwd = std::filesystem::current_path();
+  std::filesystem::current_path(dir_);
+  auto bind_at = [](const char* path) {
+    const int fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_NONBLOCK, 0);
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    std::strncpy(addr.sun_path, path, sizeof addr.sun_path - 1);
+    EXPECT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr), 0) << path << ": " << std::strerror(errno);
+    return fd;
+  };
+  const int hello = bind_at("bus/777777-0.hello");
+  const int frames = bind_at("bus/777777-0.sock");
+  std::filesystem::current_path(cwd);
+  auto a = open();  // the scan finds the peer under a's spelling of the path
+  ASSERT_EQ(a->counters().peers, 2u);
+  // The peer sends a frame from its (relatively named) frame socket.
+  sockaddr_un to{};
+  to.sun_family = AF_UNIX;
+  const bus::Record r = bus::encode(numbered(0x181, 1));
+  for (const auto& p : sockets()) {
+    if (p.filename() == "777777-0.sock") continue;
+    std::strncpy(to.sun_path, p.c_str(), sizeof to.sun_path - 1);
+    ASSERT_EQ(::sendto(frames, r.data(), r.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof to),
+              static_cast<ssize_t>(r.size()));
+  }
+  EXPECT_EQ(drain(*a), std::vector<Frame>{numbered(0x181, 1)});
+  EXPECT_EQ(a->counters().peers, 2u) << "the sender is the peer the scan found";
+  ASSERT_EQ(a->send(numbered(0x201, 2)), SendStatus::kSent);
+  std::uint8_t buf[32];
+  int copies = 0;
+  while (::recv(frames, buf, sizeof buf, 0) > 0) ++copies;
+  EXPECT_EQ(copies, 1);
+  ::close(frames);
+  ::close(hello);
+}
+
 TEST_F(BusTest, AStaleSocketFileIsRemovedWhenTheBusOpens) {
   auto keep = open();  // creates the directory
   const std::filesystem::path stale = dir_ / "bus" / "999999-0.sock";

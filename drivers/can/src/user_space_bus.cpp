@@ -112,7 +112,9 @@ class UserSpaceBus final : public Transport {
         filters_(filters.begin(), filters.end()),
         fd_(fd),
         hello_fd_(hello_fd),
-        error_frames_(error_frames) {}
+        error_frames_(error_frames) {
+    dir_prefix_ = own_path_.substr(0, own_path_.rfind('/') + 1);
+  }
   ~UserSpaceBus() override {
     // The frame socket first: a newcomer that still finds .sock finds .hello.
     ::unlink(own_path_.c_str());
@@ -210,7 +212,7 @@ class UserSpaceBus final : public Transport {
         ++counters_.malformed;
         continue;
       }
-      if (from_len > offsetof(sockaddr_un, sun_path) + 1 && from.sun_path[0] != '\0') note_sender(from, from_len);
+      note_sender(from, from_len);
       if (d == bus::Decoded::kHello) continue;
       if (f.is_error()) {
         if (!error_frames_ || (f.id & kErrorClasses) == 0) {
@@ -261,7 +263,32 @@ class UserSpaceBus final : public Transport {
     return p.len == len && std::memcmp(p.addr.sun_path, a.sun_path, len - offsetof(sockaddr_un, sun_path)) == 0;
   }
 
-  void note_sender(const sockaddr_un& a, socklen_t len) noexcept {
+  // A sender's address as this transport spells the bus: its file name in
+  // our directory. The sender bound its socket with its own spelling of the
+  // path (relative to its working directory, through a symlink); keyed by
+  // that, one peer found by the scan and heard from would be two, and every
+  // frame would reach it twice. False for an unnamed or abstract sender, or
+  // a name that does not fit.
+  bool local_address(const sockaddr_un& a, socklen_t len, sockaddr_un& out, socklen_t& out_len) const noexcept {
+    if (len <= offsetof(sockaddr_un, sun_path) + 1 || a.sun_path[0] == '\0') return false;
+    const std::size_t n = ::strnlen(a.sun_path, len - offsetof(sockaddr_un, sun_path));
+    std::size_t base = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (a.sun_path[i] == '/') base = i + 1;
+    const std::size_t bn = n - base, dn = dir_prefix_.size();
+    if (bn == 0 || dn + bn >= sizeof out.sun_path) return false;
+    out.sun_family = AF_UNIX;
+    std::memcpy(out.sun_path, dir_prefix_.data(), dn);
+    std::memcpy(out.sun_path + dn, a.sun_path + base, bn);
+    out.sun_path[dn + bn] = '\0';
+    out_len = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + dn + bn + 1);
+    return true;
+  }
+
+  void note_sender(const sockaddr_un& from, socklen_t from_len) noexcept {
+    sockaddr_un a;
+    socklen_t len;
+    if (!local_address(from, from_len, a, len)) return;
     if (last_sender_ < npeers_ && same(peers_[last_sender_], a, len)) return;
     for (std::size_t i = 0; i < npeers_; ++i)
       if (same(peers_[i], a, len)) {
@@ -329,11 +356,12 @@ class UserSpaceBus final : public Transport {
         ++counters_.malformed;
         continue;
       }
-      if (from_len > offsetof(sockaddr_un, sun_path) + 1 && from.sun_path[0] != '\0') note_sender(from, from_len);
+      note_sender(from, from_len);
     }
   }
 
   std::string name_, own_path_, own_hello_path_;
+  std::string dir_prefix_;  // own_path_'s directory and '/': how this transport spells the bus
   std::vector<Filter> filters_;  // fixed after open
   int fd_, hello_fd_;
   bool error_frames_;
