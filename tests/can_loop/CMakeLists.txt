@@ -47,6 +47,18 @@ if(TARGET stewartd AND TARGET stewart-drive-sim)
       --out ${CMAKE_CURRENT_BINARY_DIR}/one_bus_500hz --speed max --compare-sim --sim-velocity estimated --ratio 1.5
       --max-dq 6.5 --max-force-step-rms 600)
   set_tests_properties(can_loop.one_bus_500hz PROPERTIES LABELS "integration;can" TIMEOUT 300)
+  # stewartd against six CiA 402 drives that share no code with the master or
+  # with stewart-drive-sim (cia402_peer.py: Python, written from CiA 301/402 and
+  # docs/can-backend.md). The peer's legs never move: the master must boot the
+  # drives as documented, enable them, command torque, latch following-error
+  # and quick-stop/disable them (exit 1). ~1 s idle; the script bounds stewartd
+  # at 60 s (a hang), the peer at 90 s, so 180 s is only the last resort.
+  add_test(NAME can_loop.independent_peer
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/independent_peer_test.py
+      --stewartd $<TARGET_FILE:stewartd> --python ${Python3_EXECUTABLE}
+      --base-config ${PROJECT_SOURCE_DIR}/firmware/config/stewartd-can-udp.toml
+      --out ${CMAKE_CURRENT_BINARY_DIR}/independent_peer)
+  set_tests_properties(can_loop.independent_peer PROPERTIES LABELS "integration;can" TIMEOUT 180)
 endif()
 
 if(TARGET stewartd AND TARGET stewart-drive-sim AND TARGET stewart-can)
