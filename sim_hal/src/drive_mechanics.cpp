@@ -1,10 +1,9 @@
 #include "stewart/sim/drive_mechanics.hpp"
 
-#include <algorithm>
-
 namespace stewart::sim {
 
-double DriveMechanics::force(Mechanics m, double command, const LegSample& s) noexcept {
+// The first call, and each change of mode: where the hold or the brake begins.
+void DriveMechanics::change_mode(Mechanics m, const LegSample& s) noexcept {
   if (!started_) {
     started_ = true;
     mode_ = Mechanics::kBrake;
@@ -19,13 +18,6 @@ double DriveMechanics::force(Mechanics m, double command, const LegSample& s) no
     }
     mode_ = m;
   }
-  switch (seized_ ? Mechanics::kBrake : m) {
-    case Mechanics::kTorque: return command;
-    case Mechanics::kHold: return hold_force_ + kHoldStiffness * (hold_position_ - s.position) - kHoldDamping * s.velocity;
-    case Mechanics::kBrake: break;
-  }
-  return std::clamp(kBrakeStiffness * (brake_position_ - s.position) - kBrakeDamping * s.velocity, -brake_capacity_,
-                    brake_capacity_);
 }
 
 void DriveMechanics::seize(double position) noexcept {

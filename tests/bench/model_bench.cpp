@@ -9,6 +9,7 @@
 #include "stewart/model/dynamics.hpp"
 #include "stewart/model/kinematics.hpp"
 #include "stewart/sim/plant.hpp"
+#include "stewart/sim/sim_actuators.hpp"
 
 namespace {
 
@@ -117,5 +118,33 @@ void BM_PlantOneMillisecond(benchmark::State& state) {
       benchmark::Counter(1e-3 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_PlantOneMillisecond);
+
+// The sim backend's drives alone, one control cycle: read (sensor model,
+// latency line) and write (the drive model applying the command), the plant
+// held still so that only the backend is timed. Enabled: the drives follow
+// the force command; parked: the holding brakes act in read() too.
+void sim_backend_cycle(benchmark::State& state, bool enabled) {
+  sim::PlantConfig pc;
+  pc.sensor.latency_cycles = 1;
+  sim::Plant plant(kRef, pc);
+  plant.reset_at_rest(path(0.0));
+  sim::SimActuators act(plant, 1e-3);
+  if (enabled) (void)act.request_enable();
+  hal::Feedback fb;
+  hal::Command cmd;
+  const LegVec hold = plant.dynamics().static_forces(path(0.0));
+  int k = 0;
+  for (auto _ : state) {
+    act.read(fb);
+    for (int i = 0; i < kLegs; ++i) cmd.force[static_cast<std::size_t>(i)] = hold[i] + 10.0 * (k & 7);
+    act.write(cmd);
+    benchmark::DoNotOptimize(fb);
+    ++k;
+  }
+}
+void BM_SimBackendCycleEnabled(benchmark::State& state) { sim_backend_cycle(state, true); }
+void BM_SimBackendCycleParked(benchmark::State& state) { sim_backend_cycle(state, false); }
+BENCHMARK(BM_SimBackendCycleEnabled);
+BENCHMARK(BM_SimBackendCycleParked);
 
 }  // namespace

@@ -39,7 +39,16 @@ class DriveMechanics {
   // (`command`: the force the drive makes in kTorque, its torque factor
   // applied by the caller). A change of mode takes the hold or brake
   // position from `s`.
-  double force(Mechanics m, double command, const LegSample& s) noexcept;
+  double force(Mechanics m, double command, const LegSample& s) noexcept {
+    if (m != mode_ || !started_) change_mode(m, s);
+    switch (seized_ ? Mechanics::kBrake : m) {
+      case Mechanics::kTorque: return command;
+      case Mechanics::kHold: return hold_force_ + kHoldStiffness * (hold_position_ - s.position) - kHoldDamping * s.velocity;
+      case Mechanics::kBrake: break;
+    }
+    const double f = kBrakeStiffness * (brake_position_ - s.position) - kBrakeDamping * s.velocity;
+    return f > brake_capacity_ ? brake_capacity_ : (f < -brake_capacity_ ? -brake_capacity_ : f);
+  }
   // The brake holds the leg at `position` (where it is now; where the brake
   // already holds it if it is on) from now on, whatever the mode.
   void seize(double position) noexcept;
@@ -48,6 +57,8 @@ class DriveMechanics {
   Mechanics mode() const noexcept { return mode_; }
 
  private:
+  void change_mode(Mechanics m, const LegSample& s) noexcept;
+
   double brake_capacity_ = 0.0;  // [N]
   Mechanics mode_ = Mechanics::kBrake;
   bool started_ = false;  // no force() yet: the brake position is not known
