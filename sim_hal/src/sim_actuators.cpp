@@ -136,12 +136,15 @@ void SimActuators::apply_drive_side_forces() noexcept {
   const LegVec& l = plant_.leg_length();
   const LegVec& ld = plant_.leg_velocity();
   const LegVec& fa = plant_.actuator_force();
+  // What each drive state makes the drive do (hal::DriveState order).
+  static constexpr Mechanics kMode[] = {Mechanics::kBrake, Mechanics::kBrake, Mechanics::kTorque, Mechanics::kHold,
+                                        Mechanics::kBrake};
+  static_assert(static_cast<int>(hal::DriveState::kEnabled) == 2 && static_cast<int>(hal::DriveState::kQuickStop) == 3 &&
+                static_cast<int>(hal::DriveState::kFault) == 4);
   for (int i = 0; i < kLegs; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    Mechanics m = Mechanics::kBrake;
-    if (state_[k] == hal::DriveState::kEnabled) m = Mechanics::kTorque;
-    if (state_[k] == hal::DriveState::kQuickStop) m = Mechanics::kHold;
-    f[i] = mechanics_[k].force(m, force_scale_[i] * command_[i], LegSample{l[i], ld[i], fa[i]});
+    const Mechanics m = kMode[static_cast<std::size_t>(state_[k])];
+    f[i] = mechanics_[k].force(m, force_scale_[i] * command_[i], l[i], ld[i], fa[i]);
   }
   plant_.set_force_command(f);
 }

@@ -10,6 +10,7 @@
 // hold or the brake began are taken at the first force() call in that mode.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 
 namespace stewart::sim {
@@ -40,28 +41,35 @@ class DriveMechanics {
   // applied by the caller). A change of mode takes the hold or brake
   // position from `s`.
   double force(Mechanics m, double command, const LegSample& s) noexcept {
-    if (m != mode_ || !started_) change_mode(m, s);
-    switch (seized_ ? Mechanics::kBrake : m) {
+    return force(m, command, s.position, s.velocity, s.force);
+  }
+  // The same, with the leg's state as values (the sim backend's loop).
+  double force(Mechanics m, double command, double position, double velocity, double force_now) noexcept {
+    if (m != mode_) change_mode(m, position, force_now);
+    switch (applied_) {
       case Mechanics::kTorque: return command;
-      case Mechanics::kHold: return hold_force_ + kHoldStiffness * (hold_position_ - s.position) - kHoldDamping * s.velocity;
+      case Mechanics::kHold: return hold_force_ + kHoldStiffness * (hold_position_ - position) - kHoldDamping * velocity;
       case Mechanics::kBrake: break;
     }
-    const double f = kBrakeStiffness * (brake_position_ - s.position) - kBrakeDamping * s.velocity;
-    return f > brake_capacity_ ? brake_capacity_ : (f < -brake_capacity_ ? -brake_capacity_ : f);
+    return std::clamp(kBrakeStiffness * (brake_position_ - position) - kBrakeDamping * velocity, -brake_capacity_,
+                      brake_capacity_);
   }
   // The brake holds the leg at `position` (where it is now; where the brake
   // already holds it if it is on) from now on, whatever the mode.
   void seize(double position) noexcept;
   bool seized() const noexcept { return seized_; }
   // The mode of the last force() call (kBrake before the first).
-  Mechanics mode() const noexcept { return mode_; }
+  Mechanics mode() const noexcept { return mode_ == kNone ? Mechanics::kBrake : mode_; }
 
  private:
-  void change_mode(Mechanics m, const LegSample& s) noexcept;
+  void change_mode(Mechanics m, double position, double force_now) noexcept;
+
+  // Before the first force(): no mode yet, the brake position is not known.
+  static constexpr Mechanics kNone = static_cast<Mechanics>(0xFF);
 
   double brake_capacity_ = 0.0;  // [N]
-  Mechanics mode_ = Mechanics::kBrake;
-  bool started_ = false;  // no force() yet: the brake position is not known
+  Mechanics mode_ = kNone;
+  Mechanics applied_ = Mechanics::kBrake;  // what acts: the mode, or the brake of a seized leg
   bool seized_ = false;
   double hold_position_ = 0.0;
   double hold_force_ = 0.0;
