@@ -111,6 +111,16 @@ std::string describe_plant_config(const PlantConfig& s) {
   return "\n" + o.take();
 }
 
+std::vector<config::KeyDoc> documented_keys() {
+  std::vector<config::KeyDoc> out;
+  config::add_docs<PlantConfig>(out, "sim", kSim);
+  config::add_docs<EndStopConfig>(out, "sim.end_stop", kEndStop);
+  config::add_docs<FrictionConfig>(out, "sim.friction", kFriction);
+  config::add_docs<DriveConfig>(out, "sim.drive", kDrive);
+  config::add_docs<SensorConfig>(out, "sim.sensor", kSensor);
+  return out;
+}
+
 namespace {
 
 class SimSection final : public config::BackendSection {

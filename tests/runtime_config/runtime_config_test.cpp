@@ -18,6 +18,10 @@
 #include "stewart/config/reader.hpp"
 #include "stewart/daemon/daemon_config.hpp"
 #include "stewart/runtime/config_loader.hpp"
+#include "stewart/sim/config_loader.hpp"
+#if defined(STEWART_WITH_CAN)
+#include "stewart/drives/can_config.hpp"
+#endif
 
 namespace stewart::runtime {
 namespace {
@@ -428,15 +432,13 @@ TEST(RuntimeConfig, EveryKeyIsDocumentedInTheShippedFiles) {
 }
 
 // The tables declared as key lists (stewart/config/section.hpp): each key's
-// line in stewartd.toml (the key, or the key commented out) names the key's
-// unit and what it accepts, as the list has them.
-TEST(RuntimeConfig, TheShippedFileDocumentsEachListedKeysUnitAndRange) {
-  const std::string shipped = shipped_text();
-  const std::vector<config::KeyDoc> docs = runtime::documented_keys();
-  ASSERT_GE(docs.size(), 12u);
+// line in the file that documents it (the key, or the key commented out)
+// names the key's unit and what it accepts, as the list has them. Empty when
+// they match, else what does not.
+std::string undocumented(const std::string& text, const std::vector<config::KeyDoc>& docs) {
   std::string wrong;
   for (const config::KeyDoc& k : docs) {
-    std::istringstream in(shipped);
+    std::istringstream in(text);
     std::string line, table, found;
     while (std::getline(in, line)) {
       std::smatch m;
@@ -451,7 +453,30 @@ TEST(RuntimeConfig, TheShippedFileDocumentsEachListedKeysUnitAndRange) {
     if (found.find(k.accepted) == std::string::npos)
       wrong += "\n  [" + std::string(k.table) + "] " + k.name + ": does not say " + k.accepted;
   }
+  return wrong;
+}
+
+TEST(RuntimeConfig, TheShippedFileDocumentsEachListedKeysUnitAndRange) {
+  const std::vector<config::KeyDoc> docs = runtime::documented_keys();
+  ASSERT_GE(docs.size(), 12u);
+  const std::string wrong = undocumented(shipped_text(), docs);
   EXPECT_TRUE(wrong.empty()) << "stewartd.toml does not match the key lists:" << wrong;
+}
+
+// [sim] is documented with the reference platform (platforms/reference.toml),
+// [can] in the shipped CAN configuration.
+TEST(RuntimeConfig, TheBackendsTablesAreDocumentedWithUnitAndRange) {
+  const std::string dir = STEWART_CONFIG_DIR;
+  const std::vector<config::KeyDoc> sim_docs = sim::documented_keys();
+  ASSERT_GE(sim_docs.size(), 14u);
+  std::string wrong = undocumented(read_text(dir + "/platforms/reference.toml"), sim_docs);
+  EXPECT_TRUE(wrong.empty()) << "platforms/reference.toml does not match the [sim] key lists:" << wrong;
+#if defined(STEWART_WITH_CAN)
+  const std::vector<config::KeyDoc> can_docs = drives::documented_can_keys();
+  ASSERT_GE(can_docs.size(), 17u);
+  wrong = undocumented(read_text(dir + "/stewartd-can.toml"), can_docs);
+  EXPECT_TRUE(wrong.empty()) << "stewartd-can.toml does not match the [can] key lists:" << wrong;
+#endif
 }
 
 TEST(RuntimeConfig, UnknownKeysAreReportedInEveryTableAndAtTheTop) {

@@ -52,7 +52,7 @@ const Key<canopen::DriveScaling> kDriveKeys[] = {
     {"efficiency", &canopen::DriveScaling::efficiency, Range::left_open(0.0, 1.0), 0, 0, "", "screw efficiency"},
     {"rated_torque", &canopen::DriveScaling::rated_torque, Range::left_open(0.0, 4294967.0), 0, 0, "[N m]",
      "motor rated torque, checked against 0x6076"},
-    {"max_torque_permille", &canopen::DriveScaling::max_torque_permille, {}, 1, 32767, "[0.1 %]", "0x6072"},
+    {"max_torque_permille", &canopen::DriveScaling::max_torque_permille, {}, 1, 32767, "[0.1 % of rated]", "0x6072"},
     {"counts_per_metre", &canopen::DriveScaling::counts_per_metre, Range::positive(), 0, 0, "[counts/m]", ""},
 };
 
@@ -241,6 +241,13 @@ void read_can_config(const config::Document& doc, const config::BackendContext& 
   if (context.selected && k.lockstep && k.lockstep_timeout * context.rate_hz < 1.0) {
     t.error("lockstep_timeout", "must be >= one control period = " + format_number(1.0 / context.rate_hz) + " s");
   }
+}
+
+std::vector<config::KeyDoc> documented_can_keys() {
+  std::vector<config::KeyDoc> out;
+  config::add_docs<CanConfig>(out, "can", kCanKeys);
+  config::add_docs<canopen::DriveScaling>(out, "can.drive", kDriveKeys);
+  return out;
 }
 
 std::string describe_can_config(const CanConfig& k, const PlatformDescription& platform) {

@@ -5,6 +5,10 @@
 // `file:line: key: message` lines.
 #pragma once
 
+#include <vector>
+
+#include "stewart/config/section.hpp"
+
 #include <memory>
 #include <optional>
 #include <string>
@@ -27,6 +31,9 @@ config::LoadResult<PlantConfig> parse_plant_config(std::string_view text, std::s
 
 // [sim] as TOML that read_plant_config reads back to the same values.
 std::string describe_plant_config(const PlantConfig& c);
+// [sim]'s keys for the check of their documentation lines
+// (platforms/reference.toml's [sim] tables, tests/runtime_config).
+std::vector<config::KeyDoc> documented_keys();
 
 // The sim backend's section of stewartd's configuration (type "sim"): reads
 // [sim] into `into` (which must outlive it); its feedback is the simulated

@@ -13,6 +13,7 @@
 
 #include "stewart/canopen/scaling.hpp"
 #include "stewart/config/backend.hpp"
+#include "stewart/config/section.hpp"
 
 namespace stewart::drives {
 
@@ -58,6 +59,9 @@ struct CanConfig {
 void read_can_config(const config::Document& doc, const config::BackendContext& context, CanConfig& into);
 // [can] and [can.drive] as TOML that read_can_config reads back to the same values.
 std::string describe_can_config(const CanConfig& c, const PlatformDescription& platform);
+// [can]'s and [can.drive]'s keys for the check of their documentation lines
+// (firmware/config/stewartd-can.toml, tests/runtime_config).
+std::vector<config::KeyDoc> documented_can_keys();
 
 // The CAN backend's section of stewartd's configuration (type "can"): reads
 // [can] into `into` (which must outlive it). Its feedback: one cycle late (a

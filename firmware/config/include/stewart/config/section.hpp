@@ -62,6 +62,7 @@ void add_docs(std::vector<KeyDoc>& out, const char* table, std::span<const Key<S
           using T = std::remove_reference_t<decltype(std::declval<S&>().*m)>;
           if constexpr (std::is_same_v<T, double> || std::is_same_v<T, Six>) return k.range.describe();
           else if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, std::string>) return "";
+          else if (k.max == std::numeric_limits<std::int64_t>::max()) return "integer >= " + std::to_string(k.min);
           else return "integer in [" + std::to_string(k.min) + ", " + std::to_string(k.max) + "]";
         },
         k.member);
