@@ -134,6 +134,7 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
   opt.velocity_pdo = k.velocity_pdo;
   opt.velocity_bandwidth_hz = k.velocity_bandwidth_hz;
   opt.lockstep = lockstep;
+  opt.sdo_retries = k.sdo_retries;
 
   std::array<drives::DriveSpec, hal::kLegs> spec{};
   for (int i = 0; i < hal::kLegs; ++i) {
@@ -191,6 +192,11 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
   if (hal::Result b = backend->act_->boot(); !b.ok) return refuse(1, b.message);
   std::fprintf(stderr, "stewartd: can: %d drives booted on %zu bus%s%s\n", hal::kLegs, k.buses.size(),
                k.buses.size() == 1 ? "" : "es", lockstep ? " (lockstep: loop time = SYNC count x period)" : "");
+  for (int i = 0; i < hal::kLegs; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    std::fprintf(stderr, "stewartd: can: leg %d (node %d on %s): %s\n", i + 1, k.leg_node[ui],
+                 k.buses[static_cast<std::size_t>(k.leg_bus[ui])].c_str(), drives::describe(backend->act_->identity(i)).c_str());
+  }
   r.backend = std::move(backend);
   r.exit_code = 0;
   return r;

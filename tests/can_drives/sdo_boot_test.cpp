@@ -2,6 +2,9 @@
 // frames, and the drives that must be refused, named, with nothing enabled.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <functional>
+
 #include "rig.hpp"
 #include "stewart/drives/sdo_client.hpp"
 
@@ -46,6 +49,160 @@ TEST(SdoClient, DecodesAbortCodes) {
   EXPECT_EQ(r.value, 0x00020192u);
 }
 
+// A scripted SDO server on a FakeTransport: `reply` answers each request
+// the client sends (nothing when it returns no frame).
+struct ScriptedServer {
+  explicit ScriptedServer(FakeTransport& t) : bus(t) {
+    bus.on_send = [this](const Frame& f) {
+      if (reply) {
+        for (const Frame& r : reply(f)) bus.deliver(r);
+      }
+    };
+  }
+  FakeTransport& bus;
+  std::function<std::vector<Frame>(const Frame&)> reply;
+};
+
+std::vector<std::uint8_t> payload(const Frame& f) { return {f.data.begin(), f.data.begin() + f.len}; }
+
+TEST(SdoClient, ReadsASegmentedUploadByteForByte) {
+  FakeTransport t("fake0");
+  ScriptedServer server(t);
+  const std::string name = "CiA402 servo 3kW";  // 16 bytes: segments of 7, 7, 2
+  bool toggle = false;
+  std::size_t at = 0;
+  server.reply = [&](const Frame& f) -> std::vector<Frame> {
+    const canopen::Sdo s = canopen::decode_sdo(f, false);
+    if (s.kind == canopen::SdoKind::kUploadRequest) return {canopen::sdo_upload_reply_segmented(5, 0x1008, 0, 16)};
+    EXPECT_EQ(s.kind, canopen::SdoKind::kUploadSegmentRequest);
+    EXPECT_EQ(s.toggle, toggle) << "the client alternates the toggle from 0";
+    const std::size_t n = std::min<std::size_t>(7, name.size() - at);
+    const auto* p = reinterpret_cast<const std::uint8_t*>(name.data()) + at;
+    const Frame seg = canopen::sdo_upload_segment(5, toggle, {p, n}, at + n == name.size());
+    at += n;
+    toggle = !toggle;
+    return {seg};
+  };
+  drives::SdoClient c(t, 5, 50'000'000);
+  const drives::SdoResult r = c.read_bytes(0x1008, 0);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(std::string(r.data.begin(), r.data.end()), name);
+  // Initiate, then three segment requests: 0x60, 0x70, 0x60.
+  ASSERT_EQ(t.log.size(), 4u);
+  EXPECT_EQ(payload(t.log[0]), (std::vector<std::uint8_t>{0x40, 0x08, 0x10, 0x00, 0, 0, 0, 0}));
+  EXPECT_EQ(t.log[1].data[0], 0x60);
+  EXPECT_EQ(t.log[2].data[0], 0x70);
+  EXPECT_EQ(t.log[3].data[0], 0x60);
+}
+
+TEST(SdoClient, WritesASegmentedDownloadByteForByte) {
+  FakeTransport t("fake0");
+  ScriptedServer server(t);
+  std::vector<std::uint8_t> got;
+  server.reply = [&](const Frame& f) -> std::vector<Frame> {
+    const canopen::Sdo s = canopen::decode_sdo(f, false);
+    if (s.kind == canopen::SdoKind::kDownloadRequestSegmented) {
+      EXPECT_TRUE(s.size_known);
+      EXPECT_EQ(s.value, 10u);
+      return {canopen::sdo_download_reply(5, s.index, s.sub)};
+    }
+    if (s.kind == canopen::SdoKind::kDownloadRequest) return {canopen::sdo_download_reply(5, s.index, s.sub)};
+    EXPECT_EQ(s.kind, canopen::SdoKind::kDownloadSegment);
+    got.insert(got.end(), s.segment.begin(), s.segment.begin() + s.segment_len);
+    return {canopen::sdo_download_segment_reply(5, s.toggle)};
+  };
+  const std::vector<std::uint8_t> data{1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
+  drives::SdoClient c(t, 5, 50'000'000);
+  const drives::SdoResult r = c.write_bytes(0x2000, 1, data);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(got, data);
+  ASSERT_EQ(t.log.size(), 3u);
+  EXPECT_EQ(payload(t.log[0]), (std::vector<std::uint8_t>{0x21, 0x00, 0x20, 0x01, 10, 0, 0, 0}));
+  EXPECT_EQ(payload(t.log[1]), (std::vector<std::uint8_t>{0x00, 1, 2, 3, 4, 5, 6, 7}));
+  EXPECT_EQ(payload(t.log[2]), (std::vector<std::uint8_t>{0x19, 8, 9, 10, 0, 0, 0, 0}));  // t=1, n=4, last
+  // Four bytes or fewer go expedited.
+  t.log.clear();
+  ASSERT_TRUE(c.write_bytes(0x2000, 2, std::vector<std::uint8_t>{0xAA, 0xBB}).ok);
+  ASSERT_EQ(t.log.size(), 1u);
+  EXPECT_EQ(payload(t.log[0]), (std::vector<std::uint8_t>{0x2B, 0x00, 0x20, 0x02, 0xAA, 0xBB, 0, 0}));
+}
+
+TEST(SdoClient, ASegmentedTransferThatGoesWrongIsAbortedAndSaysHow) {
+  FakeTransport t("fake0");
+  ScriptedServer server(t);
+  // A server that repeats the toggle: the client aborts with 0x05030000.
+  server.reply = [&](const Frame& f) -> std::vector<Frame> {
+    const canopen::Sdo s = canopen::decode_sdo(f, false);
+    if (s.kind == canopen::SdoKind::kUploadRequest) return {canopen::sdo_upload_reply_segmented(5, 0x1008, 0, 20)};
+    if (s.kind == canopen::SdoKind::kUploadSegmentRequest) {
+      const std::uint8_t seven[7] = {'a', 'b', 'c', 'd', 'e', 'f', 'g'};
+      return {canopen::sdo_upload_segment(5, false, seven, false)};
+    }
+    return {};
+  };
+  drives::SdoClient c(t, 5, 50'000'000);
+  drives::SdoResult r = c.read_bytes(0x1008, 0);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("toggle bit not alternated"), std::string::npos) << r.error;
+  ASSERT_FALSE(t.log.empty());
+  EXPECT_EQ(t.log.back(), canopen::sdo_abort(5, 0x1008, 0, canopen::abort::kToggle, false));
+  // A server that aborts in the middle: its code and text.
+  server.reply = [&](const Frame& f) -> std::vector<Frame> {
+    const canopen::Sdo s = canopen::decode_sdo(f, false);
+    if (s.kind == canopen::SdoKind::kUploadRequest) return {canopen::sdo_upload_reply_segmented(5, 0x1008, 0, 20)};
+    return {canopen::sdo_abort(5, 0x1008, 0, canopen::abort::kHardware, true)};
+  };
+  r = c.read_bytes(0x1008, 0);
+  EXPECT_EQ(r.abort_code, canopen::abort::kHardware);
+  EXPECT_NE(r.error.find("SDO read 0x1008 sub 0: aborted by the drive, 0x06060000 (access failed due to a hardware error)"),
+            std::string::npos)
+      << r.error;
+  // Fewer bytes than announced.
+  server.reply = [&](const Frame& f) -> std::vector<Frame> {
+    const canopen::Sdo s = canopen::decode_sdo(f, false);
+    if (s.kind == canopen::SdoKind::kUploadRequest) return {canopen::sdo_upload_reply_segmented(5, 0x1008, 0, 9)};
+    const std::uint8_t three[3] = {'a', 'b', 'c'};
+    return {canopen::sdo_upload_segment(5, false, three, true)};
+  };
+  r = c.read_bytes(0x1008, 0);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("announced 9 bytes and sent 3"), std::string::npos) << r.error;
+}
+
+TEST(SdoClient, RetriesATimedOutTransferAndSaysHowOften) {
+  FakeTransport t("fake0");  // nobody answers
+  drives::SdoClient c(t, 5, 2'000'000, {}, 2);
+  const drives::SdoResult r = c.read(0x1018, 1);
+  EXPECT_TRUE(r.timed_out);
+  EXPECT_EQ(t.log.size(), 3u) << "the request and two retries";
+  EXPECT_NE(r.error.find("no answer within 2 ms (timeout) (3 attempts)"), std::string::npos) << r.error;
+  // An abort is an answer: not retried.
+  FakeTransport t2("fake1");
+  ScriptedServer server(t2);
+  server.reply = [](const Frame& f) -> std::vector<Frame> {
+    const canopen::Sdo s = canopen::decode_sdo(f, false);
+    return {canopen::sdo_abort(5, s.index, s.sub, canopen::abort::kNoObject, true)};
+  };
+  drives::SdoClient c2(t2, 5, 2'000'000, {}, 2);
+  EXPECT_EQ(c2.read(0x1018, 1).abort_code, canopen::abort::kNoObject);
+  EXPECT_EQ(t2.log.size(), 1u);
+}
+
+// The simulated drive serves its device name by segmented upload.
+TEST(SdoClient, ReadsTheSimulatedDrivesDeviceName) {
+  FakeTransport t("fake0");
+  const std::int64_t clock = 0;
+  SimDrives d(t, clock);
+  d.add(5);
+  drives::SdoClient c(t, 5, 50'000'000);
+  const drives::SdoResult r = c.read_bytes(0x1008, 0);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(std::string(r.data.begin(), r.data.end()), "stewart-drive-sim");
+  const drives::SdoResult v = c.read_bytes(0x100A, 0);
+  ASSERT_TRUE(v.ok) << v.error;
+  EXPECT_EQ(std::string(v.data.begin(), v.data.end()), "0.1.0");
+}
+
 // The frames the master sent to one node, in order, as readable strings.
 std::vector<std::string> frames_for(const FakeTransport& t, std::uint8_t node) {
   std::vector<std::string> out;
@@ -57,6 +214,8 @@ std::vector<std::string> frames_for(const FakeTransport& t, std::uint8_t node) {
       const canopen::Sdo s = canopen::decode_sdo(f, false);
       if (s.kind == canopen::SdoKind::kUploadRequest)
         std::snprintf(buf, sizeof buf, "R %04X:%u", s.index, s.sub);
+      else if (s.kind == canopen::SdoKind::kUploadSegmentRequest)
+        std::snprintf(buf, sizeof buf, "SEG %d", s.toggle ? 1 : 0);
       else
         std::snprintf(buf, sizeof buf, "W %04X:%u=%X", s.index, s.sub, s.value);
     } else if (f.id == canopen::rpdo_id(1, node)) {
@@ -76,7 +235,10 @@ TEST(Boot, SendsTheDocumentedSequence) {
   const hal::Result r = rig.act->boot();
   ASSERT_TRUE(r.ok) << r.message;
   const std::vector<std::string> want = {
-      "NMT 82",           "R 1000:0",          "R 6502:0",          "R 6076:0",         "W 1017:0=14",
+      "NMT 82",           "R 1000:0",          "R 6502:0",          "R 6076:0",
+      "R 1018:1",         "R 1018:2",          "R 1018:3",          "R 1018:4",
+      "R 1008:0",         "SEG 0",             "SEG 1",             "SEG 0",  // "stewart-drive-sim": 17 bytes, segmented
+      "W 1017:0=14",
       "W 1016:1=7F003C",  "W 1400:1=80000202", "W 1600:0=0",        "W 1600:1=60400010", "W 1600:2=60710010",
       "W 1600:0=2",       "W 1400:2=1",        "W 1400:1=202",      "W 1401:1=80000302", "W 1402:1=80000402",
       "W 1403:1=80000502", "W 1800:1=80000182", "W 1A00:0=0",       "W 1A00:1=60410010", "W 1A00:2=60640020",
@@ -92,6 +254,34 @@ TEST(Boot, SendsTheDocumentedSequence) {
     EXPECT_EQ(l.stamp_ns, rig.clock.now);
   }
   EXPECT_NEAR(rig.fb.leg[0].position, 3.0 + 1000 / 13107200.0, 1e-12);
+  // Who each drive is.
+  const drives::DriveIdentity& id = rig.act->identity(1);
+  EXPECT_EQ(id.vendor, 0x00535457u);
+  EXPECT_EQ(id.product, 0x00000402u);
+  EXPECT_EQ(id.serial, 2u);
+  EXPECT_EQ(id.name, "stewart-drive-sim");
+  EXPECT_EQ(drives::describe(id), "\"stewart-drive-sim\" vendor 0x00535457 product 0x00000402 revision 0x00010000 serial 0x00000002");
+}
+
+// Only 0x1018 sub 1 is mandatory: a drive without a device name, product,
+// revision or serial boots, and says so.
+TEST(Boot, ADriveWithoutTheOptionalIdentityObjectsBoots) {
+  Rig rig(1, Rig::default_options(), [](Rig& r) {
+    r.drive(2).refuse_object(0x1008, 0, canopen::abort::kNoObject);
+    r.drive(2).refuse_object(0x1018, 2, canopen::abort::kNoSubindex);
+    r.drive(2).refuse_object(0x1018, 3, canopen::abort::kNoSubindex);
+    r.drive(2).refuse_object(0x1018, 4, canopen::abort::kNoSubindex);
+  });
+  const hal::Result r = rig.act->boot();
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_EQ(drives::describe(rig.act->identity(2)), "(no device name) vendor 0x00535457");
+  // A drive without 0x1018 sub 1 is not a CiA 301 device: refused.
+  Rig bad(1, Rig::default_options(), [](Rig& b) { b.drive(4).refuse_object(0x1018, 1, canopen::abort::kNoObject); });
+  const hal::Result br = bad.act->boot();
+  ASSERT_FALSE(br.ok);
+  EXPECT_NE(br.message.find("leg 5 (node 5 on bus fake0): SDO read 0x1018 sub 1: aborted by the drive, 0x06020000"),
+            std::string::npos)
+      << br.message;
 }
 
 TEST(Boot, NamesADriveThatNeverAnswersAndEnablesNothing) {

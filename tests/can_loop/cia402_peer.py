@@ -20,7 +20,8 @@ What a drive does (one Python object per node):
              CiA 301 rules for PDO (re)mapping (abort 0x08000022 for a mapping
              written while the PDO is valid or an entry written while the count
              is not 0, 0x06040041 for an object that cannot be mapped, ...);
-             unknown object 0x06020000; segmented/block requests 0x05040001.
+             unknown object 0x06020000; 0x1008 (device name) by segmented upload;
+             segmented download and block requests 0x05040001.
   PDOs       power-on mapping in the style of the CiA 402 pre-defined set with
              ALL FOUR RPDOs and TPDOs VALID (--power-on-pdos valid, the default),
              so a master that does not disable what it does not use is seen.
@@ -84,6 +85,7 @@ STATUSWORD = {NOT_READY: 0x0200, SOD: 0x0240, RTSO: 0x0231, SO: 0x0233, OE: 0x02
 RATED_TORQUE_MNM = 10000
 DEVICE_TYPE = 0x00020192          # CiA 402 (0x0192), servo drive (0x0002)
 SUPPORTED_MODES = (1 << 7) | (1 << 8) | (1 << 9)   # CSP 8, CSV 9, CST 10
+DEVICE_NAME = b"CiA 402 test peer (Python)"      # 0x1008, 26 bytes: four upload segments
 MODE_CST = 10
 
 # Objects a PDO can carry: index -> (bit length, signed, rpdo-mappable, tpdo-mappable)
@@ -234,6 +236,7 @@ ABORT_TEXT = {0x05040001: "command specifier not valid", 0x06010002: "read-only"
 class Drive:
     def __init__(self, node, bus, args, rec):
         self.node, self.bus, self.args, self.rec = node, bus, args, rec
+        self.upload = None  # a segmented upload in progress
         self.violations = rec["violations"]
         self.power_on()
 
@@ -285,6 +288,7 @@ class Drive:
         self.consumer_late_reported = False
 
     def boot_up(self):
+        self.upload = None
         self.bus.send(0x700 + self.node, bytes([BOOTUP]))
         self.rec["bootups"] += 1
 
@@ -555,8 +559,33 @@ class Drive:
             self.rec["sdo_aborts_from_master"].append(
                 {"index": index, "sub": sub, "code": int.from_bytes(data[4:8], "little")})
             return
+        if ccs != 3:
+            self.upload = None           # any other request ends a segmented upload
         try:
-            if ccs == 2:                 # initiate upload
+            if ccs == 3:                 # upload segment request (CiA 301 7.2.4.3.6)
+                if self.upload is None or cmd & 0x0F:
+                    raise Abort(0x05040001, "upload segment request without an upload in progress")
+                toggle = (cmd >> 4) & 1
+                if toggle != self.upload["toggle"]:
+                    self.upload = None
+                    raise Abort(0x05030000, "toggle bit not alternated")
+                chunk = self.upload["data"][self.upload["offset"]:self.upload["offset"] + 7]
+                self.upload["offset"] += len(chunk)
+                last = self.upload["offset"] >= len(self.upload["data"])
+                self.bus.send(0x580 + self.node, bytes([(toggle << 4) | ((7 - len(chunk)) << 1) | int(last)])
+                              + chunk + bytes(7 - len(chunk)))
+                self.upload = None if last else {**self.upload, "toggle": toggle ^ 1}
+                self.rec["segments_sent"] += 1
+            elif ccs == 2 and index == 0x1008:  # device name: a visible string, by segmented upload
+                if sub != 0:
+                    raise Abort(0x06090011, "no sub-index")
+                name = DEVICE_NAME
+                self.rec["sdo_reads"].append({"index": "0x1008", "sub": 0, "value": name.decode(),
+                                              "seq": self.next_seq()})
+                self.upload = {"data": name, "offset": 0, "toggle": 0}
+                # scs 2, e = 0, s = 1: the length in bytes 4..7.
+                self.bus.send(0x580 + self.node, bytes([0x41]) + mux + le(len(name), 4))
+            elif ccs == 2:               # initiate upload
                 value, size = self.read(index, sub)
                 self.rec["sdo_reads"].append({"index": f"0x{index:04X}", "sub": sub, "value": value,
                                               "seq": self.next_seq()})
@@ -762,7 +791,7 @@ def main():
         rec = {"bus": leg_bus[i], "sdo_writes": [], "sdo_reads": [], "sdo_aborts_sent": [],
                "sdo_aborts_from_master": [], "controlwords": [], "ignored_controlwords": [], "states": [SOD],
                "max_abs_target_torque_enabled": 0, "nonzero_torque_syncs_enabled": 0, "enabled_syncs": 0,
-               "tpdos": [0, 0, 0, 0], "rpdos": 0, "sdo_requests": 0, "heartbeats_sent": 0, "bootups": 0, "violations": violations}
+               "tpdos": [0, 0, 0, 0], "rpdos": 0, "sdo_requests": 0, "segments_sent": 0, "heartbeats_sent": 0, "bootups": 0, "violations": violations}
         d = Drive(node, buses[leg_bus[i]], a, rec)
         drives[(leg_bus[i], node)] = d
         summary["nodes"][str(node)] = rec

@@ -221,9 +221,17 @@ def main():
         where = f"node {node}"
         writes = [(w["index"], w["sub"], w["value"]) for w in rec["sdo_writes"]]
         reads = [(r["index"], r["sub"]) for r in rec["sdo_reads"]]
-        for obj in ("0x1000", "0x6502", "0x6076"):
+        for obj in ("0x1000", "0x6502", "0x6076", "0x1008"):
             if (obj, 0) not in reads:
                 problems.append(f"{where}: {obj} never read")
+        for sub in (1, 2, 3, 4):
+            if ("0x1018", sub) not in reads:
+                problems.append(f"{where}: identity 0x1018 sub {sub} never read")
+        # The device name is 26 bytes: the whole segmented upload, and stewartd prints it.
+        if rec.get("segments_sent") != 4:
+            problems.append(f"{where}: {rec.get('segments_sent')} upload segments of 0x1008 sent, expected 4")
+        if f'(node {node} on ' not in sd_out or '"CiA 402 test peer (Python)" vendor' not in sd_out:
+            problems.append(f"{where}: stewartd did not print the drive's identity and name")
         want = [("0x1017", 0, hb_ms), ("0x1016", 1, (master_node << 16) | (3 * mhb_ms)),
                 ("0x6072", 0, max_torque), ("0x6060", 0, 10)]
         for w in want:

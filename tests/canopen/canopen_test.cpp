@@ -188,13 +188,69 @@ TEST(Sdo, MalformedAndSegmented) {
   EXPECT_EQ(decode_sdo(can::Frame::make(0x581, {0x43, 0x00, 0x10}), true).kind, SdoKind::kMalformed);  // short
   EXPECT_EQ(decode_sdo(can::Frame::make(0x581, {0x81, 0, 0, 0, 0, 0, 0, 0}), true).kind, SdoKind::kMalformed);
   EXPECT_EQ(decode_sdo(can::Frame::make(0x581, {0x63, 0, 0, 0, 0, 0, 0, 0}), true).kind, SdoKind::kMalformed);
-  // Initiate upload response, segmented (e=0, s=1, size in data): valid but not ours.
-  EXPECT_EQ(decode_sdo(can::Frame::make(0x581, {0x41, 0x08, 0x10, 0x00, 20, 0, 0, 0}), true).kind, SdoKind::kUnsupported);
-  // An upload segment.
-  EXPECT_EQ(decode_sdo(can::Frame::make(0x581, {0x00, 'a', 'b', 'c', 'd', 'e', 'f', 'g'}), true).kind, SdoKind::kUnsupported);
+  // Block transfers are not used.
+  EXPECT_EQ(decode_sdo(can::Frame::make(0x581, {0xC4, 0x08, 0x10, 0x00, 20, 0, 0, 0}), true).kind, SdoKind::kUnsupported);
+  EXPECT_EQ(decode_sdo(can::Frame::make(0x601, {0xA0, 0x08, 0x10, 0x00, 0, 0, 0, 0}), false).kind, SdoKind::kUnsupported);
+  // Reserved bits set in a segment request / reply.
+  EXPECT_EQ(decode_sdo(can::Frame::make(0x601, {0x61, 0, 0, 0, 0, 0, 0, 0}), false).kind, SdoKind::kMalformed);
+  EXPECT_EQ(decode_sdo(can::Frame::make(0x581, {0x22, 0, 0, 0, 0, 0, 0, 0}), true).kind, SdoKind::kMalformed);
   can::Frame e = can::Frame::make(0x581, {0x43, 0, 0x10, 0, 0, 0, 0, 0});
   e.flags = can::Frame::kError;
   EXPECT_EQ(decode_sdo(e, true).kind, SdoKind::kMalformed);
+}
+
+// Segmented transfers byte for byte (CiA 301 7.2.4.3): a 17-byte upload of
+// 0x1008 and a 10-byte download, both directions of each frame.
+TEST(Sdo, SegmentedFramesByteForByte) {
+  using B = std::vector<std::uint8_t>;
+  auto bytes = [](const can::Frame& f) { return B(f.data.begin(), f.data.begin() + f.len); };
+  // Upload: initiate reply with the length, segment requests with the toggle, segments.
+  EXPECT_EQ(bytes(sdo_upload_reply_segmented(5, 0x1008, 0, 17)), (B{0x41, 0x08, 0x10, 0x00, 17, 0, 0, 0}));
+  EXPECT_EQ(sdo_upload_reply_segmented(5, 0x1008, 0, 17).id, 0x585u);
+  EXPECT_EQ(bytes(sdo_upload_segment_request(5, false)), (B{0x60, 0, 0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(bytes(sdo_upload_segment_request(5, true)), (B{0x70, 0, 0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(sdo_upload_segment_request(5, true).id, 0x605u);
+  const B name{'s', 't', 'e', 'w', 'a', 'r', 't'};
+  EXPECT_EQ(bytes(sdo_upload_segment(5, false, name, false)), (B{0x00, 's', 't', 'e', 'w', 'a', 'r', 't'}));
+  const B tail{'s', 'i', 'm'};
+  EXPECT_EQ(bytes(sdo_upload_segment(5, true, tail, true)), (B{0x19, 's', 'i', 'm', 0, 0, 0, 0}));  // t=1, n=4, c=1
+  // Download: initiate with the length, segments, segment replies.
+  EXPECT_EQ(bytes(sdo_download_segmented(5, 0x2000, 1, 10)), (B{0x21, 0x00, 0x20, 0x01, 10, 0, 0, 0}));
+  EXPECT_EQ(bytes(sdo_download_segment(5, false, name, false)), (B{0x00, 's', 't', 'e', 'w', 'a', 'r', 't'}));
+  EXPECT_EQ(bytes(sdo_download_segment(5, true, tail, true)), (B{0x19, 's', 'i', 'm', 0, 0, 0, 0}));
+  EXPECT_EQ(bytes(sdo_download_segment_reply(5, false)), (B{0x20, 0, 0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(bytes(sdo_download_segment_reply(5, true)), (B{0x30, 0, 0, 0, 0, 0, 0, 0}));
+
+  // Decoding each of them.
+  Sdo d = decode_sdo(sdo_upload_reply_segmented(5, 0x1008, 0, 17), true);
+  EXPECT_EQ(d.kind, SdoKind::kUploadReplySegmented);
+  EXPECT_EQ(d.index, 0x1008);
+  EXPECT_TRUE(d.size_known);
+  EXPECT_EQ(d.value, 17u);
+  d = decode_sdo(can::Frame::make(0x585, {0x40, 0x08, 0x10, 0x00, 0, 0, 0, 0}), true);  // length not indicated
+  EXPECT_EQ(d.kind, SdoKind::kUploadReplySegmented);
+  EXPECT_FALSE(d.size_known);
+  d = decode_sdo(sdo_upload_segment(5, true, tail, true), true);
+  EXPECT_EQ(d.kind, SdoKind::kUploadSegment);
+  EXPECT_TRUE(d.toggle);
+  EXPECT_TRUE(d.last);
+  EXPECT_EQ(d.segment_len, 3);
+  EXPECT_EQ(B(d.segment.begin(), d.segment.begin() + 3), tail);
+  d = decode_sdo(sdo_upload_segment_request(5, true), false);
+  EXPECT_EQ(d.kind, SdoKind::kUploadSegmentRequest);
+  EXPECT_TRUE(d.toggle);
+  d = decode_sdo(sdo_download_segmented(5, 0x2000, 1, 10), false);
+  EXPECT_EQ(d.kind, SdoKind::kDownloadRequestSegmented);
+  EXPECT_EQ(d.sub, 1);
+  EXPECT_EQ(d.value, 10u);
+  d = decode_sdo(sdo_download_segment(5, false, name, false), false);
+  EXPECT_EQ(d.kind, SdoKind::kDownloadSegment);
+  EXPECT_FALSE(d.toggle);
+  EXPECT_FALSE(d.last);
+  EXPECT_EQ(d.segment_len, 7);
+  d = decode_sdo(sdo_download_segment_reply(5, true), true);
+  EXPECT_EQ(d.kind, SdoKind::kDownloadSegmentReply);
+  EXPECT_TRUE(d.toggle);
 }
 
 TEST(Pdo, CstMappingPacksLikeTheWire) {

@@ -150,6 +150,29 @@ TEST_F(DriveTest, ARefusedObjectAbortsUntilLifted) {
   expect_ok_download(0x6060, 0, 10, 1);
 }
 
+// 0x1008 is longer than 4 bytes: a segmented upload, segments of 7 bytes
+// with the toggle alternating; a repeated toggle aborts with 0x05030000.
+TEST_F(DriveTest, TheDeviceNameIsASegmentedUpload) {
+  EXPECT_EQ(upload(0x1008, 0), co::sdo_upload_reply_segmented(kNode, 0x1008, 0, 17));
+  std::string name;
+  bool toggle = false;
+  for (int k = 0; k < 3; ++k) {
+    const co::Sdo s = co::decode_sdo(request(co::sdo_upload_segment_request(kNode, toggle)), true);
+    ASSERT_EQ(s.kind, co::SdoKind::kUploadSegment);
+    EXPECT_EQ(s.toggle, toggle);
+    EXPECT_EQ(s.last, k == 2);
+    name.append(s.segment.begin(), s.segment.begin() + s.segment_len);
+    toggle = !toggle;
+  }
+  EXPECT_EQ(name, "stewart-drive-sim");
+  // Done: another segment request is out of place.
+  expect_abort(request(co::sdo_upload_segment_request(kNode, false)), 0x1008, 0, co::abort::kBadCommand);
+  // The toggle must alternate.
+  upload(0x1008, 0);
+  request(co::sdo_upload_segment_request(kNode, false));
+  expect_abort(request(co::sdo_upload_segment_request(kNode, false)), 0x1008, 0, co::abort::kToggle);
+}
+
 TEST_F(DriveTest, StoppedDriveAnswersNoSdo) {
   drive.on_frame(co::nmt(co::NmtCommand::kStop, kNode), 0.0);
   sink.frames.clear();

@@ -115,6 +115,7 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"velocity_bandwidth", "[can]\nvelocity_bandwidth_hz = -10\n", "can.toml:5: can.velocity_bandwidth_hz"},
         Bad{"velocity_bandwidth_type", "[can]\nvelocity_bandwidth_hz = \"fast\"\n", "can.velocity_bandwidth_hz"},
         Bad{"unknown_key", "[can]\nbitrat = 500000\n", "can.bitrat"},
+        Bad{"sdo_retries", "[can]\nsdo_retries = 11\n", "can.sdo_retries"},
         Bad{"drive_efficiency", "[can.drive]\nefficiency = 0\n", "can.drive.efficiency"},
         Bad{"drive_torque_limit", "[can.drive]\nmax_torque_permille = 40000\n", "can.drive.max_torque_permille"},
         Bad{"zero_offset_fit", "[can.drive]\nzero_offset = 500.0\n", "do not fit in the drive's 32-bit position count"}),

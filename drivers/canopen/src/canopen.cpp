@@ -172,7 +172,13 @@ const char* to_string(SdoKind k) noexcept {
     case SdoKind::kUploadRequest: return "upload request";
     case SdoKind::kUploadReply: return "upload reply";
     case SdoKind::kAbort: return "abort";
-    case SdoKind::kUnsupported: return "unsupported (segmented/block)";
+    case SdoKind::kDownloadRequestSegmented: return "segmented download request";
+    case SdoKind::kUploadReplySegmented: return "segmented upload reply";
+    case SdoKind::kDownloadSegment: return "download segment";
+    case SdoKind::kDownloadSegmentReply: return "download segment reply";
+    case SdoKind::kUploadSegmentRequest: return "upload segment request";
+    case SdoKind::kUploadSegment: return "upload segment";
+    case SdoKind::kUnsupported: return "unsupported (block transfer)";
     case SdoKind::kMalformed: break;
   }
   return "malformed";
@@ -214,6 +220,52 @@ Frame sdo_upload_reply(std::uint8_t node, std::uint16_t index, std::uint8_t sub,
   return sdo_frame(sdo_response_id(node), cmd, index, sub, mask_bytes(value, size));
 }
 
+namespace {
+// A segment: byte 0 = (cs << 5) | (toggle << 4) | (n << 1) | last, n = the
+// bytes of 1..7 that carry no data; the data in bytes 1..7.
+Frame segment_frame(std::uint32_t id, std::uint8_t cs, bool toggle, std::span<const std::uint8_t> data, bool last) noexcept {
+  Frame f;
+  f.id = id;
+  f.len = 8;
+  const std::size_t n = data.size() > 7 ? 7 : data.size();
+  f.data[0] = static_cast<std::uint8_t>((cs << 5) | (toggle ? 0x10 : 0) | ((7 - n) << 1) | (last ? 1 : 0));
+  for (std::size_t i = 0; i < n; ++i) f.data[1 + i] = data[i];
+  return f;
+}
+}  // namespace
+
+Frame sdo_download_segmented(std::uint8_t node, std::uint16_t index, std::uint8_t sub, std::uint32_t length) noexcept {
+  return sdo_frame(sdo_request_id(node), 0x21, index, sub, length);  // ccs 1, e = 0, s = 1
+}
+
+Frame sdo_download_segment(std::uint8_t node, bool toggle, std::span<const std::uint8_t> data, bool last) noexcept {
+  return segment_frame(sdo_request_id(node), 0, toggle, data, last);
+}
+
+Frame sdo_upload_segment_request(std::uint8_t node, bool toggle) noexcept {
+  Frame f;
+  f.id = sdo_request_id(node);
+  f.len = 8;
+  f.data[0] = static_cast<std::uint8_t>(0x60 | (toggle ? 0x10 : 0));  // ccs 3
+  return f;
+}
+
+Frame sdo_upload_reply_segmented(std::uint8_t node, std::uint16_t index, std::uint8_t sub, std::uint32_t length) noexcept {
+  return sdo_frame(sdo_response_id(node), 0x41, index, sub, length);  // scs 2, e = 0, s = 1
+}
+
+Frame sdo_upload_segment(std::uint8_t node, bool toggle, std::span<const std::uint8_t> data, bool last) noexcept {
+  return segment_frame(sdo_response_id(node), 0, toggle, data, last);
+}
+
+Frame sdo_download_segment_reply(std::uint8_t node, bool toggle) noexcept {
+  Frame f;
+  f.id = sdo_response_id(node);
+  f.len = 8;
+  f.data[0] = static_cast<std::uint8_t>(0x20 | (toggle ? 0x10 : 0));  // scs 1
+  return f;
+}
+
 Frame sdo_abort(std::uint8_t node, std::uint16_t index, std::uint8_t sub, std::uint32_t code, bool from_server) noexcept {
   return sdo_frame(from_server ? sdo_response_id(node) : sdo_request_id(node), 0x80, index, sub, code);
 }
@@ -235,11 +287,36 @@ Sdo decode_sdo(const Frame& f, bool from_server) noexcept {
   const bool expedited = (cmd & 0x02) != 0;
   const bool size_indicated = (cmd & 0x01) != 0;
   const auto unused = static_cast<std::uint8_t>((cmd >> 2) & 0x03);
+  // A segment: no index; toggle, the count of unused bytes, the last flag.
+  auto segment = [&](SdoKind kind) {
+    s.index = 0;
+    s.sub = 0;
+    s.kind = kind;
+    s.toggle = (cmd & 0x10) != 0;
+    s.last = (cmd & 0x01) != 0;
+    s.segment_len = static_cast<std::uint8_t>(7 - ((cmd >> 1) & 0x07));
+    for (std::size_t i = 0; i < s.segment_len; ++i) s.segment[i] = f.data[1 + i];
+    return s;
+  };
+  // A toggle-only frame (a segment request or reply): the other bits are 0.
+  auto toggle_only = [&](SdoKind kind) {
+    if ((cmd & 0x0F) != 0) return s;
+    s.index = 0;
+    s.sub = 0;
+    s.kind = kind;
+    s.toggle = (cmd & 0x10) != 0;
+    return s;
+  };
   if (!from_server) {
+    if (cs == 0) return segment(SdoKind::kDownloadSegment);
+    if (cs == 3) return toggle_only(SdoKind::kUploadSegmentRequest);
     if (cs == 1) {  // initiate download
       if ((cmd & 0x10) != 0) return s;
       if (!expedited) {
-        s.kind = SdoKind::kUnsupported;
+        if ((cmd & 0x0C) != 0) return s;  // n is only meaningful when expedited
+        s.kind = SdoKind::kDownloadRequestSegmented;
+        s.size_known = size_indicated;
+        s.value = size_indicated ? data : 0;
         return s;
       }
       s.kind = SdoKind::kDownloadRequest;
@@ -252,9 +329,11 @@ Sdo decode_sdo(const Frame& f, bool from_server) noexcept {
       s.kind = SdoKind::kUploadRequest;
       return s;
     }
-    if (cs == 0 || cs == 3 || cs == 5 || cs == 6) s.kind = SdoKind::kUnsupported;  // segments, block
+    if (cs == 5 || cs == 6) s.kind = SdoKind::kUnsupported;  // block
     return s;
   }
+  if (cs == 0) return segment(SdoKind::kUploadSegment);
+  if (cs == 1) return toggle_only(SdoKind::kDownloadSegmentReply);
   if (cs == 3) {  // initiate download response
     if ((cmd & 0x1F) != 0) return s;
     s.kind = SdoKind::kDownloadReply;
@@ -263,7 +342,10 @@ Sdo decode_sdo(const Frame& f, bool from_server) noexcept {
   if (cs == 2) {  // initiate upload response
     if ((cmd & 0x10) != 0) return s;
     if (!expedited) {
-      s.kind = SdoKind::kUnsupported;
+      if ((cmd & 0x0C) != 0) return s;
+      s.kind = SdoKind::kUploadReplySegmented;
+      s.size_known = size_indicated;
+      s.value = size_indicated ? data : 0;
       return s;
     }
     s.kind = SdoKind::kUploadReply;
@@ -271,7 +353,7 @@ Sdo decode_sdo(const Frame& f, bool from_server) noexcept {
     s.value = size_indicated ? mask_bytes(data, s.size) : data;
     return s;
   }
-  if (cs == 0 || cs == 1 || cs == 5 || cs == 6) s.kind = SdoKind::kUnsupported;
+  if (cs == 5 || cs == 6) s.kind = SdoKind::kUnsupported;
   return s;
 }
 

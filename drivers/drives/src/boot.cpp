@@ -85,7 +85,7 @@ hal::Result CanActuators::boot_drive(int leg) {
     t.wait(deadline - now);
   }
 
-  SdoClient sdo(t, d.node, sdo_ns, other);
+  SdoClient sdo(t, d.node, sdo_ns, other, opt_.sdo_retries);
   auto rd = [&](std::uint16_t index, std::uint8_t sub, std::uint32_t& value) -> std::string {
     const SdoResult r = sdo.read(index, sub);
     if (!r.ok) return r.error;
@@ -118,6 +118,31 @@ hal::Result CanActuators::boot_drive(int leg) {
   if (rated != want_rated)
     return fail("motor rated torque (0x6076) is " + std::to_string(rated) + " mN m, the configuration says " +
                 std::to_string(want_rated) + " mN m ([can.drive] rated_torque)");
+
+  // Who it is: 0x1018 sub 1 is mandatory, the rest is optional (an abort
+  // for an object or sub-index the drive lacks leaves it out).
+  DriveIdentity& id = d.identity;
+  id = DriveIdentity{};
+  if (auto e = rd(canopen::od::kIdentity, 1, id.vendor); !e.empty()) return fail(e);
+  auto optional = [&](std::uint16_t index, std::uint8_t sub, std::uint32_t& value, bool& has) -> std::string {
+    const SdoResult r = sdo.read(index, sub);
+    has = r.ok;
+    if (r.ok) value = r.value;
+    const bool absent = r.abort_code == canopen::abort::kNoObject || r.abort_code == canopen::abort::kNoSubindex;
+    return r.ok || absent ? std::string() : r.error;
+  };
+  if (auto e = optional(canopen::od::kIdentity, 2, id.product, id.has_product); !e.empty()) return fail(e);
+  if (auto e = optional(canopen::od::kIdentity, 3, id.revision, id.has_revision); !e.empty()) return fail(e);
+  if (auto e = optional(canopen::od::kIdentity, 4, id.serial, id.has_serial); !e.empty()) return fail(e);
+  {
+    const SdoResult r = sdo.read_bytes(canopen::od::kDeviceName, 0);
+    if (r.ok) {
+      for (const std::uint8_t ch : r.data)
+        if (ch != 0) id.name += (ch >= 0x20 && ch < 0x7F) ? static_cast<char>(ch) : '?';
+    } else if (r.abort_code != canopen::abort::kNoObject && r.abort_code != canopen::abort::kNoSubindex) {
+      return fail(r.error);
+    }
+  }
 
   // 3. Heartbeats: the drive's own, and its watch on the master's.
   if (auto e = wr(canopen::od::kProducerHeartbeat, 0, opt_.heartbeat_ms, 2); !e.empty()) return fail(e);

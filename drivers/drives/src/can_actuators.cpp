@@ -72,6 +72,28 @@ BusTraffic CanActuators::traffic(int bus) const {
   return t;
 }
 
+const DriveIdentity& CanActuators::identity(int leg) const noexcept { return (*drive_)[u(leg)].identity; }
+
+std::string describe(const DriveIdentity& id) {
+  char buf[160];
+  std::string s = id.name.empty() ? std::string("(no device name)") : "\"" + id.name + "\"";
+  std::snprintf(buf, sizeof buf, " vendor 0x%08X", id.vendor);
+  s += buf;
+  if (id.has_product) {
+    std::snprintf(buf, sizeof buf, " product 0x%08X", id.product);
+    s += buf;
+  }
+  if (id.has_revision) {
+    std::snprintf(buf, sizeof buf, " revision 0x%08X", id.revision);
+    s += buf;
+  }
+  if (id.has_serial) {
+    std::snprintf(buf, sizeof buf, " serial 0x%08X", id.serial);
+    s += buf;
+  }
+  return s;
+}
+
 BusCounters CanActuators::counters(int bus) const noexcept {
   const Bus& b = buses_[u(bus)];
   BusCounters c = b.counters;

@@ -41,6 +41,7 @@ struct CanActuators::Drive {
   bool heartbeat_lost = false;
   std::uint16_t last_controlword = 0;
   std::int16_t last_torque = 0;
+  DriveIdentity identity;
 };
 
 struct CanActuators::Bus {

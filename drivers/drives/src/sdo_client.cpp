@@ -1,8 +1,8 @@
 #include "stewart/drives/sdo_client.hpp"
 
 #include <cstdio>
+#include <ctime>
 
-#include "stewart/canopen/canopen.hpp"
 #include "stewart/common/clock.hpp"
 
 namespace stewart::drives {
@@ -16,40 +16,74 @@ std::string object_name(std::uint16_t index, std::uint8_t sub) {
 }
 
 namespace {
+
 std::string hex32(std::uint32_t v) {
   char buf[16];
   std::snprintf(buf, sizeof buf, "0x%08X", v);
   return buf;
 }
+
+std::uint32_t little_endian(std::span<const std::uint8_t> b) {
+  std::uint32_t v = 0;
+  for (std::size_t i = 0; i < b.size() && i < 4; ++i) v |= static_cast<std::uint32_t>(b[i]) << (8 * i);
+  return v;
+}
+
 }  // namespace
 
-SdoResult SdoClient::read(std::uint16_t index, std::uint8_t sub) {
-  return transfer(canopen::sdo_upload(node_, index, sub), true, index, sub, "SDO read " + object_name(index, sub));
-}
+SdoResult SdoClient::read(std::uint16_t index, std::uint8_t sub) { return read_bytes(index, sub); }
 
 SdoResult SdoClient::write(std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size) {
-  return transfer(canopen::sdo_download(node_, index, sub, value, size), false, index, sub,
-                  "SDO write " + object_name(index, sub) + " = " + hex32(value));
+  size = size < 1 ? 1 : (size > 4 ? 4 : size);
+  std::uint8_t b[4];
+  for (int i = 0; i < 4; ++i) b[i] = static_cast<std::uint8_t>(value >> (8 * i));
+  return write_bytes(index, sub, std::span<const std::uint8_t>(b, size));
 }
 
-SdoResult SdoClient::transfer(const can::Frame& request, bool upload, std::uint16_t index, std::uint8_t sub,
-                              const std::string& what) {
+SdoResult SdoClient::read_bytes(std::uint16_t index, std::uint8_t sub) {
+  const std::string what = "SDO read " + object_name(index, sub);
   SdoResult r;
-  const std::int64_t start = wall_ns();
-  const std::int64_t deadline = start + timeout_ns_;
+  for (int attempt = 0; attempt <= retries_; ++attempt) {
+    r = upload_once(index, sub, what);
+    if (!r.timed_out) break;
+  }
+  if (r.timed_out && retries_ > 0) r.error += " (" + std::to_string(retries_ + 1) + " attempts)";
+  return r;
+}
+
+SdoResult SdoClient::write_bytes(std::uint16_t index, std::uint8_t sub, std::span<const std::uint8_t> data) {
+  std::string what = "SDO write " + object_name(index, sub);
+  if (data.size() <= 4) {
+    what += " = " + hex32(little_endian(data));
+  } else {
+    what += " (" + std::to_string(data.size()) + " bytes)";
+  }
+  SdoResult r;
+  for (int attempt = 0; attempt <= retries_; ++attempt) {
+    r = download_once(index, sub, data, what);
+    if (!r.timed_out) break;
+  }
+  if (r.timed_out && retries_ > 0) r.error += " (" + std::to_string(retries_ + 1) + " attempts)";
+  return r;
+}
+
+bool SdoClient::send(const can::Frame& f, std::int64_t deadline, SdoResult& r, const std::string& what) {
   // A full transmit queue: retry until the deadline, waiting a little each time.
   for (;;) {
-    const can::SendStatus s = bus_.send(request);
-    if (s == can::SendStatus::kSent) break;
+    const can::SendStatus s = bus_.send(f);
+    if (s == can::SendStatus::kSent) return true;
     if (s == can::SendStatus::kFailed || wall_ns() >= deadline) {
       r.error = what + ": cannot send on " + bus_.name() +
                 (s == can::SendStatus::kFailed ? " (interface down or gone)" : " (transmit queue full)");
       r.timed_out = s != can::SendStatus::kFailed;
-      return r;
+      return false;
     }
     timespec ts{0, 200'000};
     ::nanosleep(&ts, nullptr);
   }
+}
+
+bool SdoClient::answer(canopen::Sdo& out, std::int64_t deadline, SdoResult& r, const std::string& what) {
   const std::uint32_t reply_id = canopen::sdo_response_id(node_);
   can::Frame f;
   for (;;) {
@@ -58,28 +92,8 @@ SdoResult SdoClient::transfer(const can::Frame& request, bool upload, std::uint1
         if (other_) other_(f);
         continue;
       }
-      const canopen::Sdo sdo = canopen::decode_sdo(f, true);
-      if (sdo.kind == canopen::SdoKind::kAbort && sdo.index == index && sdo.sub == sub) {
-        r.abort_code = sdo.abort_code;
-        r.error = what + ": aborted by the drive, " + hex32(sdo.abort_code) + " (" + canopen::sdo_abort_text(sdo.abort_code) + ")";
-        return r;
-      }
-      if (sdo.index != index || sdo.sub != sub) continue;  // a stale answer to an earlier request
-      if (upload && sdo.kind == canopen::SdoKind::kUploadReply) {
-        r.ok = true;
-        r.value = sdo.value;
-        return r;
-      }
-      if (!upload && sdo.kind == canopen::SdoKind::kDownloadReply) {
-        r.ok = true;
-        return r;
-      }
-      if (sdo.kind == canopen::SdoKind::kUnsupported) {
-        r.error = what + ": the drive answered with a segmented transfer (only expedited transfers are supported)";
-        return r;
-      }
-      r.error = what + ": unexpected answer (" + canopen::to_string(sdo.kind) + ")";
-      return r;
+      out = canopen::decode_sdo(f, true);
+      return true;
     }
     const std::int64_t now = wall_ns();
     if (now >= deadline) break;
@@ -89,6 +103,144 @@ SdoResult SdoClient::transfer(const can::Frame& request, bool upload, std::uint1
   char buf[64];
   std::snprintf(buf, sizeof buf, ": no answer within %.0f ms (timeout)", static_cast<double>(timeout_ns_) * 1e-6);
   r.error = what + buf;
+  return false;
+}
+
+namespace {
+
+// Aborts the transfer on the drive's side too (a segmented transfer the
+// client gives up on), best effort.
+void send_abort(can::Transport& bus, std::uint8_t node, std::uint16_t index, std::uint8_t sub, std::uint32_t code) {
+  (void)bus.send(canopen::sdo_abort(node, index, sub, code, false));
+}
+
+void aborted(SdoResult& r, const std::string& what, std::uint32_t code) {
+  r.abort_code = code;
+  r.error = what + ": aborted by the drive, " + hex32(code) + " (" + canopen::sdo_abort_text(code) + ")";
+}
+
+}  // namespace
+
+SdoResult SdoClient::upload_once(std::uint16_t index, std::uint8_t sub, const std::string& what) {
+  SdoResult r;
+  if (!send(canopen::sdo_upload(node_, index, sub), wall_ns() + timeout_ns_, r, what)) return r;
+  canopen::Sdo s;
+  // The initiate answer (a stale answer to an earlier request is skipped).
+  for (;;) {
+    if (!answer(s, wall_ns() + timeout_ns_, r, what)) return r;
+    if (s.kind == canopen::SdoKind::kAbort && s.index == index && s.sub == sub) {
+      aborted(r, what, s.abort_code);
+      return r;
+    }
+    if (s.index != index || s.sub != sub) continue;
+    break;
+  }
+  if (s.kind == canopen::SdoKind::kUploadReply) {
+    const std::uint8_t n = s.size == 0 ? 4 : s.size;
+    for (std::uint8_t i = 0; i < n; ++i) r.data.push_back(static_cast<std::uint8_t>(s.value >> (8 * i)));
+    r.value = s.value;
+    r.ok = true;
+    return r;
+  }
+  if (s.kind != canopen::SdoKind::kUploadReplySegmented) {
+    r.error = what + ": unexpected answer (" + canopen::to_string(s.kind) + ")";
+    return r;
+  }
+  if (s.size_known && s.value > kMaxUpload) {
+    send_abort(bus_, node_, index, sub, canopen::abort::kLengthTooHigh);
+    r.error = what + ": the drive offers " + std::to_string(s.value) + " bytes, more than the " +
+              std::to_string(kMaxUpload) + " read at most";
+    return r;
+  }
+  const bool size_known = s.size_known;
+  const std::uint32_t length = s.value;
+  bool toggle = false;
+  for (;;) {
+    if (!send(canopen::sdo_upload_segment_request(node_, toggle), wall_ns() + timeout_ns_, r, what)) return r;
+    if (!answer(s, wall_ns() + timeout_ns_, r, what)) return r;
+    if (s.kind == canopen::SdoKind::kAbort) {
+      aborted(r, what, s.abort_code);
+      return r;
+    }
+    if (s.kind != canopen::SdoKind::kUploadSegment) {
+      send_abort(bus_, node_, index, sub, canopen::abort::kBadCommand);
+      r.error = what + ": unexpected answer to segment " + std::to_string(r.data.size() / 7) + " (" +
+                canopen::to_string(s.kind) + ")";
+      return r;
+    }
+    if (s.toggle != toggle) {
+      send_abort(bus_, node_, index, sub, canopen::abort::kToggle);
+      r.error = what + ": segment toggle bit not alternated (expected " + std::to_string(toggle ? 1 : 0) + ")";
+      return r;
+    }
+    r.data.insert(r.data.end(), s.segment.begin(), s.segment.begin() + s.segment_len);
+    if (r.data.size() > kMaxUpload || (size_known && r.data.size() > length)) {
+      send_abort(bus_, node_, index, sub, canopen::abort::kLengthTooHigh);
+      r.error = what + ": the drive sent more bytes than " +
+                (size_known ? "it announced (" + std::to_string(length) + ")" : "the " + std::to_string(kMaxUpload) + " read at most");
+      return r;
+    }
+    if (s.last) break;
+    toggle = !toggle;
+  }
+  if (size_known && r.data.size() != length) {
+    r.error = what + ": the drive announced " + std::to_string(length) + " bytes and sent " + std::to_string(r.data.size());
+    return r;
+  }
+  r.value = little_endian(r.data);
+  r.ok = true;
+  return r;
+}
+
+SdoResult SdoClient::download_once(std::uint16_t index, std::uint8_t sub, std::span<const std::uint8_t> data,
+                                   const std::string& what) {
+  SdoResult r;
+  const bool expedited = !data.empty() && data.size() <= 4;
+  const can::Frame initiate = expedited ? canopen::sdo_download(node_, index, sub, little_endian(data), static_cast<std::uint8_t>(data.size()))
+                                        : canopen::sdo_download_segmented(node_, index, sub, static_cast<std::uint32_t>(data.size()));
+  if (!send(initiate, wall_ns() + timeout_ns_, r, what)) return r;
+  canopen::Sdo s;
+  for (;;) {
+    if (!answer(s, wall_ns() + timeout_ns_, r, what)) return r;
+    if (s.kind == canopen::SdoKind::kAbort && s.index == index && s.sub == sub) {
+      aborted(r, what, s.abort_code);
+      return r;
+    }
+    if (s.index != index || s.sub != sub) continue;
+    break;
+  }
+  if (s.kind != canopen::SdoKind::kDownloadReply) {
+    r.error = what + ": unexpected answer (" + canopen::to_string(s.kind) + ")";
+    return r;
+  }
+  if (expedited) {
+    r.ok = true;
+    return r;
+  }
+  bool toggle = false;
+  for (std::size_t at = 0; at < data.size(); at += 7) {
+    const std::size_t n = data.size() - at < 7 ? data.size() - at : 7;
+    const bool last = at + n == data.size();
+    if (!send(canopen::sdo_download_segment(node_, toggle, data.subspan(at, n), last), wall_ns() + timeout_ns_, r, what))
+      return r;
+    if (!answer(s, wall_ns() + timeout_ns_, r, what)) return r;
+    if (s.kind == canopen::SdoKind::kAbort) {
+      aborted(r, what, s.abort_code);
+      return r;
+    }
+    if (s.kind != canopen::SdoKind::kDownloadSegmentReply) {
+      send_abort(bus_, node_, index, sub, canopen::abort::kBadCommand);
+      r.error = what + ": unexpected answer to segment " + std::to_string(at / 7) + " (" + canopen::to_string(s.kind) + ")";
+      return r;
+    }
+    if (s.toggle != toggle) {
+      send_abort(bus_, node_, index, sub, canopen::abort::kToggle);
+      r.error = what + ": segment toggle bit not alternated (expected " + std::to_string(toggle ? 1 : 0) + ")";
+      return r;
+    }
+    toggle = !toggle;
+  }
+  r.ok = true;
   return r;
 }
 

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <span>
 #include <limits>
 #include <numbers>
 
@@ -202,6 +204,48 @@ void SimulatedDrive::on_sdo(const Frame& f, double now) noexcept {
       send(co::sdo_abort(node, index, sub, r.code, true));
       return;
     }
+  if (s.kind != co::SdoKind::kUploadSegmentRequest) upload_.active = false;  // anything else ends it
+  if (s.kind == co::SdoKind::kUploadSegmentRequest) {
+    if (!upload_.active) {
+      code = ab::kBadCommand;  // no upload in progress
+    } else if (s.toggle != upload_.toggle) {
+      upload_.active = false;
+      code = ab::kToggle;
+    } else {
+      const std::size_t n = std::min<std::size_t>(7, upload_.length - upload_.offset);
+      const bool last = upload_.offset + n == upload_.length;
+      send(co::sdo_upload_segment(node, upload_.toggle,
+                                  std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(upload_.data) + upload_.offset, n),
+                                  last));
+      upload_.offset += n;
+      upload_.toggle = !upload_.toggle;
+      upload_.active = !last;
+      return;
+    }
+    ++counters_.sdo_aborts;
+    send(co::sdo_abort(node, upload_.index, upload_.sub, code, true));
+    return;
+  }
+  if (s.kind == co::SdoKind::kUploadRequest) {
+    if (const char* text = string_object(s.index)) {
+      const std::size_t n = std::strlen(text);
+      if (s.sub != 0) {
+        code = ab::kNoSubindex;
+      } else if (n <= 4) {
+        std::uint32_t v = 0;
+        for (std::size_t i = 0; i < n; ++i) v |= static_cast<std::uint32_t>(static_cast<unsigned char>(text[i])) << (8 * i);
+        send(co::sdo_upload_reply(node, s.index, s.sub, v, static_cast<std::uint8_t>(n == 0 ? 1 : n)));
+        return;
+      } else {
+        upload_ = Upload{true, s.index, s.sub, text, n, 0, false};
+        send(co::sdo_upload_reply_segmented(node, s.index, s.sub, static_cast<std::uint32_t>(n)));
+        return;
+      }
+      ++counters_.sdo_aborts;
+      send(co::sdo_abort(node, index, sub, code, true));
+      return;
+    }
+  }
   switch (s.kind) {
     case co::SdoKind::kUploadRequest: {
       std::uint32_t value = 0;
@@ -221,7 +265,7 @@ void SimulatedDrive::on_sdo(const Frame& f, double now) noexcept {
       }
       break;
     case co::SdoKind::kAbort: return;  // the client gave up; nothing in progress here
-    default: code = ab::kBadCommand; break;  // segmented / block transfers, unknown specifiers
+    default: code = ab::kBadCommand; break;  // segmented downloads (no object takes one), block transfers, unknown specifiers
   }
   ++counters_.sdo_aborts;
   send(co::sdo_abort(node, index, sub, code, true));
@@ -480,6 +524,15 @@ void SimulatedDrive::after_power_change(co::PowerState before) noexcept {
   if (now_state == co::PowerState::kOperationEnabled && before != co::PowerState::kOperationEnabled) {
     enabled_at_ = now_;
     watchdog_tripped_ = false;
+  }
+}
+
+const char* SimulatedDrive::string_object(std::uint16_t index) const noexcept {
+  switch (index) {
+    case 0x1008: return settings_.device_name;
+    case 0x1009: return settings_.hardware_version;
+    case 0x100A: return settings_.software_version;
+    default: return nullptr;
   }
 }
 

@@ -86,15 +86,25 @@ bool decode_emcy(const Frame& f, std::uint8_t& node, Emcy& e) noexcept;
 // "communication: heartbeat / life guard", "following error".
 const char* emcy_text(std::uint16_t code) noexcept;
 
-// ------------------------------------------------------------- SDO (expedited)
+// ------------------------------------------------------------- SDO
+// Expedited transfers (<= 4 bytes in the initiate frame) and segmented ones
+// (CiA 301: the initiate frame carries the length, then segments of up to 7
+// bytes each, client and server alternating, a toggle bit flipping from 0 on
+// every segment, the last one flagged). Block transfers are not used.
 enum class SdoKind : std::uint8_t {
-  kDownloadRequest,   // master writes (client -> server)
-  kDownloadReply,     // server confirms a write
-  kUploadRequest,     // master reads
-  kUploadReply,       // server answers a read, expedited
-  kAbort,             // either side aborts (abort_code)
-  kUnsupported,       // a segmented or block transfer (valid CANopen, not used here)
-  kMalformed,         // not an SDO frame (length, reserved bits)
+  kDownloadRequest,           // master writes, expedited (client -> server)
+  kDownloadReply,             // server confirms a write (expedited, or ready for segments)
+  kUploadRequest,             // master reads
+  kUploadReply,               // server answers a read, expedited
+  kAbort,                     // either side aborts (abort_code)
+  kDownloadRequestSegmented,  // initiate a segmented write: value = the length when size_known
+  kUploadReplySegmented,      // the answer to a read is segmented: value = the length when size_known
+  kDownloadSegment,           // client: one segment of a write (toggle, last, segment)
+  kDownloadSegmentReply,      // server: segment received (toggle)
+  kUploadSegmentRequest,      // client: the next segment, please (toggle)
+  kUploadSegment,             // server: one segment of a read (toggle, last, segment)
+  kUnsupported,               // a block transfer (valid CANopen, not used here)
+  kMalformed,                 // not an SDO frame (length, reserved bits)
 };
 const char* to_string(SdoKind k) noexcept;
 
@@ -105,6 +115,12 @@ struct Sdo {
   std::uint32_t value = 0;   // data, little-endian, zero-extended
   std::uint8_t size = 0;     // data bytes 1..4 (0 when not indicated)
   std::uint32_t abort_code = 0;
+  // Segmented transfers. Segment frames carry no index or sub-index.
+  bool size_known = false;   // initiate: value holds the length
+  bool toggle = false;       // segments: the toggle bit
+  bool last = false;         // segments: no more to follow
+  std::uint8_t segment_len = 0;            // data bytes in this segment, 0..7
+  std::array<std::uint8_t, 7> segment{};   // the segment's data (bytes past segment_len are 0)
 };
 
 // Client (master) side, to sdo_request_id(node).
@@ -113,6 +129,16 @@ Frame sdo_upload(std::uint8_t node, std::uint16_t index, std::uint8_t sub) noexc
 // Server (drive) side, to sdo_response_id(node).
 Frame sdo_download_reply(std::uint8_t node, std::uint16_t index, std::uint8_t sub) noexcept;
 Frame sdo_upload_reply(std::uint8_t node, std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size) noexcept;
+// Segmented transfers. Client: initiate a write of `length` bytes; each
+// segment (up to 7 bytes of `data`); ask for the next segment of a read.
+Frame sdo_download_segmented(std::uint8_t node, std::uint16_t index, std::uint8_t sub, std::uint32_t length) noexcept;
+Frame sdo_download_segment(std::uint8_t node, bool toggle, std::span<const std::uint8_t> data, bool last) noexcept;
+Frame sdo_upload_segment_request(std::uint8_t node, bool toggle) noexcept;
+// Server: the answer to a read is `length` bytes in segments; one segment;
+// a segment of a write received.
+Frame sdo_upload_reply_segmented(std::uint8_t node, std::uint16_t index, std::uint8_t sub, std::uint32_t length) noexcept;
+Frame sdo_upload_segment(std::uint8_t node, bool toggle, std::span<const std::uint8_t> data, bool last) noexcept;
+Frame sdo_download_segment_reply(std::uint8_t node, bool toggle) noexcept;
 // Either side: from_server selects the identifier (response vs request).
 Frame sdo_abort(std::uint8_t node, std::uint16_t index, std::uint8_t sub, std::uint32_t code, bool from_server) noexcept;
 // Decodes the payload of an SDO frame, either direction: `from_server`

@@ -14,6 +14,9 @@ namespace stewart::canopen {
 namespace od {
 inline constexpr std::uint16_t kDeviceType = 0x1000;
 inline constexpr std::uint16_t kErrorRegister = 0x1001;
+inline constexpr std::uint16_t kDeviceName = 0x1008;        // visible string
+inline constexpr std::uint16_t kHardwareVersion = 0x1009;   // visible string
+inline constexpr std::uint16_t kSoftwareVersion = 0x100A;   // visible string
 inline constexpr std::uint16_t kSyncCobId = 0x1005;
 inline constexpr std::uint16_t kSyncPeriod = 0x1006;        // [us]
 inline constexpr std::uint16_t kConsumerHeartbeat = 0x1016; // sub 1..n: (node << 16) | ms

@@ -43,6 +43,7 @@ struct MasterOptions {
   std::uint32_t heartbeat_timeout_ms = 60; // the master's consumer timeout
   std::uint32_t master_heartbeat_ms = 20;  // the master's heartbeat period
   double sdo_timeout = 0.05;               // [s] per SDO request
+  int sdo_retries = 0;                     // a timed-out SDO transfer is tried this many times more
   double boot_timeout = 2.0;               // [s] for a boot-up message, and for the priming TPDOs
   bool velocity_pdo = false;               // TPDO2 = 0x606C; false: velocity from positions (the observer below)
   // Bandwidth [Hz] of the velocity observer (stewart/estimation/velocity_observer.hpp)
@@ -54,6 +55,17 @@ struct MasterOptions {
   // says it is due (docs/can-backend.md, "Time").
   bool lockstep = false;
 };
+
+// What a drive says it is, read at boot: the identity object 0x1018
+// (vendor id mandatory in CiA 301; product, revision, serial optional) and
+// the device name 0x1008 (optional, a visible string by segmented upload).
+struct DriveIdentity {
+  std::uint32_t vendor = 0, product = 0, revision = 0, serial = 0;
+  bool has_product = false, has_revision = false, has_serial = false;
+  std::string name;  // "" when the drive has no 0x1008
+};
+// "\"stewart-drive-sim\" vendor 0x00535457 product 0x00000402 revision 0x00010000 serial 0x00000001"
+std::string describe(const DriveIdentity& id);
 
 struct BusCounters {
   std::uint64_t sent = 0, received = 0, busy = 0, send_failed = 0, error_frames = 0;
@@ -105,6 +117,8 @@ class CanActuators final : public hal::Actuators {
   // "vcan0: sent 1234, received 2345, busy 0, EMCYs 0, heartbeats lost 0; vcan1: ..."
   std::string summary() const;
   std::uint32_t syncs_sent() const noexcept { return sync_count_; }
+  // Read by boot() (empty before).
+  const DriveIdentity& identity(int leg) const noexcept;
 
  private:
   struct Drive;

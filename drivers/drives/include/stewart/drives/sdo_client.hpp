@@ -1,5 +1,7 @@
-// A blocking SDO client (expedited transfers) for the boot sequence: one
-// request outstanding, a timeout per request on CLOCK_MONOTONIC, and errors
+// A blocking SDO client for the boot sequence: expedited and segmented
+// upload/download (CiA 301), one request outstanding, a timeout per frame
+// exchanged on CLOCK_MONOTONIC and a number of retries of a transfer that
+// timed out (an abort is the drive's answer and is not retried), and errors
 // that say what was asked and why it failed (the CiA 301 abort text). Never
 // used on the cyclic path. Frames that arrive meanwhile and are not the
 // answer go to `other` (boot-up messages, heartbeats, EMCYs).
@@ -7,18 +9,22 @@
 
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "stewart/can/transport.hpp"
+#include "stewart/canopen/canopen.hpp"
 
 namespace stewart::drives {
 
 struct SdoResult {
   bool ok = false;
-  std::uint32_t value = 0;       // upload: the data, zero-extended
+  std::uint32_t value = 0;       // upload: the data, zero-extended (the first 4 bytes of a longer one)
+  std::vector<std::uint8_t> data;  // upload by read_bytes(): every byte
   std::uint32_t abort_code = 0;  // when the server aborted
   bool timed_out = false;
-  std::string error;             // "SDO read 0x6502 sub 0: abort 0x06020000 (object does not exist ...)"
+  std::string error;             // "SDO read 0x6502 sub 0: aborted by the drive, 0x06020000 (object does not exist ...)"
 };
 
 // CLOCK_MONOTONIC [ns].
@@ -26,19 +32,35 @@ std::int64_t wall_ns() noexcept;
 
 class SdoClient {
  public:
-  SdoClient(can::Transport& bus, std::uint8_t node, std::int64_t timeout_ns,
-            std::function<void(const can::Frame&)> other = {})
-      : bus_(bus), node_(node), timeout_ns_(timeout_ns), other_(std::move(other)) {}
+  // The longest upload read_bytes() takes (a device name, a version string).
+  static constexpr std::size_t kMaxUpload = 4096;
 
+  SdoClient(can::Transport& bus, std::uint8_t node, std::int64_t timeout_ns,
+            std::function<void(const can::Frame&)> other = {}, int retries = 0)
+      : bus_(bus), node_(node), timeout_ns_(timeout_ns), retries_(retries), other_(std::move(other)) {}
+
+  // Expedited reads and writes of up to 4 bytes (a drive may answer a read
+  // segmented: taken too).
   SdoResult read(std::uint16_t index, std::uint8_t sub);
   SdoResult write(std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size);
+  // Any length: the answer's bytes in `data` (expedited or segmented).
+  SdoResult read_bytes(std::uint16_t index, std::uint8_t sub);
+  // Expedited up to 4 bytes, segmented beyond.
+  SdoResult write_bytes(std::uint16_t index, std::uint8_t sub, std::span<const std::uint8_t> data);
 
  private:
-  SdoResult transfer(const can::Frame& request, bool upload, std::uint16_t index, std::uint8_t sub,
-                     const std::string& what);
+  // One transfer once; read_bytes()/write_bytes() retry it after a timeout.
+  SdoResult upload_once(std::uint16_t index, std::uint8_t sub, const std::string& what);
+  SdoResult download_once(std::uint16_t index, std::uint8_t sub, std::span<const std::uint8_t> data, const std::string& what);
+  // Sends f (a full queue: again until the deadline); false with r.error set.
+  bool send(const can::Frame& f, std::int64_t deadline, SdoResult& r, const std::string& what);
+  // The next SDO answer from the node, or false with r.error set (timeout).
+  bool answer(canopen::Sdo& out, std::int64_t deadline, SdoResult& r, const std::string& what);
+
   can::Transport& bus_;
   std::uint8_t node_;
   std::int64_t timeout_ns_;
+  int retries_;
   std::function<void(const can::Frame&)> other_;
 };
 

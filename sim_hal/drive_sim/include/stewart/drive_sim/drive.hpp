@@ -51,6 +51,10 @@ struct DriveSettings {
   std::uint32_t vendor_id = 0x00535457;  // 0x1018 sub 1 ("STW")
   std::uint32_t product_code = 0x00000402;
   std::uint32_t revision = 0x00010000;
+  // Visible strings, read by segmented upload (longer than 4 bytes).
+  const char* device_name = "stewart-drive-sim";  // 0x1008
+  const char* hardware_version = "simulated";     // 0x1009
+  const char* software_version = "0.1.0";         // 0x100A
 };
 
 // The plant's truth for one leg at a SYNC, and what the drive does to it:
@@ -155,6 +159,15 @@ class SimulatedDrive {
     can::Frame frame;         // RPDO: the received data
     bool valid() const noexcept { return (cob_id & 0x80000000u) == 0; }
   };
+  // A segmented upload in progress (one at a time, as CiA 301 has it).
+  struct Upload {
+    bool active = false;
+    std::uint16_t index = 0;
+    std::uint8_t sub = 0;
+    const char* data = nullptr;
+    std::size_t length = 0, offset = 0;
+    bool toggle = false;
+  };
   struct Delayed {
     can::Frame f;
     std::uint64_t release = 0;  // sync count at which it goes out
@@ -232,6 +245,8 @@ class SimulatedDrive {
     std::uint32_t code = 0;
   };
   std::array<Refusal, kMaxRefusals> refusals_{};
+  Upload upload_;
+  const char* string_object(std::uint16_t index) const noexcept;
   int delay_periods_ = 0;
   std::array<Delayed, kMaxDelayedFrames> delayed_{};
   int delayed_head_ = 0;
