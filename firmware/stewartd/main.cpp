@@ -137,7 +137,14 @@ void print_fault(const FaultRecord& f) {
     std::fprintf(stderr, " (a %u um step)", f.code);
   else if (f.fault == Fault::kFollowingError)
     std::fprintf(stderr, " (|dq| %.3f mm)", f.code * 1e-3);
-  else if (f.fault == Fault::kOscillation)  // the swings' mean amplitude, their frequency (monitors.hpp)
+  else if (f.fault == Fault::kDriveDisabled) {
+    const auto state = static_cast<hal::DriveState>(f.code & 0xFFu);
+    const unsigned status = (f.code >> 8) & 0xFFFFu;
+    std::fprintf(stderr, " (%s: state %s", (f.code & kEnableTimedOut) != 0 ? "not operation enabled within enable_timeout" : "left operation enabled",
+                 hal::to_string(state));
+    if (status != 0) std::fprintf(stderr, ", statusword 0x%04X", status);
+    std::fputc(')', stderr);
+  } else if (f.fault == Fault::kOscillation)  // the swings' mean amplitude, their frequency (monitors.hpp)
     std::fprintf(stderr, " (force swinging +-%u N at %u Hz)", f.code & 0xFFFFu, f.code >> 16);
   else if (f.code != 0)
     std::fprintf(stderr, " (code 0x%04x)", f.code);

@@ -46,19 +46,37 @@ hal::RequestResult SimActuators::request_enable() noexcept {
     if (state_[static_cast<std::size_t>(i)] == hal::DriveState::kFault)
       return hal::RequestResult::refused(hal::Refusal::kDriveFault, i, fault_code_[static_cast<std::size_t>(i)]);
   }
-  state_.fill(hal::DriveState::kEnabled);
   command_ = plant_.actuator_force();  // bumpless: the drive starts from the force it holds
+  for (int i = 0; i < kLegs; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (enable_delay_[i] > 0.0 && state_[k] != hal::DriveState::kEnabled) {
+      enable_at_[i] = plant_.time() + enable_delay_[i];  // still on its brake until then
+    } else {
+      state_[k] = hal::DriveState::kEnabled;
+    }
+  }
   apply_drive_side_forces();
   return hal::RequestResult::accepted();
 }
 
+void SimActuators::delay_enable(int leg, double seconds) noexcept {
+  if (!std::isfinite(seconds) || seconds < 0.0) return;
+  if (leg < 0) {
+    enable_delay_.setConstant(seconds);
+  } else if (leg < kLegs) {
+    enable_delay_[leg] = seconds;
+  }
+}
+
 void SimActuators::disable() noexcept {
+  enable_at_.setConstant(-1.0);
   for (auto& s : state_)
     if (s != hal::DriveState::kFault) s = hal::DriveState::kDisabled;
   apply_drive_side_forces();
 }
 
 void SimActuators::quick_stop() noexcept {
+  enable_at_.setConstant(-1.0);
   for (auto& s : state_)
     if (s == hal::DriveState::kEnabled) s = hal::DriveState::kQuickStop;
   apply_drive_side_forces();
@@ -150,6 +168,17 @@ void SimActuators::apply_drive_side_forces() noexcept {
 }
 
 void SimActuators::read(hal::Feedback& out) noexcept {
+  // Slow drives reaching "operation enabled" (delay_enable()).
+  for (int i = 0; i < kLegs; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (enable_at_[i] < 0.0 || plant_.time() < enable_at_[i]) continue;
+    enable_at_[i] = -1.0;
+    if (state_[k] == hal::DriveState::kDisabled) {
+      state_[k] = hal::DriveState::kEnabled;
+      command_[i] = plant_.actuator_force()[i];
+      apply_drive_side_forces();
+    }
+  }
   // The drive's own hold loop runs at the loop rate too.
   bool own_loop = false;
   for (auto s : state_) own_loop = own_loop || s != hal::DriveState::kEnabled;

@@ -2,6 +2,8 @@
 // tripping on its own fault and ending where it should.
 #include <cmath>
 
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "stewart/runtime/stallable_clock.hpp"
@@ -216,6 +218,34 @@ TEST(Reset, ClearsALatchedFaultOnlyWhenItsCauseIsGone) {
   rig.runtime->post(OperatorCommand::kEngage);
   rig.run(rig.loop->stats().cycles + 100);
   EXPECT_EQ(rig.runtime->state(), State::kEngaging);
+}
+
+// A drive that needs 1.5 s to reach "operation enabled" (brake release, a
+// slow firmware): the default enable_timeout (0.5 s) latches drive-disabled
+// on that leg, saying it timed out while enabling and in which state; with
+// [watchdog] enable_timeout = 2 the same drive engages and the run tracks.
+TEST(Watchdog, ASlowDriveNeedsALongerEnableTimeout) {
+  auto run = [](double enable_timeout) {
+    daemon::DaemonConfig cfg = sim_config();
+    cfg.watchdog.enable_timeout = enable_timeout;
+    auto src = std::make_unique<TrajectorySource>(kPaper);
+    auto rig = std::make_unique<SimRig>(cfg, src.get());
+    rig->drives->delay_enable(3, 1.5);
+    rig->runtime->set_scripted(true);
+    rig->run(6000);
+    return std::make_pair(std::move(rig), std::move(src));
+  };
+  auto [slow, src1] = run(0.5);
+  const FaultRecord& f = slow->runtime->fault();
+  EXPECT_EQ(f.fault, Fault::kDriveDisabled);
+  EXPECT_EQ(f.leg, 3);
+  EXPECT_NE(f.code & kEnableTimedOut, 0u) << "timed out while enabling, not dropped out";
+  EXPECT_EQ(static_cast<hal::DriveState>(f.code & 0xFFu), hal::DriveState::kDisabled);
+  EXPECT_NEAR(static_cast<double>(f.stamp_ns) * 1e-9, 0.5, 0.01);
+  auto [patient, src2] = run(2.0);
+  EXPECT_EQ(patient->runtime->fault().fault, Fault::kNone);
+  const auto& states = patient->recorder.states;
+  EXPECT_NE(std::find(states.begin(), states.end(), State::kEngaged), states.end());
 }
 
 TEST(Runtime, EngageIsRefusedWhileAFaultIsLatched) {

@@ -343,6 +343,7 @@ void CanActuators::read(hal::Feedback& out) noexcept {
     o.force = sc.permille_to_force(d.torque_permille);
     o.state = d.have_sample ? (d.emcy_error ? hal::DriveState::kFault : drive_state(d.power)) : hal::DriveState::kOffline;
     o.fault_code = d.emcy_code;
+    o.drive_status = d.statusword;
     // The boot's priming sample stands for the first cycle (nothing moved: every drive is disabled).
     // (Its age counts from there: the drive's answer to the first SYNC is
     // late only against the loop's start, not against the boot, which may

@@ -42,6 +42,8 @@ inline const Key<WatchdogConfig> kWatchdog[] = {
      "one cycle later than this many periods -> fault"},
     {"feedback_timeout", &WatchdogConfig::feedback_timeout, Range::positive(), 0, 0, "[s]", "a leg's feedback older -> fault", true},
     {"feedback_jump", &WatchdogConfig::feedback_jump, Range::positive(), 0, 0, "[m]", "a position step in one cycle -> fault", true},
+    {"enable_timeout", &WatchdogConfig::enable_timeout, Range::left_open(0.0, 60.0), 0, 0, "[s]",
+     "every drive in operation enabled this soon after an engage"},
     {"reference_timeout", &WatchdogConfig::reference_timeout, Range::positive(), 0, 0, "[s]", "no setpoint -> hold"},
     {"reference_park_after", &WatchdogConfig::reference_park_after, Range::positive(), 0, 0, "[s]", "still none -> park"},
     {"following_error", &WatchdogConfig::following_error, Range::positive(), 0, 0, "[m]", "a leg's |dq| above it ...", true},

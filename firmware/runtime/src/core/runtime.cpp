@@ -144,7 +144,7 @@ bool Runtime::check_feedback(std::int64_t now_ns) noexcept {
       raise(Fault::kDriveFault, i, f.fault_code, now_ns);
       ok = false;
     } else if (active && power_ == Power::kOn && f.state != hal::DriveState::kEnabled && state_ != State::kFaultHold) {
-      raise(Fault::kDriveDisabled, i, static_cast<std::uint32_t>(f.state), now_ns);
+      raise(Fault::kDriveDisabled, i, drive_disabled_code(static_cast<std::uint8_t>(f.state), f.drive_status, false), now_ns);
       ok = false;
     }
     const std::int64_t age = now_ns - f.stamp_ns;
@@ -315,11 +315,12 @@ Runtime::Step Runtime::step_engaging(double t, std::int64_t now_ns) noexcept {
     if (all) {
       power_ = Power::kOn;
       enter(State::kEngaging, Phase::kRising, now_ns);  // the rise starts now
-    } else if (t > kEnableTimeout) {
+    } else if (t > cfg_.watchdog.enable_timeout) {
       int leg = 0;
       for (int i = 0; i < kLegs; ++i)
         if (fb_.leg[idx(i)].state != hal::DriveState::kEnabled) leg = i;
-      raise(Fault::kDriveDisabled, leg, static_cast<std::uint32_t>(fb_.leg[idx(leg)].state), now_ns);
+      const hal::LegFeedback& f = fb_.leg[idx(leg)];
+      raise(Fault::kDriveDisabled, leg, drive_disabled_code(static_cast<std::uint8_t>(f.state), f.drive_status, true), now_ns);
     }
     return {limiter_.current(), false};
   }

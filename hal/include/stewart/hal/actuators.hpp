@@ -51,6 +51,7 @@ struct LegFeedback {
   double force = 0.0;       // actuator force the drive reports [N] (its torque reading, scaled)
   DriveState state = DriveState::kOffline;
   std::uint16_t fault_code = 0;  // drive error code (CiA 301 EMCY code), 0 = none
+  std::uint16_t drive_status = 0;  // the drive's own status word as it sent it (CiA 402 0x6041); 0 = the backend has none
   std::int64_t stamp_ns = 0;     // when the sample was taken, on the loop's Clock
   std::uint32_t sequence = 0;    // increments with every new sample from this drive
   LinkFault link = LinkFault::kNone;

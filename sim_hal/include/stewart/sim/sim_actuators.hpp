@@ -75,6 +75,10 @@ class SimActuators final : public hal::Actuators {
   // The drive applies `factor` x the commanded force (a wrong torque scaling:
   // 0x6076 misconfigured, a gearbox ratio entered wrong); leg -1: every leg.
   void scale_force(int leg, double factor) noexcept;
+  // The drive of `leg` (-1: every leg) takes `seconds` of plant time to reach
+  // "operation enabled" after request_enable() (brake release, a slow
+  // firmware): it reports "disabled" until then.
+  void delay_enable(int leg, double seconds) noexcept;
 
   Plant& plant() noexcept { return plant_; }
 
@@ -94,6 +98,8 @@ class SimActuators final : public hal::Actuators {
   std::array<bool, kLegs> nan_{};  // fault survives request_fault_reset()
   std::array<int, kLegs> extra_delay_{};  // [cycles] per leg, see delay_feedback()
   LegVec force_scale_ = LegVec::Ones();   // see scale_force()
+  LegVec enable_delay_ = LegVec::Zero();  // [s] see delay_enable()
+  LegVec enable_at_ = LegVec::Constant(-1.0);  // [s plant time] a pending enable; < 0: none
   std::array<std::uint32_t, kLegs> sequence_{};
   // velocity = "estimated": each leg's velocity from its reported positions,
   // one sample per read() that takes a new one (a frozen leg takes none).

@@ -96,6 +96,7 @@ struct WatchdogConfig {
   double overrun_max_periods = 5.0;       // one cycle later than this many periods -> fault
   double feedback_timeout = kDerived.feedback_timeout;  // a leg's feedback older than this -> fault [s]
   double feedback_jump = kDerived.feedback_jump;        // position step larger than this in one cycle -> fault [m]
+  double enable_timeout = 0.5;            // the drives must report "operation enabled" within this after an engage [s]
   double reference_timeout = 0.1;         // no setpoint for this long -> hold [s]
   double reference_park_after = 2.0;      // still none after this long -> park [s]
   // Following error: a leg's |dq| above following_error for longer than

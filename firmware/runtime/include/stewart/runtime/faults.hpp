@@ -11,7 +11,8 @@ enum class Fault : std::uint8_t {
   kNone = 0,
   // Hard faults: the platform goes to SAFE_STOP (or FAULT_HOLD).
   kDriveFault = 1,          // a drive reported a fault (code: its EMCY/error code)
-  kDriveDisabled = 2,       // a drive left "operation enabled" unexpectedly
+  kDriveDisabled = 2,       // a drive left "operation enabled" unexpectedly, or did not reach it within
+                            // [watchdog] enable_timeout (code: drive_disabled_code())
   kFeedbackStale = 3,       // a leg's feedback is older than the watchdog allows
   kFeedbackNonFinite = 4,   // NaN/inf position or velocity from a drive
   kFeedbackJump = 5,        // a position step no leg can make in one cycle (glitch)
@@ -31,6 +32,15 @@ enum class Fault : std::uint8_t {
 };
 
 const char* to_string(Fault f) noexcept;
+
+// The code of a drive-disabled fault: the state the HAL reported (bits
+// 0..7), the drive's own status word (bits 8..23: CiA 402 0x6041 on the CAN
+// backend, 0 on the sim backend), and bit 31 when the drive did not reach
+// "operation enabled" within enable_timeout (rather than leaving it).
+inline constexpr std::uint32_t kEnableTimedOut = 1u << 31;
+inline constexpr std::uint32_t drive_disabled_code(std::uint8_t state, std::uint16_t status, bool timed_out) noexcept {
+  return std::uint32_t{state} | (std::uint32_t{status} << 8) | (timed_out ? kEnableTimedOut : 0u);
+}
 
 // A latched fault: what, which leg (-1 = not a single leg), a code (drive
 // error code, overrun size in µs, a following error in µm, an oscillation's

@@ -220,7 +220,6 @@ class Runtime {
   // cleared once the feedback shows the cause gone, before this instant.
   std::optional<std::int64_t> reset_until_ns_;
   static constexpr std::int64_t kResetWindow = 200'000'000;  // [ns]
-  static constexpr double kEnableTimeout = 0.5;  // [s]
 
   // Per-cycle data.
   hal::Feedback fb_{};
