@@ -196,6 +196,11 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
     const auto ui = static_cast<std::size_t>(i);
     std::fprintf(stderr, "stewartd: can: leg %d (node %d on %s): %s\n", i + 1, k.leg_node[ui],
                  k.buses[static_cast<std::size_t>(k.leg_bus[ui])].c_str(), drives::describe(backend->act_->identity(i)).c_str());
+    if (!backend->act_->identity(i).quick_stop_option)
+      std::fprintf(stderr,
+                   "stewartd: can: WARNING: leg %d's drive has no quick stop option code (0x605A): a quick stop (FAULT_HOLD) does "
+                   "what its own default is, which may be to drop to \"switch on disabled\" on its brake rather than hold\n",
+                   i + 1);
   }
   r.backend = std::move(backend);
   r.exit_code = 0;

@@ -243,7 +243,8 @@ TEST(Boot, SendsTheDocumentedSequence) {
       "W 1600:0=2",       "W 1400:2=1",        "W 1400:1=202",      "W 1401:1=80000302", "W 1402:1=80000402",
       "W 1403:1=80000502", "W 1800:1=80000182", "W 1A00:0=0",       "W 1A00:1=60410010", "W 1A00:2=60640020",
       "W 1A00:3=60770010", "W 1A00:0=3",        "W 1800:2=1",       "W 1800:1=182",      "W 1801:1=80000282",
-      "W 1802:1=80000382", "W 1803:1=80000482", "W 6072:0=BB8",     "W 6060:0=A",        "R 6061:0",
+      "W 1802:1=80000382", "W 1803:1=80000482", "W 1006:0=3E8",     "W 605A:0=6",
+      "W 6072:0=BB8",     "W 6060:0=A",        "R 6061:0",
       "NMT 01",           "RPDO1 cw=0000",     "SYNC"};
   EXPECT_EQ(frames_for(*rig.bus[0], 2), want);
   // Every drive answered the priming SYNC: the first read has feedback.
@@ -310,6 +311,27 @@ TEST(Boot, AnAbortNamesTheObjectAndItsText) {
   EXPECT_NE(r.message.find("leg 1 (node 1 on bus fake0)"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("SDO write 0x1017 sub 0"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find(canopen::sdo_abort_text(canopen::abort::kReadOnly)), std::string::npos) << r.message;
+}
+
+// 0x605A = 6 (quick stop ramp, then stay in quick stop active: what
+// FAULT_HOLD relies on). A drive without the object boots, flagged (stewartd
+// warns); one that refuses the value is refused.
+TEST(Boot, TheQuickStopOptionIsWrittenOrItsAbsenceFlagged) {
+  Rig rig;
+  ASSERT_TRUE(rig.act->boot().ok);
+  std::uint32_t v = 0;
+  std::uint8_t size = 0;
+  ASSERT_EQ(rig.drive(0).read_object(0x605A, 0, v, size), 0u);
+  EXPECT_EQ(v, 6u);
+  EXPECT_TRUE(rig.act->identity(0).quick_stop_option);
+  Rig without(1, Rig::default_options(), [](Rig& r) { r.drive(1).refuse_object(0x605A, 0, canopen::abort::kNoObject); });
+  ASSERT_TRUE(without.act->boot().ok);
+  EXPECT_FALSE(without.act->identity(1).quick_stop_option);
+  EXPECT_TRUE(without.act->identity(0).quick_stop_option);
+  Rig refusing(1, Rig::default_options(), [](Rig& r) { r.drive(1).refuse_object(0x605A, 0, canopen::abort::kValueRange); });
+  const hal::Result r = refusing.act->boot();
+  ASSERT_FALSE(r.ok);
+  EXPECT_NE(r.message.find("SDO write 0x605A sub 0 = 0x00000006: aborted by the drive, 0x06090030"), std::string::npos) << r.message;
 }
 
 struct Refusal {

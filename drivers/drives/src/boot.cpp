@@ -15,6 +15,11 @@
 namespace stewart::drives {
 
 namespace {
+// 0x605A option code 6: slow down on the quick stop ramp and stay in quick stop active.
+constexpr std::int16_t kQuickStopHold = 6;
+}  // namespace
+
+namespace {
 std::size_t u(int i) { return static_cast<std::size_t>(i); }
 constexpr std::uint32_t kCobInvalid = 0x80000000u;
 constexpr std::uint8_t kTransmissionSync = 1;  // every SYNC
@@ -177,7 +182,19 @@ hal::Result CanActuators::boot_drive(int leg) {
     if (auto e = disable_pdo(static_cast<std::uint16_t>(canopen::od::kTpdoComm + n - 1), canopen::tpdo_id(n, d.node)); !e.empty())
       return fail(e);
 
-  // 5. Torque limit and the mode.
+  // 5. The SYNC period (for the drive's own SYNC watch; optional), the
+  // quick stop option (6: quick stop ramp, then stay in "quick stop active",
+  // holding: what FAULT_HOLD relies on; a drive without 0x605A keeps its own
+  // and stewartd says so), the torque limit and the mode.
+  const auto period_us = static_cast<std::uint32_t>(std::lround(1e6 / opt_.rate_hz));
+  if (const SdoResult r = sdo.write(canopen::od::kSyncPeriod, 0, period_us, 4);
+      !r.ok && r.abort_code != canopen::abort::kNoObject)
+    return fail(r.error);
+  {
+    const SdoResult r = sdo.write(canopen::od::kQuickStopOption, 0, static_cast<std::uint32_t>(kQuickStopHold), 2);
+    id.quick_stop_option = r.ok;
+    if (!r.ok && r.abort_code != canopen::abort::kNoObject) return fail(r.error);
+  }
   if (auto e = wr(canopen::od::kMaxTorque, 0, static_cast<std::uint32_t>(spec_[u(leg)].scaling.max_torque_permille), 2);
       !e.empty())
     return fail(e);

@@ -52,6 +52,7 @@ void SimulatedDrive::reset_application() noexcept {
   machine_.update();  // not ready to switch on -> switch on disabled
   mode_ = 0;
   target_torque_ = 0;
+  quick_stop_option_ = 6;
   max_torque_ = static_cast<std::uint16_t>(settings_.scaling.max_torque_permille);
   comm_stop_ = false;
   if (persistent_ && fault_code_ != 0) {
@@ -298,6 +299,7 @@ std::uint32_t SimulatedDrive::info(std::uint16_t index, std::uint8_t sub, ObjInf
     case co::od::kStatusword: return single(2, false, 2, false);
     case co::od::kModesOfOperation: return single(1, true, 1, true);
     case co::od::kModesDisplay: return single(1, false, 2, true);
+    case co::od::kQuickStopOption: return single(2, true, 0, true);
     case co::od::kPositionActual: return single(4, false, 2, true);
     case co::od::kVelocityActual: return single(4, false, 2, true);
     case co::od::kTargetTorque: return single(2, true, 1, true);
@@ -360,6 +362,7 @@ std::uint32_t SimulatedDrive::read_object(std::uint16_t index, std::uint8_t sub,
     case co::od::kStatusword: v = statusword(); break;
     case co::od::kModesOfOperation:
     case co::od::kModesDisplay: v = static_cast<std::uint8_t>(mode_); break;
+    case co::od::kQuickStopOption: v = static_cast<std::uint16_t>(quick_stop_option_); break;
     case co::od::kPositionActual: v = static_cast<std::uint32_t>(position_counts_); break;
     case co::od::kVelocityActual: v = static_cast<std::uint32_t>(velocity_counts_); break;
     case co::od::kTargetTorque: v = static_cast<std::uint16_t>(target_torque_); break;
@@ -402,6 +405,14 @@ std::uint32_t SimulatedDrive::write_object(std::uint16_t index, std::uint8_t sub
       sync_cob_id_ = value;
       return 0;
     case co::od::kSyncPeriod: sync_period_us_ = value; return 0;
+    case co::od::kQuickStopOption: {
+      // This drive's quick stop holds the position and stays in "quick stop
+      // active" (the power machine's): option 5 or 6 only.
+      const auto option = static_cast<std::int16_t>(value);
+      if (option != 5 && option != 6) return ab::kValueRange;
+      quick_stop_option_ = option;
+      return 0;
+    }
     case co::od::kConsumerHeartbeat: {
       const std::uint32_t watched = (value >> 16) & 0xFF;
       if ((value >> 24) != 0 || watched > co::kMaxNode) return ab::kValueRange;

@@ -206,6 +206,7 @@ class SimulatedDrive {
 
   // Application objects.
   std::int8_t mode_ = 0;
+  std::int16_t quick_stop_option_ = 6;  // 0x605A: quick stop ramp, stay in quick stop active
   std::int16_t target_torque_ = 0;
   std::uint16_t max_torque_ = 0;
   std::int32_t position_counts_ = 0;
