@@ -135,6 +135,8 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
   opt.velocity_bandwidth_hz = k.velocity_bandwidth_hz;
   opt.lockstep = lockstep;
   opt.sdo_retries = k.sdo_retries;
+  opt.expect_vendor = k.drive.expect_vendor;
+  opt.expect_product = k.drive.expect_product;
 
   std::array<drives::DriveSpec, hal::kLegs> spec{};
   for (int i = 0; i < hal::kLegs; ++i) {

@@ -334,6 +334,22 @@ TEST(Boot, TheQuickStopOptionIsWrittenOrItsAbsenceFlagged) {
   EXPECT_NE(r.message.find("SDO write 0x605A sub 0 = 0x00000006: aborted by the drive, 0x06090030"), std::string::npos) << r.message;
 }
 
+TEST(Boot, AnotherMakeOfDriveIsRefusedWhenTheIdentityIsExpected) {
+  drives::MasterOptions o = Rig::default_options();
+  o.expect_vendor = 0x00535457;
+  o.expect_product = 0x402;
+  Rig same(1, o);
+  EXPECT_TRUE(same.act->boot().ok);
+  o.expect_product = 0x403;
+  Rig other(1, o);
+  const hal::Result r = other.act->boot();
+  ASSERT_FALSE(r.ok);
+  EXPECT_NE(r.message.find("leg 1 (node 1 on bus fake0): product code (0x1018 sub 2) 0x00000402 is not [can.drive] "
+                           "expect_product = 0x00000403; nothing was enabled"),
+            std::string::npos)
+      << r.message;
+}
+
 struct Refusal {
   const char* name;
   std::uint16_t index;

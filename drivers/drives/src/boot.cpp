@@ -139,6 +139,12 @@ hal::Result CanActuators::boot_drive(int leg) {
   if (auto e = optional(canopen::od::kIdentity, 2, id.product, id.has_product); !e.empty()) return fail(e);
   if (auto e = optional(canopen::od::kIdentity, 3, id.revision, id.has_revision); !e.empty()) return fail(e);
   if (auto e = optional(canopen::od::kIdentity, 4, id.serial, id.has_serial); !e.empty()) return fail(e);
+  if (opt_.expect_vendor != 0 && id.vendor != opt_.expect_vendor)
+    return fail("vendor id (0x1018 sub 1) " + hex(id.vendor, 8) + " is not [can.drive] expect_vendor = " + hex(opt_.expect_vendor, 8) +
+                " (another make of drive on this node?)");
+  if (opt_.expect_product != 0 && (!id.has_product || id.product != opt_.expect_product))
+    return fail("product code (0x1018 sub 2) " + (id.has_product ? hex(id.product, 8) : std::string("absent")) +
+                " is not [can.drive] expect_product = " + hex(opt_.expect_product, 8));
   {
     const SdoResult r = sdo.read_bytes(canopen::od::kDeviceName, 0);
     if (r.ok) {

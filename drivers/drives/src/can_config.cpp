@@ -47,6 +47,12 @@ const Key<CanConfig> kCanKeys[] = {
 };
 constexpr std::size_t kCanKeysBeforeLegs = 2;  // bitrate, load_limit
 
+// [can.drive]'s identity checks (boot refuses a drive that reports another).
+const Key<CanDriveConfig> kDriveIdentityKeys[] = {
+    {"expect_vendor", &CanDriveConfig::expect_vendor, {}, 0, 0xFFFFFFFF, "", "0x1018 sub 1 of every drive; 0 = any"},
+    {"expect_product", &CanDriveConfig::expect_product, {}, 0, 0xFFFFFFFF, "", "0x1018 sub 2 of every drive; 0 = any"},
+};
+
 // [can.drive] but zero_offset (six, or one for all, read apart).
 const Key<canopen::DriveScaling> kDriveKeys[] = {
     {"lead", &canopen::DriveScaling::lead, Range::positive(), 0, 0, "[m/rev]", "screw lead"},
@@ -176,6 +182,7 @@ void read_can_config(const config::Document& doc, const config::BackendContext& 
   const Table d = t.optional_table("drive");
   CanDriveConfig& dr = k.drive;
   config::read_keys<canopen::DriveScaling>(d, sc, kDriveKeys);
+  config::read_keys<CanDriveConfig>(d, k.drive, kDriveIdentityKeys);
   if (const auto z = d.optional_scalar_or_array("zero_offset", kLegs)) {
     for (int i = 0; i < kLegs; ++i) dr.zero_offset[static_cast<std::size_t>(i)] = (*z)[static_cast<std::size_t>(i)];
     dr.zero_offset_given = true;
@@ -248,6 +255,7 @@ std::vector<config::KeyDoc> documented_can_keys() {
   std::vector<config::KeyDoc> out;
   config::add_docs<CanConfig>(out, "can", kCanKeys);
   config::add_docs<canopen::DriveScaling>(out, "can.drive", kDriveKeys);
+  config::add_docs<CanDriveConfig>(out, "can.drive", kDriveIdentityKeys);
   return out;
 }
 
@@ -264,6 +272,7 @@ std::string describe_can_config(const CanConfig& k, const PlatformDescription& p
   config::describe_keys(o, k, keys.subspan(kCanKeysBeforeLegs));
   o.table("can.drive");
   config::describe_keys<canopen::DriveScaling>(o, k.drive.scaling, kDriveKeys);
+  config::describe_keys<CanDriveConfig>(o, k.drive, kDriveIdentityKeys);
   if (k.drive.zero_offset_given) {
     std::string z = "[";
     for (int i = 0; i < kLegs; ++i) z += (i ? ", " : "") + config::toml_number(k.drive.zero_offset[static_cast<std::size_t>(i)]);

@@ -44,6 +44,8 @@ struct MasterOptions {
   std::uint32_t master_heartbeat_ms = 20;  // the master's heartbeat period
   double sdo_timeout = 0.05;               // [s] per SDO request
   int sdo_retries = 0;                     // a timed-out SDO transfer is tried this many times more
+  std::uint32_t expect_vendor = 0;         // 0x1018 sub 1 every drive must report; 0 = any
+  std::uint32_t expect_product = 0;        // 0x1018 sub 2 every drive must report; 0 = any
   double boot_timeout = 2.0;               // [s] for a boot-up message, and for the priming TPDOs
   bool velocity_pdo = false;               // TPDO2 = 0x606C; false: velocity from positions (the observer below)
   // Bandwidth [Hz] of the velocity observer (stewart/estimation/velocity_observer.hpp)

@@ -24,6 +24,8 @@ namespace stewart::drives {
 // against the drive's 0x6076 at boot.
 struct CanDriveConfig {
   canopen::DriveScaling scaling;        // its zero_offset is unused: see below
+  std::uint32_t expect_vendor = 0;      // 0x1018 sub 1 every drive must report; 0 = any
+  std::uint32_t expect_product = 0;     // 0x1018 sub 2 every drive must report; 0 = any
   std::array<double, 6> zero_offset{};  // [m] leg length at count 0, per leg
   bool zero_offset_given = false;       // false: zero_offset was filled from the platform
   // The scaling of one leg's drive (zero_offset included).
