@@ -16,6 +16,7 @@
 // The seeds (tests/fuzz/corpus/canopen/) are an empty map plus valid frames
 // of each kind, and the motion base's TPDO/RPDO maps with a matching PDO.
 #include <array>
+#include <span>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -82,13 +83,33 @@ void check_frame(const PdoMap& map, const Frame& f) {
         require(sdo_abort_text(s.abort_code) != nullptr);
         again = sdo_abort(1, s.index, s.sub, s.abort_code, from_server);
         break;
+      case SdoKind::kDownloadRequestSegmented:
+        reencoded = s.size_known;  // without the length indicated there is no encoder
+        if (reencoded) again = sdo_download_segmented(1, s.index, s.sub, s.value);
+        break;
+      case SdoKind::kUploadReplySegmented:
+        reencoded = s.size_known;
+        if (reencoded) again = sdo_upload_reply_segmented(1, s.index, s.sub, s.value);
+        break;
+      case SdoKind::kDownloadSegment:
+      case SdoKind::kUploadSegment: {
+        require(s.segment_len <= 7);
+        for (std::size_t i = s.segment_len; i < s.segment.size(); ++i) require(s.segment[i] == 0);
+        const std::span<const std::uint8_t> data(s.segment.data(), s.segment_len);
+        again = s.kind == SdoKind::kDownloadSegment ? sdo_download_segment(1, s.toggle, data, s.last)
+                                                    : sdo_upload_segment(1, s.toggle, data, s.last);
+        break;
+      }
+      case SdoKind::kDownloadSegmentReply: again = sdo_download_segment_reply(1, s.toggle); break;
+      case SdoKind::kUploadSegmentRequest: again = sdo_upload_segment_request(1, s.toggle); break;
       case SdoKind::kUnsupported:
       case SdoKind::kMalformed: reencoded = false; break;
     }
     if (reencoded) {
       const Sdo t = decode_sdo(again, from_server);
       require(t.kind == s.kind && t.index == s.index && t.sub == s.sub && t.value == s.value && t.size == s.size &&
-              t.abort_code == s.abort_code);
+              t.abort_code == s.abort_code && t.size_known == s.size_known && t.toggle == s.toggle && t.last == s.last &&
+              t.segment_len == s.segment_len && t.segment == s.segment);
     }
   }
 
