@@ -121,20 +121,25 @@ void aborted(SdoResult& r, const std::string& what, std::uint32_t code) {
 
 }  // namespace
 
+// Sends the initiate request and takes its answer for this object (a stale
+// answer to an earlier request is skipped); false with r set on a timeout
+// or the drive's abort.
+bool SdoClient::initiate(const can::Frame& request, std::uint16_t index, std::uint8_t sub, canopen::Sdo& s, SdoResult& r,
+                         const std::string& what) {
+  if (!send(request, wall_ns() + timeout_ns_, r, what)) return false;
+  for (;;) {
+    if (!answer(s, wall_ns() + timeout_ns_, r, what)) return false;
+    if (s.index != index || s.sub != sub) continue;
+    if (s.kind != canopen::SdoKind::kAbort) return true;
+    aborted(r, what, s.abort_code);
+    return false;
+  }
+}
+
 SdoResult SdoClient::upload_once(std::uint16_t index, std::uint8_t sub, const std::string& what) {
   SdoResult r;
-  if (!send(canopen::sdo_upload(node_, index, sub), wall_ns() + timeout_ns_, r, what)) return r;
   canopen::Sdo s;
-  // The initiate answer (a stale answer to an earlier request is skipped).
-  for (;;) {
-    if (!answer(s, wall_ns() + timeout_ns_, r, what)) return r;
-    if (s.kind == canopen::SdoKind::kAbort && s.index == index && s.sub == sub) {
-      aborted(r, what, s.abort_code);
-      return r;
-    }
-    if (s.index != index || s.sub != sub) continue;
-    break;
-  }
+  if (!initiate(canopen::sdo_upload(node_, index, sub), index, sub, s, r, what)) return r;
   if (s.kind == canopen::SdoKind::kUploadReply) {
     const std::uint8_t n = s.size == 0 ? 4 : s.size;
     for (std::uint8_t i = 0; i < n; ++i) r.data.push_back(static_cast<std::uint8_t>(s.value >> (8 * i)));
@@ -196,19 +201,10 @@ SdoResult SdoClient::download_once(std::uint16_t index, std::uint8_t sub, std::s
                                    const std::string& what) {
   SdoResult r;
   const bool expedited = !data.empty() && data.size() <= 4;
-  const can::Frame initiate = expedited ? canopen::sdo_download(node_, index, sub, little_endian(data), static_cast<std::uint8_t>(data.size()))
+  const can::Frame request = expedited ? canopen::sdo_download(node_, index, sub, little_endian(data), static_cast<std::uint8_t>(data.size()))
                                         : canopen::sdo_download_segmented(node_, index, sub, static_cast<std::uint32_t>(data.size()));
-  if (!send(initiate, wall_ns() + timeout_ns_, r, what)) return r;
   canopen::Sdo s;
-  for (;;) {
-    if (!answer(s, wall_ns() + timeout_ns_, r, what)) return r;
-    if (s.kind == canopen::SdoKind::kAbort && s.index == index && s.sub == sub) {
-      aborted(r, what, s.abort_code);
-      return r;
-    }
-    if (s.index != index || s.sub != sub) continue;
-    break;
-  }
+  if (!initiate(request, index, sub, s, r, what)) return r;
   if (s.kind != canopen::SdoKind::kDownloadReply) {
     r.error = what + ": unexpected answer (" + canopen::to_string(s.kind) + ")";
     return r;

@@ -52,6 +52,8 @@ class SdoClient {
   // One transfer once; read_bytes()/write_bytes() retry it after a timeout.
   SdoResult upload_once(std::uint16_t index, std::uint8_t sub, const std::string& what);
   SdoResult download_once(std::uint16_t index, std::uint8_t sub, std::span<const std::uint8_t> data, const std::string& what);
+  bool initiate(const can::Frame& request, std::uint16_t index, std::uint8_t sub, canopen::Sdo& s, SdoResult& r,
+                const std::string& what);
   // Sends f (a full queue: again until the deadline); false with r.error set.
   bool send(const can::Frame& f, std::int64_t deadline, SdoResult& r, const std::string& what);
   // The next SDO answer from the node, or false with r.error set (timeout).
