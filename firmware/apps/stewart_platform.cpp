@@ -36,75 +36,22 @@ std::string vec(const auto& v) {
   return s + "]";
 }
 
-std::string points(const std::array<stewart::Vec3, stewart::kLegs>& p) {
-  std::string s = "[\n";
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    s += "  " + vec(p[i]) + ",  # leg " + std::to_string(i + 1) + "\n";
-  }
-  return s + "]";
-}
-
 void print(std::ostream& o, const std::string& source, const stewart::PlatformDescription& d,
            const stewart::sim::PlantConfig& sim) {
   const stewart::ActuatorProps& a = d.actuator;
-  o << "# Resolved from " << source << " (explicit joint form; '#' lines are derived)\n"
-    << "[platform]\n"
-    << "name = \"" << d.name << "\"\n"
-    << "gravity = " << num(d.mass.gravity) << "\n\n"
-    << "[platform.geometry]\n"
-    << "base_joints = " << points(d.geometry.base_joints) << "\n"
-    << "top_joints = " << points(d.geometry.top_joints) << "\n\n"
-    << "[platform.bodies.platform]\n"
-    << "mass = " << num(d.mass.platform.mass) << "\n"
-    << "inertia = " << vec(d.mass.platform.inertia) << "\n\n";
-  const auto leg_body = [&](const char* name, const stewart::LegBodyProps& b) {
-    o << "[platform.bodies." << name << "]\n"
-      << "mass = " << num(b.mass) << "\n"
-      << "inertia_transverse = " << num(b.inertia_transverse) << "\n"
-      << "inertia_axial = " << num(b.inertia_axial) << "\n"
-      << "com_from_joint = " << num(b.com_from_joint) << "\n\n";
+  const auto derived = [&](stewart::config::TomlWriter& w, std::string_view table) {
+    if (table == "platform.actuator") {
+      w.comment("force per torque [N/(N m)]: " + num(a.force_per_torque()));
+      w.comment("force limit [N]: " + num(a.force_limit()));
+    } else if (table == "platform.poses") {
+      w.comment("neutral leg lengths [m]: " + vec(stewart::leg_lengths(d.geometry, d.neutral)));
+      w.comment("park leg lengths [m]: " + vec(stewart::leg_lengths(d.geometry, d.park)));
+      const stewart::Dynamics dyn(d.geometry, d.mass);
+      w.comment("static leg forces at neutral [N]: " + vec(dyn.static_forces(d.neutral)));
+    }
   };
-  leg_body("upper_leg", d.mass.upper);
-  leg_body("lower_leg", d.mass.lower);
-  o << "[platform.legs]\n"
-    << "hard_min = " << num(d.limits.hard_min) << "\n"
-    << "soft_min = " << num(d.limits.soft_min) << "\n"
-    << "soft_max = " << num(d.limits.soft_max) << "\n"
-    << "hard_max = " << num(d.limits.hard_max) << "\n\n"
-    << "[platform.actuator]\n"
-    << "screw_lead = " << num(a.screw_lead) << "\n"
-    << "efficiency = " << num(a.efficiency) << "\n"
-    << "rated_torque = " << num(a.rated_torque) << "\n"
-    << "peak_torque_ratio = " << num(a.peak_torque_ratio) << "\n"
-    << "counts_per_metre = " << num(a.counts_per_metre) << "\n"
-    << "# force per torque [N/(N m)]: " << num(a.force_per_torque()) << "\n"
-    << "# force limit [N]: " << num(a.force_limit()) << "\n\n"
-    << "[platform.poses]\n"
-    << "neutral = " << vec(d.neutral.as_vec()) << "\n"
-    << "park = " << vec(d.park.as_vec()) << "\n"
-    << "# neutral leg lengths [m]: " << vec(stewart::leg_lengths(d.geometry, d.neutral)) << "\n"
-    << "# park leg lengths [m]: " << vec(stewart::leg_lengths(d.geometry, d.park)) << "\n";
-  const stewart::Dynamics dyn(d.geometry, d.mass);
-  o << "# static leg forces at neutral [N]: " << vec(dyn.static_forces(d.neutral)) << "\n\n";
-
-  o << "[sim]\n"
-    << "rate_hz = " << num(sim.rate_hz) << "\n\n"
-    << "[sim.end_stop]\n"
-    << "stiffness = " << num(sim.end_stop.stiffness) << "\n"
-    << "damping = " << num(sim.end_stop.damping) << "\n\n"
-    << "[sim.friction]\n"
-    << "viscous = " << vec(sim.friction.viscous) << "\n"
-    << "coulomb = " << vec(sim.friction.coulomb) << "\n"
-    << "coulomb_smoothing = " << num(sim.friction.coulomb_smoothing) << "\n\n"
-    << "[sim.drive]\n"
-    << "force_limit = " << num(sim.drive.force_limit) << "\n"
-    << "force_lag = " << num(sim.drive.force_lag) << "\n\n"
-    << "[sim.sensor]\n"
-    << "position_quantum = " << num(sim.sensor.position_quantum) << "\n"
-    << "position_noise = " << num(sim.sensor.position_noise) << "\n"
-    << "velocity_noise = " << num(sim.sensor.velocity_noise) << "\n"
-    << "latency_cycles = " << sim.sensor.latency_cycles << "\n"
-    << "seed = " << sim.sensor.seed << "\n";
+  o << "# Resolved from " << source << " (explicit joint form; '#' lines are derived)\n"
+    << stewart::config::describe_platform(d, derived) << stewart::sim::describe_plant_config(sim);
 }
 
 }  // namespace

@@ -98,6 +98,29 @@ TEST(PlatformConfig, ExplicitJointFormGivesTheSamePlatform) {
   expect_same_platform(*r.value, ref);
 }
 
+// describe_platform() writes every key of the lists; what it writes loads
+// back to the same description, bit for bit (shortest round-trip numbers).
+TEST(PlatformConfig, TheDescriptionLoadsBackToTheSamePlatform) {
+  const PlatformDescription ref = reference_platform();
+  const std::string text = describe_platform(ref);
+  const auto r = parse(text);
+  ASSERT_TRUE(r.ok()) << test::all(r.errors) << "\n" << text;
+  expect_same_platform(*r.value, ref);
+  for (const KeyDoc& k : documented_platform_keys()) {
+    EXPECT_NE(text.find("\n" + std::string(k.name) + " = "), std::string::npos) << k.table << "." << k.name;
+  }
+}
+
+TEST(PlatformConfig, CheckPlatformNamesTheEntryOfAnArray) {
+  PlatformDescription d = reference_platform();
+  d.mass.platform.inertia.y() = std::nan("");
+  d.actuator.efficiency = 1.5;
+  const auto issues = check_platform(d);
+  ASSERT_EQ(issues.size(), 2u) << test::all(issues);
+  EXPECT_EQ(issues[0], "platform.bodies.platform.inertia[1]: must be a finite number > 0, got nan");
+  EXPECT_EQ(issues[1], "platform.actuator.efficiency: must be a finite number in (0, 1], got 1.5");
+}
+
 // One edit of the reference file, one error, at the edited line.
 struct OneLineCase {
   const char* name;

@@ -479,6 +479,15 @@ TEST(RuntimeConfig, TheBackendsTablesAreDocumentedWithUnitAndRange) {
 #endif
 }
 
+// [platform] is documented in the reference platform file, every key on its
+// own line with its unit and range.
+TEST(RuntimeConfig, ThePlatformKeysAreDocumentedWithUnitAndRange) {
+  const std::vector<config::KeyDoc> docs = config::documented_platform_keys();
+  ASSERT_GE(docs.size(), 20u);
+  const std::string wrong = undocumented(read_text(std::string(STEWART_CONFIG_DIR) + "/platforms/reference.toml"), docs);
+  EXPECT_TRUE(wrong.empty()) << "platforms/reference.toml does not match the [platform] key lists:" << wrong;
+}
+
 TEST(RuntimeConfig, UnknownKeysAreReportedInEveryTableAndAtTheTop) {
   std::string text = shipped_text();
   const int top = insert_after(text, "platform_file =", "frobnicate = 1");

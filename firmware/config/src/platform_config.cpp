@@ -7,8 +7,11 @@
 
 #include <cmath>
 #include <filesystem>
+#include <span>
 #include <numbers>
 
+#include "stewart/config/section.hpp"
+#include "stewart/config/toml_writer.hpp"
 #include "stewart/model/kinematics.hpp"
 
 namespace stewart::config {
@@ -17,47 +20,55 @@ namespace {
 
 constexpr double kMinJointDistance = 1e-6;  // [m] joints closer than this are "the same joint"
 
-// A scalar of the schema: its table below [platform] ("" for [platform]
-// itself), its key, its accepted range and where it lives in the description.
-struct ScalarField {
-  const char* table;
-  const char* key;
-  Range range;
-  double& (*ref)(PlatformDescription&);
+// The key lists of the schema. Every key of [platform] is required; the
+// geometry (two forms) is read by hand in read_geometry().
+const Key<PlatformDescription> kPlatform[] = {
+    {"name", &PlatformDescription::name, {}, 0, 0, "", "free text, shown by the tools", false, false, true},
 };
-
-const ScalarField kScalars[] = {
-    {"", "gravity", Range::non_negative(), [](PlatformDescription& d) -> double& { return d.mass.gravity; }},
-    {"bodies.platform", "mass", Range::positive(),
-     [](PlatformDescription& d) -> double& { return d.mass.platform.mass; }},
-    {"bodies.upper_leg", "mass", Range::positive(), [](PlatformDescription& d) -> double& { return d.mass.upper.mass; }},
-    {"bodies.upper_leg", "inertia_transverse", Range::non_negative(),
-     [](PlatformDescription& d) -> double& { return d.mass.upper.inertia_transverse; }},
-    {"bodies.upper_leg", "inertia_axial", Range::non_negative(),
-     [](PlatformDescription& d) -> double& { return d.mass.upper.inertia_axial; }},
-    {"bodies.upper_leg", "com_from_joint", Range::positive(),
-     [](PlatformDescription& d) -> double& { return d.mass.upper.com_from_joint; }},
-    {"bodies.lower_leg", "mass", Range::positive(), [](PlatformDescription& d) -> double& { return d.mass.lower.mass; }},
-    {"bodies.lower_leg", "inertia_transverse", Range::non_negative(),
-     [](PlatformDescription& d) -> double& { return d.mass.lower.inertia_transverse; }},
-    {"bodies.lower_leg", "inertia_axial", Range::non_negative(),
-     [](PlatformDescription& d) -> double& { return d.mass.lower.inertia_axial; }},
-    {"bodies.lower_leg", "com_from_joint", Range::positive(),
-     [](PlatformDescription& d) -> double& { return d.mass.lower.com_from_joint; }},
-    {"legs", "hard_min", Range::positive(), [](PlatformDescription& d) -> double& { return d.limits.hard_min; }},
-    {"legs", "soft_min", Range::positive(), [](PlatformDescription& d) -> double& { return d.limits.soft_min; }},
-    {"legs", "soft_max", Range::positive(), [](PlatformDescription& d) -> double& { return d.limits.soft_max; }},
-    {"legs", "hard_max", Range::positive(), [](PlatformDescription& d) -> double& { return d.limits.hard_max; }},
-    {"actuator", "screw_lead", Range::positive(),
-     [](PlatformDescription& d) -> double& { return d.actuator.screw_lead; }},
-    {"actuator", "efficiency", Range::left_open(0.0, 1.0),
-     [](PlatformDescription& d) -> double& { return d.actuator.efficiency; }},
-    {"actuator", "rated_torque", Range::positive(),
-     [](PlatformDescription& d) -> double& { return d.actuator.rated_torque; }},
-    {"actuator", "peak_torque_ratio", Range::positive(),
-     [](PlatformDescription& d) -> double& { return d.actuator.peak_torque_ratio; }},
-    {"actuator", "counts_per_metre", Range::positive(),
-     [](PlatformDescription& d) -> double& { return d.actuator.counts_per_metre; }},
+const Key<MassProps> kGravity[] = {
+    {"gravity", &MassProps::gravity, Range::non_negative(), 0, 0, "[m/s^2]", "along -Z of the world frame", false,
+     false, true},
+};
+const Key<RigidBodyProps> kPlatformBody[] = {
+    {"mass", &RigidBodyProps::mass, Range::positive(), 0, 0, "[kg]", "the moving plate", false, false, true},
+    {"inertia", &RigidBodyProps::inertia, Range::positive(), 0, 0, "[kg m^2]",
+     "principal moments about the centre of mass", false, false, true},
+};
+// One list for both leg bodies.
+const Key<LegBodyProps> kLegBody[] = {
+    {"mass", &LegBodyProps::mass, Range::positive(), 0, 0, "[kg]", "", false, false, true},
+    {"inertia_transverse", &LegBodyProps::inertia_transverse, Range::non_negative(), 0, 0, "[kg m^2]",
+     "about the centre of mass, perpendicular to the leg", false, false, true},
+    {"inertia_axial", &LegBodyProps::inertia_axial, Range::non_negative(), 0, 0, "[kg m^2]",
+     "about the leg axis, unused by the dynamics", false, false, true},
+    {"com_from_joint", &LegBodyProps::com_from_joint, Range::positive(), 0, 0, "[m]",
+     "from the body's joint along the leg, < legs.hard_min", false, false, true},
+};
+const Key<LegLimits> kLegLimits[] = {
+    {"hard_min", &LegLimits::hard_min, Range::positive(), 0, 0, "[m]", "lower end stop", false, false, true},
+    {"soft_min", &LegLimits::soft_min, Range::positive(), 0, 0, "[m]", "> hard_min", false, false, true},
+    {"soft_max", &LegLimits::soft_max, Range::positive(), 0, 0, "[m]", "> soft_min", false, false, true},
+    {"hard_max", &LegLimits::hard_max, Range::positive(), 0, 0, "[m]", "upper end stop, > soft_max", false, false,
+     true},
+};
+const Key<ActuatorProps> kActuator[] = {
+    {"screw_lead", &ActuatorProps::screw_lead, Range::positive(), 0, 0, "[m/rev]", "", false, false, true},
+    {"efficiency", &ActuatorProps::efficiency, Range::left_open(0.0, 1.0), 0, 0, "[-]", "", false, false, true},
+    {"rated_torque", &ActuatorProps::rated_torque, Range::positive(), 0, 0, "[N m]", "0x6076 holds it in mN m",
+     false, false, true},
+    {"peak_torque_ratio", &ActuatorProps::peak_torque_ratio, Range::positive(), 0, 0, "[-]", "peak / rated", false,
+     false, true},
+    {"counts_per_metre", &ActuatorProps::counts_per_metre, Range::positive(), 0, 0, "[1/m]",
+     "encoder counts per metre of stroke", false, false, true},
+};
+// [platform.poses], read into six numbers each.
+struct Poses {
+  Six neutral = Six::Zero();
+  Six park = Six::Zero();
+};
+const Key<Poses> kPoses[] = {
+    {"neutral", &Poses::neutral, {}, 0, 0, "[m, rad]", "X, Y, Z, alpha, beta, gamma", false, false, true},
+    {"park", &Poses::park, {}, 0, 0, "[m, rad]", "where the brakes hold the platform at rest", false, false, true},
 };
 
 // A problem found by the whole-description checks: which table below
@@ -252,7 +263,7 @@ std::optional<PlatformDescription> read_platform(const Document& doc) {
   if (!p.present()) return std::nullopt;
 
   PlatformDescription d;
-  d.name = p.required_string("name").value_or("");
+  read_keys<PlatformDescription>(p, d, kPlatform);
 
   const Table geometry = p.required_table("geometry");
   const Table bodies = p.required_table("bodies");
@@ -266,28 +277,17 @@ std::optional<PlatformDescription> read_platform(const Document& doc) {
   GeometryKeys gk;
   Have have;
   have.geometry = read_geometry(geometry, d, gk);
+  read_keys<MassProps>(p, d.mass, kGravity);
+  read_keys<RigidBodyProps>(table_of("bodies.platform"), d.mass.platform, kPlatformBody);
+  have.upper = read_keys<LegBodyProps>(table_of("bodies.upper_leg"), d.mass.upper, kLegBody);
+  have.lower = read_keys<LegBodyProps>(table_of("bodies.lower_leg"), d.mass.lower, kLegBody);
+  have.limits = read_keys<LegLimits>(table_of("legs"), d.limits, kLegLimits);
+  read_keys<ActuatorProps>(table_of("actuator"), d.actuator, kActuator);
 
-  for (const ScalarField& f : kScalars) {
-    const auto v = table_of(f.table).required_double(f.key, f.range);
-    if (v) {
-      f.ref(d) = *v;
-    } else {
-      const std::string t = f.table;
-      if (t == "legs") have.limits = false;
-      if (t == "bodies.upper_leg") have.upper = false;
-      if (t == "bodies.lower_leg") have.lower = false;
-    }
-  }
-  if (const auto I = table_of("bodies.platform").required_array("inertia", 3, Range::positive())) {
-    d.mass.platform.inertia = Vec3((*I)[0], (*I)[1], (*I)[2]);
-  }
-
-  const Table poses = p.required_table("poses");
-  const auto neutral = poses.required_array("neutral", 6);
-  const auto park = poses.required_array("park", 6);
-  have.poses = neutral.has_value() && park.has_value();
-  if (neutral) d.neutral = Pose{Vec3((*neutral)[0], (*neutral)[1], (*neutral)[2]), Vec3((*neutral)[3], (*neutral)[4], (*neutral)[5])};
-  if (park) d.park = Pose{Vec3((*park)[0], (*park)[1], (*park)[2]), Vec3((*park)[3], (*park)[4], (*park)[5])};
+  Poses poses;
+  have.poses = read_keys<Poses>(table_of("poses"), poses, kPoses);
+  d.neutral = Pose::from_vec(poses.neutral);
+  d.park = Pose::from_vec(poses.park);
 
   for (const Issue& i : cross_checks(d, have, gk)) table_of(i.table).error(i.key, i.message);
 
@@ -309,25 +309,19 @@ LoadResult<PlatformDescription> parse_platform(std::string_view text, std::strin
 
 std::vector<std::string> check_platform(const PlatformDescription& description) {
   std::vector<std::string> out;
-  PlatformDescription d = description;  // the field table hands out mutable references
+  const PlatformDescription& d = description;
   Have have;
-  for (const ScalarField& f : kScalars) {
-    const double v = f.ref(d);
-    if (!std::isfinite(v) || !f.range.contains(v)) {
-      out.push_back(full_key(f.table, f.key) + ": must be a finite number " + f.range.describe() + ", got " + fmt(v));
-      const std::string t = f.table;
-      if (t == "legs") have.limits = false;
-      if (t == "bodies.upper_leg") have.upper = false;
-      if (t == "bodies.lower_leg") have.lower = false;
-    }
-  }
-  for (int k = 0; k < 3; ++k) {
-    const double v = d.mass.platform.inertia(k);
-    if (!(std::isfinite(v) && v > 0.0)) {
-      out.push_back("platform.bodies.platform.inertia[" + std::to_string(k) + "]: must be a finite number > 0, got " +
-                    fmt(v));
-    }
-  }
+  const auto check = [&out]<typename S>(const S& s, std::span<const Key<S>> keys, const char* prefix) {
+    const std::size_t before = out.size();
+    check_keys<S>(s, keys, prefix, out);
+    return out.size() == before;
+  };
+  check.operator()<MassProps>(d.mass, kGravity, "platform");
+  check.operator()<RigidBodyProps>(d.mass.platform, kPlatformBody, "platform.bodies.platform");
+  have.upper = check.operator()<LegBodyProps>(d.mass.upper, kLegBody, "platform.bodies.upper_leg");
+  have.lower = check.operator()<LegBodyProps>(d.mass.lower, kLegBody, "platform.bodies.lower_leg");
+  have.limits = check.operator()<LegLimits>(d.limits, kLegLimits, "platform.legs");
+  check.operator()<ActuatorProps>(d.actuator, kActuator, "platform.actuator");
   const auto finite_points = [](const std::array<Vec3, kLegs>& p) {
     for (const Vec3& q : p) {
       if (!q.allFinite()) return false;
@@ -343,6 +337,65 @@ std::vector<std::string> check_platform(const PlatformDescription& description) 
     have.poses = false;
   }
   for (const Issue& i : cross_checks(d, have, GeometryKeys{})) out.push_back(full_key(i.table, i.key) + ": " + i.message);
+  return out;
+}
+
+namespace {
+
+std::string points_toml(const std::array<Vec3, kLegs>& p) {
+  std::string s = "[\n";
+  for (std::size_t i = 0; i < p.size(); ++i) s += "  " + toml_array(p[i]) + ",  # leg " + std::to_string(i + 1) + "\n";
+  return s + "]";
+}
+
+}  // namespace
+
+std::string describe_platform(const PlatformDescription& d,
+                              const std::function<void(TomlWriter&, std::string_view table)>& after_table) {
+  TomlWriter o;
+  const auto end = [&](std::string_view table) {
+    if (after_table) after_table(o, table);
+  };
+  o.table("platform");
+  describe_keys<PlatformDescription>(o, d, kPlatform);
+  describe_keys<MassProps>(o, d.mass, kGravity);
+  end("platform");
+  o.table("platform.geometry");
+  o.kv("base_joints", points_toml(d.geometry.base_joints));
+  o.kv("top_joints", points_toml(d.geometry.top_joints));
+  end("platform.geometry");
+  o.table("platform.bodies.platform");
+  describe_keys<RigidBodyProps>(o, d.mass.platform, kPlatformBody);
+  end("platform.bodies.platform");
+  o.table("platform.bodies.upper_leg");
+  describe_keys<LegBodyProps>(o, d.mass.upper, kLegBody);
+  end("platform.bodies.upper_leg");
+  o.table("platform.bodies.lower_leg");
+  describe_keys<LegBodyProps>(o, d.mass.lower, kLegBody);
+  end("platform.bodies.lower_leg");
+  o.table("platform.legs");
+  describe_keys<LegLimits>(o, d.limits, kLegLimits);
+  end("platform.legs");
+  o.table("platform.actuator");
+  describe_keys<ActuatorProps>(o, d.actuator, kActuator);
+  end("platform.actuator");
+  o.table("platform.poses");
+  const Poses poses{d.neutral.as_vec(), d.park.as_vec()};
+  describe_keys<Poses>(o, poses, kPoses);
+  end("platform.poses");
+  return o.take();
+}
+
+std::vector<KeyDoc> documented_platform_keys() {
+  std::vector<KeyDoc> out;
+  add_docs<PlatformDescription>(out, "platform", kPlatform);
+  add_docs<MassProps>(out, "platform", kGravity);
+  add_docs<RigidBodyProps>(out, "platform.bodies.platform", kPlatformBody);
+  add_docs<LegBodyProps>(out, "platform.bodies.upper_leg", kLegBody);
+  add_docs<LegBodyProps>(out, "platform.bodies.lower_leg", kLegBody);
+  add_docs<LegLimits>(out, "platform.legs", kLegLimits);
+  add_docs<ActuatorProps>(out, "platform.actuator", kActuator);
+  add_docs<Poses>(out, "platform.poses", kPoses);
   return out;
 }
 

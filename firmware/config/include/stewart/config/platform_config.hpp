@@ -2,18 +2,22 @@
 // table of a TOML file and validates it: every number finite, masses and
 // actuator values positive, leg limits ordered, joints distinct and not
 // collinear, the neutral and park poses inside the soft leg limits. The schema
-// is documented in firmware/config/platforms/reference.toml.
+// is a key list per table (platform_config.cpp, section.hpp), documented in
+// firmware/config/platforms/reference.toml.
 //
 // Nothing throws: a load returns the description or every error found, each as
 // `file:line: key: message`.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "stewart/config/reader.hpp"
+#include "stewart/config/section.hpp"
+#include "stewart/config/toml_writer.hpp"
 #include "stewart/model/platform.hpp"
 
 namespace stewart::config {
@@ -48,5 +52,16 @@ LoadResult<PlatformDescription> parse_platform(std::string_view text, std::strin
 // descriptions built in code as well. Each message names the leg or joint.
 // Returns one message per problem (empty: valid).
 std::vector<std::string> check_platform(const PlatformDescription& d);
+
+// [platform] as TOML that load_platform reads back to the same description
+// (joints in the explicit form), every key of the schema's lists.
+// `after_table` (optional) may add lines at the end of each table, e.g.
+// derived figures as comments.
+std::string describe_platform(const PlatformDescription& d,
+                              const std::function<void(TomlWriter&, std::string_view table)>& after_table = {});
+
+// Each [platform] key with its unit and accepted range, for the check that
+// platforms/reference.toml documents them.
+std::vector<KeyDoc> documented_platform_keys();
 
 }  // namespace stewart::config

@@ -9,6 +9,7 @@
 // Start-up code only.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <span>
@@ -27,12 +28,14 @@ namespace stewart::config {
 
 // Six numbers, one per pose axis (X, Y, Z, alpha, beta, gamma) or per leg.
 using Six = Eigen::Matrix<double, 6, 1>;
+// Three numbers: a vector or the principal moments of a body.
+using Three = Eigen::Matrix<double, 3, 1>;
 
 template <typename S>
 struct Key {
   const char* name;
   std::variant<double S::*, bool S::*, int S::*, std::uint16_t S::*, std::uint32_t S::*, std::uint64_t S::*, std::string S::*,
-               Six S::*>
+               Six S::*, Three S::*>
       member;
   Range range = Range::any();      // a number's accepted values (each of six)
   std::int64_t min = 0, max = 0;   // an integer's
@@ -43,6 +46,8 @@ struct Key {
   bool derived = false;
   // Six numbers: one number is accepted for all six too.
   bool one_for_all = false;
+  // The key must be given (a number, array or string; there is no default).
+  bool required = false;
 };
 
 // What the documentation check needs of a key, whatever its section's type:
@@ -60,7 +65,8 @@ void add_docs(std::vector<KeyDoc>& out, const char* table, std::span<const Key<S
     std::string accepted = std::visit(
         [&](auto m) -> std::string {
           using T = std::remove_reference_t<decltype(std::declval<S&>().*m)>;
-          if constexpr (std::is_same_v<T, double> || std::is_same_v<T, Six>) return k.range.describe();
+          if constexpr (std::is_same_v<T, double> || std::is_same_v<T, Six> || std::is_same_v<T, Three>)
+            return k.range.describe();
           else if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, std::string>) return "";
           else if (k.max == std::numeric_limits<std::int64_t>::max()) return "integer >= " + std::to_string(k.min);
           else return "integer in [" + std::to_string(k.min) + ", " + std::to_string(k.max) + "]";
@@ -71,25 +77,69 @@ void add_docs(std::vector<KeyDoc>& out, const char* table, std::span<const Key<S
 }
 
 // Reads every key of the list from `t` into `s`; an absent key keeps the
-// member's value (its default).
+// member's value (its default), an absent required key is an error. Returns
+// false when a required key is missing or wrong (every error is reported to
+// the document either way).
 template <typename S>
-void read_keys(const Table& t, S& s, std::span<const Key<S>> keys) {
+bool read_keys(const Table& t, S& s, std::span<const Key<S>> keys) {
+  bool required_ok = true;
   for (const Key<S>& k : keys) {
     std::visit(
         [&](auto m) {
           using T = std::remove_reference_t<decltype(s.*m)>;
-          if constexpr (std::is_same_v<T, double>) {
+          if constexpr (std::is_same_v<T, Six> || std::is_same_v<T, Three>) {
+            constexpr auto n = static_cast<std::size_t>(T::RowsAtCompileTime);
+            const bool read = k.required || t.has(k.name);
+            const auto v = k.one_for_all && !k.required ? t.optional_scalar_or_array(k.name, n, k.range)
+                           : read                        ? t.required_array(k.name, n, k.range)
+                                                         : (t.accept({k.name}), std::nullopt);
+            if (v) s.*m = Eigen::Map<const T>(v->data());
+            else if (k.required) required_ok = false;
+          } else if (k.required && (std::is_same_v<T, double> || std::is_same_v<T, std::string>)) {
+            // (a flag or an integer is never required: it always has a default)
+            if constexpr (std::is_same_v<T, double>) {
+              const auto v = t.required_double(k.name, k.range);
+              if (v) s.*m = *v;
+              required_ok = required_ok && v.has_value();
+            } else if constexpr (std::is_same_v<T, std::string>) {
+              const auto v = t.required_string(k.name);
+              if (v) s.*m = *v;
+              required_ok = required_ok && v.has_value();
+            }
+          } else if constexpr (std::is_same_v<T, double>) {
             s.*m = t.optional_double(k.name, k.derived ? std::numeric_limits<double>::quiet_NaN() : s.*m, k.range);
-          } else if constexpr (std::is_same_v<T, Six>) {
-            const auto v = k.one_for_all ? t.optional_scalar_or_array(k.name, 6, k.range)
-                                         : (t.has(k.name) ? t.required_array(k.name, 6, k.range) : (t.accept({k.name}), std::nullopt));
-            if (v) s.*m = Eigen::Map<const Six>(v->data());
           } else if constexpr (std::is_same_v<T, bool>) {
             s.*m = t.optional_bool(k.name, s.*m);
           } else if constexpr (std::is_same_v<T, std::string>) {
             s.*m = t.optional_string(k.name, s.*m);
           } else {
             s.*m = static_cast<T>(t.optional_int(k.name, static_cast<std::int64_t>(s.*m), k.min, k.max));
+          }
+        },
+        k.member);
+  }
+  return required_ok;
+}
+
+// The numbers of `s` that the list would refuse (not finite or out of
+// range), for a section built in code: one "prefix.key: message" each
+// ("prefix.key[i]" for an entry of an array).
+template <typename S>
+void check_keys(const S& s, std::span<const Key<S>> keys, const std::string& prefix, std::vector<std::string>& out) {
+  for (const Key<S>& k : keys) {
+    const auto bad = [&](double v, const std::string& where) {
+      if (std::isfinite(v) && k.range.contains(v)) return false;
+      out.push_back(prefix + "." + k.name + where + ": must be a finite number " + k.range.describe() + ", got " +
+                    format_number(v));
+      return true;
+    };
+    std::visit(
+        [&](auto m) {
+          using T = std::remove_cvref_t<decltype(s.*m)>;
+          if constexpr (std::is_same_v<T, double>) {
+            bad(s.*m, "");
+          } else if constexpr (std::is_same_v<T, Six> || std::is_same_v<T, Three>) {
+            for (Eigen::Index i = 0; i < (s.*m).size(); ++i) bad((s.*m)(i), "[" + std::to_string(i) + "]");
           }
         },
         k.member);
@@ -105,7 +155,7 @@ void describe_keys(TomlWriter& o, const S& s, std::span<const Key<S>> keys) {
           using T = std::remove_cvref_t<decltype(s.*m)>;
           if constexpr (std::is_same_v<T, double>) {
             o.kv(k.name, toml_number(s.*m));
-          } else if constexpr (std::is_same_v<T, Six>) {
+          } else if constexpr (std::is_same_v<T, Six> || std::is_same_v<T, Three>) {
             o.kv(k.name, toml_array(s.*m));
           } else if constexpr (std::is_same_v<T, bool>) {
             o.kv(k.name, toml_bool(s.*m));
