@@ -345,6 +345,9 @@ int main(int argc, char** argv) {
     for (std::size_t b = 0; b < buses.size(); ++b) tx_waiting = tx_waiting || sim.tx_pending(static_cast<int>(b)) > 0;
     // Short waits while a transmit queue is backed up; else 1 ms (the timers' resolution).
     const timespec ts{0, tx_waiting ? 100'000L : 1'000'000L};
+    // A bus whose SYNC waits for the other buses' is not read until the
+    // cycle runs: waking for its next frames would only spin.
+    for (std::size_t b = 0; b < buses.size(); ++b) fds[b].events = sim.sync_pending(static_cast<int>(b)) ? 0 : POLLIN;
     ::ppoll(fds.data(), fds.size(), &ts, nullptr);
     const std::int64_t now = monotonic_ns();
     sim.poll(now);

@@ -1,7 +1,9 @@
 // The cyclic path: enable sequence, drive faults and the fault-reset edge,
 // heartbeat and bus faults as link faults, back-pressure, the SYNC delay.
+#include <chrono>
 #include <cmath>
 #include <numbers>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -260,6 +262,33 @@ TEST_F(Booted, LockstepWaitReturnsWhenEveryDriveAnswered) {
   rig.drive(3).go_silent();
   rig.cycle();
   EXPECT_FALSE(rig.act->wait_for_answers(2'000'000));
+}
+
+// Lockstep: the loop's clock is the SYNC count, and the drives count theirs
+// in SYNCs too, so a heartbeat is late after heartbeat_timeout_ms (60) of
+// SYNCs whatever the wall clock did meanwhile. The test spends 200 ms of wall
+// time on purpose: a loaded machine, 5 ms of wall time per 1 ms SYNC.
+TEST(Lockstep, AHeartbeatIsJudgedInSyncsWhateverTheWallClockDoes) {
+  drives::MasterOptions o = Rig::default_options();
+  o.lockstep = true;
+  Rig rig(1, o);
+  const hal::Result r = rig.act->boot();
+  ASSERT_TRUE(r.ok) << r.message;
+  for (int i = 0; i < 40; ++i) {
+    rig.cycle();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  for (const auto& l : rig.fb.leg) EXPECT_EQ(l.link, hal::LinkFault::kNone) << "heartbeats every 20 SYNCs are on time";
+  // A fast machine: leg 5's heartbeat stops; late 60 SYNCs after its last
+  // one (at most 20 before the stop), in far less than 60 ms of wall time.
+  rig.drive(4).stop_heartbeat();
+  int n = 0;
+  while (rig.fb.leg[4].link != hal::LinkFault::kHeartbeatLost && n < 200) {
+    rig.cycle();
+    ++n;
+  }
+  EXPECT_GE(n, 40);
+  EXPECT_LE(n, 62);
 }
 
 TEST_F(Booted, MissingTpdosLeaveTheStampOld) {

@@ -298,28 +298,75 @@ TEST_F(SimulatorTest, HeartbeatsRunOnWallTimeBeforeTheFirstSyncAndAfterSyncsStop
   EXPECT_LE(hb.size(), 6u);
 }
 
-TEST(DriveSimulatorTwoBuses, ACycleWaitsForTheSyncOfEveryBus) {
-  const PlatformDescription p = reference_platform();
-  sim::Plant plant(p, sim::PlantConfig{});
-  plant.reset_at_rest(p.neutral);
-  FakeBus a("udp:/a"), b("udp:/b");
+struct TwoBusRig {
+  explicit TwoBusRig(bool real_time) : p(reference_platform()), plant(p, sim::PlantConfig{}) {
+    plant.reset_at_rest(p.neutral);
+    SimulatorSettings s = settings_for(p);
+    s.leg_bus = {0, 0, 0, 1, 1, 1};
+    s.leg_node = {1, 2, 3, 1, 2, 3};
+    s.real_time = real_time;
+    sim = std::make_unique<DriveSimulator>(plant, s, buses);
+    sim->start(0);
+    EXPECT_EQ(a.take().size(), 3u);
+    EXPECT_EQ(b.take().size(), 3u);
+  }
+  PlatformDescription p;
+  sim::Plant plant;
+  FakeBus a{"udp:/a"}, b{"udp:/b"};
   std::array<can::Transport*, 2> buses{&a, &b};
-  SimulatorSettings s = settings_for(p);
-  s.leg_bus = {0, 0, 0, 1, 1, 1};
-  s.leg_node = {1, 2, 3, 1, 2, 3};
-  DriveSimulator sim(plant, s, buses);
-  sim.start(0);
-  EXPECT_EQ(a.take().size(), 3u);
-  EXPECT_EQ(b.take().size(), 3u);
-  a.inject(co::sync_frame());
+  std::unique_ptr<DriveSimulator> sim;
+};
+
+TEST(DriveSimulatorTwoBuses, ACycleWaitsForTheSyncOfEveryBus) {
+  TwoBusRig r(false);
+  DriveSimulator& sim = *r.sim;
+  r.a.inject(co::sync_frame());
   sim.poll(kMs);
   EXPECT_EQ(sim.counters().cycles, 0u);
-  b.inject(co::sync_frame());
+  EXPECT_TRUE(sim.sync_pending(0)) << "bus a's SYNC waits (its descriptor is not polled meanwhile)";
+  EXPECT_FALSE(sim.sync_pending(1));
+  r.b.inject(co::sync_frame());
   sim.poll(kMs);
   EXPECT_EQ(sim.counters().cycles, 1u);
-  // A bus whose SYNC never comes does not stall the other for ever.
-  a.inject(co::sync_frame());
+  EXPECT_FALSE(sim.sync_pending(0));
+}
+
+// Lockstep: bus b's SYNC 300 ms (of wall time) after bus a's, as on a
+// loaded machine, is still the same cycle: one cycle, one period on the drive
+// clock. (A 20 ms rule ran bus a's alone, and the drive clock gained a
+// period on the master's SYNC count each time.) Only a bus silent for
+// idle_wall (2 s) no longer holds the other up.
+TEST(DriveSimulatorTwoBuses, InLockstepALateSyncOnOneBusIsStillTheSameCycle) {
+  TwoBusRig r(false);
+  DriveSimulator& sim = *r.sim;
+  r.a.inject(co::sync_frame());
+  sim.poll(kMs);
+  sim.poll(kMs + 300 * kMs);
+  EXPECT_EQ(sim.counters().cycles, 0u);
+  r.b.inject(co::sync_frame());
+  sim.poll(kMs + 301 * kMs);
+  EXPECT_EQ(sim.counters().cycles, 1u);
+  EXPECT_NEAR(sim.sim_time(), 1e-3, 1e-12);
+  // Bus b dead: bus a's SYNC runs alone after idle_wall.
+  r.a.inject(co::sync_frame());
+  sim.poll(400 * kMs);
+  sim.poll(400 * kMs + 1900 * kMs);
+  EXPECT_EQ(sim.counters().cycles, 1u);
+  sim.poll(400 * kMs + 2100 * kMs);
+  EXPECT_EQ(sim.counters().cycles, 2u);
+}
+
+TEST(DriveSimulatorTwoBuses, WithARealTimeMasterASyncWaitsTwentyMillisecondsForTheOthers) {
+  TwoBusRig r(true);
+  DriveSimulator& sim = *r.sim;
+  r.a.inject(co::sync_frame());
+  r.b.inject(co::sync_frame());
+  sim.poll(kMs);
+  EXPECT_EQ(sim.counters().cycles, 1u);
+  r.a.inject(co::sync_frame());
   sim.poll(2 * kMs);
+  sim.poll(2 * kMs + 15 * kMs);
+  EXPECT_EQ(sim.counters().cycles, 1u);
   sim.poll(2 * kMs + 30 * kMs);
   EXPECT_EQ(sim.counters().cycles, 2u);
 }

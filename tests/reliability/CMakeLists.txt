@@ -22,6 +22,17 @@ if(Python3_FOUND AND TARGET stewartd AND TARGET stewart-drive-sim AND TARGET ste
       --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
       --out ${CMAKE_CURRENT_BINARY_DIR}/fault_matrix --jobs 2)
   set_tests_properties(fault_matrix PROPERTIES LABELS "integration;can;faults" TIMEOUT 900 PROCESSORS 2)
+  # The lockstep closed loop and the heartbeat rows of the matrix beside
+  # `stress-ng --cpu 2` (beside_load.py): a loaded machine changes how long
+  # they take, not what they do. RUN_SERIAL: the load must not slow the
+  # other tests' wall-clock checks. ~26 s; skipped (77) without stress-ng.
+  add_test(NAME reliability.beside_load
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/beside_load.py
+      --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim> --stewartctl $<TARGET_FILE:stewartctl>
+      --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
+      --out ${CMAKE_CURRENT_BINARY_DIR}/beside_load)
+  set_tests_properties(reliability.beside_load PROPERTIES LABELS "integration;can;faults;load" TIMEOUT 600
+    RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 endif()
 
 # stewart-threads-tests: every binary behind a test whose label contains

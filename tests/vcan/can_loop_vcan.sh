@@ -10,6 +10,8 @@
 #   cangen     random frames on identifiers no drive uses (cangen) -> ignored: tracks, parks, exit 0
 #   garbage    fully random identifiers and data (cangen -I r) -> no crash: exit 0 or a latched fault (exit 1), log complete
 #   heartbeat  a drive's heartbeat stops (stewart-drive-sim knob) -> heartbeat-lost, exit 1
+#   heartbeat-rt  the same in real time: the one heartbeat check on the wall clock
+#              (lockstep counts heartbeats in SYNCs on both sides)
 #
 #   tests/vcan/can_loop_vcan.sh --build DIR [--out DIR] [--timeout SEC]   host (CTest: vcan.can_loop)
 #   tests/vcan/can_loop_vcan.sh --guest --build DIR                       inside the guest
@@ -92,6 +94,11 @@ guest() {
   loop garbage --duration 6 --during 0.2 --expect-exit any -- \
     cangen vcan1 -I r -L r -D r -g 1 -n 500 || failed=1
   loop heartbeat --duration 6 --drive-fault heartbeat-stop@4.5:2 --expect-exit 1 --expect-fault heartbeat-lost || failed=1
+  # 2b. The wall-clock heartbeat watch: real time, parked at 100 Hz as in 1.
+  # (timeouts as wide: a TCG guest stalls), leg 2's heartbeat stops at 1.5 s.
+  loop heartbeat-rt --speed 1 --rate 100 --duration 6 --parked --relaxed-timing --feedback-timeout 0.5 \
+    --heartbeat-ms 100 --heartbeat-timeout-ms 2000 --master-heartbeat-ms 1000 --drive-fault heartbeat-stop@1.5:2 \
+    --expect-exit 1 --expect-fault heartbeat-lost || failed=1
 
   echo "guest checks done in $((SECONDS - t0)) s"
   exit "$failed"

@@ -239,7 +239,6 @@ hal::Result CanActuators::prime() {
   const auto wait_ns = static_cast<std::int64_t>(opt_.boot_timeout * 1e9);
   const bool all = wait_for_answers(wait_ns);
   const std::int64_t now = clock_ != nullptr ? clock_->now_ns() : 0;
-  const std::int64_t wall = opt_.lockstep ? wall_ns() : now;
   for (int i = 0; i < hal::kLegs; ++i) {
     Drive& d = (*drive_)[u(i)];
     if (!all && (d.answered1 != sync_count_ || (opt_.velocity_pdo && d.answered2 != sync_count_))) {
@@ -250,7 +249,6 @@ hal::Result CanActuators::prime() {
     }
     // The heartbeat watch starts now, on the loop's clock.
     d.last_hb_ns = now;
-    d.last_hb_wall = wall;
     d.heartbeat_lost = false;
   }
   return hal::Result::success();

@@ -159,13 +159,11 @@ hal::RequestResult CanActuators::request_fault_reset() noexcept {
   // error frame or missed heartbeat latches them again.
   for (auto& b : buses_) b.link = hal::LinkFault::kNone;
   const std::int64_t now = clock_ != nullptr ? clock_->now_ns() : 0;
-  const std::int64_t wall = opt_.lockstep ? wall_ns() : now;
   for (int i = 0; i < hal::kLegs; ++i) {
     Drive& d = (*drive_)[u(i)];
     if (d.heartbeat_lost) {
       d.heartbeat_lost = false;
       d.last_hb_ns = now;
-      d.last_hb_wall = wall;
     }
     if (d.power == PowerState::kFault) d.seq.request_fault_reset();
     d.emcy_error = false;
@@ -266,7 +264,6 @@ void CanActuators::process(int bus, const can::Frame& f, std::int64_t now) noexc
       if (!canopen::decode_heartbeat(f, node, s)) return;
       d->nmt = s;
       d->last_hb_ns = now;
-      d->last_hb_wall = opt_.lockstep ? wall_ns() : now;
       return;
     }
     default: return;
@@ -325,14 +322,14 @@ bool CanActuators::wait_for_answers(std::int64_t timeout_ns) noexcept {
 void CanActuators::read(hal::Feedback& out) noexcept {
   const std::int64_t now = clock_ != nullptr ? clock_->now_ns() : 0;
   drain(now);
-  const std::int64_t wall = opt_.lockstep ? wall_ns() : now;
   const std::int64_t hb_timeout = static_cast<std::int64_t>(opt_.heartbeat_timeout_ms) * 1'000'000;
   for (int i = 0; i < hal::kLegs; ++i) {
     Drive& d = (*drive_)[u(i)];
     Bus& b = buses_[u(d.bus)];
     if (cyclic_started_ && d.answered1 != sync_count_) ++b.counters.tpdo_missing;
-    // Heartbeats: late on the loop's clock (and, in lockstep, on the wall clock too).
-    if (!d.heartbeat_lost && now - d.last_hb_ns > hb_timeout && wall - d.last_hb_wall > hb_timeout) {
+    // Heartbeats: late on the loop's clock (in lockstep the SYNC count, as
+    // the drives count theirs: how loaded the machine is changes nothing).
+    if (!d.heartbeat_lost && now - d.last_hb_ns > hb_timeout) {
       d.heartbeat_lost = true;
       ++b.counters.heartbeats_lost;
     }

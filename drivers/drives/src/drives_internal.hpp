@@ -37,7 +37,7 @@ struct CanActuators::Drive {
   // Cleared by EMCY 0x0000 (error reset) or an operator reset.
   bool emcy_error = false;
   canopen::NmtState nmt = canopen::NmtState::kBootUp;
-  std::int64_t last_hb_ns = 0, last_hb_wall = 0;
+  std::int64_t last_hb_ns = 0;  // loop clock
   bool heartbeat_lost = false;
   std::uint16_t last_controlword = 0;
   std::int16_t last_torque = 0;

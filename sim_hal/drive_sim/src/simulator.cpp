@@ -187,12 +187,13 @@ void DriveSimulator::dispatch(int bus, const Frame& f, std::int64_t wall_ns) noe
 }
 
 void DriveSimulator::maybe_run_cycle(std::int64_t wall_ns) noexcept {
+  const double skew = settings_.real_time ? settings_.sync_skew_wall : settings_.idle_wall;
   bool any = false, all = true, stale = false;
   for (const Bus& b : bus_) {
     if (b.drives == 0) continue;
     any = any || b.sync_pending;
     all = all && b.sync_pending;
-    stale = stale || (b.sync_pending && static_cast<double>(wall_ns - b.sync_wall_ns) * 1e-9 > settings_.sync_skew_wall);
+    stale = stale || (b.sync_pending && static_cast<double>(wall_ns - b.sync_wall_ns) * 1e-9 > skew);
   }
   if (!any || !(all || stale)) return;
   run_cycle(wall_ns);

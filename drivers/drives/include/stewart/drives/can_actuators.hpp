@@ -52,9 +52,11 @@ struct MasterOptions {
   // that estimates each drive's velocity from its positions when velocity_pdo
   // is false; 0 = rate_hz / 4.
   double velocity_bandwidth_hz = 0.0;
-  // Lockstep (simulated drives): heartbeats are judged late only when late on
-  // the wall clock too, and the master heartbeat goes out when either clock
-  // says it is due (docs/can-backend.md, "Time").
+  // Lockstep (simulated drives): the loop's clock is the SYNC count, and the
+  // drives' heartbeats are judged on it (the drives count theirs in SYNCs);
+  // the master heartbeat goes out when either the SYNC count or the wall
+  // clock says it is due, so a long wait for a drive's answer does not look
+  // like a lost master to the others (docs/can-backend.md, "Time").
   bool lockstep = false;
 };
 

@@ -1,7 +1,8 @@
 // Six simulated CiA 402 drives (SimulatedDrive) on one or more CAN buses,
 // attached to the simulated plant, in lockstep with the master's SYNC.
 //
-// One cycle per SYNC (when every bus in use has delivered its SYNC k): each
+// One cycle per SYNC (when every bus in use has delivered its SYNC k; see
+// SimulatorSettings::sync_skew_wall for a bus whose SYNC does not come): each
 // drive applies the RPDOs it received since SYNC k-1, its force acts on the
 // plant from t_k on, it samples position/velocity/torque at t_k and sends
 // its TPDOs; then the plant advances one SYNC period (0x1006 of the first
@@ -48,7 +49,12 @@ struct SimulatorSettings {
   // [can] lockstep_timeout = 1 s for a missing TPDO) and a loaded machine's
   // stalls; a hardware-in-the-loop rig with a real-time master may shorten it.
   double idle_wall = 2.0;
-  double sync_skew_wall = 0.02;     // [s] a SYNC waiting this long for the other buses' runs the cycle alone
+  // [s] a real-time master's SYNC waiting this long for the other buses'
+  // runs the cycle alone. In lockstep (real_time off) the cycle waits for
+  // SYNC k on every bus in use, up to idle_wall: the drive clock is then the
+  // master's SYNC count however late the SYNCs of one bus come (a loaded
+  // machine), which a 20 ms wall-clock rule made it not.
+  double sync_skew_wall = 0.02;
   // A real-time master (not lockstep): a SYNC that comes a slot or more late
   // moves the plant through the slots the master skipped (see
   // slots_since_last_sync()). Off: one period per SYNC, whatever its timing
@@ -130,6 +136,10 @@ class DriveSimulator {
   bool bus_in_use(int b) const noexcept { return bus_[static_cast<std::size_t>(b)].drives > 0; }
   bool bus_off(int b) const noexcept { return bus_[static_cast<std::size_t>(b)].off; }
   std::size_t tx_pending(int b) const noexcept { return static_cast<std::size_t>(bus_[static_cast<std::size_t>(b)].count); }
+  // The bus holds a SYNC whose cycle waits for the other buses' SYNCs: its
+  // frames after that SYNC stay unread until the cycle runs (a caller that
+  // polls the bus's descriptor would wake for them and spin).
+  bool sync_pending(int b) const noexcept { return bus_[static_cast<std::size_t>(b)].sync_pending; }
   const SimulatorCounters& counters() const noexcept { return counters_; }
   const SimulatorSettings& settings() const noexcept { return settings_; }
 
