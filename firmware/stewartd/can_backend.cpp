@@ -198,6 +198,11 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
     const auto ui = static_cast<std::size_t>(i);
     std::fprintf(stderr, "stewartd: can: leg %d (node %d on %s): %s\n", i + 1, k.leg_node[ui],
                  k.buses[static_cast<std::size_t>(k.leg_bus[ui])].c_str(), drives::describe(backend->act_->identity(i)).c_str());
+    if (!backend->act_->identity(i).boot_up_seen)
+      std::fprintf(stderr,
+                   "stewartd: can: NOTE: leg %d's drive sent no boot-up message after NMT reset communication; it answered an "
+                   "SDO read of 0x1000 and was booted (a drive that was already up, or a lost frame)\n",
+                   i + 1);
     if (!backend->act_->identity(i).quick_stop_option)
       std::fprintf(stderr,
                    "stewartd: can: WARNING: leg %d's drive has no quick stop option code (0x605A): a quick stop (FAULT_HOLD) does "

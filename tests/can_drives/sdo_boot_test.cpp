@@ -303,6 +303,18 @@ TEST(Boot, NamesADriveThatNeverAnswersAndEnablesNothing) {
   EXPECT_FALSE(rig.act->request_enable().ok());
 }
 
+// A drive whose boot-up message never comes (already up, or the frame was
+// lost) is found by an SDO read of 0x1000 after boot_timeout, and boots.
+TEST(Boot, ADriveWithoutABootUpMessageIsFoundByAnSdoProbe) {
+  Rig rig(1, Rig::default_options(), {}, [](int leg, drive_sim::DriveSettings& d) { d.sends_boot_up = leg != 2; });
+  const hal::Result r = rig.act->boot();
+  ASSERT_TRUE(r.ok) << r.message;
+  for (int i = 0; i < hal::kLegs; ++i) EXPECT_EQ(rig.act->identity(i).boot_up_seen, i != 2) << "leg " << i + 1;
+  ASSERT_TRUE(rig.act->request_enable().ok());
+  for (int k = 0; k < 6; ++k) rig.cycle();
+  EXPECT_EQ(rig.fb.leg[2].state, hal::DriveState::kEnabled);
+}
+
 TEST(Boot, AnAbortNamesTheObjectAndItsText) {
   Rig rig;
   rig.drive(0).refuse_object(0x1017, 0, canopen::abort::kReadOnly);

@@ -73,24 +73,34 @@ hal::Result CanActuators::boot_drive(int leg) {
     }
   };
 
-  // 1. NMT reset communication, then the boot-up message.
+  // 1. NMT reset communication, then the boot-up message. Without one
+  // (missed, or the drive does not send it after a reset communication),
+  // an SDO read of 0x1000 is the probe, as a CiA 302 master's: a drive that
+  // answers it is there and boots.
   if (!send_retry(t, canopen::nmt(canopen::NmtCommand::kResetCommunication, d.node), wall_ns() + sdo_ns))
     return hal::Result::failure(name + ": cannot send NMT reset communication on " + t.name());
   const std::int64_t deadline = wall_ns() + boot_ns;
   can::Frame f;
+  SdoClient sdo(t, d.node, sdo_ns, other, opt_.sdo_retries);
+  d.identity = DriveIdentity{};
   while (!booted) {
     while (!booted && t.receive(f)) other(f);
     if (booted) break;
     const std::int64_t now = wall_ns();
     if (now >= deadline) {
-      char buf[96];
-      std::snprintf(buf, sizeof buf, ": no boot-up message within %g s of NMT reset communication", opt_.boot_timeout);
+      const SdoResult probe = sdo.read(canopen::od::kDeviceType, 0);
+      if (booted || probe.ok || probe.abort_code != 0) {  // (an abort is an answer too)
+        d.identity.boot_up_seen = booted;
+        break;
+      }
+      char buf[160];
+      std::snprintf(buf, sizeof buf, ": no boot-up message within %g s of NMT reset communication, and no answer to an SDO "
+                    "read of 0x1000", opt_.boot_timeout);
       return hal::Result::failure(name + buf + " (not powered, wrong node id or bus, or not connected)");
     }
     t.wait(deadline - now);
   }
 
-  SdoClient sdo(t, d.node, sdo_ns, other, opt_.sdo_retries);
   auto rd = [&](std::uint16_t index, std::uint8_t sub, std::uint32_t& value) -> std::string {
     const SdoResult r = sdo.read(index, sub);
     if (!r.ok) return r.error;
@@ -127,7 +137,6 @@ hal::Result CanActuators::boot_drive(int leg) {
   // Who it is: 0x1018 sub 1 is mandatory, the rest is optional (an abort
   // for an object or sub-index the drive lacks leaves it out).
   DriveIdentity& id = d.identity;
-  id = DriveIdentity{};
   if (auto e = rd(canopen::od::kIdentity, 1, id.vendor); !e.empty()) return fail(e);
   auto optional = [&](std::uint16_t index, std::uint8_t sub, std::uint32_t& value, bool& has) -> std::string {
     const SdoResult r = sdo.read(index, sub);

@@ -108,7 +108,7 @@ void SimulatedDrive::reset_communication(double now) noexcept {
 void SimulatedDrive::boot(double now) noexcept {
   now_ = now;
   nmt_ = co::NmtState::kBootUp;
-  send(co::heartbeat(settings_.node, co::NmtState::kBootUp));
+  if (settings_.sends_boot_up) send(co::heartbeat(settings_.node, co::NmtState::kBootUp));
   nmt_ = co::NmtState::kPreOperational;
   next_heartbeat_ = now + heartbeat_ms_ * 1e-3;
   master_armed_ = false;

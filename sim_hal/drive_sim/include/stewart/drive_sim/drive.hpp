@@ -55,6 +55,9 @@ struct DriveSettings {
   const char* device_name = "stewart-drive-sim";  // 0x1008
   const char* hardware_version = "simulated";     // 0x1009
   const char* software_version = "0.1.0";         // 0x100A
+  // false: its boot-up message never reaches the master (sent before the
+  // master listened, or lost): only an SDO probe of 0x1000 finds it.
+  bool sends_boot_up = true;
 };
 
 // The plant's truth for one leg at a SYNC, and what the drive does to it:
