@@ -145,6 +145,7 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
     d.bus = k.leg_bus[ui];
     d.node = static_cast<std::uint8_t>(k.leg_node[ui]);
     d.scaling = k.drive.for_leg(i);
+    d.watch = k.drive.watches_master[ui] == "none" ? drives::MasterWatch::kNone : drives::MasterWatch::kHeartbeat;
   }
 
   // The bus load, before anything is opened.
@@ -198,6 +199,14 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
     const auto ui = static_cast<std::size_t>(i);
     std::fprintf(stderr, "stewartd: can: leg %d (node %d on %s): %s\n", i + 1, k.leg_node[ui],
                  k.buses[static_cast<std::size_t>(k.leg_bus[ui])].c_str(), drives::describe(backend->act_->identity(i)).c_str());
+    if (spec[ui].watch == drives::MasterWatch::kNone)
+      std::fprintf(stderr,
+                   "stewartd: can: WARNING: leg %d: drive_watches_master = \"none\": the drive does not watch stewartd. If "
+                   "stewartd stops (a crash, kill -9, a hung PC, a cut cable) this drive keeps its last torque until its own "
+                   "command timeout acts, if it has one: only that timeout and the drive's own limits then protect the "
+                   "platform and the people on it. Set the drive's timeout (and its abort connection option 0x6007 to quick "
+                   "stop) with its vendor's tool before running it so\n",
+                   i + 1);
     if (!backend->act_->identity(i).boot_up_seen)
       std::fprintf(stderr,
                    "stewartd: can: NOTE: leg %d's drive sent no boot-up message after NMT reset communication; it answered an "

@@ -33,6 +33,7 @@ struct Rig {
       });
     }
     if (before_boot) before_boot(*this);
+    for (int i = 0; i < hal::kLegs; ++i) spec[static_cast<std::size_t>(i)].watch = watch[static_cast<std::size_t>(i)];
     act = std::make_unique<drives::CanActuators>(std::move(t), spec, o, &clock);
   }
   static drives::MasterOptions default_options() {
@@ -66,6 +67,8 @@ struct Rig {
     clock.now += 1'000'000;
   }
 
+  // How each leg's drive watches the master (before_boot may change it).
+  std::array<drives::MasterWatch, hal::kLegs> watch{};
   FakeClock clock;
   std::vector<FakeTransport*> bus;
   std::vector<std::unique_ptr<SimDrives>> sim;

@@ -315,6 +315,32 @@ TEST(Boot, ADriveWithoutABootUpMessageIsFoundByAnSdoProbe) {
   EXPECT_EQ(rig.fb.leg[2].state, hal::DriveState::kEnabled);
 }
 
+// A drive without 0x1016 cannot watch the master's heartbeat: refused,
+// naming the way out; with drive_watches_master = "none" for it, it boots
+// and nothing is written to its 0x1016.
+TEST(Boot, ADriveWithoutAHeartbeatConsumerRunsOnlyWhenItsWatchIsNone) {
+  const auto no_1016 = [](Rig& r) { r.drive(3).refuse_object(0x1016, 1, canopen::abort::kNoObject); };
+  Rig refused(1, Rig::default_options(), no_1016);
+  const hal::Result r = refused.act->boot();
+  ASSERT_FALSE(r.ok);
+  EXPECT_NE(r.message.find("leg 4 (node 4 on bus fake0): SDO write 0x1016 sub 1"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("drive_watches_master = \"none\" runs it without"), std::string::npos) << r.message;
+
+  Rig none(1, Rig::default_options(), [&](Rig& rig) {
+    no_1016(rig);
+    rig.watch[3] = drives::MasterWatch::kNone;
+  });
+  const hal::Result ok = none.act->boot();
+  ASSERT_TRUE(ok.ok) << ok.message;
+  std::uint32_t v = 0;
+  std::uint8_t size = 0;
+  ASSERT_EQ(none.drive(2).read_object(0x1016, 1, v, size), 0u);
+  EXPECT_EQ(v >> 16, 127u) << "leg 3 watches the master";
+  ASSERT_TRUE(none.act->request_enable().ok());
+  for (int k = 0; k < 6; ++k) none.cycle();
+  EXPECT_EQ(none.fb.leg[3].state, hal::DriveState::kEnabled);
+}
+
 TEST(Boot, AnAbortNamesTheObjectAndItsText) {
   Rig rig;
   rig.drive(0).refuse_object(0x1017, 0, canopen::abort::kReadOnly);

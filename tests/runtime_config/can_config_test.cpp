@@ -118,8 +118,32 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"sdo_retries", "[can]\nsdo_retries = 11\n", "can.sdo_retries"},
         Bad{"drive_efficiency", "[can.drive]\nefficiency = 0\n", "can.drive.efficiency"},
         Bad{"drive_torque_limit", "[can.drive]\nmax_torque_permille = 40000\n", "can.drive.max_torque_permille"},
-        Bad{"zero_offset_fit", "[can.drive]\nzero_offset = 500.0\n", "do not fit in the drive's 32-bit position count"}),
+        Bad{"zero_offset_fit", "[can.drive]\nzero_offset = 500.0\n", "do not fit in the drive's 32-bit position count"},
+        Bad{"watch_name", "[can.drive]\ndrive_watches_master = \"guarding\"\n",
+            "can.toml:5: can.drive.drive_watches_master: must be one of \"heartbeat\", \"none\", got \"guarding\""},
+        Bad{"watch_count", "[can.drive]\ndrive_watches_master = [\"none\", \"none\"]\n",
+            "can.drive.drive_watches_master: expected one of \"heartbeat\", \"none\" or an array of 6 of them"},
+        Bad{"watch_entry", "[can.drive]\ndrive_watches_master = [\"none\", \"none\", \"none\", \"none\", \"none\", 5]\n",
+            "can.drive.drive_watches_master[5]: expected one of \"heartbeat\", \"none\", got"}),
     [](const ::testing::TestParamInfo<Bad>& p) { return std::string(p.param.name); });
+
+TEST(CanConfig, HowEachDriveWatchesTheMasterIsOneChoiceOrSix) {
+  const auto d = parse("");
+  ASSERT_TRUE(d.ok()) << errors_of(d);
+  for (const auto& w : d.value->can.drive.watches_master) EXPECT_EQ(w, "heartbeat");
+  const auto r = parse("[can.drive]\ndrive_watches_master = [\"heartbeat\", \"none\", \"heartbeat\", \"heartbeat\", \"heartbeat\", \"none\"]\n");
+  ASSERT_TRUE(r.ok()) << errors_of(r);
+  EXPECT_EQ(r.value->can.drive.watches_master[1], "none");
+  EXPECT_EQ(r.value->can.drive.watches_master[5], "none");
+  EXPECT_EQ(r.value->can.drive.watches_master[0], "heartbeat");
+  const std::string text = daemon::describe(*r.value);
+  EXPECT_NE(text.find("drive_watches_master = [\"heartbeat\", \"none\", \"heartbeat\", \"heartbeat\", \"heartbeat\", \"none\"]"),
+            std::string::npos)
+      << text;
+  const auto all = parse("[can.drive]\ndrive_watches_master = \"none\"\n");
+  ASSERT_TRUE(all.ok()) << errors_of(all);
+  for (const auto& w : all.value->can.drive.watches_master) EXPECT_EQ(w, "none");
+}
 
 TEST(CanConfig, ExampleConfigsLoad) {
   for (const char* name : {"stewartd-can.toml", "stewartd-can-udp.toml"}) {

@@ -164,10 +164,18 @@ hal::Result CanActuators::boot_drive(int leg) {
     }
   }
 
-  // 3. Heartbeats: the drive's own, and its watch on the master's.
+  // 3. Heartbeats: the drive's own, and its watch on the master's (none:
+  // nothing written, whatever the drive has in 0x1016 stays).
   if (auto e = wr(canopen::od::kProducerHeartbeat, 0, opt_.heartbeat_ms, 2); !e.empty()) return fail(e);
-  const std::uint32_t consumer = (static_cast<std::uint32_t>(opt_.master_node) << 16) | (3u * opt_.master_heartbeat_ms);
-  if (auto e = wr(canopen::od::kConsumerHeartbeat, 1, consumer, 4); !e.empty()) return fail(e);
+  if (spec_[u(leg)].watch == MasterWatch::kHeartbeat) {
+    const std::uint32_t consumer = (static_cast<std::uint32_t>(opt_.master_node) << 16) | (3u * opt_.master_heartbeat_ms);
+    if (const SdoResult r = sdo.write(canopen::od::kConsumerHeartbeat, 1, consumer, 4); !r.ok) {
+      const bool absent = r.abort_code == canopen::abort::kNoObject || r.abort_code == canopen::abort::kNoSubindex;
+      return fail(r.error + (absent ? " (the drive cannot watch the master's heartbeat: [can.drive] drive_watches_master = "
+                                      "\"none\" runs it without, see docs/can-backend.md)"
+                                    : ""));
+    }
+  }
 
   // 4. PDOs (CiA 301 re-mapping: invalid, count 0, entries, count, type, valid).
   auto map_pdo = [&](std::uint16_t comm, std::uint16_t map, std::uint32_t cob, const canopen::PdoMap& m) -> std::string {

@@ -74,6 +74,14 @@ BusTraffic CanActuators::traffic(int bus) const {
 
 const DriveIdentity& CanActuators::identity(int leg) const noexcept { return (*drive_)[u(leg)].identity; }
 
+const char* to_string(MasterWatch w) noexcept {
+  switch (w) {
+    case MasterWatch::kHeartbeat: return "heartbeat";
+    case MasterWatch::kNone: return "none";
+  }
+  return "?";
+}
+
 std::string describe(const DriveIdentity& id) {
   char buf[160];
   std::string s = id.name.empty() ? std::string("(no device name)") : "\"" + id.name + "\"";

@@ -183,6 +183,11 @@ void read_can_config(const config::Document& doc, const config::BackendContext& 
   CanDriveConfig& dr = k.drive;
   config::read_keys<canopen::DriveScaling>(d, sc, kDriveKeys);
   config::read_keys<CanDriveConfig>(d, k.drive, kDriveIdentityKeys);
+  {
+    static constexpr std::string_view kWatches[] = {"heartbeat", "none"};
+    if (const auto w = d.optional_string_or_array("drive_watches_master", kLegs, kWatches))
+      for (int i = 0; i < kLegs; ++i) dr.watches_master[static_cast<std::size_t>(i)] = (*w)[static_cast<std::size_t>(i)];
+  }
   if (const auto z = d.optional_scalar_or_array("zero_offset", kLegs)) {
     for (int i = 0; i < kLegs; ++i) dr.zero_offset[static_cast<std::size_t>(i)] = (*z)[static_cast<std::size_t>(i)];
     dr.zero_offset_given = true;
@@ -273,6 +278,15 @@ std::string describe_can_config(const CanConfig& k, const PlatformDescription& p
   o.table("can.drive");
   config::describe_keys<canopen::DriveScaling>(o, k.drive.scaling, kDriveKeys);
   config::describe_keys<CanDriveConfig>(o, k.drive, kDriveIdentityKeys);
+  {
+    const auto& w = k.drive.watches_master;
+    bool same = true;
+    for (const auto& x : w) same = same && x == w[0];
+    std::string v = same ? config::toml_string(w[0]) : "[";
+    if (!same)
+      for (int i = 0; i < kLegs; ++i) v += (i ? ", " : "") + config::toml_string(w[static_cast<std::size_t>(i)]) + (i == kLegs - 1 ? "]" : "");
+    o.kv("drive_watches_master", v);
+  }
   if (k.drive.zero_offset_given) {
     std::string z = "[";
     for (int i = 0; i < kLegs; ++i) z += (i ? ", " : "") + config::toml_number(k.drive.zero_offset[static_cast<std::size_t>(i)]);

@@ -476,6 +476,33 @@ std::optional<std::vector<double>> Table::required_array(std::string_view key, s
   return read_array(*doc_, *node, key_path(key), n, range);
 }
 
+std::optional<std::vector<std::string>> Table::optional_string_or_array(std::string_view key, std::size_t n,
+                                                                       std::span<const std::string_view> allowed) const {
+  if (doc_ == nullptr) return std::nullopt;
+  const toml::node* node = doc_->lookup(index_, key);
+  if (node == nullptr) return std::nullopt;
+  if (const auto* a = node->as_array()) {
+    if (a->size() != n) {
+      doc_->report(node_line(*node), key_path(key),
+                   "expected " + allowed_phrase(allowed) + " or an array of " + std::to_string(n) + " of them, got " +
+                       describe_node(*node));
+      return std::nullopt;
+    }
+    std::vector<std::string> out(n);
+    bool ok = true;
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto v = read_string(*doc_, *a->get(i), key_path(key) + "[" + std::to_string(i) + "]", allowed);
+      if (v) out[i] = *v;
+      ok = ok && v.has_value();
+    }
+    if (!ok) return std::nullopt;
+    return out;
+  }
+  const auto v = read_string(*doc_, *node, key_path(key), allowed);
+  if (!v) return std::nullopt;
+  return std::vector<std::string>(n, *v);
+}
+
 std::optional<std::vector<double>> Table::optional_scalar_or_array(std::string_view key, std::size_t n,
                                                                    const Range& range) const {
   if (doc_ == nullptr) return std::nullopt;

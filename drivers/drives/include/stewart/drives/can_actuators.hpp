@@ -30,10 +30,19 @@
 
 namespace stewart::drives {
 
+// How a drive watches the master, so that it stops when the master does
+// ([can.drive] drive_watches_master).
+enum class MasterWatch : std::uint8_t {
+  kHeartbeat,  // 0x1016 sub 1: the master's node, 3 x master_heartbeat_ms; late -> the drive's comm-loss reaction
+  kNone,       // nothing written; the drive's own command timeout, if any, is all that acts when the master stops
+};
+const char* to_string(MasterWatch w) noexcept;
+
 struct DriveSpec {
   int bus = 0;           // index into the transports
   std::uint8_t node = 1; // CANopen node id
   canopen::DriveScaling scaling;
+  MasterWatch watch = MasterWatch::kHeartbeat;
 };
 
 struct MasterOptions {

@@ -28,6 +28,8 @@ struct CanDriveConfig {
   std::uint32_t expect_product = 0;     // 0x1018 sub 2 every drive must report; 0 = any
   std::array<double, 6> zero_offset{};  // [m] leg length at count 0, per leg
   bool zero_offset_given = false;       // false: zero_offset was filled from the platform
+  // drive_watches_master per leg: "heartbeat" (0x1016) or "none".
+  std::array<std::string, 6> watches_master{"heartbeat", "heartbeat", "heartbeat", "heartbeat", "heartbeat", "heartbeat"};
   // The scaling of one leg's drive (zero_offset included).
   canopen::DriveScaling for_leg(int leg) const noexcept {
     canopen::DriveScaling s = scaling;

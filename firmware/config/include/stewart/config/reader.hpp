@@ -130,6 +130,10 @@ class Table {
   // Either one number (used for all n entries) or an array of n numbers.
   std::optional<std::vector<double>> optional_scalar_or_array(std::string_view key, std::size_t n,
                                                               const Range& range = Range::any()) const;
+  // Either one string (used for all n entries) or an array of n strings,
+  // each one of `allowed`; nullopt when absent or wrong (reported).
+  std::optional<std::vector<std::string>> optional_string_or_array(std::string_view key, std::size_t n,
+                                                                   std::span<const std::string_view> allowed) const;
   // An array of `rows` arrays of `cols` finite numbers (e.g. six [x, y, z] points).
   std::optional<std::vector<std::vector<double>>> required_matrix(std::string_view key, std::size_t rows,
                                                                   std::size_t cols,
