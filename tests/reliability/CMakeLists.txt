@@ -30,7 +30,7 @@ if(Python3_FOUND AND TARGET stewartd AND TARGET stewart-drive-sim AND TARGET ste
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/beside_load.py
       --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim> --stewartctl $<TARGET_FILE:stewartctl>
       --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
-      --out ${CMAKE_CURRENT_BINARY_DIR}/beside_load)
+      --out ${CMAKE_CURRENT_BINARY_DIR}/load)
   set_tests_properties(reliability.beside_load PROPERTIES LABELS "integration;can;faults;load" TIMEOUT 600
     RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 endif()

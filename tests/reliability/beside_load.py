@@ -64,7 +64,7 @@ def main(argv):
             runs.append((f"fault matrix, CAN rows '{only}'", [
                 sys.executable, os.path.join(HERE, "fault_matrix.py"),
                 "--stewartd", a.stewartd, "--drive-sim", a.drive_sim, "--stewartctl", a.stewartctl,
-                "--platform", a.platform, "--out", os.path.join(a.out, "matrix-" + only),
+                "--platform", a.platform, "--out", os.path.join(a.out, "fm"),  # short: the bus sockets live below it
                 "--backend", "can", "--only", only, "--jobs", "1"]))
         for name, cmd in runs:
             t = time.monotonic()
