@@ -137,6 +137,7 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
   opt.sdo_retries = k.sdo_retries;
   opt.expect_vendor = k.drive.expect_vendor;
   opt.expect_product = k.drive.expect_product;
+  opt.boot_writes = k.drive.boot_writes;
 
   std::array<drives::DriveSpec, hal::kLegs> spec{};
   for (int i = 0; i < hal::kLegs; ++i) {
@@ -195,6 +196,12 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
   if (hal::Result b = backend->act_->boot(); !b.ok) return refuse(1, b.message);
   std::fprintf(stderr, "stewartd: can: %d drives booted on %zu bus%s%s\n", hal::kLegs, k.buses.size(),
                k.buses.size() == 1 ? "" : "es", lockstep ? " (lockstep: loop time = SYNC count x period)" : "");
+  if (!k.drive.boot_writes.empty() || !k.drive.dcf.empty())
+    std::fprintf(stderr,
+                 "stewartd: can: drive profile %s: %zu value(s) written to each drive at boot and read back where readable "
+                 "(%zu from [can.drive.sdo]; %d PDO entries of the profile left out: the master maps the PDOs)\n",
+                 k.drive.dcf.empty() ? "(none)" : k.drive.dcf.c_str(), k.drive.boot_writes.size(), k.drive.sdo.size(),
+                 k.drive.dcf_pdo_skipped);
   for (int i = 0; i < hal::kLegs; ++i) {
     const auto ui = static_cast<std::size_t>(i);
     std::fprintf(stderr, "stewartd: can: leg %d (node %d on %s): %s\n", i + 1, k.leg_node[ui],

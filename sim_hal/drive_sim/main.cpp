@@ -110,7 +110,10 @@ config::LoadResult<DriveSimConfig> load_drive_sim_config(const std::string& path
   c.rate_hz = loop.optional_double("rate_hz", c.rate_hz, config::Range::closed(100.0, 10000.0));
   for (const std::string& k : loop.keys()) loop.accept({k});  // the rest of [loop] is stewartd's
   if (auto s = sim::read_plant_config(doc)) c.sim = *s;
-  drives::read_can_config(doc, config::BackendContext{.platform = c.platform, .rate_hz = c.rate_hz, .selected = true}, c.can);
+  drives::read_can_config(doc,
+                          config::BackendContext{.platform = c.platform, .rate_hz = c.rate_hz, .selected = true,
+                                                 .base_dir = std::filesystem::path(path).parent_path().string()},
+                          c.can);
   doc.report_unknown_keys(false);
   errors.sort_by_line();
   config::LoadResult<DriveSimConfig> r;

@@ -35,7 +35,7 @@ TEST(SdoClient, DecodesAbortCodes) {
   SimDrives d(t, clock);
   d.add(5).refuse_object(0x6060, 0, canopen::abort::kValueRange);
   drives::SdoClient c(t, 5, 50'000'000);
-  drives::SdoResult r = c.read(0x2000, 3);
+  drives::SdoResult r = c.read(0x2100, 3);
   EXPECT_FALSE(r.ok);
   EXPECT_FALSE(r.timed_out);
   EXPECT_EQ(r.abort_code, canopen::abort::kNoObject);
@@ -437,6 +437,49 @@ TEST(Boot, MapsTpdo2WithVelocityPdo) {
   rig.cycle();
   rig.cycle();
   EXPECT_NEAR(rig.fb.leg[0].velocity, 0.01, 1e-12);
+}
+
+}  // namespace
+}  // namespace stewart::test
+
+namespace stewart::test {
+namespace {
+
+// The drive profile's values ([can.drive] dcf, [can.drive.sdo]) go to every
+// drive at boot, $NODEID resolved per drive, and are read back.
+TEST(BootWrites, TheProfilesValuesAreWrittenToEveryDriveAndReadBack) {
+  drives::MasterOptions o = Rig::default_options();
+  o.boot_writes = {
+      canopen::BootWrite{0x2000, 1, canopen::dtype::kUint32, "$NODEID+0x53540000", "drive.dcf:41"},
+      canopen::BootWrite{0x2000, 2, canopen::dtype::kUint32, "2026", "[can.drive.sdo] \"0x2000:2\""},
+  };
+  Rig rig(2, o);
+  const hal::Result r = rig.act->boot();
+  ASSERT_TRUE(r.ok) << r.message;
+  for (int i = 0; i < hal::kLegs; ++i) {
+    std::uint32_t v = 0;
+    std::uint8_t size = 0;
+    ASSERT_EQ(rig.drive(i).read_object(0x2000, 1, v, size), 0u);
+    EXPECT_EQ(v, 0x53540000u + static_cast<std::uint32_t>(i + 1)) << "leg " << i + 1;
+    ASSERT_EQ(rig.drive(i).read_object(0x2000, 2, v, size), 0u);
+    EXPECT_EQ(v, 2026u);
+  }
+  // The upload after each download: the value was read back.
+  int uploads = 0;
+  for (const Frame& f : rig.bus[0]->log)
+    if (f.id == 0x601 && (f.data[0] & 0xE0) == 0x40 && f.data[1] == 0x00 && f.data[2] == 0x20) ++uploads;
+  EXPECT_EQ(uploads, 2) << "node 1: 0x2000 sub 1 and sub 2 read back";
+}
+
+TEST(BootWrites, ARefusedValueNamesWhereItCameFrom) {
+  drives::MasterOptions o = Rig::default_options();
+  o.boot_writes = {canopen::BootWrite{0x2000, 3, canopen::dtype::kUint32, "1", "drive.dcf:52"}};
+  Rig rig(1, o);
+  const hal::Result r = rig.act->boot();
+  ASSERT_FALSE(r.ok);
+  EXPECT_NE(r.message.find("leg 1 (node 1 on bus fake0): SDO write 0x2000 sub 3"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("(drive.dcf:52)"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("nothing was enabled"), std::string::npos) << r.message;
 }
 
 }  // namespace

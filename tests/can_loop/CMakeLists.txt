@@ -10,7 +10,9 @@ set_tests_properties(can_loop.trace_check PROPERTIES LABELS "unit" TIMEOUT 60)
 
 if(TARGET stewartd AND TARGET stewart-drive-sim)
   # stewartd (CAN backend, lockstep on the SYNCs) and stewart-drive-sim on the
-  # user-space bus track the paper trajectory with the drives' own velocity
+  # user-space bus, the drives configured at boot from their profile
+  # (firmware/config/drives/stewart-drive-sim.dcf, written and read back),
+  # track the paper trajectory with the drives' own velocity
   # (0x606C in TPDO2: three buses of two drives, the most that fits 1 kHz);
   # the direct sim backend with the same one-cycle delay and exact velocity
   # runs next to it; CAN within 1.5x of it, and no force chatter in the park
@@ -21,7 +23,8 @@ if(TARGET stewartd AND TARGET stewart-drive-sim)
       --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
       --out ${CMAKE_CURRENT_BINARY_DIR}/paper_udp --speed max --compare-sim --ratio 1.5 --velocity-pdo
       --bus udp:${CMAKE_CURRENT_BINARY_DIR}/paper_udp/bus0 --bus udp:${CMAKE_CURRENT_BINARY_DIR}/paper_udp/bus1
-      --bus udp:${CMAKE_CURRENT_BINARY_DIR}/paper_udp/bus2 --max-force-step-rms 300)
+      --bus udp:${CMAKE_CURRENT_BINARY_DIR}/paper_udp/bus2 --max-force-step-rms 300
+      --dcf ${PROJECT_SOURCE_DIR}/firmware/config/drives/stewart-drive-sim.dcf)
   set_tests_properties(can_loop.paper_udp PROPERTIES LABELS "integration;can" TIMEOUT 300)
   # The same CAN run against the sim backend whose drives estimate their
   # velocity from the positions they report ([sim.sensor] velocity =

@@ -75,6 +75,7 @@ master_heartbeat_ms = {a.master_heartbeat_ms}
 boot_timeout = {a.boot_timeout}
 {"velocity_pdo = true" if getattr(a, "velocity_pdo", False) else ""}
 {f"velocity_bandwidth_hz = {a.velocity_bandwidth}" if getattr(a, "velocity_bandwidth", 0.0) > 0 else ""}
+{f'[can.drive]{chr(10)}dcf = "{os.path.abspath(a.dcf)}"' if getattr(a, "dcf", "") else ""}
 """
 
 
@@ -264,6 +265,7 @@ def main(argv):
                     help="fail when the RMS cycle-to-cycle change of tau1..6 in PARKING exceeds this [N] (force chatter)")
     ap.add_argument("--base-config", default="",
                     help="run this shipped CAN configuration instead of a generated one (its udp: buses moved into --out)")
+    ap.add_argument("--dcf", default="", help="[can.drive] dcf: a drive profile written at boot and read back (stewartd must say so)")
     ap.add_argument("cmd", nargs="*")
     a = ap.parse_args(argv)
     os.makedirs(a.out, exist_ok=True)
@@ -340,6 +342,8 @@ def main(argv):
         lines.append(f"can: PARKING force step per cycle RMS {steps[0]:.1f} N, max {steps[1]:.1f} N")
     if a.max_force_step_rms > 0 and (steps is None or steps[0] > a.max_force_step_rms):
         failures.append(f"PARKING force step RMS {steps[0] if steps else None} N (allowed {a.max_force_step_rms} N)")
+    if a.dcf and not re.search(r"drive profile \S+: [1-9][0-9]* value\(s\) written to each drive at boot and read back", text):
+        failures.append("stewartd did not write the drive profile (--dcf) at boot")
     if a.expect_fault and f"FAULT {a.expect_fault}" not in text:
         failures.append(f"stewartd did not report FAULT {a.expect_fault}")
     if a.compare_sim:

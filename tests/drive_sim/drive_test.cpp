@@ -11,6 +11,7 @@
 
 #include "drive_sim/fake_bus.hpp"
 #include "stewart/canopen/cia402.hpp"
+#include "stewart/canopen/eds.hpp"
 #include "stewart/drive_sim/drive.hpp"
 
 namespace stewart::drive_sim {
@@ -256,7 +257,7 @@ TEST_F(DriveTest, DownloadsByteForByteAndReadBack) {
 
 TEST_F(DriveTest, EveryAbortByteForByte) {
   // No such object.
-  EXPECT_EQ(upload(0x2000, 0), bytes(0x583, {0x80, 0x00, 0x20, 0x00, 0x00, 0x00, 0x02, 0x06}));
+  EXPECT_EQ(upload(0x2100, 0), bytes(0x583, {0x80, 0x00, 0x21, 0x00, 0x00, 0x00, 0x02, 0x06}));
   expect_abort(upload(0x1404, 1), 0x1404, 1, ab::kNoObject);
   expect_abort(download(0x6098, 0, 1, 1), 0x6098, 0, ab::kNoObject);
   // No such sub-index.
@@ -606,3 +607,41 @@ TEST_F(DriveTest, GainKnobScalesTheTorqueCommanded) {
 
 }  // namespace
 }  // namespace stewart::drive_sim
+
+#if defined(STEWART_HAVE_INIH)
+namespace stewart::drive_sim {
+namespace {
+
+// The shipped drive profile (firmware/config/drives/stewart-drive-sim.dcf)
+// describes this drive: every entry it lists is an object of the drive, of
+// the data type's size, readable, and writable exactly when the profile says
+// so (the SDO download of the value read is refused as read-only otherwise).
+TEST(DriveProfile, TheShippedDcfDescribesTheSimulatedDrive) {
+  const canopen::EdsLoad r = canopen::load_eds(std::string(STEWART_CONFIG_DIR) + "/drives/stewart-drive-sim.dcf");
+  ASSERT_TRUE(r.ok()) << (r.errors.empty() ? "" : r.errors[0]);
+  test::RecordingSink sink;
+  SimulatedDrive drive(DriveSettings{}, sink);
+  drive.power_on(0.0);
+  int checked = 0;
+  for (const canopen::EdsEntry& e : r.file->entries) {
+    if (e.object_type != 7) continue;
+    const std::string what = "object 0x" + std::to_string(e.index) + " sub " + std::to_string(e.sub) + " (line " + std::to_string(e.line) + ")";
+    if (e.data_type == canopen::dtype::kVisibleString) continue;  // 0x1008..0x100A: segmented uploads, tested in DriveTest
+    std::uint32_t v = 0;
+    std::uint8_t size = 0;
+    ASSERT_EQ(drive.read_object(e.index, e.sub, v, size), 0u) << what;
+    std::string why;
+    const auto bytes = canopen::encode_value(e.data_type, "0", 1, why);
+    ASSERT_TRUE(bytes) << what << ": " << why;
+    EXPECT_EQ(size, bytes->size()) << what;
+    const std::uint32_t code = drive.write_object(e.index, e.sub, v, size, 0.0);
+    if (e.writable()) EXPECT_NE(code, canopen::abort::kReadOnly) << what;
+    else EXPECT_EQ(code, canopen::abort::kReadOnly) << what;
+    ++checked;
+  }
+  EXPECT_GE(checked, 130);
+}
+
+}  // namespace
+}  // namespace stewart::drive_sim
+#endif

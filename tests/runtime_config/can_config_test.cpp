@@ -4,6 +4,9 @@
 #include <string>
 #include <vector>
 
+#include <filesystem>
+#include <fstream>
+
 #include <gtest/gtest.h>
 
 #include "stewart/daemon/daemon_config.hpp"
@@ -144,6 +147,69 @@ TEST(CanConfig, HowEachDriveWatchesTheMasterIsOneChoiceOrSix) {
   ASSERT_TRUE(all.ok()) << errors_of(all);
   for (const auto& w : all.value->can.drive.watches_master) EXPECT_EQ(w, "none");
 }
+
+// [can.drive] dcf: the shipped profile of the simulated drive, relative to
+// the configuration file; [can.drive.sdo] adds one-off writes, typed by the
+// profile or by a prefix.
+TEST(CanConfig, ADriveProfileAndOneOffWritesBecomeBootWrites) {
+#if defined(STEWART_HAVE_INIH)
+  const auto r = parse("[can.drive]\ndcf = \"drives/stewart-drive-sim.dcf\"\n[can.drive.sdo]\n\"0x2000:2\" = \"7\"\n"
+                       "\"0x6072:0\" = \"u16:2500\"\n");
+  ASSERT_TRUE(r.ok()) << errors_of(r);
+  const auto& w = r.value->can.drive.boot_writes;
+  ASSERT_EQ(w.size(), 4u);
+  EXPECT_EQ(w[0].index, 0x2000);
+  EXPECT_EQ(w[0].origin.find(std::string(STEWART_CONFIG_DIR) + "/drives/stewart-drive-sim.dcf:"), 0u) << w[0].origin;
+  EXPECT_EQ(w[2].data_type, canopen::dtype::kUint32) << "typed by the profile";
+  EXPECT_EQ(w[2].text, "7");
+  EXPECT_EQ(w[3].data_type, canopen::dtype::kUint16);
+  EXPECT_EQ(w[3].origin, "[can.drive.sdo] \"0x6072:0\"");
+  // describe() gives both back, and they load again.
+  const std::string text = daemon::describe(*r.value);
+  EXPECT_NE(text.find("dcf = \"drives/stewart-drive-sim.dcf\""), std::string::npos) << text;
+  EXPECT_NE(text.find("[can.drive.sdo]\n\"0x2000:2\" = \"7\"\n\"0x6072:0\" = \"u16:2500\""), std::string::npos) << text;
+  const auto back = daemon::parse_daemon_config(text, "described.toml", STEWART_CONFIG_DIR);
+  ASSERT_TRUE(back.ok()) << errors_of(back);
+  EXPECT_EQ(back.value->can.drive.boot_writes.size(), 4u);
+#else
+  GTEST_SKIP() << "this build reads no drive profiles (no libinih: the aarch64 cross build)";
+#endif
+}
+
+TEST(CanConfig, BadOneOffWritesAreNamed) {
+  const auto r = parse("[can.drive.sdo]\n\"0x2000\" = \"u8:1\"\n\"0x2000:1\" = \"7\"\n\"0x2000:2\" = \"x16:7\"\n"
+                       "\"0x1600:1\" = \"u32:0\"\n\"0x2000:3\" = \"u8:300\"\n");
+  ASSERT_EQ(r.errors.size(), 5u) << errors_of(r);
+  EXPECT_NE(r.errors[0].find("can.toml:5: can.drive.sdo.0x2000: is not an object address; expected \"0xINDEX:SUB\""), std::string::npos)
+      << r.errors[0];
+  EXPECT_NE(r.errors[1].find("\"7\" has no type (no dcf gives it); accepted: \"TYPE:VALUE\""), std::string::npos) << r.errors[1];
+  EXPECT_NE(r.errors[2].find("unknown type \"x16\""), std::string::npos) << r.errors[2];
+  EXPECT_NE(r.errors[3].find("is a PDO object: the master maps the PDOs itself"), std::string::npos) << r.errors[3];
+  EXPECT_NE(r.errors[4].find("\"u8:300\": 300 does not fit UNSIGNED8 [0, 255]"), std::string::npos) << r.errors[4];
+}
+
+#if defined(STEWART_HAVE_INIH)
+TEST(CanConfig, AProfileTheMasterCannotUseIsRefusedAtItsLines) {
+  const std::string dir = std::filesystem::path(::testing::TempDir()).lexically_normal().string() + "stewart-can-config";
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream f(dir + "/bad.eds");
+    f << "[6071]\nParameterName=Target torque\nDataType=0x0003\nAccessType=ro\nPDOMapping=1\n";
+  }
+  const auto r = daemon::parse_daemon_config(kHead + "[can.drive]\ndcf = \"" + dir + "/bad.eds\"\n", "can.toml", STEWART_CONFIG_DIR);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(errors_of(r).find("can.toml:5: can.drive.dcf: the drive cannot run: " + dir + "/bad.eds:1: object 0x6071 sub 0 (target "
+                              "torque, in RPDO1) is not writable (AccessType ro)"),
+            std::string::npos)
+      << errors_of(r);
+  EXPECT_NE(errors_of(r).find(dir + "/bad.eds: object 0x6040 sub 0 (controlword, in RPDO1) is missing"), std::string::npos) << errors_of(r);
+  const auto missing = parse("[can.drive]\ndcf = \"no/such.dcf\"\n");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(errors_of(missing).find("can.toml:5: can.drive.dcf: " + std::string(STEWART_CONFIG_DIR) + "/no/such.dcf: cannot open the file"),
+            std::string::npos)
+      << errors_of(missing);
+}
+#endif
 
 TEST(CanConfig, ExampleConfigsLoad) {
   for (const char* name : {"stewartd-can.toml", "stewartd-can-udp.toml"}) {

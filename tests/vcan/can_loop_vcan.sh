@@ -76,7 +76,9 @@ guest() {
   # 1b. Lockstep on SocketCAN (the loop waits for the drives' answers): the
   # closed loop as two processes, both buses recorded and checked (all but
   # the SYNC period, which follows the drives here, not the wall clock).
-  if loop lockstep --speed max --duration 6 --candump; then
+  # The drive profile of the simulated drive (a DCF) is written at boot and
+  # read back.
+  if loop lockstep --speed max --duration 6 --candump --dcf "$ROOT/firmware/config/drives/stewart-drive-sim.dcf"; then
     for bus in vcan0 vcan1; do
       nodes=$([[ $bus == vcan0 ]] && echo 1,2,3 || echo 4,5,6)
       echo "--- trace $bus (nodes $nodes, lockstep)"

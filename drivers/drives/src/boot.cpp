@@ -164,7 +164,32 @@ hal::Result CanActuators::boot_drive(int leg) {
     }
   }
 
-  // 3. Heartbeats: the drive's own, and its watch on the master's (none:
+  // 3. The drive profile's values and [can.drive.sdo], as a CiA 302
+  // configuration manager writes a DCF: before the PDO mapping, each read
+  // back where the object can be read (the master's own writes below win).
+  for (const canopen::BootWrite& w : opt_.boot_writes) {
+    std::string why;
+    const auto bytes = canopen::encode_value(w.data_type, w.text, d.node, why);
+    if (!bytes) return fail(w.origin + ": " + why);
+    const bool expedited = bytes->size() <= 4;
+    std::uint32_t v = 0;
+    for (std::size_t k = 0; expedited && k < bytes->size(); ++k) v |= static_cast<std::uint32_t>((*bytes)[k]) << (8 * k);
+    const SdoResult r = expedited ? sdo.write(w.index, w.sub, v, static_cast<std::uint8_t>(bytes->size()))
+                                  : sdo.write_bytes(w.index, w.sub, *bytes);
+    if (!r.ok) return fail(r.error + " (" + w.origin + ")");
+    const SdoResult back = expedited ? sdo.read(w.index, w.sub) : sdo.read_bytes(w.index, w.sub);
+    if (!back.ok) {
+      if (back.abort_code != 0) continue;  // write-only, or not readable: written is all there is
+      return fail(back.error + " (reading back " + w.origin + ")");
+    }
+    const std::uint32_t mask = bytes->size() >= 4 ? 0xFFFFFFFFu : (1u << (8 * bytes->size())) - 1u;
+    if (expedited ? (back.value & mask) != v : back.data != *bytes)
+      return fail("object " + hex(w.index, 4) + " sub " + std::to_string(w.sub) + " reads back " +
+                  (expedited ? hex(back.value & mask, 2 * static_cast<int>(bytes->size())) : std::string("other bytes")) +
+                  " after writing " + w.text + " (" + w.origin + "): the drive did not keep the value");
+  }
+
+  // 4. Heartbeats: the drive's own, and its watch on the master's (none:
   // nothing written, whatever the drive has in 0x1016 stays).
   if (auto e = wr(canopen::od::kProducerHeartbeat, 0, opt_.heartbeat_ms, 2); !e.empty()) return fail(e);
   if (spec_[u(leg)].watch == MasterWatch::kHeartbeat) {
@@ -177,7 +202,7 @@ hal::Result CanActuators::boot_drive(int leg) {
     }
   }
 
-  // 4. PDOs (CiA 301 re-mapping: invalid, count 0, entries, count, type, valid).
+  // 5. PDOs (CiA 301 re-mapping: invalid, count 0, entries, count, type, valid).
   auto map_pdo = [&](std::uint16_t comm, std::uint16_t map, std::uint32_t cob, const canopen::PdoMap& m) -> std::string {
     if (auto e = wr(comm, 1, kCobInvalid | cob, 4); !e.empty()) return e;
     if (auto e = wr(map, 0, 0, 1); !e.empty()) return e;
@@ -205,7 +230,7 @@ hal::Result CanActuators::boot_drive(int leg) {
     if (auto e = disable_pdo(static_cast<std::uint16_t>(canopen::od::kTpdoComm + n - 1), canopen::tpdo_id(n, d.node)); !e.empty())
       return fail(e);
 
-  // 5. The SYNC period (for the drive's own SYNC watch; optional), the
+  // 6. The SYNC period (for the drive's own SYNC watch; optional), the
   // quick stop option (6: quick stop ramp, then stay in "quick stop active",
   // holding: what FAULT_HOLD relies on; a drive without 0x605A keeps its own
   // and stewartd says so), the torque limit and the mode.

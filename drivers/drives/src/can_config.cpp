@@ -5,7 +5,9 @@
 // check needs the frame timing of drivers/canopen and runs at start
 // (stewartd's CAN backend), with its figures in the message.
 #include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -126,6 +128,89 @@ bool read_int6(const Table& t, const char* key, int lo, int hi, std::array<int, 
   return true;
 }
 
+// [can.drive] dcf: the profile read, checked against what the master needs,
+// its ParameterValues as boot writes. Errors at the dcf key, each naming the
+// profile's own file:line.
+void read_dcf(const Table& d, const std::string& base_dir, CanDriveConfig& dr) {
+  dr.dcf = d.optional_string("dcf", "");
+  if (dr.dcf.empty()) return;
+  std::filesystem::path p(dr.dcf);
+  if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
+  const canopen::EdsLoad r = canopen::load_eds(p.lexically_normal().string());
+  for (const std::string& e : r.errors) d.error("dcf", e);
+  if (!r.ok()) return;
+  bool heartbeat = false;
+  for (const auto& w : dr.watches_master) heartbeat = heartbeat || w == "heartbeat";
+  for (const std::string& e : canopen::check_for_master(*r.file, heartbeat)) d.error("dcf", "the drive cannot run: " + e);
+  std::vector<std::string> errors;
+  dr.boot_writes = canopen::boot_writes(*r.file, dr.dcf_pdo_skipped, errors);
+  for (const std::string& e : errors) d.error("dcf", e);
+  dr.profile = r.file;
+}
+
+// [can.drive.sdo]: "0xINDEX:SUB" = "TYPE:VALUE" (or "VALUE", typed by the profile).
+void read_sdo_table(const Table& d, CanDriveConfig& dr) {
+  const Table s = d.optional_table("sdo");
+  if (!s.present()) return;
+  struct Type {
+    const char* name;
+    std::uint16_t code;
+  };
+  static constexpr Type kTypes[] = {{"u8", canopen::dtype::kUint8},   {"u16", canopen::dtype::kUint16}, {"u32", canopen::dtype::kUint32},
+                                    {"u64", canopen::dtype::kUint64}, {"i8", canopen::dtype::kInt8},    {"i16", canopen::dtype::kInt16},
+                                    {"i32", canopen::dtype::kInt32},  {"i64", canopen::dtype::kInt64},  {"bool", canopen::dtype::kBoolean},
+                                    {"real32", canopen::dtype::kReal32}, {"str", canopen::dtype::kVisibleString}};
+  const std::string accepted = "; accepted: \"TYPE:VALUE\" with TYPE one of u8, u16, u32, u64, i8, i16, i32, i64, bool, real32, str "
+                               "(e.g. \"u32:$NODEID+0x100\"), or \"VALUE\" for an object of the dcf";
+  for (const std::string& key : s.keys()) {
+    // The key: 0xINDEX:SUB.
+    unsigned index = 0, sub = 0;
+    const auto colon = key.find(':');
+    const std::string ix = colon == std::string::npos ? key : key.substr(0, colon);
+    const std::string sx = colon == std::string::npos ? std::string() : key.substr(colon + 1);
+    const auto num = [](const std::string& t, unsigned& v) {
+      const bool hexa = t.size() > 2 && t[0] == '0' && (t[1] == 'x' || t[1] == 'X');
+      const char* b = t.data() + (hexa ? 2 : 0);
+      const auto r = std::from_chars(b, t.data() + t.size(), v, hexa ? 16 : 10);
+      return !t.empty() && r.ec == std::errc() && r.ptr == t.data() + t.size();
+    };
+    const std::string value = s.optional_string(key, "");
+    if (colon == std::string::npos || !num(ix, index) || !num(sx, sub) || index > 0xFFFF || sub > 0xFF) {
+      s.error(key, "is not an object address; expected \"0xINDEX:SUB\", e.g. \"0x2000:1\"");
+      continue;
+    }
+    if (index >= 0x1400 && index <= 0x1BFF) {
+      s.error(key, "is a PDO object: the master maps the PDOs itself (docs/can-backend.md, Boot)");
+      continue;
+    }
+    std::uint16_t type = 0;
+    std::string text = value;
+    if (const auto c = value.find(':'); c != std::string::npos) {
+      const std::string t = value.substr(0, c);
+      for (const Type& k : kTypes)
+        if (t == k.name) type = k.code;
+      if (type == 0) {
+        s.error(key, "\"" + value + "\": unknown type \"" + t + "\"" + accepted);
+        continue;
+      }
+      text = value.substr(c + 1);
+    } else if (const canopen::EdsEntry* e = dr.profile ? dr.profile->find(static_cast<std::uint16_t>(index), static_cast<std::uint8_t>(sub)) : nullptr) {
+      type = e->data_type;
+    } else {
+      s.error(key, "\"" + value + "\" has no type" + std::string(dr.profile ? " and the dcf has no such object" : " (no dcf gives it)") + accepted);
+      continue;
+    }
+    std::string why;
+    if (!canopen::encode_value(type, text, 1, why)) {
+      s.error(key, "\"" + value + "\": " + why);
+      continue;
+    }
+    dr.boot_writes.push_back(canopen::BootWrite{static_cast<std::uint16_t>(index), static_cast<std::uint8_t>(sub), type, text,
+                                                "[can.drive.sdo] \"" + key + "\""});
+    dr.sdo.emplace_back(key, value);
+  }
+}
+
 }  // namespace
 
 void read_can_config(const config::Document& doc, const config::BackendContext& context, CanConfig& k) {
@@ -188,6 +273,8 @@ void read_can_config(const config::Document& doc, const config::BackendContext& 
     if (const auto w = d.optional_string_or_array("drive_watches_master", kLegs, kWatches))
       for (int i = 0; i < kLegs; ++i) dr.watches_master[static_cast<std::size_t>(i)] = (*w)[static_cast<std::size_t>(i)];
   }
+  read_dcf(d, context.base_dir, dr);
+  read_sdo_table(d, dr);
   if (const auto z = d.optional_scalar_or_array("zero_offset", kLegs)) {
     for (int i = 0; i < kLegs; ++i) dr.zero_offset[static_cast<std::size_t>(i)] = (*z)[static_cast<std::size_t>(i)];
     dr.zero_offset_given = true;
@@ -287,12 +374,17 @@ std::string describe_can_config(const CanConfig& k, const PlatformDescription& p
       for (int i = 0; i < kLegs; ++i) v += (i ? ", " : "") + config::toml_string(w[static_cast<std::size_t>(i)]) + (i == kLegs - 1 ? "]" : "");
     o.kv("drive_watches_master", v);
   }
+  if (!k.drive.dcf.empty()) o.kv("dcf", config::toml_string(k.drive.dcf));
   if (k.drive.zero_offset_given) {
     std::string z = "[";
     for (int i = 0; i < kLegs; ++i) z += (i ? ", " : "") + config::toml_number(k.drive.zero_offset[static_cast<std::size_t>(i)]);
     o.kv("zero_offset", z + "]");
   } else {
     o.comment("zero_offset: the platform's legs.hard_min = " + config::toml_number(platform.limits.hard_min));
+  }
+  if (!k.drive.sdo.empty()) {
+    o.table("can.drive.sdo");
+    for (const auto& [key, value] : k.drive.sdo) o.kv(config::toml_string(key), config::toml_string(value));
   }
   return "\n" + o.take();
 }

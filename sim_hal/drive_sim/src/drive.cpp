@@ -54,6 +54,7 @@ void SimulatedDrive::reset_application() noexcept {
   target_torque_ = 0;
   quick_stop_option_ = 6;
   max_torque_ = static_cast<std::uint16_t>(settings_.scaling.max_torque_permille);
+  user_data_ = {};
   comm_stop_ = false;
   if (persistent_ && fault_code_ != 0) {
     machine_.fault();
@@ -307,6 +308,10 @@ std::uint32_t SimulatedDrive::info(std::uint16_t index, std::uint8_t sub, ObjInf
     case co::od::kRatedTorque: return single(4, false, 0, false);
     case co::od::kTorqueActual: return single(2, false, 2, true);
     case co::od::kSupportedModes: return single(4, false, 0, false);
+    case kUserData:
+      if (sub > user_data_.size()) return ab::kNoSubindex;
+      o = sub == 0 ? ObjInfo{1, false, 0, false} : ObjInfo{4, true, 0, false};
+      return 0;
     default: break;
   }
   const std::uint16_t base = index & 0xFF00;
@@ -370,6 +375,7 @@ std::uint32_t SimulatedDrive::read_object(std::uint16_t index, std::uint8_t sub,
     case co::od::kRatedTorque: v = static_cast<std::uint32_t>(std::llround(settings_.scaling.rated_torque * 1000.0)); break;
     case co::od::kTorqueActual: v = static_cast<std::uint16_t>(torque_actual_); break;
     case co::od::kSupportedModes: v = settings_.supported_modes; break;
+    case kUserData: v = sub == 0 ? static_cast<std::uint32_t>(user_data_.size()) : user_data_[sub - 1u]; break;
     default: {
       const std::uint16_t base = index & 0xFF00;
       const Pdo& p = (base == 0x1400 || base == 0x1600) ? rpdo_[index & 0xFF] : tpdo_[index & 0xFF];
@@ -433,6 +439,7 @@ std::uint32_t SimulatedDrive::write_object(std::uint16_t index, std::uint8_t sub
       return 0;
     case co::od::kTargetTorque: target_torque_ = static_cast<std::int16_t>(static_cast<std::uint16_t>(value)); return 0;
     case co::od::kMaxTorque: max_torque_ = static_cast<std::uint16_t>(value); return 0;
+    case kUserData: user_data_[sub - 1u] = value; return 0;
     default: break;
   }
   // PDO parameters: changed in pre-operational only.

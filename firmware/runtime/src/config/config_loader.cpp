@@ -411,7 +411,7 @@ LoadResult<RuntimeConfig> read_all(const Document& doc, ConfigErrors& errors, co
   const bool loop_ok = read_loop(root, c, errors);
   // Every backend's tables, whichever runs (each reads only its own).
   for (config::BackendSection* b : backends)
-    b->read(doc, config::BackendContext{.platform = c.platform, .rate_hz = c.loop.rate_hz, .selected = b == selected});
+    b->read(doc, config::BackendContext{.platform = c.platform, .rate_hz = c.loop.rate_hz, .selected = b == selected, .base_dir = base_dir});
   if (selected) c.feedback = selected->feedback();
   read_realtime(root, c, errors);
   const bool limits_ok = read_limits(root, c, errors);

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "stewart/can/transport.hpp"
+#include "stewart/canopen/eds.hpp"
 #include "stewart/canopen/canopen.hpp"
 #include "stewart/canopen/cia402.hpp"
 #include "stewart/canopen/scaling.hpp"
@@ -67,6 +68,10 @@ struct MasterOptions {
   // clock says it is due, so a long wait for a drive's answer does not look
   // like a lost master to the others (docs/can-backend.md, "Time").
   bool lockstep = false;
+  // Written to every drive at boot, before the PDOs are mapped, and read
+  // back where the object is readable: the drive profile's ParameterValues
+  // and [can.drive.sdo] ([can.drive] dcf; stewart/canopen/eds.hpp).
+  std::vector<canopen::BootWrite> boot_writes;
 };
 
 // What a drive says it is, read at boot: the identity object 0x1018

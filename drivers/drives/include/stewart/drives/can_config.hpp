@@ -8,9 +8,12 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
+#include "stewart/canopen/eds.hpp"
 #include "stewart/canopen/scaling.hpp"
 #include "stewart/config/backend.hpp"
 #include "stewart/config/section.hpp"
@@ -28,6 +31,13 @@ struct CanDriveConfig {
   std::uint32_t expect_product = 0;     // 0x1018 sub 2 every drive must report; 0 = any
   std::array<double, 6> zero_offset{};  // [m] leg length at count 0, per leg
   bool zero_offset_given = false;       // false: zero_offset was filled from the platform
+  // The drive profile (CiA 306 DCF or EDS), as given and as read: what it
+  // writes at boot (its ParameterValues but the PDOs'), then [can.drive.sdo].
+  std::string dcf;
+  std::vector<canopen::BootWrite> boot_writes;
+  int dcf_pdo_skipped = 0;  // PDO entries of the DCF left out (the master maps the PDOs)
+  std::vector<std::pair<std::string, std::string>> sdo;  // [can.drive.sdo] as given, for describe()
+  std::optional<canopen::EdsFile> profile;               // the dcf as read (types for [can.drive.sdo])
   // drive_watches_master per leg: "heartbeat" (0x1016) or "none".
   std::array<std::string, 6> watches_master{"heartbeat", "heartbeat", "heartbeat", "heartbeat", "heartbeat", "heartbeat"};
   // The scaling of one leg's drive (zero_offset included).

@@ -33,6 +33,7 @@ struct BackendContext {
   const PlatformDescription& platform;  // [platform] as read (the defaults when it had errors)
   double rate_hz;                       // [loop] rate_hz as read
   bool selected;                        // [backend] type names this backend
+  std::string base_dir = {};            // the configuration file's directory (for the files it names)
 };
 
 // One backend's tables of the configuration file. read() runs for every

@@ -82,6 +82,10 @@ class SimulatedDrive {
   static constexpr int kPdos = 4;
   static constexpr int kMaxDelayedFrames = 512;
   static constexpr int kMaxRefusals = 8;
+  // Manufacturer-specific: two UNSIGNED32 of user data (sub 1, 2), kept
+  // until a reset of the application, as drives keep an installation's
+  // values; what a DCF writes at boot (firmware/config/drives/).
+  static constexpr std::uint16_t kUserData = 0x2000;
 
   SimulatedDrive(const DriveSettings& settings, FrameSink& sink) noexcept;
 
@@ -210,6 +214,7 @@ class SimulatedDrive {
   // Application objects.
   std::int8_t mode_ = 0;
   std::int16_t quick_stop_option_ = 6;  // 0x605A: quick stop ramp, stay in quick stop active
+  std::array<std::uint32_t, 2> user_data_{};  // 0x2000 sub 1, 2
   std::int16_t target_torque_ = 0;
   std::uint16_t max_torque_ = 0;
   std::int32_t position_counts_ = 0;
