@@ -61,6 +61,7 @@ endfunction()
 
 stewart_fuzzer(fuzz_canopen LIBS stewart::canopen)
 stewart_fuzzer(fuzz_cia402 LIBS stewart::canopen)
+stewart_fuzzer(fuzz_eds LIBS stewart::canopen)
 stewart_fuzzer(fuzz_config LIBS stewart::daemon stewart::config stewart::sim_config)
 # platform_file in an input resolves against the shipped config folder, so
 # `platform_file = "platforms/reference.toml"` (the seed) loads the real file.

@@ -119,7 +119,7 @@ char* read_line(char* str, int num, void* stream) {
     p.header = std::string(t.substr(1, t.find(']') == std::string_view::npos ? std::string_view::npos : t.find(']') - 1));
     p.header_line = p.line;
   }
-  std::memcpy(str, l.data(), l.size());
+  if (!l.empty()) std::memcpy(str, l.data(), l.size());
   str[l.size()] = '\n';
   str[l.size() + 1] = '\0';
   return str;
