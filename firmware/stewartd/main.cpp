@@ -25,10 +25,12 @@
 
 #if STEWART_WITH_CAN
 #include "can_backend.hpp"
+#include "zero_calibration.hpp"
 #endif
 #include "host_link.hpp"
 #include "injection.hpp"
 
+#include "stewart/model/kinematics.hpp"
 #include "stewart/runtime/config_loader.hpp"
 #include "stewart/daemon/daemon_config.hpp"
 #include "stewart/runtime/latency.hpp"
@@ -157,6 +159,87 @@ std::string default_config() {
   return "/etc/stewart/stewartd.toml";
 }
 
+// stewartd --calibrate-zero (zero_calibration.hpp): the drives are booted,
+// never enabled; 0.5 s of idle cycles (RPDO1 disabled, SYNC) give every
+// leg's position; the offsets, or why not, are printed.
+int calibrate_zero_main(const daemon::DaemonConfig& cfg, const std::string& reference, const std::vector<double>& fixture,
+                        double tolerance_mm, const std::string& speed) {
+#if STEWART_WITH_CAN
+  if (cfg.backend != "can") {
+    std::fprintf(stderr, "stewartd: --calibrate-zero calibrates CAN drives' absolute encoders; %s has [backend] type = \"%s\"\n",
+                 cfg.source.c_str(), cfg.backend.c_str());
+    return 2;
+  }
+  stewartd::ZeroCalibrationInput in;
+  char text[160];
+  if (reference == "fixture") {
+    if (fixture.size() != 6) {
+      std::fprintf(stderr, "stewartd: --zero-reference fixture needs --fixture-pose X,Y,Z,alpha,beta,gamma\n");
+      return 2;
+    }
+    Vec6 pose;
+    for (int i = 0; i < 6; ++i) pose(i) = fixture[static_cast<std::size_t>(i)];
+    std::string why;
+    const auto l = stewartd::fixture_lengths(cfg.platform, pose, why);
+    if (!l) {
+      std::fprintf(stderr, "stewartd: --fixture-pose: %s; nothing was enabled\n", why.c_str());
+      return 2;
+    }
+    in.reference = *l;
+    std::snprintf(text, sizeof text, "the platform on a fixture at [%g, %g, %g, %g, %g, %g]", pose(0), pose(1), pose(2), pose(3), pose(4), pose(5));
+  } else {
+    // The platform must be able to rest so: some pose has every leg at hard_min.
+    const FkResult fk = forward_kinematics(cfg.platform.geometry, LegVec::Constant(cfg.platform.limits.hard_min), cfg.platform.park);
+    if (!fk.ok()) {
+      std::fprintf(stderr,
+                   "stewartd: --zero-reference end-stops: this platform cannot rest with every leg on its lower end stop (no pose "
+                   "has every leg at legs.hard_min = %g m); put it on a fixture and give --zero-reference fixture --fixture-pose; "
+                   "nothing was enabled\n",
+                   cfg.platform.limits.hard_min);
+      return 2;
+    }
+    in.reference.fill(cfg.platform.limits.hard_min);
+    std::snprintf(text, sizeof text, "every leg on its lower end stop (legs.hard_min = %g m)", cfg.platform.limits.hard_min);
+  }
+  in.reference_text = text;
+  in.configured = cfg.can.drive.zero_offset;
+  in.configured_given = cfg.can.drive.zero_offset_given;
+  in.tolerance = tolerance_mm * 1e-3;
+  stewartd::CanBackendResult made = stewartd::make_can_backend(cfg, speed);
+  if (!made.backend) {
+    std::fprintf(stderr, "%s\n", made.error.c_str());
+    return made.exit_code != 0 ? made.exit_code : 1;
+  }
+  hal::Actuators& act = made.backend->actuators();
+  hal::Clock& clock = made.backend->clock();
+  const auto period = static_cast<std::int64_t>(1e9 / cfg.loop.rate_hz);
+  const int n = std::max(10, static_cast<int>(0.5 * cfg.loop.rate_hz));
+  std::vector<hal::Feedback> window;
+  window.reserve(static_cast<std::size_t>(n));
+  hal::Feedback fb;
+  for (int k = 0; k < n + 5; ++k) {  // the first few cycles let every drive's first answer arrive
+    act.read(fb);
+    if (k >= 5) window.push_back(fb);
+    clock.sleep_until(clock.now_ns() + period);
+  }
+  const stewartd::ZeroCalibrationResult r = stewartd::calibrate_zero(window, in);
+  std::fputs(r.toml.c_str(), stdout);
+  for (const std::string& why : r.refusals) std::fprintf(stderr, "stewartd: --calibrate-zero: %s\n", why.c_str());
+  if (!r.ok) {
+    std::fprintf(stderr, "stewartd: --calibrate-zero refused (%zu reason%s): do not use these offsets; nothing was enabled\n",
+                 r.refusals.size(), r.refusals.size() == 1 ? "" : "s");
+    return 1;
+  }
+  std::fprintf(stderr, "stewartd: --calibrate-zero: paste the lines above into [can.drive] of %s (nothing was enabled)\n",
+               cfg.source.c_str());
+  return 0;
+#else
+  (void)cfg, (void)reference, (void)fixture, (void)tolerance_mm, (void)speed;
+  std::fprintf(stderr, "stewartd: --calibrate-zero: this build has no CAN backend\n");
+  return 2;
+#endif
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -178,6 +261,10 @@ int main(int argc, char** argv) {
   std::uint64_t cycles = 10000;
   int priority = 0;
   bool no_status = false;
+  bool calibrate = false;
+  std::string zero_reference = "end-stops";
+  std::vector<double> fixture_pose;
+  double zero_tolerance_mm = 5.0;
   std::vector<std::string> inject;
   app.add_option("--config", config_path, "Configuration file (TOML; see firmware/config/stewartd.toml)")->capture_default_str();
   app.add_option("--check-config", check_path, "Validate FILE, print the resolved configuration (exit 0) or every error (exit 2)");
@@ -208,6 +295,20 @@ int main(int argc, char** argv) {
   app.add_option("--priority", priority, "--measure-latency: SCHED_FIFO priority (0 = leave the scheduler alone)")
       ->capture_default_str()
       ->check(CLI::Range(0, 99));
+  app.add_flag("--calibrate-zero", calibrate,
+               "CAN backend: boot the drives (never enable them), read every leg's position for 0.5 s with the platform at "
+               "rest on its reference, print [can.drive] zero_offset to paste (exit 0), or why not (exit 1)");
+  app.add_option("--zero-reference", zero_reference,
+                 "--calibrate-zero: end-stops (every leg on its lower end stop, legs.hard_min) or fixture (--fixture-pose)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"end-stops", "fixture"}));
+  app.add_option("--fixture-pose", fixture_pose, "--calibrate-zero --zero-reference fixture: the pose a fixture holds, X,Y,Z [m],alpha,beta,gamma [rad]")
+      ->delimiter(',')
+      ->expected(6);
+  app.add_option("--zero-tolerance", zero_tolerance_mm,
+                 "--calibrate-zero: largest change [mm] from a configured zero_offset accepted")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1000.0));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -245,6 +346,7 @@ int main(int argc, char** argv) {
   }
   daemon::DaemonConfig cfg = *loaded.value;
   if (!log_path.empty()) cfg.log.path = log_path;
+  if (calibrate) return calibrate_zero_main(cfg, zero_reference, fixture_pose, zero_tolerance_mm, speed.empty() ? "1" : speed);
 
   // 2. The reference: a scripted run only when a trajectory is given.
   std::unique_ptr<trajectory::Trajectory> traj;

@@ -8,7 +8,7 @@
 //
 //   stewart-drive-sim [--config FILE] [--bus SPEC]... [--leg-bus B,B,B,B,B,B]
 //                     [--leg-node N,N,N,N,N,N] [--heartbeat-ms MS]
-//                     [--start-pose park|neutral] [--sync-idle S] [--log FILE]
+//                     [--start-pose park|neutral|end-stops] [--sync-idle S] [--log FILE]
 //                     [--exit-after-idle S] [--fault KIND@SECONDS[:LEG][:ARG]]...
 //
 // --config: stewartd's configuration file; its [platform], [sim] (the
@@ -63,6 +63,8 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+
+#include "stewart/model/kinematics.hpp"
 
 #include "stewart/can/transport.hpp"
 #include "stewart/common/clock.hpp"
@@ -184,7 +186,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 127));
   app.add_option("--heartbeat-ms", heartbeat_ms, "Heartbeat producer time (0x1017) at power-on [ms]; the master rewrites it (default [can] heartbeat_ms, else 20)")
       ->check(CLI::Range(0, 65535));
-  app.add_option("--start-pose", start_pose, "Where the plant starts, at rest on its brakes")->capture_default_str()->check(CLI::IsMember({"park", "neutral"}));
+  app.add_option("--start-pose", start_pose, "Where the plant starts, at rest on its brakes")->capture_default_str()->check(CLI::IsMember({"park", "neutral", "end-stops"}));
   app.add_option("--sync-idle", sync_idle,
                  "Wall-clock seconds without SYNC after which the drives' timers (heartbeat, master-heartbeat consumer, SYNC "
                  "watchdog) run on the wall clock again (default [can] lockstep_timeout + 1 s: longer than a lockstep master's "
@@ -288,7 +290,18 @@ int main(int argc, char** argv) {
   }
 
   sim::Plant plant(cfg.platform, cfg.sim);
-  plant.reset_at_rest(start_pose == "neutral" ? cfg.platform.neutral : cfg.platform.park);
+  Pose start = start_pose == "neutral" ? cfg.platform.neutral : cfg.platform.park;
+  if (start_pose == "end-stops") {
+    // Every leg at its lower end stop: the reference --calibrate-zero uses.
+    const FkResult fk = forward_kinematics(cfg.platform.geometry, LegVec::Constant(cfg.platform.limits.hard_min), cfg.platform.park);
+    if (!fk.ok()) {
+      std::fprintf(stderr, "stewart-drive-sim: --start-pose end-stops: no pose has every leg at hard_min = %g m\n",
+                   cfg.platform.limits.hard_min);
+      return 2;
+    }
+    start = fk.pose;
+  }
+  plant.reset_at_rest(start);
 
   drive_sim::SimulatorSettings s;
   for (int i = 0; i < kLegs; ++i) {

@@ -56,6 +56,16 @@ if(TARGET stewartd AND TARGET stewart-drive-sim)
   # drives as documented, enable them, command torque, latch following-error
   # and quick-stop/disable them (exit 1). ~1 s idle; the script bounds stewartd
   # at 60 s (a hang), the peer at 90 s, so 180 s is only the last resort.
+  # stewartd --calibrate-zero against the simulated drives (offsets of their
+  # own; the plant on a "fixture" at the park pose): refused while the plant
+  # settles, then the drives' offsets, a change beyond --zero-tolerance
+  # refused naming the legs (zero_calibration_test.py). ~3 s.
+  add_test(NAME can_loop.zero_calibration
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/zero_calibration_test.py
+      --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim>
+      --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
+      --out ${CMAKE_CURRENT_BINARY_DIR}/zero_calibration)
+  set_tests_properties(can_loop.zero_calibration PROPERTIES LABELS "integration;can" TIMEOUT 300)
   add_test(NAME can_loop.independent_peer
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/independent_peer_test.py
       --stewartd $<TARGET_FILE:stewartd> --python ${Python3_EXECUTABLE}

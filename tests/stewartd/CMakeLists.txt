@@ -17,3 +17,10 @@ stewart_add_gtest(stewartd_injection_test
   SOURCES injection_test.cpp ${PROJECT_SOURCE_DIR}/firmware/stewartd/injection.cpp
   LIBS stewart::runtime stewart::sim)
 target_include_directories(stewartd_injection_test PRIVATE ${PROJECT_SOURCE_DIR}/firmware/stewartd)
+
+# stewartd --calibrate-zero's arithmetic (firmware/stewartd/zero_calibration.cpp, compiled in).
+stewart_add_gtest(stewartd_zero_calibration_test
+  SOURCES zero_calibration_test.cpp ${PROJECT_SOURCE_DIR}/firmware/stewartd/zero_calibration.cpp
+  LIBS stewart::runtime stewart::model
+  LABELS unit)
+target_include_directories(stewartd_zero_calibration_test PRIVATE ${PROJECT_SOURCE_DIR}/firmware/stewartd)
