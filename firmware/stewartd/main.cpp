@@ -523,11 +523,11 @@ int main(int argc, char** argv) {
   const bool faulted = rt.fault().fault != Fault::kNone || rt.counters().faults > 0;
   if (wd.is_open()) faulted ? wd.close_fault() : wd.close_clean();
 
-  std::fprintf(stderr, "stewartd: %s after %.3f s (%llu cycles), %llu overruns (worst %.1f us), max|dq| while tracking %.3f mm, %llu faults",
+  std::fprintf(stderr, "stewartd: %s after %.3f s (%llu cycles), %llu overruns (worst %.1f us), max|dq| while tracking %.3f mm%s, %llu faults",
                to_string(rt.state()), static_cast<double>(st.cycles) / cfg.loop.rate_hz,
                static_cast<unsigned long long>(st.cycles), static_cast<unsigned long long>(st.overruns),
                static_cast<double>(st.worst_overrun_ns) * 1e-3, rt.max_abs_dq_engaged() * 1e3,
-               static_cast<unsigned long long>(rt.counters().faults));
+               rt.tracking_cycles() == 0 ? " (it never tracked)" : "", static_cast<unsigned long long>(rt.counters().faults));
   if (writer)
     std::fprintf(stderr, "; log %s: %llu records, %llu dropped%s%s", cfg.log.path.c_str(), static_cast<unsigned long long>(log.records),
                  static_cast<unsigned long long>(log.dropped), log.error.empty() ? "" : ", ERROR ", log.error.c_str());

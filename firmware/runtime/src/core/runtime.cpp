@@ -496,7 +496,10 @@ void Runtime::record(const control::LegMeasurement& meas, const LegMotion& want,
     max_eps = std::max(max_eps, std::abs(rec_.eps[idx(i)]));
   }
   if (state_ == State::kSafeStop) worst_stop_eps_ = std::max(worst_stop_eps_, max_eps);
-  if (tracking()) max_dq_engaged_ = std::max(max_dq_engaged_, max_dq);
+  if (tracking()) {
+    max_dq_engaged_ = std::max(max_dq_engaged_, max_dq);
+    ++tracking_cycles_;
+  }
 }
 
 void Runtime::cycle(std::int64_t now_ns) noexcept {

@@ -142,6 +142,8 @@ class Runtime {
   // Worst |eps| and |dq| while in SAFE_STOP (the synchronisation during a stop).
   double worst_stop_sync_error() const noexcept { return worst_stop_eps_; }
   double max_abs_dq_engaged() const noexcept { return max_dq_engaged_; }
+  // Cycles max_abs_dq_engaged() was taken over (0: the run never tracked).
+  std::uint64_t tracking_cycles() const noexcept { return tracking_cycles_; }
   // ENGAGED and following the reference (not on the approach to its start
   // pose): the cycles max_abs_dq_engaged() is taken over.
   bool tracking() const noexcept { return state_ == State::kEngaged && phase_ == Phase::kTracking; }
@@ -251,6 +253,7 @@ class Runtime {
   bool at_rest_ = false;
   std::optional<std::int64_t> still_since_ns_;  // FAULT_HOLD: since when no live leg moves
   double max_dq_engaged_ = 0.0;
+  std::uint64_t tracking_cycles_ = 0;
 };
 
 }  // namespace stewart::runtime
