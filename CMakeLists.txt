@@ -36,6 +36,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(StewartWarnings)
+include(StewartNativePackage)
 include(StewartDependencies)
 include(StewartTesting)
 
