@@ -146,7 +146,9 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
     d.bus = k.leg_bus[ui];
     d.node = static_cast<std::uint8_t>(k.leg_node[ui]);
     d.scaling = k.drive.for_leg(i);
-    d.watch = k.drive.watches_master[ui] == "none" ? drives::MasterWatch::kNone : drives::MasterWatch::kHeartbeat;
+    const std::string& w = k.drive.watches_master[ui];
+    d.watch = w == "none" ? drives::MasterWatch::kNone
+                          : (w == "node-guarding" ? drives::MasterWatch::kNodeGuarding : drives::MasterWatch::kHeartbeat);
   }
 
   // The bus load, before anything is opened.

@@ -341,6 +341,36 @@ TEST(Boot, ADriveWithoutAHeartbeatConsumerRunsOnlyWhenItsWatchIsNone) {
   EXPECT_EQ(none.fb.leg[3].state, hal::DriveState::kEnabled);
 }
 
+// drive_watches_master = "node-guarding": its heartbeat off, guard time and
+// life time factor written; the master's guard requests (with its heartbeat,
+// every 20 ms) are answered, the answers stand for the drive's heartbeat: a
+// drive that stops answering is lost as one whose heartbeat stops.
+TEST(Boot, ANodeGuardedDriveIsWatchedByItsAnswers) {
+  Rig rig(1, Rig::default_options(), [](Rig& r) { r.watch[2] = drives::MasterWatch::kNodeGuarding; });
+  const hal::Result ok = rig.act->boot();
+  ASSERT_TRUE(ok.ok) << ok.message;
+  std::uint32_t v = 0;
+  std::uint8_t size = 0;
+  ASSERT_EQ(rig.drive(2).read_object(0x1017, 0, v, size), 0u);
+  EXPECT_EQ(v, 0u);
+  ASSERT_EQ(rig.drive(2).read_object(0x100C, 0, v, size), 0u);
+  EXPECT_EQ(v, 20u);
+  ASSERT_EQ(rig.drive(2).read_object(0x100D, 0, v, size), 0u);
+  EXPECT_EQ(v, 3u);
+  ASSERT_EQ(rig.drive(1).read_object(0x100C, 0, v, size), 0u);
+  EXPECT_EQ(v, 0u) << "a heartbeat drive is not guarded";
+  rig.bus[0]->log.clear();
+  for (int k = 0; k < 200; ++k) rig.cycle();
+  for (int i = 0; i < hal::kLegs; ++i) EXPECT_EQ(rig.fb.leg[static_cast<std::size_t>(i)].link, hal::LinkFault::kNone) << "leg " << i + 1;
+  int requests = 0;
+  for (const Frame& f : rig.bus[0]->log) requests += canopen::is_guard_request(f, 3) ? 1 : 0;
+  EXPECT_EQ(requests, 10) << "one every 20 ms";
+  rig.drive(2).go_silent();
+  for (int k = 0; k < 100; ++k) rig.cycle();
+  EXPECT_EQ(rig.fb.leg[2].link, hal::LinkFault::kHeartbeatLost);
+  EXPECT_EQ(rig.fb.leg[1].link, hal::LinkFault::kNone);
+}
+
 TEST(Boot, AnAbortNamesTheObjectAndItsText) {
   Rig rig;
   rig.drive(0).refuse_object(0x1017, 0, canopen::abort::kReadOnly);

@@ -35,7 +35,7 @@ if(TARGET stewartd AND TARGET stewart-drive-sim)
       --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim>
       --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
       --out ${CMAKE_CURRENT_BINARY_DIR}/paper_udp_estimated --speed max --compare-sim --sim-velocity estimated --ratio 1.5
-      --max-force-step-rms 300)
+      --max-force-step-rms 300 --watch node-guarding)
   set_tests_properties(can_loop.paper_udp_estimated PROPERTIES LABELS "integration;can" TIMEOUT 300)
   # The shipped one-bus configuration: six drives on one bus at 500 Hz,
   # positions only (firmware/config/stewartd-can-udp-500.toml as it is, its

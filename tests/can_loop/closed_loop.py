@@ -75,7 +75,9 @@ master_heartbeat_ms = {a.master_heartbeat_ms}
 boot_timeout = {a.boot_timeout}
 {"velocity_pdo = true" if getattr(a, "velocity_pdo", False) else ""}
 {f"velocity_bandwidth_hz = {a.velocity_bandwidth}" if getattr(a, "velocity_bandwidth", 0.0) > 0 else ""}
-{f'[can.drive]{chr(10)}dcf = "{os.path.abspath(a.dcf)}"' if getattr(a, "dcf", "") else ""}
+{"[can.drive]" if getattr(a, "dcf", "") or getattr(a, "watch", "") else ""}
+{f'dcf = "{os.path.abspath(a.dcf)}"' if getattr(a, "dcf", "") else ""}
+{f'drive_watches_master = "{a.watch}"' if getattr(a, "watch", "") else ""}
 """
 
 
@@ -265,6 +267,8 @@ def main(argv):
                     help="fail when the RMS cycle-to-cycle change of tau1..6 in PARKING exceeds this [N] (force chatter)")
     ap.add_argument("--base-config", default="",
                     help="run this shipped CAN configuration instead of a generated one (its udp: buses moved into --out)")
+    ap.add_argument("--watch", default="", choices=["", "heartbeat", "node-guarding", "none"],
+                    help="[can.drive] drive_watches_master for every drive")
     ap.add_argument("--dcf", default="", help="[can.drive] dcf: a drive profile written at boot and read back (stewartd must say so)")
     ap.add_argument("cmd", nargs="*")
     a = ap.parse_args(argv)

@@ -24,7 +24,7 @@ TEST(Eds, TheShippedProfileHasEverythingTheMasterNeeds) {
   const EdsLoad r = load_eds(kShipped);
   ASSERT_TRUE(r.ok()) << all(r.errors);
   const EdsFile& f = *r.file;
-  EXPECT_EQ(check_for_master(f, true), std::vector<std::string>{});
+  EXPECT_EQ(check_for_master(f, true, true), std::vector<std::string>{});
   const EdsEntry* tt = f.find(0x6071, 0);
   ASSERT_NE(tt, nullptr);
   EXPECT_EQ(tt->data_type, dtype::kInt16);

@@ -493,6 +493,48 @@ TEST_F(DriveTest, MasterHeartbeatLossSendsEmcy8130AndQuickStops) {
   EXPECT_EQ(drive.power_state(), co::PowerState::kSwitchOnDisabled);
 }
 
+// Node guarding (CiA 301): with its heartbeat off the drive answers each
+// guard request with its state and a toggling bit 7; life guarding, armed
+// by the first request, sends EMCY 0x8130 and quick-stops when requests stop
+// for guard time x life time factor (20 ms x 3).
+TEST_F(DriveTest, NodeGuardingAnswersWithAToggleAndLifeGuardingStopsTheDrive) {
+  expect_ok_download(0x1017, 0, 0, 2);
+  expect_ok_download(0x100C, 0, 20, 2);
+  expect_ok_download(0x100D, 0, 3, 1);
+  enable();
+  sink.frames.clear();
+  drive.on_frame(co::guard_request(kNode), now);
+  drive.on_frame(co::guard_request(kNode), now);
+  const auto replies = test::with_id(sink.frames, 0x700 + kNode);
+  ASSERT_EQ(replies.size(), 2u);
+  EXPECT_EQ(replies[0], bytes(0x700 + kNode, {0x05}));
+  EXPECT_EQ(replies[1], bytes(0x700 + kNode, {0x85}));
+  std::uint8_t node = 0;
+  co::NmtState st{};
+  ASSERT_TRUE(co::decode_heartbeat(replies[1], node, st));
+  EXPECT_EQ(st, co::NmtState::kOperational);
+  const double seen = now;
+  sink.frames.clear();
+  for (int k = 0; k < 55; ++k) cycle(0x000F, 0);
+  EXPECT_TRUE(test::with_id(sink.frames, 0x080 + kNode).empty()) << "within the life time";
+  std::vector<Frame> all;
+  while (now - seen < 0.065) {
+    auto out = cycle(0x000F, 0);
+    all.insert(all.end(), out.begin(), out.end());
+  }
+  const auto emcy = test::with_id(all, 0x080 + kNode);
+  ASSERT_EQ(emcy.size(), 1u);
+  EXPECT_EQ(emcy[0].data[0], 0x30);
+  EXPECT_EQ(emcy[0].data[1], 0x81);
+  EXPECT_EQ(drive.power_state(), co::PowerState::kQuickStopActive);
+}
+
+TEST_F(DriveTest, AGuardRequestGoesUnansweredWhileTheHeartbeatRuns) {
+  sink.frames.clear();
+  drive.on_frame(co::guard_request(kNode), now);
+  EXPECT_TRUE(test::with_id(sink.frames, 0x700 + kNode).empty());
+}
+
 TEST_F(DriveTest, RpdoLossForFivePeriodsSendsEmcy8250) {
   enable();
   sink.frames.clear();

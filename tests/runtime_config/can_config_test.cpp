@@ -122,12 +122,14 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"drive_efficiency", "[can.drive]\nefficiency = 0\n", "can.drive.efficiency"},
         Bad{"drive_torque_limit", "[can.drive]\nmax_torque_permille = 40000\n", "can.drive.max_torque_permille"},
         Bad{"zero_offset_fit", "[can.drive]\nzero_offset = 500.0\n", "do not fit in the drive's 32-bit position count"},
+        Bad{"guard_timeout", "[can]\nmaster_heartbeat_ms = 50\n[can.drive]\ndrive_watches_master = \"node-guarding\"\n",
+            "can.heartbeat_timeout_ms: must be > master_heartbeat_ms = 50 with node-guarded drives"},
         Bad{"watch_name", "[can.drive]\ndrive_watches_master = \"guarding\"\n",
-            "can.toml:5: can.drive.drive_watches_master: must be one of \"heartbeat\", \"none\", got \"guarding\""},
+            "can.toml:5: can.drive.drive_watches_master: must be one of \"heartbeat\", \"node-guarding\", \"none\", got \"guarding\""},
         Bad{"watch_count", "[can.drive]\ndrive_watches_master = [\"none\", \"none\"]\n",
-            "can.drive.drive_watches_master: expected one of \"heartbeat\", \"none\" or an array of 6 of them"},
+            "can.drive.drive_watches_master: expected one of \"heartbeat\", \"node-guarding\", \"none\" or an array of 6 of them"},
         Bad{"watch_entry", "[can.drive]\ndrive_watches_master = [\"none\", \"none\", \"none\", \"none\", \"none\", 5]\n",
-            "can.drive.drive_watches_master[5]: expected one of \"heartbeat\", \"none\", got"}),
+            "can.drive.drive_watches_master[5]: expected one of \"heartbeat\", \"node-guarding\", \"none\", got"}),
     [](const ::testing::TestParamInfo<Bad>& p) { return std::string(p.param.name); });
 
 TEST(CanConfig, HowEachDriveWatchesTheMasterIsOneChoiceOrSix) {

@@ -102,6 +102,24 @@ const char* to_string(NmtState s) noexcept {
 
 Frame heartbeat(std::uint8_t node, NmtState s) noexcept { return Frame::make(heartbeat_id(node), {static_cast<std::uint8_t>(s)}); }
 
+Frame guard_request(std::uint8_t node) noexcept {
+  Frame f;
+  f.id = 0x700u + node;
+  f.len = 1;
+  f.flags = Frame::kRtr;
+  return f;
+}
+
+Frame guard_reply(std::uint8_t node, NmtState s, bool toggle) noexcept {
+  Frame f = heartbeat(node, s);
+  if (toggle) f.data[0] = static_cast<std::uint8_t>(f.data[0] | 0x80);
+  return f;
+}
+
+bool is_guard_request(const Frame& f, std::uint8_t node) noexcept {
+  return (f.flags & Frame::kRtr) != 0 && (f.flags & (Frame::kExtended | Frame::kError)) == 0 && f.id == 0x700u + node;
+}
+
 bool decode_heartbeat(const Frame& f, std::uint8_t& node, NmtState& s) noexcept {
   if (!plain_11bit(f) || f.len != 1) return false;
   const CobInfo c = classify(f.id);

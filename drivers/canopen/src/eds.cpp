@@ -375,7 +375,7 @@ std::vector<BootWrite> boot_writes(const EdsFile& f, int& pdo_skipped, std::vect
   return out;
 }
 
-std::vector<std::string> check_for_master(const EdsFile& f, bool heartbeat_consumer) {
+std::vector<std::string> check_for_master(const EdsFile& f, bool heartbeat_consumer, bool node_guarding) {
   enum class Use { kRead, kWrite, kRpdo, kTpdo };
   struct Need {
     std::uint16_t index;
@@ -425,6 +425,10 @@ std::vector<std::string> check_for_master(const EdsFile& f, bool heartbeat_consu
   };
   for (const Need& n : kNeeds) check(n);
   if (heartbeat_consumer) check(Need{0x1016, 1, Use::kWrite, "consumer heartbeat time, written at boot for drive_watches_master = \"heartbeat\""});
+  if (node_guarding) {
+    check(Need{0x100C, 0, Use::kWrite, "guard time, written at boot for drive_watches_master = \"node-guarding\""});
+    check(Need{0x100D, 0, Use::kWrite, "life time factor, written at boot for drive_watches_master = \"node-guarding\""});
+  }
   return out;
 }
 

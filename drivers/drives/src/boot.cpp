@@ -7,6 +7,7 @@
 // (the priming RPDO carries controlword 0x0000).
 #include <cmath>
 #include <cstdio>
+#include <tuple>
 
 #include "drives_internal.hpp"
 #include "stewart/drives/can_actuators.hpp"
@@ -191,8 +192,21 @@ hal::Result CanActuators::boot_drive(int leg) {
 
   // 4. Heartbeats: the drive's own, and its watch on the master's (none:
   // nothing written, whatever the drive has in 0x1016 stays).
-  if (auto e = wr(canopen::od::kProducerHeartbeat, 0, opt_.heartbeat_ms, 2); !e.empty()) return fail(e);
-  if (spec_[u(leg)].watch == MasterWatch::kHeartbeat) {
+  const MasterWatch watch = spec_[u(leg)].watch;
+  // Node guarding: the drive's heartbeat off (a node uses one of the two),
+  // the guard time and life time factor; the master's guard requests then
+  // go out with its heartbeat and the drive's answers stand for its heartbeat.
+  if (auto e = wr(canopen::od::kProducerHeartbeat, 0, watch == MasterWatch::kNodeGuarding ? 0u : opt_.heartbeat_ms, 2); !e.empty())
+    return fail(e);
+  if (watch == MasterWatch::kNodeGuarding) {
+    for (const auto& [index, value, size] : {std::tuple{canopen::od::kGuardTime, opt_.master_heartbeat_ms, std::uint8_t{2}},
+                                             std::tuple{canopen::od::kLifeTimeFactor, 3u, std::uint8_t{1}}})
+      if (const SdoResult r = sdo.write(index, 0, value, size); !r.ok) {
+        const bool absent = r.abort_code == canopen::abort::kNoObject || r.abort_code == canopen::abort::kNoSubindex;
+        return fail(r.error + (absent ? " (the drive has no node guarding: [can.drive] drive_watches_master = \"heartbeat\")" : ""));
+      }
+  }
+  if (watch == MasterWatch::kHeartbeat) {
     const std::uint32_t consumer = (static_cast<std::uint32_t>(opt_.master_node) << 16) | (3u * opt_.master_heartbeat_ms);
     if (const SdoResult r = sdo.write(canopen::od::kConsumerHeartbeat, 1, consumer, 4); !r.ok) {
       const bool absent = r.abort_code == canopen::abort::kNoObject || r.abort_code == canopen::abort::kNoSubindex;

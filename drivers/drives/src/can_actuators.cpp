@@ -77,6 +77,7 @@ const DriveIdentity& CanActuators::identity(int leg) const noexcept { return (*d
 const char* to_string(MasterWatch w) noexcept {
   switch (w) {
     case MasterWatch::kHeartbeat: return "heartbeat";
+    case MasterWatch::kNodeGuarding: return "node-guarding";
     case MasterWatch::kNone: return "none";
   }
   return "?";
@@ -317,8 +318,7 @@ bool CanActuators::wait_for_answers(std::int64_t timeout_ns) noexcept {
     const std::int64_t hb_period = static_cast<std::int64_t>(opt_.master_heartbeat_ms) * 1'000'000;
     if (opt_.lockstep && cyclic_started_ && wall - last_master_hb_wall_ >= hb_period) {
       last_master_hb_wall_ = wall;
-      const can::Frame hb = canopen::heartbeat(opt_.master_node, canopen::NmtState::kOperational);
-      for (auto& b : buses_) b.transport->send(hb);
+      send_master_watch();
     }
     for (int b = 0; b < n; ++b) fds[u(b)] = pollfd{buses_[u(b)].transport->fd(), POLLIN, 0};
     const std::int64_t slice = left < hb_period || !opt_.lockstep ? left : hb_period;
@@ -400,9 +400,16 @@ void CanActuators::send_cycle(const hal::Command* cmd) noexcept {
   if (first || now - last_master_hb_ns_ >= period || (opt_.lockstep && wall - last_master_hb_wall_ >= period)) {
     last_master_hb_ns_ = now;
     last_master_hb_wall_ = wall;
-    const can::Frame hb = canopen::heartbeat(opt_.master_node, canopen::NmtState::kOperational);
-    for (auto& b : buses_) b.transport->send(hb);
+    send_master_watch();
   }
+}
+
+void CanActuators::send_master_watch() noexcept {
+  const can::Frame hb = canopen::heartbeat(opt_.master_node, canopen::NmtState::kOperational);
+  for (auto& b : buses_) b.transport->send(hb);
+  for (int i = 0; i < hal::kLegs; ++i)
+    if (spec_[u(i)].watch == MasterWatch::kNodeGuarding)
+      buses_[u((*drive_)[u(i)].bus)].transport->send(canopen::guard_request((*drive_)[u(i)].node));
 }
 
 }  // namespace stewart::drives

@@ -139,9 +139,12 @@ void read_dcf(const Table& d, const std::string& base_dir, CanDriveConfig& dr) {
   const canopen::EdsLoad r = canopen::load_eds(p.lexically_normal().string());
   for (const std::string& e : r.errors) d.error("dcf", e);
   if (!r.ok()) return;
-  bool heartbeat = false;
-  for (const auto& w : dr.watches_master) heartbeat = heartbeat || w == "heartbeat";
-  for (const std::string& e : canopen::check_for_master(*r.file, heartbeat)) d.error("dcf", "the drive cannot run: " + e);
+  bool heartbeat = false, guarding = false;
+  for (const auto& w : dr.watches_master) {
+    heartbeat = heartbeat || w == "heartbeat";
+    guarding = guarding || w == "node-guarding";
+  }
+  for (const std::string& e : canopen::check_for_master(*r.file, heartbeat, guarding)) d.error("dcf", "the drive cannot run: " + e);
   std::vector<std::string> errors;
   dr.boot_writes = canopen::boot_writes(*r.file, dr.dcf_pdo_skipped, errors);
   for (const std::string& e : errors) d.error("dcf", e);
@@ -269,7 +272,7 @@ void read_can_config(const config::Document& doc, const config::BackendContext& 
   config::read_keys<canopen::DriveScaling>(d, sc, kDriveKeys);
   config::read_keys<CanDriveConfig>(d, k.drive, kDriveIdentityKeys);
   {
-    static constexpr std::string_view kWatches[] = {"heartbeat", "none"};
+    static constexpr std::string_view kWatches[] = {"heartbeat", "node-guarding", "none"};
     if (const auto w = d.optional_string_or_array("drive_watches_master", kLegs, kWatches))
       for (int i = 0; i < kLegs; ++i) dr.watches_master[static_cast<std::size_t>(i)] = (*w)[static_cast<std::size_t>(i)];
   }
@@ -320,6 +323,13 @@ void read_can_config(const config::Document& doc, const config::BackendContext& 
                            " has no leg (leg_bus = " + ints(k.leg_bus) + "); remove it or move legs to it");
       return;
     }
+  }
+  bool guarded = false;
+  for (const auto& w : dr.watches_master) guarded = guarded || w == "node-guarding";
+  if (guarded && k.heartbeat_timeout_ms <= k.master_heartbeat_ms) {
+    t.error("heartbeat_timeout_ms", "must be > master_heartbeat_ms = " + std::to_string(k.master_heartbeat_ms) +
+                                        " with node-guarded drives (the guard period; their answers stand for their heartbeat), got " +
+                                        std::to_string(k.heartbeat_timeout_ms));
   }
   if (k.heartbeat_timeout_ms <= k.heartbeat_ms) {
     t.error("heartbeat_timeout_ms", "must be > heartbeat_ms = " + std::to_string(k.heartbeat_ms) +

@@ -70,6 +70,10 @@ void SimulatedDrive::reset_communication(double now) noexcept {
   sync_cob_id_ = 0x80;
   sync_period_us_ = 0;
   consumer_ = 0;
+  guard_time_ms_ = 0;
+  life_time_factor_ = 0;
+  guard_toggle_ = false;
+  guard_armed_ = false;
   heartbeat_ms_ = settings_.heartbeat_ms;
   for (int n = 0; n < kPdos; ++n) {
     Pdo& r = rpdo_[static_cast<std::size_t>(n)];
@@ -126,9 +130,25 @@ void SimulatedDrive::power_on(double now) noexcept {
 // ------------------------------------------------------------------ frames in
 
 void SimulatedDrive::on_frame(const Frame& f, double now) noexcept {
+  const std::uint8_t node = settings_.node;
+  if (co::is_guard_request(f, node)) {
+    // Node guarding: answered only while the drive's heartbeat is off (CiA
+    // 301: a node uses one of the two); each request rearms life guarding.
+    now_ = now;
+    ++counters_.received;
+    if (heartbeat_ms_ != 0 || nmt_ == co::NmtState::kBootUp) return;
+    send(co::guard_reply(node, nmt_, guard_toggle_));
+    guard_toggle_ = !guard_toggle_;
+    guard_seen_ = now;
+    guard_armed_ = true;
+    if (master_lost_) {
+      master_lost_ = false;
+      comm_error_ = false;
+    }
+    return;
+  }
   if ((f.flags & (Frame::kError | Frame::kExtended | Frame::kRtr)) != 0 || f.id > 0x7FF) return;
   now_ = now;
-  const std::uint8_t node = settings_.node;
   if (f.id == co::kNmtId) {
     co::NmtCommand c{};
     std::uint8_t to = 0;
@@ -291,6 +311,8 @@ std::uint32_t SimulatedDrive::info(std::uint16_t index, std::uint8_t sub, ObjInf
       o = sub == 0 ? ObjInfo{1, false, 0, false} : ObjInfo{4, true, 0, false};
       return 0;
     case co::od::kProducerHeartbeat: return single(2, true, 0, false);
+    case co::od::kGuardTime: return single(2, true, 0, false);
+    case co::od::kLifeTimeFactor: return single(1, true, 0, false);
     case co::od::kIdentity:
       if (sub > 4) return ab::kNoSubindex;
       o = sub == 0 ? ObjInfo{1, false, 0, false} : ObjInfo{4, false, 0, false};
@@ -353,6 +375,8 @@ std::uint32_t SimulatedDrive::read_object(std::uint16_t index, std::uint8_t sub,
     case co::od::kSyncPeriod: v = sync_period_us_; break;
     case co::od::kConsumerHeartbeat: v = sub == 0 ? 1u : consumer_; break;
     case co::od::kProducerHeartbeat: v = heartbeat_ms_; break;
+    case co::od::kGuardTime: v = guard_time_ms_; break;
+    case co::od::kLifeTimeFactor: v = life_time_factor_; break;
     case co::od::kIdentity:
       switch (sub) {
         case 0: v = 4; break;
@@ -427,6 +451,14 @@ std::uint32_t SimulatedDrive::write_object(std::uint16_t index, std::uint8_t sub
       master_lost_ = false;
       return 0;
     }
+    case co::od::kGuardTime:
+      guard_time_ms_ = static_cast<std::uint16_t>(value);
+      guard_armed_ = false;
+      return 0;
+    case co::od::kLifeTimeFactor:
+      life_time_factor_ = static_cast<std::uint8_t>(value);
+      guard_armed_ = false;
+      return 0;
     case co::od::kProducerHeartbeat:
       heartbeat_ms_ = static_cast<std::uint16_t>(value);
       next_heartbeat_ = now + heartbeat_ms_ * 1e-3;
@@ -661,6 +693,11 @@ void SimulatedDrive::tick(double now) noexcept {
   if (hb_ms != 0 && master_armed_ && !master_lost_ && now - master_seen_ > hb_ms * 1e-3) {
     master_lost_ = true;
     comm_loss(0x8130, now);
+  }
+  const double life = guard_time_ms_ * 1e-3 * life_time_factor_;
+  if (life > 0.0 && guard_armed_ && !master_lost_ && now - guard_seen_ > life) {
+    master_lost_ = true;
+    comm_loss(0x8130, now);  // life guard error
   }
   if (heartbeat_ms_ != 0 && now >= next_heartbeat_) {
     const double period = heartbeat_ms_ * 1e-3;

@@ -72,6 +72,12 @@ const char* to_string(NmtState s) noexcept;
 Frame heartbeat(std::uint8_t node, NmtState s) noexcept;
 // False unless the frame is a heartbeat (0x701..0x77F, 1 byte, a known state).
 bool decode_heartbeat(const Frame& f, std::uint8_t& node, NmtState& s) noexcept;
+// Node guarding (CiA 301): the master's remote request on 0x700 + node, and
+// the node's answer, its NMT state with bit 7 toggling from 0 after a reset
+// of communication (decode_heartbeat() reads the state of either).
+Frame guard_request(std::uint8_t node) noexcept;
+Frame guard_reply(std::uint8_t node, NmtState s, bool toggle) noexcept;
+bool is_guard_request(const Frame& f, std::uint8_t node) noexcept;
 
 // ------------------------------------------------------------- EMCY
 struct Emcy {

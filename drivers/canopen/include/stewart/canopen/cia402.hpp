@@ -19,6 +19,8 @@ inline constexpr std::uint16_t kHardwareVersion = 0x1009;   // visible string
 inline constexpr std::uint16_t kSoftwareVersion = 0x100A;   // visible string
 inline constexpr std::uint16_t kSyncCobId = 0x1005;
 inline constexpr std::uint16_t kSyncPeriod = 0x1006;        // [us]
+inline constexpr std::uint16_t kGuardTime = 0x100C;         // [ms] node guarding period
+inline constexpr std::uint16_t kLifeTimeFactor = 0x100D;    // life time = guard time x this
 inline constexpr std::uint16_t kConsumerHeartbeat = 0x1016; // sub 1..n: (node << 16) | ms
 inline constexpr std::uint16_t kProducerHeartbeat = 0x1017; // [ms]
 inline constexpr std::uint16_t kIdentity = 0x1018;

@@ -88,7 +88,8 @@ std::vector<BootWrite> boot_writes(const EdsFile& f, int& pdo_skipped, std::vect
 // writable as the master uses it, and the PDO-mapped ones mappable. One
 // message per problem, naming the object, what the master does with it and
 // (for an object that is present) its line. `heartbeat_consumer`: the drive
-// must have 0x1016 (drive_watches_master = "heartbeat").
-std::vector<std::string> check_for_master(const EdsFile& f, bool heartbeat_consumer);
+// must have 0x1016 (drive_watches_master = "heartbeat"); `node_guarding`:
+// 0x100C and 0x100D ("node-guarding").
+std::vector<std::string> check_for_master(const EdsFile& f, bool heartbeat_consumer, bool node_guarding = false);
 
 }  // namespace stewart::canopen

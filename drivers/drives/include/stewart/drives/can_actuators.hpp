@@ -34,8 +34,9 @@ namespace stewart::drives {
 // How a drive watches the master, so that it stops when the master does
 // ([can.drive] drive_watches_master).
 enum class MasterWatch : std::uint8_t {
-  kHeartbeat,  // 0x1016 sub 1: the master's node, 3 x master_heartbeat_ms; late -> the drive's comm-loss reaction
-  kNone,       // nothing written; the drive's own command timeout, if any, is all that acts when the master stops
+  kHeartbeat,     // 0x1016 sub 1: the master's node, 3 x master_heartbeat_ms; late -> the drive's comm-loss reaction
+  kNodeGuarding,  // 0x1017 = 0, 0x100C = master_heartbeat_ms, 0x100D = 3: the master's guard requests, life guarding
+  kNone,          // nothing written; the drive's own command timeout, if any, is all that acts when the master stops
 };
 const char* to_string(MasterWatch w) noexcept;
 
@@ -146,6 +147,8 @@ class CanActuators final : public hal::Actuators {
   void process(int bus, const can::Frame& f, std::int64_t now) noexcept;
   void drain(std::int64_t now) noexcept;
   void send_cycle(const hal::Command* cmd) noexcept;
+  // The master's heartbeat on every bus, and a guard request to each drive that is node-guarded.
+  void send_master_watch() noexcept;
   bool all_answered() const noexcept;
   std::string who(int leg) const;
   hal::Result boot_bus(int bus);

@@ -208,6 +208,13 @@ class SimulatedDrive {
   std::uint32_t sync_period_us_ = 0;
   std::uint32_t consumer_ = 0;  // 0x1016 sub 1
   std::uint16_t heartbeat_ms_ = 0;
+  // Node guarding (0x100C, 0x100D): answered while heartbeat_ms_ is 0; life
+  // guarding armed by the first request, late after guard x factor.
+  std::uint16_t guard_time_ms_ = 0;
+  std::uint8_t life_time_factor_ = 0;
+  bool guard_toggle_ = false;
+  bool guard_armed_ = false;
+  double guard_seen_ = 0.0;
   std::array<Pdo, kPdos> rpdo_{};
   std::array<Pdo, kPdos> tpdo_{};
 
