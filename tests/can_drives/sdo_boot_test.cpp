@@ -244,7 +244,7 @@ TEST(Boot, SendsTheDocumentedSequence) {
       "W 1403:1=80000502", "W 1800:1=80000182", "W 1A00:0=0",       "W 1A00:1=60410010", "W 1A00:2=60640020",
       "W 1A00:3=60770010", "W 1A00:0=3",        "W 1800:2=1",       "W 1800:1=182",      "W 1801:1=80000282",
       "W 1802:1=80000382", "W 1803:1=80000482", "W 1006:0=3E8",     "W 605A:0=6",
-      "W 6072:0=BB8",     "W 6060:0=A",        "R 6061:0",
+      "W 6007:0=3",       "W 6072:0=BB8",     "W 6060:0=A",        "R 6061:0",
       "NMT 01",           "RPDO1 cw=0000",     "SYNC"};
   EXPECT_EQ(frames_for(*rig.bus[0], 2), want);
   // Every drive answered the priming SYNC: the first read has feedback.

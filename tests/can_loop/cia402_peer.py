@@ -255,6 +255,7 @@ class Drive:
         self.error_code = 0
         self.qsa_since = None
         self.quick_stop_option = 2
+        self.abort_connection_option = 1  # CiA 402's default: fault signal
 
     def reset_communication(self):
         a = self.args
@@ -334,6 +335,7 @@ class Drive:
         if index == 0x6040: return only0(self.controlword, 2)
         if index == 0x6041: return only0(self.statusword(), 2)
         if index == 0x605A: return only0(self.quick_stop_option, 2)
+        if index == 0x6007: return only0(self.abort_connection_option, 2)
         if index == 0x6060: return only0(self.mode, 1)
         if index == 0x6061: return only0(self.mode, 1)
         if index == 0x6064: return only0(self.args.position[n - 1], 4)
@@ -430,6 +432,11 @@ class Drive:
             self.controlword = value
         elif index == 0x605A:
             self.quick_stop_option = signed(value, 16)
+        elif index == 0x6007:
+            option = signed(value, 16)
+            if option not in (0, 1, 2, 3):
+                raise Abort(0x06090030, f"abort connection option {option} not supported")
+            self.abort_connection_option = option
         elif index == 0x6060:
             mode = signed(value, 8)
             if mode not in (8, 9, 10):

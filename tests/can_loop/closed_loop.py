@@ -32,6 +32,7 @@ import argparse
 import os
 import re
 import shlex
+import shutil
 import signal
 import subprocess
 import sys
@@ -289,7 +290,12 @@ def main(argv):
             if spec.startswith("udp:"):
                 continue
             f = open(os.path.join(a.out, f"trace-{iface}.log"), "w", encoding="ascii")
-            dumps.append((subprocess.Popen(["candump", "-L", "-r", "8388608", iface], stdout=f, stderr=subprocess.DEVNULL), f, iface))
+            # As root (the vcan guest) candump runs SCHED_FIFO: a recorder
+            # starved by the busy loop and drive simulator (a loaded host, a
+            # TCG guest) drops frames once its 8 MiB buffer is full, and the
+            # trace would show cycles the bus never had.
+            rt = ["chrt", "-f", "10"] if os.geteuid() == 0 and shutil.which("chrt") else []
+            dumps.append((subprocess.Popen(rt + ["candump", "-L", "-r", "8388608", iface], stdout=f, stderr=subprocess.DEVNULL), f, iface))
         if dumps and not wait_candump([d[2] for d in dumps]):
             print("warning: candump not seen in /proc/net/can/rcvlist_all; the trace may miss the first frames", flush=True)
 

@@ -257,6 +257,13 @@ hal::Result CanActuators::boot_drive(int leg) {
     id.quick_stop_option = r.ok;
     if (!r.ok && r.abort_code != canopen::abort::kNoObject) return fail(r.error);
   }
+  {
+    // The reaction to a lost master (heartbeat, life guarding): quick stop,
+    // what the platform needs (0x6007 = 3); a drive without 0x6007 has its own.
+    const SdoResult r = sdo.write(canopen::od::kAbortConnectionOption, 0, 3u, 2);
+    id.abort_connection_option = r.ok;
+    if (!r.ok && r.abort_code != canopen::abort::kNoObject) return fail(r.error);
+  }
   if (auto e = wr(canopen::od::kMaxTorque, 0, static_cast<std::uint32_t>(spec_[u(leg)].scaling.max_torque_permille), 2);
       !e.empty())
     return fail(e);

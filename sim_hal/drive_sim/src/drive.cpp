@@ -323,6 +323,7 @@ std::uint32_t SimulatedDrive::info(std::uint16_t index, std::uint8_t sub, ObjInf
     case co::od::kModesOfOperation: return single(1, true, 1, true);
     case co::od::kModesDisplay: return single(1, false, 2, true);
     case co::od::kQuickStopOption: return single(2, true, 0, true);
+    case co::od::kAbortConnectionOption: return single(2, true, 0, true);
     case co::od::kPositionActual: return single(4, false, 2, true);
     case co::od::kVelocityActual: return single(4, false, 2, true);
     case co::od::kTargetTorque: return single(2, true, 1, true);
@@ -392,6 +393,7 @@ std::uint32_t SimulatedDrive::read_object(std::uint16_t index, std::uint8_t sub,
     case co::od::kModesOfOperation:
     case co::od::kModesDisplay: v = static_cast<std::uint8_t>(mode_); break;
     case co::od::kQuickStopOption: v = static_cast<std::uint16_t>(quick_stop_option_); break;
+    case co::od::kAbortConnectionOption: v = 3; break;
     case co::od::kPositionActual: v = static_cast<std::uint32_t>(position_counts_); break;
     case co::od::kVelocityActual: v = static_cast<std::uint32_t>(velocity_counts_); break;
     case co::od::kTargetTorque: v = static_cast<std::uint16_t>(target_torque_); break;
@@ -443,6 +445,10 @@ std::uint32_t SimulatedDrive::write_object(std::uint16_t index, std::uint8_t sub
       quick_stop_option_ = option;
       return 0;
     }
+    case co::od::kAbortConnectionOption:
+      // This drive's reaction to a lost master is a quick stop (then the
+      // brake after comm_stop_hold): 3 only.
+      return static_cast<std::int16_t>(value) == 3 ? 0 : ab::kValueRange;
     case co::od::kConsumerHeartbeat: {
       const std::uint32_t watched = (value >> 16) & 0xFF;
       if ((value >> 24) != 0 || watched > co::kMaxNode) return ab::kValueRange;

@@ -83,6 +83,7 @@ struct DriveIdentity {
   bool has_product = false, has_revision = false, has_serial = false;
   std::string name;  // "" when the drive has no 0x1008
   bool quick_stop_option = false;  // 0x605A = 6 written (false: the drive has none; its own quick stop applies)
+  bool abort_connection_option = false;  // 0x6007 = 3 written (quick stop when the master is lost)
   bool boot_up_seen = true;        // false: no boot-up message came; the drive answered an SDO probe of 0x1000
 };
 // "\"stewart-drive-sim\" vendor 0x00535457 product 0x00000402 revision 0x00010000 serial 0x00000001"
