@@ -66,6 +66,31 @@ if(TARGET stewartd AND TARGET stewart-drive-sim)
       --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
       --out ${CMAKE_CURRENT_BINARY_DIR}/zero_calibration)
   set_tests_properties(can_loop.zero_calibration PROPERTIES LABELS "integration;can" TIMEOUT 300)
+  # Drives as real ones may be (stewart-drive-sim's knobs): leg 2 without
+  # 0x1016 (it runs with drive_watches_master = "none", loudly), leg 3 taking
+  # 1.5 s to enable (enable_timeout 2 s; the enabled legs hold the platform
+  # meanwhile, within 2 mm), leg 4 sending no boot-up message (found by the
+  # SDO probe of 0x1000); and the same drives with the default watch, which
+  # the boot refuses, naming the way out. ~3 s and ~1 s.
+  set(_quirks --drive-fault no-object@0:2:0x1016 --drive-fault slow-enable@0:3:1.5 --drive-fault no-boot-up@0:4)
+  add_test(NAME can_loop.quirky_drives
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop.py
+      --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim>
+      --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
+      --out ${CMAKE_CURRENT_BINARY_DIR}/quirky --speed max --duration 8
+      --bus udp:${CMAKE_CURRENT_BINARY_DIR}/quirky/bus0 --bus udp:${CMAKE_CURRENT_BINARY_DIR}/quirky/bus1
+      --watch heartbeat,none,heartbeat,heartbeat,heartbeat,heartbeat --enable-timeout 2.0 ${_quirks} --max-wait-motion 2.0
+      "--expect-text=NOTE: leg 4's drive sent no boot-up message"
+      "--expect-text=WARNING: leg 2: drive_watches_master = \"none\"")
+  add_test(NAME can_loop.quirky_drives_refused
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop.py
+      --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim>
+      --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
+      --out ${CMAKE_CURRENT_BINARY_DIR}/quirky_refused --speed max --duration 8
+      --bus udp:${CMAKE_CURRENT_BINARY_DIR}/quirky_refused/bus0 --bus udp:${CMAKE_CURRENT_BINARY_DIR}/quirky_refused/bus1
+      ${_quirks} --expect-exit 1 --refused-at-boot
+      "--expect-text=SDO write 0x1016 sub 1" "--expect-text=drive_watches_master = \"none\" runs it without")
+  set_tests_properties(can_loop.quirky_drives can_loop.quirky_drives_refused PROPERTIES LABELS "integration;can" TIMEOUT 300)
   add_test(NAME can_loop.independent_peer
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/independent_peer_test.py
       --stewartd $<TARGET_FILE:stewartd> --python ${Python3_EXECUTABLE}

@@ -50,6 +50,37 @@ def toml_list(xs):
     return "[" + ", ".join(f'"{x}"' if isinstance(x, str) else str(x) for x in xs) + "]"
 
 
+def wait_motion(path):
+    """Worst |q_i - q_i(first)| [mm] over the ENGAGING cycles before the
+    reference moves (the drives being enabled), or None without such cycles."""
+    import csv
+    first = None
+    worst = 0.0
+    try:
+        with open(path, newline="") as f:
+            for r in csv.DictReader(f):
+                if r["state"] != "ENGAGING":
+                    if first is not None:
+                        break
+                    continue
+                q = [float(r[f"q{i}"]) for i in range(1, 7)]
+                ref = [r[f"qd{i}"] for i in range(1, 7)]
+                if first is None:
+                    first = (q, ref)
+                elif ref != first[1]:
+                    break
+                worst = max(worst, max(abs(a - b) for a, b in zip(q, first[0])))
+    except OSError:
+        return None
+    return None if first is None else worst * 1e3
+
+
+def watch_value(w):
+    """--watch: one choice for every drive, or six separated by commas."""
+    parts = [p.strip() for p in w.split(",")]
+    return f'"{parts[0]}"' if len(parts) == 1 else "[" + ", ".join(f'"{p}"' for p in parts) + "]"
+
+
 def can_config(a, platform):
     buses = a.bus
     legs_per_bus = 6 // len(buses)
@@ -61,6 +92,7 @@ type = "can"
 [loop]
 rate_hz = {a.rate}
 [watchdog]
+{f"enable_timeout = {a.enable_timeout}" if getattr(a, "enable_timeout", 0.0) > 0 else ""}
 feedback_timeout = {a.feedback_timeout if a.feedback_timeout > 0 else max(0.005, 3.0 / a.rate)}
 {"overrun_consecutive = 1000" if a.relaxed_timing else ""}
 {f"overrun_max_periods = {getattr(a, 'overrun_max_periods', 100.0)}" if a.relaxed_timing else ""}
@@ -78,7 +110,7 @@ boot_timeout = {a.boot_timeout}
 {f"velocity_bandwidth_hz = {a.velocity_bandwidth}" if getattr(a, "velocity_bandwidth", 0.0) > 0 else ""}
 {"[can.drive]" if getattr(a, "dcf", "") or getattr(a, "watch", "") else ""}
 {f'dcf = "{os.path.abspath(a.dcf)}"' if getattr(a, "dcf", "") else ""}
-{f'drive_watches_master = "{a.watch}"' if getattr(a, "watch", "") else ""}
+{f'drive_watches_master = {watch_value(a.watch)}' if getattr(a, "watch", "") else ""}
 """
 
 
@@ -268,8 +300,13 @@ def main(argv):
                     help="fail when the RMS cycle-to-cycle change of tau1..6 in PARKING exceeds this [N] (force chatter)")
     ap.add_argument("--base-config", default="",
                     help="run this shipped CAN configuration instead of a generated one (its udp: buses moved into --out)")
-    ap.add_argument("--watch", default="", choices=["", "heartbeat", "node-guarding", "none"],
-                    help="[can.drive] drive_watches_master for every drive")
+    ap.add_argument("--watch", default="",
+                    help="[can.drive] drive_watches_master: heartbeat, node-guarding or none, for every drive or six comma-separated")
+    ap.add_argument("--enable-timeout", type=float, default=0.0, help="[watchdog] enable_timeout [s] (0: the default)")
+    ap.add_argument("--expect-text", action="append", default=[], help="a line stewartd must print (a substring)")
+    ap.add_argument("--refused-at-boot", action="store_true", help="stewartd must refuse at boot: no log, nothing enabled")
+    ap.add_argument("--max-wait-motion", type=float, default=0.0,
+                    help="fail when a leg moves more than this [mm] while ENGAGING waits for the drives (the reference not yet moving)")
     ap.add_argument("--dcf", default="", help="[can.drive] dcf: a drive profile written at boot and read back (stewartd must say so)")
     ap.add_argument("cmd", nargs="*")
     a = ap.parse_args(argv)
@@ -342,9 +379,16 @@ def main(argv):
             failures.append(f"stewartd (CAN) exited {rc}, expected 0 or 1")
     elif rc != int(a.expect_exit):
         failures.append(f"stewartd (CAN) exited {rc}, expected {a.expect_exit}")
-    why = log_complete(os.path.join(a.out, "stewartd-can.csv"))
+    why = None if a.refused_at_boot else log_complete(os.path.join(a.out, "stewartd-can.csv"))
     if why:
         failures.append(f"the CAN run's log is not complete: {why}")
+    if a.refused_at_boot and os.path.exists(os.path.join(a.out, "stewartd-can.csv")):
+        failures.append("stewartd ran (a log was written) where the boot must refuse")
+    if a.max_wait_motion > 0:
+        m = wait_motion(os.path.join(a.out, "stewartd-can.csv"))
+        lines.append(f"can: worst leg motion while waiting for the drives {m if m is None else round(m, 3)} mm")
+        if m is None or m > a.max_wait_motion:
+            failures.append(f"a leg moved {m} mm while ENGAGING waited for the drives (allowed {a.max_wait_motion} mm)")
     if a.max_dq > 0 and (dq is None or dq > a.max_dq):
         failures.append(f"max|dq| while tracking {dq} mm (allowed {a.max_dq} mm)")
     steps = force_steps(os.path.join(a.out, "stewartd-can.csv"))
@@ -354,6 +398,9 @@ def main(argv):
         failures.append(f"PARKING force step RMS {steps[0] if steps else None} N (allowed {a.max_force_step_rms} N)")
     if a.dcf and not re.search(r"drive profile \S+: [1-9][0-9]* value\(s\) written to each drive at boot and read back", text):
         failures.append("stewartd did not write the drive profile (--dcf) at boot")
+    for t in a.expect_text:
+        if t not in text:
+            failures.append(f"stewartd did not print {t!r}")
     if a.expect_fault and f"FAULT {a.expect_fault}" not in text:
         failures.append(f"stewartd did not report FAULT {a.expect_fault}")
     if a.compare_sim:

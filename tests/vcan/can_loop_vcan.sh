@@ -12,6 +12,9 @@
 #   heartbeat  a drive's heartbeat stops (stewart-drive-sim knob) -> heartbeat-lost, exit 1
 #   heartbeat-rt  the same in real time: the one heartbeat check on the wall clock
 #              (lockstep counts heartbeats in SYNCs on both sides)
+#   quirky     leg 2 without 0x1016 (drive_watches_master "none"), leg 3 taking 1.5 s to
+#              enable, leg 4 without boot-up message (SDO probe) -> runs, exit 0;
+#              quirky-refused: the same drives with the default watch -> refused at boot
 #
 #   tests/vcan/can_loop_vcan.sh --build DIR [--out DIR] [--timeout SEC]   host (CTest: vcan.can_loop)
 #   tests/vcan/can_loop_vcan.sh --guest --build DIR                       inside the guest
@@ -101,6 +104,13 @@ guest() {
   loop heartbeat-rt --speed 1 --rate 100 --duration 6 --parked --relaxed-timing --feedback-timeout 0.5 \
     --heartbeat-ms 100 --heartbeat-timeout-ms 2000 --master-heartbeat-ms 1000 --drive-fault heartbeat-stop@1.5:2 \
     --expect-exit 1 --expect-fault heartbeat-lost || failed=1
+
+  # 3. Drives as real ones may be (the same rows as can_loop.quirky_drives).
+  local quirks=(--drive-fault no-object@0:2:0x1016 --drive-fault slow-enable@0:3:1.5 --drive-fault no-boot-up@0:4)
+  loop quirky --duration 6 "${quirks[@]}" --watch heartbeat,none,heartbeat,heartbeat,heartbeat,heartbeat --enable-timeout 2.0 \
+    --max-wait-motion 2.0 "--expect-text=NOTE: leg 4's drive sent no boot-up message" || failed=1
+  loop quirky-refused --duration 6 "${quirks[@]}" --expect-exit 1 --refused-at-boot \
+    "--expect-text=drive_watches_master = \"none\" runs it without" || failed=1
 
   echo "guest checks done in $((SECONDS - t0)) s"
   exit "$failed"

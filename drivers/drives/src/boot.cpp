@@ -6,6 +6,7 @@
 // failure stops the boot, named, and no RPDO with enable bits has been sent
 // (the priming RPDO carries controlword 0x0000).
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
 #include <tuple>
 
@@ -84,22 +85,30 @@ hal::Result CanActuators::boot_drive(int leg) {
   can::Frame f;
   SdoClient sdo(t, d.node, sdo_ns, other, opt_.sdo_retries);
   d.identity = DriveIdentity{};
+  // The probe goes out every probe_every while no boot-up came (a drive
+  // still starting does not answer it either), and a last time at the end.
+  const std::int64_t probe_every = std::max<std::int64_t>(100'000'000, 4 * sdo_ns);
+  std::int64_t next_probe = wall_ns() + probe_every;
   while (!booted) {
     while (!booted && t.receive(f)) other(f);
     if (booted) break;
     const std::int64_t now = wall_ns();
-    if (now >= deadline) {
+    if (now >= next_probe || now >= deadline) {
+      next_probe = now + probe_every;
       const SdoResult probe = sdo.read(canopen::od::kDeviceType, 0);
       if (booted || probe.ok || probe.abort_code != 0) {  // (an abort is an answer too)
         d.identity.boot_up_seen = booted;
         break;
       }
+    }
+    if (now >= deadline) {  // (probed above, at this same instant)
       char buf[160];
       std::snprintf(buf, sizeof buf, ": no boot-up message within %g s of NMT reset communication, and no answer to an SDO "
                     "read of 0x1000", opt_.boot_timeout);
       return hal::Result::failure(name + buf + " (not powered, wrong node id or bus, or not connected)");
     }
-    t.wait(deadline - now);
+    const std::int64_t w = wall_ns();
+    t.wait(std::max<std::int64_t>(0, std::min(next_probe, deadline) - w));
   }
 
   auto rd = [&](std::uint16_t index, std::uint8_t sub, std::uint32_t& value) -> std::string {

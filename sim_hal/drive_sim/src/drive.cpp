@@ -113,7 +113,7 @@ void SimulatedDrive::reset_communication(double now) noexcept {
 void SimulatedDrive::boot(double now) noexcept {
   now_ = now;
   nmt_ = co::NmtState::kBootUp;
-  if (settings_.sends_boot_up) send(co::heartbeat(settings_.node, co::NmtState::kBootUp));
+  if (settings_.sends_boot_up && !boot_up_suppressed_) send(co::heartbeat(settings_.node, co::NmtState::kBootUp));
   nmt_ = co::NmtState::kPreOperational;
   next_heartbeat_ = now + heartbeat_ms_ * 1e-3;
   master_armed_ = false;
@@ -220,8 +220,9 @@ void SimulatedDrive::on_sdo(const Frame& f, double now) noexcept {
   const std::uint8_t sub = f.data[3];
   std::uint32_t code = 0;
   const std::uint32_t key = (std::uint32_t{index} << 8) | sub;
+  const std::uint32_t any_sub = (std::uint32_t{index} << 8) | kAnySub;
   for (const Refusal& r : refusals_)
-    if (r.code != 0 && r.key == key && (s.kind == co::SdoKind::kUploadRequest || s.kind == co::SdoKind::kDownloadRequest)) {
+    if (r.code != 0 && (r.key == key || r.key == any_sub) && (s.kind == co::SdoKind::kUploadRequest || s.kind == co::SdoKind::kDownloadRequest)) {
       ++counters_.sdo_aborts;
       send(co::sdo_abort(node, index, sub, r.code, true));
       return;
@@ -566,6 +567,15 @@ void SimulatedDrive::apply_controlword(std::uint16_t cw) noexcept {
   if (comm_stop_) return;  // stopping on its own after a communication loss
   if (persistent_ && fault_code_ != 0) cw = static_cast<std::uint16_t>(cw & ~co::controlword::kFaultReset);
   const co::PowerState before = machine_.state();
+  // A slow drive (enable_delay()): "enable operation" from "switched on"
+  // takes effect only after the delay (a brake to release, a slow power
+  // stage); until then it stays switched on.
+  if (enable_delay_ > 0.0 && before == co::PowerState::kSwitchedOn && (cw & 0x008F) == co::controlword::kEnableOperation) {
+    if (enable_asked_at_ < 0.0) enable_asked_at_ = now_;
+    if (now_ - enable_asked_at_ < enable_delay_) return;
+  } else {
+    enable_asked_at_ = -1.0;
+  }
   machine_.controlword(cw);
   after_power_change(before);
 }

@@ -40,6 +40,11 @@ const KindSpec kKinds[] = {
     {"gain", id(K::kGain), KindSpec::Legs::kOneOrAll,
      {ArgSpec::Type::kNumber, "FACTOR", FaultSpec::kDefaultGain, 0.0, FaultSpec::kMaxGain, true, false, "gain factor",
       "must be a number in (0, 100] (the motor makes it x the torque commanded; default 8)"}},
+    {"no-object", id(K::kNoObject), KindSpec::Legs::kOne,
+     {ArgSpec::Type::kWhole, "INDEX", 0x1016, 0x1000, 0xFFFF, false, false, "object index", "must be 0x1000..0xFFFF"}},
+    {"no-boot-up", id(K::kNoBootUp), KindSpec::Legs::kOne, kNoArg},
+    {"slow-enable", id(K::kSlowEnable), KindSpec::Legs::kOne,
+     {ArgSpec::Type::kNumber, "SECONDS", 1.5, 0.0, 60.0, true, false, "enable delay", "must be seconds in (0, 60]"}},
 };
 
 }  // namespace
@@ -66,7 +71,16 @@ bool parse_fault(const std::string& text, FaultSpec& out, std::string& why) {
 
 void DriveSimulator::Bus::send(const Frame& f) noexcept {
   if (count == kTxQueue) {
+    // Full (a master that does not read this bus for a while): as in a CAN
+    // controller's mailboxes the frame of lowest priority (highest
+    // identifier: heartbeats before TPDOs) is the one that does not go out.
     ++counters->tx_overflow;
+    int worst = -1;
+    for (int i = 0; i < count; ++i) {
+      const int k = (head + i) % kTxQueue;
+      if (worst < 0 || queue[static_cast<std::size_t>(k)].id > queue[static_cast<std::size_t>(worst)].id) worst = k;
+    }
+    if (worst >= 0 && queue[static_cast<std::size_t>(worst)].id > f.id) queue[static_cast<std::size_t>(worst)] = f;
     return;
   }
   queue[static_cast<std::size_t>((head + count) % kTxQueue)] = f;
@@ -303,6 +317,11 @@ void DriveSimulator::apply_fault(const FaultSpec& f) noexcept {
     case FaultSpec::Kind::kGlitch: d.glitch_position(f.arg); break;
     case FaultSpec::Kind::kSeize: d.seize(plant_.leg_length()[f.leg]); break;
     case FaultSpec::Kind::kGain: d.scale_torque(f.arg); break;
+    case FaultSpec::Kind::kNoObject:
+      d.refuse_object(static_cast<std::uint16_t>(f.arg), SimulatedDrive::kAnySub, canopen::abort::kNoObject);
+      break;
+    case FaultSpec::Kind::kNoBootUp: d.suppress_boot_up(); break;
+    case FaultSpec::Kind::kSlowEnable: d.enable_delay(f.arg); break;
     case FaultSpec::Kind::kBusOff: {
       const int bi = settings_.leg_bus[static_cast<std::size_t>(f.leg)];
       Bus& b = bus_[static_cast<std::size_t>(bi)];

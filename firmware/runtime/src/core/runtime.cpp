@@ -52,6 +52,13 @@ Runtime::Runtime(const RuntimeConfig& cfg, hal::Actuators& actuators, ReferenceS
       force_limit_(cfg.limits.force > 0.0 ? cfg.limits.force : cfg.platform.actuator.force_limit()),
       monitors_(cfg.watchdog) {
   model_ = std::make_unique<Dynamics>(cfg.platform.geometry, cfg.platform.mass);
+  {
+    const MassProps& m = cfg.platform.mass;
+    const double share = (m.platform.mass + kLegs * (m.upper.mass + m.lower.mass)) / kLegs;  // [kg] per leg
+    const double wn = 2.0 * 3.141592653589793 * 2.0;                                      // [rad/s]
+    hold_kp_ = share * wn * wn;
+    hold_kd_ = 2.0 * 0.7 * share * wn;
+  }
   control::MakeResult made = control::make_controller(cfg.controller.name, cfg.controller.gains, model_.get());
   if (!made) {
     error_ = made.error;
@@ -264,6 +271,7 @@ void Runtime::handle_command(OperatorCommand c, std::int64_t now_ns) noexcept {
       controller_->preload(holding);
       move_ = MovePath(pose_, cfg_.platform.neutral, cfg_.motion.engage_velocity, cfg_.motion.engage_acceleration);
       limiter_.reset(pose_);
+      hold_q_ = last_q_;
       enter(State::kEngaging, Phase::kWaitingForDrives, now_ns);
       return;
     }
@@ -422,6 +430,23 @@ LegMotion Runtime::align_reference(const LegMotion& want, std::int64_t now_ns) n
   return aligned;
 }
 
+// While the drives come up one by one (ENGAGING, waiting_for_drives), each
+// one already enabled holds its leg where the brakes held it: the static leg
+// force of the measured pose plus a stiff, damped hold on the leg length at
+// the engage (2 Hz, damping ratio 0.7, for the platform's mass share of one
+// leg). A drive in CST takes its target torque the cycle it reaches
+// "operation enabled": with none written it let its leg go while a slower
+// drive still released its brake (1.5 s: the others fell and twisted the
+// platform at 5 m/s); with the static forces alone it drifted 20 mm/s.
+void Runtime::write_hold(const control::LegMeasurement& meas) noexcept {
+  const LegVec hold = model_->static_forces(pose_);
+  for (int i = 0; i < kLegs; ++i) {
+    const double f = hold[i] + hold_kp_ * (hold_q_[i] - meas.q[i]) - hold_kd_ * meas.qd[i];
+    cmd_.force[idx(i)] = std::isfinite(f) ? std::clamp(f, -force_limit_, force_limit_) : 0.0;
+  }
+  act_.write(cmd_);
+}
+
 // The law, the force limit and the write; false when nothing was written.
 bool Runtime::control_and_write(const control::LegMeasurement& meas, const LegMotion& aligned, const PoseSample& ref,
                                 LegVec& force, std::int64_t now_ns) noexcept {
@@ -534,6 +559,7 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
   LegVec force = LegVec::Zero();
   const bool wrote = step.drive && feedback_ok && control_and_write(meas, aligned, step.ref, force, now_ns);
   wrote_last_cycle_ = wrote;
+  if (state_ == State::kEngaging && phase_ == Phase::kWaitingForDrives && feedback_ok) write_hold(meas);
   // The loop's own behaviour, on the final forces and the dq the record logs.
   if (const MonitorTrip m = monitors_.update(wrote, aligned.q - meas.q, force, now_ns)) raise(m.fault, m.leg, m.code, now_ns);
   record(meas, want, aligned, step.ref, force, now_ns);

@@ -182,6 +182,7 @@ class Runtime {
   Step step_stopping(double t, std::int64_t now_ns) noexcept;
   PoseSample reference(double t) noexcept;
   LegMotion align_reference(const LegMotion& want, std::int64_t now_ns) noexcept;
+  void write_hold(const control::LegMeasurement& meas) noexcept;
   bool control_and_write(const control::LegMeasurement& meas, const LegMotion& aligned, const PoseSample& ref,
                          LegVec& force, std::int64_t now_ns) noexcept;
   void record(const control::LegMeasurement& meas, const LegMotion& want, const LegMotion& aligned,
@@ -230,6 +231,8 @@ class Runtime {
   std::array<bool, kLegs> fresh_{};  // a new sample of the leg arrived this cycle
   bool wrote_last_cycle_ = false;     // forces were written in the previous cycle
   LegVec last_q_ = LegVec::Zero();
+  LegVec hold_q_ = LegVec::Zero();  // leg lengths at the engage: what write_hold() holds
+  double hold_kp_ = 0.0, hold_kd_ = 0.0;  // [N/m], [N s/m]
   std::array<std::int64_t, kLegs> last_stamp_{};
   bool have_last_q_ = false;
   Pose pose_;           // measured, from FK

@@ -114,7 +114,14 @@ class SimulatedDrive {
   // SDO requests for this object are answered with this abort code (0: no
   // longer), as a drive that lacks it or refuses its value does. At most
   // kMaxRefusals objects; further ones are ignored.
+  // (sub kAnySub: every sub-index of the object.)
   void refuse_object(std::uint16_t index, std::uint8_t sub, std::uint32_t abort_code) noexcept;
+  static constexpr std::uint8_t kAnySub = 0xFF;
+  // "Enable operation" takes `seconds` of drive time to take effect (it stays
+  // "switched on" meanwhile), as a drive that releases its brake first.
+  void enable_delay(double seconds) noexcept { enable_delay_ = seconds; }
+  // No boot-up message from now on (a node the master must probe for).
+  void suppress_boot_up(bool on = true) noexcept { boot_up_suppressed_ = on; }
   void set_bus_off(bool on) noexcept { bus_off_ = on; }
   void drop_tpdos_until(double t) noexcept { drop_until_ = t; }
   void delay_tpdos(int periods) noexcept;
@@ -222,6 +229,9 @@ class SimulatedDrive {
   std::int8_t mode_ = 0;
   std::int16_t quick_stop_option_ = 6;  // 0x605A: quick stop ramp, stay in quick stop active
   std::array<std::uint32_t, 2> user_data_{};  // 0x2000 sub 1, 2
+  double enable_delay_ = 0.0;       // [s] see enable_delay()
+  double enable_asked_at_ = -1.0;   // drive time "enable operation" first came while switched on; -1: not asked
+  bool boot_up_suppressed_ = false;
   std::int16_t target_torque_ = 0;
   std::uint16_t max_torque_ = 0;
   std::int32_t position_counts_ = 0;

@@ -64,14 +64,20 @@ struct SimulatorSettings {
 
 // A fault knob (stewart-drive-sim --fault KIND@SECONDS[:LEG][:ARG]).
 struct FaultSpec {
-  enum class Kind : std::uint8_t { kDrop, kDelay, kHeartbeatStop, kDriveFault, kSilent, kBusOff, kGlitch, kSeize, kGain };
+  enum class Kind : std::uint8_t {
+    kDrop, kDelay, kHeartbeatStop, kDriveFault, kSilent, kBusOff, kGlitch, kSeize, kGain,
+    // What a drive lacks or does slowly, usually from the start (@0): an
+    // object (every sub-index), its boot-up message, a quick enable.
+    kNoObject, kNoBootUp, kSlowEnable
+  };
   // gain's FACTOR when none is given (as stewartd --inject gain's).
   static constexpr double kDefaultGain = 8.0;
   static constexpr double kMaxGain = 100.0;
   Kind kind = Kind::kDrop;
   double at = 0.0;     // [s] simulated time (plant time since the first SYNC); <= 0: at start
   int leg = 0;         // 0-based; -1 = every leg (gain)
-  double arg = 0.0;    // drop: seconds; delay: SYNC periods; drive-fault: EMCY code; glitch: metres; gain: factor
+  double arg = 0.0;    // drop: seconds; delay: SYNC periods; drive-fault: EMCY code; glitch: metres; gain: factor;
+                       // no-object: the index; slow-enable: seconds
   bool persistent = false;  // drive-fault only: survives the fault reset
   bool done = false;
 };
