@@ -10,6 +10,8 @@
 namespace stewart::canopen {
 namespace {
 
+#if defined(STEWART_HAVE_INIH)
+
 const std::string kShipped = std::string(STEWART_CONFIG_DIR) + "/drives/stewart-drive-sim.dcf";
 
 std::string all(const std::vector<std::string>& v) {
@@ -17,8 +19,6 @@ std::string all(const std::vector<std::string>& v) {
   for (const auto& l : v) s += l + "\n";
   return s;
 }
-
-#if defined(STEWART_HAVE_INIH)
 
 TEST(Eds, TheShippedProfileHasEverythingTheMasterNeeds) {
   const EdsLoad r = load_eds(kShipped);
