@@ -41,6 +41,9 @@
 //     gain@S[:L][:FACTOR]     the motor makes FACTOR x the torque commanded (a wrong torque
 //                             scaling, 0x6076 or a gearbox ratio), FACTOR in (0, 100], default 8;
 //                             L 1..6 or all (default all): gain@S:all:FACTOR for every leg
+//     no-object@0:L:INDEX     the drive lacks object INDEX (every sub-index aborts), e.g. 0x1016
+//     no-boot-up@0:L          no boot-up message (found only by the master's SDO probe)
+//     slow-enable@0:L:SECONDS "enable operation" takes SECONDS (default 1.5) to take effect
 // --log FILE: CSV of the plant's truth after every SYNC cycle:
 //   t,l1..l6,X,Y,Z,alpha,beta,gamma (s, m, rad).
 // --exit-after-idle S: exit 0 once no SYNC or NMT frame came for S seconds
@@ -201,7 +204,9 @@ int main(int argc, char** argv) {
   app.add_option("--fault", fault_texts,
                  "Fault knob on simulated time, KIND@SECONDS[:LEG][:ARG]: drop@S:L:SECONDS, delay@S:L:PERIODS, heartbeat-stop@S:L, "
                  "drive-fault@S:L:CODE[:persistent], silent@S:L, bus-off@S:L, glitch@S:L:METRES, seize@S:L (held on its brake, the drive still "
-                 "enabled), gain@S[:L|all][:FACTOR] (the motor makes FACTOR x the torque, default every leg, 8); repeatable");
+                 "enabled), gain@S[:L|all][:FACTOR] (the motor makes FACTOR x the torque, default every leg, 8), no-object@0:L:INDEX, "
+                 "no-boot-up@0:L, slow-enable@0:L:SECONDS (a drive without an object, without boot-up message, slow to enable); "
+                 "repeatable");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
