@@ -142,6 +142,30 @@ TEST_F(Booted, QuickStopAndDisable) {
   EXPECT_TRUE(all(hal::DriveState::kDisabled));
 }
 
+// The target torque goes out with the "enable operation" controlword: the
+// drive takes it at the SYNC it enables at, so its leg is held from that
+// cycle on (the master learns of the new state only one TPDO later).
+TEST_F(Booted, TheTorqueGoesOutWithTheEnableOperationControlword) {
+  hal::Command cmd;
+  cmd.force.fill(1000.0);
+  ASSERT_TRUE(rig.act->request_enable().ok());
+  for (int i = 0; i < 6; ++i) rig.cycle(cmd);
+  const int want = canopen::DriveScaling{}.force_to_permille(1000.0);
+  bool seen = false;
+  for (const Frame& f : rig.bus[0]->log) {
+    if (f.id != canopen::rpdo_id(1, 1) || f.len < 4) continue;
+    const auto cw = static_cast<std::uint16_t>(f.data[0] | (f.data[1] << 8));
+    const auto torque = static_cast<std::int16_t>(f.data[2] | (f.data[3] << 8));
+    if (cw == canopen::controlword::kEnableOperation) {
+      EXPECT_EQ(torque, want) << "the first RPDO1 with 0x000F";
+      seen = true;
+      break;
+    }
+    EXPECT_EQ(torque, 0) << "no torque before the enable (controlword 0x" << std::hex << cw << ")";
+  }
+  EXPECT_TRUE(seen);
+}
+
 TEST_F(Booted, HeartbeatTimeoutIsALinkFaultOfThatLegOnly) {
   rig.drive(4).stop_heartbeat();
   for (int i = 0; i < 100; ++i) rig.cycle();  // 100 ms, timeout 60 ms

@@ -379,8 +379,14 @@ void CanActuators::send_cycle(const hal::Command* cmd) noexcept {
     Drive& d = (*drive_)[u(i)];
     const std::uint16_t cw = d.seq.next(d.power, d.request);
     std::int16_t torque = 0;
-    if (cmd != nullptr && d.request == canopen::DriveRequest::kEnabled && d.power == PowerState::kOperationEnabled)
-      torque = spec_[u(i)].scaling.force_to_permille(cmd->force[u(i)]);
+    // The target torque goes out with the "enable operation" controlword too,
+    // not only once the drive reports operation enabled: it takes effect at
+    // the SYNC the drive enables at, so no cycle passes with its leg unheld
+    // (the master sees the new state one TPDO later; at 250 Hz two cycles
+    // of torque 0 dropped the legs 5 mm while a slow drive came up).
+    const bool enabling = d.request == canopen::DriveRequest::kEnabled &&
+                          (d.power == PowerState::kOperationEnabled || cw == canopen::controlword::kEnableOperation);
+    if (cmd != nullptr && enabling) torque = spec_[u(i)].scaling.force_to_permille(cmd->force[u(i)]);
     d.last_controlword = cw;
     d.last_torque = torque;
     const std::array<std::int64_t, 2> v{cw, torque};
