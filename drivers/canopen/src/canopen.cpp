@@ -260,12 +260,19 @@ Frame sdo_download_segment(std::uint8_t node, bool toggle, std::span<const std::
   return segment_frame(sdo_request_id(node), 0, toggle, data, last);
 }
 
-Frame sdo_upload_segment_request(std::uint8_t node, bool toggle) noexcept {
+namespace {
+// An SDO frame that is its command byte alone (the toggle in bit 4), the rest zero.
+Frame command_only(std::uint32_t id, std::uint8_t command, bool toggle) noexcept {
   Frame f;
-  f.id = sdo_request_id(node);
+  f.id = id;
   f.len = 8;
-  f.data[0] = static_cast<std::uint8_t>(0x60 | (toggle ? 0x10 : 0));  // ccs 3
+  f.data[0] = static_cast<std::uint8_t>(command | (toggle ? 0x10 : 0));
   return f;
+}
+}  // namespace
+
+Frame sdo_upload_segment_request(std::uint8_t node, bool toggle) noexcept {
+  return command_only(sdo_request_id(node), 0x60, toggle);  // ccs 3
 }
 
 Frame sdo_upload_reply_segmented(std::uint8_t node, std::uint16_t index, std::uint8_t sub, std::uint32_t length) noexcept {
@@ -277,11 +284,7 @@ Frame sdo_upload_segment(std::uint8_t node, bool toggle, std::span<const std::ui
 }
 
 Frame sdo_download_segment_reply(std::uint8_t node, bool toggle) noexcept {
-  Frame f;
-  f.id = sdo_response_id(node);
-  f.len = 8;
-  f.data[0] = static_cast<std::uint8_t>(0x20 | (toggle ? 0x10 : 0));  // scs 1
-  return f;
+  return command_only(sdo_response_id(node), 0x20, toggle);  // scs 1
 }
 
 Frame sdo_abort(std::uint8_t node, std::uint16_t index, std::uint8_t sub, std::uint32_t code, bool from_server) noexcept {
