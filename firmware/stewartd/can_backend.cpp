@@ -7,6 +7,7 @@
 #include "can_backend.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <vector>
 
@@ -63,18 +64,24 @@ class Backend final : public CanBackend {
   // loop ends in the cycle it reached PARKED (or FAULT_HOLD), before a
   // disable could go out, so keep cycling (RPDO1 with controlword 0x0000 and
   // no torque, then SYNC) until no drive reports operation enabled or quick
-  // stop, for at most kShutdownCycles.
+  // stop, for at most kShutdownCycles; and when this disable is what lets
+  // the legs go, for their brakes' engage time too ([can.drive]
+  // brake_engage_ms: the drives hold the legs until then, and a drive that
+  // lost its master would end that early).
   ~Backend() override {
     if (!act_) return;
     act_->disable();
     stewart::hal::Feedback fb;
-    for (int i = 0; i < kShutdownCycles; ++i) {
+    const int brake_cycles = static_cast<int>(std::ceil(act_->brake_engage_time() * 1e9 / static_cast<double>(period_ns_)));
+    bool let_go = false;
+    for (int i = 0; i < kShutdownCycles + brake_cycles; ++i) {
       act_->read(fb);
       bool active = false;
       for (const auto& l : fb.leg)
         active = active || l.state == stewart::hal::DriveState::kEnabled || l.state == stewart::hal::DriveState::kQuickStop;
+      if (i == 0) let_go = active;
       clock_.sleep_until(clock_.now_ns() + period_ns_);  // end_cycle(): the disable goes out with a SYNC
-      if (!active && i >= 1) break;
+      if (!active && i >= 1 && (!let_go || i >= brake_cycles)) break;
     }
   }
   stewart::hal::Actuators& actuators() noexcept override { return *act_; }
@@ -138,6 +145,7 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
   opt.expect_vendor = k.drive.expect_vendor;
   opt.expect_product = k.drive.expect_product;
   opt.boot_writes = k.drive.boot_writes;
+  opt.brake_engage_time = 1e-3 * k.drive.brake_engage_ms;
 
   std::array<drives::DriveSpec, hal::kLegs> spec{};
   for (int i = 0; i < hal::kLegs; ++i) {

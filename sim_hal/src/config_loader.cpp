@@ -35,6 +35,8 @@ const Key<DriveConfig> kDrive[] = {
     // 0 keeps PlantConfig's meaning "the actuator's peak force".
     {"force_limit", &DriveConfig::force_limit, Range::non_negative(), 0, 0, "[N]", "0 = the actuator's peak"},
     {"force_lag", &DriveConfig::force_lag, Range::non_negative(), 0, 0, "[s]", "first-order lag; 0 = none"},
+    {"brake_engage_delay", &DriveConfig::brake_engage_delay, Range::closed(0.0, 2.0), 0, 0, "[s]",
+     "from a drive letting go to its brake holding; 0 = at once"},
 };
 // Split around velocity (read apart), in the order of the file.
 const Key<SensorConfig> kSensor[] = {

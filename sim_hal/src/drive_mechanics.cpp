@@ -2,8 +2,13 @@
 
 namespace stewart::sim {
 
-// The first call, and each change of mode: where the hold or the brake begins.
-void DriveMechanics::change_mode(Mechanics m, double position, double force_now) noexcept {
+namespace {
+bool lets_go(Mechanics m) noexcept { return m == Mechanics::kBrake || m == Mechanics::kOff; }
+}  // namespace
+
+// The first call, and each change of mode: where the hold or the brake
+// begins. Before the first call the brake holds (at rest on its brakes).
+void DriveMechanics::change_mode(Mechanics m, double position, double force_now, double now) noexcept {
   if (mode_ == kNone) {
     mode_ = Mechanics::kBrake;
     if (!seized_) brake_position_ = position;
@@ -12,18 +17,39 @@ void DriveMechanics::change_mode(Mechanics m, double position, double force_now)
     if (m == Mechanics::kHold) {
       hold_position_ = position;
       hold_force_ = force_now;
-    } else if (m == Mechanics::kBrake && !seized_) {
-      brake_position_ = position;
+      closing_ = false;  // powered again: the brake is released
+    } else if (m == Mechanics::kTorque) {
+      closing_ = false;
+    } else if (!lets_go(mode_)) {
+      // The drive lets go now: the brake begins to close.
+      if (brake_engage_delay_ > 0.0 && !seized_) {
+        closing_ = true;
+        brake_closes_at_ = now + brake_engage_delay_;
+        // A disabled drive holds where the disable found it, on top of the force it had.
+        hold_position_ = position;
+        hold_force_ = force_now;
+      } else if (!seized_) {
+        brake_position_ = position;
+      }
     }
+    // (kBrake <-> kOff while closing: the drive's power stage went off
+    // during its brake sequence, or the other way: the brake still closes
+    // when it was going to.)
     mode_ = m;
   }
-  applied_ = seized_ ? Mechanics::kBrake : mode_;
+  if (seized_)
+    applied_ = Mechanics::kBrake;
+  else if (closing_)
+    applied_ = mode_ == Mechanics::kOff ? Mechanics::kOff : Mechanics::kHold;
+  else
+    applied_ = lets_go(mode_) ? Mechanics::kBrake : mode_;
 }
 
 void DriveMechanics::seize(double position) noexcept {
   if (seized_) return;
-  if (mode_ != Mechanics::kBrake) brake_position_ = position;
+  if (!lets_go(mode_) || closing_) brake_position_ = position;
   seized_ = true;
+  closing_ = false;
   applied_ = Mechanics::kBrake;
 }
 

@@ -36,8 +36,8 @@ SimActuators::SimActuators(Plant& plant, double control_period) noexcept
   observer_.fill(estimation::VelocityObserver(period_, sensor_.velocity_bandwidth_hz));
   state_.fill(hal::DriveState::kDisabled);
   // A disabled (or faulted) drive's spring-applied brake holds up to twice
-  // the force limit.
-  mechanics_.fill(DriveMechanics(2.0 * plant_.force_limit()));
+  // the force limit, brake_engage_delay after the drive let go.
+  mechanics_.fill(DriveMechanics(2.0 * plant_.force_limit(), std::max(0.0, plant.config().drive.brake_engage_delay)));
   apply_drive_side_forces();
 }
 
@@ -154,15 +154,16 @@ void SimActuators::apply_drive_side_forces() noexcept {
   const LegVec& l = plant_.leg_length();
   const LegVec& ld = plant_.leg_velocity();
   const LegVec& fa = plant_.actuator_force();
-  // What each drive state makes the drive do (hal::DriveState order).
+  // What each drive state makes the drive do (hal::DriveState order): a
+  // faulted drive's power stage is off at once.
   static constexpr Mechanics kMode[] = {Mechanics::kBrake, Mechanics::kBrake, Mechanics::kTorque, Mechanics::kHold,
-                                        Mechanics::kBrake};
+                                        Mechanics::kOff};
   static_assert(static_cast<int>(hal::DriveState::kEnabled) == 2 && static_cast<int>(hal::DriveState::kQuickStop) == 3 &&
                 static_cast<int>(hal::DriveState::kFault) == 4);
   for (int i = 0; i < kLegs; ++i) {
     const auto k = static_cast<std::size_t>(i);
     const Mechanics m = kMode[static_cast<std::size_t>(state_[k])];
-    f[i] = mechanics_[k].force(m, force_scale_[i] * command_[i], l[i], ld[i], fa[i]);
+    f[i] = mechanics_[k].force(m, force_scale_[i] * command_[i], l[i], ld[i], fa[i], plant_.time());
   }
   plant_.set_force_command(f);
 }
@@ -182,7 +183,7 @@ void SimActuators::read(hal::Feedback& out) noexcept {
   // The drive's own hold loop runs at the loop rate too.
   bool own_loop = false;
   for (auto s : state_) own_loop = own_loop || s != hal::DriveState::kEnabled;
-  for (const DriveMechanics& m : mechanics_) own_loop = own_loop || m.seized();
+  for (const DriveMechanics& m : mechanics_) own_loop = own_loop || m.seized() || m.brake_closing();
   if (own_loop) apply_drive_side_forces();
 
   head_ = (head_ + 1) % static_cast<int>(history_.size());

@@ -139,7 +139,7 @@ class SimDrives final : public drive_sim::FrameSink {
       if (e->drive.counters().rpdos > 0 && e->controlwords.size() < e->controlwords.capacity())
         e->controlwords.push_back(e->drive.controlword());
       sim::LegSample s = e->sample;
-      s.force = e->drive.actuator_force(s);
+      s.force = e->drive.actuator_force(s, t);
       e->drive.transmit(s, t);
     }
   }

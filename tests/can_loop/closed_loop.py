@@ -108,9 +108,11 @@ master_heartbeat_ms = {a.master_heartbeat_ms}
 boot_timeout = {a.boot_timeout}
 {"velocity_pdo = true" if getattr(a, "velocity_pdo", False) else ""}
 {f"velocity_bandwidth_hz = {a.velocity_bandwidth}" if getattr(a, "velocity_bandwidth", 0.0) > 0 else ""}
-{"[can.drive]" if getattr(a, "dcf", "") or getattr(a, "watch", "") else ""}
+{"[can.drive]" if getattr(a, "dcf", "") or getattr(a, "watch", "") or getattr(a, "brake", 0.0) > 0 else ""}
 {f'dcf = "{os.path.abspath(a.dcf)}"' if getattr(a, "dcf", "") else ""}
 {f'drive_watches_master = {watch_value(a.watch)}' if getattr(a, "watch", "") else ""}
+{f"brake_engage_ms = {round(a.brake * 1e3)}" if getattr(a, "brake", 0.0) > 0 else ""}
+{f"[sim.drive]{chr(10)}brake_engage_delay = {a.brake}" if getattr(a, "brake", 0.0) > 0 else ""}
 """
 
 

@@ -75,7 +75,7 @@ class DriveTest : public ::testing::Test {
     rpdo(cw, torque);
     drive.on_sync(now);
     const LegSample s{l, 0.0, 0.0};
-    drive.actuator_force(s);
+    drive.actuator_force(s, now);
     drive.transmit(s, now);
     now += 1e-3;
     return sink.take();
@@ -416,9 +416,9 @@ TEST_F(DriveTest, TorqueScalingAndFeedbackScaling) {
   const double fpp = 10.0 / 1000.0 * 2.0 * std::numbers::pi * 0.9 / 0.01;
   EXPECT_NEAR(DriveScaling{}.newtons_per_permille(), fpp, 1e-12);
   cycle(0x000F, 1234);
-  EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}), 1234 * fpp, 1e-9);
+  EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}, now), 1234 * fpp, 1e-9);
   cycle(0x000F, -4000);  // saturated to 0x6072 = 3000
-  EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}), -3000 * fpp, 1e-9);
+  EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}, now), -3000 * fpp, 1e-9);
   // Feedback: position from zero_offset 0 in counts, velocity in counts/s, torque in 0.1 %.
   sink.frames.clear();
   drive.on_sync(now);
@@ -441,7 +441,7 @@ TEST_F(DriveTest, DriveFaultEmcyStatuswordAndResetEdge) {
   EXPECT_EQ(drive.power_state(), co::PowerState::kFault);
   EXPECT_EQ(co::get_le(&out[0].data[0], 2) & co::statusword::kFault, co::statusword::kFault);
   EXPECT_EQ(read(0x603F, 0), 0x2310u);
-  EXPECT_EQ(drive.mechanics(), Mechanics::kBrake);
+  EXPECT_EQ(drive.mechanics(), Mechanics::kOff);  // power stage off at once; its brake holds (at once here: no engage delay)
   // The reset acts on the rising edge of bit 7 only.
   cycle(0x0080, 0);
   EXPECT_EQ(drive.power_state(), co::PowerState::kSwitchOnDisabled) << "0x000F then 0x0080 is an edge";
@@ -627,11 +627,11 @@ TEST_F(DriveTest, SeizeKnobHoldsTheLegOnItsBrakeWhileOperationEnabled) {
   EXPECT_EQ(drive.power_state(), co::PowerState::kOperationEnabled);
   EXPECT_EQ(drive.statusword() & 0x6F, 0x27);  // operation enabled
   // The brake about 2.0 m (5e6 N/m), whatever the torque target.
-  EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}), 0.0, 1e-9);
-  EXPECT_NEAR(drive.actuator_force({2.001, 0.0, 0.0}), -5.0e3, 1e-6);
+  EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}, now), 0.0, 1e-9);
+  EXPECT_NEAR(drive.actuator_force({2.001, 0.0, 0.0}, now), -5.0e3, 1e-6);
   // A quick stop or a disable does not release it, nor move where it holds.
   cycle(co::controlword::kQuickStop, 0);
-  EXPECT_NEAR(drive.actuator_force({2.001, 0.0, 0.0}), -5.0e3, 1e-6);
+  EXPECT_NEAR(drive.actuator_force({2.001, 0.0, 0.0}, now), -5.0e3, 1e-6);
 }
 
 // gain: the motor makes FACTOR x the torque commanded; the hold and the brake are untouched.
@@ -640,11 +640,11 @@ TEST_F(DriveTest, GainKnobScalesTheTorqueCommanded) {
   const double fpp = DriveScaling{}.newtons_per_permille();
   drive.scale_torque(4.0);
   cycle(0x000F, 500);
-  EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}), 4.0 * 500 * fpp, 1e-9);
+  EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}, now), 4.0 * 500 * fpp, 1e-9);
   cycle(0x000F, -4000);  // the drive still clamps its target to 0x6072 = 3000 first
-  EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}), -4.0 * 3000 * fpp, 1e-9);
+  EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}, now), -4.0 * 3000 * fpp, 1e-9);
   cycle(co::controlword::kQuickStop, 0);
-  EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}), 0.0, 1e-6);  // the hold, about where it began
+  EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}, now), 0.0, 1e-6);  // the hold, about where it began
 }
 
 }  // namespace

@@ -173,7 +173,7 @@ TEST_F(SimulatorTest, ScheduledDriveFaultSendsItsEmcyAtItsSimulatedTime) {
   EXPECT_EQ(sim->counters().faults_raised, 1u);
   cycle(co::controlword::kEnableOperation, static_torque());
   EXPECT_EQ(sim->drive(2).power_state(), co::PowerState::kFault);
-  EXPECT_EQ(sim->drive(2).mechanics(), Mechanics::kBrake);
+  EXPECT_EQ(sim->drive(2).mechanics(), Mechanics::kOff);  // the fault reaction: power off, on its brake
 }
 
 TEST_F(SimulatorTest, BusOffSendsAnErrorFrameOnTheUserSpaceBusThenSilence) {

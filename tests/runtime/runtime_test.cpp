@@ -248,6 +248,49 @@ TEST(Watchdog, ASlowDriveNeedsALongerEnableTimeout) {
   EXPECT_NE(std::find(states.begin(), states.end(), State::kEngaged), states.end());
 }
 
+// Brakes that close 0.1 s after the drives let go ([sim.drive]
+// brake_engage_delay; [can.drive] brake_engage_ms on CAN): a park disables
+// the drives and reports PARKED only once the brakes hold, PARKING's braking
+// phase until then. The disabled drives hold their legs meanwhile, and an
+// engage asked for during it waits for PARKED.
+TEST(Runtime, AParkReportsParkedOnlyOnceTheBrakesHold) {
+  daemon::DaemonConfig cfg = sim_config();
+  cfg.sim.drive.brake_engage_delay = 0.1;
+  SimRig rig(cfg, nullptr);
+  EXPECT_DOUBLE_EQ(rig.drives->brake_engage_time(), 0.1);
+  rig.runtime->post(OperatorCommand::kEngage);
+  rig.run(6000);  // the rise from park to neutral takes ~3.75 s
+  ASSERT_EQ(rig.runtime->state(), State::kEngaged);
+  rig.runtime->post(OperatorCommand::kPark);
+  double braking_at = -1.0, parked_at = -1.0, moved = 0.0;
+  std::array<double, 6> q0{};
+  bool engage_posted = false;
+  rig.recorder.hook = [&](const Runtime& rt, const LogRecord& rec) {
+    if (rt.phase() == Phase::kBraking && braking_at < 0) {
+      braking_at = rec.t;
+      q0 = rec.q;
+    }
+    if (braking_at >= 0 && parked_at < 0) {
+      for (int i = 0; i < 6; ++i) moved = std::max(moved, std::abs(rec.q[static_cast<std::size_t>(i)] - q0[static_cast<std::size_t>(i)]));
+      if (!engage_posted && rec.t > braking_at + 0.05) {
+        engage_posted = true;
+        rig.runtime->post(OperatorCommand::kEngage);  // while the brakes close
+      }
+    }
+    if (rec.state == State::kParked && parked_at < 0) parked_at = rec.t;
+  };
+  rig.run(rig.loop->stats().cycles + 8000);
+  rig.recorder.hook = nullptr;
+  ASSERT_GE(braking_at, 0.0) << "never braked";
+  ASSERT_GE(parked_at, 0.0) << "never parked";
+  std::printf("braking %.4f s, legs moved %.4f mm meanwhile\n", parked_at - braking_at, moved * 1e3);
+  EXPECT_NEAR(parked_at - braking_at, 0.1, 1.5e-3);
+  EXPECT_LT(moved, 1e-4) << "the disabled drives hold their legs until the brakes close";
+  EXPECT_TRUE(visited_in_order(rig.recorder.states, {State::kEngaged, State::kParking, State::kParked}));
+  // The engage asked for while braking was not taken then: nothing left PARKING early.
+  EXPECT_NE(rig.runtime->state(), State::kEngaged);
+}
+
 TEST(Runtime, EngageIsRefusedWhileAFaultIsLatched) {
   TrajectorySource src(kPaper);
   SimRig rig(sim_config(), &src);

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "stewart/estimation/velocity_observer.hpp"
+#include "stewart/sim/drive_mechanics.hpp"
 #include "stewart/sim/sim_actuators.hpp"
 
 namespace stewart::sim {
@@ -73,6 +74,51 @@ TEST(SimClock, SleepUntilAdvancesThePlantToTheDeadline) {
   clock.sleep_until(2'500'000);  // 2.5 ms = 25 steps at 10 kHz
   EXPECT_EQ(plant.step_count(), 25);
   EXPECT_EQ(clock.now_ns(), 2'500'000);
+}
+
+// One leg carrying a 100 kg share of the platform, held in torque mode at
+// rest, then let go at t = 0 with a brake that closes 0.1 s later. A faulted
+// drive (kOff) leaves it free: it falls g t^2 / 2 = 49 mm before the brake
+// catches it (physics, not the model's own constants); a disabled one (kBrake)
+// holds it where it was until the brake holds it there.
+double fall_when_let_go(Mechanics how) {
+  constexpr double m = 100.0, g = 9.81, dt = 1e-5, delay = 0.1;
+  DriveMechanics d(1e6, delay);
+  double x = 2.0, v = 0.0, f = m * g;
+  for (double t = -0.01; t < 0.0; t += dt) f = d.force(Mechanics::kTorque, m * g, x, v, f, t);
+  double lowest = x;
+  for (int k = 0; k < static_cast<int>(0.5 / dt); ++k) {
+    const double t = static_cast<double>(k) * dt;
+    f = d.force(how, 0.0, x, v, f, t);
+    v += (f / m - g) * dt;  // semi-implicit Euler
+    x += v * dt;
+    lowest = std::min(lowest, x);
+    if (t < delay - dt) {
+      EXPECT_TRUE(d.brake_closing()) << "t = " << t;
+    }
+  }
+  EXPECT_FALSE(d.brake_closing());
+  EXPECT_LT(std::abs(v), 1e-3) << "the brake holds the leg in the end";
+  return 2.0 - lowest;
+}
+
+TEST(DriveMechanics, AFaultedDriveLeavesItsLegFreeUntilTheLateBrakeCloses) {
+  const double fall = fall_when_let_go(Mechanics::kOff);
+  EXPECT_NEAR(fall, 0.5 * 9.81 * 0.1 * 0.1, 1.5e-3);  // + the brake spring's give
+}
+
+TEST(DriveMechanics, ADisabledDriveHoldsItsLegUntilTheLateBrakeCloses) {
+  // No fall while the drive holds; then only the brake spring's give under
+  // the leg's load, m g / stiffness = 0.2 mm.
+  EXPECT_LT(fall_when_let_go(Mechanics::kBrake), 100.0 * 9.81 / DriveMechanics::kBrakeStiffness + 1e-5);
+}
+
+TEST(DriveMechanics, WithoutADelayTheBrakeHoldsAtOnce) {
+  DriveMechanics d(1e6, 0.0);
+  d.force(Mechanics::kTorque, 500.0, 2.0, 0.0, 0.0, 0.0);
+  EXPECT_NEAR(d.force(Mechanics::kOff, 0.0, 2.0, 0.0, 500.0, 0.001), 0.0, 1e-9);
+  EXPECT_FALSE(d.brake_closing());
+  EXPECT_LT(d.force(Mechanics::kOff, 0.0, 2.001, 0.0, 0.0, 0.002), -1e3);  // the brake's spring
 }
 
 TEST(SimActuators, DisabledDrivesHoldOnTheirBrakesEnabledOnesFollowTheCommand) {

@@ -53,6 +53,8 @@ constexpr std::size_t kCanKeysBeforeLegs = 2;  // bitrate, load_limit
 const Key<CanDriveConfig> kDriveIdentityKeys[] = {
     {"expect_vendor", &CanDriveConfig::expect_vendor, {}, 0, 0xFFFFFFFF, "", "0x1018 sub 1 of every drive; 0 = any"},
     {"expect_product", &CanDriveConfig::expect_product, {}, 0, 0xFFFFFFFF, "", "0x1018 sub 2 of every drive; 0 = any"},
+    {"brake_engage_ms", &CanDriveConfig::brake_engage_ms, {}, 0, 2000, "[ms]",
+     "from a disable to the brakes holding; PARKED waits for it"},
 };
 
 // [can.drive] but zero_offset (six, or one for all, read apart).

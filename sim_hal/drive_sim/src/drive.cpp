@@ -37,7 +37,7 @@ bool restricted_cob_id(std::uint32_t id) noexcept {
 }  // namespace
 
 SimulatedDrive::SimulatedDrive(const DriveSettings& settings, FrameSink& sink) noexcept
-    : settings_(settings), sink_(sink), mech_(settings.brake_capacity) {
+    : settings_(settings), sink_(sink), mech_(settings.brake_capacity, settings.brake_engage_delay) {
   reset_application();
   // Communication objects at their defaults, without the boot-up message
   // (power_on() sends it).
@@ -628,6 +628,10 @@ Mechanics SimulatedDrive::mechanics() const noexcept {
   switch (machine_.state()) {
     case co::PowerState::kOperationEnabled: return mode_ == co::kModeCst ? Mechanics::kTorque : Mechanics::kHold;
     case co::PowerState::kQuickStopActive: return Mechanics::kHold;
+    // A fault reaction turns the power stage off at once; every other
+    // state was reached by a disable, which the drive sequences with its brake.
+    case co::PowerState::kFault:
+    case co::PowerState::kFaultReactionActive: return Mechanics::kOff;
     default: return Mechanics::kBrake;
   }
 }
@@ -754,7 +758,7 @@ void SimulatedDrive::comm_loss(std::uint16_t code, double now) noexcept {
 
 void SimulatedDrive::seize(double position) noexcept { mech_.seize(position); }
 
-double SimulatedDrive::actuator_force(const LegSample& s) noexcept {
+double SimulatedDrive::actuator_force(const LegSample& s, double now) noexcept {
   const Mechanics m = mechanics();
   double command = 0.0;
   if (m == Mechanics::kTorque) {
@@ -762,7 +766,7 @@ double SimulatedDrive::actuator_force(const LegSample& s) noexcept {
     const int p = std::clamp(static_cast<int>(target_torque_), -limit, limit);
     command = torque_factor_ * p * settings_.scaling.newtons_per_permille();
   }
-  return mech_.force(m, command, s);
+  return mech_.force(m, command, s, now);
 }
 
 void SimulatedDrive::transmit(const LegSample& s, double now) noexcept {

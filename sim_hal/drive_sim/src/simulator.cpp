@@ -123,6 +123,7 @@ DriveSimulator::DriveSimulator(sim::Plant& plant, const SimulatorSettings& setti
     d.heartbeat_ms = settings.heartbeat_ms;
     d.sync_period = settings.sync_period;
     d.brake_capacity = 2.0 * plant.force_limit();
+    d.brake_engage_delay = std::max(0.0, plant.config().drive.brake_engage_delay);
     drives_.push_back(std::make_unique<SimulatedDrive>(d, bus_[static_cast<std::size_t>(b)]));
   }
   faults_.assign(faults.begin(), faults.begin() + static_cast<std::ptrdiff_t>(std::min<std::size_t>(faults.size(), 64)));
@@ -274,7 +275,7 @@ void DriveSimulator::run_cycle(std::int64_t wall_ns) noexcept {
   LegVec force;
   for (int i = 0; i < kLegs; ++i) {
     s[static_cast<std::size_t>(i)] = sample(i);
-    force[i] = drives_[static_cast<std::size_t>(i)]->actuator_force(s[static_cast<std::size_t>(i)]);
+    force[i] = drives_[static_cast<std::size_t>(i)]->actuator_force(s[static_cast<std::size_t>(i)], clock_);
   }
   plant_.set_force_command(force);
   // ... the feedback sampled at t_k goes out ...

@@ -28,6 +28,7 @@ const char* to_string(Phase p) noexcept {
     case Phase::kDecelerating: return "decelerating";
     case Phase::kSettling: return "settling";
     case Phase::kDescending: return "descending";
+    case Phase::kBraking: return "braking";
   }
   return "unknown";
 }
@@ -101,7 +102,7 @@ void Runtime::start_stop(State s, std::int64_t now_ns) noexcept {
 void Runtime::raise(Fault f, int leg, std::uint32_t code, std::int64_t now_ns) noexcept {
   if (fault_.fault != Fault::kNone) {
     // Already latched: only an escalation changes what we do.
-    if (state_ == State::kSafeStop && !controllable(f)) {
+    if (state_ == State::kSafeStop && phase_ != Phase::kBraking && !controllable(f)) {
       act_.quick_stop();
       enter(State::kFaultHold, Phase::kNone, now_ns);
       if (scripted_) script_done_ = true;
@@ -111,10 +112,13 @@ void Runtime::raise(Fault f, int leg, std::uint32_t code, std::int64_t now_ns) n
   fault_ = FaultRecord{f, static_cast<std::int8_t>(leg), code, now_ns};
   fault_edge_ = true;
   ++counters_.faults;
-  const bool moving = state_ == State::kEngaging || state_ == State::kEngaged || state_ == State::kParking;
+  // Braking: the drives are disabled already and their brakes closing; the
+  // latch alone keeps them so.
+  const bool braking = phase_ == Phase::kBraking;
+  const bool moving = !braking && (state_ == State::kEngaging || state_ == State::kEngaged || state_ == State::kParking);
   if (moving && controllable(f)) {
     start_stop(State::kSafeStop, now_ns);
-  } else if (moving || state_ == State::kSafeStop) {
+  } else if (moving || (state_ == State::kSafeStop && !braking)) {
     act_.quick_stop();
     enter(State::kFaultHold, Phase::kNone, now_ns);
     if (scripted_) script_done_ = true;  // nobody is there to reset it: the run ends holding
@@ -298,11 +302,7 @@ void Runtime::handle_command(OperatorCommand c, std::int64_t now_ns) noexcept {
 void Runtime::finish_reset(std::int64_t now_ns) noexcept {
   if (!reset_until_ns_) return;
   if (fault_.fault != Fault::kNone && cause_gone()) {
-    if (state_ == State::kFaultHold) {
-      act_.disable();
-      power_ = Power::kOff;
-      enter(State::kParked, Phase::kNone, now_ns);
-    }
+    if (state_ == State::kFaultHold) disable_and_park(now_ns);
     fault_ = FaultRecord{};
     reset_until_ns_.reset();
   } else if (now_ns > *reset_until_ns_) {
@@ -385,6 +385,10 @@ PoseSample Runtime::reference(double t) noexcept {
 // settle_time (SAFE_STOP), then down to park (slower after a fault), then
 // the drives are disabled: PARKED.
 Runtime::Step Runtime::step_stopping(double t, std::int64_t now_ns) noexcept {
+  if (phase_ == Phase::kBraking) {
+    if (now_ns >= brakes_hold_at_ns_) parked(now_ns);
+    return {limiter_.current(), false};
+  }
   if (phase_ != Phase::kDescending) {
     const PoseSample ref = limiter_.step(stop_.sample(t));
     const bool safe = state_ == State::kSafeStop;
@@ -401,11 +405,28 @@ Runtime::Step Runtime::step_stopping(double t, std::int64_t now_ns) noexcept {
   const double tm = t - stop_settle_t_;
   const PoseSample ref = limiter_.step(move_.sample(tm));
   if (tm < move_.duration()) return {ref, true};
+  disable_and_park(now_ns);
+  return {ref, false};
+}
+
+// The drives are disabled; PARKED once their brakes hold (at once when the
+// backend's brake_engage_time() is 0), PARKING's braking phase until then.
+void Runtime::disable_and_park(std::int64_t now_ns) noexcept {
   act_.disable();
   power_ = Power::kOff;
+  const double brake = act_.brake_engage_time();
+  if (!(brake > 0.0)) {
+    parked(now_ns);
+    return;
+  }
+  brakes_hold_at_ns_ = now_ns + static_cast<std::int64_t>(std::ceil(brake * 1e9));
+  if (state_ != State::kParking && state_ != State::kSafeStop) enter(State::kParking, Phase::kBraking, now_ns);
+  phase_ = Phase::kBraking;
+}
+
+void Runtime::parked(std::int64_t now_ns) noexcept {
   if (scripted_) script_done_ = true;
   enter(State::kParked, Phase::kNone, now_ns);
-  return {ref, false};
 }
 
 // Each leg's sample is compared with the reference of the instant it was

@@ -110,6 +110,10 @@ class Actuators {
   virtual RequestResult request_enable() noexcept = 0;
   // Remove force (drives disabled). Safe to call at any time.
   virtual void disable() noexcept = 0;
+  // [s] from disable() until every drive's holding brake holds its leg (the
+  // brakes' engage delay, which the drives sequence); the loop reports
+  // PARKED, and a process may leave, only after it. 0: at once.
+  virtual double brake_engage_time() const noexcept { return 0.0; }
   // Ask the drives to stop and hold on their own, without the loop's commands
   // (used when feedback is lost).
   virtual void quick_stop() noexcept = 0;

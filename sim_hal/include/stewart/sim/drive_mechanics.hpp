@@ -6,8 +6,16 @@
 // then), and otherwise its spring-applied holding brake holds the leg where
 // the brake engaged: a stiff spring-damper up to the brake's capacity.
 // A seized leg (or a brake that did not release) is held by the brake
-// whatever the drive does. Pure and allocation-free; the positions where a
-// hold or the brake began are taken at the first force() call in that mode.
+// whatever the drive does.
+// The brake closes `brake_engage_delay` after the drive lets go of its leg.
+// Meanwhile a drive that was disabled (kBrake: a controlword, its own quick
+// stop ending) keeps its power stage on and holds the leg where the disable
+// found it, as servo drives with a brake output do (their "brake engage
+// delay"); a drive whose power stage went off at once (kOff: a fault
+// reaction) leaves the leg free: no force at all until the brake holds.
+// Pure and allocation-free; the positions where a hold or the brake began
+// are taken at the first force() call in that mode (the brake's at the
+// instant it closes).
 #pragma once
 
 #include <algorithm>
@@ -15,7 +23,8 @@
 
 namespace stewart::sim {
 
-enum class Mechanics : std::uint8_t { kTorque, kHold, kBrake };
+// kBrake and kOff both end on the brake; they differ while it closes.
+enum class Mechanics : std::uint8_t { kTorque, kHold, kBrake, kOff };
 
 // The plant's truth for one leg at this instant.
 struct LegSample {
@@ -34,21 +43,29 @@ class DriveMechanics {
   static constexpr double kBrakeDamping = 1.0e5;    // [N s/m]
 
   DriveMechanics() noexcept = default;
-  explicit DriveMechanics(double brake_capacity) noexcept : brake_capacity_(brake_capacity) {}
+  // brake_engage_delay [s] >= 0: from the drive letting go to the brake holding.
+  explicit DriveMechanics(double brake_capacity, double brake_engage_delay = 0.0) noexcept
+      : brake_capacity_(brake_capacity), brake_engage_delay_(brake_engage_delay) {}
 
-  // The force on the leg from now until the next call, in mode `m`
-  // (`command`: the force the drive makes in kTorque, its torque factor
-  // applied by the caller). A change of mode takes the hold or brake
+  // The force on the leg from now (time `now` [s]) until the next call, in
+  // mode `m` (`command`: the force the drive makes in kTorque, its torque
+  // factor applied by the caller). A change of mode takes the hold or brake
   // position from `s`.
-  double force(Mechanics m, double command, const LegSample& s) noexcept {
-    return force(m, command, s.position, s.velocity, s.force);
+  double force(Mechanics m, double command, const LegSample& s, double now) noexcept {
+    return force(m, command, s.position, s.velocity, s.force, now);
   }
   // The same, with the leg's state as values (the sim backend's loop).
-  double force(Mechanics m, double command, double position, double velocity, double force_now) noexcept {
-    if (m != mode_) change_mode(m, position, force_now);
+  double force(Mechanics m, double command, double position, double velocity, double force_now, double now) noexcept {
+    if (m != mode_) change_mode(m, position, force_now, now);
+    if (closing_ && now >= brake_closes_at_ - 1e-12) {
+      closing_ = false;
+      brake_position_ = position;
+      applied_ = Mechanics::kBrake;
+    }
     switch (applied_) {
       case Mechanics::kTorque: return command;
       case Mechanics::kHold: return hold_force_ + kHoldStiffness * (hold_position_ - position) - kHoldDamping * velocity;
+      case Mechanics::kOff: return 0.0;
       case Mechanics::kBrake: break;
     }
     return std::clamp(kBrakeStiffness * (brake_position_ - position) - kBrakeDamping * velocity, -brake_capacity_,
@@ -60,20 +77,26 @@ class DriveMechanics {
   bool seized() const noexcept { return seized_; }
   // The mode of the last force() call (kBrake before the first).
   Mechanics mode() const noexcept { return mode_ == kNone ? Mechanics::kBrake : mode_; }
+  // The drive has let go and its brake is not holding yet.
+  bool brake_closing() const noexcept { return closing_; }
+  double brake_engage_delay() const noexcept { return brake_engage_delay_; }
 
  private:
-  void change_mode(Mechanics m, double position, double force_now) noexcept;
+  void change_mode(Mechanics m, double position, double force_now, double now) noexcept;
 
   // Before the first force(): no mode yet, the brake position is not known.
   static constexpr Mechanics kNone = static_cast<Mechanics>(0xFF);
 
   double brake_capacity_ = 0.0;  // [N]
+  double brake_engage_delay_ = 0.0;  // [s]
   Mechanics mode_ = kNone;
   Mechanics applied_ = Mechanics::kBrake;  // what acts: the mode, or the brake of a seized leg
   bool seized_ = false;
   double hold_position_ = 0.0;
   double hold_force_ = 0.0;
   double brake_position_ = 0.0;
+  bool closing_ = false;         // let go, the brake not holding yet
+  double brake_closes_at_ = 0.0; // [s]
 };
 
 }  // namespace stewart::sim

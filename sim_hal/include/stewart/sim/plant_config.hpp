@@ -24,6 +24,9 @@ struct FrictionConfig {
 struct DriveConfig {
   double force_limit = 0.0;   // [N]; <= 0 means "take the actuator's peak force"
   double force_lag = 0.5e-3;  // first-order lag time constant [s]; 0 = none
+  // [s] from a drive letting go of its leg (disabled, faulted) to its
+  // holding brake holding it (sim::DriveMechanics); 0 = at once.
+  double brake_engage_delay = 0.0;
 };
 
 // Where the velocity a simulated drive reports comes from: the plant's exact

@@ -45,6 +45,7 @@ class SimActuators final : public hal::Actuators {
 
   hal::RequestResult request_enable() noexcept override;
   void disable() noexcept override;
+  double brake_engage_time() const noexcept override { return mechanics_[0].brake_engage_delay(); }
   void quick_stop() noexcept override;
   hal::RequestResult request_fault_reset() noexcept override;
   void read(hal::Feedback& out) noexcept override;

@@ -59,6 +59,7 @@ struct MasterOptions {
   std::uint32_t expect_product = 0;        // 0x1018 sub 2 every drive must report; 0 = any
   double boot_timeout = 2.0;               // [s] for a boot-up message, and for the priming TPDOs
   bool velocity_pdo = false;               // TPDO2 = 0x606C; false: velocity from positions (the observer below)
+  double brake_engage_time = 0.0;          // [s] from a disable to the brakes holding ([can.drive] brake_engage_ms)
   // Bandwidth [Hz] of the velocity observer (stewart/estimation/velocity_observer.hpp)
   // that estimates each drive's velocity from its positions when velocity_pdo
   // is false; 0 = rate_hz / 4.
@@ -115,6 +116,7 @@ class CanActuators final : public hal::Actuators {
 
   hal::RequestResult request_enable() noexcept override;
   void disable() noexcept override;
+  double brake_engage_time() const noexcept override { return opt_.brake_engage_time; }
   void quick_stop() noexcept override;
   hal::RequestResult request_fault_reset() noexcept override;
   void read(hal::Feedback& out) noexcept override;

@@ -29,6 +29,9 @@ struct CanDriveConfig {
   canopen::DriveScaling scaling;        // its zero_offset is unused: see below
   std::uint32_t expect_vendor = 0;      // 0x1018 sub 1 every drive must report; 0 = any
   std::uint32_t expect_product = 0;     // 0x1018 sub 2 every drive must report; 0 = any
+  // [ms] from a disable to the drives' holding brakes holding (the brake
+  // engage delay the drive sequences); PARKED, and leaving, wait for it.
+  std::uint32_t brake_engage_ms = 0;
   std::array<double, 6> zero_offset{};  // [m] leg length at count 0, per leg
   bool zero_offset_given = false;       // false: zero_offset was filled from the platform
   // The drive profile (CiA 306 DCF or EDS), as given and as read: what it

@@ -54,6 +54,7 @@ enum class Phase : std::uint8_t {
   kDecelerating,      // PARKING, SAFE_STOP: every axis brought to rest together
   kSettling,          // PARKING, SAFE_STOP: at rest (SAFE_STOP: for settle_time)
   kDescending,        // PARKING, SAFE_STOP: down to the park pose
+  kBraking,           // PARKING, SAFE_STOP: drives disabled, their brakes closing (hal::Actuators::brake_engage_time())
 };
 const char* to_string(Phase p) noexcept;
 
@@ -180,6 +181,8 @@ class Runtime {
   Step step_engaging(double t, std::int64_t now_ns) noexcept;
   Step step_engaged(double t) noexcept;
   Step step_stopping(double t, std::int64_t now_ns) noexcept;
+  void disable_and_park(std::int64_t now_ns) noexcept;
+  void parked(std::int64_t now_ns) noexcept;
   PoseSample reference(double t) noexcept;
   LegMotion align_reference(const LegMotion& want, std::int64_t now_ns) noexcept;
   void write_hold(const control::LegMeasurement& meas) noexcept;
@@ -223,6 +226,8 @@ class Runtime {
   // cleared once the feedback shows the cause gone, before this instant.
   std::optional<std::int64_t> reset_until_ns_;
   static constexpr std::int64_t kResetWindow = 200'000'000;  // [ns]
+  // The drives were disabled; their brakes hold from this instant (Phase::kBraking).
+  std::int64_t brakes_hold_at_ns_ = 0;
 
   // Per-cycle data.
   hal::Feedback fb_{};

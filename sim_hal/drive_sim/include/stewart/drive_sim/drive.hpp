@@ -46,6 +46,7 @@ struct DriveSettings {
   int watchdog_periods = 5;          // no SYNC / RPDO for this many periods while enabled -> EMCY 0x8250
   double comm_stop_hold = 0.05;      // [s] quick stop after a communication loss, then "switch on disabled"
   double brake_capacity = 3.4e4;     // [N] holding brake force limit (SimActuators: 2 x the force limit)
+  double brake_engage_delay = 0.0;   // [s] from letting go of the leg to the brake holding ([sim.drive])
   std::uint32_t device_type = 0x00020192;     // 0x1000: CiA 402, servo drive
   std::uint32_t supported_modes = (1u << 7) | (1u << 8) | (1u << 9);  // 0x6502: CSP, CSV, CST
   std::uint32_t vendor_id = 0x00535457;  // 0x1018 sub 1 ("STW")
@@ -99,8 +100,8 @@ class SimulatedDrive {
   // SYNC k: applies the RPDOs received since SYNC k-1, steps the power
   // machine, runs the watchdog.
   void on_sync(double now) noexcept;
-  // The force this drive applies to its leg from now until the next SYNC.
-  double actuator_force(const LegSample& s) noexcept;
+  // The force this drive applies to its leg from now (`now` [s]) until the next SYNC.
+  double actuator_force(const LegSample& s, double now) noexcept;
   // Samples the feedback at this SYNC and sends the TPDOs due.
   void transmit(const LegSample& s, double now) noexcept;
   // Timers between SYNCs: heartbeat producer, master-heartbeat consumer, watchdog.
