@@ -8,6 +8,10 @@ set(CMAKE_SYSTEM_NAME Linux)
 set(CMAKE_SYSTEM_PROCESSOR aarch64)
 
 set(STEWART_AARCH64_ROOT /usr/aarch64-linux-gnu)
+# Debian's multiarch triplet of the target: libraries that Debian ships for
+# arm64 (multiarch packages such as libinih-dev:arm64, see tools/packages.txt)
+# live in /usr/lib/${STEWART_TARGET_MULTIARCH}.
+set(STEWART_TARGET_MULTIARCH aarch64-linux-gnu)
 set(CMAKE_C_COMPILER aarch64-linux-gnu-gcc)
 set(CMAKE_CXX_COMPILER aarch64-linux-gnu-g++)
 

@@ -10,7 +10,6 @@
 namespace stewart::canopen {
 namespace {
 
-#if defined(STEWART_HAVE_INIH)
 
 const std::string kShipped = std::string(STEWART_CONFIG_DIR) + "/drives/stewart-drive-sim.dcf";
 
@@ -111,15 +110,6 @@ TEST(Eds, TheMasterCheckNamesWhatIsMissingOrWrong) {
   EXPECT_EQ(check_for_master(*r.file, false).size(), 1u) << "without the heartbeat watch 0x1016 is not needed";
 }
 
-#else
-
-TEST(Eds, ThisBuildSaysItReadsNoProfiles) {
-  const EdsLoad r = parse_eds("[1000]\n", "x.eds");
-  ASSERT_EQ(r.errors.size(), 1u);
-  EXPECT_NE(r.errors[0].find("this build reads no EDS/DCF files"), std::string::npos) << r.errors[0];
-}
-
-#endif
 
 TEST(Eds, ValuesAreEncodedLittleEndianWithTheNodeIdAdded) {
   std::string why;

@@ -154,7 +154,6 @@ TEST(CanConfig, HowEachDriveWatchesTheMasterIsOneChoiceOrSix) {
 // the configuration file; [can.drive.sdo] adds one-off writes, typed by the
 // profile or by a prefix.
 TEST(CanConfig, ADriveProfileAndOneOffWritesBecomeBootWrites) {
-#if defined(STEWART_HAVE_INIH)
   const auto r = parse("[can.drive]\ndcf = \"drives/stewart-drive-sim.dcf\"\n[can.drive.sdo]\n\"0x2000:2\" = \"7\"\n"
                        "\"0x6072:0\" = \"u16:2500\"\n");
   ASSERT_TRUE(r.ok()) << errors_of(r);
@@ -173,9 +172,6 @@ TEST(CanConfig, ADriveProfileAndOneOffWritesBecomeBootWrites) {
   const auto back = daemon::parse_daemon_config(text, "described.toml", STEWART_CONFIG_DIR);
   ASSERT_TRUE(back.ok()) << errors_of(back);
   EXPECT_EQ(back.value->can.drive.boot_writes.size(), 4u);
-#else
-  GTEST_SKIP() << "this build reads no drive profiles (no libinih: the aarch64 cross build)";
-#endif
 }
 
 TEST(CanConfig, BadOneOffWritesAreNamed) {
@@ -190,7 +186,6 @@ TEST(CanConfig, BadOneOffWritesAreNamed) {
   EXPECT_NE(r.errors[4].find("\"u8:300\": 300 does not fit UNSIGNED8 [0, 255]"), std::string::npos) << r.errors[4];
 }
 
-#if defined(STEWART_HAVE_INIH)
 TEST(CanConfig, AProfileTheMasterCannotUseIsRefusedAtItsLines) {
   const std::string dir = std::filesystem::path(::testing::TempDir()).lexically_normal().string() + "stewart-can-config";
   std::filesystem::create_directories(dir);
@@ -211,7 +206,6 @@ TEST(CanConfig, AProfileTheMasterCannotUseIsRefusedAtItsLines) {
             std::string::npos)
       << errors_of(missing);
 }
-#endif
 
 TEST(CanConfig, ExampleConfigsLoad) {
   for (const char* name : {"stewartd-can.toml", "stewartd-can-udp.toml"}) {

@@ -1,8 +1,6 @@
 #include "stewart/canopen/eds.hpp"
 
-#if defined(STEWART_HAVE_INIH)
 #include <ini.h>
-#endif
 
 #include <algorithm>
 #include <cctype>
@@ -62,7 +60,6 @@ std::optional<std::int64_t> parse_signed(std::string_view s) {
   return neg ? -static_cast<std::int64_t>(*u) : static_cast<std::int64_t>(*u);
 }
 
-#if defined(STEWART_HAVE_INIH)
 // "1018" -> index, "1018sub1" -> index and sub (both hex); other sections: false.
 bool object_section(std::string_view name, std::uint16_t& index, std::uint8_t& sub, bool& has_sub) {
   const std::string s = lower(name);
@@ -189,7 +186,6 @@ int on_key(void* user, const char* section, const char* name, const char* value)
   return 1;
 }
 
-#endif  // STEWART_HAVE_INIH
 
 }  // namespace
 
@@ -219,7 +215,6 @@ const EdsEntry* EdsFile::find(std::uint16_t index, std::uint8_t sub) const noexc
 }
 
 EdsLoad parse_eds(std::string_view text, std::string source_name) {
-#if defined(STEWART_HAVE_INIH)
   Parser p;
   p.text = text;
   p.source = std::move(source_name);
@@ -238,13 +233,6 @@ EdsLoad parse_eds(std::string_view text, std::string source_name) {
   r.errors = std::move(p.errors);
   if (r.errors.empty()) r.file = std::move(p.file);
   return r;
-#else
-  (void)text;
-  EdsLoad r;
-  r.errors.push_back(source_name + ": this build reads no EDS/DCF files (libinih-dev was not found when it was configured; "
-                                   "the aarch64 cross build has none)");
-  return r;
-#endif
 }
 
 EdsLoad load_eds(const std::string& path) {
