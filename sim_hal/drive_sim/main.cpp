@@ -177,6 +177,8 @@ int main(int argc, char** argv) {
   double exit_after_idle = 0.0;
   double sync_idle = 0.0;
   bool real_time = false;
+  double home_switch = 0.0;
+  std::string encoder = "absolute";
   std::vector<std::string> fault_texts;
   app.add_option("--config", config_path, "stewartd's configuration file: [platform], [sim], [loop] rate_hz, [can]")->capture_default_str();
   app.add_option("--bus", bus_specs, "Bus spec, repeatable or comma-separated (bus 0, 1, ...): socketcan:IFNAME, IFNAME or udp:PATH; overrides [can] buses");
@@ -198,6 +200,15 @@ int main(int argc, char** argv) {
   app.add_flag("--real-time", real_time,
                "The master runs in real time (not lockstep): a SYNC one or more periods late moves the plant through the "
                "cycles the master skipped, as real axes would (default: one SYNC period per SYNC, whatever its timing)");
+  app.add_option("--home-switch", home_switch,
+                 "Leg length [m] above which every leg's home switch is on (0x60FD bit 2), for homing (mode 6, methods 19 and 21); "
+                 "0 = no switch")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--encoder", encoder,
+                 "absolute (counts from [can.drive] zero_offset from the start) or incremental (counts from 0 wherever the leg "
+                 "is at power-on, until homing sets it)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"absolute", "incremental"}));
   app.add_option("--log", log_path, "CSV of the plant's truth per SYNC cycle: t,l1..l6,X,Y,Z,alpha,beta,gamma");
   app.add_option("--exit-after-idle", exit_after_idle, "Exit 0 when no SYNC/NMT frame came for this many seconds (0 = never)")
       ->check(CLI::NonNegativeNumber);
@@ -319,6 +330,8 @@ int main(int argc, char** argv) {
   s.sync_period = 1.0 / cfg.rate_hz;
   s.real_time = real_time;
   s.idle_wall = sync_idle > 0.0 ? sync_idle : plan.lockstep_timeout + 1.0;
+  s.home_switch = home_switch;
+  s.incremental_encoder = encoder == "incremental";
   drive_sim::DriveSimulator sim(plant, s, buses, faults);
 
   std::unique_ptr<CsvLog> log;
@@ -350,10 +363,10 @@ int main(int argc, char** argv) {
     line += " bus " + std::to_string(b) + " " + buses[b]->name() + " (legs " + (legs.empty() ? std::string("none") : leg_list(legs)) +
             " = nodes " + (nodes.empty() ? std::string("-") : nodes) + ");";
   }
-  char tail[200];
-  std::snprintf(tail, sizeof tail, " SYNC period %.3f ms until 0x1006%s; wall clock after %.2f s without SYNC; plant at %s; %zu fault knob(s)",
+  char tail[320];
+  std::snprintf(tail, sizeof tail, " SYNC period %.3f ms until 0x1006%s; wall clock after %.2f s without SYNC; plant at %s; %s encoders%s; %zu fault knob(s)",
                 s.sync_period * 1e3, s.real_time ? ", skipped SYNC slots moved through (--real-time)" : "", s.idle_wall,
-                start_pose.c_str(), faults.size());
+                start_pose.c_str(), encoder.c_str(), home_switch > 0.0 ? ", home switches" : "", faults.size());
   std::fprintf(stderr, "%s%s\n", line.c_str(), tail);
 
   std::vector<pollfd> fds(buses.size());

@@ -225,7 +225,7 @@ TEST_F(DriveTest, UploadsByteForByte) {
   EXPECT_EQ(upload(0x6072, 0), bytes(0x583, {0x4B, 0x72, 0x60, 0x00, 0xB8, 0x0B, 0x00, 0x00}));  // 3000
   EXPECT_EQ(upload(0x6076, 0), bytes(0x583, {0x43, 0x76, 0x60, 0x00, 0x10, 0x27, 0x00, 0x00}));  // 10000 mN m
   EXPECT_EQ(upload(0x6077, 0), bytes(0x583, {0x4B, 0x77, 0x60, 0x00, 0x00, 0x00, 0x00, 0x00}));
-  EXPECT_EQ(upload(0x6502, 0), bytes(0x583, {0x43, 0x02, 0x65, 0x00, 0x80, 0x03, 0x00, 0x00}));  // CSP, CSV, CST
+  EXPECT_EQ(upload(0x6502, 0), bytes(0x583, {0x43, 0x02, 0x65, 0x00, 0xA0, 0x03, 0x00, 0x00}));  // homing, CSP, CSV, CST
 }
 
 TEST_F(DriveTest, DownloadsByteForByteAndReadBack) {
@@ -259,7 +259,7 @@ TEST_F(DriveTest, EveryAbortByteForByte) {
   // No such object.
   EXPECT_EQ(upload(0x2100, 0), bytes(0x583, {0x80, 0x00, 0x21, 0x00, 0x00, 0x00, 0x02, 0x06}));
   expect_abort(upload(0x1404, 1), 0x1404, 1, ab::kNoObject);
-  expect_abort(download(0x6098, 0, 1, 1), 0x6098, 0, ab::kNoObject);
+  expect_abort(download(0x60B1, 0, 1, 1), 0x60B1, 0, ab::kNoObject);
   // No such sub-index.
   EXPECT_EQ(upload(0x1000, 1), bytes(0x583, {0x80, 0x00, 0x10, 0x01, 0x11, 0x00, 0x09, 0x06}));
   expect_abort(upload(0x1018, 5), 0x1018, 5, ab::kNoSubindex);
@@ -647,10 +647,7 @@ TEST_F(DriveTest, GainKnobScalesTheTorqueCommanded) {
   EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}, now), 0.0, 1e-6);  // the hold, about where it began
 }
 
-}  // namespace
-}  // namespace stewart::drive_sim
 
-#if defined(STEWART_HAVE_INIH)
 namespace stewart::drive_sim {
 namespace {
 
@@ -686,4 +683,119 @@ TEST(DriveProfile, TheShippedDcfDescribesTheSimulatedDrive) {
 
 }  // namespace
 }  // namespace stewart::drive_sim
-#endif
+
+// Homing (mode 6) on one leg that carries 200 kg against gravity, its
+// encoder incremental (0 at power-on, wherever the leg is): with method 19
+// the drive's own loop raises the leg at 0x6099 sub 1 until the home switch
+// (on above 2.05 m) turns on, its force never above 0x6072; there the
+// position becomes 0x607C, statusword bits 12 and 10 say so, and the drive
+// holds the leg. A leg that cannot follow (too low a force limit) ends in a
+// homing error (bit 13) rather than pushing harder.
+struct HomingLeg {
+  static constexpr double kMass = 200.0, kG = 9.81, kSwitch = 2.05;
+  RecordingSink sink;
+  SimulatedDrive drive;
+  double now = 0.0, x = 2.0, v = 0.0, f = kMass * kG;
+  HomingLeg() : drive(settings(), sink) { drive.power_on(0.0); }
+  static DriveSettings settings() {
+    DriveSettings s;
+    s.node = kNode;
+    s.home_switch = kSwitch;
+    s.incremental_encoder = true;
+    s.brake_capacity = 1e5;
+    return s;
+  }
+  // One SYNC cycle of 1 ms: controlword, the force on the leg, 1 ms of motion (fine steps), the sample sent.
+  void cycle(std::uint16_t cw) {
+    drive.on_frame(bytes(0x200 + kNode, {static_cast<std::uint8_t>(cw), static_cast<std::uint8_t>(cw >> 8), 0, 0}), now);
+    drive.on_sync(now);
+    f = drive.actuator_force({x, v, f}, now);
+    for (int k = 0; k < 10; ++k) {
+      v += (f / kMass - kG) * 1e-4;
+      x += v * 1e-4;
+    }
+    drive.transmit({x, v, f}, now);
+    now += 1e-3;
+  }
+  std::int32_t position() {
+    std::uint32_t value = 0;
+    std::uint8_t size = 0;
+    drive.read_object(co::od::kPositionActual, 0, value, size);
+    return static_cast<std::int32_t>(value);
+  }
+  void setup(std::int16_t torque_limit_permille) {
+    const DriveScaling k;
+    drive.on_frame(co::nmt(co::NmtCommand::kStart, kNode), now);
+    EXPECT_EQ(drive.write_object(co::od::kHomingMethod, 0, 19, 1, now), 0u);
+    EXPECT_EQ(drive.write_object(co::od::kHomingSpeeds, 1, static_cast<std::uint32_t>(k.mps_to_count_rate(0.01)), 4, now), 0u);
+    EXPECT_EQ(drive.write_object(co::od::kHomingAcceleration, 0, static_cast<std::uint32_t>(k.mps_to_count_rate(0.1)), 4, now), 0u);
+    EXPECT_EQ(drive.write_object(co::od::kHomeOffset, 0, 1000000u, 4, now), 0u);
+    EXPECT_EQ(drive.write_object(co::od::kMaxTorque, 0, static_cast<std::uint32_t>(torque_limit_permille), 2, now), 0u);
+    EXPECT_EQ(drive.write_object(co::od::kModesOfOperation, 0, 6, 1, now), 0u);
+    cycle(co::controlword::kShutdown);
+    cycle(co::controlword::kSwitchOn);
+    for (int n = 0; n < 50; ++n) cycle(co::controlword::kEnableOperation);  // holding
+    ASSERT_EQ(drive.power_state(), co::PowerState::kOperationEnabled);
+  }
+};
+
+TEST(DriveHoming, FindsTheSwitchEdgeAtLowForceAndSetsTheHomeOffset) {
+  HomingLeg leg;
+  const double fpp = DriveScaling{}.newtons_per_permille();
+  const auto limit = static_cast<std::int16_t>(std::lround(1.5 * HomingLeg::kMass * HomingLeg::kG / fpp));  // 1.5 x the load
+  leg.setup(limit);
+  // Incremental: it counted 0 where it powered on, 2.0 m; the brake, then
+  // the drive's hold, give under the load (m g / 5e6 N/m = 0.4 mm) and no more.
+  EXPECT_NEAR(leg.position(), (leg.x - 2.0) * DriveScaling{}.counts_per_metre, 150.0);  // (sampled before the last step)
+  EXPECT_LT(std::abs(leg.x - 2.0), 6e-4) << "held, not dropped";
+  EXPECT_EQ(leg.drive.statusword() & co::statusword::kHomingAttained, 0);
+  double fmax = 0.0;
+  int cycles = 0;
+  while ((leg.drive.statusword() & (co::statusword::kHomingAttained | co::statusword::kHomingError)) == 0 && cycles < 10000) {
+    leg.cycle(co::controlword::kEnableOperation | co::controlword::kHomingStart);
+    fmax = std::max(fmax, std::abs(leg.f));
+    ++cycles;
+  }
+  const std::uint16_t sw = leg.drive.statusword();
+  EXPECT_NE(sw & co::statusword::kHomingAttained, 0) << std::hex << sw << std::dec << " after " << cycles << " cycles at x = " << leg.x;
+  EXPECT_EQ(sw & co::statusword::kHomingError, 0);
+  EXPECT_NE(sw & co::statusword::kTargetReached, 0);
+  // 50 mm at 10 mm/s: about 5 s.
+  EXPECT_NEAR(cycles * 1e-3, 5.0, 0.2);
+  EXPECT_LE(fmax, limit * fpp + 1e-6) << "never above the homing torque limit";
+  // At the edge the count is the home offset; the leg is held there.
+  const std::int32_t at_home = leg.position();
+  EXPECT_NEAR(at_home, 1000000, 0.01 * 0.001 * DriveScaling{}.counts_per_metre) << "within one cycle's travel of the edge";
+  for (int k = 0; k < 500; ++k) leg.cycle(co::controlword::kEnableOperation);
+  EXPECT_NEAR(leg.x, HomingLeg::kSwitch, 2e-4);
+  EXPECT_NEAR(leg.position(), at_home, 0.0002 * DriveScaling{}.counts_per_metre);
+  std::uint32_t din = 0;
+  std::uint8_t size = 0;
+  leg.drive.read_object(co::od::kDigitalInputs, 0, din, size);
+  EXPECT_NE(din & co::kDigitalInputHomeSwitch, 0u) << "on the switch";
+}
+
+TEST(DriveHoming, ALegThatCannotFollowEndsInAHomingError) {
+  HomingLeg leg;
+  const double fpp = DriveScaling{}.newtons_per_permille();
+  leg.setup(static_cast<std::int16_t>(std::lround(0.9 * HomingLeg::kMass * HomingLeg::kG / fpp)));  // less than the load
+  int cycles = 0;
+  while ((leg.drive.statusword() & (co::statusword::kHomingAttained | co::statusword::kHomingError)) == 0 && cycles < 10000) {
+    leg.cycle(co::controlword::kEnableOperation | co::controlword::kHomingStart);
+    ++cycles;
+  }
+  EXPECT_NE(leg.drive.statusword() & co::statusword::kHomingError, 0);
+  EXPECT_EQ(leg.drive.statusword() & co::statusword::kHomingAttained, 0);
+  EXPECT_LT(cycles, 2000) << "the lag shows within a second";
+}
+
+TEST(DriveHoming, OnlyTheMethodsItHasAreAccepted) {
+  HomingLeg leg;
+  EXPECT_EQ(leg.drive.write_object(co::od::kHomingMethod, 0, 37, 1, 0.0), 0u);
+  EXPECT_EQ(leg.drive.write_object(co::od::kHomingMethod, 0, 21, 1, 0.0), 0u);
+  EXPECT_EQ(leg.drive.write_object(co::od::kHomingMethod, 0, 1, 1, 0.0), ab::kValueRange);
+  EXPECT_EQ(leg.drive.write_object(co::od::kModesOfOperation, 0, 8, 1, 0.0), ab::kValueRange);  // CSP: not implemented
+}
+
+}  // namespace
+}  // namespace stewart::drive_sim

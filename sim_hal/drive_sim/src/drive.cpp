@@ -2,6 +2,7 @@
 #include "stewart/drive_sim/drive.hpp"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <cstring>
 #include <span>
@@ -56,6 +57,15 @@ void SimulatedDrive::reset_application() noexcept {
   max_torque_ = static_cast<std::uint16_t>(settings_.scaling.max_torque_permille);
   user_data_ = {};
   comm_stop_ = false;
+  homing_ = Homing::kIdle;
+  homing_method_ = 0;
+  homing_speed_ = {};
+  homing_acceleration_ = 0;
+  home_offset_ = 0;
+  homing_bit_ = homing_start_ = false;
+  // The encoder: an incremental one starts counting from 0 where the leg is.
+  encoder_shift_ = 0;
+  encoder_unset_ = settings_.incremental_encoder;
   if (persistent_ && fault_code_ != 0) {
     machine_.fault();
     machine_.update();
@@ -332,6 +342,14 @@ std::uint32_t SimulatedDrive::info(std::uint16_t index, std::uint8_t sub, ObjInf
     case co::od::kRatedTorque: return single(4, false, 0, false);
     case co::od::kTorqueActual: return single(2, false, 2, true);
     case co::od::kSupportedModes: return single(4, false, 0, false);
+    case co::od::kHomeOffset: return single(4, true, 0, true);
+    case co::od::kHomingMethod: return single(1, true, 0, true);
+    case co::od::kHomingSpeeds:
+      if (sub > 2) return ab::kNoSubindex;
+      o = sub == 0 ? ObjInfo{1, false, 0, false} : ObjInfo{4, true, 0, false};
+      return 0;
+    case co::od::kHomingAcceleration: return single(4, true, 0, false);
+    case co::od::kDigitalInputs: return single(4, false, 2, false);
     case kUserData:
       if (sub > user_data_.size()) return ab::kNoSubindex;
       o = sub == 0 ? ObjInfo{1, false, 0, false} : ObjInfo{4, true, 0, false};
@@ -402,6 +420,11 @@ std::uint32_t SimulatedDrive::read_object(std::uint16_t index, std::uint8_t sub,
     case co::od::kRatedTorque: v = static_cast<std::uint32_t>(std::llround(settings_.scaling.rated_torque * 1000.0)); break;
     case co::od::kTorqueActual: v = static_cast<std::uint16_t>(torque_actual_); break;
     case co::od::kSupportedModes: v = settings_.supported_modes; break;
+    case co::od::kHomeOffset: v = static_cast<std::uint32_t>(home_offset_); break;
+    case co::od::kHomingMethod: v = static_cast<std::uint8_t>(homing_method_); break;
+    case co::od::kHomingSpeeds: v = sub == 0 ? 2u : homing_speed_[sub - 1u]; break;
+    case co::od::kHomingAcceleration: v = homing_acceleration_; break;
+    case co::od::kDigitalInputs: v = last_switch_ ? co::kDigitalInputHomeSwitch : 0u; break;
     case kUserData: v = sub == 0 ? static_cast<std::uint32_t>(user_data_.size()) : user_data_[sub - 1u]; break;
     default: {
       const std::uint16_t base = index & 0xFF00;
@@ -471,11 +494,23 @@ std::uint32_t SimulatedDrive::write_object(std::uint16_t index, std::uint8_t sub
       next_heartbeat_ = now + heartbeat_ms_ * 1e-3;
       return 0;
     case co::od::kControlword: apply_controlword(static_cast<std::uint16_t>(value)); return 0;
-    case co::od::kModesOfOperation:
-      if (static_cast<std::int8_t>(value) != co::kModeCst) return ab::kValueRange;  // only CST is implemented
-      if (machine_.state() == co::PowerState::kOperationEnabled && mode_ != co::kModeCst) return ab::kDeviceState;
-      mode_ = co::kModeCst;
+    case co::od::kModesOfOperation: {
+      const auto m = static_cast<std::int8_t>(value);
+      if (m != co::kModeCst && m != co::kModeHoming) return ab::kValueRange;  // CST and homing are implemented
+      if (machine_.state() == co::PowerState::kOperationEnabled && mode_ != m) return ab::kDeviceState;
+      mode_ = m;
       return 0;
+    }
+    case co::od::kHomeOffset: home_offset_ = static_cast<std::int32_t>(value); return 0;
+    case co::od::kHomingMethod: {
+      const auto m = static_cast<std::int8_t>(value);
+      if (m != co::kHomingSwitchAbove && m != co::kHomingSwitchBelow && m != co::kHomingHere) return ab::kValueRange;
+      if (homing_ == Homing::kRunning) return ab::kDeviceState;
+      homing_method_ = m;
+      return 0;
+    }
+    case co::od::kHomingSpeeds: homing_speed_[sub - 1u] = value; return 0;
+    case co::od::kHomingAcceleration: homing_acceleration_ = value; return 0;
     case co::od::kTargetTorque: target_torque_ = static_cast<std::int16_t>(static_cast<std::uint16_t>(value)); return 0;
     case co::od::kMaxTorque: max_torque_ = static_cast<std::uint16_t>(value); return 0;
     case kUserData: user_data_[sub - 1u] = value; return 0;
@@ -559,6 +594,11 @@ std::uint32_t SimulatedDrive::write_pdo(bool rpdo, int n, std::uint8_t sub, std:
 std::uint16_t SimulatedDrive::statusword() const noexcept {
   std::uint16_t sw = machine_.statusword();
   if (mode_ != co::kModeCst) sw = static_cast<std::uint16_t>(sw & ~co::statusword::kTorqueFollowed);
+  if (mode_ == co::kModeHoming) {
+    if (homing_ == Homing::kAttained) sw |= co::statusword::kHomingAttained;
+    if (homing_ == Homing::kError) sw |= co::statusword::kHomingError;
+    if (homing_ != Homing::kRunning) sw |= co::statusword::kTargetReached;
+  }
   if (comm_error_) sw |= co::statusword::kWarning;
   return sw;
 }
@@ -578,6 +618,13 @@ void SimulatedDrive::apply_controlword(std::uint16_t cw) noexcept {
   }
   machine_.controlword(cw);
   after_power_change(before);
+  // Homing: bit 4's rising edge in operation enabled starts it, 0 stops it.
+  const bool bit4 = (cw & co::controlword::kHomingStart) != 0;
+  if (mode_ == co::kModeHoming && machine_.state() == co::PowerState::kOperationEnabled) {
+    if (bit4 && !homing_bit_) homing_start_ = true;
+    if (!bit4 && homing_ == Homing::kRunning) homing_ = Homing::kIdle;
+  }
+  homing_bit_ = bit4;
 }
 
 void SimulatedDrive::after_power_change(co::PowerState before) noexcept {
@@ -587,6 +634,7 @@ void SimulatedDrive::after_power_change(co::PowerState before) noexcept {
     comm_error_ = false;
     send_emcy(0x0000);  // error reset
   }
+  if (now_state != co::PowerState::kOperationEnabled && homing_ == Homing::kRunning) homing_ = Homing::kIdle;  // interrupted
   if (now_state == co::PowerState::kOperationEnabled && before != co::PowerState::kOperationEnabled) {
     enabled_at_ = now_;
     watchdog_tripped_ = false;
@@ -626,7 +674,11 @@ void SimulatedDrive::raise_fault(std::uint16_t code, bool persistent) noexcept {
 
 Mechanics SimulatedDrive::mechanics() const noexcept {
   switch (machine_.state()) {
-    case co::PowerState::kOperationEnabled: return mode_ == co::kModeCst ? Mechanics::kTorque : Mechanics::kHold;
+    case co::PowerState::kOperationEnabled:
+      // CST follows the target torque; homing makes its own (homing_force());
+      // any other mode, and homing done or not started, holds the position.
+      return mode_ == co::kModeCst || (mode_ == co::kModeHoming && homing_ == Homing::kRunning) ? Mechanics::kTorque
+                                                                                                 : Mechanics::kHold;
     case co::PowerState::kQuickStopActive: return Mechanics::kHold;
     // A fault reaction turns the power stage off at once; every other
     // state was reached by a disable, which the drive sequences with its brake.
@@ -758,10 +810,67 @@ void SimulatedDrive::comm_loss(std::uint16_t code, double now) noexcept {
 
 void SimulatedDrive::seize(double position) noexcept { mech_.seize(position); }
 
+// ------------------------------------------------------------------ homing
+
+void SimulatedDrive::start_homing(const LegSample& s) noexcept {
+  homing_from_ = homing_target_ = s.position;
+  homing_v_ = 0.0;
+  homing_ff_ = s.force;  // the load it holds now
+  if (homing_method_ == co::kHomingHere) {
+    set_home(s.position);
+    homing_ = Homing::kAttained;
+    return;
+  }
+  if (homing_method_ != co::kHomingSwitchAbove && homing_method_ != co::kHomingSwitchBelow) {
+    homing_ = Homing::kError;  // no method written
+    return;
+  }
+  // 19: a switch active above the home position: up while it is off, down
+  // while it is on; 21 the other way round. Home is where it changes.
+  homing_switch_at_start_ = home_switch_on(s.position);
+  const bool up = homing_method_ == co::kHomingSwitchAbove ? !homing_switch_at_start_ : homing_switch_at_start_;
+  homing_dir_ = up ? 1.0 : -1.0;
+  homing_ = Homing::kRunning;
+}
+
+void SimulatedDrive::step_homing(const LegSample& s) noexcept {
+  if (home_switch_on(s.position) != homing_switch_at_start_) {
+    set_home(s.position);
+    homing_ = Homing::kAttained;
+    return;
+  }
+  const double period = sync_period();
+  const double speed = settings_.scaling.count_rate_to_mps(static_cast<double>(homing_speed_[0]));
+  const double acc = homing_acceleration_ > 0 ? settings_.scaling.count_rate_to_mps(static_cast<double>(homing_acceleration_)) : 1e9;
+  homing_v_ = std::min(speed, homing_v_ + acc * period);
+  homing_target_ += homing_dir_ * homing_v_ * period;
+  if (std::abs(homing_target_ - s.position) > kHomingLag || std::abs(homing_target_ - homing_from_) > kHomingTravel)
+    homing_ = Homing::kError;  // stalled at its force limit, or no edge within its travel: it holds where it is
+}
+
+double SimulatedDrive::homing_force(const LegSample& s) const noexcept {
+  const double limit = max_torque_ * settings_.scaling.newtons_per_permille();
+  const double f = homing_ff_ + sim::DriveMechanics::kHoldStiffness * (homing_target_ - s.position) -
+                   sim::DriveMechanics::kHoldDamping * (s.velocity - homing_dir_ * homing_v_);
+  return std::clamp(f, -limit, limit);
+}
+
+void SimulatedDrive::set_home(double position) noexcept {
+  encoder_shift_ = static_cast<std::int64_t>(home_offset_) - settings_.scaling.metres_to_counts(position);
+  encoder_unset_ = false;
+}
+
 double SimulatedDrive::actuator_force(const LegSample& s, double now) noexcept {
+  if (homing_start_) {
+    homing_start_ = false;
+    if (mode_ == co::kModeHoming && machine_.state() == co::PowerState::kOperationEnabled) start_homing(s);
+  }
+  if (homing_ == Homing::kRunning) step_homing(s);
   const Mechanics m = mechanics();
   double command = 0.0;
-  if (m == Mechanics::kTorque) {
+  if (m == Mechanics::kTorque && mode_ == co::kModeHoming) {
+    command = homing_force(s);
+  } else if (m == Mechanics::kTorque) {
     const int limit = max_torque_;
     const int p = std::clamp(static_cast<int>(target_torque_), -limit, limit);
     command = torque_factor_ * p * settings_.scaling.newtons_per_permille();
@@ -772,7 +881,13 @@ double SimulatedDrive::actuator_force(const LegSample& s, double now) noexcept {
 void SimulatedDrive::transmit(const LegSample& s, double now) noexcept {
   now_ = now;
   const DriveScaling& k = settings_.scaling;
-  position_counts_ = k.metres_to_counts(s.position + glitch_);
+  if (encoder_unset_) {
+    encoder_unset_ = false;
+    encoder_shift_ = -static_cast<std::int64_t>(k.metres_to_counts(s.position));
+  }
+  position_counts_ = static_cast<std::int32_t>(std::clamp<std::int64_t>(k.metres_to_counts(s.position + glitch_) + encoder_shift_,
+                                                                        INT32_MIN, INT32_MAX));
+  last_switch_ = home_switch_on(s.position);
   glitch_ = 0.0;
   velocity_counts_ = k.mps_to_count_rate(s.velocity);
   torque_actual_ = saturate_i16(s.force / k.newtons_per_permille());

@@ -124,6 +124,8 @@ DriveSimulator::DriveSimulator(sim::Plant& plant, const SimulatorSettings& setti
     d.sync_period = settings.sync_period;
     d.brake_capacity = 2.0 * plant.force_limit();
     d.brake_engage_delay = std::max(0.0, plant.config().drive.brake_engage_delay);
+    d.home_switch = settings.home_switch;
+    d.incremental_encoder = settings.incremental_encoder;
     drives_.push_back(std::make_unique<SimulatedDrive>(d, bus_[static_cast<std::size_t>(b)]));
   }
   faults_.assign(faults.begin(), faults.begin() + static_cast<std::ptrdiff_t>(std::min<std::size_t>(faults.size(), 64)));

@@ -42,12 +42,27 @@ inline constexpr std::uint16_t kMaxTorque = 0x6072;
 inline constexpr std::uint16_t kRatedTorque = 0x6076;       // [mN m]
 inline constexpr std::uint16_t kTorqueActual = 0x6077;
 inline constexpr std::uint16_t kSupportedModes = 0x6502;
+// Homing mode (6).
+inline constexpr std::uint16_t kHomeOffset = 0x607C;       // [counts] the position actual at the home position
+inline constexpr std::uint16_t kHomingMethod = 0x6098;     // i8
+inline constexpr std::uint16_t kHomingSpeeds = 0x6099;     // sub 1 search for switch, sub 2 search for zero [counts/s]
+inline constexpr std::uint16_t kHomingAcceleration = 0x609A;  // [counts/s^2]
+inline constexpr std::uint16_t kDigitalInputs = 0x60FD;    // bit 2: home switch
 }  // namespace od
 
 // Device type 0x1000, low word: the profile number.
 inline constexpr std::uint32_t kProfileCia402 = 402;
 // Modes of operation (0x6060).
 inline constexpr std::int8_t kModeCst = 10;  // cyclic synchronous torque
+inline constexpr std::int8_t kModeHoming = 6;
+// Homing methods (0x6098) the motion base uses: the home switch's edge,
+// found moving away from the side where it is active first (19: the switch
+// is active above the home position, 21: below it), and 37: the position
+// where the axis is now (no motion).
+inline constexpr std::int8_t kHomingSwitchAbove = 19;
+inline constexpr std::int8_t kHomingSwitchBelow = 21;
+inline constexpr std::int8_t kHomingHere = 37;
+inline constexpr std::uint32_t kDigitalInputHomeSwitch = 1u << 2;
 inline constexpr std::uint32_t supported_mode_bit(int mode) noexcept { return 1u << (mode - 1); }
 
 enum class PowerState : std::uint8_t {
@@ -77,6 +92,8 @@ inline constexpr std::uint16_t kRemote = 1u << 9;
 inline constexpr std::uint16_t kTargetReached = 1u << 10;
 inline constexpr std::uint16_t kInternalLimit = 1u << 11;
 inline constexpr std::uint16_t kTorqueFollowed = 1u << 12;  // CST: target torque is being followed
+inline constexpr std::uint16_t kHomingAttained = 1u << 12;  // homing mode: the home position was found
+inline constexpr std::uint16_t kHomingError = 1u << 13;     // homing mode: homing failed
 }  // namespace statusword
 
 namespace controlword {
@@ -87,6 +104,7 @@ inline constexpr std::uint16_t kDisableVoltage = 0x0000;
 inline constexpr std::uint16_t kQuickStop = 0x0002;
 inline constexpr std::uint16_t kFaultReset = 0x0080;
 inline constexpr std::uint16_t kHalt = 0x0100;
+inline constexpr std::uint16_t kHomingStart = 0x0010;  // homing mode: its rising edge starts homing, 0 stops it
 }  // namespace controlword
 
 // What the master wants a drive to be.

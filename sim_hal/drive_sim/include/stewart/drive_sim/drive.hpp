@@ -48,7 +48,15 @@ struct DriveSettings {
   double brake_capacity = 3.4e4;     // [N] holding brake force limit (SimActuators: 2 x the force limit)
   double brake_engage_delay = 0.0;   // [s] from letting go of the leg to the brake holding ([sim.drive])
   std::uint32_t device_type = 0x00020192;     // 0x1000: CiA 402, servo drive
-  std::uint32_t supported_modes = (1u << 7) | (1u << 8) | (1u << 9);  // 0x6502: CSP, CSV, CST
+  std::uint32_t supported_modes = (1u << 5) | (1u << 7) | (1u << 8) | (1u << 9);  // 0x6502: homing, CSP, CSV, CST
+  // Homing (mode 6, methods 19, 21, 37): the leg length [m] at which the
+  // leg's home switch turns on, active above it (0: no switch), and the
+  // encoder. An incremental one counts from 0 wherever the leg is at power-on
+  // (and at a reset of the application: NMT reset node) until homing sets
+  // it; an absolute one counts from zero_offset from the start. Homing sets
+  // either so that the home position reads 0x607C.
+  double home_switch = 0.0;
+  bool incremental_encoder = false;
   std::uint32_t vendor_id = 0x00535457;  // 0x1018 sub 1 ("STW")
   std::uint32_t product_code = 0x00000402;
   std::uint32_t revision = 0x00010000;
@@ -225,6 +233,36 @@ class SimulatedDrive {
   double guard_seen_ = 0.0;
   std::array<Pdo, kPdos> rpdo_{};
   std::array<Pdo, kPdos> tpdo_{};
+
+  // Homing (mode 6): controlword bit 4's rising edge in operation enabled
+  // starts it; the drive's own velocity loop moves the leg at 0x6099 sub 1
+  // (ramped by 0x609A) toward the home switch's edge, its force limited by
+  // 0x6072 (the low force a parallel mechanism needs); at the edge the
+  // position becomes 0x607C and the leg is held. Homing error: the leg
+  // lags its ramp by kHomingLag (stalled at the force limit) or travels
+  // kHomingTravel without finding the edge.
+  enum class Homing : std::uint8_t { kIdle, kRunning, kAttained, kError };
+  static constexpr double kHomingLag = 0.005;     // [m]
+  static constexpr double kHomingTravel = 0.5;    // [m]
+  bool home_switch_on(double position) const noexcept {
+    return settings_.home_switch > 0.0 && position > settings_.home_switch;
+  }
+  void start_homing(const LegSample& s) noexcept;
+  void step_homing(const LegSample& s) noexcept;
+  double homing_force(const LegSample& s) const noexcept;
+  void set_home(double position) noexcept;
+  Homing homing_ = Homing::kIdle;
+  std::int8_t homing_method_ = 0;              // 0x6098
+  std::array<std::uint32_t, 2> homing_speed_{};  // 0x6099 sub 1, 2 [counts/s]
+  std::uint32_t homing_acceleration_ = 0;      // 0x609A [counts/s^2]
+  std::int32_t home_offset_ = 0;               // 0x607C [counts]
+  std::int64_t encoder_shift_ = 0;             // [counts] added to the count of the leg's length
+  bool encoder_unset_ = false;                 // incremental: the next sample counts 0
+  bool homing_bit_ = false;                    // controlword bit 4, last seen
+  bool homing_start_ = false;                  // its rising edge came: homing starts at the next cycle
+  bool homing_switch_at_start_ = false;
+  double homing_dir_ = 0.0, homing_v_ = 0.0, homing_target_ = 0.0, homing_from_ = 0.0, homing_ff_ = 0.0;
+  bool last_switch_ = false;                   // 0x60FD bit 2 at the last sample
 
   // Application objects.
   std::int8_t mode_ = 0;

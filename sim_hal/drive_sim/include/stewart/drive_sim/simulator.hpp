@@ -60,6 +60,10 @@ struct SimulatorSettings {
   // slots_since_last_sync()). Off: one period per SYNC, whatever its timing
   // (lockstep, and a master slower than real time, e.g. in an emulated guest).
   bool real_time = false;
+  // Every drive's home switch and encoder (DriveSettings::home_switch,
+  // incremental_encoder): --home-switch, --encoder.
+  double home_switch = 0.0;
+  bool incremental_encoder = false;
 };
 
 // A fault knob (stewart-drive-sim --fault KIND@SECONDS[:LEG][:ARG]).
