@@ -86,6 +86,7 @@ class Backend final : public CanBackend {
   }
   stewart::hal::Actuators& actuators() noexcept override { return *act_; }
   stewart::hal::Clock& clock() noexcept override { return clock_; }
+  void start_homing(bool on) noexcept override { act_->start_homing(on); }
   std::string summary() const override {
     std::string s = act_->summary();
     if (lockstep_) s += "; lockstep, " + std::to_string(clock_.timeouts()) + " cycles timed out waiting for TPDOs";
@@ -108,7 +109,8 @@ bool simulated_bus(const std::string& spec) {
 
 }  // namespace
 
-CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, const std::string& speed) {
+CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, const std::string& speed,
+                                  const stewart::drives::HomingOptions* homing) {
   using namespace stewart;
   const drives::CanConfig& k = cfg.can;
   CanBackendResult r;
@@ -146,6 +148,7 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
   opt.expect_product = k.drive.expect_product;
   opt.boot_writes = k.drive.boot_writes;
   opt.brake_engage_time = 1e-3 * k.drive.brake_engage_ms;
+  if (homing != nullptr) opt.homing = *homing;
 
   std::array<drives::DriveSpec, hal::kLegs> spec{};
   for (int i = 0; i < hal::kLegs; ++i) {
@@ -206,6 +209,12 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
   if (hal::Result b = backend->act_->boot(); !b.ok) return refuse(1, b.message);
   std::fprintf(stderr, "stewartd: can: %d drives booted on %zu bus%s%s\n", hal::kLegs, k.buses.size(),
                k.buses.size() == 1 ? "" : "es", lockstep ? " (lockstep: loop time = SYNC count x period)" : "");
+  if (k.drive.homing_method != 0 && homing == nullptr)
+    std::fprintf(stderr,
+                 "stewartd: can: NOTE: [can.drive] homing_method = %d: these drives know where their legs are only once homed "
+                 "since they powered on (stewartd --home); unhomed, the lengths they report are wrong (where they make no pose "
+                 "the start is refused: FAULT forward-kinematics)\n",
+                 k.drive.homing_method);
   if (!k.drive.boot_writes.empty() || !k.drive.dcf.empty())
     std::fprintf(stderr,
                  "stewartd: can: drive profile %s: %zu value(s) written to each drive at boot and read back where readable "

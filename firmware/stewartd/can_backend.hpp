@@ -11,6 +11,7 @@
 
 #include "stewart/hal/actuators.hpp"
 #include "stewart/daemon/daemon_config.hpp"
+#include "stewart/drives/can_actuators.hpp"
 
 namespace stewartd {
 
@@ -21,6 +22,8 @@ class CanBackend {
   virtual stewart::hal::Clock& clock() noexcept = 0;
   // One line for the exit summary (bus counters, lost frames, EMCYs), or "".
   virtual std::string summary() const = 0;
+  // Booted for homing (stewartd --home): homing starts in every enabled drive while on.
+  virtual void start_homing(bool on) noexcept = 0;
 };
 
 struct CanBackendResult {
@@ -30,6 +33,9 @@ struct CanBackendResult {
 };
 
 // speed: stewartd's --speed ("max" or "1").
-CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, const std::string& speed);
+// homing: booted for stewartd --home (CiA 402 mode 6, the homing objects
+// written) instead of for control (mode 10); nullptr for a normal start.
+CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, const std::string& speed,
+                                  const stewart::drives::HomingOptions* homing = nullptr);
 
 }  // namespace stewartd

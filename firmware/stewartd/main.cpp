@@ -25,11 +25,13 @@
 
 #if STEWART_WITH_CAN
 #include "can_backend.hpp"
+#include "homing.hpp"
 #include "zero_calibration.hpp"
 #endif
 #include "host_link.hpp"
 #include "injection.hpp"
 
+#include "stewart/model/dynamics.hpp"
 #include "stewart/model/kinematics.hpp"
 #include "stewart/runtime/config_loader.hpp"
 #include "stewart/daemon/daemon_config.hpp"
@@ -159,6 +161,124 @@ std::string default_config() {
   return "/etc/stewart/stewartd.toml";
 }
 
+// stewartd --home (homing.hpp): the drives are booted in homing mode (6),
+// enabled (they hold their legs), and homed together; the monitor stops them
+// all (quick stop) when one goes wrong, a signal comes or time runs out.
+// Homed or not, they are disabled at the end (their brakes hold).
+int home_main(const daemon::DaemonConfig& cfg, const std::string& speed) {
+#if STEWART_WITH_CAN
+  if (cfg.backend != "can") {
+    std::fprintf(stderr, "stewartd: --home homes CAN drives (CiA 402 mode 6); %s has [backend] type = \"%s\"\n", cfg.source.c_str(),
+                 cfg.backend.c_str());
+    return 2;
+  }
+  const drives::CanDriveConfig& dr = cfg.can.drive;
+  if (dr.homing_method == 0) {
+    std::fprintf(stderr,
+                 "stewartd: --home: [can.drive] homing_method is 0 in %s: these drives need no homing (absolute encoders: "
+                 "see --calibrate-zero); set homing_method and home_length to home them; nothing was enabled\n",
+                 cfg.source.c_str());
+    return 2;
+  }
+  const canopen::DriveScaling& sc = dr.scaling;
+  double force = dr.homing_force;
+  if (!(force > 0.0)) {
+    const Dynamics model(cfg.platform.geometry, cfg.platform.mass);
+    force = 1.5 * model.static_forces(cfg.platform.park).cwiseAbs().maxCoeff();
+  }
+  drives::HomingOptions h;
+  h.run = true;
+  h.method = static_cast<std::int8_t>(dr.homing_method);
+  h.speed = static_cast<std::uint32_t>(std::max(1, sc.mps_to_count_rate(dr.homing_speed)));
+  h.acceleration = static_cast<std::uint32_t>(std::max(1, sc.mps_to_count_rate(dr.homing_acceleration)));
+  h.torque_permille = static_cast<std::uint16_t>(std::clamp<int>(sc.force_to_permille(force), 1, sc.max_torque_permille));
+  stewartd::HomingInput in;
+  for (int i = 0; i < hal::kLegs; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    in.home_length[k] = dr.home_length[k];
+    h.home_offset[k] = dr.for_leg(i).metres_to_counts(dr.home_length[k]);
+  }
+  in.spread = dr.homing_spread;
+  in.travel = cfg.platform.limits.hard_max - cfg.platform.limits.hard_min;
+  in.timeout = dr.homing_timeout > 0.0 ? dr.homing_timeout : in.travel / dr.homing_speed + 5.0;
+  in.home_tolerance = std::max(1e-3, 2.0 * dr.homing_speed / cfg.loop.rate_hz);
+  std::fprintf(stderr,
+               "stewartd: --home: method %d (0x6098), all legs together at %.1f mm/s, at most %.0f N per leg (0x6072 = %u), the legs "
+               "still homing at most %.1f mm apart, within %.1f s\n",
+               dr.homing_method, dr.homing_speed * 1e3, h.torque_permille * sc.newtons_per_permille(), h.torque_permille,
+               in.spread * 1e3, in.timeout);
+  stewartd::CanBackendResult made = stewartd::make_can_backend(cfg, speed, &h);
+  if (!made.backend) {
+    std::fprintf(stderr, "%s\n", made.error.c_str());
+    return made.exit_code != 0 ? made.exit_code : 1;
+  }
+  hal::Actuators& act = made.backend->actuators();
+  hal::Clock& clock = made.backend->clock();
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  const auto period = static_cast<std::int64_t>(std::llround(1e9 / cfg.loop.rate_hz));
+  hal::Feedback fb;
+  auto idle = [&](double seconds) {
+    for (int k = 0; k < static_cast<int>(seconds * cfg.loop.rate_hz); ++k) {
+      act.read(fb);
+      clock.sleep_until(clock.now_ns() + period);
+    }
+  };
+  auto give_up = [&](const std::string& why) {
+    act.quick_stop();  // every drive holds its leg where it is
+    made.backend->start_homing(false);
+    idle(0.2);
+    act.disable();
+    idle(0.05);
+    std::fprintf(stderr, "stewartd: --home: %s; every drive was stopped (quick stop) and disabled; not homed\n", why.c_str());
+    return 1;
+  };
+  // Enable: the drives hold their legs (homing mode holds until bit 4).
+  if (const hal::RequestResult r = act.request_enable(); !r.ok()) return give_up("enable refused: " + hal::describe(r));
+  const std::int64_t t0 = clock.now_ns();
+  for (;;) {
+    act.read(fb);
+    bool all = true;
+    for (const auto& l : fb.leg) all = all && l.state == hal::DriveState::kEnabled;
+    if (all) break;
+    if (g_stop.load()) return give_up("stopped by a signal while enabling");
+    if (static_cast<double>(clock.now_ns() - t0) * 1e-9 > cfg.watchdog.enable_timeout)
+      return give_up("not every drive reached operation enabled within enable_timeout");
+    clock.sleep_until(clock.now_ns() + period);
+  }
+  idle(0.1);  // the drives' hold takes the load from the brakes
+  stewartd::HomingMonitor monitor(in);
+  made.backend->start_homing(true);
+  const std::int64_t th = clock.now_ns();
+  for (;;) {
+    act.read(fb);
+    const double t = static_cast<double>(clock.now_ns() - th) * 1e-9;
+    const stewartd::HomingVerdict v = monitor.update(fb, t);
+    if (v == stewartd::HomingVerdict::kFailed) return give_up(monitor.why());
+    if (g_stop.load()) return give_up("stopped by a signal");
+    if (v == stewartd::HomingVerdict::kHomed) break;
+    clock.sleep_until(clock.now_ns() + period);
+  }
+  made.backend->start_homing(false);
+  for (int i = 0; i < hal::kLegs; ++i)
+    std::printf("leg %d: homed at %.4f m after %+.1f mm (%.2f s)\n", i + 1, monitor.position(i), monitor.travel(i) * 1e3,
+                monitor.homed_at(i));
+  act.disable();
+  idle(0.05);
+  std::fprintf(stderr,
+               "stewartd: --home: homed; the drives keep their position until they lose power or reset their application "
+               "(NMT reset node); they were disabled, on their brakes, where homing ended\n");
+  return 0;
+#else
+  (void)cfg, (void)speed;
+  std::fprintf(stderr, "stewartd: --home: this build has no CAN backend\n");
+  return 2;
+#endif
+}
+
 // stewartd --calibrate-zero (zero_calibration.hpp): the drives are booted,
 // never enabled; 0.5 s of idle cycles (RPDO1 disabled, SYNC) give every
 // leg's position; the offsets, or why not, are printed.
@@ -262,6 +382,7 @@ int main(int argc, char** argv) {
   int priority = 0;
   bool no_status = false;
   bool calibrate = false;
+  bool home = false;
   std::string zero_reference = "end-stops";
   std::vector<double> fixture_pose;
   double zero_tolerance_mm = 5.0;
@@ -298,6 +419,10 @@ int main(int argc, char** argv) {
   app.add_flag("--calibrate-zero", calibrate,
                "CAN backend: boot the drives (never enable them), read every leg's position for 0.5 s with the platform at "
                "rest on its reference, print [can.drive] zero_offset to paste (exit 0), or why not (exit 1)");
+  app.add_flag("--home", home,
+               "CAN backend: home the drives (CiA 402 mode 6, [can.drive] homing_method and home_length): all legs together at "
+               "homing_speed and at most homing_force, stopped all together when one goes wrong; exit 0 homed, 1 not")
+      ->excludes("--calibrate-zero");
   app.add_option("--zero-reference", zero_reference,
                  "--calibrate-zero: end-stops (every leg on its lower end stop, legs.hard_min) or fixture (--fixture-pose)")
       ->capture_default_str()
@@ -347,6 +472,7 @@ int main(int argc, char** argv) {
   daemon::DaemonConfig cfg = *loaded.value;
   if (!log_path.empty()) cfg.log.path = log_path;
   if (calibrate) return calibrate_zero_main(cfg, zero_reference, fixture_pose, zero_tolerance_mm, speed.empty() ? "1" : speed);
+  if (home) return home_main(cfg, speed.empty() ? "1" : speed);
 
   // 2. The reference: a scripted run only when a trajectory is given.
   std::unique_ptr<trajectory::Trajectory> traj;

@@ -66,6 +66,17 @@ if(TARGET stewartd AND TARGET stewart-drive-sim)
       --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
       --out ${CMAKE_CURRENT_BINARY_DIR}/zero_calibration)
   set_tests_properties(can_loop.zero_calibration PROPERTIES LABELS "integration;can" TIMEOUT 300)
+  # stewartd --home (CiA 402 mode 6) against drives with incremental encoders
+  # and home switches 29 mm above park: refused before homing
+  # (forward-kinematics), all six legs homed together, then the paper run
+  # tracks on the homed drives; with leg 3 seized every drive is stopped at
+  # once, naming leg 3 (homing_test.py). ~6 s.
+  add_test(NAME can_loop.homing
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/homing_test.py
+      --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim>
+      --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
+      --out ${CMAKE_CURRENT_BINARY_DIR}/homing)
+  set_tests_properties(can_loop.homing PROPERTIES LABELS "integration;can" TIMEOUT 300)
   # Drives as real ones may be (stewart-drive-sim's knobs): leg 2 without
   # 0x1016 (it runs with drive_watches_master = "none", loudly), leg 3 taking
   # 1.5 s to enable (enable_timeout 2 s; the enabled legs hold the platform

@@ -291,6 +291,23 @@ TEST(Runtime, AParkReportsParkedOnlyOnceTheBrakesHold) {
   EXPECT_NE(rig.runtime->state(), State::kEngaged);
 }
 
+// A scripted run whose fault latches before it engaged (a drive in fault at
+// boot; on CAN, drives whose positions make no pose: unhomed incremental
+// encoders) never engages: it ends at once with the fault, rather than
+// cycling parked for ever with nobody there to reset it.
+TEST(Runtime, AScriptedRunThatCannotEngageEnds) {
+  TrajectorySource src(kPaper);
+  SimRig rig(sim_config(), &src);
+  rig.drives->inject_drive_fault(2, 0x2310);
+  rig.runtime->set_scripted(true);
+  const LoopStats& st = rig.run(100000);
+  EXPECT_TRUE(rig.runtime->script_done());
+  EXPECT_LT(st.cycles, 10u);
+  EXPECT_EQ(rig.runtime->fault().fault, Fault::kDriveFault);
+  EXPECT_EQ(rig.runtime->state(), State::kParked);
+  EXPECT_EQ(rig.recorder.states, std::vector<State>({State::kParked}));
+}
+
 TEST(Runtime, EngageIsRefusedWhileAFaultIsLatched) {
   TrajectorySource src(kPaper);
   SimRig rig(sim_config(), &src);

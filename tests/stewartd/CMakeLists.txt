@@ -18,9 +18,11 @@ stewart_add_gtest(stewartd_injection_test
   LIBS stewart::runtime stewart::sim)
 target_include_directories(stewartd_injection_test PRIVATE ${PROJECT_SOURCE_DIR}/firmware/stewartd)
 
-# stewartd --calibrate-zero's arithmetic (firmware/stewartd/zero_calibration.cpp, compiled in).
+# stewartd --calibrate-zero's arithmetic and --home's monitor
+# (firmware/stewartd/zero_calibration.cpp, homing.cpp, compiled in).
 stewart_add_gtest(stewartd_zero_calibration_test
-  SOURCES zero_calibration_test.cpp ${PROJECT_SOURCE_DIR}/firmware/stewartd/zero_calibration.cpp
-  LIBS stewart::runtime stewart::model
+  SOURCES zero_calibration_test.cpp homing_test.cpp ${PROJECT_SOURCE_DIR}/firmware/stewartd/zero_calibration.cpp
+          ${PROJECT_SOURCE_DIR}/firmware/stewartd/homing.cpp
+  LIBS stewart::runtime stewart::model stewart::canopen
   LABELS unit)
 target_include_directories(stewartd_zero_calibration_test PRIVATE ${PROJECT_SOURCE_DIR}/firmware/stewartd)

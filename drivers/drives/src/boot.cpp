@@ -138,6 +138,9 @@ hal::Result CanActuators::boot_drive(int leg) {
   if (auto e = rd(canopen::od::kSupportedModes, 0, modes); !e.empty()) return fail(e);
   if ((modes & canopen::supported_mode_bit(canopen::kModeCst)) == 0)
     return fail("supported drive modes (0x6502) " + hex(modes, 8) + " lack cyclic synchronous torque (mode 10, bit 9)");
+  if (opt_.homing.run && (modes & canopen::supported_mode_bit(canopen::kModeHoming)) == 0)
+    return fail("supported drive modes (0x6502) " + hex(modes, 8) + " lack homing (mode 6, bit 5): [can.drive] homing_method " +
+                "needs a drive that homes itself");
   if (auto e = rd(canopen::od::kRatedTorque, 0, rated); !e.empty()) return fail(e);
   const auto want_rated = static_cast<std::uint32_t>(std::lround(spec_[u(leg)].scaling.rated_torque * 1000.0));
   if (rated != want_rated)
@@ -273,16 +276,26 @@ hal::Result CanActuators::boot_drive(int leg) {
     id.abort_connection_option = r.ok;
     if (!r.ok && r.abort_code != canopen::abort::kNoObject) return fail(r.error);
   }
-  if (auto e = wr(canopen::od::kMaxTorque, 0, static_cast<std::uint32_t>(spec_[u(leg)].scaling.max_torque_permille), 2);
-      !e.empty())
-    return fail(e);
-  if (auto e = wr(canopen::od::kModesOfOperation, 0, static_cast<std::uint32_t>(canopen::kModeCst), 1); !e.empty())
-    return fail(e);
+  // Homing (stewartd --home): the method, speeds, acceleration and home
+  // offset, the low force limit, and mode 6 instead of CST.
+  const HomingOptions& h = opt_.homing;
+  if (h.run) {
+    if (auto e = wr(canopen::od::kHomingMethod, 0, static_cast<std::uint8_t>(h.method), 1); !e.empty()) return fail(e);
+    for (std::uint8_t sub = 1; sub <= 2; ++sub)
+      if (auto e = wr(canopen::od::kHomingSpeeds, sub, h.speed, 4); !e.empty()) return fail(e);
+    if (auto e = wr(canopen::od::kHomingAcceleration, 0, h.acceleration, 4); !e.empty()) return fail(e);
+    if (auto e = wr(canopen::od::kHomeOffset, 0, static_cast<std::uint32_t>(h.home_offset[u(leg)]), 4); !e.empty())
+      return fail(e);
+  }
+  const std::uint32_t torque_limit = h.run ? h.torque_permille : static_cast<std::uint32_t>(spec_[u(leg)].scaling.max_torque_permille);
+  if (auto e = wr(canopen::od::kMaxTorque, 0, torque_limit, 2); !e.empty()) return fail(e);
+  const std::int8_t mode = h.run ? canopen::kModeHoming : canopen::kModeCst;
+  if (auto e = wr(canopen::od::kModesOfOperation, 0, static_cast<std::uint8_t>(mode), 1); !e.empty()) return fail(e);
   std::uint32_t display = 0;
   if (auto e = rd(canopen::od::kModesDisplay, 0, display); !e.empty()) return fail(e);
-  if (static_cast<std::int8_t>(display & 0xFF) != canopen::kModeCst)
+  if (static_cast<std::int8_t>(display & 0xFF) != mode)
     return fail("modes of operation display (0x6061) reads " + std::to_string(static_cast<std::int8_t>(display & 0xFF)) +
-                " after writing 10 (cyclic synchronous torque) to 0x6060");
+                " after writing " + std::to_string(mode) + (h.run ? " (homing)" : " (cyclic synchronous torque)") + " to 0x6060");
   return hal::Result::success();
 }
 

@@ -377,7 +377,9 @@ void CanActuators::send_cycle(const hal::Command* cmd) noexcept {
   const bool first = !cyclic_started_;
   for (int i = 0; i < hal::kLegs; ++i) {
     Drive& d = (*drive_)[u(i)];
-    const std::uint16_t cw = d.seq.next(d.power, d.request);
+    std::uint16_t cw = d.seq.next(d.power, d.request);
+    if (homing_start_ && cw == canopen::controlword::kEnableOperation && d.power == PowerState::kOperationEnabled)
+      cw = static_cast<std::uint16_t>(cw | canopen::controlword::kHomingStart);
     std::int16_t torque = 0;
     // The target torque goes out with the "enable operation" controlword too,
     // not only once the drive reports operation enabled: it takes effect at
@@ -385,7 +387,7 @@ void CanActuators::send_cycle(const hal::Command* cmd) noexcept {
     // (the master sees the new state one TPDO later; at 250 Hz two cycles
     // of torque 0 dropped the legs 5 mm while a slow drive came up).
     const bool enabling = d.request == canopen::DriveRequest::kEnabled &&
-                          (d.power == PowerState::kOperationEnabled || cw == canopen::controlword::kEnableOperation);
+                          (d.power == PowerState::kOperationEnabled || (cw & 0x008F) == canopen::controlword::kEnableOperation);
     if (cmd != nullptr && enabling) torque = spec_[u(i)].scaling.force_to_permille(cmd->force[u(i)]);
     d.last_controlword = cw;
     d.last_torque = torque;

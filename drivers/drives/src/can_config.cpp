@@ -55,6 +55,15 @@ const Key<CanDriveConfig> kDriveIdentityKeys[] = {
     {"expect_product", &CanDriveConfig::expect_product, {}, 0, 0xFFFFFFFF, "", "0x1018 sub 2 of every drive; 0 = any"},
     {"brake_engage_ms", &CanDriveConfig::brake_engage_ms, {}, 0, 2000, "[ms]",
      "from a disable to the brakes holding; PARKED waits for it"},
+    {"homing_method", &CanDriveConfig::homing_method, {}, -128, 127, "", "0x6098 for stewartd --home; 0 = no homing"},
+    {"homing_speed", &CanDriveConfig::homing_speed, Range::left_open(0.0, 0.1), 0, 0, "[m/s]", "0x6099 sub 1 and 2"},
+    {"homing_acceleration", &CanDriveConfig::homing_acceleration, Range::left_open(0.0, 1.0), 0, 0, "[m/s^2]", "0x609A"},
+    {"homing_force", &CanDriveConfig::homing_force, Range::non_negative(), 0, 0, "[N]",
+     "0x6072 while homing; 0 = 1.5 x the largest static leg force at park"},
+    {"homing_spread", &CanDriveConfig::homing_spread, Range::left_open(0.0, 0.1), 0, 0, "[m]",
+     "the legs still homing may move apart this much"},
+    {"homing_timeout", &CanDriveConfig::homing_timeout, Range::closed(0.0, 3600.0), 0, 0, "[s]",
+     "0 = the stroke at homing_speed + 5 s"},
 };
 
 // [can.drive] but zero_offset (six, or one for all, read apart).
@@ -284,6 +293,11 @@ void read_can_config(const config::Document& doc, const config::BackendContext& 
     for (int i = 0; i < kLegs; ++i) dr.zero_offset[static_cast<std::size_t>(i)] = (*z)[static_cast<std::size_t>(i)];
     dr.zero_offset_given = true;
   }
+  if (const auto h = d.optional_scalar_or_array("home_length", kLegs,
+                                                Range::closed(platform.limits.hard_min, platform.limits.hard_max))) {
+    for (int i = 0; i < kLegs; ++i) dr.home_length[static_cast<std::size_t>(i)] = (*h)[static_cast<std::size_t>(i)];
+    dr.home_length_given = true;
+  }
 
   if (doc.errors().size() != errors_before) return;
   // Cross-checks, once every value above was read cleanly.
@@ -325,6 +339,12 @@ void read_can_config(const config::Document& doc, const config::BackendContext& 
                            " has no leg (leg_bus = " + ints(k.leg_bus) + "); remove it or move legs to it");
       return;
     }
+  }
+  if (dr.homing_method != 0 && !dr.home_length_given) {
+    d.error("homing_method", std::to_string(dr.homing_method) +
+                                 " needs home_length: each leg's length [m] at its home position (one number or six, in [hard_min, "
+                                 "hard_max] of the platform)");
+    return;
   }
   bool guarded = false;
   for (const auto& w : dr.watches_master) guarded = guarded || w == "node-guarding";
@@ -393,6 +413,11 @@ std::string describe_can_config(const CanConfig& k, const PlatformDescription& p
     o.kv("zero_offset", z + "]");
   } else {
     o.comment("zero_offset: the platform's legs.hard_min = " + config::toml_number(platform.limits.hard_min));
+  }
+  if (k.drive.home_length_given) {
+    std::string h = "[";
+    for (int i = 0; i < kLegs; ++i) h += (i ? ", " : "") + config::toml_number(k.drive.home_length[static_cast<std::size_t>(i)]);
+    o.kv("home_length", h + "]");
   }
   if (!k.drive.sdo.empty()) {
     o.table("can.drive.sdo");

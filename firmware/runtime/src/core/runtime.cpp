@@ -124,6 +124,8 @@ void Runtime::raise(Fault f, int leg, std::uint32_t code, std::int64_t now_ns) n
     if (scripted_) script_done_ = true;  // nobody is there to reset it: the run ends holding
   }
   // PARKED / BOOT / FAULT_HOLD: drives are off or holding; the latch blocks engage.
+  // A scripted run that has not engaged yet never will: it ends, with the fault.
+  if (scripted_ && (state_ == State::kBoot || state_ == State::kParked)) script_done_ = true;
 }
 
 void Runtime::read_feedback() noexcept {

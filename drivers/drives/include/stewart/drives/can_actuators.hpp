@@ -47,6 +47,17 @@ struct DriveSpec {
   MasterWatch watch = MasterWatch::kHeartbeat;
 };
 
+// Homing (CiA 402 mode 6): what boot() writes instead of CST mode when
+// `run` (stewartd --home), in the drive's units.
+struct HomingOptions {
+  bool run = false;
+  std::int8_t method = 0;                   // 0x6098
+  std::uint32_t speed = 0;                  // 0x6099 sub 1 and 2 [counts/s]
+  std::uint32_t acceleration = 0;           // 0x609A [counts/s^2]
+  std::uint16_t torque_permille = 0;        // 0x6072 while homing
+  std::array<std::int32_t, hal::kLegs> home_offset{};  // 0x607C per leg [counts]
+};
+
 struct MasterOptions {
   double rate_hz = 1000.0;                 // the loop rate = the SYNC rate
   std::uint8_t master_node = 127;
@@ -74,6 +85,7 @@ struct MasterOptions {
   // back where the object is readable: the drive profile's ParameterValues
   // and [can.drive.sdo] ([can.drive] dcf; stewart/canopen/eds.hpp).
   std::vector<canopen::BootWrite> boot_writes;
+  HomingOptions homing;
 };
 
 // What a drive says it is, read at boot: the identity object 0x1018
@@ -118,6 +130,10 @@ class CanActuators final : public hal::Actuators {
   void disable() noexcept override;
   double brake_engage_time() const noexcept override { return opt_.brake_engage_time; }
   void quick_stop() noexcept override;
+  // Homing mode (boot() with MasterOptions::homing.run): while `on`, every
+  // enabled drive gets controlword bit 4 (homing operation start) with its
+  // "enable operation", all in the same cycle; off stops them.
+  void start_homing(bool on) noexcept { homing_start_ = on; }
   hal::RequestResult request_fault_reset() noexcept override;
   void read(hal::Feedback& out) noexcept override;
   void write(const hal::Command& cmd) noexcept override;
@@ -171,6 +187,7 @@ class CanActuators final : public hal::Actuators {
   bool first_read_ = true;
   bool cyclic_started_ = false;
   bool cycle_open_ = false;  // read() ran, write()/end_cycle() not yet
+  bool homing_start_ = false;
 };
 
 // hal::DriveState of a CiA 402 power state.

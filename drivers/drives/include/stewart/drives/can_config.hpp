@@ -32,6 +32,20 @@ struct CanDriveConfig {
   // [ms] from a disable to the drives' holding brakes holding (the brake
   // engage delay the drive sequences); PARKED, and leaving, wait for it.
   std::uint32_t brake_engage_ms = 0;
+  // Homing (CiA 402 mode 6, `stewartd --home`): 0 = the drives need none
+  // (absolute encoders, see zero_offset); 19 or 21 (each leg's home switch,
+  // active above or below its home position), 37 (the position where it is
+  // now), or a drive's own method (negative). All legs home together at
+  // homing_speed, each drive's force limited to homing_force, the legs still
+  // homing never further apart than homing_spread.
+  int homing_method = 0;
+  std::array<double, 6> home_length{};  // [m] each leg's length at its home position (the switch's edge)
+  bool home_length_given = false;
+  double homing_speed = 0.01;           // [m/s]
+  double homing_acceleration = 0.05;    // [m/s^2]
+  double homing_force = 0.0;            // [N] per leg; 0 = 1.5 x the largest static leg force at the park pose
+  double homing_spread = 0.01;          // [m]
+  double homing_timeout = 0.0;          // [s]; 0 = the whole stroke at homing_speed, plus 5 s
   std::array<double, 6> zero_offset{};  // [m] leg length at count 0, per leg
   bool zero_offset_given = false;       // false: zero_offset was filled from the platform
   // The drive profile (CiA 306 DCF or EDS), as given and as read: what it
