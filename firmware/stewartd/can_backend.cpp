@@ -148,6 +148,7 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
   opt.expect_product = k.drive.expect_product;
   opt.boot_writes = k.drive.boot_writes;
   opt.brake_engage_time = 1e-3 * k.drive.brake_engage_ms;
+  opt.quick_stop_deceleration = k.drive.quick_stop_deceleration;
   if (homing != nullptr) opt.homing = *homing;
 
   std::array<drives::DriveSpec, hal::kLegs> spec{};
@@ -238,6 +239,12 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
                    "stewartd: can: NOTE: leg %d's drive sent no boot-up message after NMT reset communication; it answered an "
                    "SDO read of 0x1000 and was booted (a drive that was already up, or a lost frame)\n",
                    i + 1);
+    if (backend->act_->identity(i).quick_stop_option && k.drive.quick_stop_deceleration > 0.0 &&
+        !backend->act_->identity(i).quick_stop_deceleration)
+      std::fprintf(stderr,
+                   "stewartd: can: NOTE: leg %d's drive has no quick stop deceleration (0x6085): its quick stop slows the leg "
+                   "at its own rate, not [can.drive] quick_stop_deceleration = %g m/s^2\n",
+                   i + 1, k.drive.quick_stop_deceleration);
     if (!backend->act_->identity(i).quick_stop_option)
       std::fprintf(stderr,
                    "stewartd: can: WARNING: leg %d's drive has no quick stop option code (0x605A): a quick stop (FAULT_HOLD) does "

@@ -37,6 +37,8 @@ const Key<DriveConfig> kDrive[] = {
     {"force_lag", &DriveConfig::force_lag, Range::non_negative(), 0, 0, "[s]", "first-order lag; 0 = none"},
     {"brake_engage_delay", &DriveConfig::brake_engage_delay, Range::closed(0.0, 2.0), 0, 0, "[s]",
      "from a drive letting go to its brake holding; 0 = at once"},
+    {"quick_stop_deceleration", &DriveConfig::quick_stop_deceleration, Range::closed(0.0, 1000.0), 0, 0, "[m/s^2]",
+     "a quick stop slows each leg at this rate; 0 = at once"},
 };
 // Split around velocity (read apart), in the order of the file.
 const Key<SensorConfig> kSensor[] = {

@@ -8,7 +8,7 @@ bool lets_go(Mechanics m) noexcept { return m == Mechanics::kBrake || m == Mecha
 
 // The first call, and each change of mode: where the hold or the brake
 // begins. Before the first call the brake holds (at rest on its brakes).
-void DriveMechanics::change_mode(Mechanics m, double position, double force_now, double now) noexcept {
+void DriveMechanics::change_mode(Mechanics m, double position, double velocity, double force_now, double now) noexcept {
   if (mode_ == kNone) {
     mode_ = Mechanics::kBrake;
     if (!seized_) brake_position_ = position;
@@ -17,6 +17,8 @@ void DriveMechanics::change_mode(Mechanics m, double position, double force_now,
     if (m == Mechanics::kHold) {
       hold_position_ = position;
       hold_force_ = force_now;
+      hold_speed_ = quick_stop_deceleration_ > 0.0 && mode_ == Mechanics::kTorque ? velocity : 0.0;
+      hold_since_ = now;
       closing_ = false;  // powered again: the brake is released
     } else if (m == Mechanics::kTorque) {
       closing_ = false;
@@ -28,6 +30,7 @@ void DriveMechanics::change_mode(Mechanics m, double position, double force_now,
         // A disabled drive holds where the disable found it, on top of the force it had.
         hold_position_ = position;
         hold_force_ = force_now;
+        hold_speed_ = 0.0;
       } else if (!seized_) {
         brake_position_ = position;
       }

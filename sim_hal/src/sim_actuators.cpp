@@ -38,6 +38,7 @@ SimActuators::SimActuators(Plant& plant, double control_period) noexcept
   // A disabled (or faulted) drive's spring-applied brake holds up to twice
   // the force limit, brake_engage_delay after the drive let go.
   mechanics_.fill(DriveMechanics(2.0 * plant_.force_limit(), std::max(0.0, plant.config().drive.brake_engage_delay)));
+  for (DriveMechanics& m : mechanics_) m.set_quick_stop_deceleration(plant.config().drive.quick_stop_deceleration);
   apply_drive_side_forces();
 }
 

@@ -402,6 +402,55 @@ TEST(Boot, TheQuickStopOptionIsWrittenOrItsAbsenceFlagged) {
   EXPECT_NE(r.message.find("SDO write 0x605A sub 0 = 0x00000006: aborted by the drive, 0x06090030"), std::string::npos) << r.message;
 }
 
+// [can.drive] quick_stop_deceleration: 0x6085 in position units per s^2
+// where the drive has it (20 m/s^2 x 13107200 counts/m); a drive without it
+// boots, flagged (stewartd notes its own rate applies).
+TEST(Boot, TheQuickStopDecelerationIsWrittenWhereTheDriveHasIt) {
+  drives::MasterOptions o = Rig::default_options();
+  o.quick_stop_deceleration = 20.0;
+  Rig rig(1, o, [](Rig& r) { r.drive(2).refuse_object(0x6085, 0, canopen::abort::kNoObject); });
+  ASSERT_TRUE(rig.act->boot().ok);
+  std::uint32_t v = 0;
+  std::uint8_t size = 0;
+  ASSERT_EQ(rig.drive(0).read_object(0x6085, 0, v, size), 0u);
+  EXPECT_EQ(v, 262144000u);
+  EXPECT_TRUE(rig.act->identity(0).quick_stop_deceleration);
+  EXPECT_FALSE(rig.act->identity(2).quick_stop_deceleration);
+}
+
+// Booted for homing (stewartd --home): the homing objects, the low torque
+// limit and mode 6 instead of 10; a drive without homing mode is refused.
+TEST(Boot, ForHomingTheDrivesGetTheHomingObjectsAndMode6) {
+  drives::MasterOptions o = Rig::default_options();
+  o.homing.run = true;
+  o.homing.method = 19;
+  o.homing.speed = 131072;
+  o.homing.acceleration = 655360;
+  o.homing.torque_permille = 1160;
+  for (int i = 0; i < hal::kLegs; ++i) o.homing.home_offset[static_cast<std::size_t>(i)] = 1000 * (i + 1);
+  Rig rig(1, o);
+  ASSERT_TRUE(rig.act->boot().ok);
+  auto read = [&](int leg, std::uint16_t index, std::uint8_t sub) {
+    std::uint32_t v = 0;
+    std::uint8_t size = 0;
+    EXPECT_EQ(rig.drive(leg).read_object(index, sub, v, size), 0u);
+    return v;
+  };
+  EXPECT_EQ(read(0, 0x6098, 0), 19u);
+  EXPECT_EQ(read(0, 0x6099, 1), 131072u);
+  EXPECT_EQ(read(0, 0x6099, 2), 131072u);
+  EXPECT_EQ(read(0, 0x609A, 0), 655360u);
+  EXPECT_EQ(read(4, 0x607C, 0), 5000u);
+  EXPECT_EQ(read(0, 0x6072, 0), 1160u);
+  EXPECT_EQ(read(0, 0x6061, 0), 6u);
+  drives::MasterOptions again = o;
+  Rig without(1, again, [](Rig& r) { r.drive(3).refuse_object(0x6098, 0, canopen::abort::kNoObject); });
+  const hal::Result r = without.act->boot();
+  ASSERT_FALSE(r.ok);
+  EXPECT_NE(r.message.find("leg 4"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("0x6098"), std::string::npos) << r.message;
+}
+
 TEST(Boot, AnotherMakeOfDriveIsRefusedWhenTheIdentityIsExpected) {
   drives::MasterOptions o = Rig::default_options();
   o.expect_vendor = 0x00535457;

@@ -60,8 +60,10 @@ T = {"ENGAGING": 2.0, "ENGAGED": 13.6, "PARKING": 30.0, "PARKED": 1.0}
 RIDE_DQ = {"sim": 2.0, "can": 3.0}
 REST_SPEED = 0.002   # [m/s]
 REST_WINDOW = 0.05   # [s]
-# FAULT_HOLD: each drive stops its own leg (quick stop), so the legs do not
-# stop together; bound on the synchronisation error that leaves [mm].
+# FAULT_HOLD: each drive stops its own leg (quick stop, slowing at the
+# quick stop deceleration, 20 m/s^2: [sim.drive] / [can.drive]
+# quick_stop_deceleration), so the legs do not stop together; bound on the
+# synchronisation error that leaves [mm].
 # Measured at full speed (0.38 m/s per leg): 2 mm after a drive fault, 3-4 mm
 # after stale feedback or a 10 ms dropout, once 8 mm after a heartbeat loss
 # in PARKING (the quick stop holds the force of that instant); the drives'
@@ -69,9 +71,10 @@ REST_WINDOW = 0.05   # [s]
 HOLD_SYNC = 15.0
 PARKED_MOVE = 1e-4   # [m] a fault while parked moves no leg more than this
 # The brake rows: the brakes close BRAKE after a drive lets go. A drive that
-# faults at full speed leaves its leg free that long; the other five hold the
-# platform, and the leg travels (measured, 1 kHz sim) 6.3 mm with the late
-# brake against 1.3 mm with one that closes at once; allowed BRAKE_MOVED.
+# faults at full speed leaves its leg free that long; the other five stop on
+# their quick-stop ramps (20 m/s^2, 5-6.7 mm) and hold the platform, and the
+# faulted leg travels (measured, 1 kHz) 8.0 mm (CAN 8.4 mm) with the late
+# brake against 1.4 mm with one that closes at once; allowed BRAKE_MOVED.
 BRAKE = 0.1          # [s]
 BRAKE_MOVED = 12.0   # [mm]
 

@@ -113,6 +113,42 @@ TEST(DriveMechanics, ADisabledDriveHoldsItsLegUntilTheLateBrakeCloses) {
   EXPECT_LT(fall_when_let_go(Mechanics::kBrake), 100.0 * 9.81 / DriveMechanics::kBrakeStiffness + 1e-5);
 }
 
+// A quick stop from 0.5 m/s with the quick stop deceleration at 20 m/s^2
+// (0x6085): the leg slows at about that rate and comes to rest v^2 / 2a =
+// 6.25 mm on, then is held there; without it (0) the hold stops it at once,
+// far harder. A 250 kg share of the platform, no gravity (a horizontal leg).
+struct Stop {
+  double distance = 0.0, peak_deceleration = 0.0, speed_after = 0.0;
+};
+Stop quick_stop(double deceleration) {
+  constexpr double m = 250.0, dt = 1e-5, v0 = 0.5;
+  DriveMechanics d(1e6);
+  d.set_quick_stop_deceleration(deceleration);
+  double x = 2.0, v = v0, f = 0.0;
+  f = d.force(Mechanics::kTorque, 0.0, x, v, f, -dt);
+  Stop s;
+  for (int k = 0; k < static_cast<int>(1.0 / dt); ++k) {
+    f = d.force(Mechanics::kHold, 0.0, x, v, f, static_cast<double>(k) * dt);
+    s.peak_deceleration = std::max(s.peak_deceleration, -f / m);
+    v += f / m * dt;
+    x += v * dt;
+  }
+  s.distance = x - 2.0;
+  s.speed_after = v;
+  return s;
+}
+
+TEST(DriveMechanics, AQuickStopSlowsTheLegAtItsDeceleration) {
+  const Stop ramp = quick_stop(20.0), hard = quick_stop(0.0);
+  std::printf("quick stop from 0.5 m/s: 20 m/s^2 -> %.2f mm, peak %.1f m/s^2; at once -> %.2f mm, peak %.1f m/s^2\n",
+              ramp.distance * 1e3, ramp.peak_deceleration, hard.distance * 1e3, hard.peak_deceleration);
+  EXPECT_NEAR(ramp.distance, 0.5 * 0.5 / (2 * 20.0), 0.5e-3);
+  EXPECT_LT(ramp.peak_deceleration, 1.3 * 20.0);
+  EXPECT_LT(std::abs(ramp.speed_after), 1e-4) << "held at rest in the end";
+  EXPECT_GT(hard.peak_deceleration, 2.0 * ramp.peak_deceleration);
+  EXPECT_LT(hard.distance, ramp.distance);
+}
+
 TEST(DriveMechanics, WithoutADelayTheBrakeHoldsAtOnce) {
   DriveMechanics d(1e6, 0.0);
   d.force(Mechanics::kTorque, 500.0, 2.0, 0.0, 0.0, 0.0);

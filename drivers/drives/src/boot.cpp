@@ -269,6 +269,14 @@ hal::Result CanActuators::boot_drive(int leg) {
     id.quick_stop_option = r.ok;
     if (!r.ok && r.abort_code != canopen::abort::kNoObject) return fail(r.error);
   }
+  if (opt_.quick_stop_deceleration > 0.0) {
+    // How fast that quick stop slows the leg (position units per s^2).
+    const double counts = opt_.quick_stop_deceleration * spec_[u(leg)].scaling.counts_per_metre;
+    const auto value = static_cast<std::uint32_t>(std::clamp(std::llround(counts), 1LL, 4294967295LL));
+    const SdoResult r = sdo.write(canopen::od::kQuickStopDeceleration, 0, value, 4);
+    id.quick_stop_deceleration = r.ok;
+    if (!r.ok && r.abort_code != canopen::abort::kNoObject) return fail(r.error);
+  }
   {
     // The reaction to a lost master (heartbeat, life guarding): quick stop,
     // what the platform needs (0x6007 = 3); a drive without 0x6007 has its own.

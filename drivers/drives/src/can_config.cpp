@@ -55,6 +55,8 @@ const Key<CanDriveConfig> kDriveIdentityKeys[] = {
     {"expect_product", &CanDriveConfig::expect_product, {}, 0, 0xFFFFFFFF, "", "0x1018 sub 2 of every drive; 0 = any"},
     {"brake_engage_ms", &CanDriveConfig::brake_engage_ms, {}, 0, 2000, "[ms]",
      "from a disable to the brakes holding; PARKED waits for it"},
+    {"quick_stop_deceleration", &CanDriveConfig::quick_stop_deceleration, Range::closed(0.0, 1000.0), 0, 0, "[m/s^2]",
+     "0x6085: a quick stop slows each leg at this rate; 0 = the drive's own"},
     {"homing_method", &CanDriveConfig::homing_method, {}, -128, 127, "", "0x6098 for stewartd --home; 0 = no homing"},
     {"homing_speed", &CanDriveConfig::homing_speed, Range::left_open(0.0, 0.1), 0, 0, "[m/s]", "0x6099 sub 1 and 2"},
     {"homing_acceleration", &CanDriveConfig::homing_acceleration, Range::left_open(0.0, 1.0), 0, 0, "[m/s^2]", "0x609A"},

@@ -57,6 +57,8 @@ void SimulatedDrive::reset_application() noexcept {
   max_torque_ = static_cast<std::uint16_t>(settings_.scaling.max_torque_permille);
   user_data_ = {};
   comm_stop_ = false;
+  quick_stop_deceleration_ = 0;  // its own: the hold stops the leg at once
+  mech_.set_quick_stop_deceleration(0.0);
   homing_ = Homing::kIdle;
   homing_method_ = 0;
   homing_speed_ = {};
@@ -342,6 +344,7 @@ std::uint32_t SimulatedDrive::info(std::uint16_t index, std::uint8_t sub, ObjInf
     case co::od::kRatedTorque: return single(4, false, 0, false);
     case co::od::kTorqueActual: return single(2, false, 2, true);
     case co::od::kSupportedModes: return single(4, false, 0, false);
+    case co::od::kQuickStopDeceleration: return single(4, true, 0, false);
     case co::od::kHomeOffset: return single(4, true, 0, true);
     case co::od::kHomingMethod: return single(1, true, 0, true);
     case co::od::kHomingSpeeds:
@@ -420,6 +423,7 @@ std::uint32_t SimulatedDrive::read_object(std::uint16_t index, std::uint8_t sub,
     case co::od::kRatedTorque: v = static_cast<std::uint32_t>(std::llround(settings_.scaling.rated_torque * 1000.0)); break;
     case co::od::kTorqueActual: v = static_cast<std::uint16_t>(torque_actual_); break;
     case co::od::kSupportedModes: v = settings_.supported_modes; break;
+    case co::od::kQuickStopDeceleration: v = quick_stop_deceleration_; break;
     case co::od::kHomeOffset: v = static_cast<std::uint32_t>(home_offset_); break;
     case co::od::kHomingMethod: v = static_cast<std::uint8_t>(homing_method_); break;
     case co::od::kHomingSpeeds: v = sub == 0 ? 2u : homing_speed_[sub - 1u]; break;
@@ -501,6 +505,10 @@ std::uint32_t SimulatedDrive::write_object(std::uint16_t index, std::uint8_t sub
       mode_ = m;
       return 0;
     }
+    case co::od::kQuickStopDeceleration:
+      quick_stop_deceleration_ = value;
+      mech_.set_quick_stop_deceleration(settings_.scaling.count_rate_to_mps(static_cast<double>(value)));
+      return 0;
     case co::od::kHomeOffset: home_offset_ = static_cast<std::int32_t>(value); return 0;
     case co::od::kHomingMethod: {
       const auto m = static_cast<std::int8_t>(value);

@@ -56,7 +56,7 @@ class DriveMechanics {
   }
   // The same, with the leg's state as values (the sim backend's loop).
   double force(Mechanics m, double command, double position, double velocity, double force_now, double now) noexcept {
-    if (m != mode_) change_mode(m, position, force_now, now);
+    if (m != mode_) change_mode(m, position, velocity, force_now, now);
     if (closing_ && now >= brake_closes_at_ - 1e-12) {
       closing_ = false;
       brake_position_ = position;
@@ -64,7 +64,19 @@ class DriveMechanics {
     }
     switch (applied_) {
       case Mechanics::kTorque: return command;
-      case Mechanics::kHold: return hold_force_ + kHoldStiffness * (hold_position_ - position) - kHoldDamping * velocity;
+      case Mechanics::kHold: {
+        // The hold's target: where the stop began, moving on at the speed it
+        // had and slowing at the quick-stop deceleration until at rest (0x6085;
+        // none: it stops at once, as stiff as the hold).
+        double x = hold_position_, v = 0.0;
+        if (hold_speed_ != 0.0) {
+          const double dir = hold_speed_ > 0.0 ? 1.0 : -1.0, a = quick_stop_deceleration_;
+          const double t_stop = std::abs(hold_speed_) / a, t = std::min(now - hold_since_, t_stop);
+          x += hold_speed_ * t - 0.5 * dir * a * t * t;
+          v = now - hold_since_ < t_stop ? hold_speed_ - dir * a * t : 0.0;
+        }
+        return hold_force_ + kHoldStiffness * (x - position) - kHoldDamping * (velocity - v);
+      }
       case Mechanics::kOff: return 0.0;
       case Mechanics::kBrake: break;
     }
@@ -77,12 +89,17 @@ class DriveMechanics {
   bool seized() const noexcept { return seized_; }
   // The mode of the last force() call (kBrake before the first).
   Mechanics mode() const noexcept { return mode_ == kNone ? Mechanics::kBrake : mode_; }
+  // [m/s^2] > 0: a quick stop (kHold) slows the leg at this rate from the
+  // speed it had (the drive's quick stop deceleration, CiA 402 0x6085);
+  // 0: it holds the position where it began at once.
+  void set_quick_stop_deceleration(double a) noexcept { quick_stop_deceleration_ = a > 0.0 ? a : 0.0; }
+  double quick_stop_deceleration() const noexcept { return quick_stop_deceleration_; }
   // The drive has let go and its brake is not holding yet.
   bool brake_closing() const noexcept { return closing_; }
   double brake_engage_delay() const noexcept { return brake_engage_delay_; }
 
  private:
-  void change_mode(Mechanics m, double position, double force_now, double now) noexcept;
+  void change_mode(Mechanics m, double position, double velocity, double force_now, double now) noexcept;
 
   // Before the first force(): no mode yet, the brake position is not known.
   static constexpr Mechanics kNone = static_cast<Mechanics>(0xFF);
@@ -95,6 +112,9 @@ class DriveMechanics {
   double hold_position_ = 0.0;
   double hold_force_ = 0.0;
   double brake_position_ = 0.0;
+  double quick_stop_deceleration_ = 0.0;  // [m/s^2]
+  double hold_speed_ = 0.0;  // [m/s] the leg's speed when the hold began (0: hold where it began)
+  double hold_since_ = 0.0;  // [s]
   bool closing_ = false;         // let go, the brake not holding yet
   double brake_closes_at_ = 0.0; // [s]
 };

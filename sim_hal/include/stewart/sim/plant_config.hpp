@@ -27,6 +27,10 @@ struct DriveConfig {
   // [s] from a drive letting go of its leg (disabled, faulted) to its
   // holding brake holding it (sim::DriveMechanics); 0 = at once.
   double brake_engage_delay = 0.0;
+  // [m/s^2] a drive's quick stop slows its leg at this rate, then holds
+  // (the CAN master writes [can.drive] quick_stop_deceleration to 0x6085);
+  // 0 = it holds where the stop began at once.
+  double quick_stop_deceleration = 20.0;
 };
 
 // Where the velocity a simulated drive reports comes from: the plant's exact

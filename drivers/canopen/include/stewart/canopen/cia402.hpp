@@ -32,6 +32,7 @@ inline constexpr std::uint16_t kErrorCode = 0x603F;
 inline constexpr std::uint16_t kControlword = 0x6040;
 inline constexpr std::uint16_t kStatusword = 0x6041;
 inline constexpr std::uint16_t kQuickStopOption = 0x605A;
+inline constexpr std::uint16_t kQuickStopDeceleration = 0x6085;  // [counts/s^2]
 inline constexpr std::uint16_t kAbortConnectionOption = 0x6007;  // the reaction to a lost master: 3 = quick stop
 inline constexpr std::uint16_t kModesOfOperation = 0x6060;
 inline constexpr std::uint16_t kModesDisplay = 0x6061;

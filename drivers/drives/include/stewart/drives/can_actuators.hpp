@@ -71,6 +71,7 @@ struct MasterOptions {
   double boot_timeout = 2.0;               // [s] for a boot-up message, and for the priming TPDOs
   bool velocity_pdo = false;               // TPDO2 = 0x606C; false: velocity from positions (the observer below)
   double brake_engage_time = 0.0;          // [s] from a disable to the brakes holding ([can.drive] brake_engage_ms)
+  double quick_stop_deceleration = 0.0;    // [m/s^2] written to 0x6085 where the drive has it; 0 = not written
   // Bandwidth [Hz] of the velocity observer (stewart/estimation/velocity_observer.hpp)
   // that estimates each drive's velocity from its positions when velocity_pdo
   // is false; 0 = rate_hz / 4.
@@ -96,6 +97,7 @@ struct DriveIdentity {
   bool has_product = false, has_revision = false, has_serial = false;
   std::string name;  // "" when the drive has no 0x1008
   bool quick_stop_option = false;  // 0x605A = 6 written (false: the drive has none; its own quick stop applies)
+  bool quick_stop_deceleration = false;  // 0x6085 written (false: not asked for, or the drive has none)
   bool abort_connection_option = false;  // 0x6007 = 3 written (quick stop when the master is lost)
   bool boot_up_seen = true;        // false: no boot-up message came; the drive answered an SDO probe of 0x1000
 };

@@ -32,6 +32,10 @@ struct CanDriveConfig {
   // [ms] from a disable to the drives' holding brakes holding (the brake
   // engage delay the drive sequences); PARKED, and leaving, wait for it.
   std::uint32_t brake_engage_ms = 0;
+  // [m/s^2] the drives' quick stop deceleration (0x6085, written where the
+  // drive has it): a quick stop (FAULT_HOLD) slows each leg at this rate,
+  // then holds it. 0 = not written (the drive's own).
+  double quick_stop_deceleration = 20.0;
   // Homing (CiA 402 mode 6, `stewartd --home`): 0 = the drives need none
   // (absolute encoders, see zero_offset); 19 or 21 (each leg's home switch,
   // active above or below its home position), 37 (the position where it is

@@ -267,6 +267,7 @@ class SimulatedDrive {
   // Application objects.
   std::int8_t mode_ = 0;
   std::int16_t quick_stop_option_ = 6;  // 0x605A: quick stop ramp, stay in quick stop active
+  std::uint32_t quick_stop_deceleration_ = 0;  // 0x6085 [counts/s^2]; 0: the hold stops the leg at once
   std::array<std::uint32_t, 2> user_data_{};  // 0x2000 sub 1, 2
   double enable_delay_ = 0.0;       // [s] see enable_delay()
   double enable_asked_at_ = -1.0;   // drive time "enable operation" first came while switched on; -1: not asked
