@@ -11,6 +11,7 @@ set(STEWART_LAYERS
   "firmware/config|common,model"
   "firmware/estimation|common"
   "firmware/trajectory|common,model,config"
+  "firmware/cueing|common,model,config"
   "firmware/control|common,model"
   "hal|common"
   # The runtime: never a backend (sim, drivers), never the composition root.
