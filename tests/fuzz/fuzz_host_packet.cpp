@@ -1,7 +1,8 @@
 // libFuzzer target: the host interface's wire format (firmware/host
 // packet.hpp), the first stage of stewartd's UDP receive path:
 // decode_host_packet (setpoint/command packets from the host) and
-// decode_telemetry (status packets, as stewartctl reads them), on any bytes.
+// decode_telemetry (status packets, as stewartctl reads them), and the Moog
+// 6DOF2000E datagrams (moog.hpp: decode_command, decode_status), on any bytes.
 // Beyond "no crash, no sanitizer report": an accepted packet has exactly the
 // length its flags call for, and re-encoding what was decoded (tag zeroed)
 // decodes to the same fields, doubles compared bit for bit.
@@ -9,7 +10,9 @@
 // Input format: the bytes are one UDP payload. Seeds
 // (tests/fuzz/corpus/host_packet/): a command-only packet (64 bytes), a
 // pose setpoint (112), a pose + velocity setpoint (160), all version 1,
-// magic "STWH", zero tag (structure only: the tag is the filter's job).
+// magic "STWH", zero tag (structure only: the tag is the filter's job); a
+// Moog NEW_POSITION command (32 bytes) and a Moog status datagram (40). An
+// accepted Moog command re-encodes to the same bytes.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -17,6 +20,7 @@
 #include <cstring>
 #include <span>
 
+#include "stewart/host/moog.hpp"
 #include "stewart/host/packet.hpp"
 
 using namespace stewart::host;
@@ -50,5 +54,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Telemetry t;
   std::array<std::uint8_t, kTagBytes> tag{};
   (void)decode_telemetry(in, t, tag);
+  moog::CommandFrame c;
+  const moog::Reject mr = moog::decode_command(in, c);
+  require(moog::to_string(mr) != nullptr);
+  if (mr == moog::Reject::kNone) {
+    require(size == moog::kCommandBytes && moog::known(c.mcw));
+    std::array<std::uint8_t, moog::kCommandBytes> again{};
+    moog::encode_command(c, again);
+    require(std::memcmp(again.data(), data, size) == 0);
+  }
+  moog::StatusFrame st;
+  require(moog::decode_status(in, st) == (size == moog::kStatusBytes));
   return 0;
 }

@@ -101,6 +101,11 @@ write("host_packet", "command_engage", host_packet(0x00, 1))
 write("host_packet", "setpoint_pose", host_packet(0x01, 0, [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]))
 write("host_packet", "setpoint_pose_velocity",
       host_packet(0x03, 0, [0.05, 0.0, 2.02, 0.01, 0.0, 0.0], [0.1, 0.0, 0.0, 0.0, 0.0, 0.0]))
+# The Moog 6DOF2000E datagrams (firmware/host moog.hpp): NEW_POSITION (130)
+# with roll 0.1, heave -0.2 m; a status datagram (engaged, DOF mode).
+write("host_packet", "moog_new_position",
+      struct.pack(">I6fI", 130, 0.1, 0.0, -0.2, 0.0, 0.0, 0.0, 0))
+write("host_packet", "moog_status", struct.pack(">III6fI", 0, 0, 0x23, 0.1, 0.0, -0.2, 0.0, 0.0, 0.0, 0))
 
 # ---------------------------------------------------------------- text seeds
 def git_show(path):
