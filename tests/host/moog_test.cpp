@@ -11,6 +11,9 @@
 #include <vector>
 
 #include "stewart/host/moog.hpp"
+#include "stewart/host/moog_filter.hpp"
+#include "stewart/model/kinematics.hpp"
+#include "stewart/model/platform.hpp"
 
 namespace stewart::host::moog {
 namespace {
@@ -128,6 +131,111 @@ TEST(Moog, TheDofFrameIsAboutNeutral) {
   const std::array<float, 6> back = pose_to_dof(p, neutral);
   for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(back[i], dof[i], 1e-6) << i;
   EXPECT_EQ(pose_to_dof(neutral, neutral), (std::array<float, 6>{}));
+}
+
+// The receive path (moog_filter.hpp) on datagrams made with the codec.
+class MoogReceive : public ::testing::Test {
+ protected:
+  MoogReceive() {
+    cfg.platform = reference_platform();
+    cfg.host.allow_parsed = {runtime::HostAllow{0x7f000001, 32}};
+  }
+  std::vector<std::uint8_t> frame(Mcw w, std::array<float, 6> words = {}) {
+    std::array<std::uint8_t, kCommandBytes> b{};
+    encode_command(CommandFrame{static_cast<std::uint32_t>(w), words}, b);
+    return {b.begin(), b.end()};
+  }
+  Reject feed(MoogFilter& f, const std::vector<std::uint8_t>& d, std::uint32_t source = 0x7f000001) {
+    now += 16'666'667;
+    return f.process(d, source, now, out);
+  }
+  runtime::RuntimeConfig cfg;
+  Setpoint out;
+  std::int64_t now = 0;
+};
+
+TEST_F(MoogReceive, ANewPositionInDofModeIsAPoseSetpointAboutNeutral) {
+  MoogFilter f(cfg);
+  EXPECT_EQ(f.mode(), CommandMode::kDof);
+  ASSERT_EQ(feed(f, frame(Mcw::kNewPosition, {0.05f, 0.0f, -0.1f, 0.1f, 0.0f, 0.0f})), Reject::kNone);
+  ASSERT_TRUE(out.has_pose);
+  EXPECT_FALSE(out.has_velocity) << "the frames carry none";
+  EXPECT_TRUE(out.new_stream);
+  EXPECT_EQ(out.host_time_ns, now) << "stamped with its arrival";
+  EXPECT_NEAR(out.pose[0], cfg.platform.neutral.position[0] + 0.1, 1e-6);
+  EXPECT_NEAR(out.pose[2], cfg.platform.neutral.position[2] - 0.1, 1e-6);
+  EXPECT_NEAR(out.pose[3], 0.05, 1e-6);
+  EXPECT_EQ(f.latched_faults(), 0u);
+  ASSERT_EQ(feed(f, frame(Mcw::kNewPosition, {0.05f, 0.0f, -0.1f, 0.1f, 0.0f, 0.0f})), Reject::kNone);
+  EXPECT_FALSE(out.new_stream);
+}
+
+TEST_F(MoogReceive, AFrameOutsideTheEnvelopeIsScaledTowardNeutralAndLatchesTheRangeBit) {
+  MoogFilter f(cfg);
+  const std::array<float, 6> far = {0.0f, 0.0f, 0.9f, 0.6f, 0.0f, 0.0f};  // heave 0.9 m up, surge 0.6 m
+  ASSERT_EQ(feed(f, frame(Mcw::kNewPosition, far)), Reject::kNone) << "scaled, never dropped";
+  ASSERT_TRUE(out.has_pose);
+  const double dz = out.pose[2] - cfg.platform.neutral.position[2], dx = out.pose[0] - cfg.platform.neutral.position[0];
+  EXPECT_GT(dz, 0.0);
+  EXPECT_LT(dz, 0.9);
+  EXPECT_NEAR(dx / dz, 0.6 / 0.9, 1e-6) << "along the frame's own direction";
+  Vec6 x;
+  for (int i = 0; i < 6; ++i) x(i) = out.pose[static_cast<std::size_t>(i)];
+  const LegVec l = leg_lengths(cfg.platform.geometry, Pose::from_vec(x));
+  EXPECT_LE(l.maxCoeff(), cfg.platform.limits.soft_max + 1e-9);
+  for (int i = 0; i < 6; ++i) EXPECT_LE(x(i), cfg.limits.pose_max(i) + 1e-9);
+  EXPECT_EQ(f.latched_faults(), kFaultCommandRange);
+  EXPECT_EQ(f.counters().scaled.load(), 1u);
+  ASSERT_EQ(feed(f, frame(Mcw::kNewPosition)), Reject::kNone);
+  EXPECT_EQ(f.latched_faults(), kFaultCommandRange) << "latched";
+  ASSERT_EQ(feed(f, frame(Mcw::kReset)), Reject::kNone);
+  EXPECT_EQ(out.command, Command::kReset);
+  EXPECT_EQ(f.latched_faults(), 0u);
+}
+
+TEST_F(MoogReceive, CommandWordsAreTheRuntimesCommandsAndModes) {
+  MoogFilter f(cfg);
+  const std::pair<Mcw, Command> map[] = {{Mcw::kEngage, Command::kEngage}, {Mcw::kPark, Command::kPark},
+                                         {Mcw::kDisable, Command::kStop},  {Mcw::kInhibit, Command::kInhibit},
+                                         {Mcw::kStart, Command::kResume},  {Mcw::kReset, Command::kReset}};
+  for (const auto& [w, c] : map) {
+    ASSERT_EQ(feed(f, frame(w)), Reject::kNone) << to_string(w);
+    EXPECT_EQ(out.command, c) << to_string(w);
+    EXPECT_FALSE(out.has_pose);
+  }
+  ASSERT_EQ(feed(f, frame(Mcw::kLowLimitDisable)), Reject::kNone);
+  EXPECT_EQ(out.command, Command::kNone);
+  EXPECT_EQ(f.counters().ignored.load(), 1u);
+  // LENGTH mode: six leg lengths, through forward kinematics.
+  ASSERT_EQ(feed(f, frame(Mcw::kLengthMode)), Reject::kNone);
+  EXPECT_EQ(f.mode(), CommandMode::kLength);
+  const LegVec l = leg_lengths(cfg.platform.geometry, cfg.platform.neutral);
+  std::array<float, 6> lengths{};
+  for (int i = 0; i < 6; ++i) lengths[static_cast<std::size_t>(i)] = static_cast<float>(l[i]);
+  ASSERT_EQ(feed(f, frame(Mcw::kNewPosition, lengths)), Reject::kNone);
+  EXPECT_NEAR(out.pose[2], cfg.platform.neutral.position[2], 1e-5);
+  lengths.fill(1.0f);  // no pose has every leg at 1 m
+  EXPECT_EQ(feed(f, frame(Mcw::kNewPosition, lengths)), Reject::kNoPose);
+  // MDA: counted, not yet played.
+  ASSERT_EQ(feed(f, frame(Mcw::kMdaMode)), Reject::kNone);
+  EXPECT_EQ(feed(f, frame(Mcw::kNewPosition, {0.0f, 0.0f, 9.81f, 0.0f, 0.0f, 0.0f})), Reject::kModeNotSupported);
+}
+
+TEST_F(MoogReceive, HostileDatagramsAreRejectedByReasonAndCounted) {
+  MoogFilter f(cfg);
+  EXPECT_EQ(feed(f, frame(Mcw::kEngage), 0x0a000001), Reject::kSourceNotAllowed);
+  std::vector<std::uint8_t> bad = frame(Mcw::kNewPosition);
+  bad.pop_back();
+  EXPECT_EQ(feed(f, bad), Reject::kLength);
+  bad = frame(Mcw::kNewPosition);
+  bad[3] = 99;
+  EXPECT_EQ(feed(f, bad), Reject::kUnknownWord);
+  EXPECT_EQ(feed(f, frame(Mcw::kNewPosition, {std::numeric_limits<float>::quiet_NaN(), 0, 0, 0, 0, 0})), Reject::kNonFinite);
+  EXPECT_EQ(f.rejected(Reject::kSourceNotAllowed), 1u);
+  EXPECT_EQ(f.rejected(Reject::kLength), 1u);
+  EXPECT_EQ(f.counters().rejected[0].load(), 4u);
+  EXPECT_EQ(f.latched_faults() & kFaultInvalidFrame, kFaultInvalidFrame);
+  EXPECT_EQ(f.counters().accepted_setpoints.load(), 0u);
 }
 
 }  // namespace

@@ -57,7 +57,17 @@ struct CommandFrame {
 };
 
 // Why a command datagram was dropped (each is counted; kNone = accepted).
-enum class Reject : std::uint8_t { kNone, kLength, kUnknownWord, kNonFinite, kSpareNotZero };
+enum class Reject : std::uint8_t {
+  kNone,
+  kLength,            // not 32 bytes
+  kUnknownWord,       // word 0 is no Motion Command Word
+  kNonFinite,         // a NaN or infinite single
+  kSpareNotZero,      // word 7 not 0
+  kSourceNotAllowed,  // (MoogFilter) source outside [host] allow
+  kNoPose,            // (MoogFilter) LENGTH mode lengths that make no pose
+  kModeNotSupported,  // (MoogFilter) NEW_POSITION in MDA mode: not wired to the washout yet
+};
+inline constexpr std::size_t kRejectSlots = 8;  // counters: [0] total, then each reason
 const char* to_string(Reject r) noexcept;
 
 Reject decode_command(std::span<const std::uint8_t> bytes, CommandFrame& out) noexcept;
