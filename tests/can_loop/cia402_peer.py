@@ -256,6 +256,7 @@ class Drive:
         self.qsa_since = None
         self.quick_stop_option = 2
         self.abort_connection_option = 1  # CiA 402's default: fault signal
+        self.quick_stop_deceleration = 0   # 0x6085 [position units / s^2]; kept, the legs never move
 
     def reset_communication(self):
         a = self.args
@@ -336,6 +337,7 @@ class Drive:
         if index == 0x6041: return only0(self.statusword(), 2)
         if index == 0x605A: return only0(self.quick_stop_option, 2)
         if index == 0x6007: return only0(self.abort_connection_option, 2)
+        if index == 0x6085: return only0(self.quick_stop_deceleration, 4)
         if index == 0x6060: return only0(self.mode, 1)
         if index == 0x6061: return only0(self.mode, 1)
         if index == 0x6064: return only0(self.args.position[n - 1], 4)
@@ -432,6 +434,8 @@ class Drive:
             self.controlword = value
         elif index == 0x605A:
             self.quick_stop_option = signed(value, 16)
+        elif index == 0x6085:
+            self.quick_stop_deceleration = value
         elif index == 0x6007:
             option = signed(value, 16)
             if option not in (0, 1, 2, 3):

@@ -23,3 +23,17 @@ if(TARGET stewartd AND TARGET stewartctl)
     STEWART_CONFIG_DIR="${PROJECT_SOURCE_DIR}/firmware/config")
   add_dependencies(stewart_host_integration_test stewartd stewartctl)  # the programs it runs
 endif()
+
+# stewartd in Moog 6DOF2000E mode driven by a Python host written from the
+# documented layout alone: engage, a 60 Hz DOF stream, a frame outside the
+# envelope (0x0200), an unknown word (0x0100), DISABLE as an operator stop
+# shown in the fault word and machine state, RESET, SIGTERM
+# (moog_host_test.py). Wall clock: ~25 s.
+find_package(Python3 COMPONENTS Interpreter)
+if(TARGET stewartd AND Python3_FOUND)
+  add_test(NAME host.moog
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/moog_host_test.py
+      --stewartd $<TARGET_FILE:stewartd> --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
+      --out ${CMAKE_CURRENT_BINARY_DIR}/moog_host)
+  set_tests_properties(host.moog PROPERTIES LABELS "integration" TIMEOUT 180)
+endif()

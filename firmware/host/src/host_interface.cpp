@@ -80,8 +80,10 @@ bool HostReference::sample(double /*t*/, trajectory::PoseSample& out) noexcept {
 // ------------------------------------------------------------------ HostInterface
 
 HostInterface::HostInterface(const runtime::RuntimeConfig& cfg, NowFn now)
-    : hcfg_(cfg.host), now_(now), reference_(cfg, now) {
-  if (!hcfg_.key.empty()) {
+    : hcfg_(cfg.host), now_(now), reference_(cfg, now), neutral_(cfg.platform.neutral) {
+  if (hcfg_.protocol == "moog") {
+    moog_ = std::make_unique<MoogFilter>(cfg);
+  } else if (!hcfg_.key.empty()) {
     auto rx = std::make_unique<HmacSha256>(hcfg_.key);
     auto tx = std::make_unique<HmacSha256>(hcfg_.key);
     if (!rx->error().empty()) {
@@ -94,7 +96,7 @@ HostInterface::HostInterface(const runtime::RuntimeConfig& cfg, NowFn now)
   // Keep the key only inside the MAC contexts.
   std::fill(hcfg_.key.begin(), hcfg_.key.end(), std::uint8_t{0});
   hcfg_.key.clear();
-  filter_ = std::make_unique<PacketFilter>(cfg, rx_mac_.get());
+  if (!moog_) filter_ = std::make_unique<PacketFilter>(cfg, rx_mac_.get());
 
   std::uint32_t ip = 0;
   runtime::parse_ipv4(hcfg_.bind_address, ip);
@@ -178,6 +180,15 @@ void HostInterface::receive_loop() {
       // is still rejected on its length.
       const std::size_t len = std::min(static_cast<std::size_t>(n), sizeof buf);
       Setpoint s;
+      if (moog_) {
+        // Every datagram from an allowed source is answered with a status
+        // datagram, as that base does; the setpoint or command goes on.
+        const moog::Reject why = moog_->process(std::span<const std::uint8_t>(buf, len), ntohl(from.sin_addr.s_addr), arrival, s);
+        if (why != moog::Reject::kSourceNotAllowed) reply_moog(ntohl(from.sin_addr.s_addr), ntohs(from.sin_port));
+        if (why != moog::Reject::kNone || (!s.has_pose && s.command == Command::kNone)) continue;
+        if (!reference_.ring().push(s)) continue;  // (counted by the interpolator's gap, the stream holds)
+        continue;
+      }
       const Reject why = filter_->process(std::span<const std::uint8_t>(buf, len), ntohl(from.sin_addr.s_addr), arrival, s);
       if (why != Reject::kNone) continue;
       if (!reference_.ring().push(s)) {
@@ -188,6 +199,28 @@ void HostInterface::receive_loop() {
         reply_to_.store((std::uint64_t{ntohl(from.sin_addr.s_addr)} << 16) | ntohs(from.sin_port), std::memory_order_relaxed);
     }
   }
+}
+
+void HostInterface::reply_moog(std::uint32_t ip, std::uint16_t port) noexcept {
+  moog::StatusFrame st;
+  LoopSnapshot snap;
+  const bool have = snapshot_.load(snap);
+  const auto state = have ? static_cast<runtime::State>(snap.state) : runtime::State::kBoot;
+  const auto fault = have ? static_cast<runtime::Fault>(snap.fault) : runtime::Fault::kNone;
+  st.faults = moog::fault_bits(fault) | moog_->latched_faults();
+  st.machine_state = moog::machine_state_word(moog::machine_state(state, fault, reference_.inhibited()), moog_->mode());
+  if (have) {
+    Pose p;
+    p.position = Vec3(snap.pose[0], snap.pose[1], snap.pose[2]);
+    p.angles = Vec3(snap.pose[3], snap.pose[4], snap.pose[5]);
+    st.dof = moog::pose_to_dof(p, neutral_);
+  }
+  std::array<std::uint8_t, moog::kStatusBytes> buf{};
+  moog::encode_status(st, buf);
+  const sockaddr_in a = make_addr(ip, port);
+  if (::sendto(fd_, buf.data(), buf.size(), MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&a), sizeof a) ==
+      static_cast<ssize_t>(buf.size()))
+    moog_replies_.fetch_add(1, std::memory_order_relaxed);
 }
 
 Telemetry HostInterface::telemetry() const noexcept {
@@ -209,6 +242,7 @@ Telemetry HostInterface::telemetry() const noexcept {
     t.max_abs_dq_engaged = s.max_abs_dq_engaged;
   }
   if (hcfg_.require_auth) t.flags |= kTelemetryAuthRequired;
+  if (!filter_) return t;  // the Moog protocol: its counters are in summary()
   const FilterCounters& c = filter_->counters();
   t.accepted_setpoints = c.accepted_setpoints.load(std::memory_order_relaxed);
   t.accepted_commands = c.accepted_commands.load(std::memory_order_relaxed);
@@ -252,6 +286,22 @@ void HostInterface::telemetry_loop() {
 }
 
 std::string HostInterface::summary() const {
+  if (moog_) {
+    const MoogCounters& c = moog_->counters();
+    std::string s = "udp " + hcfg_.bind_address + ":" + std::to_string(bound_port_) + ", moog 6DOF2000E (no auth); received " +
+                    std::to_string(c.received.load()) + ", accepted " + std::to_string(c.accepted_setpoints.load()) +
+                    " setpoints (" + std::to_string(c.scaled.load()) + " scaled into the envelope) and " +
+                    std::to_string(c.accepted_commands.load()) + " commands (" + std::to_string(commands_posted_.load()) +
+                    " posted), " + std::to_string(reference_.ignored_inhibited()) + " ignored while inhibited; rejected " +
+                    std::to_string(c.rejected[0].load());
+    std::string by;
+    for (std::size_t i = 1; i < moog::kRejectSlots; ++i) {
+      const std::uint64_t n = c.rejected[i].load();
+      if (n > 0) by += (by.empty() ? "" : ", ") + std::string(moog::to_string(static_cast<moog::Reject>(i))) + " " + std::to_string(n);
+    }
+    if (!by.empty()) s += " (" + by + ")";
+    return s + "; status replies " + std::to_string(moog_replies_.load());
+  }
   if (!filter_) return {};
   const FilterCounters& c = filter_->counters();
   std::string s = "udp " + hcfg_.bind_address + ":" + std::to_string(bound_port_) + ", auth " +

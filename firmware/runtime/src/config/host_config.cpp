@@ -41,6 +41,7 @@ using config::Key;
 // and the keys checked against each other after reading.
 const Key<HostConfig> kLink[] = {
     {"enable", &HostConfig::enable, {}, 0, 0, "", "listen for a host"},
+    {"insecure_ok", &HostConfig::insecure_ok, {}, 0, 0, "", "protocol = \"moog\" without an allow list or on 0.0.0.0"},
     {"bind_address", &HostConfig::bind_address, {}, 0, 0, "", "IPv4 address a.b.c.d"},
     {"port", &HostConfig::port, {}, 0, 65535, "", "UDP port; 0 = an ephemeral one"},
 };
@@ -140,6 +141,7 @@ void read_host_config(const config::Document& doc, RuntimeConfig& c) {
   const Table t = doc.root().optional_table("host");
   const std::size_t errors_before = doc.errors().size();
   config::read_keys<HostConfig>(t, h, kLink);
+  h.protocol = t.optional_string("protocol", h.protocol, {"stewart", "moog"});
   std::uint32_t bind_ip = 0;
   const bool bind_ok = parse_ipv4(h.bind_address, bind_ip);
   if (!bind_ok) {
@@ -159,7 +161,8 @@ void read_host_config(const config::Document& doc, RuntimeConfig& c) {
   }
 
   const bool loopback = bind_ok && is_loopback_ipv4(bind_ip);
-  h.require_auth = t.optional_bool("require_auth", !loopback);
+  const bool moog = h.protocol == "moog";
+  h.require_auth = t.optional_bool("require_auth", !loopback && !moog);
 
   h.allow.clear();
   h.allow_parsed.clear();
@@ -203,6 +206,19 @@ void read_host_config(const config::Document& doc, RuntimeConfig& c) {
   // Cross-checks, once every value above was read cleanly.
   // Only an enabled link needs its key: describe() writes require_auth out
   // for a disabled one too, and that must load back.
+  if (moog && h.enable) {
+    // The Moog interface has no authentication: anyone who can reach the
+    // port can move the platform.
+    if (h.require_auth)
+      t.error("require_auth", "protocol = \"moog\" has no authentication (its datagrams carry no tag); remove require_auth, "
+                              "and restrict who may send with allow");
+    if (!h.insecure_ok && h.allow_parsed.empty())
+      t.error("protocol", "\"moog\" has no authentication: give [host] allow (the host's address, e.g. \"10.0.0.5\"), or "
+                          "insecure_ok = true to accept any source (anyone on the network can then move the platform)");
+    if (!h.insecure_ok && bind_ok && bind_ip == 0)
+      t.error("bind_address", "\"0.0.0.0\" with protocol = \"moog\" (no authentication) listens on every interface: bind "
+                              "the interface the host is on, or insecure_ok = true");
+  }
   if (h.require_auth && h.key_file.empty() && h.enable) {
     const bool explicit_auth = t.has("require_auth");
     const std::string why = explicit_auth ? "require_auth = true"
@@ -224,6 +240,7 @@ std::string describe_host_config(const RuntimeConfig& c) {
   config::TomlWriter o;
   o.table("host");
   config::describe_keys<HostConfig>(o, h, kLink);
+  o.kv("protocol", config::toml_string(h.protocol));
   o.kv("key_file", config::toml_string(h.key_file));
   o.kv("require_auth", config::toml_bool(h.require_auth));
   o.kv("allow", config::toml_string(allow));

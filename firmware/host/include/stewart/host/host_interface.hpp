@@ -20,6 +20,7 @@
 #include "stewart/host/filter.hpp"
 #include "stewart/host/handover.hpp"
 #include "stewart/host/interpolator.hpp"
+#include "stewart/host/moog_filter.hpp"
 #include "stewart/runtime/log_record.hpp"
 #include "stewart/runtime/runtime.hpp"
 
@@ -90,12 +91,18 @@ class HostInterface {
  private:
   void receive_loop();
   void telemetry_loop();
+  // [host] protocol = "moog": the status datagram a Moog base answers every
+  // command datagram with, from the loop's snapshot and the receive path.
+  void reply_moog(std::uint32_t ip, std::uint16_t port) noexcept;
 
   runtime::HostConfig hcfg_;
   NowFn now_;
   std::unique_ptr<Mac> rx_mac_, tx_mac_;
   std::unique_ptr<PacketFilter> filter_;
+  std::unique_ptr<MoogFilter> moog_;  // protocol = "moog" (then filter_ is null)
   HostReference reference_;
+  Pose neutral_;
+  std::atomic<std::uint64_t> moog_replies_{0};
   Seqlock<LoopSnapshot> snapshot_;
   int fd_ = -1;
   std::uint16_t bound_port_ = 0;

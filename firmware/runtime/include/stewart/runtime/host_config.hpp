@@ -23,6 +23,12 @@ struct HostAllow {
 
 struct HostConfig {
   bool enable = false;                  // listen for a host; the reference comes from its setpoints
+  // What the host speaks: "stewart" (docs/host-protocol.md: HMAC-SHA256,
+  // replay window, telemetry) or "moog" (the Moog 6DOF2000E interface, which
+  // has no authentication: only with a non-empty allow list and a bind
+  // address other than 0.0.0.0, unless insecure_ok).
+  std::string protocol = "stewart";
+  bool insecure_ok = false;
   std::string bind_address = "127.0.0.1";  // IPv4 address the setpoint socket binds to
   std::uint16_t port = 7410;            // its UDP port (0: an ephemeral port, printed at start)
   // Pre-shared HMAC-SHA256 key: the file's raw bytes (>= 32). Relative to the
