@@ -25,7 +25,7 @@ add_library(stewart_runtime STATIC
   src/core/monitors.cpp)
 add_library(stewart::runtime ALIAS stewart_runtime)
 target_include_directories(stewart_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(stewart_runtime PUBLIC stewart::model stewart::hal stewart::control stewart::trajectory stewart::config
+target_link_libraries(stewart_runtime PUBLIC stewart::model stewart::hal stewart::control stewart::trajectory stewart::cueing stewart::config
                       Threads::Threads)
 stewart_warnings(stewart_runtime)
 

@@ -15,7 +15,7 @@ set(STEWART_LAYERS
   "firmware/control|common,model"
   "hal|common"
   # The runtime: never a backend (sim, drivers), never the composition root.
-  "firmware/runtime|common,model,config,hal,control,trajectory,estimation"
+  "firmware/runtime|common,model,config,hal,control,trajectory,cueing,estimation"
   "firmware/host|common,model,config,hal,control,trajectory,cueing,runtime"
   # Backends: hal, model and the common layers, never the runtime.
   "sim_hal/include|common,model,config,hal,estimation"

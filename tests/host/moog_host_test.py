@@ -13,6 +13,9 @@ real time, through real sockets:
      0x0200 is set, the platform stays inside its soft leg limits (it is
      scaled toward neutral, the stream never stops); an unknown command word
      sets 0x0100 (invalid frame); RESET clears both;
+  MDA: a sustained 2 m/s^2 forward specific force through the on-board
+     washout: the platform surges forward at once, then pitches nose up
+     toward -asin(0.5 x 2 / g) = -5.85 deg; the status says mode 0x40;
   4. DISABLE while engaged: an operator stop, shown as the E-stop bit 0x8000
      and machine state 9 (fault 2, SAFE_STOP), then 8 (fault 1: parked with
      the fault latched); RESET: 1 idle, the fault word 0;
@@ -39,7 +42,7 @@ import tomllib
 
 CMD = struct.Struct(">I6fI")
 STATUS = struct.Struct(">III6fI")
-ENGAGE, PARK, DISABLE, RESET, DOF_MODE, NEW_POSITION = 180, 210, 220, 160, 170, 130
+ENGAGE, PARK, DISABLE, RESET, DOF_MODE, MDA_MODE, NEW_POSITION = 180, 210, 220, 160, 170, 140, 130
 
 
 class Host:
@@ -189,6 +192,34 @@ allow = "127.0.0.1"
         s = host.wait(lambda s: s["faults"] == 0, 2)
         if not s:
             failures.append(f"3. RESET did not clear the fault word ({host.latest()})")
+        # MDA: specific force and angular rate through the on-board washout.
+        # A sustained 2 m/s^2 forward: the platform surges forward at once,
+        # then tilts nose up (pitch toward -asin(0.5 x 2 / g) = -5.85 deg at
+        # 3 deg/s) while the surge washes out.
+        host.streaming = False
+        time.sleep(0.05)
+        host.send(MDA_MODE)
+        with host.lock:
+            host.target = [2.0, 0.0, 9.81, 0.0, 0.0, 0.0]  # words: f_x, f_y, f_z, p, q, r
+        host.streaming = True
+        t0 = time.monotonic()
+        max_surge, pitch, mode = 0.0, 0.0, None
+        while time.monotonic() - t0 < 3.0:
+            st = host.latest()
+            max_surge = max(max_surge, st["dof"][3])
+            pitch, mode = st["dof"][1], st["mode"]
+            time.sleep(0.02)
+        print(f"MDA 2 m/s^2 forward for 3 s: surge up to {max_surge * 1e3:.1f} mm, pitch {pitch * 57.2958:.2f} deg, mode 0x{mode:02X}")
+        if mode != 0x40 or max_surge < 0.01 or not -0.11 < pitch < -0.05:
+            failures.append(f"MDA: surge up to {max_surge * 1e3:.1f} mm (> 10 expected), pitch {pitch * 57.2958:.2f} deg "
+                            f"(-3..-6.3 expected), mode 0x{mode:02X} (0x40 expected)")
+        host.streaming = False
+        time.sleep(0.05)
+        host.send(DOF_MODE)
+        with host.lock:
+            host.target = [0.0] * 6
+        host.streaming = True
+        time.sleep(1.5)
         # 4. DISABLE while engaged: an operator stop.
         host.send(DISABLE)
         s9 = host.wait(lambda s: s["state"] == 9, 3)

@@ -216,9 +216,15 @@ TEST_F(MoogReceive, CommandWordsAreTheRuntimesCommandsAndModes) {
   EXPECT_NEAR(out.pose[2], cfg.platform.neutral.position[2], 1e-5);
   lengths.fill(1.0f);  // no pose has every leg at 1 m
   EXPECT_EQ(feed(f, frame(Mcw::kNewPosition, lengths)), Reject::kNoPose);
-  // MDA: counted, not yet played.
+  // MDA: a cue for the washout (specific force, angular rate), not a pose.
   ASSERT_EQ(feed(f, frame(Mcw::kMdaMode)), Reject::kNone);
-  EXPECT_EQ(feed(f, frame(Mcw::kNewPosition, {0.0f, 0.0f, 9.81f, 0.0f, 0.0f, 0.0f})), Reject::kModeNotSupported);
+  EXPECT_EQ(f.mode(), CommandMode::kMda);
+  ASSERT_EQ(feed(f, frame(Mcw::kNewPosition, {2.0f, 0.0f, 9.81f, 0.0f, 0.0f, 0.1f})), Reject::kNone);
+  EXPECT_TRUE(out.has_cue);
+  EXPECT_FALSE(out.has_pose);
+  EXPECT_FLOAT_EQ(static_cast<float>(out.cue[0]), 2.0f);
+  EXPECT_FLOAT_EQ(static_cast<float>(out.cue[2]), 9.81f);
+  EXPECT_FLOAT_EQ(static_cast<float>(out.cue[5]), 0.1f);
 }
 
 TEST_F(MoogReceive, HostileDatagramsAreRejectedByReasonAndCounted) {

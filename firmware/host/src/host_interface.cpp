@@ -40,16 +40,37 @@ sockaddr_in make_addr(std::uint32_t ip, std::uint16_t port) {
 // ------------------------------------------------------------------ HostReference
 
 HostReference::HostReference(const runtime::RuntimeConfig& cfg, NowFn now) noexcept
-    : now_(now), interp_(interpolator_options(cfg)) {}
+    : now_(now),
+      interp_(interpolator_options(cfg)),
+      washout_(cfg.washout, 1.0 / cfg.loop.rate_hz),
+      geometry_(cfg.platform.geometry),
+      cue_timeout_ns_(static_cast<std::int64_t>(cfg.watchdog.reference_timeout * 1e9)) {
+  envelope_.neutral = cfg.platform.neutral;
+  envelope_.pose_min = cfg.limits.pose_min;
+  envelope_.pose_max = cfg.limits.pose_max;
+  envelope_.leg_min = cfg.platform.limits.soft_min;
+  envelope_.leg_max = cfg.platform.limits.soft_max;
+}
 
 Command HostReference::drain() noexcept {
   Setpoint s;
   while (ring_.pop(s)) {
-    if (s.has_pose) {
-      if (inhibited_)
+    if (s.has_cue) {
+      if (inhibited_) {
         ignored_.fetch_add(1, std::memory_order_relaxed);
-      else
+      } else {
+        if (!mda_) washout_.reset();  // a cue stream starts from neutral
+        mda_ = true;
+        cue_ = s;
+      }
+    }
+    if (s.has_pose) {
+      if (inhibited_) {
+        ignored_.fetch_add(1, std::memory_order_relaxed);
+      } else {
+        mda_ = false;
         interp_.push(s);
+      }
     }
     if (s.command == Command::kInhibit) {
       inhibited_ = true;
@@ -69,11 +90,27 @@ bool HostReference::sample(double /*t*/, trajectory::PoseSample& out) noexcept {
     out = hold_;
     return true;
   }
-  if (!interp_.sample(now_(), out)) return false;
+  if (mda_ ? !sample_cue(out) : !interp_.sample(now_(), out)) return false;
   hold_.pose = out.pose;
   hold_.rate.setZero();
   hold_.acc.setZero();
   have_hold_ = true;
+  return true;
+}
+
+// The washout on the newest cue, held; none once the cues stopped for the
+// reference timeout (the runtime then holds, and parks, as for poses).
+bool HostReference::sample_cue(trajectory::PoseSample& out) noexcept {
+  if (now_() - cue_.arrival_ns > cue_timeout_ns_) return false;
+  cueing::CueInput in;
+  in.specific_force = Vec3(cue_.cue[0], cue_.cue[1], cue_.cue[2]);
+  in.angular_rate = Vec3(cue_.cue[3], cue_.cue[4], cue_.cue[5]);
+  cueing::CuePose p = washout_.step(in);
+  cueing::scale_into_envelope(geometry_, envelope_, p);
+  out.pose.position = envelope_.neutral.position + p.offset.head<3>();
+  out.pose.angles = envelope_.neutral.angles + p.offset.tail<3>();
+  out.rate = p.rate;
+  out.acc = p.acc;
   return true;
 }
 
@@ -185,7 +222,7 @@ void HostInterface::receive_loop() {
         // datagram, as that base does; the setpoint or command goes on.
         const moog::Reject why = moog_->process(std::span<const std::uint8_t>(buf, len), ntohl(from.sin_addr.s_addr), arrival, s);
         if (why != moog::Reject::kSourceNotAllowed) reply_moog(ntohl(from.sin_addr.s_addr), ntohs(from.sin_port));
-        if (why != moog::Reject::kNone || (!s.has_pose && s.command == Command::kNone)) continue;
+        if (why != moog::Reject::kNone || (!s.has_pose && !s.has_cue && s.command == Command::kNone)) continue;
         if (!reference_.ring().push(s)) continue;  // (counted by the interpolator's gap, the stream holds)
         continue;
       }

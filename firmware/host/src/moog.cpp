@@ -64,7 +64,6 @@ const char* to_string(Reject r) noexcept {
     case Reject::kSpareNotZero: return "spare-not-zero";
     case Reject::kSourceNotAllowed: return "source-not-allowed";
     case Reject::kNoPose: return "no-pose";
-    case Reject::kModeNotSupported: return "mode-not-supported";
   }
   return "unknown";
 }

@@ -71,8 +71,17 @@ MReject MoogFilter::process(std::span<const std::uint8_t> datagram, std::uint32_
       return MReject::kNone;
     case Mcw::kNewPosition: break;
   }
+  if (mode_ == moog::CommandMode::kMda) {
+    // What the occupant should feel: played through the on-board washout.
+    out.has_cue = true;
+    for (std::size_t i = 0; i < 6; ++i) out.cue[i] = static_cast<double>(f.word[i]);
+    out.new_stream = !have_setpoint_ || arrival_ns - newest_arrival_ns_ > stream_timeout_ns_;
+    newest_arrival_ns_ = arrival_ns;
+    have_setpoint_ = true;
+    counters_.accepted_setpoints.fetch_add(1, std::memory_order_relaxed);
+    return MReject::kNone;
+  }
   Pose pose;
-  if (mode_ == moog::CommandMode::kMda) return count(MReject::kModeNotSupported);
   if (mode_ == moog::CommandMode::kLength) {
     LegVec l;
     for (int i = 0; i < kLegs; ++i) l[i] = static_cast<double>(f.word[static_cast<std::size_t>(i)]);

@@ -4,6 +4,8 @@
 // needs were read without error, so one mistake is reported once.
 #include "stewart/runtime/config_loader.hpp"
 
+#include "stewart/cueing/washout_config.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -419,6 +421,7 @@ LoadResult<RuntimeConfig> read_all(const Document& doc, ConfigErrors& errors, co
   const bool watchdog_ok = read_watchdog(root, c, errors, watchdog_given);
   read_motion(root, c);
   read_host_config(doc, c);
+  cueing::read_washout_config(root.optional_table("washout"), c.washout);
   // After everything the default law's gains are derived from.
   read_controller(doc, c, options.derive_gains && platform_ok && loop_ok && limits_ok && doc.ok(), options.controller_name);
   resolve_watchdog(c, platform_ok);
@@ -472,6 +475,7 @@ std::vector<config::KeyDoc> documented_keys() {
   config::add_docs<LogConfig>(out, "log", keys::kLog);
   config::add_docs<ControllerConfig::Tuning>(out, "controller.tuning", keys::kTuning);
   for (config::KeyDoc& k : documented_host_keys()) out.push_back(std::move(k));
+  for (config::KeyDoc& k : cueing::documented_washout_keys()) out.push_back(std::move(k));
   return out;
 }
 

@@ -6,6 +6,7 @@
 #include <string>
 #include <string_view>
 
+#include "stewart/cueing/washout_config.hpp"
 #include "stewart/config/toml_writer.hpp"
 #include "stewart/runtime/config_loader.hpp"
 #include "stewart/runtime/config_sections.hpp"
@@ -126,6 +127,7 @@ std::string describe(const RuntimeConfig& c, BackendSections backends) {
   // The backends and the optional subsystems write their own tables.
   for (const config::BackendSection* b : backends) text += b->describe(c.platform);
   text += describe_host_config(c);
+  text += cueing::describe_washout_config(c.washout);
   return text;
 }
 

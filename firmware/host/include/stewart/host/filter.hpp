@@ -33,6 +33,11 @@ struct Setpoint {
   std::array<double, 6> velocity{};
   bool has_pose = false;
   bool has_velocity = false;
+  // A motion-cueing input instead of a pose (the Moog protocol's MDA mode):
+  // specific force x, y, z [m/s^2] and angular rate x, y, z [rad/s] in the
+  // vehicle's axes, for the on-board washout (HostReference).
+  bool has_cue = false;
+  std::array<double, 6> cue{};
   bool new_stream = false;       // first setpoint after a gap, or after the host's clock restarted
   Command command = Command::kNone;
 };

@@ -17,6 +17,7 @@
 #include <string>
 #include <thread>
 
+#include "stewart/cueing/washout.hpp"
 #include "stewart/host/filter.hpp"
 #include "stewart/host/handover.hpp"
 #include "stewart/host/interpolator.hpp"
@@ -47,9 +48,19 @@ class HostReference final : public runtime::ReferenceSource {
   const Interpolator& interpolator() const noexcept { return interp_; }
 
  private:
+  bool sample_cue(trajectory::PoseSample& out) noexcept;
+
   NowFn now_;
   SpscRing<Setpoint, 256> ring_;
   Interpolator interp_;
+  // MDA frames (a cue, not a pose): the on-board washout, stepped once per
+  // sample() on the newest cue held, its output scaled into the envelope.
+  cueing::Washout washout_;
+  cueing::Envelope envelope_;
+  Geometry geometry_;
+  Setpoint cue_;
+  bool mda_ = false;
+  std::int64_t cue_timeout_ns_ = 0;
   bool inhibited_ = false;
   bool have_hold_ = false;
   trajectory::PoseSample hold_;

@@ -65,9 +65,8 @@ enum class Reject : std::uint8_t {
   kSpareNotZero,      // word 7 not 0
   kSourceNotAllowed,  // (MoogFilter) source outside [host] allow
   kNoPose,            // (MoogFilter) LENGTH mode lengths that make no pose
-  kModeNotSupported,  // (MoogFilter) NEW_POSITION in MDA mode: not wired to the washout yet
 };
-inline constexpr std::size_t kRejectSlots = 8;  // counters: [0] total, then each reason
+inline constexpr std::size_t kRejectSlots = 7;  // counters: [0] total, then each reason
 const char* to_string(Reject r) noexcept;
 
 Reject decode_command(std::span<const std::uint8_t> bytes, CommandFrame& out) noexcept;

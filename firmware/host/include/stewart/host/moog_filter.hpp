@@ -5,8 +5,9 @@
 // (decode_command), then the command word:
 //   NEW_POSITION  a pose setpoint in the mode the host selected: DOF (words
 //                 about neutral, moog::dof_to_pose), LENGTH (six leg lengths,
-//                 forward kinematics from the last pose); MDA is not wired to
-//                 the washout yet (counted kModeNotSupported). A pose outside
+//                 forward kinematics from the last pose), MDA (specific force
+//                 and angular rate: a cue for the on-board washout, which the
+//                 loop side runs, HostReference). A pose outside
 //                 the envelope ([limits] pose box, the soft leg limits) is
 //                 scaled toward neutral along its own direction, not
 //                 rejected (a stream never stutters), and the command-range

@@ -13,6 +13,7 @@
 #include "stewart/config/backend.hpp"
 #include "stewart/control/factory.hpp"
 #include "stewart/control/tuning.hpp"
+#include "stewart/cueing/washout.hpp"
 #include "stewart/model/platform.hpp"
 #include "stewart/runtime/host_config.hpp"
 
@@ -166,6 +167,7 @@ struct RuntimeConfig {
   ControllerConfig controller;
   LogConfig log;
   HostConfig host;  // [host]
+  cueing::WashoutConfig washout;  // [washout]: the on-board washout of a host's MDA frames
 };
 
 }  // namespace stewart::runtime
