@@ -19,7 +19,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <iostream>
 #include <numbers>
 #include <string>
@@ -29,6 +28,7 @@
 
 #include "stewart/config/reader.hpp"
 #include "stewart/cueing/washout.hpp"
+#include "stewart/cueing/manoeuvres.hpp"
 #include "stewart/cueing/washout_config.hpp"
 #include "stewart/model/platform.hpp"
 
@@ -40,44 +40,6 @@ using namespace stewart::cueing;
 
 constexpr double kG = 9.81;
 constexpr double kPi = std::numbers::pi;
-
-struct Manoeuvre {
-  const char* name;
-  const char* title;
-  double duration;
-  std::function<CueInput(double)> input;
-};
-
-// 0 before t0, 1 after t1, a smooth (cosine) ramp between.
-double ramp(double t, double t0, double t1) {
-  if (t <= t0) return 0.0;
-  if (t >= t1) return 1.0;
-  return 0.5 - 0.5 * std::cos(kPi * (t - t0) / (t1 - t0));
-}
-
-std::vector<Manoeuvre> manoeuvres() {
-  return {
-      {"braking", "braking step: -4 m/s^2 from 1 s to 9 s", 16.0,
-       [](double t) {
-         CueInput in{Vec3(0.0, 0.0, kG), Vec3::Zero()};
-         in.specific_force[0] = -4.0 * (ramp(t, 1.0, 1.2) - ramp(t, 9.0, 9.2));
-         return in;
-       }},
-      {"turn", "coordinated turn at 15 m/s: yaw rate 0.2 rad/s, lateral 3 m/s^2, 2-14 s", 20.0,
-       [](double t) {
-         const double s = ramp(t, 2.0, 3.0) - ramp(t, 14.0, 15.0);
-         CueInput in{Vec3(0.0, 15.0 * 0.2 * s, kG), Vec3(0.0, 0.0, 0.2 * s)};
-         return in;
-       }},
-      {"runway", "runway roll: 2.5 m/s^2 forward from 1 s, a 3 m/s^2 bump every 1.5 s", 14.0,
-       [](double t) {
-         CueInput in{Vec3(2.5 * ramp(t, 1.0, 1.5), 0.0, kG), Vec3::Zero()};
-         const double phase = std::fmod(t, 1.5);
-         if (t > 2.0 && phase < 0.1) in.specific_force[2] += 3.0 * std::sin(kPi * phase / 0.1);
-         return in;
-       }},
-  };
-}
 
 bool have_gnuplot() {
   const char* path = std::getenv("PATH");
@@ -134,7 +96,7 @@ int main(int argc, char** argv) {
   env.leg_max = p.limits.soft_max;
   const double dt = 1.0 / rate;
   const bool plots = have_gnuplot();
-  for (const Manoeuvre& m : manoeuvres()) {
+  for (const Manoeuvre& m : stewart::cueing::manoeuvres()) {
     Washout w(cfg, dt);
     const std::string csv = out_dir + "/washout-" + m.name + ".csv";
     std::ofstream f(csv);

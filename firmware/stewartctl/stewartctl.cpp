@@ -32,6 +32,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "moog_host.hpp"
 #include "stewart/host/hmac.hpp"
 #include "stewart/host/packet.hpp"
 #include "stewart/model/kinematics.hpp"
@@ -50,8 +51,9 @@ using host::Telemetry;
 
 namespace {
 
-volatile std::sig_atomic_t g_interrupted = 0;
+volatile int g_interrupted = 0;  // (an int is written atomically on Linux; sig_atomic_t is int there)
 extern "C" void on_signal(int) { g_interrupted = 1; }
+volatile int& g_interrupted_int() { return g_interrupted; }
 
 std::int64_t realtime_ns() {
   timespec ts{};
@@ -276,6 +278,18 @@ int main(int argc, char** argv) {
   status->add_flag("--follow", follow, "Keep printing (one status per second) until interrupted");
   status->add_option("--timeout", status_timeout, "Seconds to wait for a status packet")->capture_default_str()->check(CLI::PositiveNumber);
 
+  std::string protocol = "stewart";
+  app.add_option("--protocol", protocol,
+                 "What to speak: stewart (stewartd's own protocol) or moog (a Moog 6DOF2000E host: command, status, stream in "
+                 "DOF mode, mda NAME; the default port is [host] port)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"stewart", "moog"}));
+  auto* mda = app.add_subcommand("mda", "--protocol moog: stream a synthetic manoeuvre in MDA mode (specific force, angular "
+                                        "rate) at --rate, engaged first, parked after: braking, turn or runway");
+  std::string manoeuvre;
+  double mda_rate = 60.0;
+  mda->add_option("manoeuvre", manoeuvre, "braking, turn or runway")->required()->check(CLI::IsMember({"braking", "turn", "runway"}));
+  mda->add_option("--rate", mda_rate, "Frames per second")->capture_default_str()->check(CLI::Range(1.0, 2000.0));
   auto* hostile = app.add_subcommand("hostile", "Send packets stewartd must reject (tests): random, truncated, wrong version, "
                                                 "bad tag, replayed, NaN/huge values, poses outside the workspace");
   std::uint64_t hostile_count = 10000;
@@ -316,6 +330,29 @@ int main(int argc, char** argv) {
   if (port == 0) {
     std::fprintf(stderr, "stewartctl: [host] port is 0 (ephemeral) in %s: give --host ADDR:PORT\n", config_path.c_str());
     return 2;
+  }
+  if (protocol == "moog" || *mda) {
+    if (protocol != "moog") {
+      std::fprintf(stderr, "stewartctl: mda needs --protocol moog\n");
+      return 2;
+    }
+    if (*hostile) {
+      std::fprintf(stderr, "stewartctl: --protocol moog: hostile is for stewartd's own protocol (tests/host/moog_host_test.py "
+                           "sends the Moog protocol's hostile datagrams)\n");
+      return 2;
+    }
+    stewartctl::MoogRequest mr;
+    mr.what = *cmd ? "command" : *status ? "status" : *stream ? "stream" : "mda";
+    mr.name = *cmd ? command_name : *stream ? traj_name : manoeuvre;
+    mr.rate = *stream ? rate : mda_rate;
+    mr.engage = engage;
+    mr.park_at_end = park_at_end;
+    mr.follow = follow;
+    mr.wait_timeout = wait_timeout;
+    mr.hold_end = hold_end;
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    return stewartctl::run_moog(cfg, ip, port, mr, g_interrupted_int());
   }
   std::vector<std::uint8_t> key = cfg.host.key;
   if (!key_path.empty()) {

@@ -37,3 +37,15 @@ if(TARGET stewartd AND Python3_FOUND)
       --out ${CMAKE_CURRENT_BINARY_DIR}/moog_host)
   set_tests_properties(host.moog PROPERTIES LABELS "integration" TIMEOUT 180)
 endif()
+
+# stewartctl --protocol moog as the host of stewartd in Moog mode: mda runway
+# through the on-board washout (the surge and pitch stewart-washout gives),
+# status, stop (E-stop bit, fault states), reset (moog_stewartctl_test.py).
+# Wall clock: ~25 s.
+if(TARGET stewartd AND TARGET stewartctl AND Python3_FOUND)
+  add_test(NAME host.moog_stewartctl
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/moog_stewartctl_test.py
+      --stewartd $<TARGET_FILE:stewartd> --stewartctl $<TARGET_FILE:stewartctl>
+      --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml --out ${CMAKE_CURRENT_BINARY_DIR}/moog_stewartctl)
+  set_tests_properties(host.moog_stewartctl PROPERTIES LABELS "integration" TIMEOUT 240)
+endif()
