@@ -6,6 +6,7 @@
 #include "support/alloc_counter.hpp"
 
 #include <cmath>
+#include <numbers>
 #include <limits>
 #include <map>
 #include <random>
@@ -291,6 +292,41 @@ TEST(HostReference, LoopSideAllocatesNothing) {
   }
   EXPECT_EQ(stewart::test::allocations() - before, 0);
   EXPECT_GT(sampled, 90000u);
+}
+
+// MDA cues (the Moog protocol's MDA mode): the loop side runs the on-board
+// washout on the newest cue, held, once per sample(); a sustained forward
+// specific force pitches the reference nose up (beta < 0) and surges it; no
+// cue for the reference timeout: no reference (the runtime holds, then
+// parks); a pose setpoint afterwards goes back to the interpolator. 60 Hz
+// cues, 1 kHz samples, and not one allocation on the way.
+TEST(HostReference, CuesGoThroughTheWashoutWithoutAllocating) {
+  daemon::DaemonConfig cfg = config();
+  HostReference ref(cfg, &fake_now);
+  g_now = 0;
+  Setpoint cue;
+  cue.has_cue = true;
+  cue.cue = {2.0, 0.0, 9.81, 0.0, 0.0, 0.0};
+  trajectory::PoseSample out;
+  double max_x = 0.0;
+  const long long before = stewart::test::allocations();
+  for (int k = 0; k < 3000; ++k) {
+    g_now += kMs;
+    if (k % 17 == 0) {
+      cue.arrival_ns = g_now;
+      cue.host_time_ns = g_now;
+      ASSERT_TRUE(ref.ring().push(cue));
+    }
+    ref.drain();
+    ASSERT_TRUE(ref.sample(0, out)) << k;
+    max_x = std::max(max_x, out.pose.position.x() - cfg.platform.neutral.position.x());
+  }
+  EXPECT_EQ(stewart::test::allocations() - before, 0);
+  EXPECT_GT(max_x, 0.05) << "the onset surges the platform forward";
+  EXPECT_LT(out.pose.angles.y(), -3.0 * std::numbers::pi / 180.0) << "nose up after 3 s at 3 deg/s";
+  // The cues stop: no reference once reference_timeout has passed.
+  g_now += static_cast<std::int64_t>(cfg.watchdog.reference_timeout * 1e9) + kMs;
+  EXPECT_FALSE(ref.sample(0, out));
 }
 
 }  // namespace
