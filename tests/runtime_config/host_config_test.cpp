@@ -87,6 +87,31 @@ TEST(HostConfig, NonLoopbackWithoutAKeyIsRefused) {
   EXPECT_TRUE(parse("enable = true\nbind_address = \"0.0.0.0\"\nrequire_auth = false\n").ok());
 }
 
+// protocol = "moog" has no authentication: refused without an allow list
+// or on 0.0.0.0, at the key's line, unless insecure_ok; no key is needed,
+// and require_auth is refused with it; an unknown protocol names the two.
+TEST(HostConfig, TheMoogProtocolNeedsAnAllowListAndABoundInterface) {
+  const auto none = parse("enable = true\nprotocol = \"moog\"\nbind_address = \"192.168.1.10\"\n");
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(find_error(none.errors, kSource, 4, "host.protocol").find("give [host] allow"), std::string::npos) << all(none.errors);
+  const auto any = parse("enable = true\nprotocol = \"moog\"\nbind_address = \"0.0.0.0\"\nallow = \"10.0.0.5\"\n");
+  ASSERT_FALSE(any.ok());
+  EXPECT_NE(find_error(any.errors, kSource, 5, "host.bind_address").find("every interface"), std::string::npos) << all(any.errors);
+  const auto ok = parse("enable = true\nprotocol = \"moog\"\nbind_address = \"192.168.1.10\"\nport = 991\nallow = \"192.168.1.20\"\n");
+  ASSERT_TRUE(ok.ok()) << all(ok.errors);
+  EXPECT_EQ(ok.value->host.protocol, "moog");
+  EXPECT_FALSE(ok.value->host.require_auth) << "nothing to authenticate";
+  EXPECT_TRUE(parse("enable = true\nprotocol = \"moog\"\nbind_address = \"0.0.0.0\"\ninsecure_ok = true\n").ok());
+  const auto auth = parse("enable = true\nprotocol = \"moog\"\nrequire_auth = true\nallow = \"127.0.0.1\"\n");
+  ASSERT_FALSE(auth.ok());
+  EXPECT_NE(find_error(auth.errors, kSource, 5, "host.require_auth").find("no authentication"), std::string::npos) << all(auth.errors);
+  const auto unknown = parse("enable = true\nprotocol = \"mcis\"\n");
+  ASSERT_FALSE(unknown.ok());
+  const std::string e = find_error(unknown.errors, kSource, 4, "host.protocol");
+  EXPECT_NE(e.find("stewart"), std::string::npos) << e;
+  EXPECT_NE(e.find("moog"), std::string::npos) << e;
+}
+
 TEST(HostConfig, KeyFileProblemsNameTheFile) {
   const auto missing = parse("key_file = \"/nonexistent/host.key\"\n");
   ASSERT_FALSE(missing.ok());
