@@ -325,12 +325,32 @@ hal::Result CanActuators::prime() {
     if (!send_retry(*buses_[u(d.bus)].transport, f, wall_ns() + sdo_ns))
       return hal::Result::failure(who(i) + ": cannot send RPDO1 on " + bus_name(d.bus) + "; nothing was enabled");
   }
-  ++sync_count_;
-  for (auto& b : buses_)
-    if (!send_retry(*b.transport, canopen::sync_frame(), wall_ns() + sdo_ns))
-      return hal::Result::failure("bus " + b.transport->name() + ": cannot send SYNC; nothing was enabled");
-  const auto wait_ns = static_cast<std::int64_t>(opt_.boot_timeout * 1e9);
-  const bool all = wait_for_answers(wait_ns);
+  // The priming SYNC, again every kPrimeRetry until every drive answered
+  // one: a drive may still be entering operational when the first comes
+  // right after its NMT start (or, on a loaded machine, a frame is late).
+  constexpr std::int64_t kPrimeRetry = 250'000'000;  // [ns]
+  const std::int64_t give_up = wall_ns() + static_cast<std::int64_t>(opt_.boot_timeout * 1e9);
+  bool all = false;
+  for (bool first = true; !all; first = false) {
+    if (!first) {
+      for (int i = 0; i < hal::kLegs; ++i) {
+        Drive& d = (*drive_)[u(i)];
+        const std::array<std::int64_t, 2> v{canopen::controlword::kDisableVoltage, 0};
+        can::Frame f;
+        f.id = canopen::rpdo_id(1, d.node);
+        canopen::pdo_pack(rpdo1_, v, f);
+        (void)send_retry(*buses_[u(d.bus)].transport, f, wall_ns() + sdo_ns);
+      }
+    }
+    ++sync_count_;
+    for (auto& b : buses_)
+      if (!send_retry(*b.transport, canopen::sync_frame(), wall_ns() + sdo_ns))
+        return hal::Result::failure("bus " + b.transport->name() + ": cannot send SYNC; nothing was enabled");
+    const std::int64_t left = give_up - wall_ns();
+    if (left <= 0) break;
+    all = wait_for_answers(std::min(left, kPrimeRetry));
+    if (wall_ns() >= give_up) break;
+  }
   const std::int64_t now = clock_ != nullptr ? clock_->now_ns() : 0;
   for (int i = 0; i < hal::kLegs; ++i) {
     Drive& d = (*drive_)[u(i)];
