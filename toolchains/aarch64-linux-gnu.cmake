@@ -26,4 +26,8 @@ set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE ONLY)
 set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE ONLY)
 
 # -L points qemu's dynamic loader at the target's ld.so and libstdc++.
-set(CMAKE_CROSSCOMPILING_EMULATOR qemu-aarch64-static;-L;${STEWART_AARCH64_ROOT})
+# LD_LIBRARY_PATH keeps it on the cross root's C and C++ libraries: with
+# multiarch arm64 packages installed (libinih-dev:arm64 brings libc6:arm64),
+# the loader would otherwise find /lib/aarch64-linux-gnu/libc.so.6 first,
+# a libc of another build than the cross root's ld.so (threads then hang).
+set(CMAKE_CROSSCOMPILING_EMULATOR qemu-aarch64-static;-L;${STEWART_AARCH64_ROOT};-E;LD_LIBRARY_PATH=${STEWART_AARCH64_ROOT}/lib)
