@@ -316,15 +316,18 @@ hal::Result CanActuators::prime() {
     if (!send_retry(t, canopen::nmt(canopen::NmtCommand::kStart, d.node), wall_ns() + sdo_ns))
       return hal::Result::failure(who(i) + ": cannot send NMT start on " + t.name() + "; nothing was enabled");
   }
-  for (int i = 0; i < hal::kLegs; ++i) {
-    Drive& d = (*drive_)[u(i)];
+  // RPDO1 to leg i: controlword "disable voltage", no torque.
+  auto send_disabled = [&](int i) {
+    const Drive& d = (*drive_)[u(i)];
     const std::array<std::int64_t, 2> v{canopen::controlword::kDisableVoltage, 0};
     can::Frame f;
     f.id = canopen::rpdo_id(1, d.node);
     canopen::pdo_pack(rpdo1_, v, f);
-    if (!send_retry(*buses_[u(d.bus)].transport, f, wall_ns() + sdo_ns))
-      return hal::Result::failure(who(i) + ": cannot send RPDO1 on " + bus_name(d.bus) + "; nothing was enabled");
-  }
+    return send_retry(*buses_[u(d.bus)].transport, f, wall_ns() + sdo_ns);
+  };
+  for (int i = 0; i < hal::kLegs; ++i)
+    if (!send_disabled(i))
+      return hal::Result::failure(who(i) + ": cannot send RPDO1 on " + bus_name((*drive_)[u(i)].bus) + "; nothing was enabled");
   // The priming SYNC, again every kPrimeRetry until every drive answered
   // one: a drive may still be entering operational when the first comes
   // right after its NMT start (or, on a loaded machine, a frame is late).
@@ -332,16 +335,8 @@ hal::Result CanActuators::prime() {
   const std::int64_t give_up = wall_ns() + static_cast<std::int64_t>(opt_.boot_timeout * 1e9);
   bool all = false;
   for (bool first = true; !all; first = false) {
-    if (!first) {
-      for (int i = 0; i < hal::kLegs; ++i) {
-        Drive& d = (*drive_)[u(i)];
-        const std::array<std::int64_t, 2> v{canopen::controlword::kDisableVoltage, 0};
-        can::Frame f;
-        f.id = canopen::rpdo_id(1, d.node);
-        canopen::pdo_pack(rpdo1_, v, f);
-        (void)send_retry(*buses_[u(d.bus)].transport, f, wall_ns() + sdo_ns);
-      }
-    }
+    if (!first)
+      for (int i = 0; i < hal::kLegs; ++i) (void)send_disabled(i);  // (a drive that still does not answer is named below)
     ++sync_count_;
     for (auto& b : buses_)
       if (!send_retry(*b.transport, canopen::sync_frame(), wall_ns() + sdo_ns))
