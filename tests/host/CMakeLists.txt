@@ -4,7 +4,7 @@
 # and the loop side's allocations (need stewart_host, i.e. libcrypto for the
 # target); stewartctl against stewartd over loopback (integration).
 stewart_add_gtest(stewart_host_core_test
-  SOURCES packet_test.cpp replay_test.cpp interpolator_test.cpp moog_test.cpp
+  SOURCES packet_test.cpp replay_test.cpp interpolator_test.cpp moog_test.cpp output_string_test.cpp
   LIBS stewart::host_core)
 if(TARGET stewart_host)
   stewart_add_gtest(stewart_host_test
