@@ -18,6 +18,7 @@ add_library(stewart_runtime STATIC
   src/config/config_loader.cpp
   src/config/describe.cpp
   src/config/host_config.cpp
+  src/config/output_format.cpp
   # core: the state machine, motion paths, monitors, the loop
   src/core/motion.cpp
   src/core/runtime.cpp

@@ -191,3 +191,99 @@ TEST(HostConfig, DescribeWritesALoadableHostTable) {
 
 }  // namespace
 }  // namespace stewart::runtime
+
+namespace stewart::runtime {
+namespace {
+
+const std::string kStringFormat = "format = \"<255><255><Axis1a><Axis2a><Axis3a><Axis4a><Axis5a><Axis6a><10><13>\"\n";
+
+// [host] protocol lists several, each on its own port; [host.string] is
+// read with its defaults (mid scale at neutral, the pose box), and each of
+// its mistakes is reported at its line and key with what is accepted.
+TEST(HostConfig, SeveralProtocolsEachOnItsOwnPort) {
+  const auto r = parse("enable = true\nprotocol = [\"stewart\", \"string\", \"moog\"]\nport = 7410\nallow = \"127.0.0.1\"\n"
+                       "[host.moog]\nport = 991\n[host.string]\nport = 4123\n" + kStringFormat);
+  ASSERT_TRUE(r.ok()) << all(r.errors);
+  const HostConfig& h = r.value->host;
+  EXPECT_EQ(h.protocols, (std::vector<std::string>{"stewart", "string", "moog"}));
+  EXPECT_EQ(h.protocol, "stewart");
+  EXPECT_EQ(h.stewart_port, 7410);
+  EXPECT_EQ(h.moog_port, 991);
+  EXPECT_EQ(h.string.port, 4123);
+  EXPECT_EQ(h.string.bits, 16);
+  // The default span of a DOF: the pose box, symmetric about neutral.
+  const double n = r.value->platform.neutral.position.z();
+  const double half = std::min(r.value->limits.pose_max(2) - n, n - r.value->limits.pose_min(2));
+  EXPECT_DOUBLE_EQ(h.string.min[2], -half);
+  EXPECT_DOUBLE_EQ(h.string.max[2], half);
+  // describe() writes what loads back the same.
+  const std::string text = daemon::describe(*r.value);
+  const auto back = daemon::parse_daemon_config(text, "described.toml");
+  ASSERT_TRUE(back.ok()) << all(back.errors) << text;
+  const std::string again = daemon::describe(*back.value);
+  EXPECT_EQ(again.substr(again.find("[host]")), text.substr(text.find("[host]")));
+
+  const auto first = parse("enable = true\nprotocol = \"string\"\nallow = \"127.0.0.1\"\n[host.string]\nport = 4123\n" + kStringFormat);
+  ASSERT_FALSE(first.ok());
+  EXPECT_NE(find_error(first.errors, kSource, 7, "host.string.port").find("listens on [host] port"), std::string::npos)
+      << all(first.errors);
+  const auto missing = parse("enable = true\nprotocol = [\"stewart\", \"moog\"]\nallow = \"127.0.0.1\"\n");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(find_error(missing.errors, kSource, 4, "host.protocol").find("[host.moog] port"), std::string::npos) << all(missing.errors);
+  const auto same = parse("enable = true\nprotocol = [\"stewart\", \"moog\"]\nport = 991\nallow = \"127.0.0.1\"\n[host.moog]\nport = 991\n");
+  ASSERT_FALSE(same.ok());
+  EXPECT_NE(all(same.errors).find("both listen on UDP port 991"), std::string::npos) << all(same.errors);
+  const auto twice = parse("protocol = [\"stewart\", \"stewart\"]\n");
+  ASSERT_FALSE(twice.ok());
+  EXPECT_NE(find_error(twice.errors, kSource, 3, "host.protocol[1]").find("listed twice"), std::string::npos) << all(twice.errors);
+  const auto unknown = parse("protocol = [\"stewart\", \"simtools\"]\n");
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(find_error(unknown.errors, kSource, 3, "host.protocol[1]").find("\"string\""), std::string::npos) << all(unknown.errors);
+}
+
+TEST(HostConfig, TheStringProtocolsMistakesAreReportedAtTheirLine) {
+  auto string_only = [](const std::string& table) {
+    return parse("enable = true\nprotocol = \"string\"\nallow = \"127.0.0.1\"\n[host.string]\n" + table);
+  };
+  EXPECT_TRUE(string_only(kStringFormat + "engage = \"first-frame\"\n").ok());
+  // Alone and engaged by an operator: nothing could engage it.
+  const auto alone = string_only(kStringFormat);
+  ASSERT_FALSE(alone.ok());
+  EXPECT_NE(find_error(alone.errors, kSource, 4, "host.protocol").find("nothing could engage the base"), std::string::npos)
+      << all(alone.errors);
+  const auto no_format = string_only("engage = \"first-frame\"\n");
+  ASSERT_FALSE(no_format.ok());
+  EXPECT_NE(all(no_format.errors).find("host.string.format"), std::string::npos) << all(no_format.errors);
+  const auto bad_format = string_only("format = \"<255><Axis9a>\"\nengage = \"first-frame\"\n");
+  ASSERT_FALSE(bad_format.ok());
+  EXPECT_NE(find_error(bad_format.errors, kSource, 7, "host.string.format").find("<Axis1a> .. <Axis6a>"), std::string::npos)
+      << all(bad_format.errors);
+  const auto bits = string_only(kStringFormat + "bits = 12\nengage = \"first-frame\"\n");
+  ASSERT_FALSE(bits.ok());
+  EXPECT_NE(find_error(bits.errors, kSource, 8, "host.string.bits").find("8, 16 or 24 (whole bytes)"), std::string::npos)
+      << all(bits.errors);
+  EXPECT_TRUE(string_only("format = \"X<Axis1a><10>\"\nencoding = \"decimal\"\nbits = 10\nengage = \"first-frame\"\n").ok());
+  const auto mixed = string_only(kStringFormat + "axes = [\"leg1\", \"sway\", \"heave\", \"roll\", \"pitch\", \"yaw\"]\n"
+                                                 "engage = \"first-frame\"\n");
+  ASSERT_FALSE(mixed.ok());
+  EXPECT_NE(find_error(mixed.errors, kSource, 8, "host.string.axes").find("mixes pose DOFs and leg lengths"), std::string::npos)
+      << all(mixed.errors);
+  const auto serial = string_only(kStringFormat + "transport = \"serial\"\nengage = \"first-frame\"\n");
+  ASSERT_FALSE(serial.ok());
+  EXPECT_NE(find_error(serial.errors, kSource, 8, "host.string.transport").find("needs device"), std::string::npos)
+      << all(serial.errors);
+  const auto flat = string_only(kStringFormat + "min = 0.1\nmax = 0.1\nengage = \"first-frame\"\n");
+  ASSERT_FALSE(flat.ok());
+  EXPECT_NE(all(flat.errors).find("max must differ from min"), std::string::npos) << all(flat.errors);
+  // Over UDP it has no authentication, like moog: an allow list is needed.
+  const auto open = parse("enable = true\nprotocol = \"string\"\n[host.string]\n" + kStringFormat + "engage = \"first-frame\"\n");
+  ASSERT_FALSE(open.ok());
+  EXPECT_NE(find_error(open.errors, kSource, 4, "host.protocol").find("give [host] allow"), std::string::npos) << all(open.errors);
+  // On a serial port, no network: no allow list needed.
+  EXPECT_TRUE(parse("enable = true\nprotocol = \"string\"\n[host.string]\n" + kStringFormat +
+                    "transport = \"serial\"\ndevice = \"/dev/ttyUSB0\"\nengage = \"first-frame\"\n")
+                  .ok());
+}
+
+}  // namespace
+}  // namespace stewart::runtime

@@ -503,6 +503,39 @@ std::optional<std::vector<std::string>> Table::optional_string_or_array(std::str
   return std::vector<std::string>(n, *v);
 }
 
+std::optional<std::vector<std::string>> Table::optional_string_list(std::string_view key, std::size_t max_n,
+                                                                   std::span<const std::string_view> allowed) const {
+  if (doc_ == nullptr) return std::nullopt;
+  const toml::node* node = doc_->lookup(index_, key);
+  if (node == nullptr) return std::nullopt;
+  if (const auto* a = node->as_array()) {
+    if (a->empty() || a->size() > max_n) {
+      doc_->report(node_line(*node), key_path(key),
+                   "expected " + allowed_phrase(allowed) + " or an array of 1 to " + std::to_string(max_n) +
+                       " distinct ones, got " + describe_node(*node));
+      return std::nullopt;
+    }
+    std::vector<std::string> out;
+    bool ok = true;
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const std::string at = key_path(key) + "[" + std::to_string(i) + "]";
+      const auto v = read_string(*doc_, *a->get(i), at, allowed);
+      if (v && std::find(out.begin(), out.end(), *v) != out.end()) {
+        doc_->report(node_line(*a->get(i)), at, "\"" + *v + "\" is listed twice");
+        ok = false;
+      } else if (v) {
+        out.push_back(*v);
+      }
+      ok = ok && v.has_value();
+    }
+    if (!ok) return std::nullopt;
+    return out;
+  }
+  const auto v = read_string(*doc_, *node, key_path(key), allowed);
+  if (!v) return std::nullopt;
+  return std::vector<std::string>{*v};
+}
+
 std::optional<std::vector<double>> Table::optional_scalar_or_array(std::string_view key, std::size_t n,
                                                                    const Range& range) const {
   if (doc_ == nullptr) return std::nullopt;

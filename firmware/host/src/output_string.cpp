@@ -2,80 +2,35 @@
 
 namespace stewart::host {
 
-bool parse_output_format(std::string_view text, OutputFormat::Encoding encoding, int bits, OutputFormat& out, std::string& why) {
-  OutputFormat f;
-  f.encoding = encoding;
-  f.bits = bits;
-  if (bits != 8 && bits != 16 && bits != 24) {
-    why = "bits = " + std::to_string(bits) + ": accepted 8, 16 or 24";
-    return false;
-  }
-  auto push = [&](OutputFormat::Token t) {
-    if (f.tokens == OutputFormat::kMaxTokens) {
-      why = "more than " + std::to_string(OutputFormat::kMaxTokens) + " bytes and axes in the frame";
-      return false;
-    }
-    f.token[f.tokens++] = t;
-    return true;
+std::size_t encode_output_string(const OutputFormat& f, const std::array<std::uint32_t, 6>& raw,
+                                 std::span<std::uint8_t> out) noexcept {
+  const std::uint32_t max = (1u << f.bits) - 1u;
+  std::size_t n = 0;
+  auto put = [&](std::uint8_t b) {
+    if (n < out.size()) out[n] = b;
+    ++n;
   };
-  for (std::size_t i = 0; i < text.size();) {
-    if (text[i] != '<') {
-      if (!push({false, static_cast<std::uint8_t>(text[i]), 0})) return false;
-      ++i;
+  for (std::size_t k = 0; k < f.tokens; ++k) {
+    const OutputFormat::Token& t = f.token[k];
+    if (!t.axis) {
+      put(t.byte);
       continue;
     }
-    const auto close = text.find('>', i);
-    if (close == std::string_view::npos) {
-      why = "\"" + std::string(text.substr(i)) + "\": a '<' without its '>'";
-      return false;
-    }
-    const std::string_view in = text.substr(i + 1, close - i - 1);
-    const std::string whole(text.substr(i, close - i + 1));
-    if (!in.empty() && in.find_first_not_of("0123456789") == std::string_view::npos && in.size() <= 3) {
-      const int v = std::stoi(std::string(in));
-      if (v > 255) {
-        why = "\"" + whole + "\": a byte is <0> .. <255>";
-        return false;
-      }
-      if (!push({false, static_cast<std::uint8_t>(v), 0})) return false;
-    } else if (in.size() >= 5 && in.substr(0, 4) == "Axis" && in[4] >= '1' && in[4] <= '6' &&
-               (in.size() == 5 || (in.size() == 6 && in[5] == 'a'))) {
-      const auto k = static_cast<std::uint8_t>(in[4] - '1');
-      if ((f.axes & (1u << k)) != 0) {
-        why = "\"" + whole + "\" appears twice";
-        return false;
-      }
-      f.axes = static_cast<std::uint8_t>(f.axes | (1u << k));
-      if (!push({true, 0, k})) return false;
+    const std::uint32_t v = raw[t.index] > max ? max : raw[t.index];
+    if (f.encoding == OutputFormat::Encoding::kBinary) {
+      for (int shift = f.bits - 8; shift >= 0; shift -= 8) put(static_cast<std::uint8_t>((v >> shift) & 0xffu));
     } else {
-      why = "\"" + whole + "\": accepted <0> .. <255> (a byte) and <Axis1a> .. <Axis6a>";
-      return false;
-    }
-    i = close + 1;
-  }
-  if (f.axes == 0) {
-    why = "the frame has no <AxisKa>";
-    return false;
-  }
-  bool literal = false;
-  for (std::size_t k = 0; k < f.tokens; ++k) {
-    literal = literal || !f.token[k].axis;
-    // A decimal axis ends at the first byte that is not a digit: a literal
-    // that is not a digit must follow it.
-    if (encoding == OutputFormat::Encoding::kDecimal && f.token[k].axis) {
-      const bool next_ok = k + 1 < f.tokens && !f.token[k + 1].axis && (f.token[k + 1].byte < '0' || f.token[k + 1].byte > '9');
-      if (!next_ok) {
-        why = "decimal <Axis" + std::to_string(f.token[k].index + 1) + "a> must be followed by a separator that is not a digit";
-        return false;
-      }
+      char digits[10];
+      int d = 0;
+      std::uint32_t x = v;
+      do {
+        digits[d++] = static_cast<char>('0' + x % 10u);
+        x /= 10u;
+      } while (x != 0);
+      while (d > 0) put(static_cast<std::uint8_t>(digits[--d]));
     }
   }
-  if (!literal) {
-    why = "the frame has no literal byte (a header or a terminator): frames could not be found in a stream";
-    return false;
-  }
-  out = f;
-  return true;
+  return n <= out.size() ? n : 0;
 }
 
 void OutputStringParser::restart() noexcept {

@@ -16,6 +16,7 @@
 #include "stewart/config/section.hpp"
 #include "stewart/config/toml_writer.hpp"
 #include "stewart/runtime/config_sections.hpp"
+#include "stewart/runtime/output_format.hpp"
 
 namespace stewart::runtime {
 
@@ -54,6 +55,116 @@ const Key<HostConfig> kStream[] = {
     {"telemetry_reply", &HostConfig::telemetry_reply, {}, 0, 0, "", "also to the newest packet's source"},
     {"telemetry_rate_hz", &HostConfig::telemetry_rate_hz, Range::left_open(0.0, 1000.0), 0, 0, "[Hz]", "<= loop.rate_hz"},
 };
+
+// [host.string]: the strings are read apart (each has its accepted values).
+const Key<StringHostConfig> kString[] = {
+    {"port", &StringHostConfig::port, {}, 0, 65535, "", "UDP port when \"string\" is not the first protocol"},
+    {"baud", &StringHostConfig::baud, {}, 50, 4000000, "", "serial bit rate"},
+};
+constexpr std::string_view kAxisNames[] = {"surge", "sway", "heave", "roll", "pitch", "yaw", "leg1", "leg2",
+                                           "leg3", "leg4", "leg5", "leg6", "none"};
+
+// Index 0..5 of a DOF or leg name, -1 for "none".
+int axis_target(const std::string& name) {
+  for (int i = 0; i < 12; ++i)
+    if (name == kAxisNames[i]) return i % 6;
+  return -1;
+}
+bool is_leg_axis(const std::string& name) { return name.rfind("leg", 0) == 0; }
+
+void read_string_host(const Table& host, const RuntimeConfig& c, StringHostConfig& s, bool listed, bool first) {
+  const Table t = host.optional_table("string");
+  if (!t.present()) {
+    if (listed) host.error("protocol", "\"string\" needs a [host.string] table with at least its format");
+    return;
+  }
+  config::read_keys<StringHostConfig>(t, s, kString);
+  s.bits = static_cast<int>(t.optional_int("bits", s.bits, 1, 64));
+  const auto format = t.required_string("format");
+  if (format) s.format = *format;
+  s.encoding = t.optional_string("encoding", s.encoding, {"binary", "decimal"});
+  s.transport = t.optional_string("transport", s.transport, {"udp", "serial"});
+  s.device = t.optional_string("device", s.device);
+  s.engage = t.optional_string("engage", s.engage, {"operator", "first-frame"});
+  if (const auto axes = t.optional_string_or_array("axes", 6, kAxisNames)) s.axes = *axes;
+  const bool binary = s.encoding != "decimal";
+  const bool bits_ok = binary ? (s.bits == 8 || s.bits == 16 || s.bits == 24) : (s.bits >= 1 && s.bits <= 24);
+  if (!bits_ok)
+    t.error("bits", std::string(binary ? "accepted 8, 16 or 24 (whole bytes) with encoding = \"binary\"" : "accepted 1 .. 24 with encoding = \"decimal\"") +
+                        ", got " + std::to_string(s.bits));
+  if (format && bits_ok) {
+    OutputFormat f;
+    std::string why;
+    if (!parse_output_format(s.format, s.encoding == "decimal" ? OutputFormat::Encoding::kDecimal : OutputFormat::Encoding::kBinary,
+                             s.bits, f, why))
+      t.error("format", why);
+  }
+  // All DOFs or all legs; each target once.
+  bool legs = false, dofs = false;
+  unsigned seen = 0;
+  for (std::size_t k = 0; k < s.axes.size(); ++k) {
+    const int target = axis_target(s.axes[k]);
+    if (target < 0) continue;
+    (is_leg_axis(s.axes[k]) ? legs : dofs) = true;
+    if ((seen & (1u << target)) != 0)
+      t.error("axes", "\"" + s.axes[k] + "\" is driven by two axes (axis " + std::to_string(k + 1) + " and an earlier one)");
+    seen |= 1u << target;
+  }
+  if (legs && dofs) t.error("axes", "mixes pose DOFs and leg lengths: the axes drive either DOFs (surge .. yaw) or legs (leg1 .. leg6)");
+  if (legs && seen != 0x3f) t.error("axes", "leg lengths need all six legs (leg1 .. leg6), each on one axis");
+  // The defaults: a DOF spans the pose box symmetrically about neutral (mid
+  // scale is neutral, as the hosts centre their output); a leg its soft limits.
+  s.min.assign(6, 0.0);
+  s.max.assign(6, 0.0);
+  for (std::size_t k = 0; k < 6; ++k) {
+    const int target = axis_target(s.axes[k]);
+    if (target < 0) continue;
+    const auto i = static_cast<Eigen::Index>(target);
+    if (is_leg_axis(s.axes[k])) {
+      s.min[k] = c.platform.limits.soft_min;
+      s.max[k] = c.platform.limits.soft_max;
+    } else {
+      const double n = c.platform.neutral.as_vec()[i];
+      const double half = std::min(c.limits.pose_max[i] - n, n - c.limits.pose_min[i]);
+      s.min[k] = -half;
+      s.max[k] = half;
+    }
+  }
+  if (const auto v = t.optional_scalar_or_array("min", 6)) s.min = *v;
+  if (const auto v = t.optional_scalar_or_array("max", 6)) s.max = *v;
+  for (std::size_t k = 0; k < 6; ++k)
+    if (axis_target(s.axes[k]) >= 0 && !(s.max[k] != s.min[k]))
+      t.error("max", "axis " + std::to_string(k + 1) + ": max must differ from min (both " + format_number(s.min[k]) + ")");
+  if (s.transport == "serial") {
+    if (s.device.empty()) t.error("transport", "\"serial\" needs device, the serial port's path (e.g. \"/dev/ttyUSB0\")");
+    if (t.has("port")) t.error("port", "transport = \"serial\" listens on device, not on a UDP port");
+  } else {
+    if (t.has("device")) t.error("device", "transport = \"udp\" has no device (a serial port's is transport = \"serial\")");
+    if (first && t.has("port"))
+      t.error("port", "\"string\" is the first protocol listed: it listens on [host] port; give port only to the others");
+    if (!first && listed && !t.has("port"))
+      t.error("protocol", "\"string\" is not the first protocol listed: give it a UDP port of its own, [host.string] port");
+  }
+}
+
+// [host.moog] / [host.stewart] port: the port of a protocol that is not the first listed.
+std::uint16_t read_other_port(const Table& host, const std::string& name, bool listed, bool first, std::uint16_t first_port) {
+  const Table t = host.optional_table(name);
+  if (first || !listed) {
+    if (t.present() && t.has("port"))
+      t.error("port", first ? "\"" + name + "\" is the first protocol listed: it listens on [host] port"
+                            : "\"" + name + "\" is not in [host] protocol");
+    else if (t.present())
+      t.accept({"port"});
+    return first ? first_port : 0;
+  }
+  if (!t.present() || !t.has("port")) {
+    host.error("protocol", "\"" + name + "\" is not the first protocol listed: give it a UDP port of its own, [host." + name +
+                               "] port");
+    return 0;
+  }
+  return static_cast<std::uint16_t>(t.optional_int("port", 0, 1, 65535));
+}
 
 // "ADDR:PORT" with a dotted-quad address and a port in [1, 65535].
 bool parse_endpoint(const std::string& text, std::uint32_t& ip, std::uint16_t& port) {
@@ -141,7 +252,14 @@ void read_host_config(const config::Document& doc, RuntimeConfig& c) {
   const Table t = doc.root().optional_table("host");
   const std::size_t errors_before = doc.errors().size();
   config::read_keys<HostConfig>(t, h, kLink);
-  h.protocol = t.optional_string("protocol", h.protocol, {"stewart", "moog"});
+  static constexpr std::string_view kProtocols[] = {"stewart", "moog", "string"};
+  if (const auto list = t.optional_string_list("protocol", 3, kProtocols)) h.protocols = *list;
+  h.protocol = h.protocols.front();
+  auto listed = [&](const char* p) { return std::find(h.protocols.begin(), h.protocols.end(), p) != h.protocols.end(); };
+  h.stewart_port = read_other_port(t, "stewart", listed("stewart"), h.protocol == "stewart", h.port);
+  h.moog_port = read_other_port(t, "moog", listed("moog"), h.protocol == "moog", h.port);
+  read_string_host(t, c, h.string, listed("string"), h.protocol == "string");
+  if (h.protocol == "string") h.string.port = h.port;
   std::uint32_t bind_ip = 0;
   const bool bind_ok = parse_ipv4(h.bind_address, bind_ip);
   if (!bind_ok) {
@@ -161,8 +279,12 @@ void read_host_config(const config::Document& doc, RuntimeConfig& c) {
   }
 
   const bool loopback = bind_ok && is_loopback_ipv4(bind_ip);
-  const bool moog = h.protocol == "moog";
-  h.require_auth = t.optional_bool("require_auth", !loopback && !moog);
+  // Only the stewart protocol carries tags; moog and string over UDP carry
+  // none, and need an allow list and an interface unless insecure_ok.
+  const bool native = listed("stewart");
+  const bool moog = listed("moog");
+  const bool open_udp = moog || (listed("string") && h.string.transport == "udp");
+  h.require_auth = t.optional_bool("require_auth", !loopback && native);
 
   h.allow.clear();
   h.allow_parsed.clear();
@@ -206,18 +328,35 @@ void read_host_config(const config::Document& doc, RuntimeConfig& c) {
   // Cross-checks, once every value above was read cleanly.
   // Only an enabled link needs its key: describe() writes require_auth out
   // for a disabled one too, and that must load back.
-  if (moog && h.enable) {
-    // The Moog interface has no authentication: anyone who can reach the
-    // port can move the platform.
-    if (h.require_auth)
-      t.error("require_auth", "protocol = \"moog\" has no authentication (its datagrams carry no tag); remove require_auth, "
+  if (open_udp && h.enable) {
+    // The Moog interface and the output strings have no authentication:
+    // anyone who can reach the port can move the platform.
+    const std::string which = moog ? "\"moog\"" : "\"string\" over UDP";
+    if (h.require_auth && !native)
+      t.error("require_auth", "protocol = " + which + " has no authentication (its datagrams carry no tag); remove require_auth, "
                               "and restrict who may send with allow");
     if (!h.insecure_ok && h.allow_parsed.empty())
-      t.error("protocol", "\"moog\" has no authentication: give [host] allow (the host's address, e.g. \"10.0.0.5\"), or "
+      t.error("protocol", which + " has no authentication: give [host] allow (the host's address, e.g. \"10.0.0.5\"), or "
                           "insecure_ok = true to accept any source (anyone on the network can then move the platform)");
     if (!h.insecure_ok && bind_ok && bind_ip == 0)
-      t.error("bind_address", "\"0.0.0.0\" with protocol = \"moog\" (no authentication) listens on every interface: bind "
+      t.error("bind_address", "\"0.0.0.0\" with protocol = " + which + " (no authentication) listens on every interface: bind "
                               "the interface the host is on, or insecure_ok = true");
+  }
+  if (listed("string") && h.enable && h.string.engage == "operator" && h.protocols.size() == 1)
+    t.error("protocol", "\"string\" alone with [host.string] engage = \"operator\": an output string carries no engage, so "
+                        "nothing could engage the base; list a protocol the operator engages with too (protocol = [\"string\", "
+                        "\"stewart\"], stewartctl command engage), or engage = \"first-frame\"");
+  {
+    // Distinct UDP ports (0, an ephemeral one, may repeat).
+    std::vector<std::pair<std::string, std::uint16_t>> ports;
+    if (native) ports.emplace_back("stewart", h.stewart_port);
+    if (moog) ports.emplace_back("moog", h.moog_port);
+    if (listed("string") && h.string.transport == "udp") ports.emplace_back("string", h.string.port);
+    for (std::size_t i = 0; i < ports.size(); ++i)
+      for (std::size_t j = i + 1; j < ports.size(); ++j)
+        if (ports[i].second != 0 && ports[i].second == ports[j].second)
+          t.error("protocol", "\"" + ports[i].first + "\" and \"" + ports[j].first + "\" both listen on UDP port " +
+                                  std::to_string(ports[i].second) + ": each protocol needs a port of its own");
   }
   if (h.require_auth && h.key_file.empty() && h.enable) {
     const bool explicit_auth = t.has("require_auth");
@@ -240,11 +379,51 @@ std::string describe_host_config(const RuntimeConfig& c) {
   config::TomlWriter o;
   o.table("host");
   config::describe_keys<HostConfig>(o, h, kLink);
-  o.kv("protocol", config::toml_string(h.protocol));
+  if (h.protocols.size() == 1) {
+    o.kv("protocol", config::toml_string(h.protocol));
+  } else {
+    std::string list;
+    for (const auto& p : h.protocols) list += (list.empty() ? "" : ", ") + config::toml_string(p);
+    o.kv("protocol", "[" + list + "]");
+  }
   o.kv("key_file", config::toml_string(h.key_file));
   o.kv("require_auth", config::toml_bool(h.require_auth));
   o.kv("allow", config::toml_string(allow));
   config::describe_keys<HostConfig>(o, h, kStream);
+  auto listed = [&](const char* p) { return std::find(h.protocols.begin(), h.protocols.end(), p) != h.protocols.end(); };
+  for (const char* p : {"stewart", "moog"}) {
+    if (!listed(p) || h.protocol == p) continue;
+    o.table(std::string("host.") + p);
+    o.kv("port", std::to_string(std::string(p) == "moog" ? h.moog_port : h.stewart_port));
+  }
+  if (listed("string")) {
+    const StringHostConfig& s = h.string;
+    o.table("host.string");
+    o.kv("format", config::toml_string(s.format));
+    o.kv("encoding", config::toml_string(s.encoding));
+    o.kv("bits", std::to_string(s.bits));
+    o.kv("transport", config::toml_string(s.transport));
+    if (s.transport == "serial") o.kv("device", config::toml_string(s.device));
+    o.kv("engage", config::toml_string(s.engage));
+    std::string axes;
+    for (const auto& a : s.axes) axes += (axes.empty() ? "" : ", ") + config::toml_string(a);
+    o.kv("axes", "[" + axes + "]");
+    auto numbers = [](const std::vector<double>& v) {
+      std::string out;
+      for (double x : v) out += (out.empty() ? "" : ", ") + config::toml_number(x);
+      return "[" + out + "]";
+    };
+    o.kv("min", numbers(s.min));
+    o.kv("max", numbers(s.max));
+    StringHostConfig shown = s;
+    if (h.protocol == "string" || s.transport == "serial") shown.port = 0;
+    for (const Key<StringHostConfig>& k : kString) {
+      const std::string name = k.name;
+      if (name == "port" && (h.protocol == "string" || s.transport == "serial")) continue;
+      if (name == "baud" && s.transport != "serial") continue;
+      config::describe_keys<StringHostConfig>(o, shown, std::span<const Key<StringHostConfig>>(&k, 1));
+    }
+  }
   return "\n" + o.take();
 }
 
@@ -252,6 +431,7 @@ std::vector<config::KeyDoc> documented_host_keys() {
   std::vector<config::KeyDoc> out;
   config::add_docs<HostConfig>(out, "host", kLink);
   config::add_docs<HostConfig>(out, "host", kStream);
+  config::add_docs<StringHostConfig>(out, "host.string", kString);
   return out;
 }
 

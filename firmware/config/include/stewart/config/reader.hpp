@@ -134,6 +134,10 @@ class Table {
   // each one of `allowed`; nullopt when absent or wrong (reported).
   std::optional<std::vector<std::string>> optional_string_or_array(std::string_view key, std::size_t n,
                                                                    std::span<const std::string_view> allowed) const;
+  // One string, or an array of 1..max_n distinct strings, each one of
+  // `allowed`; nullopt when absent or wrong (reported).
+  std::optional<std::vector<std::string>> optional_string_list(std::string_view key, std::size_t max_n,
+                                                               std::span<const std::string_view> allowed) const;
   // An array of `rows` arrays of `cols` finite numbers (e.g. six [x, y, z] points).
   std::optional<std::vector<std::vector<double>>> required_matrix(std::string_view key, std::size_t rows,
                                                                   std::size_t cols,

@@ -20,29 +20,21 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <string_view>
 
+#include "stewart/runtime/output_format.hpp"
+
 namespace stewart::host {
 
-struct OutputFormat {
-  enum class Encoding : std::uint8_t { kBinary, kDecimal };
-  Encoding encoding = Encoding::kBinary;
-  int bits = 16;  // 8, 16 or 24
-  struct Token {
-    bool axis = false;
-    std::uint8_t byte = 0;   // a literal
-    std::uint8_t index = 0;  // an axis 0..5
-  };
-  static constexpr std::size_t kMaxTokens = 64;
-  std::array<Token, kMaxTokens> token{};
-  std::size_t tokens = 0;
-  std::uint8_t axes = 0;  // bit k: axis k appears
-};
+using runtime::OutputFormat;
+using runtime::parse_output_format;
 
-// Parses "<255><255><Axis1a>...<10><13>" into `out`; false with `why` (the
-// offending part and what is accepted). Start-up code.
-bool parse_output_format(std::string_view text, OutputFormat::Encoding encoding, int bits, OutputFormat& out, std::string& why);
+// One frame of `f` carrying `raw` (each clamped to 2^bits - 1) into `out`,
+// as a host sends it: the bytes written, 0 when `out` is too small.
+std::size_t encode_output_string(const OutputFormat& f, const std::array<std::uint32_t, 6>& raw,
+                                 std::span<std::uint8_t> out) noexcept;
 
 class OutputStringParser {
  public:

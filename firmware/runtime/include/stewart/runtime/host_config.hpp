@@ -21,6 +21,30 @@ struct HostAllow {
   }
 };
 
+// [host.string]: the "output string" of hobby and prosumer motion hosts
+// (SimTools, FlyPT Mover, SimHub): a frame the user lays out in the host and
+// here alike (stewart/host/output_string.hpp), over UDP or a serial port.
+// Each axis drives a pose DOF about neutral or a leg's length, linearly from
+// min (raw 0) to max (raw full scale). Such hosts send no engage or park.
+struct StringHostConfig {
+  std::string format;                 // e.g. "<255><255><Axis1a><Axis2a><Axis3a><Axis4a><Axis5a><Axis6a><10><13>"
+  std::string encoding = "binary";    // "binary" (each axis `bits` big-endian) or "decimal" (its digits)
+  int bits = 16;                      // binary: 8, 16 or 24; decimal: 1..24 (the host's "bit range")
+  std::string transport = "udp";      // "udp" or "serial"
+  std::uint16_t port = 0;             // UDP port when "string" is not the first protocol
+  std::string device;                 // serial: the port's path (e.g. /dev/ttyUSB0)
+  std::uint32_t baud = 115200;        // serial: its bit rate
+  // What axis K (1..6) drives: "surge", "sway", "heave", "roll", "pitch",
+  // "yaw" (about neutral), "leg1".."leg6" (a length), or "none"; all DOFs or
+  // all legs.
+  std::vector<std::string> axes{"surge", "sway", "heave", "roll", "pitch", "yaw"};
+  std::vector<double> min, max;       // per axis: the value at raw 0 and at full scale [m, rad]; loader fills defaults
+  // "operator": the base is engaged and parked by a command (stewartctl, on
+  // another protocol); "first-frame": the first frame of a stream (after a
+  // silence of [watchdog] reference_timeout) engages it.
+  std::string engage = "operator";
+};
+
 struct HostConfig {
   bool enable = false;                  // listen for a host; the reference comes from its setpoints
   // What the host speaks: "stewart" (docs/host-protocol.md: HMAC-SHA256,
@@ -28,6 +52,12 @@ struct HostConfig {
   // has no authentication: only with a non-empty allow list and a bind
   // address other than 0.0.0.0, unless insecure_ok).
   std::string protocol = "stewart";
+  // Each protocol listening, in the file's order ([host] protocol is one name
+  // or a list): the first on [host] port, every other on [host.NAME] port.
+  // Setpoints come from one of them at a time (the one streaming).
+  std::vector<std::string> protocols{"stewart"};
+  std::uint16_t stewart_port = 7410, moog_port = 0;  // resolved by the loader
+  StringHostConfig string;
   bool insecure_ok = false;
   std::string bind_address = "127.0.0.1";  // IPv4 address the setpoint socket binds to
   std::uint16_t port = 7410;            // its UDP port (0: an ephemeral port, printed at start)
