@@ -3,7 +3,7 @@
 # core, stewart_host_core), and the HMAC-SHA256 (OpenSSL), socket and thread
 # parts (stewart_host). The core builds everywhere; stewart_host needs
 # libcrypto (Debian: libssl-dev), found with pkg-config.
-add_library(stewart_host_core STATIC src/packet.cpp src/filter.cpp src/interpolator.cpp src/moog.cpp src/moog_filter.cpp src/output_string.cpp)
+add_library(stewart_host_core STATIC src/packet.cpp src/filter.cpp src/interpolator.cpp src/moog.cpp src/moog_filter.cpp src/output_string.cpp src/string_filter.cpp)
 add_library(stewart::host_core ALIAS stewart_host_core)
 target_include_directories(stewart_host_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(stewart_host_core PUBLIC stewart::runtime stewart::model stewart::trajectory stewart::cueing)

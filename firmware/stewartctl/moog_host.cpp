@@ -13,12 +13,10 @@
 #include <map>
 #include <memory>
 
+#include "host_trajectory.hpp"
 #include "stewart/cueing/manoeuvres.hpp"
 #include "stewart/host/moog.hpp"
 #include "stewart/runtime/monotonic.hpp"
-#include "stewart/trajectory/csv.hpp"
-#include "stewart/trajectory/paper.hpp"
-#include "stewart/trajectory/sinusoid.hpp"
 
 namespace stewartctl {
 
@@ -165,23 +163,8 @@ int run_moog(const daemon::DaemonConfig& cfg, std::uint32_t ip, std::uint16_t po
   const Pose neutral = cfg.platform.neutral;
   const std::array<float, 6> rest{};
   if (r.what == "stream") {
-    std::unique_ptr<trajectory::Trajectory> traj;
-    if (r.name == "paper") {
-      traj = std::make_unique<trajectory::PaperTrajectory>();
-    } else if (r.name == "demo") {
-      trajectory::SinusoidOptions so;
-      so.amplitude_scale = 0.8;
-      traj = std::make_unique<trajectory::DemoSinusoid>(so);
-    } else {
-      trajectory::CsvLoadOptions opt;
-      opt.box = trajectory::PoseBox{cfg.limits.pose_min, cfg.limits.pose_max, "the [limits] pose box"};
-      trajectory::CsvLoadResult csv = trajectory::load_csv_trajectory(r.name, cfg.platform, opt);
-      if (!csv.ok()) {
-        std::fprintf(stderr, "%s\n", csv.error_text().c_str());
-        return 2;
-      }
-      traj = std::make_unique<trajectory::SplineTrajectory>(std::move(*csv.trajectory));
-    }
+    std::unique_ptr<trajectory::Trajectory> traj = load_host_trajectory(cfg, r.name);
+    if (!traj) return 2;
     auto dof = [&](double t) { return moog::pose_to_dof(traj->sample(t).pose, neutral); };
     c.send(Mcw::kDofMode);
     if (r.engage) {

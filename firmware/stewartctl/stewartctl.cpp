@@ -32,7 +32,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "host_trajectory.hpp"
 #include "moog_host.hpp"
+#include "string_host.hpp"
 #include "stewart/host/hmac.hpp"
 #include "stewart/host/packet.hpp"
 #include "stewart/model/kinematics.hpp"
@@ -280,10 +282,17 @@ int main(int argc, char** argv) {
 
   std::string protocol = "stewart";
   app.add_option("--protocol", protocol,
-                 "What to speak: stewart (stewartd's own protocol) or moog (a Moog 6DOF2000E host: command, status, stream in "
-                 "DOF mode, mda NAME; the default port is [host] port)")
+                 "What to speak: stewart (stewartd's own protocol), moog (a Moog 6DOF2000E host: command, status, stream in "
+                 "DOF mode, mda NAME) or string (a hobby host's output string of [host.string]: stream only, over UDP or "
+                 "--device); the default port is the protocol's in --config")
       ->capture_default_str()
-      ->check(CLI::IsMember({"stewart", "moog"}));
+      ->check(CLI::IsMember({"stewart", "moog", "string"}));
+  std::string device;
+  stream->add_option("--device", device, "--protocol string: write the frames to this serial port (or pty) instead of UDP");
+  double hold_start = 0.0;
+  stream->add_option("--hold-start", hold_start, "--protocol string: seconds the first pose is sent before the trajectory")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   auto* mda = app.add_subcommand("mda", "--protocol moog: stream a synthetic manoeuvre in MDA mode (specific force, angular "
                                         "rate) at --rate, engaged first, parked after: braking, turn or runway");
   std::string manoeuvre;
@@ -318,7 +327,9 @@ int main(int argc, char** argv) {
   }
   const daemon::DaemonConfig& cfg = *loaded.value;
   std::uint32_t ip = 0;
-  std::uint16_t port = cfg.host.port;
+  // Each protocol's own port (the first listed is on [host] port).
+  std::uint16_t port = protocol == "moog" ? cfg.host.moog_port : protocol == "string" ? cfg.host.string.port : cfg.host.stewart_port;
+  if (port == 0 && cfg.host.protocol == protocol) port = cfg.host.port;
   if (host_text.empty()) {
     runtime::parse_ipv4(cfg.host.bind_address, ip);
     if (ip == 0) ip = 0x7f000001;  // bound to every interface: talk to it on loopback
@@ -327,8 +338,34 @@ int main(int argc, char** argv) {
                  host_text.c_str());
     return 2;
   }
+  if (protocol == "string") {
+    if (!*stream) {
+      std::fprintf(stderr, "stewartctl: --protocol string: an output string carries no commands or status, only poses: use "
+                           "stream (engage with --protocol stewart command engage, or [host.string] engage = \"first-frame\")\n");
+      return 2;
+    }
+    if (port == 0 && device.empty()) {
+      std::fprintf(stderr, "stewartctl: --protocol string: no UDP port for \"string\" in %s: give --host ADDR:PORT or --device\n",
+                   config_path.c_str());
+      return 2;
+    }
+    stewartctl::StringRequest sr;
+    sr.trajectory = traj_name;
+    sr.device = device;
+    sr.rate = rate;
+    sr.hold_start = hold_start;
+    sr.hold_end = hold_end;
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    return stewartctl::run_string(cfg, ip, port, sr, g_interrupted_int());
+  }
+  if (!device.empty() || hold_start > 0.0) {
+    std::fprintf(stderr, "stewartctl: --device and --hold-start are for --protocol string\n");
+    return 2;
+  }
   if (port == 0) {
-    std::fprintf(stderr, "stewartctl: [host] port is 0 (ephemeral) in %s: give --host ADDR:PORT\n", config_path.c_str());
+    std::fprintf(stderr, "stewartctl: no port for protocol \"%s\" in %s (0, ephemeral, or not listed in [host] protocol): give "
+                         "--host ADDR:PORT\n", protocol.c_str(), config_path.c_str());
     return 2;
   }
   if (protocol == "moog" || *mda) {
@@ -404,23 +441,8 @@ int main(int argc, char** argv) {
   }
 
   if (*stream) {
-    std::unique_ptr<trajectory::Trajectory> traj;
-    if (traj_name == "paper") {
-      traj = std::make_unique<trajectory::PaperTrajectory>();
-    } else if (traj_name == "demo") {
-      trajectory::SinusoidOptions so;
-      so.amplitude_scale = 0.8;
-      traj = std::make_unique<trajectory::DemoSinusoid>(so);
-    } else {
-      trajectory::CsvLoadOptions opt;  // stewartd would reject what is outside its pose box
-      opt.box = trajectory::PoseBox{cfg.limits.pose_min, cfg.limits.pose_max, "the [limits] pose box"};
-      trajectory::CsvLoadResult csv = trajectory::load_csv_trajectory(traj_name, cfg.platform, opt);
-      if (!csv.ok()) {
-        std::fprintf(stderr, "%s\n", csv.error_text().c_str());
-        return 2;
-      }
-      traj = std::make_unique<trajectory::SplineTrajectory>(std::move(*csv.trajectory));
-    }
+    std::unique_ptr<trajectory::Trajectory> traj = stewartctl::load_host_trajectory(cfg, traj_name);
+    if (!traj) return 2;
     const auto period = static_cast<std::int64_t>(1e9 / rate);
     Telemetry t;
     bool have_t = false;

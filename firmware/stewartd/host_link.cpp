@@ -16,6 +16,7 @@ class UdpHostLink final : public HostLink {
   explicit UdpHostLink(const stewart::runtime::RuntimeConfig& cfg) : host_(cfg, &stewart::monotonic_ns) {}
   const std::string& error() const noexcept { return host_.error(); }
   std::uint16_t port() const noexcept { return host_.bound_port(); }
+  std::string listening() const { return host_.listening(); }
 
   stewart::runtime::ReferenceSource& source() noexcept override { return host_.source(); }
   void on_cycle(stewart::runtime::Runtime& rt, const stewart::runtime::LogRecord& rec) noexcept override {
@@ -40,8 +41,8 @@ HostLinkResult make_host_link(const stewart::runtime::RuntimeConfig& cfg) {
     r.exit_code = 1;
     return r;
   }
-  std::fprintf(stderr, "stewartd: host: listening on udp %s:%u, auth %s, telemetry %s\n", cfg.host.bind_address.c_str(),
-               static_cast<unsigned>(link->port()), cfg.host.key.empty() ? "off" : "hmac-sha256",
+  std::fprintf(stderr, "stewartd: host: listening on %s, auth %s, telemetry %s\n", link->listening().c_str(),
+               cfg.host.key.empty() ? "off" : "hmac-sha256",
                cfg.host.telemetry_to.empty() ? (cfg.host.telemetry_reply ? "to the sender" : "off")
                                              : cfg.host.telemetry_to.c_str());
   r.link = std::move(link);

@@ -11,6 +11,11 @@ if(TARGET stewart_host)
     SOURCES hmac_test.cpp receive_test.cpp
     LIBS stewart::host stewart::daemon)
   target_compile_definitions(stewart_host_test PRIVATE STEWART_CONFIG_DIR="${PROJECT_SOURCE_DIR}/firmware/config")
+  # Its own program: it counts allocations too (tests/support/alloc_counter.hpp, one per program).
+  stewart_add_gtest(stewart_host_string_test
+    SOURCES string_filter_test.cpp
+    LIBS stewart::host stewart::daemon)
+  target_compile_definitions(stewart_host_string_test PRIVATE STEWART_CONFIG_DIR="${PROJECT_SOURCE_DIR}/firmware/config")
 endif()
 if(TARGET stewartd AND TARGET stewartctl)
   stewart_add_gtest(stewart_host_integration_test
@@ -48,4 +53,17 @@ if(TARGET stewartd AND TARGET stewartctl AND Python3_FOUND)
       --stewartd $<TARGET_FILE:stewartd> --stewartctl $<TARGET_FILE:stewartctl>
       --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml --out ${CMAKE_CURRENT_BINARY_DIR}/moog_stewartctl)
   set_tests_properties(host.moog_stewartctl PROPERTIES LABELS "integration" TIMEOUT 240)
+endif()
+
+# stewartd driven by hobby hosts' output strings: stewartctl --protocol
+# string over UDP engaging on the first frame; a Python host on a
+# pseudo-terminal (decimal text) engaged by an operator, with the stewart
+# protocol's stream rejected while it drives; stewartctl --device writing a
+# pty (string_host_test.py). Wall clock: ~45 s.
+if(TARGET stewartd AND TARGET stewartctl AND Python3_FOUND)
+  add_test(NAME host.string
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/string_host_test.py
+      --stewartd $<TARGET_FILE:stewartd> --stewartctl $<TARGET_FILE:stewartctl>
+      --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml --out ${CMAKE_CURRENT_BINARY_DIR}/string_host)
+  set_tests_properties(host.string PROPERTIES LABELS "integration" TIMEOUT 240)
 endif()

@@ -3,7 +3,9 @@
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <fcntl.h>
 #include <poll.h>
+#include <termios.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -55,6 +57,26 @@ HostReference::HostReference(const runtime::RuntimeConfig& cfg, NowFn now) noexc
 Command HostReference::drain() noexcept {
   Setpoint s;
   while (ring_.pop(s)) {
+    if (s.has_cue || s.has_pose) {
+      // One protocol drives at a time: the one whose setpoint is newest
+      // within the reference timeout. Another's setpoints meanwhile are
+      // counted and dropped (its commands still go through, below).
+      const bool driving = have_driver_ && s.arrival_ns - driver_arrival_ns_ <= cue_timeout_ns_;
+      if (driving && s.origin != driver_) {
+        not_driving_[s.origin < kOrigins ? s.origin : 0].fetch_add(1, std::memory_order_relaxed);
+        s.has_cue = false;
+        s.has_pose = false;
+        if (s.command == Command::kEngage) s.command = Command::kNone;  // a first-frame engage of the one not driving
+      } else {
+        if (have_driver_ && s.origin != driver_) {
+          interp_.clear();  // another host's clock: start afresh
+          mda_ = false;
+        }
+        driver_ = s.origin;
+        have_driver_ = true;
+        driver_arrival_ns_ = s.arrival_ns;
+      }
+    }
     if (s.has_cue) {
       if (inhibited_) {
         ignored_.fetch_add(1, std::memory_order_relaxed);
@@ -118,9 +140,10 @@ bool HostReference::sample_cue(trajectory::PoseSample& out) noexcept {
 
 HostInterface::HostInterface(const runtime::RuntimeConfig& cfg, NowFn now)
     : hcfg_(cfg.host), now_(now), reference_(cfg, now), neutral_(cfg.platform.neutral) {
-  if (hcfg_.protocol == "moog") {
-    moog_ = std::make_unique<MoogFilter>(cfg);
-  } else if (!hcfg_.key.empty()) {
+  auto listed = [&](const char* p) { return std::find(hcfg_.protocols.begin(), hcfg_.protocols.end(), p) != hcfg_.protocols.end(); };
+  if (listed("moog")) moog_ = std::make_unique<MoogFilter>(cfg);
+  if (listed("string")) string_ = std::make_unique<StringFilter>(cfg);
+  if (listed("stewart") && !hcfg_.key.empty()) {
     auto rx = std::make_unique<HmacSha256>(hcfg_.key);
     auto tx = std::make_unique<HmacSha256>(hcfg_.key);
     if (!rx->error().empty()) {
@@ -133,30 +156,127 @@ HostInterface::HostInterface(const runtime::RuntimeConfig& cfg, NowFn now)
   // Keep the key only inside the MAC contexts.
   std::fill(hcfg_.key.begin(), hcfg_.key.end(), std::uint8_t{0});
   hcfg_.key.clear();
-  if (!moog_) filter_ = std::make_unique<PacketFilter>(cfg, rx_mac_.get());
+  if (listed("stewart")) filter_ = std::make_unique<PacketFilter>(cfg, rx_mac_.get());
 
-  std::uint32_t ip = 0;
-  runtime::parse_ipv4(hcfg_.bind_address, ip);
-  fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-  if (fd_ < 0) {
-    error_ = std::string("stewartd: host: socket: ") + std::strerror(errno);
-    return;
+  // Every socket and device is opened here, so that a bad address, a port
+  // in use or a missing serial port is an error before anything is enabled.
+  for (const std::string& p : hcfg_.protocols) {
+    bool ok = true;
+    if (p == "stewart") ok = open_udp(Origin::kStewart, hcfg_.bind_address, hcfg_.stewart_port, cfg.source);
+    if (p == "moog") ok = open_udp(Origin::kMoog, hcfg_.bind_address, hcfg_.moog_port, cfg.source);
+    if (p == "string")
+      ok = hcfg_.string.transport == "serial" ? open_serial(hcfg_.string.device, hcfg_.string.baud)
+                                             : open_udp(Origin::kString, hcfg_.bind_address, hcfg_.string.port, cfg.source);
+    if (!ok) return;
   }
-  const sockaddr_in a = make_addr(ip, hcfg_.port);
-  if (::bind(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
-    error_ = "stewartd: host: cannot bind UDP " + hcfg_.bind_address + ":" + std::to_string(hcfg_.port) + ": " +
-             std::strerror(errno) + " ([host] bind_address/port in " + cfg.source + ")";
-    return;
+  fd_ = udp_fd_[static_cast<std::size_t>(Origin::kStewart)];
+  for (const int f : udp_fd_)
+    if (fd_ < 0) fd_ = f;
+  const std::string& first = hcfg_.protocols.front();
+  bound_port_ = udp_port_[static_cast<std::size_t>(first == "moog" ? Origin::kMoog : first == "string" ? Origin::kString
+                                                                                                      : Origin::kStewart)];
+}
+
+bool HostInterface::open_udp(Origin o, const std::string& bind, std::uint16_t port, const std::string& source) {
+  std::uint32_t ip = 0;
+  runtime::parse_ipv4(bind, ip);
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) {
+    error_ = std::string("stewartd: host: socket: ") + std::strerror(errno);
+    return false;
+  }
+  udp_fd_[static_cast<std::size_t>(o)] = fd;
+  const sockaddr_in a = make_addr(ip, port);
+  if (::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
+    const std::string key = o == Origin::kStewart && hcfg_.protocol != "stewart" ? "[host.stewart] port"
+                            : o == Origin::kMoog && hcfg_.protocol != "moog"     ? "[host.moog] port"
+                            : o == Origin::kString && hcfg_.protocol != "string" ? "[host.string] port"
+                                                                                 : "[host] bind_address/port";
+    error_ = "stewartd: host: " + std::string(to_string(o)) + ": cannot bind UDP " + bind + ":" + std::to_string(port) + ": " +
+             std::strerror(errno) + " (" + key + " in " + source + ")";
+    return false;
   }
   sockaddr_in bound{};
   socklen_t len = sizeof bound;
-  ::getsockname(fd_, reinterpret_cast<sockaddr*>(&bound), &len);
-  bound_port_ = ntohs(bound.sin_port);
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&bound), &len);
+  udp_port_[static_cast<std::size_t>(o)] = ntohs(bound.sin_port);
+  return true;
+}
+
+namespace {
+
+speed_t baud_constant(std::uint32_t baud) {
+  switch (baud) {
+    case 9600: return B9600;
+    case 19200: return B19200;
+    case 38400: return B38400;
+    case 57600: return B57600;
+    case 115200: return B115200;
+    case 230400: return B230400;
+    case 460800: return B460800;
+    case 500000: return B500000;
+    case 576000: return B576000;
+    case 921600: return B921600;
+    case 1000000: return B1000000;
+    case 2000000: return B2000000;
+    default: return B0;
+  }
+}
+
+}  // namespace
+
+bool HostInterface::open_serial(const std::string& device, std::uint32_t baud) {
+  serial_device_ = device;
+  const speed_t speed = baud_constant(baud);
+  if (speed == B0) {
+    error_ = "stewartd: host: string: [host.string] baud = " + std::to_string(baud) +
+             ": accepted 9600, 19200, 38400, 57600, 115200, 230400, 460800, 500000, 576000, 921600, 1000000, 2000000";
+    return false;
+  }
+  const int fd = ::open(device.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    error_ = "stewartd: host: string: cannot open serial port " + device + ": " + std::strerror(errno) +
+             " ([host.string] device)";
+    return false;
+  }
+  serial_fd_ = fd;
+  termios t{};
+  if (::tcgetattr(fd, &t) != 0) {
+    error_ = "stewartd: host: string: " + device + " is not a serial port (tcgetattr: " + std::strerror(errno) +
+             "; [host.string] device)";
+    return false;
+  }
+  ::cfmakeraw(&t);  // bytes as sent: no echo, no line editing, no translation
+  t.c_cflag |= CLOCAL | CREAD;
+  ::cfsetispeed(&t, speed);
+  ::cfsetospeed(&t, speed);
+  if (::tcsetattr(fd, TCSANOW, &t) != 0) {
+    error_ = "stewartd: host: string: cannot set " + device + " to raw at " + std::to_string(baud) + " Bd: " +
+             std::strerror(errno);
+    return false;
+  }
+  ::tcflush(fd, TCIFLUSH);  // what a host sent before we listened is old
+  return true;
 }
 
 HostInterface::~HostInterface() {
   stop();
-  if (fd_ >= 0) ::close(fd_);
+  for (const int f : udp_fd_)
+    if (f >= 0) ::close(f);
+  if (serial_fd_ >= 0) ::close(serial_fd_);
+}
+
+std::string HostInterface::listening() const {
+  std::string out;
+  for (const std::string& p : hcfg_.protocols) {
+    const Origin o = p == "moog" ? Origin::kMoog : p == "string" ? Origin::kString : Origin::kStewart;
+    if (!out.empty()) out += ", ";
+    if (o == Origin::kString && serial_fd_ >= 0)
+      out += "serial " + serial_device_ + " at " + std::to_string(hcfg_.string.baud) + " Bd (string)";
+    else
+      out += "udp " + hcfg_.bind_address + ":" + std::to_string(udp_port_[static_cast<std::size_t>(o)]) + " (" + p + ")";
+  }
+  return out;
 }
 
 void HostInterface::on_cycle(runtime::Runtime& rt, const runtime::LogRecord& rec) noexcept {
@@ -188,10 +308,10 @@ void HostInterface::on_cycle(runtime::Runtime& rt, const runtime::LogRecord& rec
 }
 
 void HostInterface::start() {
-  if (fd_ < 0 || rx_thread_.joinable()) return;
+  if ((fd_ < 0 && serial_fd_ < 0) || rx_thread_.joinable()) return;
   stop_.store(false);
   rx_thread_ = std::thread([this] { receive_loop(); });
-  if (hcfg_.telemetry_port != 0 || hcfg_.telemetry_reply) tx_thread_ = std::thread([this] { telemetry_loop(); });
+  if (fd_ >= 0 && (hcfg_.telemetry_port != 0 || hcfg_.telemetry_reply)) tx_thread_ = std::thread([this] { telemetry_loop(); });
 }
 
 void HostInterface::stop() {
@@ -203,38 +323,88 @@ void HostInterface::stop() {
 void HostInterface::receive_loop() {
   std::uint8_t buf[2048];
   while (!stop_.load(std::memory_order_relaxed)) {
-    pollfd p{fd_, POLLIN, 0};
-    const int r = ::poll(&p, 1, 50);
-    if (r <= 0) continue;
-    for (;;) {
-      sockaddr_in from{};
-      socklen_t fl = sizeof from;
-      // MSG_TRUNC: the datagram's real length, even when it exceeds buf.
-      const ssize_t n = ::recvfrom(fd_, buf, sizeof buf, MSG_DONTWAIT | MSG_TRUNC, reinterpret_cast<sockaddr*>(&from), &fl);
-      if (n < 0) break;
-      const std::int64_t arrival = now_();
-      // A datagram longer than buf is longer than any packet: clamped, it
-      // is still rejected on its length.
-      const std::size_t len = std::min(static_cast<std::size_t>(n), sizeof buf);
-      Setpoint s;
-      if (moog_) {
-        // Every datagram from an allowed source is answered with a status
-        // datagram, as that base does; the setpoint or command goes on.
-        const moog::Reject why = moog_->process(std::span<const std::uint8_t>(buf, len), ntohl(from.sin_addr.s_addr), arrival, s);
-        if (why != moog::Reject::kSourceNotAllowed) reply_moog(ntohl(from.sin_addr.s_addr), ntohs(from.sin_port));
-        if (why != moog::Reject::kNone || (!s.has_pose && !s.has_cue && s.command == Command::kNone)) continue;
-        if (!reference_.ring().push(s)) continue;  // (counted by the interpolator's gap, the stream holds)
-        continue;
-      }
-      const Reject why = filter_->process(std::span<const std::uint8_t>(buf, len), ntohl(from.sin_addr.s_addr), arrival, s);
-      if (why != Reject::kNone) continue;
-      if (!reference_.ring().push(s)) {
-        filter_->count_dropped();
-        continue;
-      }
-      if (hcfg_.telemetry_reply)
-        reply_to_.store((std::uint64_t{ntohl(from.sin_addr.s_addr)} << 16) | ntohs(from.sin_port), std::memory_order_relaxed);
+    pollfd p[kOrigins + 1];
+    Origin which[kOrigins + 1];
+    nfds_t n = 0;
+    for (std::size_t i = 0; i < kOrigins; ++i) {
+      if (udp_fd_[i] < 0) continue;
+      p[n] = pollfd{udp_fd_[i], POLLIN, 0};
+      which[n++] = static_cast<Origin>(i);
     }
+    const nfds_t serial_at = n;
+    if (serial_fd_ >= 0) p[n++] = pollfd{serial_fd_, POLLIN, 0};
+    const int r = ::poll(p, n, 50);
+    if (r <= 0) continue;
+    for (nfds_t i = 0; i < n; ++i) {
+      if (p[i].revents == 0) continue;
+      if (i == serial_at && serial_fd_ >= 0)
+        receive_serial();
+      else
+        receive_udp(which[i], buf, sizeof buf);
+    }
+  }
+}
+
+void HostInterface::receive_serial() noexcept {
+  std::uint8_t buf[512];
+  for (;;) {
+    const ssize_t n = ::read(serial_fd_, buf, sizeof buf);
+    if (n <= 0) {
+      // A port whose far end went away (a pty closed, a USB adapter
+      // unplugged) reads 0 or fails: wait a little instead of spinning; the
+      // stream's silence is the runtime's reference timeout.
+      if (n == 0 || (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) ::poll(nullptr, 0, 20);
+      return;
+    }
+    const std::int64_t arrival = now_();
+    for (ssize_t k = 0; k < n; ++k) {
+      Setpoint s;
+      if (!string_->byte(buf[k], arrival, s)) continue;
+      s.origin = static_cast<std::uint8_t>(Origin::kString);
+      reference_.ring().push(s);  // a full ring: the stream holds (the interpolator's gap)
+    }
+  }
+}
+
+void HostInterface::receive_udp(Origin o, std::uint8_t* buf, std::size_t cap) noexcept {
+  const int fd = udp_fd_[static_cast<std::size_t>(o)];
+  for (;;) {
+    sockaddr_in from{};
+    socklen_t fl = sizeof from;
+    // MSG_TRUNC: the datagram's real length, even when it exceeds buf.
+    const ssize_t n = ::recvfrom(fd, buf, cap, MSG_DONTWAIT | MSG_TRUNC, reinterpret_cast<sockaddr*>(&from), &fl);
+    if (n < 0) break;
+    const std::int64_t arrival = now_();
+    // A datagram longer than buf is longer than any packet: clamped, it
+    // is still rejected on its length.
+    const std::size_t len = std::min(static_cast<std::size_t>(n), cap);
+    const std::uint32_t ip = ntohl(from.sin_addr.s_addr);
+    Setpoint s;
+    if (o == Origin::kMoog) {
+      // Every datagram from an allowed source is answered with a status
+      // datagram, as that base does; the setpoint or command goes on.
+      const moog::Reject why = moog_->process(std::span<const std::uint8_t>(buf, len), ip, arrival, s);
+      if (why != moog::Reject::kSourceNotAllowed) reply_moog(ip, ntohs(from.sin_port));
+      if (why != moog::Reject::kNone || (!s.has_pose && !s.has_cue && s.command == Command::kNone)) continue;
+      s.origin = static_cast<std::uint8_t>(Origin::kMoog);
+      reference_.ring().push(s);  // a full ring: the stream holds (the interpolator's gap)
+      continue;
+    }
+    if (o == Origin::kString) {
+      if (!string_->datagram(std::span<const std::uint8_t>(buf, len), ip, arrival, s)) continue;
+      s.origin = static_cast<std::uint8_t>(Origin::kString);
+      reference_.ring().push(s);
+      continue;
+    }
+    const Reject why = filter_->process(std::span<const std::uint8_t>(buf, len), ip, arrival, s);
+    if (why != Reject::kNone) continue;
+    s.origin = static_cast<std::uint8_t>(Origin::kStewart);
+    if (!reference_.ring().push(s)) {
+      filter_->count_dropped();
+      continue;
+    }
+    if (hcfg_.telemetry_reply)
+      reply_to_.store((std::uint64_t{ip} << 16) | ntohs(from.sin_port), std::memory_order_relaxed);
   }
 }
 
@@ -255,7 +425,8 @@ void HostInterface::reply_moog(std::uint32_t ip, std::uint16_t port) noexcept {
   std::array<std::uint8_t, moog::kStatusBytes> buf{};
   moog::encode_status(st, buf);
   const sockaddr_in a = make_addr(ip, port);
-  if (::sendto(fd_, buf.data(), buf.size(), MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&a), sizeof a) ==
+  if (::sendto(udp_fd_[static_cast<std::size_t>(Origin::kMoog)], buf.data(), buf.size(), MSG_DONTWAIT,
+               reinterpret_cast<const sockaddr*>(&a), sizeof a) ==
       static_cast<ssize_t>(buf.size()))
     moog_replies_.fetch_add(1, std::memory_order_relaxed);
 }
@@ -323,26 +494,53 @@ void HostInterface::telemetry_loop() {
 }
 
 std::string HostInterface::summary() const {
-  if (moog_) {
-    const MoogCounters& c = moog_->counters();
-    std::string s = "udp " + hcfg_.bind_address + ":" + std::to_string(bound_port_) + ", moog 6DOF2000E (no auth); received " +
-                    std::to_string(c.received.load()) + ", accepted " + std::to_string(c.accepted_setpoints.load()) +
-                    " setpoints (" + std::to_string(c.scaled.load()) + " scaled into the envelope) and " +
-                    std::to_string(c.accepted_commands.load()) + " commands (" + std::to_string(commands_posted_.load()) +
-                    " posted), " + std::to_string(reference_.ignored_inhibited()) + " ignored while inhibited; rejected " +
-                    std::to_string(c.rejected[0].load());
-    std::string by;
-    for (std::size_t i = 1; i < moog::kRejectSlots; ++i) {
-      const std::uint64_t n = c.rejected[i].load();
-      if (n > 0) by += (by.empty() ? "" : ", ") + std::string(moog::to_string(static_cast<moog::Reject>(i))) + " " + std::to_string(n);
-    }
-    if (!by.empty()) s += " (" + by + ")";
-    return s + "; status replies " + std::to_string(moog_replies_.load());
+  std::string out;
+  for (const std::string& p : hcfg_.protocols) {
+    std::string one = p == "moog" ? summary_moog() : p == "string" ? summary_string() : summary_stewart();
+    const Origin o = p == "moog" ? Origin::kMoog : p == "string" ? Origin::kString : Origin::kStewart;
+    if (hcfg_.protocols.size() > 1)
+      one += "; " + std::to_string(reference_.not_driving(o)) + " setpoints rejected while another protocol drove";
+    out += (out.empty() ? "" : "\nstewartd: host: ") + one;
   }
-  if (!filter_) return {};
+  return out;
+}
+
+std::string HostInterface::summary_moog() const {
+  const MoogCounters& c = moog_->counters();
+  std::string s = "udp " + hcfg_.bind_address + ":" + std::to_string(udp_port_[static_cast<std::size_t>(Origin::kMoog)]) +
+                  ", moog 6DOF2000E (no auth); received " + std::to_string(c.received.load()) + ", accepted " +
+                  std::to_string(c.accepted_setpoints.load()) + " setpoints (" + std::to_string(c.scaled.load()) +
+                  " scaled into the envelope) and " + std::to_string(c.accepted_commands.load()) + " commands (" +
+                  std::to_string(commands_posted_.load()) + " posted), " + std::to_string(reference_.ignored_inhibited()) +
+                  " ignored while inhibited; rejected " + std::to_string(c.rejected[0].load());
+  std::string by;
+  for (std::size_t i = 1; i < moog::kRejectSlots; ++i) {
+    const std::uint64_t n = c.rejected[i].load();
+    if (n > 0) by += (by.empty() ? "" : ", ") + std::string(moog::to_string(static_cast<moog::Reject>(i))) + " " + std::to_string(n);
+  }
+  if (!by.empty()) s += " (" + by + ")";
+  return s + "; status replies " + std::to_string(moog_replies_.load());
+}
+
+std::string HostInterface::summary_string() const {
+  const StringCounters& c = string_->counters();
+  const bool serial = serial_fd_ >= 0;
+  std::string s = (serial ? "serial " + serial_device_
+                          : "udp " + hcfg_.bind_address + ":" + std::to_string(udp_port_[static_cast<std::size_t>(Origin::kString)])) +
+                  ", output string (" + hcfg_.string.encoding + ", " + std::to_string(hcfg_.string.bits) + " bit, no auth); received " +
+                  std::to_string(c.received.load()) + (serial ? " bytes" : " datagrams") + ", accepted " +
+                  std::to_string(c.accepted_setpoints.load()) + " frames (" + std::to_string(c.scaled.load()) +
+                  " scaled into the envelope, " + std::to_string(c.engages.load()) + " engaging a stream); rejected " +
+                  std::to_string(string_->rejected()) + " (partial " + std::to_string(string_->dropped());
+  if (!serial)
+    s += ", no-frame " + std::to_string(c.no_frame.load()) + ", source-not-allowed " + std::to_string(c.not_allowed.load());
+  return s + ", no-pose " + std::to_string(c.no_pose.load()) + ")";
+}
+
+std::string HostInterface::summary_stewart() const {
   const FilterCounters& c = filter_->counters();
-  std::string s = "udp " + hcfg_.bind_address + ":" + std::to_string(bound_port_) + ", auth " +
-                  (rx_mac_ ? "hmac-sha256" : "off") + "; received " + std::to_string(c.received.load()) +
+  std::string s = "udp " + hcfg_.bind_address + ":" + std::to_string(udp_port_[static_cast<std::size_t>(Origin::kStewart)]) +
+                  ", auth " + (rx_mac_ ? "hmac-sha256" : "off") + "; received " + std::to_string(c.received.load()) +
                   ", accepted " + std::to_string(c.accepted_setpoints.load()) + " setpoints and " +
                   std::to_string(c.accepted_commands.load()) + " commands (" + std::to_string(commands_posted_.load()) +
                   " posted), " + std::to_string(reference_.ignored_inhibited()) + " ignored while inhibited; rejected " +

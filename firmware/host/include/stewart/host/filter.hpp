@@ -40,7 +40,15 @@ struct Setpoint {
   std::array<double, 6> cue{};
   bool new_stream = false;       // first setpoint after a gap, or after the host's clock restarted
   Command command = Command::kNone;
+  std::uint8_t origin = 0;       // the protocol it came in on (host::Origin)
 };
+
+// The protocols a HostInterface listens on at once ([host] protocol).
+enum class Origin : std::uint8_t { kStewart = 0, kMoog = 1, kString = 2 };
+inline constexpr std::size_t kOrigins = 3;
+inline const char* to_string(Origin o) noexcept {
+  return o == Origin::kStewart ? "stewart" : o == Origin::kMoog ? "moog" : "string";
+}
 
 struct FilterCounters {
   std::array<std::atomic<std::uint64_t>, kRejectSlots> rejected{};  // [0] total

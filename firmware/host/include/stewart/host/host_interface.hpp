@@ -9,6 +9,13 @@
 // most one posted per cycle, in arrival order). inhibit: setpoints are still
 // checked and counted but ignored; the reference holds the last pose played
 // (no setpoint timeout, no park) until resume.
+//
+// Several protocols ([host] protocol = ["stewart", "string"]) listen at once,
+// each on its own port (or serial device). Setpoints come from one at a time:
+// the protocol whose setpoint is newest within [watchdog] reference_timeout
+// drives; another's setpoints meanwhile are rejected and counted
+// (not_driving()). Commands are taken from every protocol: an operator may
+// engage, park or stop whatever streams, and a stop is never refused.
 #pragma once
 
 #include <atomic>
@@ -22,6 +29,7 @@
 #include "stewart/host/handover.hpp"
 #include "stewart/host/interpolator.hpp"
 #include "stewart/host/moog_filter.hpp"
+#include "stewart/host/string_filter.hpp"
 #include "stewart/runtime/log_record.hpp"
 #include "stewart/runtime/runtime.hpp"
 
@@ -46,6 +54,10 @@ class HostReference final : public runtime::ReferenceSource {
   bool streaming() const noexcept { return interp_.streaming(now_()); }
   std::uint64_t ignored_inhibited() const noexcept { return ignored_.load(std::memory_order_relaxed); }
   const Interpolator& interpolator() const noexcept { return interp_; }
+  // Setpoints of a protocol that arrived while another one drove.
+  std::uint64_t not_driving(Origin o) const noexcept {
+    return not_driving_[static_cast<std::size_t>(o)].load(std::memory_order_relaxed);
+  }
 
  private:
   bool sample_cue(trajectory::PoseSample& out) noexcept;
@@ -65,6 +77,11 @@ class HostReference final : public runtime::ReferenceSource {
   bool have_hold_ = false;
   trajectory::PoseSample hold_;
   std::atomic<std::uint64_t> ignored_{0};
+  // Which protocol drives: the origin of the newest setpoint taken, and when.
+  std::uint8_t driver_ = 0;
+  bool have_driver_ = false;
+  std::int64_t driver_arrival_ns_ = 0;
+  std::array<std::atomic<std::uint64_t>, kOrigins> not_driving_{};
 };
 
 // What the loop publishes every cycle for the telemetry thread.
@@ -88,7 +105,10 @@ class HostInterface {
   HostInterface& operator=(const HostInterface&) = delete;
 
   const std::string& error() const noexcept { return error_; }
+  // The UDP port the first protocol listed listens on (0 for a serial one).
   std::uint16_t bound_port() const noexcept { return bound_port_; }
+  // What listens where: "udp 127.0.0.1:7410 (stewart), serial /dev/ttyUSB0 (string)".
+  std::string listening() const;
   runtime::ReferenceSource& source() noexcept { return reference_; }
 
   void on_cycle(runtime::Runtime& rt, const runtime::LogRecord& rec) noexcept;
@@ -105,17 +125,29 @@ class HostInterface {
   // [host] protocol = "moog": the status datagram a Moog base answers every
   // command datagram with, from the loop's snapshot and the receive path.
   void reply_moog(std::uint32_t ip, std::uint16_t port) noexcept;
+  void receive_udp(Origin o, std::uint8_t* buf, std::size_t cap) noexcept;
+  void receive_serial() noexcept;
+  bool open_udp(Origin o, const std::string& bind, std::uint16_t port, const std::string& source);
+  bool open_serial(const std::string& device, std::uint32_t baud);
+  std::string summary_stewart() const;
+  std::string summary_moog() const;
+  std::string summary_string() const;
 
   runtime::HostConfig hcfg_;
   NowFn now_;
   std::unique_ptr<Mac> rx_mac_, tx_mac_;
   std::unique_ptr<PacketFilter> filter_;
-  std::unique_ptr<MoogFilter> moog_;  // protocol = "moog" (then filter_ is null)
+  std::unique_ptr<MoogFilter> moog_;      // "moog" listed
+  std::unique_ptr<StringFilter> string_;  // "string" listed
   HostReference reference_;
   Pose neutral_;
   std::atomic<std::uint64_t> moog_replies_{0};
   Seqlock<LoopSnapshot> snapshot_;
-  int fd_ = -1;
+  std::array<int, kOrigins> udp_fd_{-1, -1, -1};  // per protocol; -1 = not on UDP
+  std::array<std::uint16_t, kOrigins> udp_port_{};
+  int serial_fd_ = -1;                            // "string" on a serial port
+  std::string serial_device_;
+  int fd_ = -1;  // the socket telemetry goes out on (stewart's, else the first)
   std::uint16_t bound_port_ = 0;
   std::string error_;
   std::atomic<bool> stop_{false};
