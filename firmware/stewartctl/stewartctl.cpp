@@ -35,6 +35,7 @@
 #include "host_trajectory.hpp"
 #include "moog_host.hpp"
 #include "string_host.hpp"
+#include "stewart/cueing/manoeuvres.hpp"
 #include "stewart/host/hmac.hpp"
 #include "stewart/host/packet.hpp"
 #include "stewart/model/kinematics.hpp"
@@ -293,8 +294,9 @@ int main(int argc, char** argv) {
   stream->add_option("--hold-start", hold_start, "--protocol string: seconds the first pose is sent before the trajectory")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  auto* mda = app.add_subcommand("mda", "--protocol moog: stream a synthetic manoeuvre in MDA mode (specific force, angular "
-                                        "rate) at --rate, engaged first, parked after: braking, turn or runway");
+  auto* mda = app.add_subcommand("mda", "Stream a synthetic manoeuvre as motion cues (specific force, angular rate) for "
+                                        "stewartd's on-board washout at --rate, engaged first, parked after: braking, turn or "
+                                        "runway (stewart: cue packets, needs telemetry; moog: MDA mode)");
   std::string manoeuvre;
   double mda_rate = 60.0;
   mda->add_option("manoeuvre", manoeuvre, "braking, turn or runway")->required()->check(CLI::IsMember({"braking", "turn", "runway"}));
@@ -310,7 +312,8 @@ int main(int argc, char** argv) {
   std::string hostile_only;
   hostile->add_option("--only", hostile_only,
                       "Only these kinds, comma-separated (default all): random-bytes, truncated, oversized, bad-magic, wrong-version, "
-                      "bad-flags, bad-command, bad-tag, no-tag, replayed, nan, infinite, huge, outside-box, outside-legs, velocity");
+                      "bad-flags, bad-command, bad-tag, no-tag, replayed, nan, infinite, huge, outside-box, outside-legs, velocity, "
+                      "cue-nan, cue-range");
 
   try {
     app.parse(argc, argv);
@@ -368,11 +371,7 @@ int main(int argc, char** argv) {
                          "--host ADDR:PORT\n", protocol.c_str(), config_path.c_str());
     return 2;
   }
-  if (protocol == "moog" || *mda) {
-    if (protocol != "moog") {
-      std::fprintf(stderr, "stewartctl: mda needs --protocol moog\n");
-      return 2;
-    }
+  if (protocol == "moog") {
     if (*hostile) {
       std::fprintf(stderr, "stewartctl: --protocol moog: hostile is for stewartd's own protocol (tests/host/moog_host_test.py "
                            "sends the Moog protocol's hostile datagrams)\n");
@@ -527,6 +526,71 @@ int main(int argc, char** argv) {
     return rc;
   }
 
+  if (*mda) {
+    // Our protocol's cue packets (flags bit 2), through stewartd's washout.
+    const cueing::Manoeuvre* m = cueing::find_manoeuvre(manoeuvre);
+    if (m == nullptr) return 2;  // CLI11 checked the name
+    Telemetry t;
+    bool have_t = false;
+    auto wait_state = [&](runtime::State want, double seconds, const HostPacket& command_p) {
+      const std::int64_t give_up = stewart::monotonic_ns() + static_cast<std::int64_t>(seconds * 1e9);
+      std::int64_t resend = 0;
+      while (stewart::monotonic_ns() < give_up && !g_interrupted) {
+        if (stewart::monotonic_ns() > resend) {  // commands are idempotent: repeated until seen
+          client.send(command_p);
+          resend = stewart::monotonic_ns() + 500'000'000;
+        }
+        if (client.telemetry(t, 50)) have_t = true;
+        if (have_t && t.state == static_cast<std::uint8_t>(want)) return true;
+        if (have_t && t.fault != 0) return false;
+      }
+      return false;
+    };
+    HostPacket engage_p;
+    engage_p.command = Command::kEngage;
+    if (!wait_state(runtime::State::kEngaged, wait_timeout, engage_p)) {
+      std::fprintf(stderr, "stewartctl: stewartd did not reach ENGAGED within %.0f s (%s)\n", wait_timeout,
+                   have_t ? state_name(t.state) : "no telemetry: set [host] telemetry_to to --telemetry-port, or telemetry_reply = true");
+      return 1;
+    }
+    const Vec6 neutral = cfg.platform.neutral.as_vec();
+    const auto period = static_cast<std::int64_t>(1e9 / mda_rate);
+    std::int64_t next = stewart::monotonic_ns();
+    double max_surge = 0.0, max_pitch = 0.0;
+    std::uint64_t frames = 0;
+    for (std::int64_t k = 0; !g_interrupted; ++k) {
+      const double tt = static_cast<double>(k) / mda_rate;
+      if (tt > m->duration) break;
+      const cueing::CueInput in = m->input(tt);
+      HostPacket p;
+      p.flags = host::kFlagCue;
+      for (int i = 0; i < 3; ++i) {
+        p.cue[static_cast<std::size_t>(i)] = in.specific_force[i];
+        p.cue[static_cast<std::size_t>(i + 3)] = in.angular_rate[i];
+      }
+      client.send(p, nullptr, next);
+      ++frames;
+      next += period;
+      sleep_until(next);
+      if (client.telemetry(t, 0)) {
+        have_t = true;
+        max_surge = std::max(max_surge, std::abs(t.pose[0] - neutral(0)));
+        max_pitch = std::max(max_pitch, std::abs(t.pose[4] - neutral(4)));
+      }
+    }
+    const Telemetry tracked = t;
+    HostPacket park_p;
+    park_p.command = Command::kPark;
+    const bool parked = wait_state(runtime::State::kParked, wait_timeout, park_p);
+    std::printf("stewartctl: streamed %llu cue packets of %s (%s) at %g Hz to %s: surge up to %.1f mm, pitch up to %.2f deg; "
+                "max|dq| while tracking %.3f mm; stewartd %s%s%s\n",
+                static_cast<unsigned long long>(frames), m->name, m->title, mda_rate, target.c_str(), max_surge * 1e3,
+                max_pitch * 180.0 / std::numbers::pi, tracked.max_abs_dq_engaged * 1e3, state_name(t.state),
+                t.fault ? ", fault " : "", t.fault ? fault_name(t.fault) : "");
+    if (!parked) std::fprintf(stderr, "stewartctl: stewartd did not park within %.0f s\n", wait_timeout);
+    return parked && t.fault == 0 ? 0 : 1;
+  }
+
   if (*hostile) {
     if (key.empty()) {
       std::fprintf(stderr, "stewartctl: hostile: needs the key (--key or [host] key_file): the forged-tag cases are only "
@@ -567,7 +631,7 @@ int main(int argc, char** argv) {
     };
     const char* kinds[] = {"random-bytes", "truncated",  "oversized",     "bad-magic",   "wrong-version", "bad-flags",
                            "bad-command",  "bad-tag",    "no-tag",        "replayed",    "nan",           "infinite",
-                           "huge",         "outside-box", "outside-legs", "velocity"};
+                           "huge",         "outside-box", "outside-legs", "velocity",     "cue-nan",     "cue-range"};
     constexpr std::size_t kKinds = sizeof kinds / sizeof kinds[0];
     std::vector<std::size_t> allowed;
     for (std::size_t pos = 0; !hostile_only.empty() && pos <= hostile_only.size();) {
@@ -609,6 +673,20 @@ int main(int argc, char** argv) {
         case 13: { Vec6 x = neutral; const int i = static_cast<int>(rng() % 6); x(i) = (rng() % 2) ? hi(i) + 0.01 : lo(i) - 0.01; b = valid_setpoint(x, Vec6::Zero()); break; }
         case 14: b = valid_setpoint(unreachable, Vec6::Zero()); break;
         case 15: { Vec6 v = Vec6::Zero(); const int i = static_cast<int>(rng() % 6); v(i) = 10.0 * cfg.limits.velocity(i) * cfg.host.max_velocity_ratio; b = valid_setpoint(neutral, v); break; }
+        case 16:
+        case 17: {  // a motion cue: NaN, or beyond its range
+          HostPacket p;
+          p.flags = host::kFlagCue;
+          p.cue = {0.0, 0.0, 9.81, 0.0, 0.0, 0.0};
+          const auto i = static_cast<std::size_t>(rng() % 6);
+          p.cue[i] = kind == 16 ? std::nan("") : (i < 3 ? 2.0 * host::kMaxCueForce : 2.0 * host::kMaxCueRate);
+          p.sender = client.sender();
+          p.sequence = client.next_sequence();
+          p.host_time_ns = stewart::monotonic_ns();
+          b.assign(host::kMaxHostPacket, 0);
+          b.resize(host::encode_host_packet(p, client.mac(), b));
+          break;
+        }
       }
       ++sent[kind];
       client.send_raw(b);

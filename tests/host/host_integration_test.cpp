@@ -1,7 +1,8 @@
 // stewartctl drives stewartd over real UDP on loopback (sim backend, wall-clock
 // time): the paper trajectory streamed at 60 Hz is engaged, tracked and parked,
-// with the tracking error reported; a flood of 10 000 hostile packets during a
-// stream is rejected and counted, and the platform stays inside its limits.
+// with the tracking error reported; MDA cues go through the on-board washout;
+// a flood of 10 000 hostile packets during a stream is rejected and counted,
+// and the platform stays inside its limits.
 #include <signal.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
@@ -221,6 +222,33 @@ TEST(HostLink, StewartctlStreamsThePaperTrajectoryAt60HzAndStewartdTracksIt) {
   EXPECT_GE(dq_mm, 0.0);
   EXPECT_LT(dq_mm, 3.0);  // measured 0.5-0.6 mm on the shared 2-core VM
   EXPECT_NE(err.find("rejected 0;"), std::string::npos) << err;
+  const Log log = read_log(s.log);
+  const std::vector<std::string> want{"PARKED", "ENGAGING", "ENGAGED", "PARKING", "PARKED"};
+  EXPECT_EQ(states(log), want);
+  expect_inside_limits(log);
+}
+
+// MDA on our own protocol: `stewartctl mda braking` engages, streams cue
+// packets (specific force, angular rate) at 60 Hz through stewartd's
+// on-board washout, parks. The measured platform surges and tilts as the
+// washout alone does for that manoeuvre (stewart-washout: 168.4 mm,
+// 11.76 deg, the telemetry sampling it at 50 Hz).
+TEST(HostLink, MdaCuesOnOurProtocolGoThroughTheOnBoardWashout) {
+  const Rig s = make_setup("mda");
+  const pid_t pid = start_stewartd(s);
+  const CtlResult r = run(ctl(s) + " mda braking --rate 60", "mda");
+  const int rc = stop_stewartd(pid);
+  const std::string err = slurp(s.err);
+  std::printf("[ host ] %s[ host ] %s", r.out.c_str(), err.c_str());
+  ASSERT_EQ(r.rc, 0) << r.out;
+  ASSERT_EQ(rc, 0) << err;
+  EXPECT_NE(r.out.find("streamed 961 cue packets of braking"), std::string::npos) << r.out;
+  const double surge_mm = number_after(r.out, "surge up to ");
+  const double pitch_deg = number_after(r.out, "pitch up to ");
+  EXPECT_NEAR(surge_mm, 168.4, 10.0) << r.out;
+  EXPECT_NEAR(pitch_deg, 11.76, 0.5) << r.out;
+  EXPECT_NE(err.find("accepted 961 setpoints"), std::string::npos) << err;
+  EXPECT_EQ(err.find("FAULT"), std::string::npos) << err;
   const Log log = read_log(s.log);
   const std::vector<std::string> want{"PARKED", "ENGAGING", "ENGAGED", "PARKING", "PARKED"};
   EXPECT_EQ(states(log), want);

@@ -101,6 +101,35 @@ TEST(HostPacket, EveryStructuralRejection) {
   EXPECT_EQ(with([](auto& b) { b[13] = 1; }, n), Reject::kBadFlags);  // reserved
 }
 
+// A motion cue (flags bit 2): specific force and angular rate where a pose
+// would be, 112 bytes; never together with a pose or a velocity.
+TEST(HostPacket, ACueTakesThePosesPlaceAndNeverComesWithOne) {
+  HostPacket p;
+  p.flags = kFlagCue;
+  p.sender = 5;
+  p.sequence = 9;
+  p.cue = {-2.5, 0.25, 9.81, 0.01, -0.02, 0.3};
+  std::uint8_t buf[kMaxHostPacket];
+  ASSERT_EQ(encode_host_packet(p, nullptr, buf), 112u);
+  EXPECT_EQ(buf[5], 4);
+  double fx = 0, r = 0;
+  std::memcpy(&fx, buf + 32, 8);
+  std::memcpy(&r, buf + 32 + 40, 8);
+  EXPECT_EQ(fx, -2.5);
+  EXPECT_EQ(r, 0.3);
+  HostPacket q;
+  ASSERT_EQ(decode_host_packet(std::span<const std::uint8_t>(buf, 112), q), Reject::kNone);
+  EXPECT_TRUE(q.has_cue());
+  EXPECT_FALSE(q.has_pose());
+  EXPECT_EQ(q.cue, p.cue);
+  EXPECT_EQ(q.pose, (std::array<double, 6>{}));
+  EXPECT_EQ(host_packet_length(kFlagCue), 112u);
+  EXPECT_EQ(host_packet_length(kFlagCue | kFlagPose), 0u);
+  EXPECT_EQ(host_packet_length(kFlagCue | kFlagPose | kFlagVelocity), 0u);
+  buf[5] = kFlagCue | kFlagPose;
+  EXPECT_EQ(decode_host_packet(std::span<const std::uint8_t>(buf, 112), q), Reject::kBadFlags);
+}
+
 TEST(HostPacket, DecodeIsDefinedForArbitraryBytes) {
   std::mt19937_64 rng(7);
   std::vector<std::uint8_t> b;

@@ -56,6 +56,19 @@ struct Sender {
   std::uint32_t id = 77;
   std::uint64_t seq = 1000;
   std::int64_t time = 0;
+  // A motion cue (MDA on our protocol): specific force, angular rate.
+  std::vector<std::uint8_t> cue(const std::array<double, 6>& c) {
+    HostPacket p;
+    p.flags = kFlagCue;
+    p.sender = id;
+    p.sequence = ++seq;
+    time += 10 * kMs;
+    p.host_time_ns = time;
+    p.cue = c;
+    std::vector<std::uint8_t> b(kMaxHostPacket);
+    b.resize(encode_host_packet(p, &mac, b));
+    return b;
+  }
   std::vector<std::uint8_t> packet(const Vec6& x, Command c = Command::kNone, bool pose = true, const Vec6& v = Vec6::Zero()) {
     HostPacket p;
     p.flags = pose ? (kFlagPose | kFlagVelocity) : 0;
@@ -96,6 +109,24 @@ TEST_F(Receive, ValidSetpointIsAccepted) {
   EXPECT_TRUE(s.new_stream);
   EXPECT_EQ(s.pose[2], neutral(2));
   EXPECT_EQ(f.counters().accepted_setpoints.load(), 1u);
+}
+
+// Cues: taken as a cue for the washout (not a pose; any values within
+// their range, unlike a pose's box); NaN and beyond range rejected.
+TEST_F(Receive, ACueIsACueSetpointWithinItsRange) {
+  PacketFilter f(cfg, &mac);
+  Setpoint s;
+  ASSERT_EQ(f.process(host.cue({-3.0, 0.5, 9.81, 0.1, -0.2, 0.3}), 0x7f000001, now, s), Reject::kNone);
+  EXPECT_TRUE(s.has_cue);
+  EXPECT_FALSE(s.has_pose);
+  EXPECT_TRUE(s.new_stream);
+  EXPECT_EQ(s.cue[0], -3.0);
+  EXPECT_EQ(s.cue[5], 0.3);
+  EXPECT_EQ(f.counters().accepted_setpoints.load(), 1u);
+  EXPECT_EQ(feed(f, host.cue({std::nan(""), 0, 9.81, 0, 0, 0})), Reject::kNonFinite);
+  EXPECT_EQ(feed(f, host.cue({0, 0, kMaxCueForce + 1.0, 0, 0, 0})), Reject::kOutsidePoseBox);
+  EXPECT_EQ(feed(f, host.cue({0, 0, 9.81, 0, -(kMaxCueRate + 0.1), 0})), Reject::kOutsidePoseBox);
+  EXPECT_EQ(feed(f, host.cue({0, 0, 9.81, 0, 0, 0})), Reject::kNone);
 }
 
 TEST_F(Receive, EveryValueRejection) {

@@ -50,7 +50,12 @@ Reject PacketFilter::check_values(const HostPacket& p) const noexcept {
   if (p.host_time_ns < 0) return Reject::kNonFinite;
   for (int i = 0; i < 6; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    if (!std::isfinite(p.pose[k]) || !std::isfinite(p.velocity[k])) return Reject::kNonFinite;
+    if (!std::isfinite(p.pose[k]) || !std::isfinite(p.velocity[k]) || !std::isfinite(p.cue[k])) return Reject::kNonFinite;
+  }
+  if (p.has_cue()) {
+    for (std::size_t k = 0; k < 6; ++k)
+      if (std::abs(p.cue[k]) > (k < 3 ? kMaxCueForce : kMaxCueRate)) return Reject::kOutsidePoseBox;
+    return Reject::kNone;
   }
   if (!p.has_pose()) return Reject::kNone;
   for (int i = 0; i < 6; ++i) {
@@ -95,15 +100,17 @@ Reject PacketFilter::process(std::span<const std::uint8_t> datagram, std::uint32
   out.command = p.command;
   out.arrival_ns = arrival_ns;
   out.host_time_ns = p.host_time_ns;
-  if (p.has_pose()) {
+  if (p.has_pose() || p.has_cue()) {
     const bool lost = !have_setpoint_ || arrival_ns - newest_arrival_ns_ > stream_timeout_ns_;
     const bool restarted = have_setpoint_ && p.host_time_ns < newest_host_ns_ - kClockRestartNs;
     if (!lost && !restarted && p.host_time_ns <= newest_host_ns_) return count(Reject::kStale);
     out.new_stream = lost || restarted;
-    out.has_pose = true;
+    out.has_pose = p.has_pose();
     out.has_velocity = p.has_velocity();
+    out.has_cue = p.has_cue();
     out.pose = p.pose;
     out.velocity = p.velocity;
+    out.cue = p.cue;
     newest_host_ns_ = p.host_time_ns;
     newest_arrival_ns_ = arrival_ns;
     have_setpoint_ = true;

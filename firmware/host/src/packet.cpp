@@ -97,8 +97,9 @@ const char* to_string(Reject r) noexcept {
 std::size_t host_packet_length(std::uint8_t flags) noexcept {
   if ((flags & ~kKnownFlags) != 0) return 0;
   if ((flags & kFlagVelocity) != 0 && (flags & kFlagPose) == 0) return 0;
+  if ((flags & kFlagCue) != 0 && (flags & (kFlagPose | kFlagVelocity)) != 0) return 0;
   std::size_t n = kHeaderBytes + kTagBytes;
-  if ((flags & kFlagPose) != 0) n += kVec6Bytes;
+  if ((flags & (kFlagPose | kFlagCue)) != 0) n += kVec6Bytes;
   if ((flags & kFlagVelocity) != 0) n += kVec6Bytes;
   return n;
 }
@@ -117,6 +118,7 @@ std::size_t encode_host_packet(const HostPacket& p, Mac* mac, std::span<std::uin
   w.u64(static_cast<std::uint64_t>(p.host_time_ns));
   if (p.has_pose()) w.vec6(p.pose);
   if (p.has_velocity()) w.vec6(p.velocity);
+  if (p.has_cue()) w.vec6(p.cue);
   const std::size_t body = w.size();
   auto tag = out.subspan(body).first<kTagBytes>();
   if (mac == nullptr)
@@ -148,8 +150,10 @@ Reject decode_host_packet(std::span<const std::uint8_t> in, HostPacket& out) noe
   out.host_time_ns = static_cast<std::int64_t>(r.u64());
   out.pose.fill(0.0);
   out.velocity.fill(0.0);
+  out.cue.fill(0.0);
   if (out.has_pose()) r.vec6(out.pose);
   if (out.has_velocity()) r.vec6(out.velocity);
+  if (out.has_cue()) r.vec6(out.cue);
   std::memcpy(out.tag.data(), in.data() + r.offset(), kTagBytes);
   return Reject::kNone;
 }

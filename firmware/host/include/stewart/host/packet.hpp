@@ -27,7 +27,14 @@ inline constexpr std::size_t kMaxHostPacket = kHeaderBytes + 2 * kVec6Bytes + kT
 // Header flags.
 inline constexpr std::uint8_t kFlagPose = 0x01;
 inline constexpr std::uint8_t kFlagVelocity = 0x02;  // needs kFlagPose
-inline constexpr std::uint8_t kKnownFlags = kFlagPose | kFlagVelocity;
+// A motion cue instead of a pose (MDA): specific force x, y, z [m/s^2] and
+// angular rate x, y, z [rad/s] in the vehicle's axes, for the on-board
+// washout. Not with kFlagPose or kFlagVelocity.
+inline constexpr std::uint8_t kFlagCue = 0x04;
+inline constexpr std::uint8_t kKnownFlags = kFlagPose | kFlagVelocity | kFlagCue;
+// A cue beyond these is rejected (as outside-pose-box: beyond what it may be).
+inline constexpr double kMaxCueForce = 50.0;  // [m/s^2], about 5 g
+inline constexpr double kMaxCueRate = 10.0;   // [rad/s]
 
 enum class Command : std::uint16_t {
   kNone = 0,     // a setpoint only
@@ -56,7 +63,7 @@ enum class Reject : std::uint8_t {
   kReplayed = 9,         // sequence number seen before, or older than the replay window
   kNonFinite = 10,       // NaN or infinity in the pose or velocity, or a negative host time
   kVelocity = 11,        // setpoint velocity above max_velocity_ratio x [limits] velocity
-  kOutsidePoseBox = 12,  // pose outside [limits] pose_min..pose_max
+  kOutsidePoseBox = 12,  // pose outside [limits] pose_min..pose_max, or a cue beyond kMaxCueForce / kMaxCueRate
   kOutsideLegLimits = 13,// a leg of the pose (IK) outside the platform's soft limits
   kStale = 14,           // host time not after the newest setpoint's (reordered or duplicated)
   kQueueFull = 15,       // the loop had not taken the previous packets yet
@@ -73,7 +80,9 @@ struct HostPacket {
   std::int64_t host_time_ns = 0;
   std::array<double, 6> pose{};      // X, Y, Z [m], alpha, beta, gamma [rad] (kFlagPose)
   std::array<double, 6> velocity{};  // their time derivatives (kFlagVelocity)
+  std::array<double, 6> cue{};       // specific force [m/s^2], angular rate [rad/s] (kFlagCue)
   std::array<std::uint8_t, kTagBytes> tag{};
+  bool has_cue() const noexcept { return (flags & kFlagCue) != 0; }
   bool has_pose() const noexcept { return (flags & kFlagPose) != 0; }
   bool has_velocity() const noexcept { return (flags & kFlagVelocity) != 0; }
 };
