@@ -9,7 +9,9 @@ sockets and a real pseudo-terminal:
      frame engages the base; the platform tracks the paper trajectory
      (max|dq| while tracking < 3 mm); when the stream stops the base holds
      and parks on its own (reference_park_after); the states are PARKED,
-     ENGAGING, ENGAGED, PARKING, PARKED.
+     ENGAGING, ENGAGED, PARKING, PARKED. Hostile datagrams meanwhile
+     (garbage, cut frames, oversized, a source outside the allow list) are
+     each rejected and counted by reason, and the tracking holds.
   B. A serial port (a pty; this script is the host, its encoder written
      from the documented format alone): decimal text "X<Axis1a>,Y<Axis2a>,
      Z<Axis3a>\\n", 10 bits, three axes driving surge, sway and heave, and
@@ -123,9 +125,32 @@ format = "<255><255><Axis1a><Axis2a><Axis3a><Axis4a><Axis5a><Axis6a><10><13>"
 engage = "first-frame"
 """)
     p, err = start(a.stewartd, cfg, a.out, "a")
+    hostile = {"no-frame": 0, "source-not-allowed": 0}
+
+    def flood():
+        # During the stream: datagrams without a whole frame (garbage, a cut
+        # frame, a frame with a wrong terminator, oversized) and whole frames
+        # from a source outside the allow list; each rejected and counted.
+        time.sleep(5.0)
+        s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        other = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        other.bind(("127.0.0.2", 0))
+        good = bytes([255, 255] + [128, 0] * 6 + [10, 13])
+        bad = [b"", b"\x00" * 7, good[:-1], good[:-1] + b"x", good[2:], bytes(range(256)) * 8]
+        for k in range(120):
+            s.sendto(bad[k % len(bad)], ("127.0.0.1", port))
+            hostile["no-frame"] += 1
+            if k % 4 == 0:
+                other.sendto(good, ("127.0.0.1", port))
+                hostile["source-not-allowed"] += 1
+            time.sleep(0.01)
+
+    flooder = threading.Thread(target=flood, daemon=True)
+    flooder.start()
     try:
         # The first pose held 3 s: the engage (about 2 s) ends there.
         r = ctl(a.stewartctl, cfg, "--protocol", "string", "stream", "paper", "--hold-start", "3", "--hold-end", "0.5")
+        flooder.join()
         if r.returncode != 0 or not re.search(r"sent \d+ output-string frames of paper at 60 Hz", r.stdout):
             failures.append(f"A. stewartctl --protocol string stream paper: exit {r.returncode}")
         # The stream stopped: hold after reference_timeout, park after
@@ -147,6 +172,9 @@ engage = "first-frame"
     m = re.search(r"max\|dq\| while tracking ([0-9.]+) mm", text)
     if not m or float(m.group(1)) >= 3.0:
         failures.append(f"A. max|dq| while tracking {m.group(1) if m else '?'} mm, expected < 3")
+    m = re.search(r"no-frame (\d+), source-not-allowed (\d+)", text)
+    if not m or int(m.group(1)) != hostile["no-frame"] or int(m.group(2)) != hostile["source-not-allowed"]:
+        failures.append(f"A. hostile datagrams: sent {hostile}, stewartd counted " + (m.group(0) if m else "nothing"))
     m = re.search(r"accepted (\d+) frames \(\d+ scaled into the envelope, (\d+) engaging a stream\)", text)
     if not m or int(m.group(1)) < 700 or int(m.group(2)) != 1:
         failures.append("A. the host summary does not count the frames (>= 700) and one engaging stream: " +
