@@ -26,6 +26,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "stewart/common/programs.hpp"
 #include "stewart/config/reader.hpp"
 #include "stewart/cueing/washout.hpp"
 #include "stewart/cueing/manoeuvres.hpp"
@@ -41,21 +42,7 @@ using namespace stewart::cueing;
 constexpr double kG = 9.81;
 constexpr double kPi = std::numbers::pi;
 
-bool have_gnuplot() {
-  const char* path = std::getenv("PATH");
-  if (path == nullptr) return false;
-  const std::string p = path;
-  std::size_t at = 0;
-  while (at <= p.size()) {
-    const auto colon = p.find(':', at);
-    std::string d = p.substr(at, colon == std::string::npos ? std::string::npos : colon - at);
-    if (d.empty()) d = ".";
-    if (access((d + "/gnuplot").c_str(), X_OK) == 0) return true;
-    if (colon == std::string::npos) break;
-    at = colon + 1;
-  }
-  return false;
-}
+bool have_gnuplot() { return stewart::on_path("gnuplot"); }
 
 }  // namespace
 

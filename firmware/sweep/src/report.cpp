@@ -1,4 +1,5 @@
 // The sweep's CSV, table and figure (see report.hpp).
+#include "stewart/common/programs.hpp"
 #include "stewart/sweep/report.hpp"
 
 #include <unistd.h>
@@ -26,21 +27,7 @@ std::string fmt(const char* f, double v) {
 }
 
 // gnuplot on PATH, as the shell would find it.
-bool have_gnuplot() {
-  const char* path = std::getenv("PATH");
-  if (path == nullptr) return false;
-  std::string p = path;
-  std::size_t at = 0;
-  while (at <= p.size()) {
-    const auto colon = p.find(':', at);
-    std::string d = p.substr(at, colon == std::string::npos ? std::string::npos : colon - at);
-    if (d.empty()) d = ".";
-    if (access((d + "/gnuplot").c_str(), X_OK) == 0) return true;
-    if (colon == std::string::npos) break;
-    at = colon + 1;
-  }
-  return false;
-}
+bool have_gnuplot() { return on_path("gnuplot"); }
 
 // Single quotes for gnuplot strings and the shell alike.
 std::string quoted(const std::string& s) {
