@@ -55,6 +55,7 @@ endif()
 # The composition root and the programs that join the runtime to the backends.
 add_subdirectory(firmware/stewartd)
 add_subdirectory(firmware/sweep)
+add_subdirectory(firmware/qualify)
 add_subdirectory(firmware/stewartctl)
 add_subdirectory(firmware/apps)
 

@@ -30,5 +30,6 @@ set(STEWART_LAYERS
   # The composition root and the programs that join the runtime to the backends.
   "firmware/stewartd|*"
   "firmware/sweep|*"
+  "firmware/qualify|*"
   "firmware/stewartctl|*"
   "firmware/apps|*")

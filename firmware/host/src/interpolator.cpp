@@ -84,19 +84,31 @@ bool Interpolator::sample(std::int64_t now_ns, trajectory::PoseSample& out) noex
   } else if (have_prev_ && z.host_time_ns > prev_.host_time_ns) {
     v = (vec(z.pose) - vec(prev_.pose)) / (static_cast<double>(z.host_time_ns - prev_.host_time_ns) * 1e-9);
   }
-  const double e = static_cast<double>(play - z.host_time_ns) * 1e-9;
+  double e = static_cast<double>(play - z.host_time_ns) * 1e-9;
   const double e_max = static_cast<double>(opt_.max_extrapolation_ns) * 1e-9;
   ++extrapolated_;
+  Vec6 base = vec(z.pose);
+  if (opt_.low_latency && have_prev_ && z.host_time_ns > prev_.host_time_ns) {
+    // At full velocity for 1.5 host periods, then the decay below.
+    const double hold = 1.5 * static_cast<double>(z.host_time_ns - prev_.host_time_ns) * 1e-9;
+    if (e <= hold) {
+      out.pose = Pose::from_vec(base + v * e);
+      out.rate = v;
+      return true;
+    }
+    base += v * hold;
+    e -= hold;
+  }
   // The velocity decays linearly to zero over e_max: the reference keeps
   // its direction but comes to rest smoothly, e_max/2 past the newest pose
   // at most (a late packet at a corner of the host's path overshoots half as far).
   if (e_max > 0.0 && e < e_max) {
-    out.pose = Pose::from_vec(vec(z.pose) + v * (e - e * e / (2.0 * e_max)));
+    out.pose = Pose::from_vec(base + v * (e - e * e / (2.0 * e_max)));
     out.rate = v * (1.0 - e / e_max);
     out.acc = -v / e_max;
   } else {
     ++held_;
-    out.pose = Pose::from_vec(vec(z.pose) + v * (0.5 * e_max));
+    out.pose = Pose::from_vec(base + v * (0.5 * e_max));
     out.rate.setZero();
   }
   return true;

@@ -317,6 +317,7 @@ void read_host_config(const config::Document& doc, RuntimeConfig& c) {
   }
 
   config::read_keys<HostConfig>(t, h, kStream);
+  h.latency = t.optional_string("latency", h.latency, {"smooth", "low"});
   h.telemetry_ip = 0;
   h.telemetry_port = 0;
   if (!h.telemetry_to.empty() && !parse_endpoint(h.telemetry_to, h.telemetry_ip, h.telemetry_port)) {
@@ -390,6 +391,7 @@ std::string describe_host_config(const RuntimeConfig& c) {
   o.kv("require_auth", config::toml_bool(h.require_auth));
   o.kv("allow", config::toml_string(allow));
   config::describe_keys<HostConfig>(o, h, kStream);
+  o.kv("latency", config::toml_string(h.latency));
   auto listed = [&](const char* p) { return std::find(h.protocols.begin(), h.protocols.end(), p) != h.protocols.end(); };
   for (const char* p : {"stewart", "moog"}) {
     if (!listed(p) || h.protocol == p) continue;

@@ -26,6 +26,12 @@ struct InterpolatorOptions {
   std::int64_t delay_ns = 40'000'000;
   std::int64_t max_extrapolation_ns = 50'000'000;
   std::int64_t timeout_ns = 100'000'000;
+  // [host] latency = "low": play at the newest setpoint (no delay) and
+  // extrapolate with its velocity, held for 1.5 host periods (the spacing of
+  // the last two setpoints) before the decay begins: the next setpoint is
+  // due by then. Costs a small correction at each setpoint (the host path's
+  // curvature over one period), which the limiter smooths.
+  bool low_latency = false;
 };
 
 class Interpolator {

@@ -1,0 +1,21 @@
+# stewart-qualify: the sine fit on signals of known gain and phase, and the
+# short qualification (stewart-qualify --quick: five frequencies per DOF,
+# transport delay, turn-around, leg balance, repeatability; about 4 s of CPU)
+# checked against the goals of issue 15 that it meets, through the library and
+# through the program (its report and figures).
+if(TARGET stewart_qualify)
+  stewart_add_gtest(stewart_qualify_test
+    SOURCES qualify_test.cpp
+    LIBS stewart::qualify
+    LABELS slow)
+  target_compile_definitions(stewart_qualify_test PRIVATE STEWART_CONFIG_DIR="${PROJECT_SOURCE_DIR}/firmware/config")
+endif()
+if(TARGET stewart-qualify)
+  stewart_test_selected(selected slow integration)
+  if(selected)
+    add_test(NAME qualify.quick_report
+      COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:stewart-qualify> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/quick
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/quick_report.cmake)
+    set_tests_properties(qualify.quick_report PROPERTIES LABELS "slow;integration" TIMEOUT 300)
+  endif()
+endif()
