@@ -44,8 +44,8 @@ int main(int argc, char** argv) {
                 d.bandwidth_above ? "> " : "", d.bandwidth_hz, d.phase_1hz_deg);
   }
   for (const auto& d : r.delay)
-    std::printf("transport delay, latency %-6s: ramp %.1f ms, step to 0.1 mm %.1f ms (budget %.1f ms), jitter %.0f mm/s^2\n",
-                d.latency.c_str(), d.ramp_delay_ms, d.step_ms, d.budget_ms, d.jitter_mm_s2);
+    std::printf("transport delay, %-12s latency %-6s: ramp %.1f ms, step to 0.1 mm %.1f ms (budget %.1f ms), jitter %.0f mm/s^2\n",
+                d.host.c_str(), d.latency.c_str(), d.ramp_delay_ms, d.step_ms, d.budget_ms, d.jitter_mm_s2);
   std::printf("turn-around %.4f g; leg force spread %.0f N (mean %.0f N); repeatability %.4f mm, %.4f g\n", r.turnaround_g,
               r.leg_force_spread_n, r.leg_force_mean_n, r.repeat_pose_mm, r.repeat_acc_g);
   const std::string missing = qualify::write_report(r, *loaded.value, opt, out);

@@ -60,11 +60,12 @@ TEST(Qualify, TheShortRunMeetsTheBandwidthDelayTurnAroundAndRepeatabilityGoals) 
   // compensates friction.
   for (int dof : {0, 1, 3, 4, 5}) EXPECT_LE(std::abs(r.dof[static_cast<std::size_t>(dof)].phase_1hz_deg), 10.0) << kDofNames[dof];
   for (const BodePoint& p : r.bode) EXPECT_LT(p.fit_residual, 0.15) << p.path << " " << kDofNames[p.dof] << " " << p.freq_hz;
-  ASSERT_EQ(r.delay.size(), 2u);
+  ASSERT_EQ(r.delay.size(), 4u);
   for (const DelayResult& d : r.delay)
-    std::printf("[ qualify ] latency %-6s ramp delay %.1f ms (budget %.1f), step to 0.1 mm %.1f ms, jitter %.0f mm/s^2\n",
-                d.latency.c_str(), d.ramp_delay_ms, d.budget_ms, d.step_ms, d.jitter_mm_s2);
+    std::printf("[ qualify ] %-12s latency %-6s ramp delay %.1f ms (budget %.1f), step to 0.1 mm %.1f ms, jitter %.0f mm/s^2\n",
+                d.host.c_str(), d.latency.c_str(), d.ramp_delay_ms, d.budget_ms, d.step_ms, d.jitter_mm_s2);
   EXPECT_EQ(r.delay[1].latency, "low");
+  EXPECT_EQ(r.delay[1].host, "stewart");
   EXPECT_LE(r.delay[1].ramp_delay_ms, 25.0) << "a 60 Hz host that sends velocities, [host] latency = \"low\"";
   EXPECT_NEAR(r.delay[0].ramp_delay_ms, r.delay[0].budget_ms, 5.0) << "smooth: the interpolation delay dominates";
   std::printf("[ qualify ] turn-around %.4f g; leg force spread %.1f N of %.0f N; repeatability %.4f mm, %.4f g\n", r.turnaround_g,

@@ -18,7 +18,7 @@ if(NOT header STREQUAL "path,dof,freq_hz,amplitude,gain_db,phase_deg,fit_residua
 endif()
 file(READ "${OUT}/delay.csv" delay)
 file(READ "${OUT}/report.md" report)
-foreach(want "smooth," "low,")
+foreach(want "\"stewart\",smooth," "\"stewart\",low," "\"moog, string\",smooth," "\"moog, string\",low,")
   string(FIND "${delay}" "\n${want}" at)
   if(at LESS 0)
     message(FATAL_ERROR "delay.csv has no ${want} row")

@@ -61,12 +61,13 @@ class Session final : public runtime::CycleObserver {
       Vec6 off = Vec6::Zero(), rate = Vec6::Zero();
       if (phase_ >= 1) signal_at(next_tick_ - t0_, off, rate);
       host::Setpoint s;
-      s.has_pose = s.has_velocity = true;
+      s.has_pose = true;
+      s.has_velocity = opt_.send_velocity;
       s.new_stream = ticks_ == 0;
       s.host_time_ns = s.arrival_ns = static_cast<std::int64_t>(std::llround(next_tick_ * 1e9));
       for (int i = 0; i < 6; ++i) {
         s.pose[static_cast<std::size_t>(i)] = neutral_(i) + off(i);
-        s.velocity[static_cast<std::size_t>(i)] = rate(i);
+        s.velocity[static_cast<std::size_t>(i)] = opt_.send_velocity ? rate(i) : 0.0;
       }
       ref_.ring().push(s);
       ++ticks_;

@@ -253,15 +253,18 @@ QualifyResult qualify(const daemon::DaemonConfig& base, const QualifyOptions& op
     }
   }
 
-  // 2. Transport delay, per latency setting.
-  for (const char* latency : {"smooth", "low"}) {
+  // 2. Transport delay, per protocol (with or without velocities) and latency setting.
+  for (const bool velocity : {true, false}) for (const char* latency : {"smooth", "low"}) {
     daemon::DaemonConfig c = cfg;
     c.host.latency = latency;
     const RampsAndStep sig;
-    const BenchResult b = run_host_session(c, sig);
-    note_fault(b, std::string("transport delay (") + latency + ")");
+    BenchOptions bo;
+    bo.send_velocity = velocity;
+    const BenchResult b = run_host_session(c, sig, bo);
     DelayResult d;
+    d.host = velocity ? "stewart" : "moog, string";
     d.latency = latency;
+    note_fault(b, "transport delay (" + d.host + ", " + latency + ")");
     d.fault = b.fault;
     d.interpolation_ms = c.host.latency == "low" ? 0.0 : c.host.interpolation_delay * 1e3;
     d.loop_ms = dt * 1e3;

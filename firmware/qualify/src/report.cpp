@@ -33,9 +33,9 @@ std::string write_report(const QualifyResult& r, const daemon::DaemonConfig& cfg
   }
   {
     std::ofstream f(fs::path(dir) / "delay.csv");
-    f << "latency,ramp_delay_ms,step_to_0.1mm_ms,budget_ms,interpolation_ms,loop_ms,drive_ms,jitter_mm_s2\n";
+    f << "host,latency,ramp_delay_ms,step_to_0.1mm_ms,budget_ms,interpolation_ms,loop_ms,drive_ms,jitter_mm_s2\n";
     for (const DelayResult& d : r.delay)
-      f << d.latency << ',' << num(d.ramp_delay_ms, 1) << ',' << num(d.step_ms, 1) << ',' << num(d.budget_ms, 1) << ','
+      f << '"' << d.host << "\"," << d.latency << ',' << num(d.ramp_delay_ms, 1) << ',' << num(d.step_ms, 1) << ',' << num(d.budget_ms, 1) << ','
         << num(d.interpolation_ms, 1) << ',' << num(d.loop_ms, 1) << ',' << num(d.drive_ms, 1) << ',' << num(d.jitter_mm_s2, 1)
         << '\n';
   }
@@ -104,9 +104,9 @@ std::string write_report(const QualifyResult& r, const daemon::DaemonConfig& cfg
   m << "\nGoals: heave bandwidth >= 8 Hz, phase lag at 1 Hz <= 10 deg in every DOF (from the limiter). Every point: `bode.csv`.\n\n";
   if (plots)
     for (int dof = 0; dof < 6; ++dof) m << "![" << kDofNames[dof] << "](bode-" << kDofNames[dof] << ".png)\n";
-  m << "\n## Transport delay\n\n| [host] latency | ramp delay | host step to 0.1 mm | budget (interpolation + loop + drive) | jitter (reference acceleration rms beyond the host's) | goal <= 25 ms |\n|---|---|---|---|---|---|\n";
+  m << "\n## Transport delay\n\n| host | [host] latency | ramp delay | host step to 0.1 mm | budget (interpolation + loop + drive) | jitter (reference acceleration rms beyond the host's) | goal <= 25 ms |\n|---|---|---|---|---|---|---|\n";
   for (const DelayResult& d : r.delay)
-    m << "| " << d.latency << " | " << num(d.ramp_delay_ms, 1) << " ms | " << num(d.step_ms, 1) << " ms | " << num(d.budget_ms, 1)
+    m << "| " << d.host << (d.host == "stewart" ? " (velocities)" : " (poses only)") << " | " << d.latency << " | " << num(d.ramp_delay_ms, 1) << " ms | " << num(d.step_ms, 1) << " ms | " << num(d.budget_ms, 1)
       << " ms (" << num(d.interpolation_ms, 1) << " + " << num(d.loop_ms, 1) << " + " << num(d.drive_ms, 1) << ") | "
       << num(d.jitter_mm_s2, 0) << " mm/s^2 | " << (d.ramp_delay_ms <= 25.0 ? "met" : "not met") << " |\n";
   m << "\n## Turn-around, leg balance, repeatability\n\n"

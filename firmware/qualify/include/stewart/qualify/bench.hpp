@@ -40,6 +40,9 @@ struct BenchResult {
 
 struct BenchOptions {
   double host_rate_hz = 60.0;
+  // Setpoints with velocities (our protocol); without (the Moog and output-
+  // string hosts' frames: played linearly, extrapolated on their slope).
+  bool send_velocity = true;
   double settle = 0.5;  // [s] engaged at neutral before the signal, and after it
   double max_seconds = 3600.0;
 };

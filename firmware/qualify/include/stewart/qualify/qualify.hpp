@@ -13,8 +13,9 @@
 //   against the host's input (path "host": interpolation included).
 // - Transport delay: the time shift that best aligns the measured pose with
 //   a commanded host ramp (least squares over the ramps), and the time from
-//   a host step to the first 0.1 mm of motion; per [host] latency setting,
-//   beside its budget (interpolation delay + loop period + drive lag).
+//   a host step to the first 0.1 mm of motion; per protocol (with or without
+//   velocities) and [host] latency setting, beside its budget
+//   (interpolation delay + loop period + drive lag).
 // - Turn-around: a DOF reversing at low speed (heave 0.1 Hz, 10 mm) with
 //   Coulomb friction in the legs: the largest deviation of the measured
 //   acceleration (central differences over 10 ms) from the commanded one.
@@ -49,6 +50,7 @@ struct DofSummary {
 };
 
 struct DelayResult {
+  std::string host;     // "stewart" (poses with velocities) or "moog, string" (poses only)
   std::string latency;  // "smooth" or "low"
   double budget_ms = 0.0, interpolation_ms = 0.0, loop_ms = 0.0, drive_ms = 0.0;
   double ramp_delay_ms = 0.0;  // least-squares shift
