@@ -143,3 +143,41 @@ TEST(Interpolator, ManySetpointsInsideTheDelayAreKept) {
 
 }  // namespace
 }  // namespace stewart::host
+
+namespace stewart::host {
+namespace {
+
+// [host] latency = "low": no delay; between setpoints the newest is
+// extrapolated with its velocity at full speed (exact on a ramp) for 1.5
+// host periods, and only then decays to rest as in the default mode.
+TEST(Interpolator, LowLatencyPlaysTheNewestExtrapolatedAtFullVelocityForOneAndAHalfPeriods) {
+  InterpolatorOptions o = opts();
+  o.low_latency = true;
+  o.delay_ns = 0;
+  Interpolator in(o);
+  const std::int64_t period = 16'666'667;  // 60 Hz
+  const double v = 0.05;                   // [m/s] a ramp
+  trajectory::PoseSample s;
+  for (int k = 0; k < 10; ++k) {
+    const std::int64_t t = k * period;
+    in.push(sp(t, t + 2 * kMs, v * static_cast<double>(t) * 1e-9, v));  // 2 ms in transit
+    if (k == 0) continue;  // one setpoint: no period known yet (the default decay)
+    for (const std::int64_t after : {std::int64_t{0}, 5 * kMs, 14 * kMs}) {
+      ASSERT_TRUE(in.sample(t + 2 * kMs + after, s));
+      EXPECT_NEAR(s.pose.position.x(), v * static_cast<double>(t + after) * 1e-9, 1e-12) << k << " +" << after / kMs << " ms";
+      EXPECT_NEAR(s.rate(0), v, 1e-12);
+    }
+  }
+  // The host stops: full speed up to 1.5 periods past the newest, then the decay.
+  const std::int64_t newest = 9 * period, arrival = newest + 2 * kMs;
+  ASSERT_TRUE(in.sample(arrival + 24 * kMs, s));
+  EXPECT_NEAR(s.rate(0), v, 1e-12) << "within 1.5 periods (25 ms)";
+  ASSERT_TRUE(in.sample(arrival + 50 * kMs, s));
+  EXPECT_GT(s.rate(0), 0.0);
+  EXPECT_LT(s.rate(0), v) << "decaying";
+  ASSERT_TRUE(in.sample(arrival + 90 * kMs, s));
+  EXPECT_EQ(s.rate(0), 0.0) << "at rest, held";
+}
+
+}  // namespace
+}  // namespace stewart::host
