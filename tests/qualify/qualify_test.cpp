@@ -55,9 +55,9 @@ TEST(Qualify, TheShortRunMeetsTheBandwidthDelayTurnAroundAndRepeatabilityGoals) 
   }
   EXPECT_GE(r.dof[2].bandwidth_hz, 8.0) << "heave -3 dB bandwidth (from the limiter)";
   // Phase at 1 Hz within 10 deg: met in every DOF but heave, whose 300 N of
-  // Coulomb friction on six legs at once costs 17 deg at 1 mm (0.4 deg
-  // with stewart-qualify --friction 0); not held here until the controller
-  // compensates friction.
+  // Coulomb friction on six legs at once costs 17 deg at 1 mm with no
+  // friction compensation (the default: 0.4 deg with --friction 0); with
+  // it, below.
   for (int dof : {0, 1, 3, 4, 5}) EXPECT_LE(std::abs(r.dof[static_cast<std::size_t>(dof)].phase_1hz_deg), 10.0) << kDofNames[dof];
   for (const BodePoint& p : r.bode) EXPECT_LT(p.fit_residual, 0.15) << p.path << " " << kDofNames[p.dof] << " " << p.freq_hz;
   ASSERT_EQ(r.delay.size(), 4u);
@@ -74,6 +74,26 @@ TEST(Qualify, TheShortRunMeetsTheBandwidthDelayTurnAroundAndRepeatabilityGoals) 
   EXPECT_LE(r.repeat_acc_g, 0.05);
   EXPECT_GT(r.repeat_pose_mm, 0.0) << "the runs are seeded apart: some difference";
   EXPECT_LT(r.leg_force_spread_n, 0.01 * std::abs(r.leg_force_mean_n)) << "pure heave on a symmetric platform";
+}
+
+// [controller] friction_compensation = the plant's 300 N: every DOF within
+// 10 deg at 1 Hz, heave too (2.5 deg measured; 17 without).
+TEST(Qualify, WithTheLegsFrictionFedForwardEveryDofMeetsThePhaseGoal) {
+  daemon::DaemonConfig c = shipped();
+  c.controller.friction_compensation = 300.0;
+  QualifyOptions opt;
+  opt.quick = true;
+  const QualifyResult r = qualify(c, opt);
+  for (const std::string& f : r.faults) ADD_FAILURE() << "FAULT " << f;
+  for (int dof = 0; dof < 6; ++dof) {
+    const DofSummary& d = r.dof[static_cast<std::size_t>(dof)];
+    std::printf("[ qualify ] friction fed forward: %-5s bandwidth %s%.1f Hz, phase at 1 Hz %.2f deg\n", kDofNames[dof],
+                d.bandwidth_above ? "> " : "", d.bandwidth_hz, d.phase_1hz_deg);
+    EXPECT_LE(std::abs(d.phase_1hz_deg), 10.0) << kDofNames[dof];
+    EXPECT_GE(d.bandwidth_hz, 8.0) << kDofNames[dof];
+  }
+  EXPECT_LE(std::abs(r.dof[2].phase_1hz_deg), 5.0) << "heave";
+  EXPECT_LE(r.turnaround_g, 0.05);
 }
 
 }  // namespace

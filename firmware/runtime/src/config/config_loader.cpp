@@ -276,6 +276,10 @@ void read_controller(const Document& doc, RuntimeConfig& c, bool derive, const s
   const int delay_default = std::clamp(c.feedback.delay_cycles, 0, ControllerConfig::kMaxFeedbackDelayCycles);
   c.controller.feedback_delay_cycles = static_cast<int>(
       t.optional_int("feedback_delay_cycles", delay_default, 0, ControllerConfig::kMaxFeedbackDelayCycles));
+  c.controller.friction_compensation =
+      t.optional_double("friction_compensation", c.controller.friction_compensation, config::Range::closed(0.0, 1e5));
+  c.controller.friction_velocity =
+      t.optional_double("friction_velocity", c.controller.friction_velocity, config::Range::left_open(0.0, 1.0));
   const ErrorMark tuning_mark(doc.errors());
   read_tuning(t.optional_table("tuning"), c, doc.errors());
   control::ControllerGains g = control::default_gains(name);

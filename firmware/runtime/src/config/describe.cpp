@@ -111,6 +111,8 @@ std::string describe(const RuntimeConfig& c, BackendSections backends) {
   o.table("controller");
   o.kv("name", str(c.controller.name));
   o.kv("feedback_delay_cycles", std::to_string(c.controller.feedback_delay_cycles));
+  o.kv("friction_compensation", config::toml_number(c.controller.friction_compensation));
+  o.kv("friction_velocity", config::toml_number(c.controller.friction_velocity));
   o.table("controller.tuning");
   config::describe_keys<ControllerConfig::Tuning>(o, c.controller.tuning, keys::kTuning);
   if (!c.controller.derivation.empty()) o.comment("[controller.proposed] " + c.controller.derivation);

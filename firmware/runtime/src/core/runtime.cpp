@@ -493,8 +493,10 @@ bool Runtime::control_and_write(const control::LegMeasurement& meas, const LegMo
   }
   if (out.status == control::ControlStatus::kSaturated) ++counters_.controller_saturated;
   bool clamped = false;
+  const double fc = cfg_.controller.friction_compensation, vs = cfg_.controller.friction_velocity;
   for (int i = 0; i < kLegs; ++i) {
     double f = out.force[i];
+    if (fc > 0.0) f += fc * std::tanh(aligned.qd[i] / vs);  // the legs' Coulomb friction, ahead of the error
     if (!std::isfinite(f)) f = 0.0;  // never reached (the controller checks), kept as the last guard
     if (std::abs(f) > force_limit_) {
       f = std::clamp(f, -force_limit_, force_limit_);

@@ -132,6 +132,11 @@ struct ControllerConfig {
   // sample's own instant whatever it is (from its time stamp).
   int feedback_delay_cycles = 1;
   static constexpr int kMaxFeedbackDelayCycles = 16;
+  // Coulomb friction feed-forward, added to every law's force: F tanh(v / v_s)
+  // of each leg's reference velocity v. F is the legs' identified Coulomb
+  // friction [N] (0 = none, the default); v_s smooths the sign [m/s].
+  double friction_compensation = 0.0;
+  double friction_velocity = 2e-3;
   // [controller.tuning]: what the default law's gains are derived for
   // (stewart/control/tuning.hpp); the gains [controller.proposed] gives
   // override the derived ones key by key.
