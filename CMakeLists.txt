@@ -58,6 +58,8 @@ add_subdirectory(firmware/sweep)
 add_subdirectory(firmware/qualify)
 add_subdirectory(firmware/stewartctl)
 add_subdirectory(firmware/apps)
+# Install rules and the Debian packages of every role.
+include(firmware/stewartd/packaging/install.cmake)
 
 if(STEWART_BUILD_TESTS)
   add_subdirectory(tests)

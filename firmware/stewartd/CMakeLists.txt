@@ -21,4 +21,5 @@ if(STEWART_BUILD_TOOLS)
   target_compile_definitions(stewartd PRIVATE STEWART_SOURCE_CONFIG="${PROJECT_SOURCE_DIR}/firmware/config/stewartd.toml")
   stewart_warnings(stewartd)
 endif()
-include(${CMAKE_CURRENT_SOURCE_DIR}/packaging/install.cmake)
+# Its packaging (every role's) is included by the top-level CMakeLists.txt
+# once every program is defined: packaging/install.cmake.
