@@ -32,6 +32,7 @@ the CSV log of a row that failed; --keep-logs keeps every row's, ~30 MB each).
 Exit 0 when every row holds, 1 otherwise.
 """
 import argparse
+import atexit
 import concurrent.futures
 import csv
 import math
@@ -41,6 +42,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 import tomllib
 from dataclasses import dataclass, field
@@ -227,11 +229,22 @@ def write(path, text):
         f.write(text)
 
 
+# Every row's bus directory (CanArgs), removed when the matrix ends.
+_BUS_ROOTS = []
+atexit.register(lambda: [shutil.rmtree(d, ignore_errors=True) for d in _BUS_ROOTS])
+
+
 class CanArgs:
     """The fields closed_loop.can_config reads."""
 
     def __init__(self, out, feedback_timeout=0.0, relaxed=False, heartbeat_timeout_ms=60):
-        self.bus = [f"udp:{os.path.join(out, 'bus0')}", f"udp:{os.path.join(out, 'bus1')}"]
+        # The user-space buses' sockets live in a short directory of their
+        # own: a Unix socket path holds at most 107 bytes, and a row's folder
+        # below a long build path (plus a socket name with a 7-digit PID) did
+        # not fit ("the socket path ... is 108 bytes": the row failed at start).
+        root = tempfile.mkdtemp(prefix="fm-")
+        _BUS_ROOTS.append(root)
+        self.bus = [f"udp:{os.path.join(root, 'bus0')}", f"udp:{os.path.join(root, 'bus1')}"]
         self.rate = 1000.0
         self.feedback_timeout = feedback_timeout
         self.relaxed_timing = relaxed
