@@ -14,18 +14,46 @@ constexpr std::int64_t kClockRestartNs = 1'000'000'000;
 
 PacketFilter::PacketFilter(const runtime::RuntimeConfig& cfg, Mac* mac) noexcept
     : mac_(mac),
-      allow_any_(cfg.host.allow_parsed.empty()),
+      allow_(cfg.host.allow_parsed),
       window_size_(cfg.host.replay_window),
       geometry_(cfg.platform.geometry),
       legs_(cfg.platform.limits),
       pose_min_(cfg.limits.pose_min),
       pose_max_(cfg.limits.pose_max),
       velocity_max_(cfg.limits.velocity * cfg.host.max_velocity_ratio),
-      stream_timeout_ns_(static_cast<std::int64_t>(cfg.watchdog.reference_timeout * 1e9)) {
-  for (const runtime::HostAllow& a : cfg.host.allow_parsed) {
-    if (allow_n_ == allow_.size()) break;  // the loader caps the list
-    allow_[allow_n_++] = a;
+      stream_timeout_ns_(static_cast<std::int64_t>(cfg.watchdog.reference_timeout * 1e9)) {}
+
+AllowList::AllowList(const std::vector<runtime::HostAllow>& allow) noexcept : any_(allow.empty()) {
+  for (const runtime::HostAllow& a : allow) {
+    if (n_ == allow_.size()) break;  // the loader caps the list
+    allow_[n_++] = a;
   }
+}
+
+bool AllowList::allows(std::uint32_t source) const noexcept {
+  if (any_) return true;
+  for (std::size_t i = 0; i < n_; ++i)
+    if (allow_[i].matches(source)) return true;
+  return false;
+}
+
+cueing::Envelope host_envelope(const runtime::RuntimeConfig& cfg) noexcept {
+  cueing::Envelope e;
+  e.neutral = cfg.platform.neutral;
+  e.pose_min = cfg.limits.pose_min;
+  e.pose_max = cfg.limits.pose_max;
+  e.leg_min = cfg.platform.limits.soft_min;
+  e.leg_max = cfg.platform.limits.soft_max;
+  return e;
+}
+
+bool scale_pose_into_envelope(const Geometry& g, const cueing::Envelope& e, Pose& pose) noexcept {
+  cueing::CuePose c;
+  c.offset << pose.position - e.neutral.position, pose.angles - e.neutral.angles;
+  if (!(cueing::scale_into_envelope(g, e, c) < 1.0)) return false;
+  pose.position = e.neutral.position + c.offset.head<3>();
+  pose.angles = e.neutral.angles + c.offset.tail<3>();
+  return true;
 }
 
 PacketFilter::SenderWindow& PacketFilter::window_of(std::uint32_t sender) noexcept {
@@ -78,11 +106,7 @@ Reject PacketFilter::check_values(const HostPacket& p) const noexcept {
 Reject PacketFilter::process(std::span<const std::uint8_t> datagram, std::uint32_t source, std::int64_t arrival_ns,
                              Setpoint& out) noexcept {
   counters_.received.fetch_add(1, std::memory_order_relaxed);
-  if (!allow_any_) {
-    bool ok = false;
-    for (std::size_t i = 0; i < allow_n_ && !ok; ++i) ok = allow_[i].matches(source);
-    if (!ok) return count(Reject::kSourceNotAllowed);
-  }
+  if (!allow_.allows(source)) return count(Reject::kSourceNotAllowed);
   HostPacket p;
   if (const Reject r = decode_host_packet(datagram, p); r != Reject::kNone) return count(r);
   if (mac_ != nullptr) {

@@ -47,14 +47,9 @@ HostReference::HostReference(const runtime::RuntimeConfig& cfg, NowFn now) noexc
     : now_(now),
       interp_(interpolator_options(cfg)),
       washout_(cfg.washout, 1.0 / cfg.loop.rate_hz),
+      envelope_(host_envelope(cfg)),
       geometry_(cfg.platform.geometry),
-      cue_timeout_ns_(static_cast<std::int64_t>(cfg.watchdog.reference_timeout * 1e9)) {
-  envelope_.neutral = cfg.platform.neutral;
-  envelope_.pose_min = cfg.limits.pose_min;
-  envelope_.pose_max = cfg.limits.pose_max;
-  envelope_.leg_min = cfg.platform.limits.soft_min;
-  envelope_.leg_max = cfg.platform.limits.soft_max;
-}
+      cue_timeout_ns_(static_cast<std::int64_t>(cfg.watchdog.reference_timeout * 1e9)) {}
 
 Command HostReference::drain() noexcept {
   Setpoint s;

@@ -9,19 +9,12 @@ using moog::Mcw;
 using MReject = moog::Reject;
 
 MoogFilter::MoogFilter(const runtime::RuntimeConfig& cfg) noexcept
-    : allow_any_(cfg.host.allow_parsed.empty()),
+    : allow_(cfg.host.allow_parsed),
       geometry_(cfg.platform.geometry),
-      legs_(cfg.platform.limits),
+      envelope_(host_envelope(cfg)),
       neutral_(cfg.platform.neutral),
       last_pose_(cfg.platform.neutral),
-      pose_min_(cfg.limits.pose_min),
-      pose_max_(cfg.limits.pose_max),
-      stream_timeout_ns_(static_cast<std::int64_t>(cfg.watchdog.reference_timeout * 1e9)) {
-  for (const runtime::HostAllow& a : cfg.host.allow_parsed) {
-    if (allow_n_ == allow_.size()) break;
-    allow_[allow_n_++] = a;
-  }
-}
+      stream_timeout_ns_(static_cast<std::int64_t>(cfg.watchdog.reference_timeout * 1e9)) {}
 
 MReject MoogFilter::count(MReject r) noexcept {
   if (r != MReject::kNone) {
@@ -32,17 +25,10 @@ MReject MoogFilter::count(MReject r) noexcept {
   return r;
 }
 
-bool MoogFilter::allowed(std::uint32_t source) const noexcept {
-  if (allow_any_) return true;
-  for (std::size_t i = 0; i < allow_n_; ++i)
-    if (allow_[i].matches(source)) return true;
-  return false;
-}
-
 MReject MoogFilter::process(std::span<const std::uint8_t> datagram, std::uint32_t source, std::int64_t arrival_ns,
                            Setpoint& out) noexcept {
   counters_.received.fetch_add(1, std::memory_order_relaxed);
-  if (!allowed(source)) return count(MReject::kSourceNotAllowed);
+  if (!allow_.allows(source)) return count(MReject::kSourceNotAllowed);
   moog::CommandFrame f;
   if (const MReject r = moog::decode_command(datagram, f); r != MReject::kNone) return count(r);
   out = Setpoint{};
@@ -92,19 +78,9 @@ MReject MoogFilter::process(std::span<const std::uint8_t> datagram, std::uint32_
     pose = moog::dof_to_pose(f.word, neutral_);
   }
   // Into the envelope, toward neutral along the frame's own direction.
-  cueing::CuePose c;
-  c.offset << pose.position - neutral_.position, pose.angles - neutral_.angles;
-  cueing::Envelope e;
-  e.neutral = neutral_;
-  e.pose_min = pose_min_;
-  e.pose_max = pose_max_;
-  e.leg_min = legs_.soft_min;
-  e.leg_max = legs_.soft_max;
-  if (cueing::scale_into_envelope(geometry_, e, c) < 1.0) {
+  if (scale_pose_into_envelope(geometry_, envelope_, pose)) {
     counters_.scaled.fetch_add(1, std::memory_order_relaxed);
     latched_.fetch_or(moog::kFaultCommandRange, std::memory_order_relaxed);
-    pose.position = neutral_.position + c.offset.head<3>();
-    pose.angles = neutral_.angles + c.offset.tail<3>();
   }
   out.has_pose = true;
   out.new_stream = !have_setpoint_ || arrival_ns - newest_arrival_ns_ > stream_timeout_ns_;

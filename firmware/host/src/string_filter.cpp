@@ -26,13 +26,11 @@ StringFilter::StringFilter(const runtime::RuntimeConfig& cfg) noexcept
     : format_(format_of(cfg.host.string)),
       parser_(format_),
       engage_first_frame_(cfg.host.string.engage == "first-frame"),
-      allow_any_(cfg.host.allow_parsed.empty()),
+      allow_(cfg.host.allow_parsed),
       geometry_(cfg.platform.geometry),
-      legs_(cfg.platform.limits),
+      envelope_(host_envelope(cfg)),
       neutral_(cfg.platform.neutral),
       last_pose_(cfg.platform.neutral),
-      pose_min_(cfg.limits.pose_min),
-      pose_max_(cfg.limits.pose_max),
       stream_timeout_ns_(static_cast<std::int64_t>(cfg.watchdog.reference_timeout * 1e9)) {
   const runtime::StringHostConfig& s = cfg.host.string;
   full_scale_ = static_cast<double>((std::uint64_t{1} << format_.bits) - 1);
@@ -54,18 +52,12 @@ StringFilter::StringFilter(const runtime::RuntimeConfig& cfg) noexcept
     min_[k] = k < s.min.size() ? s.min[k] : 0.0;
     max_[k] = k < s.max.size() ? s.max[k] : 0.0;
   }
-  for (const runtime::HostAllow& a : cfg.host.allow_parsed) {
-    if (allow_n_ == allow_.size()) break;
-    allow_[allow_n_++] = a;
-  }
 }
 
 bool StringFilter::datagram(std::span<const std::uint8_t> bytes, std::uint32_t source, std::int64_t arrival_ns,
                             Setpoint& out) noexcept {
   counters_.received.fetch_add(1, std::memory_order_relaxed);
-  bool allowed = allow_any_;
-  for (std::size_t i = 0; i < allow_n_ && !allowed; ++i) allowed = allow_[i].matches(source);
-  if (!allowed) {
+  if (!allow_.allows(source)) {
     counters_.not_allowed.fetch_add(1, std::memory_order_relaxed);
     return false;
   }
@@ -120,18 +112,8 @@ bool StringFilter::frame(const std::array<std::uint32_t, 6>& raw, std::int64_t a
     }
   }
   // Into the envelope, toward neutral along the frame's own direction.
-  cueing::CuePose c;
-  c.offset << pose.position - neutral_.position, pose.angles - neutral_.angles;
-  cueing::Envelope e;
-  e.neutral = neutral_;
-  e.pose_min = pose_min_;
-  e.pose_max = pose_max_;
-  e.leg_min = legs_.soft_min;
-  e.leg_max = legs_.soft_max;
-  if (cueing::scale_into_envelope(geometry_, e, c) < 1.0) {
+  if (scale_pose_into_envelope(geometry_, envelope_, pose)) {
     counters_.scaled.fetch_add(1, std::memory_order_relaxed);
-    pose.position = neutral_.position + c.offset.head<3>();
-    pose.angles = neutral_.angles + c.offset.tail<3>();
   }
   out = Setpoint{};
   out.arrival_ns = arrival_ns;

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <span>
 
+#include "stewart/cueing/washout.hpp"
 #include "stewart/host/packet.hpp"
 #include "stewart/host/replay.hpp"
 #include "stewart/model/platform.hpp"
@@ -57,6 +58,26 @@ struct FilterCounters {
   std::atomic<std::uint64_t> received{0};
 };
 
+// [host] allow, as every protocol's receive path checks it: a fixed table
+// (the loader caps the list at 32), empty = any source.
+class AllowList {
+ public:
+  explicit AllowList(const std::vector<runtime::HostAllow>& allow) noexcept;
+  bool allows(std::uint32_t source) const noexcept;
+
+ private:
+  bool any_;
+  std::array<runtime::HostAllow, 32> allow_{};
+  std::size_t n_ = 0;
+};
+
+// The envelope the host's poses are brought into ([limits] pose box, the
+// soft leg limits, about neutral), and the bringing: toward neutral along
+// the pose's own direction (stewart/cueing/washout.hpp), never axis by axis.
+cueing::Envelope host_envelope(const runtime::RuntimeConfig& cfg) noexcept;
+// True when `pose` was outside and is now scaled into `e`.
+bool scale_pose_into_envelope(const Geometry& g, const cueing::Envelope& e, Pose& pose) noexcept;
+
 class PacketFilter {
  public:
   // `mac` verifies tags when non-null (it must outlive the filter); with a
@@ -82,9 +103,7 @@ class PacketFilter {
   Reject count(Reject r) noexcept;
 
   Mac* mac_;
-  bool allow_any_;
-  std::array<runtime::HostAllow, 32> allow_{};
-  std::size_t allow_n_ = 0;
+  AllowList allow_;
   struct SenderWindow {
     std::uint32_t sender = 0;
     bool used = false;

@@ -64,15 +64,11 @@ class MoogFilter {
 
  private:
   moog::Reject count(moog::Reject r) noexcept;
-  bool allowed(std::uint32_t source) const noexcept;
 
-  bool allow_any_;
-  std::array<runtime::HostAllow, 32> allow_{};
-  std::size_t allow_n_ = 0;
+  AllowList allow_;
   Geometry geometry_;
-  LegLimits legs_;
+  cueing::Envelope envelope_;
   Pose neutral_, last_pose_;
-  Vec6 pose_min_, pose_max_;
   std::int64_t stream_timeout_ns_;
   std::int64_t newest_arrival_ns_ = 0;
   bool have_setpoint_ = false;

@@ -66,13 +66,10 @@ class StringFilter {
   std::array<double, 6> min_{}, max_{};
   double full_scale_ = 1.0;
   bool engage_first_frame_ = false;
-  bool allow_any_;
-  std::array<runtime::HostAllow, 32> allow_{};
-  std::size_t allow_n_ = 0;
+  AllowList allow_;
   Geometry geometry_;
-  LegLimits legs_;
+  cueing::Envelope envelope_;
   Pose neutral_, last_pose_;
-  Vec6 pose_min_, pose_max_;
   std::int64_t stream_timeout_ns_;
   std::int64_t newest_arrival_ns_ = 0;
   bool have_setpoint_ = false;
