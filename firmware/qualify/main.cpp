@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "stewart/common/programs.hpp"
 #include "stewart/daemon/daemon_config.hpp"
 #include "stewart/qualify/qualify.hpp"
 
@@ -13,9 +14,9 @@ int main(int argc, char** argv) {
   CLI::App app{"stewart-qualify: frequency response per DOF, transport delay, turn-around, leg balance and repeatability of "
                "the motion base on the simulated plant, through the host path, with a report (DIR/report.md).\n"
                "Exit codes: 0 done (goals met or not: see the report), 1 a run faulted, 2 bad usage or configuration."};
-  std::string config_path = STEWART_SOURCE_CONFIG, out;
+  std::string config_path = stewart::default_config_file(), out;
   qualify::QualifyOptions opt;
-  app.add_option("--config", config_path, "stewartd configuration (its [backend] must be sim)")->capture_default_str();
+  app.add_option("--config", config_path, std::string("stewartd configuration (its [backend] must be sim)") + stewart::default_config_help());
   app.add_option("--out", out, "Directory for bode.csv, delay.csv, report.md and the figures")->required();
   app.add_flag("--quick", opt.quick, "A few frequencies (0.5, 1, 4, 8, 12 Hz) instead of 0.1 .. 20 Hz");
   app.add_option("--friction", opt.friction_n, "Coulomb friction per leg for the tests [N] (at least; the config's if larger)")

@@ -3,6 +3,5 @@
 if(STEWART_BUILD_TOOLS AND TARGET stewart_host)
   add_executable(stewartctl stewartctl.cpp moog_host.cpp string_host.cpp host_trajectory.cpp)
   target_link_libraries(stewartctl PRIVATE stewart::host stewart::daemon stewart::trajectory stewart::cueing CLI11::CLI11)
-  target_compile_definitions(stewartctl PRIVATE STEWART_SOURCE_CONFIG="${PROJECT_SOURCE_DIR}/firmware/config/stewartd.toml")
   stewart_warnings(stewartctl)
 endif()

@@ -32,6 +32,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "stewart/common/programs.hpp"
 #include "host_trajectory.hpp"
 #include "moog_host.hpp"
 #include "string_host.hpp"
@@ -244,11 +245,11 @@ int main(int argc, char** argv) {
   CLI::App app{"stewartctl: drive stewartd over its host interface (UDP, HMAC-SHA256; docs/host-protocol.md).\n"
                "Exit codes: 0 done, 1 run-time failure (no telemetry, a fault, a timeout), 2 bad usage or configuration."};
   app.require_subcommand(1);
-  std::string config_path = STEWART_SOURCE_CONFIG;
+  std::string config_path = stewart::default_config_file();
   std::string host_text, key_path;
   int telemetry_port = 0;
-  app.add_option("--config", config_path, "stewartd configuration: the platform, and defaults for --host and --key ([host])")
-      ->capture_default_str();
+  app.add_option("--config", config_path, std::string("stewartd configuration: the platform, and defaults for --host and --key ([host])") +
+                                                 stewart::default_config_help());
   app.add_option("--host", host_text, "stewartd's host socket ADDR:PORT (default: [host] bind_address:port of --config)");
   app.add_option("--key", key_path, "Pre-shared key file (default: [host] key_file of --config)");
   app.add_option("--telemetry-port", telemetry_port, "Local UDP port to receive telemetry on (the port of [host] telemetry_to); "

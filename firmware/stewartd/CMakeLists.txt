@@ -18,7 +18,6 @@ if(STEWART_BUILD_TOOLS)
     target_sources(stewartd PRIVATE can_backend.cpp zero_calibration.cpp homing.cpp)
     target_link_libraries(stewartd PRIVATE stewart::drives stewart::can)
   endif()
-  target_compile_definitions(stewartd PRIVATE STEWART_SOURCE_CONFIG="${PROJECT_SOURCE_DIR}/firmware/config/stewartd.toml")
   stewart_warnings(stewartd)
 endif()
 # Its packaging (every role's) is included by the top-level CMakeLists.txt

@@ -24,6 +24,7 @@
 #include <CLI/CLI.hpp>
 
 #if STEWART_WITH_CAN
+#include "stewart/common/programs.hpp"
 #include "can_backend.hpp"
 #include "homing.hpp"
 #include "zero_calibration.hpp"
@@ -153,12 +154,6 @@ void print_fault(const FaultRecord& f) {
   else if (f.code != 0)
     std::fprintf(stderr, " (code 0x%04x)", f.code);
   std::fprintf(stderr, " at t=%.3f s\n", static_cast<double>(f.stamp_ns) * 1e-9);
-}
-
-std::string default_config() {
-  const std::string source = STEWART_SOURCE_CONFIG;
-  if (access(source.c_str(), R_OK) == 0) return source;
-  return "/etc/stewart/stewartd.toml";
 }
 
 // stewartd --home (homing.hpp): the drives are booted in homing mode (6),
@@ -369,7 +364,7 @@ int main(int argc, char** argv) {
                "platform stays parked until SIGTERM.\n"
                "Exit codes: 0 clean run (also after SIGINT/SIGTERM, which park first), 1 a fault was latched\n"
                "or required real-time setup failed, 2 bad configuration or usage (nothing was enabled)."};
-  std::string config_path = default_config();
+  std::string config_path = stewart::default_config_file();
   std::string check_path;
   std::string trajectory;  // none: no scripted run
   double duration = 0.0;
@@ -387,8 +382,12 @@ int main(int argc, char** argv) {
   std::vector<double> fixture_pose;
   double zero_tolerance_mm = 5.0;
   std::vector<std::string> inject;
-  app.add_option("--config", config_path, "Configuration file (TOML; see firmware/config/stewartd.toml)")->capture_default_str();
-  app.add_option("--check-config", check_path, "Validate FILE, print the resolved configuration (exit 0) or every error (exit 2)");
+  app.add_option("--config", config_path, std::string("Configuration file (TOML; see firmware/config/stewartd.toml)") + stewart::default_config_help());
+  CLI::Option* check_opt =
+      app.add_option("--check-config", check_path,
+                     "Validate FILE (without FILE: the --config file, or the default), print the resolved configuration (exit 0) or "
+                     "every error (exit 2)")
+          ->expected(0, 1);
   app.add_option("--trajectory", trajectory,
                  "Run a scripted run on this reference and exit when it has parked: paper (Section 4 of the paper), demo (the "
                  "MATLAB demo's sinusoid, scaled 0.8), or a CSV file t,X,Y,Z,alpha,beta,gamma. Without it nothing engages unless "
@@ -441,7 +440,7 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : 2;
   }
 
-  if (!check_path.empty()) return daemon::check_config_main(check_path, stdout, stderr);
+  if (check_opt->count() > 0) return daemon::check_config_main(check_path.empty() ? config_path : check_path, stdout, stderr);
 
   if (measure) {
     const LatencyStats st = measure_latency(rate, cycles, priority);

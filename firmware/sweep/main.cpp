@@ -26,6 +26,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "stewart/common/programs.hpp"
 #include "stewart/config/reader.hpp"
 #include "stewart/control/factory.hpp"
 #include "stewart/runtime/config.hpp"
@@ -43,12 +44,6 @@ namespace {
 
 constexpr double kMinRate = 100.0, kMaxRate = 10000.0;  // the loader's [loop] rate_hz range
 constexpr double kMaxPayload = 10.0;
-
-std::string default_config() {
-  const std::string source = STEWART_SOURCE_CONFIG;
-  if (access(source.c_str(), R_OK) == 0) return source;
-  return "/etc/stewart/stewartd.toml";
-}
 
 struct UsageError {
   std::string message;
@@ -195,7 +190,7 @@ int main(int argc, char** argv) {
       "Exit codes: 0 done (with --check: every target met), 1 a target failed (--check) or a cell could not run,\n"
       "2 bad usage or configuration (nothing was run)."};
   std::string out_dir;
-  std::string config_path = default_config();
+  std::string config_path = stewart::default_config_file();
   std::string grid = "full";
   std::vector<std::string> rates, delays, payloads, velocities, noises, controllers;
   unsigned jobs = std::max(1u, std::thread::hardware_concurrency());
@@ -203,7 +198,7 @@ int main(int argc, char** argv) {
   bool logs = false;
   double max_sim_seconds = 120.0;
   app.add_option("--out", out_dir, "Output directory (created): sweep.csv, robustness.png, and logs/ with --logs")->required();
-  app.add_option("--config", config_path, "Base configuration (stewartd's TOML)")->capture_default_str();
+  app.add_option("--config", config_path, std::string("Base configuration (stewartd's TOML)") + stewart::default_config_help());
   app.add_option("--grid", grid, "full or reduced (see above)")->capture_default_str()->check(CLI::IsMember({"full", "reduced"}));
   app.add_option("--rates", rates, "Loop rates [Hz], comma-separated, each in [100, 10000] and dividing the plant's rate")->delimiter(',');
   app.add_option("--delays", delays, "Feedback delays [cycles], comma-separated, each in [0, 16]")->delimiter(',');

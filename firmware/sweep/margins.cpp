@@ -15,6 +15,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "stewart/common/programs.hpp"
 #include "stewart/control/tuning.hpp"
 #include "stewart/daemon/daemon_config.hpp"
 #include "stewart/sweep/cell_config.hpp"
@@ -89,11 +90,11 @@ int main(int argc, char** argv) {
       "Margins are simultaneous (a gain or phase change in every leg at once) and taken where they are least: the light end\n"
       "of [controller.tuning]'s payload range with the most loop gain the adaptation can reach, the heavy end with the least,\n"
       "at neutral, park and the highest pose the tuner considers. Writes DIR/margins.csv and DIR/margins.png (gnuplot)."};
-  std::string config = STEWART_SOURCE_CONFIG;
+  std::string config = stewart::default_config_file();
   std::string out;
   std::string rates = "250,500,1000,2000", delays = "0,1,2,3", velocity = "exact,estimated";
   bool check = false;
-  app.add_option("--config", config, "Base configuration (stewartd's TOML)")->capture_default_str();
+  app.add_option("--config", config, std::string("Base configuration (stewartd's TOML)") + stewart::default_config_help());
   app.add_option("--out", out, "Output directory (margins.csv, margins.png)")->required();
   app.add_option("--rates", rates, "Loop rates [Hz], comma-separated")->capture_default_str();
   app.add_option("--delays", delays, "Feedback delays [cycles], comma-separated")->capture_default_str();

@@ -13,6 +13,5 @@ if(STEWART_BUILD_TOOLS)
   add_executable(stewart-drive-sim main.cpp)
   target_link_libraries(stewart-drive-sim PRIVATE stewart::drive_sim stewart::can stewart::sim_config stewart::can_config
                         CLI11::CLI11)
-  target_compile_definitions(stewart-drive-sim PRIVATE STEWART_SOURCE_CONFIG="${PROJECT_SOURCE_DIR}/firmware/config/stewartd.toml")
   stewart_warnings(stewart-drive-sim)
 endif()

@@ -67,6 +67,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "stewart/common/programs.hpp"
 #include "stewart/model/kinematics.hpp"
 
 #include "stewart/can/transport.hpp"
@@ -155,12 +156,6 @@ class CsvLog final : public drive_sim::CycleObserver {
   std::FILE* f_;
 };
 
-std::string default_config() {
-  const std::string source = STEWART_SOURCE_CONFIG;
-  if (access(source.c_str(), R_OK) == 0) return source;
-  return "/etc/stewart/stewartd.toml";
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -168,7 +163,7 @@ int main(int argc, char** argv) {
                "The other end of stewartd's CAN backend (docs/can-backend.md); on a second PC a hardware-in-the-loop rig.\n"
                "Exit codes: 0 clean (also after SIGINT/SIGTERM or --exit-after-idle), 1 a bus could not be opened,\n"
                "2 bad arguments or configuration."};
-  std::string config_path = default_config();
+  std::string config_path = stewart::default_config_file("stewart-drive-sim.toml");
   std::vector<std::string> bus_specs;
   std::vector<int> leg_bus, leg_node;
   int heartbeat_ms = -1;
@@ -180,7 +175,7 @@ int main(int argc, char** argv) {
   double home_switch = 0.0;
   std::string encoder = "absolute";
   std::vector<std::string> fault_texts;
-  app.add_option("--config", config_path, "stewartd's configuration file: [platform], [sim], [loop] rate_hz, [can]")->capture_default_str();
+  app.add_option("--config", config_path, std::string("stewartd's configuration file: [platform], [sim], [loop] rate_hz, [can]") + stewart::default_config_help("stewart-drive-sim.toml"));
   app.add_option("--bus", bus_specs, "Bus spec, repeatable or comma-separated (bus 0, 1, ...): socketcan:IFNAME, IFNAME or udp:PATH; overrides [can] buses");
   app.add_option("--leg-bus", leg_bus, "Bus index of legs 1..6, comma-separated (default [can] leg_bus, else all 0)")
       ->delimiter(',')
