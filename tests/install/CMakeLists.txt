@@ -9,7 +9,8 @@ set(_args
   -DHAVE_STEWARTD=$<TARGET_EXISTS:stewartd>
   -DCPACK=${CMAKE_CPACK_COMMAND}
   -DDPKG_DEB=${STEWART_DPKG_DEB}
-  -DSYSTEMD_ANALYZE=${STEWART_SYSTEMD_ANALYZE})
+  -DSYSTEMD_ANALYZE=${STEWART_SYSTEMD_ANALYZE}
+  -DHELP2MAN=${STEWART_HELP2MAN})
 foreach(mode prefix destdir_usr deb)
   add_test(NAME install.${mode}
     COMMAND ${CMAKE_COMMAND} -DMODE=${mode} ${_args} -P ${CMAKE_CURRENT_SOURCE_DIR}/install_check.cmake)

@@ -45,6 +45,42 @@ foreach(role controller host-tools hil-rig)
   endforeach()
 endforeach()
 
+# Man pages: help2man (Debian's, tools/packages.txt) turns each program's
+# --help into section 1, gzipped as Debian ships them. It runs the programs,
+# so not in a cross build. Run by name from PATH, so the pages say
+# "Usage: stewartd", not the build tree's path.
+set(_stewart_man_stewartd "motion-base controller of a six-legged Stewart platform (sim or CiA 402 drives on CAN)")
+set(_stewart_man_stewartctl "drive stewartd as a motion-cueing host: commands, streams, telemetry, hostile input")
+set(_stewart_man_stewart-can "send, receive and dump CAN frames on SocketCAN or the user-space bus")
+set(_stewart_man_stewart-platform "validate a Stewart platform description and print the platform it describes")
+set(_stewart_man_stewart-qualify "objective qualification tests of the motion base: frequency response, delay, turn-around")
+set(_stewart_man_stewart-washout "the on-board classical washout on synthetic manoeuvres: CSV and figures")
+set(_stewart_man_stewart-drive-sim "six simulated CiA 402 servo drives on the simulated plant, on CAN")
+find_program(STEWART_HELP2MAN help2man)
+find_program(STEWART_GZIP gzip)
+set(_stewart_man_pages "")
+if(STEWART_HELP2MAN AND STEWART_GZIP AND NOT CMAKE_CROSSCOMPILING)
+  foreach(role controller host-tools hil-rig)
+    foreach(p ${_stewart_programs_${role}})
+      if(TARGET ${p})
+        set(page ${CMAKE_BINARY_DIR}/man/${p}.1)
+        add_custom_command(OUTPUT ${page}.gz
+          COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/man
+          COMMAND ${CMAKE_COMMAND} -E env "PATH=$<TARGET_FILE_DIR:${p}>:$ENV{PATH}"
+                  ${STEWART_HELP2MAN} --no-info --no-discard-stderr --section=1 --version-string=${PROJECT_VERSION}
+                  "--name=${_stewart_man_${p}}" --source=stewart-motion-base --output=${page} ${p}
+          COMMAND ${STEWART_GZIP} -9nf ${page}
+          DEPENDS ${p} VERBATIM COMMENT "help2man: ${p}.1")
+        list(APPEND _stewart_man_pages ${page}.gz)
+        install(FILES ${page}.gz DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT ${role})
+      endif()
+    endforeach()
+  endforeach()
+  add_custom_target(stewart-man ALL DEPENDS ${_stewart_man_pages})
+elseif(NOT CMAKE_CROSSCOMPILING)
+  message(STATUS "packaging: help2man or gzip not found: no man pages (tools/deps installs help2man)")
+endif()
+
 file(GLOB _stewart_platforms CONFIGURE_DEPENDS ${_stewart_cfg_dir}/platforms/*.toml)
 file(GLOB _stewart_drives CONFIGURE_DEPENDS ${_stewart_cfg_dir}/drives/*.dcf)
 set(_stewart_etc_common "")
@@ -62,12 +98,17 @@ set(_stewart_etc_hil-rig_as stewart-drive-sim.toml)
 install(CODE "
 set(STEWART_INSTALL_SYSCONFDIR \"${CMAKE_INSTALL_SYSCONFDIR}\")
 set(STEWART_INSTALL_PLATFORMS \"${_stewart_platforms}\")
-set(STEWART_INSTALL_DRIVES \"${_stewart_drives}\")" COMPONENT common)
+set(STEWART_INSTALL_DRIVES \"${_stewart_drives}\")
+set(STEWART_INSTALL_UNIT \"${_stewart_pkg_dir}/stewart-can-link@.service\")
+set(STEWART_INSTALL_SYSUSERS \"${_stewart_pkg_dir}/stewart.sysusers\")" COMPONENT common)
 install(SCRIPT ${_stewart_pkg_dir}/install_files.cmake COMPONENT common)
+install(DIRECTORY ${_stewart_pkg_dir}/examples/ DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/doc/${_stewart_pkg_common}/examples
+        COMPONENT common)
 install(CODE "
 set(STEWART_INSTALL_SYSCONFDIR \"${CMAKE_INSTALL_SYSCONFDIR}\")
 set(STEWART_INSTALL_CONFIGS \"${_stewart_etc_controller}\")
-set(STEWART_INSTALL_UNIT \"${_stewart_pkg_dir}/stewartd.service\")" COMPONENT controller)
+set(STEWART_INSTALL_UNIT \"${_stewart_pkg_dir}/stewartd.service\")
+set(STEWART_INSTALL_UDEV \"${_stewart_pkg_dir}/60-stewart.rules\")" COMPONENT controller)
 install(SCRIPT ${_stewart_pkg_dir}/install_files.cmake COMPONENT controller)
 install(CODE "
 set(STEWART_INSTALL_SYSCONFDIR \"${CMAKE_INSTALL_SYSCONFDIR}\")
@@ -113,7 +154,10 @@ endif()
 set(_stewart_common_dep "${_stewart_pkg_common} (= ${PROJECT_VERSION})")
 set(CPACK_DEBIAN_COMMON_PACKAGE_NAME ${_stewart_pkg_common})
 set(CPACK_DEBIAN_COMMON_PACKAGE_ARCHITECTURE all)
-set(CPACK_DEBIAN_COMMON_DESCRIPTION "Stewart motion base: platform descriptions and drive profiles\n The reference platform (/etc/stewart/platforms) and the drive profile\n (DCF) of the reference actuator's drive (/etc/stewart/drives), read by\n the controller, the host tools and the hardware-in-the-loop rig.")
+# The postinst makes the user stewart with either.
+set(CPACK_DEBIAN_COMMON_PACKAGE_DEPENDS "systemd | adduser")
+set(CPACK_DEBIAN_COMMON_PACKAGE_RECOMMENDS "iproute2")
+set(CPACK_DEBIAN_COMMON_DESCRIPTION "Stewart motion base: platform descriptions, drive profiles, service user, CAN links\n The reference platform (/etc/stewart/platforms) and the drive profile\n (DCF) of the reference actuator's drive (/etc/stewart/drives), read by\n the controller, the host tools and the hardware-in-the-loop rig; the\n service user stewart (sysusers.d) and stewart-can-link@.service, which\n brings a CAN link up at its bitrate.")
 set(CPACK_DEBIAN_CONTROLLER_PACKAGE_NAME ${_stewart_pkg_controller})
 set(CPACK_DEBIAN_CONTROLLER_PACKAGE_DEPENDS "${_stewart_common_dep}")
 set(CPACK_DEBIAN_CONTROLLER_PACKAGE_RECOMMENDS "systemd, can-utils")
@@ -139,15 +183,25 @@ set(CPACK_INSTALL_PREFIX /usr)
 set(CPACK_SET_DESTDIR ON)
 # RelWithDebInfo is 60 MB with its debug info; the packages ship it stripped.
 set(CPACK_STRIP_FILES ON)
-# dpkg keeps an operator's edits of these on upgrade.
+# dpkg keeps an operator's edits of these on upgrade. The role's maintainer
+# scripts (debian/<role>.postinst, .postrm) go beside them, under the names
+# dpkg reads.
 function(_stewart_conffiles role)
   set(text "")
   foreach(f ${ARGN})
     string(APPEND text "${f}\n")
   endforeach()
-  file(WRITE ${CMAKE_BINARY_DIR}/packaging/${role}/conffiles "${text}")
+  set(dir ${CMAKE_BINARY_DIR}/packaging/${role})
+  file(WRITE ${dir}/conffiles "${text}")
+  set(extra ${dir}/conffiles)
+  foreach(script postinst postrm)
+    if(EXISTS ${_stewart_pkg_dir}/debian/${role}.${script})
+      configure_file(${_stewart_pkg_dir}/debian/${role}.${script} ${dir}/${script} COPYONLY)
+      list(APPEND extra ${dir}/${script})
+    endif()
+  endforeach()
   string(TOUPPER ${role} r)
-  set(CPACK_DEBIAN_${r}_PACKAGE_CONTROL_EXTRA ${CMAKE_BINARY_DIR}/packaging/${role}/conffiles PARENT_SCOPE)
+  set(CPACK_DEBIAN_${r}_PACKAGE_CONTROL_EXTRA ${extra} PARENT_SCOPE)
 endfunction()
 set(_c "")
 foreach(f ${_stewart_platforms})
