@@ -49,6 +49,10 @@ int main(int argc, char** argv) {
                 d.host.c_str(), d.latency.c_str(), d.ramp_delay_ms, d.step_ms, d.budget_ms, d.jitter_mm_s2);
   std::printf("turn-around %.4f g; leg force spread %.0f N (mean %.0f N); repeatability %.4f mm, %.4f g\n", r.turnaround_g,
               r.leg_force_spread_n, r.leg_force_mean_n, r.repeat_pose_mm, r.repeat_acc_g);
+  if (r.friction_identified)
+    std::printf("friction per leg %.0f %.0f %.0f %.0f %.0f %.0f N at %.1f mm/s (friction_compensation configured: %.0f N)\n",
+                r.friction_n[0], r.friction_n[1], r.friction_n[2], r.friction_n[3], r.friction_n[4], r.friction_n[5],
+                r.friction_speed_mm_s, loaded.value->controller.friction_compensation);
   const std::string missing = qualify::write_report(r, *loaded.value, opt, out);
   if (!missing.empty()) std::printf("%s\n", missing.c_str());
   std::printf("report: %s/report.md\n", out.c_str());

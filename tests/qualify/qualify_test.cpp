@@ -74,6 +74,10 @@ TEST(Qualify, TheShortRunMeetsTheBandwidthDelayTurnAroundAndRepeatabilityGoals) 
   EXPECT_LE(r.repeat_acc_g, 0.05);
   EXPECT_GT(r.repeat_pose_mm, 0.0) << "the runs are seeded apart: some difference";
   EXPECT_LT(r.leg_force_spread_n, 0.01 * std::abs(r.leg_force_mean_n)) << "pure heave on a symmetric platform";
+  // The friction the turn-around run identifies is the plant's: 300 N of
+  // Coulomb friction per leg (no viscous part), whatever the controller did.
+  ASSERT_TRUE(r.friction_identified);
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(r.friction_n[i], 300.0, 30.0) << "leg " << i + 1;
 }
 
 // [controller] friction_compensation = the plant's 300 N: every DOF within
@@ -94,6 +98,9 @@ TEST(Qualify, WithTheLegsFrictionFedForwardEveryDofMeetsThePhaseGoal) {
   }
   EXPECT_LE(std::abs(r.dof[2].phase_1hz_deg), 5.0) << "heave";
   EXPECT_LE(r.turnaround_g, 0.05);
+  // Fed forward or not, the identification sees the plant's friction.
+  ASSERT_TRUE(r.friction_identified);
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(r.friction_n[i], 300.0, 30.0) << "leg " << i + 1;
 }
 
 }  // namespace

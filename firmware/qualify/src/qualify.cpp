@@ -327,11 +327,32 @@ QualifyResult qualify(const daemon::DaemonConfig& base, const QualifyOptions& op
     const BenchResult b = run_host_session(cfg, sig);
     note_fault(b, "turn-around");
     const std::size_t h = static_cast<std::size_t>(std::lround(0.01 / dt));
+    // The legs' friction, from the same run: where the heave rate is above
+    // half its peak, upward and downward, the legs pass the same poses with
+    // the same acceleration (a sine's is -w^2 x), so gravity and inertia
+    // cancel in the difference of their mean forces, and what is left is
+    // twice the force friction takes at that speed.
+    const double v_peak = 2.0 * kPi * f(2) * a(2);
+    std::array<double, 6> up{}, down{};
+    std::size_t n_up = 0, n_down = 0;
     for (std::size_t k = h; k + h < b.samples.size(); ++k) {
       const double t = b.samples[k].t;
       if (t < 1.5 || t > seconds - 1.5) continue;
       const double a_meas = acc_at(b.samples, k, h, 2, dt);
       out.turnaround_g = std::max(out.turnaround_g, std::abs(a_meas - sig.acceleration(2, t)) / kG);
+      Vec6 o = Vec6::Zero(), v = Vec6::Zero();
+      sig.at(t, o, v);
+      if (std::abs(v(2)) < 0.5 * v_peak) continue;
+      std::array<double, 6>& sum = v(2) > 0.0 ? up : down;
+      for (std::size_t i = 0; i < 6; ++i) sum[i] += b.samples[k].tau[i];
+      ++(v(2) > 0.0 ? n_up : n_down);
+    }
+    if (n_up > 0 && n_down > 0) {
+      // The mean speed there: |cos| > 1/2 over (-pi/3, pi/3), mean sin(pi/3) / (pi/3).
+      out.friction_speed_mm_s = 1e3 * v_peak * std::sin(kPi / 3.0) / (kPi / 3.0);
+      out.friction_identified = true;
+      for (std::size_t i = 0; i < 6; ++i)
+        out.friction_n[i] = 0.5 * (up[i] / static_cast<double>(n_up) - down[i] / static_cast<double>(n_down));
     }
   }
 

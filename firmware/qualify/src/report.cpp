@@ -1,4 +1,5 @@
 // The qualification's files (see qualify.hpp): CSV, Markdown, gnuplot figures.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -111,7 +112,18 @@ std::string write_report(const QualifyResult& r, const daemon::DaemonConfig& cfg
       << num(d.jitter_mm_s2, 0) << " mm/s^2 | " << (d.ramp_delay_ms <= 25.0 ? "met" : "not met") << " |\n";
   m << "\n## Turn-around, leg balance, repeatability\n\n"
     << "- Turn-around: largest acceleration deviation " << num(r.turnaround_g, 4) << " g (goal <= 0.05 g: "
-    << (r.turnaround_g <= 0.05 ? "met" : "NOT MET") << ").\n"
+    << (r.turnaround_g <= 0.05 ? "met" : "NOT MET") << ").\n";
+  if (r.friction_identified) {
+    const double least = *std::min_element(r.friction_n.begin(), r.friction_n.end());
+    m << "- Friction identified in the same run (half the difference of each leg's mean force moving up and down through the "
+         "same poses, at " << num(r.friction_speed_mm_s, 1) << " mm/s):";
+    for (std::size_t i = 0; i < 6; ++i) m << (i ? ", " : " ") << num(r.friction_n[i], 0) << " N";
+    m << ". Configured `[controller] friction_compensation` = " << num(cfg.controller.friction_compensation, 0)
+      << " N; to feed it forward, 90 % of the smallest leg's (friction drifts with temperature and wear: under- rather than "
+         "over-compensated): `friction_compensation = "
+      << num(std::max(0.0, 0.9 * least), 0) << ".0`.\n";
+  }
+  m
     << "- Leg balance: force spread up to " << num(r.leg_force_spread_n, 1) << " N over a mean leg force of "
     << num(r.leg_force_mean_n, 0) << " N (" << num(100.0 * r.leg_force_spread_n / std::max(1.0, std::abs(r.leg_force_mean_n)), 1)
     << " %).\n"

@@ -19,6 +19,7 @@
 // - Turn-around: a DOF reversing at low speed (heave 0.1 Hz, 10 mm) with
 //   Coulomb friction in the legs: the largest deviation of the measured
 //   acceleration (central differences over 10 ms) from the commanded one.
+//   The same run identifies each leg's friction (QualifyResult::friction_n).
 // - Leg balance: during pure heave (0.5 Hz, 20 mm) the spread of the six
 //   legs' forces (largest minus smallest), against their mean.
 // - Repeatability: the same manoeuvre three times from park (at least 1 um
@@ -69,6 +70,15 @@ struct QualifyResult {
   std::array<DofSummary, 6> dof{};
   std::vector<DelayResult> delay;
   double turnaround_g = 0.0;
+  // Each leg's friction identified in the turn-around run (half the
+  // difference of its mean force moving up and moving down at the same
+  // poses, above half the peak rate), at that run's mean speed: the value
+  // for [controller] friction_compensation on a real base, where the
+  // friction is not known (the report recommends 90 % of the smallest leg's,
+  // to under-compensate rather than over).
+  bool friction_identified = false;
+  std::array<double, 6> friction_n{};
+  double friction_speed_mm_s = 0.0;
   double leg_force_spread_n = 0.0, leg_force_mean_n = 0.0;
   double repeat_pose_mm = 0.0, repeat_acc_g = 0.0;
   std::vector<std::string> faults;  // every run's fault, with which run
