@@ -1,6 +1,6 @@
 # stewart-qualify: the objective tests of a motion base (frequency response,
 # transport delay, turn-around, leg balance, repeatability) on the simulated
-# plant through the host path, and their report. The library holds the
+# plant or the CAN drives, through the host path, and their report. The library holds the
 # session, the tests and the report (tests/qualify checks the goals); the
 # program adds the command line.
 # The host reference lives in stewart_host (with the sockets and HMAC).
@@ -17,5 +17,8 @@ stewart_warnings(stewart_qualify)
 if(STEWART_BUILD_TOOLS)
   add_executable(stewart-qualify main.cpp)
   target_link_libraries(stewart-qualify PRIVATE stewart::qualify CLI11::CLI11)
+  if(TARGET stewart_can_backend)
+    target_link_libraries(stewart-qualify PRIVATE stewart::can_backend)
+  endif()
   stewart_warnings(stewart-qualify)
 endif()

@@ -23,9 +23,10 @@
 
 #include <CLI/CLI.hpp>
 
-#if STEWART_WITH_CAN
 #include "stewart/common/programs.hpp"
-#include "can_backend.hpp"
+
+#if STEWART_WITH_CAN
+#include "stewart/daemon/can_backend.hpp"
 #include "homing.hpp"
 #include "zero_calibration.hpp"
 #endif

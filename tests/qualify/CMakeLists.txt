@@ -17,5 +17,16 @@ if(TARGET stewart-qualify)
       COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:stewart-qualify> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/quick
               -P ${CMAKE_CURRENT_SOURCE_DIR}/quick_report.cmake)
     set_tests_properties(qualify.quick_report PROPERTIES LABELS "slow;integration" TIMEOUT 300)
+    # The same on the CAN backend: stewart-drive-sim's six drives on the
+    # user-space bus, in lockstep (can_qualify.py; about 20 s).
+    if(TARGET stewart-drive-sim AND TARGET stewart_can_backend)
+      find_package(Python3 COMPONENTS Interpreter)
+      add_test(NAME qualify.can_udp
+        COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/can_qualify.py --qualify $<TARGET_FILE:stewart-qualify>
+                --drive-sim $<TARGET_FILE:stewart-drive-sim> --config-dir ${PROJECT_SOURCE_DIR}/firmware/config
+                --out ${CMAKE_CURRENT_BINARY_DIR}/can_udp)
+      # Two busy processes (the master and the drives): run alone.
+      set_tests_properties(qualify.can_udp PROPERTIES LABELS "slow;integration;can" TIMEOUT 300 PROCESSORS 2)
+    endif()
   endif()
 endif()

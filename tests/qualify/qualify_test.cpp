@@ -103,5 +103,50 @@ TEST(Qualify, WithTheLegsFrictionFedForwardEveryDofMeetsThePhaseGoal) {
   for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(r.friction_n[i], 300.0, 30.0) << "leg " << i + 1;
 }
 
+// A heave sine of the given amplitude [m] for 2 s.
+class Heave final : public HostSignal {
+ public:
+  explicit Heave(double amplitude) : a_(amplitude) {}
+  double duration() const override { return 2.0; }
+  void at(double t, Vec6& offset, Vec6& rate) const override {
+    offset = Vec6::Zero();
+    rate = Vec6::Zero();
+    offset(2) = a_ * std::sin(2.0 * std::numbers::pi * t);
+    rate(2) = 2.0 * std::numbers::pi * a_ * std::cos(2.0 * std::numbers::pi * t);
+  }
+
+ private:
+  double a_;
+};
+
+// What the CAN backend relies on: a signal beyond the offset limit is
+// refused before a backend is even made (so no drive is booted or enabled),
+// and one within it runs.
+TEST(Qualify, ASignalBeyondTheOffsetLimitIsRefusedBeforeAnythingIsMade) {
+  int made = 0;
+  const BenchBackendFactory never = [&made](const daemon::DaemonConfig&, std::string& error) -> std::unique_ptr<BenchBackend> {
+    ++made;
+    error = "not in this test";
+    return nullptr;
+  };
+  const BenchResult big = run_host_session(shipped(), Heave(0.05), {}, &never);
+  EXPECT_EQ(made, 0);
+  EXPECT_EQ(big.fault.rfind("refused before enabling: the signal's offset in Z reaches 0.03", 0), 0u) << big.fault;
+  EXPECT_NE(big.fault.find(", beyond 0.03"), std::string::npos) << big.fault;
+  EXPECT_TRUE(big.samples.empty());
+  EXPECT_FALSE(big.engaged);
+  // Within the limit: the factory is asked (and its failure reported).
+  const BenchResult small = run_host_session(shipped(), Heave(0.01), {}, &never);
+  EXPECT_EQ(made, 1);
+  EXPECT_EQ(small.fault, "backend: not in this test");
+  // A tighter limit refuses that one too; the sim backend runs it.
+  OffsetLimit tight;
+  tight.translation_m = 0.005;
+  EXPECT_NE(run_host_session(shipped(), Heave(0.01), {}, nullptr, tight).fault.find("beyond 0.005"), std::string::npos);
+  const BenchResult sim = run_host_session(shipped(), Heave(0.01));
+  EXPECT_TRUE(sim.fault.empty()) << sim.fault;
+  EXPECT_TRUE(sim.engaged && sim.parked);
+}
+
 }  // namespace
 }  // namespace stewart::qualify

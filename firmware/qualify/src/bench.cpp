@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 
 #include "stewart/host/host_interface.hpp"
 #include "stewart/runtime/loop.hpp"
@@ -113,17 +114,39 @@ class Session final : public runtime::CycleObserver {
   std::uint64_t ticks_ = 0;
 };
 
-}  // namespace
+constexpr const char* kDofName[6] = {"X", "Y", "Z", "alpha", "beta", "gamma"};
 
-BenchResult run_host_session(const daemon::DaemonConfig& cfg, const HostSignal& signal, const BenchOptions& opt) {
+// Why a signal may not run ("" when it may): its largest offset beyond the
+// limit, or a pose outside [limits]'s box.
+std::string check_signal(const daemon::DaemonConfig& cfg, const HostSignal& sig, const OffsetLimit& limit) {
+  const Vec6 neutral = cfg.platform.neutral.as_vec();
+  const auto steps = static_cast<std::size_t>(std::ceil(sig.duration() * 1000.0));
+  for (std::size_t k = 0; k <= steps; ++k) {
+    const double t = std::min(sig.duration(), 1e-3 * static_cast<double>(k));
+    Vec6 off = Vec6::Zero(), rate = Vec6::Zero();
+    sig.at(t, off, rate);
+    for (int i = 0; i < 6; ++i) {
+      const double cap = i < 3 ? limit.translation_m : limit.rotation_rad;
+      char why[256];
+      if (!std::isfinite(off(i)) || std::abs(off(i)) > cap) {
+        std::snprintf(why, sizeof why, "refused before enabling: the signal's offset in %s reaches %.4g %s at t = %.3f s, beyond %.4g",
+                      kDofName[i], off(i), i < 3 ? "m" : "rad", t, cap);
+        return why;
+      }
+      const double p = neutral(i) + off(i);
+      if (p < cfg.limits.pose_min(i) || p > cfg.limits.pose_max(i)) {
+        std::snprintf(why, sizeof why, "refused before enabling: the signal takes %s to %.4g at t = %.3f s, outside [limits] [%.4g, %.4g]",
+                      kDofName[i], p, t, cfg.limits.pose_min(i), cfg.limits.pose_max(i));
+        return why;
+      }
+    }
+  }
+  return "";
+}
+
+BenchResult run_session(runtime::Runtime& rt, host::HostReference& ref, hal::Clock& clock, const daemon::DaemonConfig& cfg,
+                        const HostSignal& signal, const BenchOptions& opt) {
   BenchResult r;
-  g_now_ns = 0;
-  sim::Plant plant(cfg.platform, cfg.sim);
-  plant.reset_at_rest(cfg.platform.park);
-  sim::SimActuators drives(plant, 1.0 / cfg.loop.rate_hz);
-  sim::SimClock clock(plant, 0.0);
-  host::HostReference ref(cfg, &sim_now);
-  runtime::Runtime rt(cfg, drives, &ref);
   if (!rt.error().empty()) {
     r.fault = "controller: " + rt.error();
     return r;
@@ -135,6 +158,33 @@ BenchResult run_host_session(const daemon::DaemonConfig& cfg, const HostSignal& 
   const double limit = std::min(opt.max_seconds, signal.duration() + 2.0 * opt.settle + 60.0);
   loop.run(stop, static_cast<std::uint64_t>(limit * cfg.loop.rate_hz));
   return r;
+}
+
+}  // namespace
+
+BenchResult run_host_session(const daemon::DaemonConfig& cfg, const HostSignal& signal, const BenchOptions& opt,
+                             const BenchBackendFactory* backend, const OffsetLimit& limit) {
+  BenchResult r;
+  r.fault = check_signal(cfg, signal, limit);
+  if (!r.fault.empty()) return r;
+  g_now_ns = 0;
+  host::HostReference ref(cfg, &sim_now);
+  if (backend != nullptr) {
+    std::string error;
+    std::unique_ptr<BenchBackend> b = (*backend)(cfg, error);
+    if (!b) {
+      r.fault = "backend: " + error;
+      return r;
+    }
+    runtime::Runtime rt(cfg, b->actuators(), &ref);
+    return run_session(rt, ref, b->clock(), cfg, signal, opt);
+  }
+  sim::Plant plant(cfg.platform, cfg.sim);
+  plant.reset_at_rest(cfg.platform.park);
+  sim::SimActuators drives(plant, 1.0 / cfg.loop.rate_hz);
+  sim::SimClock clock(plant, 0.0);
+  runtime::Runtime rt(cfg, drives, &ref);
+  return run_session(rt, ref, clock, cfg, signal, opt);
 }
 
 }  // namespace stewart::qualify

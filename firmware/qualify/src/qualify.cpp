@@ -162,7 +162,7 @@ daemon::DaemonConfig qualification_config(const daemon::DaemonConfig& cfg, const
   return c;
 }
 
-QualifyResult qualify(const daemon::DaemonConfig& base, const QualifyOptions& opt) {
+QualifyResult qualify(const daemon::DaemonConfig& base, const QualifyOptions& opt, const BenchBackendFactory* backend) {
   QualifyResult out;
   const daemon::DaemonConfig cfg = qualification_config(base, opt);
   const double dt = 1.0 / cfg.loop.rate_hz;
@@ -195,7 +195,7 @@ QualifyResult qualify(const daemon::DaemonConfig& base, const QualifyOptions& op
     }
   }
   const SteppedSines sines(segs);
-  const BenchResult fr = run_host_session(cfg, sines);
+  const BenchResult fr = run_host_session(cfg, sines, {}, backend);
   note_fault(fr, "frequency response");
   for (const Segment& s : sines.segments()) {
     std::vector<double> t, ref, host, y;
@@ -260,7 +260,7 @@ QualifyResult qualify(const daemon::DaemonConfig& base, const QualifyOptions& op
     const RampsAndStep sig;
     BenchOptions bo;
     bo.send_velocity = velocity;
-    const BenchResult b = run_host_session(c, sig, bo);
+    const BenchResult b = run_host_session(c, sig, bo, backend);
     DelayResult d;
     d.host = velocity ? "stewart" : "moog, string";
     d.latency = latency;
@@ -324,7 +324,7 @@ QualifyResult qualify(const daemon::DaemonConfig& base, const QualifyOptions& op
     f(2) = 0.1;
     const double seconds = opt.quick ? 12.0 : 22.0;
     const MultiSine sig(a, f, seconds, 1.0);
-    const BenchResult b = run_host_session(cfg, sig);
+    const BenchResult b = run_host_session(cfg, sig, {}, backend);
     note_fault(b, "turn-around");
     const std::size_t h = static_cast<std::size_t>(std::lround(0.01 / dt));
     // The legs' friction, from the same run: where the heave rate is above
@@ -362,7 +362,7 @@ QualifyResult qualify(const daemon::DaemonConfig& base, const QualifyOptions& op
     a(2) = 0.02;
     f(2) = 0.5;
     const MultiSine sig(a, f, 4.5);
-    const BenchResult b = run_host_session(cfg, sig);
+    const BenchResult b = run_host_session(cfg, sig, {}, backend);
     note_fault(b, "leg balance");
     double sum = 0.0;
     std::size_t n = 0;
@@ -388,7 +388,7 @@ QualifyResult qualify(const daemon::DaemonConfig& base, const QualifyOptions& op
       // A real encoder is not noise-free: at least 1 um, seeded apart.
       c.sim.sensor.position_noise = std::max(c.sim.sensor.position_noise, kRepeatNoise);
       c.sim.sensor.seed = static_cast<std::uint64_t>(k + 1);
-      runs.push_back(run_host_session(c, sig));
+      runs.push_back(run_host_session(c, sig, {}, backend));
       note_fault(runs.back(), "repeatability run " + std::to_string(k + 1));
     }
     const std::size_t h = static_cast<std::size_t>(std::lround(0.01 / dt));

@@ -73,10 +73,18 @@ std::string write_report(const QualifyResult& r, const daemon::DaemonConfig& cfg
   }
 
   std::ofstream m(fs::path(dir) / "report.md");
-  m << "# Motion-base qualification: " << cfg.platform.name << " platform, simulated plant\n\n"
+  const bool can = cfg.backend == "can";
+  std::string buses;
+  for (const std::string& b : cfg.can.buses) buses += (buses.empty() ? "" : ", ") + b;
+  m << "# Motion-base qualification: " << cfg.platform.name << " platform, " << (can ? "CAN drives (" + buses + ")" : "simulated plant")
+    << "\n\n"
     << "stewart-qualify" << (opt.quick ? " --quick" : "") << ", configuration " << cfg.source << "; loop " << num(cfg.loop.rate_hz, 0)
-    << " Hz, controller " << cfg.controller.name << ", Coulomb friction " << num(opt.friction_n, 0) << " N per leg, a host at 60 Hz sending"
-    << " poses with velocities. " << num(r.sim_seconds, 0) << " s of simulated motion.\n\n";
+    << " Hz, controller " << cfg.controller.name << ", "
+    << (can ? "the drives' own friction and sensors (--friction and the repeatability runs' encoder noise apply to the simulated plant "
+              "only)"
+            : "Coulomb friction " + num(opt.friction_n, 0) + " N per leg")
+    << ", a host at 60 Hz sending poses with velocities. " << num(r.sim_seconds, 0) << " s of " << (can ? "" : "simulated ")
+    << "motion.\n\n";
   m << "## Definitions\n\n"
     << "- **Frequency response**: stepped sines about neutral, one DOF at a time, 1 mm or 0.1 deg, scaled down with frequency to\n"
     << "  half the [limits] velocity, acceleration and jerk so the limiter never limits; each fitted by least squares (sine,\n"

@@ -8,10 +8,13 @@
 #pragma once
 
 #include <array>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "stewart/daemon/daemon_config.hpp"
+#include "stewart/hal/actuators.hpp"
 #include "stewart/model/platform.hpp"
 
 namespace stewart::qualify {
@@ -47,6 +50,33 @@ struct BenchOptions {
   double max_seconds = 3600.0;
 };
 
-BenchResult run_host_session(const daemon::DaemonConfig& cfg, const HostSignal& signal, const BenchOptions& opt = {});
+// What a session runs on other than the simulated plant in this process:
+// the actuators and the loop's clock of a backend (stewartd's CAN backend:
+// the master and six drives), made fresh for each session (booted, then
+// closed, disabling the drives, when it ends).
+class BenchBackend {
+ public:
+  virtual ~BenchBackend() = default;
+  virtual hal::Actuators& actuators() noexcept = 0;
+  virtual hal::Clock& clock() noexcept = 0;
+};
+// Makes one; on failure returns nullptr with the reason in `error`.
+using BenchBackendFactory = std::function<std::unique_ptr<BenchBackend>(const daemon::DaemonConfig&, std::string& error)>;
+
+// The largest offset from neutral a session's signal may command: each
+// signal is checked before anything is enabled (sampled every 1 ms over its
+// duration) and refused above it. The defaults admit every test of
+// qualify.hpp and nothing much larger: on real drives the qualification
+// stays within a few centimetres and degrees of the engaged neutral pose.
+struct OffsetLimit {
+  double translation_m = 0.03;
+  double rotation_rad = 0.035;  // 2 deg
+};
+
+// Runs one session on the simulated plant (backend == nullptr) or on what
+// the factory makes. A signal beyond `limit` (or outside [limits]'s pose
+// box about neutral) is refused: BenchResult::fault says why, nothing ran.
+BenchResult run_host_session(const daemon::DaemonConfig& cfg, const HostSignal& signal, const BenchOptions& opt = {},
+                             const BenchBackendFactory* backend = nullptr, const OffsetLimit& limit = {});
 
 }  // namespace stewart::qualify

@@ -88,7 +88,10 @@ struct QualifyResult {
 // The configuration the tests run on: `cfg` with the friction applied.
 daemon::DaemonConfig qualification_config(const daemon::DaemonConfig& cfg, const QualifyOptions& opt);
 
-QualifyResult qualify(const daemon::DaemonConfig& cfg, const QualifyOptions& opt);
+// backend: nullptr runs every session on the simulated plant in this
+// process; otherwise on what it makes (stewart-qualify: the CAN backend),
+// where the friction and the sensor noise of the tests are the drives' own.
+QualifyResult qualify(const daemon::DaemonConfig& cfg, const QualifyOptions& opt, const BenchBackendFactory* backend = nullptr);
 
 // Gain and phase of y against u at f over [t0, t1): least squares fits of
 // a sine, cosine, offset and drift to each. residual: rms of y's misfit / |y|.

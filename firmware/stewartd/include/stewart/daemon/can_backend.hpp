@@ -32,6 +32,11 @@ struct CanBackendResult {
   std::string error;    // when !backend: the whole message, naming the bus / drive
 };
 
+// Whether every bus of [can] buses can only carry simulated drives (the
+// user-space bus udp:PATH, or a vcan): lockstep is possible, and nothing
+// real moves.
+bool simulated_buses(const stewart::daemon::DaemonConfig& cfg);
+
 // speed: stewartd's --speed ("max" or "1").
 // homing: booted for stewartd --home (CiA 402 mode 6, the homing objects
 // written) instead of for control (mode 10); nullptr for a normal start.

@@ -4,7 +4,7 @@
 // in lockstep (simulated drives: [can] lockstep, or --speed max on buses
 // that are all simulated) a clock whose time is cycles x period and whose
 // sleep waits for the drives' answers to the last SYNC.
-#include "can_backend.hpp"
+#include "stewart/daemon/can_backend.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -108,6 +108,10 @@ bool simulated_bus(const std::string& spec) {
 }
 
 }  // namespace
+
+bool simulated_buses(const stewart::daemon::DaemonConfig& cfg) {
+  return std::all_of(cfg.can.buses.begin(), cfg.can.buses.end(), simulated_bus);
+}
 
 CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, const std::string& speed,
                                   const stewart::drives::HomingOptions* homing) {
