@@ -25,8 +25,9 @@ if(TARGET stewart-qualify)
         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/can_qualify.py --qualify $<TARGET_FILE:stewart-qualify>
                 --drive-sim $<TARGET_FILE:stewart-drive-sim> --config-dir ${PROJECT_SOURCE_DIR}/firmware/config
                 --out ${CMAKE_CURRENT_BINARY_DIR}/can_udp)
-      # Two busy processes (the master and the drives): run alone.
-      set_tests_properties(qualify.can_udp PROPERTIES LABELS "slow;integration;can" TIMEOUT 300 PROCESSORS 2)
+      # Two processes in lockstep take turns (about 0.8 of a core between them),
+      # and lockstep does not depend on the wall clock: one processor slot.
+      set_tests_properties(qualify.can_udp PROPERTIES LABELS "slow;integration;can" TIMEOUT 300)
     endif()
   endif()
 endif()
