@@ -30,4 +30,7 @@ set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE ONLY)
 # multiarch arm64 packages installed (libinih-dev:arm64 brings libc6:arm64),
 # the loader would otherwise find /lib/aarch64-linux-gnu/libc.so.6 first,
 # a libc of another build than the cross root's ld.so (threads then hang).
-set(CMAKE_CROSSCOMPILING_EMULATOR qemu-aarch64-static;-L;${STEWART_AARCH64_ROOT};-E;LD_LIBRARY_PATH=${STEWART_AARCH64_ROOT}/lib)
+# After it, Debian's multiarch arm64 libraries the build links
+# (libsystemd0:arm64, libssl3:arm64 and what they need).
+set(CMAKE_CROSSCOMPILING_EMULATOR
+    qemu-aarch64-static;-L;${STEWART_AARCH64_ROOT};-E;LD_LIBRARY_PATH=${STEWART_AARCH64_ROOT}/lib:/usr/lib/${STEWART_TARGET_MULTIARCH})

@@ -30,12 +30,20 @@ target_link_libraries(stewart_runtime PUBLIC stewart::model stewart::hal stewart
                       Threads::Threads)
 stewart_warnings(stewart_runtime)
 
-# libsystemd (sd_notify) is optional: the aarch64 cross build has none, and
-# host pkg-config would hand it the x86_64 library. Without it SystemdNotifier
-# compiles to a no-op (SystemdNotifier::available() is false).
+# libsystemd (sd_notify): pkg-config's in a native build; in the aarch64 cross
+# build Debian's arm64 one (libsystemd-dev:arm64, multiarch), since the host's
+# pkg-config would hand over the x86_64 library. Without it SystemdNotifier
+# compiles to a no-op (SystemdNotifier::available() is false), and a
+# Type=notify unit would never see READY=1.
 stewart_native_package(SYSTEMD libsystemd)
-if(SYSTEMD_USABLE)
-  target_link_libraries(stewart_runtime PUBLIC PkgConfig::SYSTEMD)
+stewart_multiarch_library(SYSTEMD systemd)
+if(SYSTEMD_USABLE OR SYSTEMD_MULTIARCH)
+  if(SYSTEMD_USABLE)
+    target_link_libraries(stewart_runtime PUBLIC PkgConfig::SYSTEMD)
+  else()
+    target_link_libraries(stewart_runtime PUBLIC stewart_multiarch::SYSTEMD)
+    set(SYSTEMD_VERSION "for ${STEWART_TARGET_MULTIARCH}")
+  endif()
   set_source_files_properties(src/rt/process_watchdog.cpp PROPERTIES COMPILE_DEFINITIONS STEWART_HAVE_SYSTEMD=1)
   message(STATUS "stewart_runtime: libsystemd ${SYSTEMD_VERSION} found, sd_notify enabled")
 else()

@@ -11,11 +11,25 @@ set(_args
   -DDPKG_DEB=${STEWART_DPKG_DEB}
   -DSYSTEMD_ANALYZE=${STEWART_SYSTEMD_ANALYZE}
   -DHELP2MAN=${STEWART_HELP2MAN})
-foreach(mode prefix destdir_usr deb)
-  add_test(NAME install.${mode}
-    COMMAND ${CMAKE_COMMAND} -DMODE=${mode} ${_args} -P ${CMAKE_CURRENT_SOURCE_DIR}/install_check.cmake)
-  set_tests_properties(install.${mode} PROPERTIES LABELS integration TIMEOUT 300)
-endforeach()
+if(NOT CMAKE_CROSSCOMPILING)
+  foreach(mode prefix destdir_usr deb)
+    add_test(NAME install.${mode}
+      COMMAND ${CMAKE_COMMAND} -DMODE=${mode} ${_args} -P ${CMAKE_CURRENT_SOURCE_DIR}/install_check.cmake)
+    set_tests_properties(install.${mode} PROPERTIES LABELS integration TIMEOUT 300)
+  endforeach()
+elseif(CMAKE_CROSSCOMPILING_EMULATOR AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
+  # The arm64 packages of the cross build (the aarch64 preset builds their
+  # programs, stewart-packaged-programs): their contents, Architecture,
+  # conffiles and man pages, Depends resolved against Debian's arm64
+  # packages, every program's --help and stewartd --check-config on every
+  # shipped configuration under qemu. Not labelled integration: the aarch64
+  # stage runs it.
+  list(JOIN CMAKE_CROSSCOMPILING_EMULATOR "|" _emu)
+  add_test(NAME install.deb_arm64
+    COMMAND ${CMAKE_COMMAND} -DMODE=deb ${_args} "-DEMULATOR=${_emu}" -DARCH=arm64
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/install_check.cmake)
+  set_tests_properties(install.deb_arm64 PROPERTIES LABELS packaging TIMEOUT 300)
+endif()
 
 # The units under a real systemd: a Debian container (systemd-nspawn -b on a
 # debootstrap'd root, cached in ~/.cache/stewart/nspawn-rootfs) installs the
@@ -32,7 +46,7 @@ if(NOT STEWART_DEBIAN_PYTHON3)
   find_package(Python3 COMPONENTS Interpreter)
   set(STEWART_DEBIAN_PYTHON3 ${Python3_EXECUTABLE})
 endif()
-if(TARGET stewartd AND TARGET stewart-drive-sim AND STEWART_DEBIAN_PYTHON3)
+if(NOT CMAKE_CROSSCOMPILING AND TARGET stewartd AND TARGET stewart-drive-sim AND STEWART_DEBIAN_PYTHON3)
   add_test(NAME install.systemd
     COMMAND ${STEWART_DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/systemd_units.py
       --build ${CMAKE_BINARY_DIR} --out ${CMAKE_CURRENT_BINARY_DIR}/systemd --cpack ${CMAKE_CPACK_COMMAND} --timeout 540)

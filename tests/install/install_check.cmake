@@ -1,5 +1,10 @@
 # cmake -DMODE=prefix|destdir_usr|deb -DBUILD_DIR=... -DSOURCE_DIR=... -DSCRATCH=...
-#       -DHAVE_STEWARTD=0|1 -DCPACK=... [-DDPKG_DEB=...] [-DSYSTEMD_ANALYZE=...] -P install_check.cmake
+#       -DHAVE_STEWARTD=0|1 -DCPACK=... [-DDPKG_DEB=...] [-DSYSTEMD_ANALYZE=...]
+#       [-DEMULATOR=qemu-aarch64-static|-L|...] [-DARCH=arm64] -P install_check.cmake
+#   EMULATOR (a cross build's CMAKE_CROSSCOMPILING_EMULATOR, '|' between its
+#   words) runs the packaged programs; ARCH is the Architecture the packages
+#   of programs must have. dpkg's install, removal and purge need the
+#   build's own architecture: not run with EMULATOR.
 #   prefix       cmake --install BUILD --prefix SCRATCH/prefix --strip: everything below the prefix
 #   destdir_usr  DESTDIR=SCRATCH/root cmake --install BUILD --prefix /usr --strip: Debian's places
 #   deb          cpack -G DEB: the four packages (common, controller, host tools,
@@ -14,6 +19,10 @@
 cmake_minimum_required(VERSION 3.25)
 
 set(errors "")
+set(emu "")
+if(EMULATOR)
+  string(REPLACE "|" ";" emu "${EMULATOR}")
+endif()
 macro(fail msg)
   string(APPEND errors "  ${msg}\n")
 endmacro()
@@ -217,6 +226,26 @@ elseif(MODE STREQUAL "deb")
     if(listing MATCHES "\\./usr/local/|\\./usr/etc/")
       fail("${pkg} has files under /usr/local or /usr/etc")
     endif()
+    if(ARCH AND NOT pkg STREQUAL "stewart-motion-base-common")
+      run(${DPKG_DEB} -f ${deb} Architecture)
+      string(STRIP "${run_out}" arch)
+      if(NOT arch STREQUAL ARCH)
+        fail("${pkg}: Architecture: ${arch}, wanted ${ARCH}")
+      endif()
+      # The programs are the target's: file(1) would say so; the ELF header's
+      # e_machine (bytes 18-19) is 183 (0xB7) for aarch64.
+      if(HAVE_STEWARTD AND ARCH STREQUAL "arm64")
+        foreach(f ${want_${pkg}})
+          if(f MATCHES "^\\./usr/bin/")
+            string(REGEX REPLACE "^\\./usr/bin/" "" name "${f}")
+            file(READ ${BUILD_DIR}/bin/${name} machine OFFSET 18 LIMIT 2 HEX)
+            if(NOT machine STREQUAL "b700")
+              fail("${BUILD_DIR}/bin/${name}: ELF machine 0x${machine}, not aarch64 (b700)")
+            endif()
+          endif()
+        endforeach()
+      endif()
+    endif()
     run(${DPKG_DEB} -f ${deb} Package Depends)
     message(STATUS "${pkg} control:\n${run_out}")
     if(NOT run_out MATCHES "Package: ${pkg}\n")
@@ -250,7 +279,7 @@ elseif(MODE STREQUAL "deb")
   # `apt-get install ./*.deb` would resolve them (nothing is installed).
   find_program(APT_GET apt-get)
   if(APT_GET)
-    execute_process(COMMAND ${APT_GET} install --simulate --no-download ${debs} RESULT_VARIABLE rc OUTPUT_VARIABLE o ERROR_VARIABLE e)
+    execute_process(COMMAND ${APT_GET} install --simulate ${debs} RESULT_VARIABLE rc OUTPUT_VARIABLE o ERROR_VARIABLE e)
     if(NOT rc EQUAL 0)
       fail("apt-get install --simulate of the packages failed (${rc}):\n${o}${e}")
     else()
@@ -270,7 +299,7 @@ elseif(MODE STREQUAL "deb")
   if(HAVE_STEWARTD)
     file(GLOB programs ${root}/usr/bin/*)
     foreach(prog ${programs})
-      execute_process(COMMAND ${prog} --help RESULT_VARIABLE rc OUTPUT_VARIABLE o ERROR_VARIABLE e)
+      execute_process(COMMAND ${emu} ${prog} --help RESULT_VARIABLE rc OUTPUT_VARIABLE o ERROR_VARIABLE e)
       get_filename_component(name ${prog} NAME)
       if(NOT rc EQUAL 0 OR NOT "${o}" MATCHES "${name}")
         fail("${name} --help failed (${rc}): ${e}")
@@ -278,7 +307,7 @@ elseif(MODE STREQUAL "deb")
     endforeach()
     file(GLOB shipped ${root}/etc/stewart/*.toml)
     foreach(cfg ${shipped})
-      execute_process(COMMAND ${root}/usr/bin/stewartd --check-config ${cfg} RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE e)
+      execute_process(COMMAND ${emu} ${root}/usr/bin/stewartd --check-config ${cfg} RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE e)
       if(NOT rc EQUAL 0)
         fail("the packaged stewartd rejects the packaged ${cfg} (${rc}):\n${e}")
       endif()
@@ -314,7 +343,9 @@ elseif(MODE STREQUAL "deb")
   # (--force-depends): apt-get --simulate above resolved them.
   find_program(DPKG dpkg)
   find_program(SYSUSERS systemd-sysusers)
-  if(NOT DPKG)
+  if(EMULATOR)
+    message(STATUS "packages for another architecture: dpkg's install, removal and purge not run (the native build's install.deb runs them)")
+  elseif(NOT DPKG)
     message(STATUS "no dpkg: install, removal and purge not run")
   elseif(NOT SYSUSERS)
     message(STATUS "no systemd-sysusers: install, removal and purge not run (its postinst would call adduser, on the host)")

@@ -56,29 +56,57 @@ set(_stewart_man_stewart-platform "validate a Stewart platform description and p
 set(_stewart_man_stewart-qualify "objective qualification tests of the motion base: frequency response, delay, turn-around")
 set(_stewart_man_stewart-washout "the on-board classical washout on synthetic manoeuvres: CSV and figures")
 set(_stewart_man_stewart-drive-sim "six simulated CiA 402 servo drives on the simulated plant, on CAN")
+# In a cross build each program runs under the test emulator
+# (CMAKE_CROSSCOMPILING_EMULATOR: qemu-user), through a wrapper of its name.
 find_program(STEWART_HELP2MAN help2man)
 find_program(STEWART_GZIP gzip)
 set(_stewart_man_pages "")
-if(STEWART_HELP2MAN AND STEWART_GZIP AND NOT CMAKE_CROSSCOMPILING)
-  foreach(role controller host-tools hil-rig)
-    foreach(p ${_stewart_programs_${role}})
-      if(TARGET ${p})
-        set(page ${CMAKE_BINARY_DIR}/man/${p}.1)
-        add_custom_command(OUTPUT ${page}.gz
-          COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/man
-          COMMAND ${CMAKE_COMMAND} -E env "PATH=$<TARGET_FILE_DIR:${p}>:$ENV{PATH}"
-                  ${STEWART_HELP2MAN} --no-info --no-discard-stderr --section=1 --version-string=${PROJECT_VERSION}
-                  "--name=${_stewart_man_${p}}" --source=stewart-motion-base --output=${page} ${p}
-          COMMAND ${STEWART_GZIP} -9nf ${page}
-          DEPENDS ${p} VERBATIM COMMENT "help2man: ${p}.1")
-        list(APPEND _stewart_man_pages ${page}.gz)
-        install(FILES ${page}.gz DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT ${role})
-      endif()
-    endforeach()
+set(_stewart_packaged "")
+set(_stewart_man_ok OFF)
+if(STEWART_HELP2MAN AND STEWART_GZIP AND (NOT CMAKE_CROSSCOMPILING OR CMAKE_CROSSCOMPILING_EMULATOR))
+  set(_stewart_man_ok ON)
+endif()
+foreach(role controller host-tools hil-rig)
+  foreach(p ${_stewart_programs_${role}})
+    if(NOT TARGET ${p})
+      continue()
+    endif()
+    list(APPEND _stewart_packaged ${p})
+    if(NOT _stewart_man_ok)
+      continue()
+    endif()
+    set(page ${CMAKE_BINARY_DIR}/man/${p}.1)
+    set(path_dir $<TARGET_FILE_DIR:${p}>)
+    if(CMAKE_CROSSCOMPILING)
+      set(path_dir ${CMAKE_BINARY_DIR}/man/run)
+      list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " emu)
+      file(GENERATE OUTPUT ${path_dir}/${p} CONTENT "#!/bin/sh\nexec ${emu} -0 ${p} $<TARGET_FILE:${p}> \"$@\"\n"
+           FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+    endif()
+    add_custom_command(OUTPUT ${page}.gz
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/man
+      COMMAND ${CMAKE_COMMAND} -E env "PATH=${path_dir}:$ENV{PATH}"
+              ${STEWART_HELP2MAN} --no-info --no-discard-stderr --section=1 --version-string=${PROJECT_VERSION}
+              "--name=${_stewart_man_${p}}" --source=stewart-motion-base --output=${page} ${p}
+      COMMAND ${STEWART_GZIP} -9nf ${page}
+      DEPENDS ${p} VERBATIM COMMENT "help2man: ${p}.1")
+    list(APPEND _stewart_man_pages ${page}.gz)
+    install(FILES ${page}.gz DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT ${role})
   endforeach()
+endforeach()
+if(_stewart_man_pages)
   add_custom_target(stewart-man ALL DEPENDS ${_stewart_man_pages})
-elseif(NOT CMAKE_CROSSCOMPILING)
-  message(STATUS "packaging: help2man or gzip not found: no man pages (tools/deps installs help2man)")
+elseif(NOT _stewart_man_ok)
+  message(STATUS "packaging: help2man or gzip not found (or no emulator for a cross build): no man pages (tools/deps installs help2man)")
+endif()
+# What the packages ship, built: the aarch64 preset builds this beside its
+# tests (its packages come from that cross build).
+add_custom_target(stewart-packaged-programs)
+if(_stewart_packaged)
+  add_dependencies(stewart-packaged-programs ${_stewart_packaged})
+endif()
+if(_stewart_man_pages)
+  add_dependencies(stewart-packaged-programs stewart-man)
 endif()
 
 file(GLOB _stewart_platforms CONFIGURE_DEPENDS ${_stewart_cfg_dir}/platforms/*.toml)
@@ -154,6 +182,12 @@ endif()
 set(_stewart_common_dep "${_stewart_pkg_common} (= ${PROJECT_VERSION})")
 set(CPACK_DEBIAN_COMMON_PACKAGE_NAME ${_stewart_pkg_common})
 set(CPACK_DEBIAN_COMMON_PACKAGE_ARCHITECTURE all)
+# Its files serve the programs of any architecture: "Multi-Arch: foreign",
+# so the arm64 packages' dependency on it is met by the one package (Debian
+# multiarch). CMake 3.25 cannot write the field: a post-build script adds it.
+if(STEWART_DPKG_DEB)
+  set(CPACK_POST_BUILD_SCRIPTS ${_stewart_pkg_dir}/multiarch.cmake)
+endif()
 # The postinst makes the user stewart with either.
 set(CPACK_DEBIAN_COMMON_PACKAGE_DEPENDS "systemd | adduser")
 set(CPACK_DEBIAN_COMMON_PACKAGE_RECOMMENDS "iproute2")
