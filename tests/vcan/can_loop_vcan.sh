@@ -81,10 +81,7 @@ guest() {
   # the SYNC period, which follows the drives here, not the wall clock).
   # The drive profile of the simulated drive (a DCF) is written at boot and
   # read back.
-  # 3 s of the trajectory: 3000 cycles of SYNC, RPDOs and TPDOs for the
-  # trace checks (a TCG guest takes about 15 ms per lockstep cycle with both
-  # buses recorded).
-  if loop lockstep --speed max --duration 3 --candump --dcf "$ROOT/firmware/config/drives/stewart-drive-sim.dcf"; then
+  if loop lockstep --speed max --duration 6 --candump --dcf "$ROOT/firmware/config/drives/stewart-drive-sim.dcf"; then
     for bus in vcan0 vcan1; do
       nodes=$([[ $bus == vcan0 ]] && echo 1,2,3 || echo 4,5,6)
       echo "--- trace $bus (nodes $nodes, lockstep)"
@@ -97,11 +94,9 @@ guest() {
   # 2. Faults from outside the firmware (lockstep: as fast as the guest allows).
   loop emcy --duration 6 --during 0 --expect-exit 1 --expect-fault "drive-fault on leg 1" -- \
     cansend vcan0 081#1023010000000000 || failed=1
-  # cangen and garbage: their frames go out within the first second of
-  # tracking; 3 s of the trajectory then shows that it tracks on and parks.
-  loop cangen --duration 3 --during 0.2 --expect-exit 0 -- \
+  loop cangen --duration 6 --during 0.2 --expect-exit 0 -- \
     cangen vcan0 -I 123 -L 8 -D r -g 1 -n 1000 || failed=1
-  loop garbage --duration 3 --during 0.2 --expect-exit any -- \
+  loop garbage --duration 6 --during 0.2 --expect-exit any -- \
     cangen vcan1 -I r -L r -D r -g 1 -n 500 || failed=1
   loop heartbeat --duration 6 --drive-fault heartbeat-stop@4.5:2 --expect-exit 1 --expect-fault heartbeat-lost || failed=1
   # 2b. The wall-clock heartbeat watch: real time, parked at 100 Hz as in 1.
