@@ -105,6 +105,12 @@ int main(int argc, char** argv) {
     std::printf("friction per leg %.0f %.0f %.0f %.0f %.0f %.0f N at %.1f mm/s (friction_compensation configured: %.0f N)\n",
                 r.friction_n[0], r.friction_n[1], r.friction_n[2], r.friction_n[3], r.friction_n[4], r.friction_n[5],
                 r.friction_speed_mm_s, loaded.value->controller.friction_compensation);
+  {
+    const auto& f = r.friction_fed_n;
+    std::printf("friction fed forward at the end of the frequency response %.0f %.0f %.0f %.0f %.0f %.0f N "
+                "(friction_adaptation %g /s)\n",
+                f[0], f[1], f[2], f[3], f[4], f[5], loaded.value->controller.friction_adaptation);
+  }
   const std::string missing = qualify::write_report(r, *loaded.value, opt, out);
   if (!missing.empty()) std::printf("%s\n", missing.c_str());
   std::printf("report: %s/report.md\n", out.c_str());

@@ -54,19 +54,32 @@ TEST(Qualify, TheShortRunMeetsTheBandwidthDelayTurnAroundAndRepeatabilityGoals) 
                 d.bandwidth_hz, d.phase_1hz_deg);
   }
   EXPECT_GE(r.dof[2].bandwidth_hz, 8.0) << "heave -3 dB bandwidth (from the limiter)";
-  // Phase at 1 Hz within 10 deg: met in every DOF but heave, whose 300 N of
-  // Coulomb friction on six legs at once costs 17 deg at 1 mm with no
-  // friction compensation (the default: 0.4 deg with --friction 0); with
-  // it, below.
-  for (int dof : {0, 1, 3, 4, 5}) EXPECT_LE(std::abs(r.dof[static_cast<std::size_t>(dof)].phase_1hz_deg), 10.0) << kDofNames[dof];
+  // Phase at 1 Hz within 10 deg in every DOF, heave too: its 300 N of
+  // Coulomb friction on six legs at once cost 17 deg at 1 mm before the
+  // runtime identified the friction online (friction_adaptation, on by
+  // default; 3.9 deg measured).
+  for (int dof = 0; dof < 6; ++dof) EXPECT_LE(std::abs(r.dof[static_cast<std::size_t>(dof)].phase_1hz_deg), 10.0) << kDofNames[dof];
+  // What it fed forward by the end: 90 % of the plant's 300 N, nearly.
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_GT(r.friction_fed_n[i], 200.0) << "leg " << i + 1;
+    EXPECT_LT(r.friction_fed_n[i], 300.0) << "leg " << i + 1;
+  }
   for (const BodePoint& p : r.bode) EXPECT_LT(p.fit_residual, 0.15) << p.path << " " << kDofNames[p.dof] << " " << p.freq_hz;
-  ASSERT_EQ(r.delay.size(), 4u);
+  ASSERT_EQ(r.delay.size(), 6u);  // {velocities, poses only} x {smooth, low, auto}
   for (const DelayResult& d : r.delay)
     std::printf("[ qualify ] %-12s latency %-6s ramp delay %.1f ms (budget %.1f), step to 0.1 mm %.1f ms, jitter %.0f mm/s^2\n",
                 d.host.c_str(), d.latency.c_str(), d.ramp_delay_ms, d.budget_ms, d.step_ms, d.jitter_mm_s2);
   EXPECT_EQ(r.delay[1].latency, "low");
   EXPECT_EQ(r.delay[1].host, "stewart");
   EXPECT_LE(r.delay[1].ramp_delay_ms, 25.0) << "a 60 Hz host that sends velocities, [host] latency = \"low\"";
+  // The default, "auto": "low" for a host that sends velocities, "smooth"
+  // for one that sends poses only.
+  EXPECT_EQ(shipped().host.latency, "auto");
+  EXPECT_EQ(r.delay[2].latency, "auto");
+  EXPECT_LE(r.delay[2].ramp_delay_ms, 25.0) << "a 60 Hz host that sends velocities, the default configuration";
+  EXPECT_NEAR(r.delay[2].ramp_delay_ms, r.delay[1].ramp_delay_ms, 1.0);
+  EXPECT_EQ(r.delay[5].host, "moog, string");
+  EXPECT_NEAR(r.delay[5].ramp_delay_ms, r.delay[3].ramp_delay_ms, 1.0) << "poses only: played as with smooth";
   EXPECT_NEAR(r.delay[0].ramp_delay_ms, r.delay[0].budget_ms, 5.0) << "smooth: the interpolation delay dominates";
   std::printf("[ qualify ] turn-around %.4f g; leg force spread %.1f N of %.0f N; repeatability %.4f mm, %.4f g\n", r.turnaround_g,
               r.leg_force_spread_n, r.leg_force_mean_n, r.repeat_pose_mm, r.repeat_acc_g);
@@ -80,11 +93,13 @@ TEST(Qualify, TheShortRunMeetsTheBandwidthDelayTurnAroundAndRepeatabilityGoals) 
   for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(r.friction_n[i], 300.0, 30.0) << "leg " << i + 1;
 }
 
-// [controller] friction_compensation = the plant's 300 N: every DOF within
-// 10 deg at 1 Hz, heave too (2.5 deg measured; 17 without).
+// [controller] friction_compensation = the plant's 300 N, fixed (no online
+// identification): every DOF within 10 deg at 1 Hz, heave too (2.5 deg
+// measured; 17 without).
 TEST(Qualify, WithTheLegsFrictionFedForwardEveryDofMeetsThePhaseGoal) {
   daemon::DaemonConfig c = shipped();
   c.controller.friction_compensation = 300.0;
+  c.controller.friction_adaptation = 0.0;
   QualifyOptions opt;
   opt.quick = true;
   const QualifyResult r = qualify(c, opt);
@@ -101,6 +116,19 @@ TEST(Qualify, WithTheLegsFrictionFedForwardEveryDofMeetsThePhaseGoal) {
   // Fed forward or not, the identification sees the plant's friction.
   ASSERT_TRUE(r.friction_identified);
   for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(r.friction_n[i], 300.0, 30.0) << "leg " << i + 1;
+}
+
+// The online identification on a plant without friction: it finds none and
+// feeds none forward, so the response is the law's alone (0.4 deg at most
+// at 1 Hz, as with friction_adaptation = 0).
+TEST(Qualify, OnAPlantWithoutFrictionTheIdentificationFeedsNothingForward) {
+  QualifyOptions opt;
+  opt.quick = true;
+  opt.friction_n = 0.0;
+  const QualifyResult r = qualify(shipped(), opt);
+  for (const std::string& f : r.faults) ADD_FAILURE() << "FAULT " << f;
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_LT(r.friction_fed_n[i], 15.0) << "leg " << i + 1;
+  for (int dof = 0; dof < 6; ++dof) EXPECT_LE(std::abs(r.dof[static_cast<std::size_t>(dof)].phase_1hz_deg), 1.0) << kDofNames[dof];
 }
 
 // A heave sine of the given amplitude [m] for 2 s.

@@ -76,6 +76,9 @@ class Follower final : public hal::Actuators {
 void BM_RuntimeCycleTracking(benchmark::State& state) {
   runtime::RuntimeConfig cfg;
   cfg.platform = reference_platform();
+  // Arg 1: with the friction's online identification ([controller]
+  // friction_adaptation, on by default); 0: without it.
+  if (state.range(0) == 0) cfg.controller.friction_adaptation = 0.0;
   const double period = 1.0 / cfg.loop.rate_hz;
   const auto period_ns = static_cast<std::int64_t>(period * 1e9);
   trajectory::SinusoidOptions so;
@@ -107,7 +110,7 @@ void BM_RuntimeCycleTracking(benchmark::State& state) {
   }
   if (rt.state() != runtime::State::kEngaged) state.SkipWithError("left ENGAGED while measuring");
 }
-BENCHMARK(BM_RuntimeCycleTracking);
+BENCHMARK(BM_RuntimeCycleTracking)->Arg(0)->Arg(1);
 
 }  // namespace
 

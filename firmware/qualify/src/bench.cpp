@@ -157,6 +157,7 @@ BenchResult run_session(runtime::Runtime& rt, host::HostReference& ref, hal::Clo
   // Engage, the signal and park take far less than a minute beyond the signal.
   const double limit = std::min(opt.max_seconds, signal.duration() + 2.0 * opt.settle + 60.0);
   loop.run(stop, static_cast<std::uint64_t>(limit * cfg.loop.rate_hz));
+  r.friction_estimate = rt.friction_estimate();
   return r;
 }
 

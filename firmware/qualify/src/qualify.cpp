@@ -197,6 +197,7 @@ QualifyResult qualify(const daemon::DaemonConfig& base, const QualifyOptions& op
   const SteppedSines sines(segs);
   const BenchResult fr = run_host_session(cfg, sines, {}, backend);
   note_fault(fr, "frequency response");
+  for (int i = 0; i < kLegs; ++i) out.friction_fed_n[static_cast<std::size_t>(i)] = fr.friction_estimate[i];
   for (const Segment& s : sines.segments()) {
     std::vector<double> t, ref, host, y;
     for (const BenchSample& b : fr.samples) {
@@ -254,7 +255,7 @@ QualifyResult qualify(const daemon::DaemonConfig& base, const QualifyOptions& op
   }
 
   // 2. Transport delay, per protocol (with or without velocities) and latency setting.
-  for (const bool velocity : {true, false}) for (const char* latency : {"smooth", "low"}) {
+  for (const bool velocity : {true, false}) for (const char* latency : {"smooth", "low", "auto"}) {
     daemon::DaemonConfig c = cfg;
     c.host.latency = latency;
     const RampsAndStep sig;
@@ -266,7 +267,8 @@ QualifyResult qualify(const daemon::DaemonConfig& base, const QualifyOptions& op
     d.latency = latency;
     note_fault(b, "transport delay (" + d.host + ", " + latency + ")");
     d.fault = b.fault;
-    d.interpolation_ms = c.host.latency == "low" ? 0.0 : c.host.interpolation_delay * 1e3;
+    const bool low = c.host.latency == "low" || (c.host.latency == "auto" && velocity);
+    d.interpolation_ms = low ? 0.0 : c.host.interpolation_delay * 1e3;
     d.loop_ms = dt * 1e3;
     d.drive_ms = c.sim.drive.force_lag * 1e3;
     d.budget_ms = d.interpolation_ms + d.loop_ms + d.drive_ms;

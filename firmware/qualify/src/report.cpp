@@ -129,8 +129,14 @@ std::string write_report(const QualifyResult& r, const daemon::DaemonConfig& cfg
     m << ". Configured `[controller] friction_compensation` = " << num(cfg.controller.friction_compensation, 0)
       << " N; to feed it forward, 90 % of the smallest leg's (friction drifts with temperature and wear: under- rather than "
          "over-compensated): `friction_compensation = "
-      << num(std::max(0.0, 0.9 * least), 0) << ".0`.\n";
+      << num(std::max(0.0, 0.9 * least), 0) << ".0` as the starting value.\n";
   }
+  m << "- Friction fed forward at the end of the frequency response:";
+  for (std::size_t i = 0; i < 6; ++i) m << (i ? ", " : " ") << num(r.friction_fed_n[i], 0) << " N";
+  m << (cfg.controller.friction_adaptation > 0.0
+            ? " (identified online while tracking, `friction_adaptation` = " + num(cfg.controller.friction_adaptation, 1) +
+                  " /s: 90 % of half the difference of each leg's force beyond the rigid-body model moving up and down).\n"
+            : " (fixed: `friction_adaptation` = 0).\n");
   m
     << "- Leg balance: force spread up to " << num(r.leg_force_spread_n, 1) << " N over a mean leg force of "
     << num(r.leg_force_mean_n, 0) << " N (" << num(100.0 * r.leg_force_spread_n / std::max(1.0, std::abs(r.leg_force_mean_n)), 1)

@@ -280,6 +280,10 @@ void read_controller(const Document& doc, RuntimeConfig& c, bool derive, const s
       t.optional_double("friction_compensation", c.controller.friction_compensation, config::Range::closed(0.0, 1e5));
   c.controller.friction_velocity =
       t.optional_double("friction_velocity", c.controller.friction_velocity, config::Range::left_open(0.0, 1.0));
+  c.controller.friction_adaptation =
+      t.optional_double("friction_adaptation", c.controller.friction_adaptation, config::Range::closed(0.0, 1e9));
+  c.controller.friction_max =
+      t.optional_double("friction_max", c.controller.friction_max, config::Range::closed(0.0, 1e5));
   const ErrorMark tuning_mark(doc.errors());
   read_tuning(t.optional_table("tuning"), c, doc.errors());
   control::ControllerGains g = control::default_gains(name);

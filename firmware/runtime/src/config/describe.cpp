@@ -113,6 +113,8 @@ std::string describe(const RuntimeConfig& c, BackendSections backends) {
   o.kv("feedback_delay_cycles", std::to_string(c.controller.feedback_delay_cycles));
   o.kv("friction_compensation", config::toml_number(c.controller.friction_compensation));
   o.kv("friction_velocity", config::toml_number(c.controller.friction_velocity));
+  o.kv("friction_adaptation", config::toml_number(c.controller.friction_adaptation));
+  o.kv("friction_max", config::toml_number(c.controller.friction_max));
   o.table("controller.tuning");
   config::describe_keys<ControllerConfig::Tuning>(o, c.controller.tuning, keys::kTuning);
   if (!c.controller.derivation.empty()) o.comment("[controller.proposed] " + c.controller.derivation);

@@ -51,6 +51,8 @@ Runtime::Runtime(const RuntimeConfig& cfg, hal::Actuators& actuators, ReferenceS
       limiter_(cfg.platform, cfg.limits, 1.0 / cfg.loop.rate_hz),
       dt_(1.0 / cfg.loop.rate_hz),
       force_limit_(cfg.limits.force > 0.0 ? cfg.limits.force : cfg.platform.actuator.force_limit()),
+      friction_(FrictionEstimatorOptions{cfg.controller.friction_compensation, cfg.controller.friction_max,
+                                         cfg.controller.friction_adaptation, cfg.controller.friction_velocity}),
       monitors_(cfg.watchdog) {
   model_ = std::make_unique<Dynamics>(cfg.platform.geometry, cfg.platform.mass);
   {
@@ -68,7 +70,6 @@ Runtime::Runtime(const RuntimeConfig& cfg, hal::Actuators& actuators, ReferenceS
   controller_ = std::move(made.controller);
   pose_ = cfg.platform.park;
 }
-
 Runtime::~Runtime() = default;
 
 bool Runtime::controllable(Fault f) noexcept {
@@ -493,10 +494,12 @@ bool Runtime::control_and_write(const control::LegMeasurement& meas, const LegMo
   }
   if (out.status == control::ControlStatus::kSaturated) ++counters_.controller_saturated;
   bool clamped = false;
-  const double fc = cfg_.controller.friction_compensation, vs = cfg_.controller.friction_velocity;
+  if (friction_.adapts()) identify_friction(meas, now_ns);
+  const double vs = cfg_.controller.friction_velocity;
+  const LegVec& friction = friction_.estimate();
   for (int i = 0; i < kLegs; ++i) {
     double f = out.force[i];
-    if (fc > 0.0) f += fc * std::tanh(aligned.qd[i] / vs);  // the legs' Coulomb friction, ahead of the error
+    if (friction[i] > 0.0) f += friction[i] * std::tanh(aligned.qd[i] / vs);  // the legs' Coulomb friction, ahead of the error
     if (!std::isfinite(f)) f = 0.0;  // never reached (the controller checks), kept as the last guard
     if (std::abs(f) > force_limit_) {
       f = std::clamp(f, -force_limit_, force_limit_);
@@ -516,7 +519,32 @@ bool Runtime::control_and_write(const control::LegMeasurement& meas, const LegMo
     cmd_.force[idx(i)] = force[i];
   }
   act_.write(cmd_);
+  force_hist_head_ = (force_hist_head_ + 1) % static_cast<int>(force_hist_.size());
+  for (int i = 0; i < kLegs; ++i) force_hist_[idx(force_hist_head_)][i] = cmd_.force[idx(i)];
   return true;
+}
+
+// The friction's online identification (friction.hpp): the residual of the
+// force that made the motion measured now, beyond the rigid-body model of
+// that motion. Only while tracking, with every leg's sample fresh and the
+// forces of the cycles it answers all written.
+void Runtime::identify_friction(const control::LegMeasurement& meas, std::int64_t now_ns) noexcept {
+  bool fresh = true;
+  for (int i = 0; i < kLegs; ++i) fresh = fresh && fresh_[idx(i)];
+  const LegGeometry legs = inverse_kinematics(cfg_.platform.geometry, pose_);
+  const Vec6 twist = jacobian(legs).partialPivLu().solve(meas.qd);
+  const bool had = have_prev_twist_;
+  const Vec6 prev = prev_twist_;
+  prev_twist_ = twist;
+  have_prev_twist_ = fresh && twist.allFinite();
+  const int n = static_cast<int>(force_hist_.size());
+  const double age = static_cast<double>(now_ns - fb_.leg[0].stamp_ns) * 1e-9 / dt_;
+  const int back = std::clamp(static_cast<int>(std::lround(std::isfinite(age) ? age : 0.0)) + 1, 1, n - 1);
+  if (!had || !have_prev_twist_ || state_ != State::kEngaged || written_run_ < back + 1) return;
+  const Vec6 twist_dot = (twist - prev) / dt_;
+  const LegVec model = model_->inverse_dynamics(rigid_state(pose_, twist), twist_dot);
+  const LegVec residual = force_hist_[idx((force_hist_head_ - back + 1 + n) % n)] - model;
+  friction_.update(residual, meas.qd, dt_);
 }
 
 void Runtime::record(const control::LegMeasurement& meas, const LegMotion& want, const LegMotion& aligned,
@@ -584,6 +612,7 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
   LegVec force = LegVec::Zero();
   const bool wrote = step.drive && feedback_ok && control_and_write(meas, aligned, step.ref, force, now_ns);
   wrote_last_cycle_ = wrote;
+  written_run_ = wrote ? std::min(written_run_ + 1, 1 << 20) : 0;
   if (state_ == State::kEngaging && phase_ == Phase::kWaitingForDrives && feedback_ok) write_hold(meas);
   // The loop's own behaviour, on the final forces and the dq the record logs.
   if (const MonitorTrip m = monitors_.update(wrote, aligned.q - meas.q, force, now_ns)) raise(m.fault, m.leg, m.code, now_ns);

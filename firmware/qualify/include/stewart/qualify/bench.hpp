@@ -39,6 +39,7 @@ struct BenchResult {
   std::vector<BenchSample> samples;  // from the signal's start to its end + the tail
   std::string fault;                 // the first fault latched, "" if none
   bool engaged = false, parked = false;
+  LegVec friction_estimate = LegVec::Zero();  // [N] fed forward at the end ([controller] friction_*)
 };
 
 struct BenchOptions {

@@ -52,7 +52,7 @@ struct DofSummary {
 
 struct DelayResult {
   std::string host;     // "stewart" (poses with velocities) or "moog, string" (poses only)
-  std::string latency;  // "smooth" or "low"
+  std::string latency;  // "smooth", "low" or "auto"
   double budget_ms = 0.0, interpolation_ms = 0.0, loop_ms = 0.0, drive_ms = 0.0;
   double ramp_delay_ms = 0.0;  // least-squares shift
   double step_ms = 0.0;        // to the first 0.1 mm
@@ -79,6 +79,10 @@ struct QualifyResult {
   bool friction_identified = false;
   std::array<double, 6> friction_n{};
   double friction_speed_mm_s = 0.0;
+  // What the runtime fed forward at the end of the frequency response
+  // ([controller] friction_compensation, moved by its online identification
+  // when friction_adaptation > 0).
+  std::array<double, 6> friction_fed_n{};
   double leg_force_spread_n = 0.0, leg_force_mean_n = 0.0;
   double repeat_pose_mm = 0.0, repeat_acc_g = 0.0;
   std::vector<std::string> faults;  // every run's fault, with which run

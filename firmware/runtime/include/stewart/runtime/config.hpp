@@ -137,6 +137,11 @@ struct ControllerConfig {
   // friction [N] (0 = none, the default); v_s smooths the sign [m/s].
   double friction_compensation = 0.0;
   double friction_velocity = 2e-3;
+  // Adaptation of that estimate while tracking, per leg: dF/dt = rate * e *
+  // tanh(v / v_s) with e the leg's tracking error [N/(m s)], F kept in
+  // [0, friction_max] [N]; rate 0 = F stays friction_compensation.
+  double friction_adaptation = 2.0;
+  double friction_max = 1000.0;
   // [controller.tuning]: what the default law's gains are derived for
   // (stewart/control/tuning.hpp); the gains [controller.proposed] gives
   // override the derived ones key by key.

@@ -34,6 +34,7 @@
 #include "stewart/hal/actuators.hpp"
 #include "stewart/runtime/config.hpp"
 #include "stewart/runtime/faults.hpp"
+#include "stewart/runtime/friction.hpp"
 #include "stewart/runtime/log_record.hpp"
 #include "stewart/runtime/monitors.hpp"
 #include "stewart/runtime/motion.hpp"
@@ -125,6 +126,9 @@ class Runtime {
   State state() const noexcept { return state_; }
   Phase phase() const noexcept { return phase_; }
   const FaultRecord& fault() const noexcept { return fault_; }
+  // Each leg's Coulomb friction fed forward now [N]: [controller]
+  // friction_compensation, then what the online identification found.
+  const LegVec& friction_estimate() const noexcept { return friction_.estimate(); }
   // True for exactly one cycle after a fault was latched (report it once).
   bool fault_latched() const noexcept { return fault_edge_; }
   const LogRecord& record() const noexcept { return rec_; }
@@ -186,6 +190,7 @@ class Runtime {
   PoseSample reference(double t) noexcept;
   LegMotion align_reference(const LegMotion& want, std::int64_t now_ns) noexcept;
   void write_hold(const control::LegMeasurement& meas) noexcept;
+  void identify_friction(const control::LegMeasurement& meas, std::int64_t now_ns) noexcept;
   bool control_and_write(const control::LegMeasurement& meas, const LegMotion& aligned, const PoseSample& ref,
                          LegVec& force, std::int64_t now_ns) noexcept;
   void record(const control::LegMeasurement& meas, const LegMotion& want, const LegMotion& aligned,
@@ -235,6 +240,16 @@ class Runtime {
   std::array<std::uint32_t, kLegs> last_seq_{};
   std::array<bool, kLegs> fresh_{};  // a new sample of the leg arrived this cycle
   bool wrote_last_cycle_ = false;     // forces were written in the previous cycle
+  // Each leg's Coulomb friction, fed forward ([controller] friction_*), and
+  // what its online identification needs: the forces written in the last
+  // cycles (the motion measured now answers one written earlier) and the
+  // previous sample's twist.
+  FrictionEstimator friction_;
+  std::array<LegVec, ControllerConfig::kMaxFeedbackDelayCycles + 2> force_hist_{};
+  int force_hist_head_ = 0;
+  int written_run_ = 0;  // consecutive cycles with forces written
+  Vec6 prev_twist_ = Vec6::Zero();
+  bool have_prev_twist_ = false;
   LegVec last_q_ = LegVec::Zero();
   LegVec hold_q_ = LegVec::Zero();  // leg lengths at the engage: what write_hold() holds
   double hold_kp_ = 0.0, hold_kd_ = 0.0;  // [N/m], [N s/m]

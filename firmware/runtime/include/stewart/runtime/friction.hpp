@@ -1,0 +1,47 @@
+// Online identification of each leg's Coulomb friction, the one stewart-qualify
+// makes in its turn-around run, while the platform tracks: half the
+// difference of the force a leg needs beyond the rigid-body model
+// (gravity and inertia of the measured motion) moving up and moving down.
+//
+//   r_i = u_i - tau_i(measured pose, twist, twist rate)    (leg i's residual)
+//   up_i   <- up_i   + k dt (r_i - up_i)     while q_dot_i >  gate_velocity
+//   down_i <- down_i + k dt (r_i - down_i)   while q_dot_i < -gate_velocity
+//   F_i = clamp((up_i - down_i) / 2, 0, max)
+//
+// A constant model error (a payload heavier or lighter than the model, a
+// force offset) is in both means and cancels; an inertia error averages out
+// over a motion that goes up and down alike; the lag of the law does not
+// enter at all (unlike an estimate driven by the tracking error, which
+// reads the law's own lag at high frequency as friction). Until a leg has
+// moved both ways (each for at least one time constant 1/k) its estimate
+// stays the configured one. Allocation-free, noexcept.
+#pragma once
+
+#include "stewart/model/types.hpp"
+
+namespace stewart::runtime {
+
+struct FrictionEstimatorOptions {
+  double initial = 0.0;          // [N] the estimate until a leg has moved both ways
+  double max = 1000.0;           // [N] the estimate's upper bound
+  double rate = 0.0;             // [1/s] k, the running means' bandwidth; 0 = no adaptation
+  double gate_velocity = 0.005;  // [m/s] slower than this a leg's sample is not used (friction's sign unknown)
+  double fraction = 0.9;         // of the identified friction fed forward (full compensation overshoots at a reversal)
+};
+
+class FrictionEstimator {
+ public:
+  explicit FrictionEstimator(const FrictionEstimatorOptions& o = {}) noexcept : opt_(o) { estimate_.setConstant(o.initial); }
+  bool adapts() const noexcept { return opt_.rate > 0.0; }
+  // One sample per leg: its force residual r [N] and its measured velocity [m/s].
+  void update(const LegVec& residual, const LegVec& qd, double dt) noexcept;
+  const LegVec& estimate() const noexcept { return estimate_; }
+
+ private:
+  FrictionEstimatorOptions opt_;
+  LegVec estimate_ = LegVec::Zero();
+  LegVec up_ = LegVec::Zero(), down_ = LegVec::Zero();
+  LegVec up_time_ = LegVec::Zero(), down_time_ = LegVec::Zero();  // [s] of samples each way, up to 1/k
+};
+
+}  // namespace stewart::runtime
