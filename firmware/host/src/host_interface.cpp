@@ -26,8 +26,8 @@ InterpolatorOptions interpolator_options(const runtime::RuntimeConfig& cfg) {
   o.delay_ns = static_cast<std::int64_t>(cfg.host.interpolation_delay * 1e9);
   o.max_extrapolation_ns = static_cast<std::int64_t>(cfg.host.max_extrapolation * 1e9);
   o.timeout_ns = static_cast<std::int64_t>(cfg.watchdog.reference_timeout * 1e9);
-  o.low_latency = cfg.host.latency == "low";
-  if (o.low_latency) o.delay_ns = 0;  // played at the newest setpoint
+  o.low_latency = cfg.host.latency == "low";  // played at the newest setpoint
+  o.auto_latency = cfg.host.latency == "auto";
   return o;
 }
 

@@ -23,6 +23,10 @@ void Interpolator::push(const Setpoint& s) noexcept {
     first_ = 0;
     have_prev_ = false;
     offset_ns_ = off;
+    if (opt_.auto_latency) {
+      low_ = s.has_velocity;
+      delay_ns_ = low_ ? 0 : opt_.delay_ns;
+    }
   } else if (s.host_time_ns <= newest().host_time_ns) {
     return;  // out of order (the filter already refuses these)
   } else if (off < offset_ns_) {
@@ -40,7 +44,7 @@ void Interpolator::push(const Setpoint& s) noexcept {
 
 bool Interpolator::sample(std::int64_t now_ns, trajectory::PoseSample& out) noexcept {
   if (!streaming(now_ns)) return false;
-  const std::int64_t play = now_ns - offset_ns_ - opt_.delay_ns;
+  const std::int64_t play = now_ns - offset_ns_ - delay_ns_;
   // Setpoints entirely behind the playback time are no longer needed.
   while (n_ >= 2 && at(1).host_time_ns <= play) {
     prev_ = at(0);
@@ -88,7 +92,7 @@ bool Interpolator::sample(std::int64_t now_ns, trajectory::PoseSample& out) noex
   const double e_max = static_cast<double>(opt_.max_extrapolation_ns) * 1e-9;
   ++extrapolated_;
   Vec6 base = vec(z.pose);
-  if (opt_.low_latency && have_prev_ && z.host_time_ns > prev_.host_time_ns) {
+  if (low_ && have_prev_ && z.host_time_ns > prev_.host_time_ns) {
     // At full velocity for 1.5 host periods, then the decay below.
     const double hold = 1.5 * static_cast<double>(z.host_time_ns - prev_.host_time_ns) * 1e-9;
     if (e <= hold) {

@@ -317,7 +317,7 @@ void read_host_config(const config::Document& doc, RuntimeConfig& c) {
   }
 
   config::read_keys<HostConfig>(t, h, kStream);
-  h.latency = t.optional_string("latency", h.latency, {"smooth", "low"});
+  h.latency = t.optional_string("latency", h.latency, {"auto", "smooth", "low"});
   h.telemetry_ip = 0;
   h.telemetry_port = 0;
   if (!h.telemetry_to.empty() && !parse_endpoint(h.telemetry_to, h.telemetry_ip, h.telemetry_port)) {

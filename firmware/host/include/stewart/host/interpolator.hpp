@@ -32,6 +32,10 @@ struct InterpolatorOptions {
   // due by then. Costs a small correction at each setpoint (the host path's
   // curvature over one period), which the limiter smooths.
   bool low_latency = false;
+  // [host] latency = "auto": "low" for a stream whose first setpoint carries
+  // a velocity (our protocol's hosts), "smooth" (delay_ns) for one of poses
+  // only (Moog frames, output strings), decided once per stream.
+  bool auto_latency = false;
 };
 
 class Interpolator {
@@ -40,7 +44,8 @@ class Interpolator {
   // are dropped first when it is full.
   static constexpr std::size_t kCapacity = 256;
 
-  explicit Interpolator(const InterpolatorOptions& o = {}) noexcept : opt_(o) {}
+  explicit Interpolator(const InterpolatorOptions& o = {}) noexcept
+      : opt_(o), low_(o.low_latency), delay_ns_(o.low_latency ? 0 : o.delay_ns) {}
 
   // A setpoint with a pose (in host-time order, as the filter guarantees).
   void push(const Setpoint& s) noexcept;
@@ -56,12 +61,15 @@ class Interpolator {
   std::int64_t offset_ns() const noexcept { return offset_ns_; }
   std::uint64_t extrapolated() const noexcept { return extrapolated_; }  // samples past the newest setpoint
   std::uint64_t held() const noexcept { return held_; }                  // samples past the extrapolation limit
+  bool low_latency() const noexcept { return low_; }                      // the current stream's mode
 
  private:
   const Setpoint& at(std::size_t i) const noexcept { return buf_[(first_ + i) % kCapacity]; }
   const Setpoint& newest() const noexcept { return at(n_ - 1); }
 
   InterpolatorOptions opt_;
+  bool low_ = false;            // this stream played at the newest setpoint
+  std::int64_t delay_ns_ = 0;   // this stream's playback delay
   std::array<Setpoint, kCapacity> buf_{};
   std::size_t first_ = 0, n_ = 0;
   Setpoint prev_{};  // the last setpoint dropped behind the playback time (slope for extrapolation)

@@ -73,8 +73,9 @@ struct HostConfig {
   double interpolation_delay = 0.04;    // [s] setpoints are played this far behind the newest (>= 2 host periods)
   // "smooth": interpolation_delay behind the newest setpoint (interpolated
   // between two); "low": at the newest, extrapolated with its velocity (no
-  // delay; a small correction at each setpoint).
-  std::string latency = "smooth";
+  // delay; a small correction at each setpoint); "auto": "low" for a stream
+  // of setpoints with velocities, "smooth" for one of poses only.
+  std::string latency = "auto";
   double max_extrapolation = 0.05;      // [s] past the newest setpoint: extrapolate this long, then hold
   double max_velocity_ratio = 2.0;      // a setpoint velocity above this times [limits] velocity is rejected
   std::string telemetry_to;             // "ADDR:PORT" the status packets go to; "" = only telemetry_reply
