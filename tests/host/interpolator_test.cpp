@@ -179,5 +179,34 @@ TEST(Interpolator, LowLatencyPlaysTheNewestExtrapolatedAtFullVelocityForOneAndAH
   EXPECT_EQ(s.rate(0), 0.0) << "at rest, held";
 }
 
+// [host] latency = "auto": a stream whose first setpoint carries a velocity
+// is played at the newest (as "low"); one of poses only interpolation_delay
+// behind (as "smooth"); decided again at a new stream.
+TEST(Interpolator, AutoLatencyPlaysAStreamWithVelocitiesAtTheNewestAndOneOfPosesBehind) {
+  InterpolatorOptions o = opts();
+  o.auto_latency = true;
+  Interpolator in(o);
+  const std::int64_t period = 16'666'667;  // 60 Hz
+  const double v = 0.05;                   // [m/s] a ramp
+  trajectory::PoseSample s;
+  const auto stream = [&](bool velocity, std::int64_t t0) {
+    for (int k = 0; k < 10; ++k) {
+      const std::int64_t t = t0 + k * period;
+      Setpoint p = sp(t, t + 2 * kMs, v * static_cast<double>(k * period) * 1e-9, velocity ? v : std::nan(""));
+      p.new_stream = k == 0;
+      in.push(p);
+    }
+    const std::int64_t newest = t0 + 9 * period;
+    EXPECT_TRUE(in.sample(newest + 2 * kMs, s));
+    return s.pose.position.x();
+  };
+  const double newest_x = v * static_cast<double>(9 * period) * 1e-9;
+  EXPECT_NEAR(stream(true, 0), newest_x, 1e-12) << "velocities: at the newest";
+  EXPECT_TRUE(in.low_latency());
+  EXPECT_NEAR(stream(false, 1'000'000'000), newest_x - v * 0.040, 1e-9) << "poses only: 40 ms behind";
+  EXPECT_FALSE(in.low_latency());
+  EXPECT_NEAR(stream(true, 2'000'000'000), newest_x, 1e-12) << "a new stream with velocities again";
+}
+
 }  // namespace
 }  // namespace stewart::host
