@@ -10,10 +10,13 @@ slows the run but does not change its figures).
 Checks:
 - refused: a configuration whose buses are real CAN links, without
   --allow-motion (exit 2, saying so; nothing is opened);
-- on the rig, with the friction_compensation the tool recommends for it:
-  no fault, the friction it identifies within 10 % of the rig's 300 N per
-  leg, every DOF within 10 deg at 1 Hz and above 8 Hz of bandwidth from the
-  limiter, turn-around within 0.05 g, the report naming the CAN drives.
+- on the rig, with the starting friction_compensation the tool recommends
+  for it (the runtime refines it online): no fault, the friction the
+  turn-around run identifies within 10 % of the rig's 300 N per leg, the
+  friction fed forward by the end of the frequency response between 240 and
+  300 N (90 % of the rig's, identified online), every DOF within 10 deg at 1 Hz and above
+  8 Hz of bandwidth from the limiter, turn-around within 0.05 g, the report
+  naming the CAN drives.
 
 Everything it writes goes to --out (the configurations, each program's
 output, the report); the buses live in a short temporary directory (a Unix
@@ -29,8 +32,10 @@ import sys
 import tempfile
 import time
 
-# The rig's friction and the compensation stewart-qualify recommends for it
-# (90 % of the smallest leg's identified 301-302 N).
+# The rig's friction, and the starting value stewart-qualify recommends for
+# it (90 % of the smallest leg's identified 301-302 N), pasted as an operator
+# would; the runtime then refines it online (friction_adaptation, on by
+# default).
 RIG_FRICTION_N = 300.0
 COMPENSATION_N = 272.0
 
@@ -123,6 +128,13 @@ def main():
                 for i, v in enumerate(m.group(1).split()):
                     if abs(float(v) - RIG_FRICTION_N) > 0.1 * RIG_FRICTION_N:
                         failures.append(f"leg {i + 1}: identified friction {v} N, the rig's is {RIG_FRICTION_N:.0f} N")
+            m = re.search(r"^friction fed forward at the end of the frequency response ([0-9 .-]+) N", p.stdout, re.M)
+            if not m:
+                failures.append("no friction fed forward in the output")
+            else:
+                for i, v in enumerate(m.group(1).split()):
+                    if not 240.0 <= float(v) <= 300.0:
+                        failures.append(f"leg {i + 1}: {v} N of friction fed forward, not in [240, 300]")
             m = re.search(r"^turn-around ([0-9.]+) g", p.stdout, re.M)
             if not m or float(m.group(1)) > 0.05:
                 failures.append(f"turn-around: {m.group(1) if m else 'missing'} (goal 0.05 g)")

@@ -57,13 +57,10 @@ TEST(Qualify, TheShortRunMeetsTheBandwidthDelayTurnAroundAndRepeatabilityGoals) 
   // Phase at 1 Hz within 10 deg in every DOF, heave too: its 300 N of
   // Coulomb friction on six legs at once cost 17 deg at 1 mm before the
   // runtime identified the friction online (friction_adaptation, on by
-  // default; 3.9 deg measured).
+  // default; 3.7 deg measured).
   for (int dof = 0; dof < 6; ++dof) EXPECT_LE(std::abs(r.dof[static_cast<std::size_t>(dof)].phase_1hz_deg), 10.0) << kDofNames[dof];
-  // What it fed forward by the end: 90 % of the plant's 300 N, nearly.
-  for (std::size_t i = 0; i < 6; ++i) {
-    EXPECT_GT(r.friction_fed_n[i], 200.0) << "leg " << i + 1;
-    EXPECT_LT(r.friction_fed_n[i], 300.0) << "leg " << i + 1;
-  }
+  // What it fed forward by the end: 90 % of the plant's 300 N (269 N measured).
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(r.friction_fed_n[i], 270.0, 15.0) << "leg " << i + 1;
   for (const BodePoint& p : r.bode) EXPECT_LT(p.fit_residual, 0.15) << p.path << " " << kDofNames[p.dof] << " " << p.freq_hz;
   ASSERT_EQ(r.delay.size(), 6u);  // {velocities, poses only} x {smooth, low, auto}
   for (const DelayResult& d : r.delay)

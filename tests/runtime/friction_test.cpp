@@ -14,6 +14,7 @@ namespace stewart::runtime {
 namespace {
 
 constexpr double kDt = 1e-3;
+const LegVec kQuasiStatic = LegVec::Zero();  // reference acceleration [m/s^2]
 
 // A leg moving sin-wise at 1 Hz, 10 mm/s peak; its residual is
 // offset + friction * sign(v) + inertia error + noise.
@@ -31,7 +32,7 @@ struct Leg {
       r[i] = offset + friction * (v > 0 ? 1.0 : -1.0) + inertia * a + noise * n(rng);
       qd[i] = v;
     }
-    est.update(r, qd, kDt);
+    est.update(r, qd, LegVec::Constant(a), kDt);
   }
 };
 
@@ -69,15 +70,15 @@ TEST(FrictionEstimator, ReadsAnOffsetAloneAsNoFriction) {
 TEST(FrictionEstimator, KeepsTheConfiguredValueUntilALegHasMovedBothWays) {
   FrictionEstimator est(options(150.0));
   LegVec r = LegVec::Constant(700.0), up = LegVec::Constant(0.01), slow = LegVec::Constant(0.001);
-  for (int k = 0; k < 5000; ++k) est.update(r, up, kDt);    // only up
-  for (int k = 0; k < 5000; ++k) est.update(r, slow, kDt);  // below the gate: not used
+  for (int k = 0; k < 5000; ++k) est.update(r, up, kQuasiStatic, kDt);    // only up
+  for (int k = 0; k < 5000; ++k) est.update(r, slow, kQuasiStatic, kDt);  // below the gate: not used
   for (int i = 0; i < kLegs; ++i) EXPECT_DOUBLE_EQ(est.estimate()[i], 150.0);
   // Then down, with 300 N less: 150 N of friction, identified, 0.9 of it fed
   // forward, reached gradually (no step of the fed-forward force).
   const LegVec down = -up, r_down = LegVec::Constant(400.0);
   double last = est.estimate()[0], largest_step = 0.0;
   for (int k = 0; k < 2000; ++k) {
-    est.update(r_down, down, kDt);
+    est.update(r_down, down, kQuasiStatic, kDt);
     largest_step = std::max(largest_step, std::abs(est.estimate()[0] - last));
     last = est.estimate()[0];
   }
@@ -91,21 +92,42 @@ TEST(FrictionEstimator, StaysInsideItsBoundsAndIgnoresNonFiniteSamples) {
   FrictionEstimator est(o);
   const LegVec up = LegVec::Constant(0.01), down = -up;
   for (int k = 0; k < 3000; ++k) {
-    est.update(LegVec::Constant(5000.0), up, kDt);
-    est.update(LegVec::Constant(-5000.0), down, kDt);
+    est.update(LegVec::Constant(5000.0), up, kQuasiStatic, kDt);
+    est.update(LegVec::Constant(-5000.0), down, kQuasiStatic, kDt);
   }
   for (int i = 0; i < kLegs; ++i) EXPECT_DOUBLE_EQ(est.estimate()[i], 100.0);
   // Moving up with less force than down: negative friction, held at 0.
   FrictionEstimator neg(options());
   for (int k = 0; k < 3000; ++k) {
-    neg.update(LegVec::Constant(-300.0), up, kDt);
-    neg.update(LegVec::Constant(300.0), down, kDt);
+    neg.update(LegVec::Constant(-300.0), up, kQuasiStatic, kDt);
+    neg.update(LegVec::Constant(300.0), down, kQuasiStatic, kDt);
   }
   for (int i = 0; i < kLegs; ++i) EXPECT_DOUBLE_EQ(neg.estimate()[i], 0.0);
   LegVec r = LegVec::Constant(std::nan("")), qd = up;
   qd[1] = std::nan("");
-  neg.update(r, qd, kDt);
+  neg.update(r, qd, kQuasiStatic, kDt);
   for (int i = 0; i < kLegs; ++i) EXPECT_DOUBLE_EQ(neg.estimate()[i], 0.0);
+}
+
+// Motion whose reference acceleration went above accel_gate within the last
+// accel_window is not used: there the measured acceleration's lag behind
+// the force reads as friction.
+TEST(FrictionEstimator, UsesOnlyQuasiStaticMotion) {
+  FrictionEstimator est(options(50.0));
+  const LegVec up = LegVec::Constant(0.01), down = -up, fast = LegVec::Constant(2.0);
+  for (int k = 0; k < 3000; ++k) {
+    est.update(LegVec::Constant(300.0), up, fast, kDt);
+    est.update(LegVec::Constant(-300.0), down, fast, kDt);
+  }
+  for (int i = 0; i < kLegs; ++i) EXPECT_DOUBLE_EQ(est.estimate()[i], 50.0) << "accelerating: not used";
+  // Quasi-static again, but within accel_window (0.5 s) of the fast part: not yet.
+  for (int k = 0; k < 100; ++k) est.update(LegVec::Constant(300.0), up, kQuasiStatic, kDt);
+  for (int i = 0; i < kLegs; ++i) EXPECT_DOUBLE_EQ(est.estimate()[i], 50.0) << "0.1 s after";
+  for (int k = 0; k < 3000; ++k) {
+    est.update(LegVec::Constant(300.0), up, kQuasiStatic, kDt);
+    est.update(LegVec::Constant(-300.0), down, kQuasiStatic, kDt);
+  }
+  for (int i = 0; i < kLegs; ++i) EXPECT_NEAR(est.estimate()[i], 0.9 * 300.0, 1e-6);
 }
 
 TEST(FrictionEstimator, DoesNothingWithoutARate) {
@@ -114,8 +136,8 @@ TEST(FrictionEstimator, DoesNothingWithoutARate) {
   FrictionEstimator est(o);
   EXPECT_FALSE(est.adapts());
   for (int k = 0; k < 3000; ++k) {
-    est.update(LegVec::Constant(300.0), LegVec::Constant(0.01), kDt);
-    est.update(LegVec::Constant(-300.0), LegVec::Constant(-0.01), kDt);
+    est.update(LegVec::Constant(300.0), LegVec::Constant(0.01), kQuasiStatic, kDt);
+    est.update(LegVec::Constant(-300.0), LegVec::Constant(-0.01), kQuasiStatic, kDt);
   }
   for (int i = 0; i < kLegs; ++i) EXPECT_DOUBLE_EQ(est.estimate()[i], 42.0);
 }

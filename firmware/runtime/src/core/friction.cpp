@@ -6,12 +6,15 @@
 
 namespace stewart::runtime {
 
-void FrictionEstimator::update(const LegVec& residual, const LegVec& qd, double dt) noexcept {
+void FrictionEstimator::update(const LegVec& residual, const LegVec& qd, const LegVec& qdd_ref, double dt) noexcept {
   if (opt_.rate <= 0.0 || !(dt > 0.0)) return;
   const double a = std::min(1.0, opt_.rate * dt), full = 1.0 / opt_.rate;
+  const double decay = opt_.accel_window > 0.0 ? std::max(0.0, 1.0 - dt / opt_.accel_window) : 0.0;
   for (int i = 0; i < kLegs; ++i) {
+    const double acc = std::abs(qdd_ref[i]);
+    accel_peak_[i] = std::isfinite(acc) ? std::max(acc, decay * accel_peak_[i]) : opt_.accel_gate + 1.0;
     const double r = residual[i], v = qd[i];
-    if (!std::isfinite(r) || !std::isfinite(v)) continue;
+    if (!std::isfinite(r) || !std::isfinite(v) || !(accel_peak_[i] < opt_.accel_gate)) continue;
     if (v > opt_.gate_velocity) {
       // The first samples each way set the mean instead of pulling a zero.
       const double w = up_time_[i] < full ? std::max(a, dt / (up_time_[i] + dt)) : a;

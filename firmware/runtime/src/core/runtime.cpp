@@ -494,7 +494,7 @@ bool Runtime::control_and_write(const control::LegMeasurement& meas, const LegMo
   }
   if (out.status == control::ControlStatus::kSaturated) ++counters_.controller_saturated;
   bool clamped = false;
-  if (friction_.adapts()) identify_friction(meas, now_ns);
+  if (friction_.adapts()) identify_friction(meas, aligned.qdd, now_ns);
   const double vs = cfg_.controller.friction_velocity;
   const LegVec& friction = friction_.estimate();
   for (int i = 0; i < kLegs; ++i) {
@@ -528,7 +528,7 @@ bool Runtime::control_and_write(const control::LegMeasurement& meas, const LegMo
 // force that made the motion measured now, beyond the rigid-body model of
 // that motion. Only while tracking, with every leg's sample fresh and the
 // forces of the cycles it answers all written.
-void Runtime::identify_friction(const control::LegMeasurement& meas, std::int64_t now_ns) noexcept {
+void Runtime::identify_friction(const control::LegMeasurement& meas, const LegVec& qdd_ref, std::int64_t now_ns) noexcept {
   bool fresh = true;
   for (int i = 0; i < kLegs; ++i) fresh = fresh && fresh_[idx(i)];
   const LegGeometry legs = inverse_kinematics(cfg_.platform.geometry, pose_);
@@ -544,7 +544,7 @@ void Runtime::identify_friction(const control::LegMeasurement& meas, std::int64_
   const Vec6 twist_dot = (twist - prev) / dt_;
   const LegVec model = model_->inverse_dynamics(rigid_state(pose_, twist), twist_dot);
   const LegVec residual = force_hist_[idx((force_hist_head_ - back + 1 + n) % n)] - model;
-  friction_.update(residual, meas.qd, dt_);
+  friction_.update(residual, meas.qd, qdd_ref, dt_);
 }
 
 void Runtime::record(const control::LegMeasurement& meas, const LegMotion& want, const LegMotion& aligned,

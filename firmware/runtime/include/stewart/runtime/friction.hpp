@@ -12,9 +12,16 @@
 // force offset) is in both means and cancels; an inertia error averages out
 // over a motion that goes up and down alike; the lag of the law does not
 // enter at all (unlike an estimate driven by the tracking error, which
-// reads the law's own lag at high frequency as friction). Until a leg has
-// moved both ways (each for at least one time constant 1/k) its estimate
-// stays the configured one. Allocation-free, noexcept.
+// reads the law's own lag at high frequency as friction). What does enter
+// is the lag of the measured acceleration behind the force (a velocity
+// estimated from positions, differenced): its inertia error is in phase
+// with the velocity and pulls the estimate down in proportion to the
+// acceleration. So only quasi-static motion is used: a leg whose reference
+// acceleration has stayed below accel_gate over the last accel_window
+// (the slow, small motion where friction shows; 300 N of friction read
+// 203 N with the observer's velocity before, 12 Hz sines included). Until a
+// leg has moved both ways (each for at least one time constant 1/k) its
+// estimate stays the configured one. Allocation-free, noexcept.
 #pragma once
 
 #include "stewart/model/types.hpp"
@@ -26,6 +33,8 @@ struct FrictionEstimatorOptions {
   double max = 1000.0;           // [N] the estimate's upper bound
   double rate = 0.0;             // [1/s] k, the running means' bandwidth; 0 = no adaptation
   double gate_velocity = 0.005;  // [m/s] slower than this a leg's sample is not used (friction's sign unknown)
+  double accel_gate = 0.5;       // [m/s^2] faster-accelerating motion is not used (see above)
+  double accel_window = 0.5;     // [s] how long a leg's peak reference acceleration counts
   double fraction = 0.9;         // of the identified friction fed forward (full compensation overshoots at a reversal)
 };
 
@@ -33,8 +42,9 @@ class FrictionEstimator {
  public:
   explicit FrictionEstimator(const FrictionEstimatorOptions& o = {}) noexcept : opt_(o) { estimate_.setConstant(o.initial); }
   bool adapts() const noexcept { return opt_.rate > 0.0; }
-  // One sample per leg: its force residual r [N] and its measured velocity [m/s].
-  void update(const LegVec& residual, const LegVec& qd, double dt) noexcept;
+  // One sample per leg: its force residual r [N], its measured velocity
+  // [m/s] and its reference acceleration [m/s^2].
+  void update(const LegVec& residual, const LegVec& qd, const LegVec& qdd_ref, double dt) noexcept;
   const LegVec& estimate() const noexcept { return estimate_; }
 
  private:
@@ -42,6 +52,7 @@ class FrictionEstimator {
   LegVec estimate_ = LegVec::Zero();
   LegVec up_ = LegVec::Zero(), down_ = LegVec::Zero();
   LegVec up_time_ = LegVec::Zero(), down_time_ = LegVec::Zero();  // [s] of samples each way, up to 1/k
+  LegVec accel_peak_ = LegVec::Zero();                             // [m/s^2] decaying over accel_window
 };
 
 }  // namespace stewart::runtime

@@ -190,7 +190,7 @@ class Runtime {
   PoseSample reference(double t) noexcept;
   LegMotion align_reference(const LegMotion& want, std::int64_t now_ns) noexcept;
   void write_hold(const control::LegMeasurement& meas) noexcept;
-  void identify_friction(const control::LegMeasurement& meas, std::int64_t now_ns) noexcept;
+  void identify_friction(const control::LegMeasurement& meas, const LegVec& qdd_ref, std::int64_t now_ns) noexcept;
   bool control_and_write(const control::LegMeasurement& meas, const LegMotion& aligned, const PoseSample& ref,
                          LegVec& force, std::int64_t now_ns) noexcept;
   void record(const control::LegMeasurement& meas, const LegMotion& want, const LegMotion& aligned,
