@@ -298,6 +298,10 @@ def main(argv):
     ap.add_argument("--feedback-timeout", type=float, default=0.0)
     ap.add_argument("--relaxed-timing", action="store_true", help="loop-overrun watchdog relaxed (an emulated guest's timing)")
     ap.add_argument("--max-dq", type=float, default=0.0, help="fail when max|dq| while tracking exceeds this [mm]")
+    ap.add_argument("--must-track", action="store_true",
+                    help="fail when the run never tracked the trajectory (stewartd: \"it never tracked\"): "
+                         "--duration counts from the start, and engaging plus the approach to the trajectory's "
+                         "first pose take about 6 s of it")
     ap.add_argument("--max-force-step-rms", type=float, default=0.0,
                     help="fail when the RMS cycle-to-cycle change of tau1..6 in PARKING exceeds this [N] (force chatter)")
     ap.add_argument("--base-config", default="",
@@ -329,12 +333,16 @@ def main(argv):
             if spec.startswith("udp:"):
                 continue
             f = open(os.path.join(a.out, f"trace-{iface}.log"), "w", encoding="ascii")
-            # As root (the vcan guest) candump runs SCHED_FIFO: a recorder
-            # starved by the busy loop and drive simulator (a loaded host, a
-            # TCG guest) drops frames once its 8 MiB buffer is full, and the
-            # trace would show cycles the bus never had.
-            rt = ["chrt", "-f", "10"] if os.geteuid() == 0 and shutil.which("chrt") else []
-            dumps.append((subprocess.Popen(rt + ["candump", "-L", "-r", "8388608", iface], stdout=f, stderr=subprocess.DEVNULL), f, iface))
+            # As root (the vcan guest) candump runs SCHED_FIFO above the
+            # loop thread (80): a recorder starved by the loop and the drive
+            # simulator (a loaded host, a TCG guest) drops frames once its
+            # 8 MiB buffer is full, and the trace would show cycles the bus
+            # never had (at priority 10 it lost 461 of 4693 intervals in a
+            # lockstep run on a busy host). -d reports what it still loses,
+            # where: tools/can-trace-check leaves those intervals out.
+            rt = ["chrt", "-f", "90"] if os.geteuid() == 0 and shutil.which("chrt") else []
+            dumps.append((subprocess.Popen(rt + ["candump", "-L", "-d", "-r", "8388608", iface], stdout=f,
+                                           stderr=subprocess.DEVNULL), f, iface))
         if dumps and not wait_candump([d[2] for d in dumps]):
             print("warning: candump not seen in /proc/net/can/rcvlist_all; the trace may miss the first frames", flush=True)
 
@@ -391,6 +399,8 @@ def main(argv):
         lines.append(f"can: worst leg motion while waiting for the drives {m if m is None else round(m, 3)} mm")
         if m is None or m > a.max_wait_motion:
             failures.append(f"a leg moved {m} mm while ENGAGING waited for the drives (allowed {a.max_wait_motion} mm)")
+    if a.must_track and "(it never tracked)" in text:
+        failures.append("the run never tracked the trajectory (engage and approach took the whole --duration)")
     if a.max_dq > 0 and (dq is None or dq > a.max_dq):
         failures.append(f"max|dq| while tracking {dq} mm (allowed {a.max_dq} mm)")
     steps = force_steps(os.path.join(a.out, "stewartd-can.csv"))

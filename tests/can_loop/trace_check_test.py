@@ -15,7 +15,7 @@ def sdo(node, cmd, idx, sub=0, val=0, reply=False):
     return ((0x580 if reply else 0x600) + node, data)
 
 
-def good(cycles=50, period=0.001, drop_rpdo=None, extra=None, no_start=False, abort=False):
+def good(cycles=50, period=0.001, drop_rpdo=None, extra=None, no_start=False, abort=False, drop_notes=()):
     t = 100.0
     out = []
 
@@ -50,6 +50,8 @@ def good(cycles=50, period=0.001, drop_rpdo=None, extra=None, no_start=False, ab
             emit(0x77F, b"\x05")
         if extra and k == 10:
             emit(*extra)
+        if k in drop_notes:  # what candump -d prints where it noticed lost frames
+            out.append("DROPCOUNT: dropped 3 CAN frames on 'vcan0' socket (total drops 3)")
     return "\n".join(out) + "\n"
 
 
@@ -81,6 +83,12 @@ expect("wrong period fails", 1, good(period=0.002), contains="sync  FAIL")
 expect("period 2 ms accepted with --period-ms 2", 0, good(period=0.002), "--period-ms", "2")
 expect("--no-period skips the period", 0, good(period=0.002), "--no-period")
 expect("a missing RPDO fails", 1, good(drop_rpdo=(5, 2)), contains="rpdo  FAIL")
+expect("a missing RPDO where the recorder lost frames is not checked", 0, good(drop_rpdo=(5, 2), drop_notes={4}),
+       contains="1 of 49 SYNC intervals not checked")
+expect("the recorder's loss on another bus does not excuse it", 1,
+       good(drop_rpdo=(5, 2), drop_notes={4}).replace("on 'vcan0'", "on 'vcan1'"), contains="rpdo  FAIL")
+expect("lost frames in more than 10 % of the intervals fail", 1, good(drop_notes=set(range(0, 40, 3))),
+       contains="lost  FAIL")
 expect("a foreign id fails", 1, good(extra=(0x123, b"\xde\xad")), contains="ids   FAIL")
 expect("a foreign id allowed", 0, good(extra=(0x123, b"\xde\xad")), "--allow-ids", "0x123")
 expect("no NMT start fails", 1, good(no_start=True), contains="boot  FAIL")

@@ -8,6 +8,7 @@
 # with can-utils, and the firmware's reaction is checked:
 #   emcy       a foreign EMCY (cansend, node 1's id) while ENGAGED -> drive-fault, safe stop, exit 1
 #   cangen     random frames on identifiers no drive uses (cangen) -> ignored: tracks, parks, exit 0
+#   engaging-park  the run ends while ENGAGING (the drives still coming up) -> parks from there, exit 0
 #   garbage    fully random identifiers and data (cangen -I r) -> no crash: exit 0 or a latched fault (exit 1), log complete
 #   heartbeat  a drive's heartbeat stops (stewart-drive-sim knob) -> heartbeat-lost, exit 1
 #   heartbeat-rt  the same in real time: the one heartbeat check on the wall clock
@@ -80,8 +81,11 @@ guest() {
   # closed loop as two processes, both buses recorded and checked (all but
   # the SYNC period, which follows the drives here, not the wall clock).
   # The drive profile of the simulated drive (a DCF) is written at boot and
-  # read back.
-  if loop lockstep --speed max --duration 6 --candump --dcf "$ROOT/firmware/config/drives/stewart-drive-sim.dcf"; then
+  # read back. The rows that must track follow a motion about neutral (the
+  # paper's trajectory needs about 8 s of approach after the 3.75 s of
+  # engaging: in 6 s of loop time they never tracked it).
+  local neutral=(--trajectory "$ROOT/tests/can_loop/neutral_sine.csv" --must-track)
+  if loop lockstep --speed max --duration 6 "${neutral[@]}" --candump --dcf "$ROOT/firmware/config/drives/stewart-drive-sim.dcf"; then
     for bus in vcan0 vcan1; do
       nodes=$([[ $bus == vcan0 ]] && echo 1,2,3 || echo 4,5,6)
       echo "--- trace $bus (nodes $nodes, lockstep)"
@@ -94,11 +98,13 @@ guest() {
   # 2. Faults from outside the firmware (lockstep: as fast as the guest allows).
   loop emcy --duration 6 --during 0 --expect-exit 1 --expect-fault "drive-fault on leg 1" -- \
     cansend vcan0 081#1023010000000000 || failed=1
-  loop cangen --duration 6 --during 0.2 --expect-exit 0 -- \
+  loop cangen --duration 6 "${neutral[@]}" --during 0.2 --expect-exit 0 -- \
     cangen vcan0 -I 123 -L 8 -D r -g 1 -n 1000 || failed=1
-  loop garbage --duration 6 --during 0.2 --expect-exit any -- \
+  loop garbage --duration 6 --trajectory "$ROOT/tests/can_loop/neutral_sine.csv" --during 0.2 --expect-exit any -- \
     cangen vcan1 -I r -L r -D r -g 1 -n 500 || failed=1
   loop heartbeat --duration 6 --drive-fault heartbeat-stop@4.5:2 --expect-exit 1 --expect-fault heartbeat-lost || failed=1
+  # A run that ends while the drives are still coming up parks from ENGAGING.
+  loop engaging-park --duration 2 --expect-exit 0 || failed=1
   # 2b. The wall-clock heartbeat watch: real time, parked at 100 Hz as in 1.
   # (timeouts as wide: a TCG guest stalls), leg 2's heartbeat stops at 1.5 s.
   loop heartbeat-rt --speed 1 --rate 100 --duration 6 --parked --relaxed-timing --feedback-timeout 0.5 \
