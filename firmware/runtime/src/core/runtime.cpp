@@ -70,6 +70,7 @@ Runtime::Runtime(const RuntimeConfig& cfg, hal::Actuators& actuators, ReferenceS
   controller_ = std::move(made.controller);
   pose_ = cfg.platform.park;
 }
+
 Runtime::~Runtime() = default;
 
 bool Runtime::controllable(Fault f) noexcept {
