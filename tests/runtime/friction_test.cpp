@@ -120,8 +120,12 @@ TEST(FrictionEstimator, UsesOnlyQuasiStaticMotion) {
     est.update(LegVec::Constant(-300.0), down, fast, kDt);
   }
   for (int i = 0; i < kLegs; ++i) EXPECT_DOUBLE_EQ(est.estimate()[i], 50.0) << "accelerating: not used";
-  // Quasi-static again, but within accel_window (0.5 s) of the fast part: not yet.
-  for (int k = 0; k < 100; ++k) est.update(LegVec::Constant(300.0), up, kQuasiStatic, kDt);
+  // Quasi-static again, both ways, but within accel_window (0.5 s) of the
+  // fast part: not yet (used, these 0.1 s each way would move it off 50 N).
+  for (int k = 0; k < 100; ++k) {
+    est.update(LegVec::Constant(300.0), up, kQuasiStatic, kDt);
+    est.update(LegVec::Constant(-300.0), down, kQuasiStatic, kDt);
+  }
   for (int i = 0; i < kLegs; ++i) EXPECT_DOUBLE_EQ(est.estimate()[i], 50.0) << "0.1 s after";
   for (int k = 0; k < 3000; ++k) {
     est.update(LegVec::Constant(300.0), up, kQuasiStatic, kDt);
