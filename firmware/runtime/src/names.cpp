@@ -1,4 +1,6 @@
 // Names of the runtime's enums, for logs and messages.
+#include "stewart/hal/actuators.hpp"
+#include "stewart/runtime/commands.hpp"
 #include "stewart/runtime/faults.hpp"
 #include "stewart/runtime/log_record.hpp"
 
@@ -38,6 +40,53 @@ const char* to_string(State s) noexcept {
     case State::kFaultHold: return "FAULT_HOLD";
   }
   return "UNKNOWN";
+}
+
+
+const char* to_string(OperatorCommand c) noexcept {
+  switch (c) {
+    case OperatorCommand::kNone: return "none";
+    case OperatorCommand::kEngage: return "engage";
+    case OperatorCommand::kPark: return "park";
+    case OperatorCommand::kReset: return "reset";
+    case OperatorCommand::kStop: return "stop";
+  }
+  return "unknown";
+}
+
+const char* to_string(CommandRefusal r) noexcept {
+  switch (r) {
+    case CommandRefusal::kNone: return "none";
+    case CommandRefusal::kFaultLatched: return "fault-latched";
+    case CommandRefusal::kNotParked: return "not-parked";
+    case CommandRefusal::kSuperseded: return "superseded";
+    case CommandRefusal::kDrivesNotReady: return "drives-not-ready";
+    case CommandRefusal::kNoFault: return "no-fault";
+    case CommandRefusal::kStopRunning: return "stop-running";
+    case CommandRefusal::kFaultPersists: return "fault-persists";
+    case CommandRefusal::kCauseRemains: return "cause-remains";
+    case CommandRefusal::kCount: break;
+  }
+  return "unknown";
+}
+
+std::string describe_refusal(OperatorCommand c, CommandRefusal r, int leg, std::uint32_t code) {
+  std::string s = std::string(to_string(c)) + " refused: ";
+  const hal::RequestResult drive{static_cast<hal::Refusal>(code >> 16), static_cast<std::int8_t>(leg),
+                                 static_cast<std::uint16_t>(code & 0xFFFFu)};
+  switch (r) {
+    case CommandRefusal::kNone: return std::string(to_string(c)) + " taken";
+    case CommandRefusal::kFaultLatched: return s + "a fault is latched: reset it once its cause is gone";
+    case CommandRefusal::kNotParked: return s + "the platform is not PARKED";
+    case CommandRefusal::kSuperseded: return s + "a stop or a park came in the same cycle, and wins";
+    case CommandRefusal::kDrivesNotReady: return s + "the drives are not ready: " + hal::describe(drive);
+    case CommandRefusal::kNoFault: return s + "no fault is latched";
+    case CommandRefusal::kStopRunning: return s + "a safe stop is still running; it finishes at park first";
+    case CommandRefusal::kFaultPersists: return s + "a drive's fault persists: " + hal::describe(drive);
+    case CommandRefusal::kCauseRemains: return s + "the fault's cause is still there";
+    case CommandRefusal::kCount: break;
+  }
+  return s + "unknown reason";
 }
 
 }  // namespace stewart::runtime

@@ -33,17 +33,6 @@ const char* to_string(Phase p) noexcept {
   return "unknown";
 }
 
-const char* to_string(OperatorCommand c) noexcept {
-  switch (c) {
-    case OperatorCommand::kNone: return "none";
-    case OperatorCommand::kEngage: return "engage";
-    case OperatorCommand::kPark: return "park";
-    case OperatorCommand::kReset: return "reset";
-    case OperatorCommand::kStop: return "stop";
-  }
-  return "unknown";
-}
-
 Runtime::Runtime(const RuntimeConfig& cfg, hal::Actuators& actuators, ReferenceSource* reference)
     : cfg_(cfg),
       act_(actuators),

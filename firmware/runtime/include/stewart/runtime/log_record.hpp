@@ -26,7 +26,7 @@ struct LogRecord {
   State state = State::kBoot;
   std::uint8_t fault = 0;       // Fault of the latched fault (0 = none)
   std::int8_t fault_leg = -1;
-  std::uint32_t overruns = 0;   // total so far
+  std::uint32_t overruns = 0;   // cycles that finished after their next deadline, total so far (the loop's count)
   std::array<double, 6> pose{};      // X, Y, Z, alpha, beta, gamma (from FK of the measured legs)
   std::array<double, 6> pose_ref{};  // the (limited) reference pose
   std::array<double, 6> q{};         // measured leg lengths [m]
@@ -38,7 +38,14 @@ struct LogRecord {
   std::array<double, 6> kr{};        // adaptive gains (the proposed law; zero otherwise)
   std::array<double, 6> dg{};
   std::array<double, 6> bias{};
-  double cycle_us = 0.0;             // time the cycle's work took [µs]
+  double cycle_us = 0.0;             // the work of this cycle [µs], on CLOCK_MONOTONIC also when loop time is simulated
+  // Operator commands refused so far, and the newest refusal (commands.hpp):
+  // CommandRefusal, OperatorCommand, the leg (-1: none), a code.
+  std::uint32_t refusals = 0;
+  std::uint8_t refusal = 0;
+  std::uint8_t refused_command = 0;
+  std::int8_t refusal_leg = -1;
+  std::uint32_t refusal_code = 0;
 };
 static_assert(std::is_trivially_copyable_v<LogRecord>);
 

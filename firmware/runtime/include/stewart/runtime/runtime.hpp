@@ -32,6 +32,7 @@
 
 #include "stewart/control/controller.hpp"
 #include "stewart/hal/actuators.hpp"
+#include "stewart/runtime/commands.hpp"
 #include "stewart/runtime/config.hpp"
 #include "stewart/runtime/faults.hpp"
 #include "stewart/runtime/friction.hpp"
@@ -40,9 +41,6 @@
 #include "stewart/runtime/motion.hpp"
 
 namespace stewart::runtime {
-
-enum class OperatorCommand : std::uint8_t { kNone, kEngage, kPark, kReset, kStop };
-const char* to_string(OperatorCommand c) noexcept;
 
 // The phase of the state (see the top of this file); kNone in BOOT, PARKED
 // and FAULT_HOLD.
