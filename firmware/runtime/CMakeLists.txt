@@ -22,7 +22,6 @@ add_library(stewart_runtime STATIC
   # core: the state machine, motion paths, monitors, the loop
   src/core/motion.cpp
   src/core/runtime.cpp
-  src/core/friction.cpp
   src/core/loop.cpp
   src/core/monitors.cpp)
 add_library(stewart::runtime ALIAS stewart_runtime)

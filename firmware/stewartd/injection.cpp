@@ -33,6 +33,9 @@ const KindSpec kKinds[] = {
     {"glitch", id(K::kGlitch), KindSpec::Legs::kOne,
      {ArgSpec::Type::kNumber, "METRES", 0.02, -10.0, 10.0, false, true, "glitch", "must be metres, non-zero, |x| <= 10"}},
     {"seize", id(K::kSeize), KindSpec::Legs::kOne, kNoArg},
+    {"drift", id(K::kDrift), KindSpec::Legs::kOne,
+     {ArgSpec::Type::kNumber, "METRES_PER_SECOND", 0.2, -10.0, 10.0, false, true, "drift rate",
+      "must be m/s, non-zero, |x| <= 10"}},
     {"gain", id(K::kGain), KindSpec::Legs::kOneOrAll,
      {ArgSpec::Type::kNumber, "FACTOR", Injection::kDefaultGain, 0.0, Injection::kMaxGain, true, false, "gain factor",
       "must be a number in (0, 100] (the drive applies it to the commanded force; default 8)"}},
@@ -71,9 +74,19 @@ bool parse_injection(const std::string& text, Injection& out, std::string& why) 
   return true;
 }
 
-void Injector::on_cycle(double t, stewart::sim::SimActuators* drives, stewart::runtime::StallableClock& clock, stewart::runtime::Runtime& rt) noexcept {
+bool Injector::needs_clock() const noexcept {
+  for (const Injection& inj : injections_)
+    if (inj.kind == Injection::Kind::kStall || inj.kind == Injection::Kind::kOverruns) return true;
+  return false;
+}
+
+void Injector::on_cycle(double t, stewart::sim::SimActuators* drives, stewart::runtime::StallableClock* clock, stewart::runtime::Runtime& rt) noexcept {
   for (Injection& inj : injections_) {
     if (inj.phase == 2 || t < inj.at) continue;
+    if ((inj.kind == Injection::Kind::kStall || inj.kind == Injection::Kind::kOverruns) && clock == nullptr) {
+      inj.phase = 2;  // needs_clock() was not asked; never reached from stewartd
+      continue;
+    }
     if (is_leg_kind(inj.kind) && drives == nullptr) {
       inj.phase = 2;  // refused at start for the CAN backend; never reached
       continue;
@@ -94,12 +107,13 @@ void Injector::on_cycle(double t, stewart::sim::SimActuators* drives, stewart::r
       case Injection::Kind::kDelay: drives->delay_feedback(inj.leg, static_cast<int>(inj.arg)); break;
       case Injection::Kind::kNan: drives->report_nan(inj.leg, true); break;
       case Injection::Kind::kGlitch: drives->glitch_position(inj.leg, inj.arg); break;
+      case Injection::Kind::kDrift: drives->drift_position(inj.leg, inj.arg); break;
       case Injection::Kind::kSeize: drives->seize(inj.leg); break;
       case Injection::Kind::kGain: drives->scale_force(inj.leg, inj.arg); break;
-      case Injection::Kind::kStall: clock.stall(static_cast<std::int64_t>(std::llround(inj.arg * 1e9))); break;
+      case Injection::Kind::kStall: clock->stall(static_cast<std::int64_t>(std::llround(inj.arg * 1e9))); break;
       case Injection::Kind::kOverruns:
         if (first) inj.remaining = static_cast<int>(inj.arg);
-        clock.stall(static_cast<std::int64_t>(std::llround(1.5 * period_ * 1e9)));
+        clock->stall(static_cast<std::int64_t>(std::llround(1.5 * period_ * 1e9)));
         if (--inj.remaining > 0) inj.phase = 1;
         break;
       case Injection::Kind::kStop: rt.post(stewart::runtime::OperatorCommand::kStop); break;

@@ -13,6 +13,7 @@
 //     delay[:CYCLES]           the leg's feedback arrives CYCLES control cycles late from then on (1..16, default 2)
 //     nan                      the leg's position reads NaN from then on
 //     glitch[:METRES]          one sample of the leg's position reads METRES off (default 0.02)
+//     drift[:M_PER_S]          the leg's position runs off at M_PER_S from then on (default 0.2), no jump
 //     seize                    the leg seizes (or its brake did not release): held where it is,
 //                              while its drive goes on reporting "operation enabled"
 //   gain@SECONDS[:LEG[:FACTOR]]  the drive applies FACTOR x the commanded force (a wrong torque
@@ -36,7 +37,7 @@ namespace stewartd {
 
 struct Injection {
   enum class Kind : std::uint8_t {
-    kDriveFault, kDisable, kFreeze, kDelay, kNan, kGlitch, kSeize, kGain, kStall, kOverruns, kStop, kSigterm
+    kDriveFault, kDisable, kFreeze, kDelay, kNan, kGlitch, kSeize, kGain, kStall, kOverruns, kStop, kSigterm, kDrift
   };
   // gain's FACTOR when none is given: the smallest round factor that makes
   // today's default law at 1 kHz oscillate within ~20 ms on both backends
@@ -65,8 +66,13 @@ bool parse_injection(const std::string& text, Injection& out, std::string& why);
 class Injector {
  public:
   Injector(std::vector<Injection> injections, double period) : injections_(std::move(injections)), period_(period) {}
-  void on_cycle(double t, stewart::sim::SimActuators* drives, stewart::runtime::StallableClock& clock, stewart::runtime::Runtime& rt) noexcept;
+  // clock: the loop's StallableClock, present when needs_clock().
+  void on_cycle(double t, stewart::sim::SimActuators* drives, stewart::runtime::StallableClock* clock, stewart::runtime::Runtime& rt) noexcept;
   bool empty() const noexcept { return injections_.empty(); }
+  // A stall or overruns is injected: the loop runs on a StallableClock
+  // around the backend's (only then: the production loop waits on the
+  // backend's clock itself).
+  bool needs_clock() const noexcept;
 
  private:
   std::vector<Injection> injections_;

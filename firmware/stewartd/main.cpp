@@ -30,6 +30,7 @@
 #include "homing.hpp"
 #include "zero_calibration.hpp"
 #endif
+#include "drive_record.hpp"
 #include "host_link.hpp"
 #include "injection.hpp"
 
@@ -79,7 +80,7 @@ class Observer final : public CycleObserver {
 
   void on_cycle(const Runtime& rt, const LogRecord& rec) noexcept override {
     if (stop_at > 0.0 && rec.t >= stop_at) g_stop.store(true);
-    if (injector != nullptr) injector->on_cycle(rec.t, drives, *clock, *runtime);
+    if (injector != nullptr) injector->on_cycle(rec.t, drives, clock, *runtime);
     if (host != nullptr) host->on_cycle(*runtime, rec);
     if (ring_ != nullptr && (n_++ % every_ == 0 || rt.counters().faults != faults_seen_)) ring_->try_push(rec);
     double m = 0.0;
@@ -89,7 +90,11 @@ class Observer final : public CycleObserver {
     s.t = rec.t;
     s.max_abs_dq = (rec.state == State::kEngaged) ? m : 0.0;
     s.overruns = rec.overruns;
+    s.cycle_us = rec.cycle_us;
     s.fault = static_cast<Fault>(rec.fault);
+    s.refusals = rec.refusals;
+    s.refusal = static_cast<CommandRefusal>(rec.refusal);
+    s.refused_command = static_cast<OperatorCommand>(rec.refused_command);
     status_.publish(s);
     // A fault latched in this cycle, or by the loop watchdog after the last one.
     if (rt.counters().faults != faults_seen_) {
@@ -103,7 +108,7 @@ class Observer final : public CycleObserver {
     }
     const std::int64_t now = monotonic_ns();
     notifier_.kick(now);
-    if (wd_.is_open()) wd_.kick();
+    if (wd_.is_open()) wd_.kick_if_due(now);
   }
   // Reporter side (non-real-time): the fault latched since `seen`, if any.
   bool take_fault(std::uint64_t& seen, FaultRecord& out) const noexcept {
@@ -371,6 +376,7 @@ int main(int argc, char** argv) {
   double duration = 0.0;
   std::string speed;  // default: max for a scripted run, 1 otherwise
   std::string log_path;
+  std::string drive_record_path;
   std::string controller;
   bool measure = false;
   double rate = 1000.0;
@@ -400,12 +406,15 @@ int main(int argc, char** argv) {
                  "(wall-clock time). Default: max for a scripted run (--trajectory), 1 otherwise")
       ->check(CLI::IsMember({"max", "1"}));
   app.add_option("--log", log_path, "CSV log file (overrides [log] path)");
+  app.add_option("--drive-record", drive_record_path,
+                 "Sim backend: CSV of what each simulated drive received per cycle (t,leg,request,state,force,written), for "
+                 "checking the HAL's output contract (the CAN backend's: stewart-drive-sim --record-inputs)");
   app.add_option("--controller", controller, "Control law (overrides [controller] name): proposed, proposed-paper, sun, pid, as");
   app.add_option("--inject", inject,
                  "Inject a fault at a loop time (tests, the fault matrix); repeatable. Sim backend: KIND@SECONDS[:LEG[:ARG]] with KIND "
                  "drive-fault[:CODE], disable (the drive leaves operation enabled), freeze[:SECONDS] (stale feedback; for good or "
-                 "SECONDS), delay[:CYCLES] (late feedback), nan, glitch[:METRES] (one position jump, default 0.02), seize (the leg is "
-                 "held on its brake, its drive still enabled), gain[:FACTOR] (the drive applies FACTOR x the commanded "
+                 "SECONDS), delay[:CYCLES] (late feedback), nan, glitch[:METRES] (one position jump, default 0.02), drift[:M_PER_S] (the position "
+                 "runs off, default 0.2 m/s), seize (the leg is held on its brake, its drive still enabled), gain[:FACTOR] (the drive applies FACTOR x the commanded "
                  "force, default 8; LEG 1..6 or all, default all); both backends: "
                  "stall[:SECONDS] (the loop hangs, default 0.05), overruns[:COUNT] (COUNT late cycles in a row, default 5), stop "
                  "(operator stop), sigterm");
@@ -565,7 +574,25 @@ int main(int argc, char** argv) {
     drives = sim_drives.get();
     base_clock = sim_clock.get();
   }
-  StallableClock clock(*base_clock);
+  stewartd::DriveRecord drive_record;
+  if (!drive_record_path.empty()) {
+    if (cfg.backend != "sim") {
+      std::fprintf(stderr,
+                   "stewartd: --drive-record records the sim backend's drives; with backend \"%s\" use stewart-drive-sim "
+                   "--record-inputs (what the drives on the bus received); nothing was enabled\n",
+                   cfg.backend.c_str());
+      return 2;
+    }
+    if (const std::string err = drive_record.open(drive_record_path); !err.empty()) {
+      std::fprintf(stderr, "stewartd: --drive-record %s; nothing was enabled\n", err.c_str());
+      return 2;
+    }
+    sim_drives->set_observer(&drive_record);
+  }
+  // Only a test's --inject stall or overruns wraps the backend's clock.
+  std::unique_ptr<StallableClock> stallable;
+  if (injector.needs_clock()) stallable = std::make_unique<StallableClock>(*base_clock);
+  hal::Clock& clock = stallable ? static_cast<hal::Clock&>(*stallable) : *base_clock;
 
   Runtime rt(cfg, *drives, reference);
   if (!rt.error().empty()) {
@@ -602,7 +629,7 @@ int main(int argc, char** argv) {
   observer.injector = injector.empty() ? nullptr : &injector;
   observer.drives = sim_drives.get();
   observer.host = host.link.get();
-  observer.clock = &clock;
+  observer.clock = stallable.get();
   observer.runtime = &rt;
 
   if (host.link) host.link->start();
@@ -646,20 +673,40 @@ int main(int argc, char** argv) {
   reporter.join();
   LogSummary log{};
   if (writer) log = writer->stop();
+  drive_record.stop();
+  if (drive_record.dropped() > 0)
+    std::fprintf(stderr, "stewartd: --drive-record %s: %llu cycles dropped (the writer fell behind); the record is incomplete\n",
+                 drive_record_path.c_str(), static_cast<unsigned long long>(drive_record.dropped()));
   const bool faulted = rt.fault().fault != Fault::kNone || rt.counters().faults > 0;
   if (wd.is_open()) faulted ? wd.close_fault() : wd.close_clean();
 
-  std::fprintf(stderr, "stewartd: %s after %.3f s (%llu cycles), %llu overruns (worst %.1f us), max|dq| while tracking %.3f mm%s, %llu faults",
+  std::fprintf(stderr,
+               "stewartd: %s after %.3f s (%llu cycles), cycle work worst %.1f us, %llu overruns (worst %.1f us late), max|dq| "
+               "while tracking %.3f mm%s, %llu faults",
                to_string(rt.state()), static_cast<double>(st.cycles) / cfg.loop.rate_hz,
-               static_cast<unsigned long long>(st.cycles), static_cast<unsigned long long>(st.overruns),
+               static_cast<unsigned long long>(st.cycles), st.worst_cycle_us, static_cast<unsigned long long>(st.overruns),
                static_cast<double>(st.worst_overrun_ns) * 1e-3, rt.max_abs_dq_engaged() * 1e3,
                rt.tracking_cycles() == 0 ? " (it never tracked)" : "", static_cast<unsigned long long>(rt.counters().faults));
+  if (rt.counters().refusals > 0)
+    std::fprintf(stderr, ", %llu commands refused (newest: %s)", static_cast<unsigned long long>(rt.counters().refusals),
+                 describe_refusal(rt.last_refusal().command, rt.last_refusal().reason, rt.last_refusal().leg,
+                                  rt.last_refusal().code)
+                     .c_str());
   if (writer)
     std::fprintf(stderr, "; log %s: %llu records, %llu dropped%s%s", cfg.log.path.c_str(), static_cast<unsigned long long>(log.records),
                  static_cast<unsigned long long>(log.dropped), log.error.empty() ? "" : ", ERROR ", log.error.c_str());
   std::fprintf(stderr, "\n");
+  // The output contract (hal/actuators.hpp): what the drives were sent that the loop did not write.
+  const hal::OutputCounters oc = drives->output_counters();
+  if (oc.repeated + oc.stopped + rt.counters().unwritten > 0)
+    std::fprintf(stderr,
+                 "stewartd: drives: %llu commanded cycles without a command from the loop (the last command repeated), %llu "
+                 "quick stops for two in a row\n",
+                 static_cast<unsigned long long>(oc.repeated), static_cast<unsigned long long>(oc.stopped));
+#if STEWART_WITH_CAN
   if (can)
     if (const std::string line = can->summary(); !line.empty()) std::fprintf(stderr, "stewartd: can: %s\n", line.c_str());
+#endif
   if (host.link)
     if (const std::string line = host.link->summary(); !line.empty()) std::fprintf(stderr, "stewartd: host: %s\n", line.c_str());
   const LimiterEvents& ev = rt.counters().limiter;
@@ -670,5 +717,11 @@ int main(int argc, char** argv) {
                  static_cast<unsigned long long>(ev.pose_clamped), static_cast<unsigned long long>(ev.legs_projected),
                  static_cast<unsigned long long>(ev.rate_limited), static_cast<unsigned long long>(rt.counters().output_clamped));
   if (writer && !log.error.empty()) return 1;
+  if (rt.script_refused()) {
+    std::fprintf(stderr, "stewartd: the scripted run did not engage: %s; nothing moved\n",
+                 describe_refusal(rt.last_refusal().command, rt.last_refusal().reason, rt.last_refusal().leg, rt.last_refusal().code)
+                     .c_str());
+    return 1;
+  }
   return faulted ? 1 : 0;
 }

@@ -36,6 +36,7 @@
 //     bus-off@S:L             every drive on the leg's bus stops sending; on the
 //                             user-space bus an error frame (CAN_ERR_BUSOFF) is sent
 //     glitch@S:L:METRES       the leg's next position sample reads METRES off (default 0.02)
+//     drift@S:L:M_PER_S       the leg's positions run off at M_PER_S from then on (default 0.2)
 //     seize@S:L               the leg seizes (or its brake did not release): the brake holds it
 //                             where it is, while the drive reports "operation enabled"
 //     gain@S[:L][:FACTOR]     the motor makes FACTOR x the torque commanded (a wrong torque
@@ -156,6 +157,44 @@ class CsvLog final : public drive_sim::CycleObserver {
   std::FILE* f_;
 };
 
+// --record-inputs: what each drive received and did, SYNC by SYNC: the
+// controlword and the target torque it applied, whether an RPDO came for
+// that SYNC, and its statusword after (the conformance tests of the HAL's
+// output contract read it: tests/hal_contract).
+class InputRecord final : public drive_sim::CycleObserver {
+ public:
+  InputRecord(std::FILE* f, const drive_sim::DriveSimulator& sim) : f_(f), sim_(sim) {
+    std::setvbuf(f_, nullptr, _IOFBF, 1 << 20);
+    std::fprintf(f_, "t,leg,controlword,torque_permille,rpdo,statusword\n");
+  }
+  ~InputRecord() override { std::fclose(f_); }
+  InputRecord(const InputRecord&) = delete;
+  InputRecord& operator=(const InputRecord&) = delete;
+  void on_cycle(double t, const sim::Plant&) noexcept override {
+    for (int i = 0; i < kLegs; ++i) {
+      const drive_sim::SimulatedDrive& d = sim_.drive(i);
+      std::fprintf(f_, "%.6f,%d,0x%04X,%d,%d,0x%04X\n", t, i + 1, d.controlword(), d.target_torque(), d.rpdo_applied() ? 1 : 0,
+                   d.statusword());
+    }
+  }
+
+ private:
+  std::FILE* f_;
+  const drive_sim::DriveSimulator& sim_;
+};
+
+// Both observers at once.
+class Observers final : public drive_sim::CycleObserver {
+ public:
+  void add(drive_sim::CycleObserver* o) { list_.push_back(o); }
+  void on_cycle(double t, const sim::Plant& plant) noexcept override {
+    for (drive_sim::CycleObserver* o : list_) o->on_cycle(t, plant);
+  }
+
+ private:
+  std::vector<drive_sim::CycleObserver*> list_;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -169,6 +208,7 @@ int main(int argc, char** argv) {
   int heartbeat_ms = -1;
   std::string start_pose = "park";
   std::string log_path;
+  std::string record_path;
   double exit_after_idle = 0.0;
   double sync_idle = 0.0;
   bool real_time = false;
@@ -205,11 +245,14 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::IsMember({"absolute", "incremental"}));
   app.add_option("--log", log_path, "CSV of the plant's truth per SYNC cycle: t,l1..l6,X,Y,Z,alpha,beta,gamma");
+  app.add_option("--record-inputs", record_path,
+                 "CSV of what each drive received per SYNC cycle: t,leg,controlword,torque_permille,rpdo (1: an RPDO came for "
+                 "this SYNC),statusword (after it)");
   app.add_option("--exit-after-idle", exit_after_idle, "Exit 0 when no SYNC/NMT frame came for this many seconds (0 = never)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--fault", fault_texts,
                  "Fault knob on simulated time, KIND@SECONDS[:LEG][:ARG]: drop@S:L:SECONDS, delay@S:L:PERIODS, heartbeat-stop@S:L, "
-                 "drive-fault@S:L:CODE[:persistent], silent@S:L, bus-off@S:L, glitch@S:L:METRES, seize@S:L (held on its brake, the drive still "
+                 "drive-fault@S:L:CODE[:persistent], silent@S:L, bus-off@S:L, glitch@S:L:METRES, drift@S:L:M_PER_S, seize@S:L (held on its brake, the drive still "
                  "enabled), gain@S[:L|all][:FACTOR] (the motor makes FACTOR x the torque, default every leg, 8), no-object@0:L:INDEX, "
                  "no-boot-up@0:L, slow-enable@0:L:SECONDS (a drive without an object, without boot-up message, slow to enable); "
                  "repeatable");
@@ -329,6 +372,7 @@ int main(int argc, char** argv) {
   s.incremental_encoder = encoder == "incremental";
   drive_sim::DriveSimulator sim(plant, s, buses, faults);
 
+  Observers observers;
   std::unique_ptr<CsvLog> log;
   if (!log_path.empty()) {
     std::FILE* f = std::fopen(log_path.c_str(), "w");
@@ -337,8 +381,19 @@ int main(int argc, char** argv) {
       return 2;
     }
     log = std::make_unique<CsvLog>(f);
-    sim.set_observer(log.get());
+    observers.add(log.get());
   }
+  std::unique_ptr<InputRecord> record;
+  if (!record_path.empty()) {
+    std::FILE* f = std::fopen(record_path.c_str(), "w");
+    if (f == nullptr) {
+      std::fprintf(stderr, "stewart-drive-sim: --record-inputs %s: %s\n", record_path.c_str(), std::strerror(errno));
+      return 2;
+    }
+    record = std::make_unique<InputRecord>(f, sim);
+    observers.add(record.get());
+  }
+  sim.set_observer(&observers);
 
   struct sigaction sa {};
   sa.sa_handler = on_signal;

@@ -48,6 +48,9 @@ hal::RequestResult SimActuators::request_enable() noexcept {
       return hal::RequestResult::refused(hal::Refusal::kDriveFault, i, fault_code_[static_cast<std::size_t>(i)]);
   }
   command_ = plant_.actuator_force();  // bumpless: the drive starts from the force it holds
+  commanded_ = true;
+  unwritten_run_ = 0;
+  request_.fill(DriveRequest::kEnable);
   for (int i = 0; i < kLegs; ++i) {
     const auto k = static_cast<std::size_t>(i);
     if (enable_delay_[i] > 0.0 && state_[k] != hal::DriveState::kEnabled) {
@@ -70,6 +73,8 @@ void SimActuators::delay_enable(int leg, double seconds) noexcept {
 }
 
 void SimActuators::disable() noexcept {
+  commanded_ = false;
+  request_.fill(DriveRequest::kDisable);
   enable_at_.setConstant(-1.0);
   for (auto& s : state_)
     if (s != hal::DriveState::kFault) s = hal::DriveState::kDisabled;
@@ -77,6 +82,8 @@ void SimActuators::disable() noexcept {
 }
 
 void SimActuators::quick_stop() noexcept {
+  commanded_ = false;
+  request_.fill(DriveRequest::kQuickStop);
   enable_at_.setConstant(-1.0);
   for (auto& s : state_)
     if (s == hal::DriveState::kEnabled) s = hal::DriveState::kQuickStop;
@@ -84,14 +91,25 @@ void SimActuators::quick_stop() noexcept {
 }
 
 hal::RequestResult SimActuators::request_fault_reset() noexcept {
+  // As the CAN master: the reset edge, and the drives then stay disabled.
+  commanded_ = false;
+  request_.fill(DriveRequest::kDisable);
+  reset_edge_ = true;
+  enable_at_.setConstant(-1.0);
+  hal::RequestResult result = hal::RequestResult::accepted();
   for (int i = 0; i < kLegs; ++i) {
     const auto k = static_cast<std::size_t>(i);
+    if (state_[k] == hal::DriveState::kEnabled || state_[k] == hal::DriveState::kQuickStop) state_[k] = hal::DriveState::kDisabled;
     if (state_[k] != hal::DriveState::kFault) continue;
-    if (persistent_[k]) return hal::RequestResult::refused(hal::Refusal::kFaultPersists, i, fault_code_[k]);
+    if (persistent_[k]) {
+      if (result.ok()) result = hal::RequestResult::refused(hal::Refusal::kFaultPersists, i, fault_code_[k]);
+      continue;
+    }
     state_[k] = hal::DriveState::kDisabled;
     fault_code_[k] = 0;
   }
-  return hal::RequestResult::accepted();
+  apply_drive_side_forces();
+  return result;
 }
 
 void SimActuators::inject_drive_fault(int leg, std::uint16_t code, bool persistent) noexcept {
@@ -110,6 +128,12 @@ void SimActuators::freeze_feedback(int leg, bool frozen) noexcept {
 
 void SimActuators::glitch_position(int leg, double offset) noexcept {
   if (leg >= 0 && leg < kLegs) glitch_[static_cast<std::size_t>(leg)] = offset;
+}
+
+void SimActuators::drift_position(int leg, double rate) noexcept {
+  if (leg < 0 || leg >= kLegs || !std::isfinite(rate)) return;
+  drift_rate_[static_cast<std::size_t>(leg)] = rate;
+  drift_since_[static_cast<std::size_t>(leg)] = plant_.time();
 }
 
 void SimActuators::drop_enable(int leg) noexcept {
@@ -147,7 +171,35 @@ void SimActuators::scale_force(int leg, double factor) noexcept {
 
 void SimActuators::write(const hal::Command& cmd) noexcept {
   for (int i = 0; i < kLegs; ++i) command_[i] = cmd.force[static_cast<std::size_t>(i)];
+  wrote_ = true;
   apply_drive_side_forces();
+}
+
+void SimActuators::end_cycle() noexcept {
+  const bool wrote = wrote_;
+  if (commanded_ && !wrote) {
+    ++output_.repeated;  // command_ stays: the last command is what the drives apply
+    if (++unwritten_run_ >= 2) {
+      quick_stop();
+      ++output_.stopped;
+      unwritten_run_ = 0;
+    }
+  } else {
+    unwritten_run_ = 0;
+  }
+  wrote_ = false;
+  if (input_observer_ != nullptr) {
+    std::array<DriveInput, kLegs> in{};
+    for (int i = 0; i < kLegs; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      in[k].request = reset_edge_ ? DriveRequest::kFaultReset : request_[k];
+      in[k].state = state_[k];
+      in[k].force = command_[i];
+      in[k].written = wrote;
+    }
+    input_observer_->on_cycle(plant_.time(), in);
+  }
+  reset_edge_ = false;
 }
 
 void SimActuators::apply_drive_side_forces() noexcept {
@@ -205,6 +257,7 @@ void SimActuators::read(hal::Feedback& out) noexcept {
     if (!estimated_ && sensor_.velocity_noise > 0.0) v += sensor_.velocity_noise * normal_(rng_);
     q += glitch_[k];
     glitch_[k] = 0.0;
+    if (drift_rate_[k] != 0.0) q += drift_rate_[k] * (plant_.time() - drift_since_[k]);
     if (nan_[k]) q = std::numeric_limits<double>::quiet_NaN();
     // Estimated: from the position exactly as this sample reports it (a
     // glitch included, as a master would see it; a NaN is left out by the

@@ -35,9 +35,12 @@ TEST_F(Booted, EnableStepsThroughTheControlwordsInAFewCycles) {
   EXPECT_TRUE(all(hal::DriveState::kDisabled));
   ASSERT_TRUE(rig.act->request_enable().ok());
   int cycles = 0;
-  // The runtime does not write() while it waits for kEnabled: end_cycle() carries the sequence.
+  // While it waits for kEnabled the runtime writes the hold every cycle
+  // (the output contract); the sequencer's controlwords go out with it.
+  hal::Command hold;
+  hold.force.fill(2000.0);
   while (!all(hal::DriveState::kEnabled) && cycles < 20) {
-    rig.idle_cycle();
+    rig.cycle(hold);
     ++cycles;
   }
   EXPECT_TRUE(all(hal::DriveState::kEnabled));
@@ -335,6 +338,38 @@ TEST_F(Booted, EveryCycleHasOneSyncWithOrWithoutWrite) {
   EXPECT_EQ(syncs, 10);
   EXPECT_EQ(rpdos, 60);
   EXPECT_EQ(rig.drive(0).target_torque(), 0);
+}
+
+// The output contract (hal/actuators.hpp), on the master: a commanded cycle
+// without write() sends the last command again (counted), a second one in a
+// row quick-stops every drive; a drive that is not commanded gets no torque
+// and nothing is counted.
+TEST_F(Booted, ACommandedCycleWithoutAWriteRepeatsTheLastCommandThenQuickStops) {
+  for (int i = 0; i < 5; ++i) rig.idle_cycle();
+  EXPECT_EQ(rig.act->output_counters().repeated, 0u) << "parked: nothing is commanded";
+  ASSERT_TRUE(rig.act->request_enable().ok());
+  hal::Command cmd;
+  cmd.force.fill(1500.0);
+  for (int i = 0; i < 8; ++i) rig.cycle(cmd);
+  ASSERT_TRUE(all(hal::DriveState::kEnabled));
+  const canopen::DriveScaling sc{};
+  const int p = sc.force_to_permille(1500.0);
+  ASSERT_EQ(rig.drive(3).target_torque(), p);
+  rig.idle_cycle();  // the loop had nothing to say
+  EXPECT_EQ(rig.drive(3).target_torque(), p) << "the last command, not torque 0";
+  EXPECT_EQ(rig.act->output_counters().repeated, 1u);
+  EXPECT_EQ(rig.act->output_counters().stopped, 0u);
+  rig.cycle(cmd);  // one missed cycle alone changes nothing
+  rig.act->read(rig.fb);
+  EXPECT_TRUE(all(hal::DriveState::kEnabled));
+  rig.idle_cycle();
+  rig.idle_cycle();  // two in a row: the loop stopped driving
+  EXPECT_EQ(rig.act->output_counters().repeated, 3u);
+  EXPECT_EQ(rig.act->output_counters().stopped, 1u);
+  EXPECT_EQ(rig.controlwords(3).back(), canopen::controlword::kQuickStop);
+  for (int i = 0; i < 3; ++i) rig.idle_cycle();
+  EXPECT_TRUE(all(hal::DriveState::kQuickStop)) << "every drive holds its leg on its own";
+  EXPECT_EQ(rig.act->output_counters().repeated, 3u) << "quick-stopped: no longer commanded";
 }
 
 TEST_F(Booted, MasterHeartbeatEveryPeriod) {

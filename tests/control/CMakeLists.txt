@@ -1,8 +1,10 @@
-# Tests of the control laws: formulas against hand computations, faults,
+# Tests of the control laws and the runtime's control step (friction, hold,
+# the output guard): formulas against hand computations, faults,
 # bounds, closed loop against a per-leg mass and (A-S) the full model, and a
 # binary that counts heap allocations around the cyclic step.
 stewart_add_gtest(control_test
-  SOURCES proposed_test.cpp pid_test.cpp faults_test.cpp closed_loop_test.cpp adaptive_sync_test.cpp
+  SOURCES proposed_test.cpp pid_test.cpp faults_test.cpp closed_loop_test.cpp adaptive_sync_test.cpp friction_test.cpp hold_test.cpp
+    output_test.cpp
   LIBS stewart::control)
 # The loop analysis and the derived gains (MIMO margins over the sweep's
 # installations: a few seconds natively, minutes under qemu).

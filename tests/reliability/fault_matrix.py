@@ -24,6 +24,12 @@ From stewartd's CSV log (every cycle) the row measures:
   moved        the largest excursion of a leg from where the fault found it
                (a park with late brakes: of a leg while they closed)
   log          contiguous sequence numbers, footer with 0 dropped
+  drives       what the drives received, cycle by cycle (the sim backend's
+               record, stewartd --drive-record; stewart-drive-sim
+               --record-inputs on CAN): the requests each leg got in order
+               (disable, enable, quick stop, fault reset), and the HAL's
+               output contract (hal/actuators.hpp): no cycle in which an
+               enabled drive in torque got no command or zero force
 and asserts the row's expectation: the state, the fault and its leg, the
 states in order, the exit code, a complete log, every leg inside its soft
 limits, and the bounds on the time to rest, the sync error and |dq|.
@@ -397,6 +403,9 @@ def run_row(a, row):
         bad_trajectory(traj)
     speed = "1" if row.mode in ("stream-timeout", "stream-outside") else "max"
     args = [a.stewartd, "--config", cfg, "--speed", speed, "--log", log, "--no-status"]
+    drives = os.path.join(d, "drives.csv")
+    if row.backend == "sim" and row.mode != "bad-trajectory":
+        args += ["--drive-record", drives]
     if row.mode in ("scripted", "bad-trajectory"):
         args += ["--trajectory", traj]  # the host rows: the host is the reference (stewartd refuses both)
     for spec in row.inject:
@@ -409,7 +418,7 @@ def run_row(a, row):
     sim = None
     sim_out = None
     if row.backend == "can":
-        sim_args = [a.drive_sim, "--config", cfg, "--exit-after-idle", "3"]
+        sim_args = [a.drive_sim, "--config", cfg, "--exit-after-idle", "3", "--record-inputs", drives]
         if speed == "1":
             # stewartd in real time: a cycle it skips (woken too late on a
             # loaded machine) is a period the plant moves through too.
@@ -569,6 +578,82 @@ def read_log(path):
     return rows_[1:], h
 
 
+# --------------------------------------------------------------------------- what the drives received
+# Written from hal/actuators.hpp's contract and CiA 402 (docs/can-backend.md),
+# not from the C++ checks of tests/hal_contract.
+
+def cw_intent(cw):
+    if cw & 0x0080:
+        return "fault-reset"
+    if (cw & 0x0007) in (0x0006, 0x0007):  # shutdown, switch on, enable operation: the master enabling
+        return "enable"
+    if (cw & 0x0006) == 0x0002:
+        return "quick-stop"
+    return "disable"
+
+
+def read_drives(path, backend):
+    """[(t, [(intent, fresh, enabled, force_or_None) x 6])] from a drive record, or raises ValueError."""
+    cycles = []
+    with open(path, encoding="ascii") as f:
+        head = f.readline().strip()
+        want = "t,leg,controlword,torque_permille,rpdo,statusword" if backend == "can" else "t,leg,request,state,force,written"
+        if head != want:
+            raise ValueError(f"{path}:1: not a drive record: {head!r}")
+        row = []
+        prev_fault = [False] * 6
+        for n, line in enumerate(f, 2):
+            if line.startswith("# dropped"):
+                raise ValueError(f"{path}:{n}: {line.strip()}")
+            p = line.strip().split(",")
+            if len(p) != 6 or int(p[1]) != len(row) + 1:
+                raise ValueError(f"{path}:{n}: malformed: {line.strip()!r}")
+            leg = int(p[1]) - 1
+            if backend == "can":
+                cw, sw = int(p[2], 16), int(p[5], 16)
+                enabled = (sw & 0x6F) == 0x27           # operation enabled
+                fault = (sw & 0x4F) in (0x08, 0x0F)     # fault, fault reaction active
+                row.append((cw_intent(cw), p[4] == "1", enabled, int(p[3])))
+            else:
+                req, state = p[2], p[3]
+                fault = state == "fault"
+                if req == "quick-stop" and state != "quick-stop":
+                    req = "disable"   # as the CAN master: a drive not running gets "disable voltage"
+                if req == "fault-reset" and not prev_fault[leg]:
+                    req = "disable"   # the edge reaches only a drive in fault
+                row.append((req, p[5] == "1", state == "enabled", float(p[4])))
+            prev_fault[leg] = fault
+            if len(row) == 6:
+                cycles.append((float(p[0]), row))
+                row = []
+    return cycles
+
+
+def check_drives(path, backend):
+    """(summary, failures): each leg's requests in order and the cycles that broke the contract."""
+    cycles = read_drives(path, backend)
+    seq = [[] for _ in range(6)]
+    bad = []
+    torque = 0
+    for t, row in cycles:
+        for i, (intent, fresh, enabled, force) in enumerate(row):
+            if not seq[i] or seq[i][-1] != intent:
+                seq[i].append(intent)
+            if enabled and intent == "enable":
+                torque += 1
+                if not fresh or force == 0:
+                    bad.append(f"t={t:.3f} s leg {i + 1}: enabled, in torque, {'no command' if not fresh else 'zero force'}")
+    short = {"disable": "dis", "enable": "en", "quick-stop": "qs", "fault-reset": "reset"}
+    texts = [">".join(short[x] for x in s) for s in seq]
+    if all(x == texts[0] for x in texts):
+        summary = texts[0]
+    else:
+        summary = "; ".join(f"leg {i + 1} {x}" for i, x in enumerate(texts) if x != texts[0] or i == 0)
+    summary += f", {len(bad)} gaps" if torque else ", never in torque"
+    fails = [f"the drives broke the output contract in {len(bad)} leg-cycles, first: {bad[0]}"] if bad else []
+    return summary, fails
+
+
 def measure(a, res, limits):
     row = res["row"]
     f = res["failures"]
@@ -599,6 +684,13 @@ def measure(a, res, limits):
         m["log"] = "none (refused)"
         m["end"] = 0.0
         return
+    drives = os.path.join(res["dir"], "drives.csv")
+    try:
+        m["drives"], fails = check_drives(drives, row.backend)
+        f.extend(fails)
+    except (OSError, ValueError) as e:
+        m["drives"] = "-"
+        f.append(f"no drive record: {e}")
     log = os.path.join(res["dir"], "stewartd.csv")
     why = closed_loop.log_complete(log)
     m["log"] = "complete" if not why else "INCOMPLETE"
@@ -820,9 +912,10 @@ def main(argv):
         measure(a, res, limits)
         not_real_time(res)
         # A row's log is ~30 MB (every cycle): kept only for a row that failed.
-        log = os.path.join(res["dir"], "stewartd.csv")
-        if not res["failures"] and not a.keep_logs and os.path.exists(log):
-            os.remove(log)
+        for name in ("stewartd.csv", "drives.csv"):
+            path = os.path.join(res["dir"], name)
+            if not res["failures"] and not a.keep_logs and os.path.exists(path):
+                os.remove(path)
         return res
 
     with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, a.jobs)) as ex:
@@ -830,12 +923,13 @@ def main(argv):
     order = {r.key: i for i, r in enumerate(rows())}
     results.sort(key=lambda res: order[res["row"].key])
 
-    head = ("backend", "fault", "state", "reaction", "to rest s", "to end s", "sync mm", "|dq| mm", "moved mm", "log", "row")
+    head = ("backend", "fault", "state", "reaction", "to rest s", "to end s", "sync mm", "|dq| mm", "moved mm", "log", "drives",
+            "row")
     table = []
     for res in results:
         r, m = res["row"], res["m"]
         table.append((r.backend, r.fault, m["state"], m["reaction"], fmt(m["rest"]), fmt(m["end"], 2), fmt(m["sync"]),
-                      fmt(m["dq"]), fmt(m.get("moved")), m["log"],
+                      fmt(m["dq"]), fmt(m.get("moved")), m["log"], m.get("drives", "-"),
                       "n/a" if r.mode == "n/a" else ("not judged" if res.get("not_judged") else ("ok" if not res["failures"] else "FAIL"))))
     widths = [max(len(str(x[i])) for x in table + [head]) for i in range(len(head))]
     lines = ["  ".join(str(x[i]).ljust(widths[i]) for i in range(len(head))) for x in [head] + table]

@@ -5,10 +5,6 @@ stewart_add_gtest(stewart_motion_test
 stewart_add_gtest(stewart_monitors_test
   SOURCES monitors_test.cpp
   LIBS stewart::runtime stewart::daemon stewart::sim)
-# The friction's online identification on synthetic residuals.
-stewart_add_gtest(stewart_friction_test
-  SOURCES friction_test.cpp
-  LIBS stewart::runtime)
 # The runtime on the simulated plant: scripted runs of tens of simulated seconds.
 stewart_add_gtest(stewart_runtime_test
   SOURCES runtime_test.cpp

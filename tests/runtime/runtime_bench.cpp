@@ -54,6 +54,10 @@ class Follower final : public hal::Actuators {
     }
   }
   void write(const hal::Command& cmd) noexcept override { cmd_ = cmd; }
+#ifndef STEWART_BENCH_OLD_HAL
+  void end_cycle() noexcept override {}
+  hal::OutputCounters output_counters() const noexcept override { return {}; }
+#endif
   // After a cycle at now_ns: the legs are where that cycle's reference is
   // (while the runtime drives them; parked, they rest on their brakes).
   void follow(const runtime::LogRecord& rec, std::int64_t now_ns) noexcept {

@@ -14,6 +14,7 @@
 
 namespace {
 
+using stewart::runtime::KeepAliveTimer;
 using stewart::runtime::SystemdNotifier;
 using stewart::runtime::WatchdogDevice;
 
@@ -146,6 +147,16 @@ TEST_F(Systemd, KickNeverAllocates) {
     EXPECT_EQ(n.pings(), 1000U);
     EXPECT_EQ(received, 1000);
   }
+}
+
+TEST(KeepAliveTimer, DueFirstThenOncePerInterval) {
+  KeepAliveTimer t(250 * kMs);
+  EXPECT_TRUE(t.due(10 * kMs)) << "the first call";
+  int kicks = 1;
+  for (std::int64_t now = 11 * kMs; now <= 1010 * kMs; now += kMs) kicks += t.due(now) ? 1 : 0;
+  EXPECT_EQ(kicks, 5) << "1 s of 1 kHz cycles: one keep-alive per 250 ms, not one per cycle";
+  EXPECT_FALSE(t.due(1100 * kMs));
+  EXPECT_TRUE(t.due(1260 * kMs));
 }
 
 TEST(WatchdogDevice, MissingDeviceNamesThePath) {

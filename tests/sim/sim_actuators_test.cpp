@@ -1,6 +1,7 @@
 // The simulated drives behind the HAL: sensor model, latency, simulated time,
 // enable/disable/quick-stop and fault knobs, the velocity estimated from the
 // reported positions ([sim.sensor] velocity = "estimated").
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -48,6 +49,47 @@ TEST(SimActuators, LatencyDelaysFeedbackByWholeCycles) {
     clock.sleep_until(clock.now_ns() + 1'000'000);
   }
   for (int k = 3; k < 20; ++k) EXPECT_DOUBLE_EQ(seen[static_cast<std::size_t>(k)], truth[static_cast<std::size_t>(k - 3)]);
+}
+
+// The output contract (hal/actuators.hpp), on the sim backend: the same
+// rules as the CAN master's (tests/can_drives/cyclic_test.cpp).
+TEST(SimActuators, ACommandedCycleWithoutAWriteKeepsTheLastCommandThenQuickStops) {
+  PlantConfig c;
+  Plant plant(kRef, c);
+  plant.reset_at_rest(kRef.neutral);
+  SimActuators act(plant);
+  SimClock clock(plant);
+  struct Rec final : DriveInputObserver {
+    std::vector<std::array<DriveInput, kLegs>> rows;
+    void on_cycle(double, const std::array<DriveInput, kLegs>& in) noexcept override { rows.push_back(in); }
+  } rec;
+  act.set_observer(&rec);
+  hal::Feedback fb;
+  auto cycle = [&](const hal::Command* cmd) {
+    act.read(fb);
+    if (cmd != nullptr) act.write(*cmd);
+    act.end_cycle();
+    clock.sleep_until(clock.now_ns() + 1'000'000);
+  };
+  for (int i = 0; i < 3; ++i) cycle(nullptr);
+  EXPECT_EQ(act.output_counters().repeated, 0u) << "not commanded: nothing to repeat";
+  ASSERT_TRUE(act.request_enable().ok());
+  hal::Command cmd;
+  for (int i = 0; i < kLegs; ++i) cmd.force[static_cast<std::size_t>(i)] = plant.actuator_force()[i] + 10.0;
+  cycle(&cmd);
+  cycle(nullptr);
+  EXPECT_EQ(act.output_counters().repeated, 1u);
+  EXPECT_DOUBLE_EQ(rec.rows.back()[2].force, cmd.force[2]) << "the last command, not zero";
+  EXPECT_FALSE(rec.rows.back()[2].written);
+  EXPECT_EQ(rec.rows.back()[2].state, hal::DriveState::kEnabled);
+  cycle(&cmd);
+  cycle(nullptr);
+  cycle(nullptr);  // two in a row
+  EXPECT_EQ(act.output_counters().repeated, 3u);
+  EXPECT_EQ(act.output_counters().stopped, 1u);
+  act.read(fb);
+  for (const auto& l : fb.leg) EXPECT_EQ(l.state, hal::DriveState::kQuickStop);
+  EXPECT_EQ(rec.rows.back()[0].request, DriveRequest::kQuickStop);
 }
 
 TEST(SimActuators, NoiseIsSeededAndReproducible) {

@@ -151,15 +151,23 @@ hal::RequestResult CanActuators::request_enable() noexcept {
     if (d.power == PowerState::kFault || d.power == PowerState::kFaultReactionActive || d.emcy_error)
       return hal::RequestResult::refused(hal::Refusal::kDriveFault, i, d.emcy_code);
   }
+  // Bumpless: until the loop's first write() the last command is the force
+  // each drive reports (contract 3 in hal/actuators.hpp).
+  for (int i = 0; i < hal::kLegs; ++i)
+    last_cmd_.force[u(i)] = spec_[u(i)].scaling.permille_to_force((*drive_)[u(i)].torque_permille);
   for (auto& d : *drive_) d.request = canopen::DriveRequest::kEnabled;
+  commanded_ = true;
+  unwritten_run_ = 0;
   return hal::RequestResult::accepted();
 }
 
 void CanActuators::disable() noexcept {
+  commanded_ = false;
   for (auto& d : *drive_) d.request = canopen::DriveRequest::kDisabled;
 }
 
 void CanActuators::quick_stop() noexcept {
+  commanded_ = false;
   for (auto& d : *drive_) d.request = canopen::DriveRequest::kQuickStop;
 }
 
@@ -167,6 +175,7 @@ hal::RequestResult CanActuators::request_fault_reset() noexcept {
   // Latched link faults are cleared: if the cause is still there, the next
   // error frame or missed heartbeat latches them again.
   for (auto& b : buses_) b.link = hal::LinkFault::kNone;
+  commanded_ = false;
   const std::int64_t now = clock_ != nullptr ? clock_->now_ns() : 0;
   for (int i = 0; i < hal::kLegs; ++i) {
     Drive& d = (*drive_)[u(i)];
@@ -365,10 +374,32 @@ void CanActuators::read(hal::Feedback& out) noexcept {
 
 // ------------------------------------------------------------------ send
 
-void CanActuators::write(const hal::Command& cmd) noexcept { send_cycle(&cmd); }
+void CanActuators::write(const hal::Command& cmd) noexcept {
+  last_cmd_ = cmd;
+  unwritten_run_ = 0;
+  send_cycle(&cmd);
+}
 
+// The output contract (hal/actuators.hpp): a commanded cycle that ends
+// without write() sends the last command again; a second one in a row
+// quick-stops every drive (its RPDO1 carries the quick-stop controlword).
+// Homing (mode 6) is not commanded in torque: the drives run their own
+// homing and the torque field is not theirs to follow.
 void CanActuators::end_cycle() noexcept {
-  if (cycle_open_) send_cycle(nullptr);
+  if (!cycle_open_) return;
+  if (commanded_ && !opt_.homing.run) {
+    ++output_.repeated;
+    if (++unwritten_run_ >= 2) {
+      quick_stop();
+      ++output_.stopped;
+      unwritten_run_ = 0;
+      send_cycle(nullptr);
+      return;
+    }
+    send_cycle(&last_cmd_);
+    return;
+  }
+  send_cycle(nullptr);
 }
 
 void CanActuators::send_cycle(const hal::Command* cmd) noexcept {

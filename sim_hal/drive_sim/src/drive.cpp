@@ -746,10 +746,12 @@ void SimulatedDrive::on_sync(double now) noexcept {
   ++counters_.syncs;
   ++counters_.received;
   last_sync_ = now;
+  rpdo_applied_ = false;
   if (nmt_ == co::NmtState::kOperational)
     for (Pdo& p : rpdo_)
       if (p.pending) {
         p.pending = false;
+        rpdo_applied_ = true;
         apply_rpdo(p);
       }
   tick(now);
@@ -893,7 +895,12 @@ void SimulatedDrive::transmit(const LegSample& s, double now) noexcept {
     encoder_unset_ = false;
     encoder_shift_ = -static_cast<std::int64_t>(k.metres_to_counts(s.position));
   }
-  position_counts_ = static_cast<std::int32_t>(std::clamp<std::int64_t>(k.metres_to_counts(s.position + glitch_) + encoder_shift_,
+  if (drift_rate_ != 0.0 && !drift_started_) {
+    drift_started_ = true;
+    drift_since_ = now;
+  }
+  const double drift = drift_rate_ != 0.0 ? drift_rate_ * (now - drift_since_) : 0.0;
+  position_counts_ = static_cast<std::int32_t>(std::clamp<std::int64_t>(k.metres_to_counts(s.position + glitch_ + drift) + encoder_shift_,
                                                                         INT32_MIN, INT32_MAX));
   last_switch_ = home_switch_on(s.position);
   glitch_ = 0.0;

@@ -45,6 +45,9 @@ const KindSpec kKinds[] = {
     {"no-boot-up", id(K::kNoBootUp), KindSpec::Legs::kOne, kNoArg},
     {"slow-enable", id(K::kSlowEnable), KindSpec::Legs::kOne,
      {ArgSpec::Type::kNumber, "SECONDS", 1.5, 0.0, 60.0, true, false, "enable delay", "must be seconds in (0, 60]"}},
+    {"drift", id(K::kDrift), KindSpec::Legs::kOne,
+     {ArgSpec::Type::kNumber, "METRES_PER_SECOND", 0.2, -10.0, 10.0, false, true, "drift rate",
+      "must be m/s, non-zero, |x| <= 10"}},
 };
 
 }  // namespace
@@ -325,6 +328,7 @@ void DriveSimulator::apply_fault(const FaultSpec& f) noexcept {
       break;
     case FaultSpec::Kind::kNoBootUp: d.suppress_boot_up(); break;
     case FaultSpec::Kind::kSlowEnable: d.enable_delay(f.arg); break;
+    case FaultSpec::Kind::kDrift: d.drift_position(f.arg); break;
     case FaultSpec::Kind::kBusOff: {
       const int bi = settings_.leg_bus[static_cast<std::size_t>(f.leg)];
       Bus& b = bus_[static_cast<std::size_t>(bi)];

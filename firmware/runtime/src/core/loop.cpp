@@ -24,6 +24,7 @@ const LoopStats& Loop::run(std::atomic<bool>& stop, std::uint64_t max_cycles) no
     const double work_us = static_cast<double>(monotonic_ns() - w0) * 1e-3;
     if (work_us > stats_.worst_cycle_us) stats_.worst_cycle_us = work_us;
     ++stats_.cycles;
+    rt_.note_timing(work_us, static_cast<std::uint32_t>(stats_.overruns));
     if (observer_ != nullptr) observer_->on_cycle(rt_, rt_.record());
 
     if (stop.load(std::memory_order_acquire) && !park_requested) {

@@ -7,7 +7,9 @@
 #include <Eigen/LU>
 
 #include "stewart/control/factory.hpp"
+#include "stewart/control/output.hpp"
 #include "stewart/model/dynamics.hpp"
+#include "stewart/runtime/config_loader.hpp"
 
 namespace stewart::runtime {
 
@@ -33,24 +35,34 @@ const char* to_string(Phase p) noexcept {
   return "unknown";
 }
 
+namespace {
+control::FrictionCompensationOptions friction_options(const ControllerConfig& c) {
+  control::FrictionCompensationOptions o;
+  o.estimator.initial = c.friction_compensation;
+  o.estimator.max = c.friction_max;
+  o.estimator.rate = c.friction_adaptation;
+  o.estimator.gate_velocity = c.friction_velocity;
+  o.velocity_scale = c.friction_velocity;
+  return o;
+}
+control::HoldGains hold_gains_for(const RuntimeConfig& cfg) {
+  const control::TuningInputs in = tuning_inputs(cfg);
+  return control::derive_hold_gains(cfg.platform, in.timing, in.payload_min, in.payload_max, in.gain_margin_db,
+                                    in.phase_margin_deg);
+}
+}  // namespace
+
 Runtime::Runtime(const RuntimeConfig& cfg, hal::Actuators& actuators, ReferenceSource* reference)
     : cfg_(cfg),
       act_(actuators),
       source_(reference),
+      model_(std::make_unique<Dynamics>(cfg.platform.geometry, cfg.platform.mass)),
       limiter_(cfg.platform, cfg.limits, 1.0 / cfg.loop.rate_hz),
       dt_(1.0 / cfg.loop.rate_hz),
       force_limit_(cfg.limits.force > 0.0 ? cfg.limits.force : cfg.platform.actuator.force_limit()),
-      friction_(FrictionEstimatorOptions{cfg.controller.friction_compensation, cfg.controller.friction_max,
-                                         cfg.controller.friction_adaptation, cfg.controller.friction_velocity}),
+      friction_(*model_, cfg.platform.geometry, friction_options(cfg.controller)),
+      hold_(*model_, hold_gains_for(cfg)),
       monitors_(cfg.watchdog) {
-  model_ = std::make_unique<Dynamics>(cfg.platform.geometry, cfg.platform.mass);
-  {
-    const MassProps& m = cfg.platform.mass;
-    const double share = (m.platform.mass + kLegs * (m.upper.mass + m.lower.mass)) / kLegs;  // [kg] per leg
-    const double wn = 2.0 * 3.141592653589793 * 2.0;                                      // [rad/s]
-    hold_kp_ = share * wn * wn;
-    hold_kd_ = 2.0 * 0.7 * share * wn;
-  }
   control::MakeResult made = control::make_controller(cfg.controller.name, cfg.controller.gains, model_.get());
   if (!made) {
     error_ = made.error;
@@ -66,11 +78,13 @@ bool Runtime::controllable(Fault f) noexcept {
   // Faults after which every leg still has a working drive and trustworthy
   // feedback: the loop brings the platform to rest itself. Not an
   // oscillation or a following error: then the loop itself cannot be trusted
-  // (monitors.hpp), and the drives' quick stop holds the legs.
+  // (monitors.hpp), and the drives' quick stop holds the legs. Not a leg
+  // measured beyond its hard limits either: past the end stop, the sensor or
+  // the mechanics contradict each other, and a stop driven by that sample
+  // (its FK pose, its leg's error) is not a controlled one.
   switch (f) {
     case Fault::kLoopOverrun:
     case Fault::kOperatorStop:
-    case Fault::kLegOutOfRange:
     case Fault::kForwardKinematics:
     case Fault::kReferenceTimeout:
       return true;
@@ -94,7 +108,7 @@ void Runtime::raise(Fault f, int leg, std::uint32_t code, std::int64_t now_ns) n
   if (fault_.fault != Fault::kNone) {
     // Already latched: only an escalation changes what we do.
     if (state_ == State::kSafeStop && phase_ != Phase::kBraking && !controllable(f)) {
-      act_.quick_stop();
+      quick_stop();
       enter(State::kFaultHold, Phase::kNone, now_ns);
       if (scripted_) script_done_ = true;
     }
@@ -110,13 +124,28 @@ void Runtime::raise(Fault f, int leg, std::uint32_t code, std::int64_t now_ns) n
   if (moving && controllable(f)) {
     start_stop(State::kSafeStop, now_ns);
   } else if (moving || (state_ == State::kSafeStop && !braking)) {
-    act_.quick_stop();
+    quick_stop();
     enter(State::kFaultHold, Phase::kNone, now_ns);
     if (scripted_) script_done_ = true;  // nobody is there to reset it: the run ends holding
   }
   // PARKED / BOOT / FAULT_HOLD: drives are off or holding; the latch blocks engage.
   // A scripted run that has not engaged yet never will: it ends, with the fault.
   if (scripted_ && (state_ == State::kBoot || state_ == State::kParked)) script_done_ = true;
+}
+
+void Runtime::quick_stop() noexcept {
+  act_.quick_stop();
+  power_ = Power::kQuickStop;
+}
+
+void Runtime::refuse(OperatorCommand c, CommandRefusal why, int leg, std::uint32_t code, std::int64_t now_ns) noexcept {
+  ++counters_.refusals;
+  refused_ = Refused{c, why, static_cast<std::int8_t>(leg), code, now_ns};
+  // A scripted run has nobody to engage it again: it ends without moving.
+  if (scripted_ && c == OperatorCommand::kEngage && state_ == State::kParked) {
+    script_refused_ = true;
+    script_done_ = true;
+  }
 }
 
 void Runtime::read_feedback() noexcept {
@@ -240,10 +269,12 @@ void Runtime::take_commands(std::int64_t now_ns) noexcept {
   const auto take = [&](OperatorCommand k, bool superseded) {
     if (!has(k)) return;
     ++counters_.commands;
-    if (superseded)
+    if (superseded) {
       ++counters_.commands_superseded;
-    else
+      refuse(k, CommandRefusal::kSuperseded, -1, 0, now_ns);
+    } else {
       handle_command(k, now_ns);
+    }
   };
   take(OperatorCommand::kStop, false);
   take(OperatorCommand::kPark, false);
@@ -254,10 +285,14 @@ void Runtime::take_commands(std::int64_t now_ns) noexcept {
 void Runtime::handle_command(OperatorCommand c, std::int64_t now_ns) noexcept {
   switch (c) {
     case OperatorCommand::kEngage: {
-      if (state_ != State::kParked || fault_.fault != Fault::kNone) return;
-      if (const hal::RequestResult r = act_.request_enable(); !r.ok()) {  // the fault names the leg and its code
-        raise(Fault::kDriveFault, r.leg, r.code, now_ns);
-        return;
+      if (fault_.fault != Fault::kNone) return refuse(c, CommandRefusal::kFaultLatched, fault_.leg, static_cast<std::uint32_t>(fault_.fault), now_ns);
+      if (state_ != State::kParked) return refuse(c, CommandRefusal::kNotParked, -1, static_cast<std::uint32_t>(state_), now_ns);
+      if (const hal::RequestResult r = act_.request_enable(); !r.ok()) {
+        // Not a fault of its own: what keeps a drive from enabling (a
+        // drive fault, a lost heartbeat, a bus down, no feedback) the
+        // feedback checks latch as what it is.
+        return refuse(c, CommandRefusal::kDrivesNotReady, r.leg,
+                      (static_cast<std::uint32_t>(r.refusal) << 16) | r.code, now_ns);
       }
       power_ = Power::kRequested;
       enabled_at_ns_ = now_ns;
@@ -268,7 +303,7 @@ void Runtime::handle_command(OperatorCommand c, std::int64_t now_ns) noexcept {
       controller_->preload(holding);
       move_ = MovePath(pose_, cfg_.platform.neutral, cfg_.motion.engage_velocity, cfg_.motion.engage_acceleration);
       limiter_.reset(pose_);
-      hold_q_ = last_q_;
+      hold_.hold_at(last_q_);
       enter(State::kEngaging, Phase::kWaitingForDrives, now_ns);
       return;
     }
@@ -279,12 +314,17 @@ void Runtime::handle_command(OperatorCommand c, std::int64_t now_ns) noexcept {
     case OperatorCommand::kStop:
       raise(Fault::kOperatorStop, -1, 0, now_ns);
       return;
-    case OperatorCommand::kReset:
-      if (fault_.fault == Fault::kNone) return;
-      if (state_ != State::kFaultHold && state_ != State::kParked) return;  // a safe stop finishes first
-      if (!act_.request_fault_reset().ok()) return;  // a drive's fault persists: refused
+    case OperatorCommand::kReset: {
+      if (fault_.fault == Fault::kNone) return refuse(c, CommandRefusal::kNoFault, -1, 0, now_ns);
+      if (state_ != State::kFaultHold && state_ != State::kParked)  // a safe stop finishes first
+        return refuse(c, CommandRefusal::kStopRunning, -1, static_cast<std::uint32_t>(state_), now_ns);
+      if (const hal::RequestResult r = act_.request_fault_reset(); !r.ok())
+        return refuse(c, CommandRefusal::kFaultPersists, r.leg, (static_cast<std::uint32_t>(r.refusal) << 16) | r.code, now_ns);
+      // The drives were asked to reset and stay disabled (quick stop ended).
+      if (power_ == Power::kQuickStop) power_ = Power::kOff;
       reset_until_ns_ = now_ns + kResetWindow;
       return;
+    }
     case OperatorCommand::kNone:
       return;
   }
@@ -296,10 +336,12 @@ void Runtime::finish_reset(std::int64_t now_ns) noexcept {
   if (!reset_until_ns_) return;
   if (fault_.fault != Fault::kNone && cause_gone()) {
     if (state_ == State::kFaultHold) disable_and_park(now_ns);
+    power_ = Power::kOff;
     fault_ = FaultRecord{};
     reset_until_ns_.reset();
   } else if (now_ns > *reset_until_ns_) {
     reset_until_ns_.reset();  // the cause did not go: the fault stays latched
+    refuse(OperatorCommand::kReset, CommandRefusal::kCauseRemains, fault_.leg, static_cast<std::uint32_t>(fault_.fault), now_ns);
   }
 }
 
@@ -313,17 +355,21 @@ Runtime::Step Runtime::step_engaging(double t, std::int64_t now_ns) noexcept {
     // newest one may be from before it (or, right after a park, from before
     // the disable: still "enabled").
     for (const auto& f : fb_.leg) all = all && f.state == hal::DriveState::kEnabled && f.stamp_ns > enabled_at_ns_;
-    if (all) {
-      power_ = Power::kOn;
-      enter(State::kEngaging, Phase::kRising, now_ns);  // the rise starts now
-    } else if (t > cfg_.watchdog.enable_timeout) {
-      int leg = 0;
-      for (int i = 0; i < kLegs; ++i)
-        if (fb_.leg[idx(i)].state != hal::DriveState::kEnabled) leg = i;
-      const hal::LegFeedback& f = fb_.leg[idx(leg)];
-      raise(Fault::kDriveDisabled, leg, drive_disabled_code(static_cast<std::uint8_t>(f.state), f.drive_status, true), now_ns);
+    if (!all) {
+      if (t > cfg_.watchdog.enable_timeout) {
+        int leg = 0;
+        for (int i = 0; i < kLegs; ++i)
+          if (fb_.leg[idx(i)].state != hal::DriveState::kEnabled) leg = i;
+        const hal::LegFeedback& f = fb_.leg[idx(leg)];
+        raise(Fault::kDriveDisabled, leg, drive_disabled_code(static_cast<std::uint8_t>(f.state), f.drive_status, true), now_ns);
+      }
+      return {limiter_.current(), false};  // the hold (write_hold) holds the legs meanwhile
     }
-    return {limiter_.current(), false};
+    // The rise starts now, in this cycle: the law takes over from the hold
+    // without a cycle of no command between them.
+    power_ = Power::kOn;
+    enter(State::kEngaging, Phase::kRising, now_ns);
+    t = 0.0;
   }
   const PoseSample ref = limiter_.step(move_.sample(t));
   if (t >= move_.duration()) {
@@ -398,7 +444,7 @@ Runtime::Step Runtime::step_stopping(double t, std::int64_t now_ns) noexcept {
   const double tm = t - stop_settle_t_;
   const PoseSample ref = limiter_.step(move_.sample(tm));
   if (tm < move_.duration()) return {ref, true};
-  disable_and_park(now_ns);
+  disable_and_park(now_ns);  // a deliberate disable: the drives let go onto their brakes
   return {ref, false};
 }
 
@@ -445,23 +491,14 @@ LegMotion Runtime::align_reference(const LegMotion& want, std::int64_t now_ns) n
 }
 
 // While the drives come up one by one (ENGAGING, waiting_for_drives), each
-// one already enabled holds its leg where the brakes held it: the static leg
-// force of the measured pose plus a stiff, damped hold on the leg length at
-// the engage (2 Hz, damping ratio 0.7, for the platform's mass share of one
-// leg). A drive in CST takes its target torque the cycle it reaches
-// "operation enabled": with none written it let its leg go while a slower
-// drive still released its brake (1.5 s: the others fell and twisted the
-// platform at 5 m/s); with the static forces alone it drifted 20 mm/s.
-void Runtime::write_hold(const control::LegMeasurement& meas) noexcept {
-  const LegVec hold = model_->static_forces(pose_);
-  for (int i = 0; i < kLegs; ++i) {
-    const double f = hold[i] + hold_kp_ * (hold_q_[i] - meas.q[i]) - hold_kd_ * meas.qd[i];
-    cmd_.force[idx(i)] = std::isfinite(f) ? std::clamp(f, -force_limit_, force_limit_) : 0.0;
-  }
-  act_.write(cmd_);
+// one already enabled holds its leg where the brakes held it (control/hold.hpp).
+bool Runtime::write_hold(const control::LegMeasurement& meas, LegVec& force, std::int64_t now_ns) noexcept {
+  force = hold_.force(pose_, meas.q, meas.qd);
+  return write_forces(force, now_ns);
 }
 
-// The law, the force limit and the write; false when nothing was written.
+// The law, the friction fed forward, the output guard and the write; false
+// when nothing was written (a fault: the drives were quick-stopped).
 bool Runtime::control_and_write(const control::LegMeasurement& meas, const LegMotion& aligned, const PoseSample& ref,
                                 LegVec& force, std::int64_t now_ns) noexcept {
   const control::LegReference lref{aligned.q, aligned.qd, aligned.qdd};
@@ -483,58 +520,40 @@ bool Runtime::control_and_write(const control::LegMeasurement& meas, const LegMo
     return false;
   }
   if (out.status == control::ControlStatus::kSaturated) ++counters_.controller_saturated;
-  bool clamped = false;
-  if (friction_.adapts()) identify_friction(meas, aligned.qdd, now_ns);
-  const double vs = cfg_.controller.friction_velocity;
-  const LegVec& friction = friction_.estimate();
+  // The friction's online identification (control/friction.hpp): the
+  // residual of the force that made the motion measured now, each leg by its
+  // own sample's age; while tracking, with every leg's sample fresh.
+  bool fresh = true;
+  std::array<double, kLegs> age{};
   for (int i = 0; i < kLegs; ++i) {
-    double f = out.force[i];
-    if (friction[i] > 0.0) f += friction[i] * std::tanh(aligned.qd[i] / vs);  // the legs' Coulomb friction, ahead of the error
-    if (!std::isfinite(f)) f = 0.0;  // never reached (the controller checks), kept as the last guard
-    if (std::abs(f) > force_limit_) {
-      f = std::clamp(f, -force_limit_, force_limit_);
-      clamped = true;
-    }
-    force[i] = f;
+    fresh = fresh && fresh_[idx(i)];
+    age[idx(i)] = static_cast<double>(now_ns - fb_.leg[idx(i)].stamp_ns) * 1e-9 / dt_;
   }
-  if (clamped) ++counters_.output_clamped;
-  // Only write while still in a driving state (a fault above may have changed it).
-  if (state_ != State::kEngaging && state_ != State::kEngaged && state_ != State::kParking && state_ != State::kSafeStop)
-    return false;
+  friction_.identify(pose_, meas.qd, age, fresh, aligned.qdd, state_ == State::kEngaged, dt_);
+  force = out.force + friction_.feedforward(aligned.qd);
   // A leg with no new sample this cycle (a lost or late frame) keeps the
   // force it had: a law fed the same old position again would read the
   // reference running away from it and push the leg after it.
-  for (int i = 0; i < kLegs; ++i) {
+  for (int i = 0; i < kLegs; ++i)
     if (!fresh_[idx(i)] && wrote_last_cycle_) force[i] = cmd_.force[idx(i)];
-    cmd_.force[idx(i)] = force[i];
-  }
-  act_.write(cmd_);
-  force_hist_head_ = (force_hist_head_ + 1) % static_cast<int>(force_hist_.size());
-  for (int i = 0; i < kLegs; ++i) force_hist_[idx(force_hist_head_)][i] = cmd_.force[idx(i)];
-  return true;
+  return write_forces(force, now_ns);
 }
 
-// The friction's online identification (friction.hpp): the residual of the
-// force that made the motion measured now, beyond the rigid-body model of
-// that motion. Only while tracking, with every leg's sample fresh and the
-// forces of the cycles it answers all written.
-void Runtime::identify_friction(const control::LegMeasurement& meas, const LegVec& qdd_ref, std::int64_t now_ns) noexcept {
-  bool fresh = true;
-  for (int i = 0; i < kLegs; ++i) fresh = fresh && fresh_[idx(i)];
-  const LegGeometry legs = inverse_kinematics(cfg_.platform.geometry, pose_);
-  const Vec6 twist = jacobian(legs).partialPivLu().solve(meas.qd);
-  const bool had = have_prev_twist_;
-  const Vec6 prev = prev_twist_;
-  prev_twist_ = twist;
-  have_prev_twist_ = fresh && twist.allFinite();
-  const int n = static_cast<int>(force_hist_.size());
-  const double age = static_cast<double>(now_ns - fb_.leg[0].stamp_ns) * 1e-9 / dt_;
-  const int back = std::clamp(static_cast<int>(std::lround(std::isfinite(age) ? age : 0.0)) + 1, 1, n - 1);
-  if (!had || !have_prev_twist_ || state_ != State::kEngaged || written_run_ < back + 1) return;
-  const Vec6 twist_dot = (twist - prev) / dt_;
-  const LegVec model = model_->inverse_dynamics(rigid_state(pose_, twist), twist_dot);
-  const LegVec residual = force_hist_[idx((force_hist_head_ - back + 1 + n) % n)] - model;
-  friction_.update(residual, meas.qd, qdd_ref, dt_);
+// Every force that leaves for the drives goes through here, once per cycle:
+// finite (else the step cannot be trusted: controller-fault, the drives are
+// quick-stopped, nothing is written) and within the force limit.
+bool Runtime::write_forces(LegVec& force, std::int64_t now_ns) noexcept {
+  const control::OutputCheck c = control::guard_output(force, force_limit_);
+  if (!c.finite) {
+    raise(Fault::kControllerFault, c.leg, static_cast<std::uint32_t>(control::ControlStatus::kFaultNonFiniteOutput), now_ns);
+    force.setZero();
+    return false;
+  }
+  if (c.clamped) ++counters_.output_clamped;
+  for (int i = 0; i < kLegs; ++i) cmd_.force[idx(i)] = force[i];
+  act_.write(cmd_);
+  friction_.written(force);
+  return true;
 }
 
 void Runtime::record(const control::LegMeasurement& meas, const LegMotion& want, const LegMotion& aligned,
@@ -543,6 +562,11 @@ void Runtime::record(const control::LegMeasurement& meas, const LegMotion& want,
   rec_.state = state_;
   rec_.fault = static_cast<std::uint8_t>(fault_.fault);
   rec_.fault_leg = fault_.leg;
+  rec_.refusals = static_cast<std::uint32_t>(counters_.refusals);
+  rec_.refusal = static_cast<std::uint8_t>(refused_.reason);
+  rec_.refused_command = static_cast<std::uint8_t>(refused_.command);
+  rec_.refusal_leg = refused_.leg;
+  rec_.refusal_code = refused_.code;
   const Vec6 p = pose_.as_vec(), pr = ref.pose.as_vec();
   const control::ControllerView& v = controller_->view();
   double max_eps = 0.0, max_dq = 0.0;
@@ -599,13 +623,25 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
 
   const LegMotion want = leg_motion(cfg_.platform.geometry, step.ref.pose, step.ref.rate, step.ref.acc);
   const LegMotion aligned = align_reference(want, now_ns);
+  // The output (hal/actuators.hpp, contract 2): while the drives are
+  // commanded, one command this cycle -- the hold while they come up, the
+  // law once they are all enabled. Feedback that cannot be trusted has
+  // latched a fault above that quick-stopped them: then nothing is written.
   LegVec force = LegVec::Zero();
-  const bool wrote = step.drive && feedback_ok && control_and_write(meas, aligned, step.ref, force, now_ns);
+  bool wrote = false, law = false;
+  if (commanded() && feedback_ok) {
+    if (state_ == State::kEngaging && phase_ == Phase::kWaitingForDrives) {
+      wrote = write_hold(meas, force, now_ns);
+    } else if (step.drive) {
+      wrote = law = control_and_write(meas, aligned, step.ref, force, now_ns);
+    }
+  }
+  if (!wrote) friction_.not_written();
+  if (commanded() && !wrote) ++counters_.unwritten;
   wrote_last_cycle_ = wrote;
-  written_run_ = wrote ? std::min(written_run_ + 1, 1 << 20) : 0;
-  if (state_ == State::kEngaging && phase_ == Phase::kWaitingForDrives && feedback_ok) write_hold(meas);
+  act_.end_cycle();
   // The loop's own behaviour, on the final forces and the dq the record logs.
-  if (const MonitorTrip m = monitors_.update(wrote, aligned.q - meas.q, force, now_ns)) raise(m.fault, m.leg, m.code, now_ns);
+  if (const MonitorTrip m = monitors_.update(law, aligned.q - meas.q, force, now_ns)) raise(m.fault, m.leg, m.code, now_ns);
   record(meas, want, aligned, step.ref, force, now_ns);
   update_rest(now_ns);
   counters_.limiter = limiter_.events();

@@ -2,6 +2,8 @@
 // batches, formats rows with std::to_chars, flushes periodically.
 #include "stewart/runtime/log_writer.hpp"
 
+#include "stewart/runtime/commands.hpp"
+
 #include <pthread.h>
 #include <sched.h>
 
@@ -64,7 +66,7 @@ std::string log_csv_header() {
   for (const char* n : kPoseNames) ((h += ',') += n) += 'd';
   for (const char* g : kLegGroups)
     for (int i = 1; i <= 6; ++i) ((h += ',') += g) += std::to_string(i);
-  h += ",cycle_us";
+  h += ",cycle_us,refusals,refusal";
   return h;
 }
 
@@ -94,6 +96,16 @@ std::size_t format_log_row(const LogRecord& rec, std::span<char> out) noexcept {
   b.six(rec.bias);
   b.ch(',');
   b.num(rec.cycle_us);
+  b.ch(',');
+  b.num(rec.refusals);
+  b.ch(',');
+  if (rec.refusals == 0) {
+    b.text("none");
+  } else {
+    b.text(to_string(static_cast<OperatorCommand>(rec.refused_command)));
+    b.ch(':');
+    b.text(to_string(static_cast<CommandRefusal>(rec.refusal)));
+  }
   b.ch('\n');
   return b.finish(out.data());
 }

@@ -10,18 +10,23 @@ namespace stewart::runtime {
 
 std::size_t format_status_line(const StatusSnapshot& s, std::span<char> out) noexcept {
   if (out.empty()) return 0;
-  const int n = std::snprintf(out.data(), out.size(), "%s t=%.1fs max|dq|=%.2fmm overruns=%u fault=%s",
-                              to_string(s.state), s.t, s.max_abs_dq * 1e3, static_cast<unsigned>(s.overruns),
-                              to_string(s.fault));
+  int n = std::snprintf(out.data(), out.size(), "%s t=%.1fs max|dq|=%.2fmm cycle=%.1fus overruns=%u fault=%s",
+                        to_string(s.state), s.t, s.max_abs_dq * 1e3, s.cycle_us, static_cast<unsigned>(s.overruns),
+                        to_string(s.fault));
   if (n < 0) {
     out[0] = '\0';
     return 0;
+  }
+  if (s.refusals > 0 && static_cast<std::size_t>(n) < out.size()) {
+    const int m = std::snprintf(out.data() + n, out.size() - static_cast<std::size_t>(n), " refused=%s:%s(x%u)",
+                                to_string(s.refused_command), to_string(s.refusal), static_cast<unsigned>(s.refusals));
+    if (m > 0) n += m;
   }
   return std::min(static_cast<std::size_t>(n), out.size() - 1);
 }
 
 std::string format_status_line(const StatusSnapshot& s) {
-  char buf[160];
+  char buf[200];
   const std::size_t n = format_status_line(s, buf);
   return std::string(buf, n);
 }
@@ -32,7 +37,9 @@ void LoopStatus::publish(const StatusSnapshot& s) noexcept {
   if (restart_.load(std::memory_order_relaxed)) {
     restart_.store(false, std::memory_order_relaxed);
     writer_peak_ = 0.0;
+    writer_cycle_peak_ = 0.0;
   }
+  if (s.cycle_us > writer_cycle_peak_) writer_cycle_peak_ = s.cycle_us;
   // NaN does not raise the peak; a non-finite error is a fault, shown as such.
   if (s.max_abs_dq > writer_peak_) writer_peak_ = s.max_abs_dq;
 
@@ -43,8 +50,12 @@ void LoopStatus::publish(const StatusSnapshot& s) noexcept {
   state_.store(static_cast<std::uint8_t>(s.state), std::memory_order_release);
   fault_.store(static_cast<std::uint8_t>(s.fault), std::memory_order_release);
   overruns_.store(s.overruns, std::memory_order_release);
+  refusals_.store(s.refusals, std::memory_order_release);
+  refusal_.store(static_cast<std::uint8_t>(s.refusal), std::memory_order_release);
+  refused_command_.store(static_cast<std::uint8_t>(s.refused_command), std::memory_order_release);
   t_.store(s.t, std::memory_order_release);
   peak_.store(writer_peak_, std::memory_order_release);
+  cycle_peak_.store(writer_cycle_peak_, std::memory_order_release);
   seq_.store(q + 2, std::memory_order_release);
 }
 
@@ -57,8 +68,12 @@ StatusSnapshot LoopStatus::read() const noexcept {
     s.state = static_cast<State>(state_.load(std::memory_order_acquire));
     s.fault = static_cast<Fault>(fault_.load(std::memory_order_acquire));
     s.overruns = overruns_.load(std::memory_order_acquire);
+    s.refusals = refusals_.load(std::memory_order_acquire);
+    s.refusal = static_cast<CommandRefusal>(refusal_.load(std::memory_order_acquire));
+    s.refused_command = static_cast<OperatorCommand>(refused_command_.load(std::memory_order_acquire));
     s.t = t_.load(std::memory_order_acquire);
     s.max_abs_dq = peak_.load(std::memory_order_acquire);
+    s.cycle_us = cycle_peak_.load(std::memory_order_acquire);
     const std::uint32_t q2 = seq_.load(std::memory_order_relaxed);
     if (q1 == q2 && (q1 & 1u) == 0) return s;
     std::this_thread::yield();

@@ -118,6 +118,7 @@ hal::Result WatchdogDevice::open(const std::string& path, double timeout_s) {
   int got = 0;
   if (ioctl(fd_, WDIOC_GETTIMEOUT, &got) == 0 && got > 0) want = got;
   timeout_s_ = want;
+  timer_ = KeepAliveTimer(kick_interval_ns());
   // First keep-alive now; a driver without WDIOC_KEEPALIVE is fed by write().
   int dummy = 0;
   if (ioctl(fd_, WDIOC_KEEPALIVE, &dummy) != 0) {

@@ -6,10 +6,36 @@
 // Lifecycle (after ros2_control): construct and configure off the real-time
 // path (may allocate, may block, may fail with a message); then everything
 // runs on the cyclic path and never allocates, locks, blocks, throws or logs:
-// read()/write() every cycle, and the requests (enable, fault reset, disable,
-// quick stop), which the backend completes over the next cycles (the
-// feedback's DriveState shows when). A refused request is a value
+// read()/write()/end_cycle() every cycle, and the requests (enable, fault
+// reset, disable, quick stop), which the backend completes over the next
+// cycles (the feedback's DriveState shows when). A refused request is a value
 // (RequestResult), turned into text by describe() off that path.
+//
+// THE OUTPUT CONTRACT (the same on every backend; tests/hal_contract proves
+// it on each, from what the drives receive):
+//
+//  1. A cycle is read(), at most one write(), then end_cycle(). The backend
+//     delivers the cycle's command to the drives at end_cycle() at the
+//     latest (the CAN master: RPDO1 per drive, then SYNC).
+//  2. "Commanded" means: request_enable() was accepted and neither disable()
+//     nor quick_stop() has been asked since (whether or not the drives
+//     already report kEnabled). While the drives are commanded, the loop
+//     writes exactly one Command every cycle, every force finite and within
+//     the force limit. Torque 0 to a commanded drive is never what the loop
+//     says when it has nothing to say: where its law cannot run it writes a
+//     defined hold (the runtime: the static leg forces and a damped hold
+//     while the drives come up) or asks for quick_stop() (feedback it cannot
+//     trust: each drive then holds its leg on its own loop, then its brake).
+//  3. A backend that sees a commanded cycle end without a write() delivers
+//     the last command written once more, and counts it
+//     (OutputCounters::repeated). A second such cycle in a row is a loop
+//     that has stopped driving: the backend quick-stops every drive itself
+//     (OutputCounters::stopped) -- the drives hold, and report kQuickStop.
+//     Before the first write() after an enable, "the last command" is the
+//     force each drive holds (bumpless).
+//  4. Outside "commanded" (parked on the brakes, disabling, quick-stopping)
+//     the force of a command is ignored: the drives are not in torque mode,
+//     and a cycle without write() is normal.
 #pragma once
 
 #include <array>
@@ -100,6 +126,12 @@ struct RequestResult {
 // "leg 3: in fault (code 0x2310)": for messages, off the cyclic path.
 std::string describe(const RequestResult& r);
 
+// What a backend counted of the loop keeping the contract (2, 3 above).
+struct OutputCounters {
+  std::uint64_t repeated = 0;  // commanded cycles that ended without write(): the last command went out again
+  std::uint64_t stopped = 0;   // times a second such cycle in a row made the backend quick-stop every drive
+};
+
 class Actuators {
  public:
   virtual ~Actuators() = default;
@@ -122,9 +154,12 @@ class Actuators {
   // when a fault is known to persist.
   virtual RequestResult request_fault_reset() noexcept = 0;
 
-  // Cyclic path. read() fills the newest feedback; write() sends one command.
+  // Cyclic path. read() fills the newest feedback; write() sends one
+  // command; end_cycle() closes the cycle (contract 1, 3 above).
   virtual void read(Feedback& out) noexcept = 0;
   virtual void write(const Command& cmd) noexcept = 0;
+  virtual void end_cycle() noexcept = 0;
+  virtual OutputCounters output_counters() const noexcept = 0;
 };
 
 // The time base of the loop. On hardware: CLOCK_MONOTONIC and

@@ -35,6 +35,25 @@ class SimClock final : public hal::Clock {
   std::int64_t wall_origin_ns_ = 0;
 };
 
+// What one simulated drive received in a cycle, as its CiA 402 twin would
+// see it on the bus: the request in force (the controlword's meaning), the
+// force commanded, and whether the loop wrote it this cycle or the backend
+// repeated the last one (hal::Actuators' output contract). `state` is the
+// drive's own state once the cycle's command took effect.
+enum class DriveRequest : std::uint8_t { kDisable, kEnable, kQuickStop, kFaultReset };
+struct DriveInput {
+  DriveRequest request = DriveRequest::kDisable;
+  hal::DriveState state = hal::DriveState::kDisabled;
+  double force = 0.0;    // [N] the command (what a drive in kEnabled applies, before a fault knob's scaling)
+  bool written = false;  // write() gave it this cycle (false: repeated, or no write needed)
+};
+// Called from end_cycle(), on the loop's thread: allocation-free, non-blocking.
+class DriveInputObserver {
+ public:
+  virtual ~DriveInputObserver() = default;
+  virtual void on_cycle(double plant_time, const std::array<DriveInput, kLegs>& in) noexcept = 0;
+};
+
 class SimActuators final : public hal::Actuators {
  public:
   // control_period: the loop's period; feedback latency is latency_cycles of
@@ -50,6 +69,13 @@ class SimActuators final : public hal::Actuators {
   hal::RequestResult request_fault_reset() noexcept override;
   void read(hal::Feedback& out) noexcept override;
   void write(const hal::Command& cmd) noexcept override;
+  // The output contract (hal/actuators.hpp): a commanded cycle without
+  // write() keeps the last command once (it is what the plant gets until the
+  // next write), a second one in a row quick-stops every drive.
+  void end_cycle() noexcept override;
+  hal::OutputCounters output_counters() const noexcept override { return output_; }
+  // What the drives received, cycle by cycle (tests, stewartd --drive-record).
+  void set_observer(DriveInputObserver* o) noexcept { input_observer_ = o; }
 
   // Drives that are not enabled hold their leg with a holding brake (a stiff
   // spring-damper about the length where the brake engaged).
@@ -62,6 +88,9 @@ class SimActuators final : public hal::Actuators {
   // The next sample of `leg` reads `offset` metres off (one glitch), or
   // every sample reads NaN while `on`.
   void glitch_position(int leg, double offset) noexcept;
+  // From now on the samples of `leg` run off at `rate` m/s (an encoder that
+  // drifts: no jump, a reading that leaves the truth).
+  void drift_position(int leg, double rate) noexcept;
   // The drive of `leg` leaves "operation enabled" on its own (brake engages).
   void drop_enable(int leg) noexcept;
   void report_nan(int leg, bool on) noexcept;
@@ -96,6 +125,8 @@ class SimActuators final : public hal::Actuators {
   std::array<bool, kLegs> frozen_{};
   std::array<bool, kLegs> persistent_{};
   std::array<double, kLegs> glitch_{};
+  std::array<double, kLegs> drift_rate_{};   // [m/s] see drift_position()
+  std::array<double, kLegs> drift_since_{};  // [s plant time]
   std::array<bool, kLegs> nan_{};  // fault survives request_fault_reset()
   std::array<int, kLegs> extra_delay_{};  // [cycles] per leg, see delay_feedback()
   LegVec force_scale_ = LegVec::Ones();   // see scale_force()
@@ -116,6 +147,16 @@ class SimActuators final : public hal::Actuators {
   // What each drive does to its leg: force, quick-stop hold or holding
   // brake (the drive model drive_sim::SimulatedDrive uses too), seized or not.
   std::array<DriveMechanics, kLegs> mechanics_{};
+  // The output contract: the drives are commanded (enable accepted, no
+  // disable or quick stop since), this cycle's write, the run of cycles
+  // without one, and what the drives were asked this cycle.
+  bool commanded_ = false;
+  bool wrote_ = false;
+  int unwritten_run_ = 0;
+  hal::OutputCounters output_;
+  std::array<DriveRequest, kLegs> request_{};
+  bool reset_edge_ = false;
+  DriveInputObserver* input_observer_ = nullptr;
 };
 
 }  // namespace stewart::sim

@@ -10,9 +10,10 @@
 //
 // Cycle k: read() drains every bus (TPDOs answering SYNC k-1, EMCYs,
 // heartbeats, error frames); write() sends RPDO1 per drive, then SYNC k on
-// every bus, and the master heartbeat when due. The runtime writes only
-// while it drives the legs, so the loop's clock calls end_cycle(), which
-// sends the cycle's frames without torque when write() did not.
+// every bus, and the master heartbeat when due. The runtime writes
+// every cycle while the drives are commanded (the output contract of
+// hal/actuators.hpp); end_cycle() closes every cycle, and sends the frames
+// when write() did not.
 #pragma once
 
 #include <array>
@@ -140,12 +141,16 @@ class CanActuators final : public hal::Actuators {
   void read(hal::Feedback& out) noexcept override;
   void write(const hal::Command& cmd) noexcept override;
 
-  // Once per cycle, after it (the backend's clock calls it before it
-  // sleeps): when the runtime did not write() in this cycle (parked,
-  // waiting for the drives to enable, holding), sends RPDO1 with the
-  // sequencer's controlword and no torque, then SYNC, so SYNC stays periodic
-  // and the power sequence advances. A no-op after write() or outside a cycle.
-  void end_cycle() noexcept;
+  // Once per cycle, after it (the runtime calls it; the backend's clock
+  // calls it too before it sleeps, for the programs that cycle the drives
+  // without a runtime): when nothing was written in this cycle, sends RPDO1
+  // with the sequencer's controlword, then SYNC, so SYNC stays periodic and
+  // the power sequence advances. Drives that are not commanded get torque 0
+  // (they are not in torque mode); commanded ones the last command, as the
+  // output contract says (hal/actuators.hpp). A no-op after write() or
+  // outside a cycle.
+  void end_cycle() noexcept override;
+  hal::OutputCounters output_counters() const noexcept override { return output_; }
 
   // Lockstep: receive until every drive has answered the last SYNC or
   // wall-clock timeout_ns passed. True when all answered.
@@ -190,6 +195,13 @@ class CanActuators final : public hal::Actuators {
   bool cyclic_started_ = false;
   bool cycle_open_ = false;  // read() ran, write()/end_cycle() not yet
   bool homing_start_ = false;
+  // The output contract: commanded (enable accepted, no disable, quick stop
+  // or fault reset since), the last command written, the run of cycles
+  // without one.
+  bool commanded_ = false;
+  hal::Command last_cmd_{};
+  int unwritten_run_ = 0;
+  hal::OutputCounters output_;
 };
 
 // hal::DriveState of a CiA 402 power state.

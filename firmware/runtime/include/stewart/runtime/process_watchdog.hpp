@@ -51,6 +51,24 @@ class SystemdNotifier {
   std::uint64_t pings_ = 0;
 };
 
+// When a keep-alive is due: the first call, then once `interval_ns` has
+// passed since the last one that was due.
+class KeepAliveTimer {
+ public:
+  explicit KeepAliveTimer(std::int64_t interval_ns = 0) noexcept : interval_ns_(interval_ns) {}
+  bool due(std::int64_t now_ns) noexcept {
+    if (started_ && now_ns - last_ns_ < interval_ns_) return false;
+    started_ = true;
+    last_ns_ = now_ns;
+    return true;
+  }
+
+ private:
+  std::int64_t interval_ns_;
+  std::int64_t last_ns_ = 0;
+  bool started_ = false;
+};
+
 class WatchdogDevice {
  public:
   WatchdogDevice() = default;
@@ -73,6 +91,11 @@ class WatchdogDevice {
   // Cyclic: one keep-alive (WDIOC_KEEPALIVE, or a write for drivers without
   // the ioctl). Returns false when it could not be sent.
   bool kick() noexcept;
+  // Cyclic: kick() when a quarter of the timeout has passed since the last
+  // one (the timer is seconds long: a syscall every cycle would cost the
+  // loop for nothing). True when none was due or it was sent.
+  bool kick_if_due(std::int64_t now_ns) noexcept { return !timer_.due(now_ns) || kick(); }
+  std::int64_t kick_interval_ns() const noexcept { return static_cast<std::int64_t>(timeout_s_) * 250'000'000; }
   // Clean shutdown: magic close ('V'), the timer stops (unless the kernel was
   // built with WATCHDOG_NOWAYOUT).
   void close_clean() noexcept;
@@ -82,6 +105,7 @@ class WatchdogDevice {
  private:
   int fd_ = -1;
   int timeout_s_ = 0;
+  KeepAliveTimer timer_;
   bool ioctl_keepalive_ = true;
   std::string path_;
 };

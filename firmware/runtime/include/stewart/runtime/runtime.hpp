@@ -16,7 +16,12 @@
 //
 // cycle() is the whole real-time path: read feedback -> checks -> commands
 // -> the state's step (reference: trajectory or setpoints, limits) -> IK ->
-// controller -> output limits -> write. Drive requests (enable, fault reset)
+// controller -> the output guard -> write -> end_cycle. It keeps the HAL's
+// output contract (hal/actuators.hpp): while the drives are commanded every
+// cycle writes one command -- the law's forces, or the hold while the drives
+// come up; where the law cannot run (feedback it cannot trust, a non-finite
+// force) the fault it latches quick-stops the drives in the same cycle, and
+// nothing is written. Drive requests (enable, fault reset)
 // are noexcept calls that answer with a code and complete over the next
 // cycles (hal/actuators.hpp). It never allocates, locks, throws or logs; faults are values
 // (FaultRecord), latched, reported once through the log record and the
@@ -31,11 +36,12 @@
 #include <string>
 
 #include "stewart/control/controller.hpp"
+#include "stewart/control/friction.hpp"
+#include "stewart/control/hold.hpp"
 #include "stewart/hal/actuators.hpp"
 #include "stewart/runtime/commands.hpp"
 #include "stewart/runtime/config.hpp"
 #include "stewart/runtime/faults.hpp"
-#include "stewart/runtime/friction.hpp"
 #include "stewart/runtime/log_record.hpp"
 #include "stewart/runtime/monitors.hpp"
 #include "stewart/runtime/motion.hpp"
@@ -89,7 +95,12 @@ struct RuntimeCounters {
   std::uint64_t output_clamped = 0;   // cycles a force was clamped to the force limit
   std::uint64_t faults = 0;           // faults latched
   std::uint64_t commands = 0;         // operator commands taken (each posted kind once per cycle)
-  std::uint64_t commands_superseded = 0;  // dropped for a stop or park of the same cycle
+  std::uint64_t commands_superseded = 0;  // dropped for a stop or park of the same cycle (also counted in refusals)
+  std::uint64_t refusals = 0;         // engage and reset commands refused (the newest: Runtime::last_refusal())
+  // Commanded cycles (hal/actuators.hpp, contract 2) that wrote nothing: a
+  // defect of the runtime, which the backend answers by repeating the last
+  // command and then a quick stop. Tests hold it at 0.
+  std::uint64_t unwritten = 0;
   LimiterEvents limiter;
 };
 
@@ -120,6 +131,24 @@ class Runtime {
   }
   // The loop reports timing faults here (overruns); latched like any other.
   void raise(Fault f, int leg, std::uint32_t code, std::int64_t now_ns) noexcept;
+  // The loop's timing of the cycle that just ran, for its record: its work
+  // [us, CLOCK_MONOTONIC] and the overruns so far (loop.hpp).
+  void note_timing(double cycle_us, std::uint32_t overruns) noexcept {
+    rec_.cycle_us = cycle_us;
+    rec_.overruns = overruns;
+  }
+
+  // The newest refused command (commands.hpp), for messages.
+  struct Refused {
+    OperatorCommand command = OperatorCommand::kNone;
+    CommandRefusal reason = CommandRefusal::kNone;
+    std::int8_t leg = -1;
+    std::uint32_t code = 0;
+    std::int64_t stamp_ns = 0;
+  };
+  const Refused& last_refusal() const noexcept { return refused_; }
+  // A scripted run whose engage was refused (it ends without moving).
+  bool script_refused() const noexcept { return script_refused_; }
 
   State state() const noexcept { return state_; }
   Phase phase() const noexcept { return phase_; }
@@ -127,6 +156,8 @@ class Runtime {
   // Each leg's Coulomb friction fed forward now [N]: [controller]
   // friction_compensation, then what the online identification found.
   const LegVec& friction_estimate() const noexcept { return friction_.estimate(); }
+  // The hold while the drives come up, as derived for the installation.
+  const control::HoldGains& hold_gains() const noexcept { return hold_.gains(); }
   // True for exactly one cycle after a fault was latched (report it once).
   bool fault_latched() const noexcept { return fault_edge_; }
   const LogRecord& record() const noexcept { return rec_; }
@@ -170,7 +201,12 @@ class Runtime {
     kOff,        // disabled (or never enabled)
     kRequested,  // enable requested, not yet confirmed by every drive
     kOn,         // every drive confirmed "operation enabled"
+    kQuickStop,  // quick stop requested: the drives hold on their own (FAULT_HOLD)
   };
+  // hal/actuators.hpp's "commanded": this cycle must write.
+  bool commanded() const noexcept { return power_ == Power::kRequested || power_ == Power::kOn; }
+  void quick_stop() noexcept;
+  void refuse(OperatorCommand c, CommandRefusal why, int leg, std::uint32_t code, std::int64_t now_ns) noexcept;
 
   void enter(State s, Phase p, std::int64_t now_ns) noexcept;
   void start_stop(State s, std::int64_t now_ns) noexcept;  // PARKING or SAFE_STOP from the current reference
@@ -187,10 +223,10 @@ class Runtime {
   void parked(std::int64_t now_ns) noexcept;
   PoseSample reference(double t) noexcept;
   LegMotion align_reference(const LegMotion& want, std::int64_t now_ns) noexcept;
-  void write_hold(const control::LegMeasurement& meas) noexcept;
-  void identify_friction(const control::LegMeasurement& meas, const LegVec& qdd_ref, std::int64_t now_ns) noexcept;
+  bool write_hold(const control::LegMeasurement& meas, LegVec& force, std::int64_t now_ns) noexcept;
   bool control_and_write(const control::LegMeasurement& meas, const LegMotion& aligned, const PoseSample& ref,
                          LegVec& force, std::int64_t now_ns) noexcept;
+  bool write_forces(LegVec& force, std::int64_t now_ns) noexcept;
   void record(const control::LegMeasurement& meas, const LegMotion& want, const LegMotion& aligned,
               const PoseSample& ref, const LegVec& force, std::int64_t now_ns) noexcept;
   bool cause_gone() const noexcept;
@@ -201,7 +237,7 @@ class Runtime {
   hal::Actuators& act_;
   ReferenceSource* source_;
   std::unique_ptr<control::Controller> controller_;
-  std::unique_ptr<Dynamics> model_;  // for the A-S baseline's context only
+  std::unique_ptr<Dynamics> model_;  // the A-S baseline's context, the hold's static forces, the friction's model
   std::string error_;
   ReferenceLimiter limiter_;
   double dt_;
@@ -238,19 +274,12 @@ class Runtime {
   std::array<std::uint32_t, kLegs> last_seq_{};
   std::array<bool, kLegs> fresh_{};  // a new sample of the leg arrived this cycle
   bool wrote_last_cycle_ = false;     // forces were written in the previous cycle
-  // Each leg's Coulomb friction, fed forward ([controller] friction_*), and
-  // what its online identification needs: the forces written in the last
-  // cycles (the motion measured now answers one written earlier) and the
-  // previous sample's twist.
-  FrictionEstimator friction_;
-  std::array<LegVec, ControllerConfig::kMaxFeedbackDelayCycles + 2> force_hist_{};
-  int force_hist_head_ = 0;
-  int written_run_ = 0;  // consecutive cycles with forces written
-  Vec6 prev_twist_ = Vec6::Zero();
-  bool have_prev_twist_ = false;
+  // Each leg's Coulomb friction, fed forward and identified on line
+  // ([controller] friction_*), and the hold while the drives come up
+  // (firmware/control: friction.hpp, hold.hpp).
+  control::FrictionCompensation friction_;
+  control::LegHold hold_;
   LegVec last_q_ = LegVec::Zero();
-  LegVec hold_q_ = LegVec::Zero();  // leg lengths at the engage: what write_hold() holds
-  double hold_kp_ = 0.0, hold_kd_ = 0.0;  // [N/m], [N s/m]
   std::array<std::int64_t, kLegs> last_stamp_{};
   bool have_last_q_ = false;
   Pose pose_;           // measured, from FK
@@ -270,6 +299,8 @@ class Runtime {
 
   LogRecord rec_{};
   RuntimeCounters counters_;
+  Refused refused_;
+  bool script_refused_ = false;
   double worst_stop_eps_ = 0.0;
   bool at_rest_ = false;
   std::optional<std::int64_t> still_since_ns_;  // FAULT_HOLD: since when no live leg moves

@@ -1,10 +1,13 @@
 // The operator's one-line status on a terminal:
-//   "ENGAGED t=12.3s max|dq|=0.42mm overruns=0 fault=none"
+//   "ENGAGED t=12.3s max|dq|=0.42mm cycle=4.7us overruns=0 fault=none"
+// and, once a command was refused, the newest refusal and the count:
+//   "... fault=operator-stop refused=engage:fault-latched(x2)"
 // The loop publishes its values into a LoopStatus (a seqlock over atomics:
 // never blocks, never allocates); a StatusLine thread, started only when its
 // fd is a terminal, reads them once a period and rewrites the line with '\r'.
 // max|dq| is the peak over the legs and over the cycles since the previous
-// line, so a one-cycle spike is not missed between two prints.
+// line, so a one-cycle spike is not missed between two prints; cycle= is the
+// longest cycle's work over the same span.
 #pragma once
 
 #include <atomic>
@@ -16,6 +19,7 @@
 
 #include <unistd.h>
 
+#include "stewart/runtime/commands.hpp"
 #include "stewart/runtime/faults.hpp"
 #include "stewart/runtime/log_record.hpp"
 
@@ -26,7 +30,11 @@ struct StatusSnapshot {
   double t = 0.0;            // loop time [s]
   double max_abs_dq = 0.0;   // max over legs of |q_ref - q| [m]
   std::uint32_t overruns = 0;
+  double cycle_us = 0.0;     // the cycle's work [us] (published: the peak since the last line)
   Fault fault = Fault::kNone;
+  std::uint32_t refusals = 0;
+  CommandRefusal refusal = CommandRefusal::kNone;
+  OperatorCommand refused_command = OperatorCommand::kNone;
 };
 
 // Writes the line (no '\r', no newline) into out, truncated to fit, always
@@ -50,10 +58,15 @@ class LoopStatus {
   std::atomic<std::uint8_t> state_{0};
   std::atomic<std::uint8_t> fault_{0};
   std::atomic<std::uint32_t> overruns_{0};
+  std::atomic<std::uint32_t> refusals_{0};
+  std::atomic<std::uint8_t> refusal_{0};
+  std::atomic<std::uint8_t> refused_command_{0};
   std::atomic<double> t_{0.0};
   std::atomic<double> peak_{0.0};
+  std::atomic<double> cycle_peak_{0.0};
   std::atomic<bool> restart_{false};
   double writer_peak_ = 0.0;  // loop thread only
+  double writer_cycle_peak_ = 0.0;
 };
 
 class StatusLine {

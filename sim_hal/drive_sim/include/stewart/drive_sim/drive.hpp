@@ -136,6 +136,12 @@ class SimulatedDrive {
   void delay_tpdos(int periods) noexcept;
   // The next sample sent reports the position `metres` off (one glitch).
   void glitch_position(double metres) noexcept { glitch_ = metres; }
+  // From the next sample on, the positions sent run off at `rate` m/s (an
+  // encoder that drifts or slips: no jump, a reading that leaves the truth).
+  void drift_position(double rate) noexcept {
+    drift_rate_ = rate;
+    drift_started_ = false;
+  }
   // The leg seizes (or its brake did not release): from now on the brake
   // holds it at `position` (where it is; where the brake already holds it if
   // it is on), whatever the power state, which goes on saying "operation
@@ -156,6 +162,9 @@ class SimulatedDrive {
   std::uint16_t controlword() const noexcept { return machine_.last_controlword(); }
   std::uint16_t statusword() const noexcept;
   std::int16_t target_torque() const noexcept { return target_torque_; }
+  // An RPDO came since the SYNC before the last one and was applied at the
+  // last SYNC (false: the drive went on with what it had).
+  bool rpdo_applied() const noexcept { return rpdo_applied_; }
   Mechanics mechanics() const noexcept;
   bool fault_active() const noexcept { return fault_code_ != 0; }
   double sync_period() const noexcept;  // 0x1006 when set, else the setting
@@ -305,6 +314,10 @@ class SimulatedDrive {
   bool heartbeat_stopped_ = false;
   double drop_until_ = -1.0;
   double glitch_ = 0.0;  // [m] added to the next position sample sent
+  bool rpdo_applied_ = false;
+  double drift_rate_ = 0.0;  // [m/s] see drift_position()
+  double drift_since_ = 0.0;
+  bool drift_started_ = false;
   double torque_factor_ = 1.0;
   struct Refusal {
     std::uint32_t key = 0;  // index << 8 | sub

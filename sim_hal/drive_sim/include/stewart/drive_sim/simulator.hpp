@@ -72,7 +72,9 @@ struct FaultSpec {
     kDrop, kDelay, kHeartbeatStop, kDriveFault, kSilent, kBusOff, kGlitch, kSeize, kGain,
     // What a drive lacks or does slowly, usually from the start (@0): an
     // object (every sub-index), its boot-up message, a quick enable.
-    kNoObject, kNoBootUp, kSlowEnable
+    kNoObject, kNoBootUp, kSlowEnable,
+    // The encoder drifts: the positions sent run off at `arg` m/s from then on.
+    kDrift
   };
   // gain's FACTOR when none is given (as stewartd --inject gain's).
   static constexpr double kDefaultGain = 8.0;
@@ -81,7 +83,7 @@ struct FaultSpec {
   double at = 0.0;     // [s] simulated time (plant time since the first SYNC); <= 0: at start
   int leg = 0;         // 0-based; -1 = every leg (gain)
   double arg = 0.0;    // drop: seconds; delay: SYNC periods; drive-fault: EMCY code; glitch: metres; gain: factor;
-                       // no-object: the index; slow-enable: seconds
+                       // no-object: the index; slow-enable: seconds; drift: m/s
   bool persistent = false;  // drive-fault only: survives the fault reset
   bool done = false;
 };

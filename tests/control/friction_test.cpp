@@ -2,7 +2,7 @@
 // leg's Coulomb friction under a gravity offset and inertia noise, reads a
 // pure offset as no friction, keeps the configured value until a leg has
 // moved both ways and then moves off it gradually, and stays inside its bounds.
-#include "stewart/runtime/friction.hpp"
+#include "stewart/control/friction.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -10,7 +10,7 @@
 
 #include <gtest/gtest.h>
 
-namespace stewart::runtime {
+namespace stewart::control {
 namespace {
 
 constexpr double kDt = 1e-3;
@@ -147,4 +147,4 @@ TEST(FrictionEstimator, DoesNothingWithoutARate) {
 }
 
 }  // namespace
-}  // namespace stewart::runtime
+}  // namespace stewart::control

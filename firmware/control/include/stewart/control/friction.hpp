@@ -22,11 +22,22 @@
 // 203 N with the observer's velocity before, 12 Hz sines included). Until a
 // leg has moved both ways (each for at least one time constant 1/k) its
 // estimate stays the configured one. Allocation-free, noexcept.
+//
+// FrictionCompensation is what the runtime's control step does with it each
+// cycle: the estimate fed forward on the reference velocity, and the
+// residual it learns from, formed from the forces written in the last cycles
+// (the motion a leg's sample shows answers a force written as many cycles
+// before as the sample is old: each leg by its own age) and the rigid-body
+// model of the measured motion.
 #pragma once
 
+#include <array>
+
+#include "stewart/model/dynamics.hpp"
+#include "stewart/model/kinematics.hpp"
 #include "stewart/model/types.hpp"
 
-namespace stewart::runtime {
+namespace stewart::control {
 
 struct FrictionEstimatorOptions {
   double initial = 0.0;          // [N] the estimate until a leg has moved both ways
@@ -55,4 +66,46 @@ class FrictionEstimator {
   LegVec accel_peak_ = LegVec::Zero();                             // [m/s^2] decaying over accel_window
 };
 
-}  // namespace stewart::runtime
+struct FrictionCompensationOptions {
+  FrictionEstimatorOptions estimator;
+  double velocity_scale = 2e-3;  // [m/s] v_s: the feed-forward is F tanh(q'_ref / v_s)
+};
+
+class FrictionCompensation {
+ public:
+  // The oldest sample (in cycles) whose force the history still holds.
+  static constexpr int kHistory = 20;
+
+  FrictionCompensation(const Dynamics& model, const Geometry& geometry, const FrictionCompensationOptions& o) noexcept
+      : model_(&model), geometry_(geometry), opt_(o), estimator_(o.estimator) {}
+
+  bool adapts() const noexcept { return estimator_.adapts(); }
+  // Each leg's Coulomb friction fed forward now [N].
+  const LegVec& estimate() const noexcept { return estimator_.estimate(); }
+  // The force each leg gets on top of its law's: F_i tanh(q'_ref,i / v_s).
+  LegVec feedforward(const LegVec& qd_ref) const noexcept;
+
+  // Once per cycle in which the law runs, before its forces are written:
+  // `pose` from the measured legs `q_dot` (fresh: every leg's sample is new
+  // this cycle), each leg's sample age in cycles, and its reference
+  // acceleration. `learn`: the motion is one to learn from (tracking).
+  void identify(const Pose& pose, const LegVec& q_dot, const std::array<double, kLegs>& age_cycles, bool fresh,
+                const LegVec& qdd_ref, bool learn, double dt) noexcept;
+  // What the cycle wrote; not_written() when it wrote nothing (the history
+  // of consecutive writes restarts).
+  void written(const LegVec& force) noexcept;
+  void not_written() noexcept { written_run_ = 0; }
+
+ private:
+  const Dynamics* model_;
+  Geometry geometry_;
+  FrictionCompensationOptions opt_;
+  FrictionEstimator estimator_;
+  std::array<LegVec, kHistory + 2> force_hist_{};
+  int head_ = 0;
+  int written_run_ = 0;  // consecutive cycles with forces written (up to the history)
+  Vec6 prev_twist_ = Vec6::Zero();
+  bool have_prev_twist_ = false;
+};
+
+}  // namespace stewart::control

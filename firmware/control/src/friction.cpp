@@ -1,0 +1,83 @@
+// Online Coulomb friction identification (see friction.hpp).
+#include "stewart/control/friction.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/LU>
+
+namespace stewart::control {
+
+void FrictionEstimator::update(const LegVec& residual, const LegVec& qd, const LegVec& qdd_ref, double dt) noexcept {
+  if (opt_.rate <= 0.0 || !(dt > 0.0)) return;
+  const double a = std::min(1.0, opt_.rate * dt), full = 1.0 / opt_.rate;
+  const double decay = opt_.accel_window > 0.0 ? std::max(0.0, 1.0 - dt / opt_.accel_window) : 0.0;
+  for (int i = 0; i < kLegs; ++i) {
+    const double acc = std::abs(qdd_ref[i]);
+    accel_peak_[i] = std::isfinite(acc) ? std::max(acc, decay * accel_peak_[i]) : opt_.accel_gate + 1.0;
+    const double r = residual[i], v = qd[i];
+    if (!std::isfinite(r) || !std::isfinite(v) || !(accel_peak_[i] < opt_.accel_gate)) continue;
+    if (v > opt_.gate_velocity) {
+      // The first samples each way set the mean instead of pulling a zero.
+      const double w = up_time_[i] < full ? std::max(a, dt / (up_time_[i] + dt)) : a;
+      up_[i] += w * (r - up_[i]);
+      up_time_[i] = std::min(full, up_time_[i] + dt);
+    } else if (v < -opt_.gate_velocity) {
+      const double w = down_time_[i] < full ? std::max(a, dt / (down_time_[i] + dt)) : a;
+      down_[i] += w * (r - down_[i]);
+      down_time_[i] = std::min(full, down_time_[i] + dt);
+    } else {
+      continue;
+    }
+    // From the configured value to the identified one as the samples each
+    // way accumulate (a step of the fed-forward force would jolt the platform).
+    const double c = std::min(up_time_[i], down_time_[i]) / full;
+    const double identified = std::clamp(opt_.fraction * 0.5 * (up_[i] - down_[i]), 0.0, opt_.max);
+    estimate_[i] = (1.0 - c) * opt_.initial + c * identified;
+  }
+}
+
+LegVec FrictionCompensation::feedforward(const LegVec& qd_ref) const noexcept {
+  LegVec f = LegVec::Zero();
+  const LegVec& e = estimator_.estimate();
+  for (int i = 0; i < kLegs; ++i)
+    if (e[i] > 0.0) f[i] = e[i] * std::tanh(qd_ref[i] / opt_.velocity_scale);
+  return f;
+}
+
+void FrictionCompensation::identify(const Pose& pose, const LegVec& q_dot, const std::array<double, kLegs>& age_cycles,
+                                    bool fresh, const LegVec& qdd_ref, bool learn, double dt) noexcept {
+  if (!estimator_.adapts()) return;
+  const LegGeometry legs = inverse_kinematics(geometry_, pose);
+  const Vec6 twist = jacobian(legs).partialPivLu().solve(q_dot);
+  const bool had = have_prev_twist_;
+  const Vec6 prev = prev_twist_;
+  prev_twist_ = twist;
+  have_prev_twist_ = fresh && twist.allFinite();
+  if (!had || !have_prev_twist_ || !learn || !(dt > 0.0)) return;
+  // The force each leg's measured motion answers: written back[i] cycles
+  // before the newest write, by the age of that leg's own sample.
+  constexpr int n = kHistory + 2;
+  std::array<int, kLegs> back{};
+  int deepest = 0;
+  for (int i = 0; i < kLegs; ++i) {
+    const double a = age_cycles[static_cast<std::size_t>(i)];
+    back[static_cast<std::size_t>(i)] = std::clamp(static_cast<int>(std::lround(std::isfinite(a) ? a : 0.0)) + 1, 1, n - 1);
+    deepest = std::max(deepest, back[static_cast<std::size_t>(i)]);
+  }
+  if (written_run_ < deepest + 1) return;
+  const Vec6 twist_dot = (twist - prev) / dt;
+  const LegVec model = model_->inverse_dynamics(rigid_state(pose, twist), twist_dot);
+  LegVec residual;
+  for (int i = 0; i < kLegs; ++i)
+    residual[i] = force_hist_[static_cast<std::size_t>((head_ - back[static_cast<std::size_t>(i)] + 1 + n) % n)][i] - model[i];
+  estimator_.update(residual, q_dot, qdd_ref, dt);
+}
+
+void FrictionCompensation::written(const LegVec& force) noexcept {
+  head_ = (head_ + 1) % (kHistory + 2);
+  force_hist_[static_cast<std::size_t>(head_)] = force;
+  written_run_ = std::min(written_run_ + 1, kHistory + 2);
+}
+
+}  // namespace stewart::control
