@@ -33,8 +33,6 @@ using config::format_number;
 using config::Range;
 using config::Table;
 
-constexpr double kMinLoopRateHz = 100.0;
-constexpr double kMaxLoopRateHz = 10000.0;
 // A feedback timeout (or a following time) shorter than two periods would
 // fault on one late frame.
 constexpr double kMinFeedbackTimeoutPeriods = 2.0;
@@ -87,7 +85,7 @@ config::BackendSection* read_backend(const Table& root, RuntimeConfig& c, Backen
 bool read_loop(const Table& root, RuntimeConfig& c, const ConfigErrors& errors) {
   const ErrorMark mark(errors);
   const Table t = root.optional_table("loop");
-  c.loop.rate_hz = t.optional_double("rate_hz", c.loop.rate_hz, Range::closed(kMinLoopRateHz, kMaxLoopRateHz));
+  config::read_keys<LoopConfig>(t, c.loop, keys::kLoop);
   return mark.clean();
 }
 
@@ -273,17 +271,8 @@ void read_controller(const Document& doc, RuntimeConfig& c, bool derive, const s
   // Default: the backend's (one cycle over CAN, where a drive answers the
   // SYNC of the cycle before; the simulated sensor's latency on the sim
   // backend, known exactly).
-  const int delay_default = std::clamp(c.feedback.delay_cycles, 0, ControllerConfig::kMaxFeedbackDelayCycles);
-  c.controller.feedback_delay_cycles = static_cast<int>(
-      t.optional_int("feedback_delay_cycles", delay_default, 0, ControllerConfig::kMaxFeedbackDelayCycles));
-  c.controller.friction_compensation =
-      t.optional_double("friction_compensation", c.controller.friction_compensation, config::Range::closed(0.0, 1e5));
-  c.controller.friction_velocity =
-      t.optional_double("friction_velocity", c.controller.friction_velocity, config::Range::left_open(0.0, 1.0));
-  c.controller.friction_adaptation =
-      t.optional_double("friction_adaptation", c.controller.friction_adaptation, config::Range::closed(0.0, 1e9));
-  c.controller.friction_max =
-      t.optional_double("friction_max", c.controller.friction_max, config::Range::closed(0.0, 1e5));
+  c.controller.feedback_delay_cycles = std::clamp(c.feedback.delay_cycles, 0, ControllerConfig::kMaxFeedbackDelayCycles);
+  config::read_keys<ControllerConfig>(t, c.controller, keys::kController);
   const ErrorMark tuning_mark(doc.errors());
   read_tuning(t.optional_table("tuning"), c, doc.errors());
   control::ControllerGains g = control::default_gains(name);
@@ -476,11 +465,13 @@ control::TuningInputs tuning_inputs(const RuntimeConfig& c) {
 
 std::vector<config::KeyDoc> documented_keys() {
   std::vector<config::KeyDoc> out;
+  config::add_docs<LoopConfig>(out, "loop", keys::kLoop);
   config::add_docs<RealtimeConfig>(out, "realtime", keys::kRealtime);
   config::add_docs<LimitsConfig>(out, "limits", keys::kLimits);
   config::add_docs<WatchdogConfig>(out, "watchdog", keys::kWatchdog);
   config::add_docs<MotionConfig>(out, "motion", keys::kMotion);
   config::add_docs<LogConfig>(out, "log", keys::kLog);
+  config::add_docs<ControllerConfig>(out, "controller", keys::kController);
   config::add_docs<ControllerConfig::Tuning>(out, "controller.tuning", keys::kTuning);
   for (config::KeyDoc& k : documented_host_keys()) out.push_back(std::move(k));
   for (config::KeyDoc& k : cueing::documented_washout_keys()) out.push_back(std::move(k));

@@ -95,7 +95,7 @@ std::string describe(const RuntimeConfig& c, BackendSections backends) {
   o.kv("type", str(c.backend));
 
   o.table("loop");
-  o.kv("rate_hz", num(c.loop.rate_hz));
+  config::describe_keys<LoopConfig>(o, c.loop, keys::kLoop);
 
   o.table("realtime");
   config::describe_keys<RealtimeConfig>(o, c.realtime, keys::kRealtime);
@@ -110,11 +110,7 @@ std::string describe(const RuntimeConfig& c, BackendSections backends) {
 
   o.table("controller");
   o.kv("name", str(c.controller.name));
-  o.kv("feedback_delay_cycles", std::to_string(c.controller.feedback_delay_cycles));
-  o.kv("friction_compensation", config::toml_number(c.controller.friction_compensation));
-  o.kv("friction_velocity", config::toml_number(c.controller.friction_velocity));
-  o.kv("friction_adaptation", config::toml_number(c.controller.friction_adaptation));
-  o.kv("friction_max", config::toml_number(c.controller.friction_max));
+  config::describe_keys<ControllerConfig>(o, c.controller, keys::kController);
   o.table("controller.tuning");
   config::describe_keys<ControllerConfig::Tuning>(o, c.controller.tuning, keys::kTuning);
   if (!c.controller.derivation.empty()) o.comment("[controller.proposed] " + c.controller.derivation);

@@ -14,6 +14,13 @@ constexpr std::int64_t kMaxPrefaultKib = std::int64_t{1} << 22;  // 4 GiB
 using config::Key;
 using config::Range;
 
+constexpr double kMinLoopRateHz = 100.0;
+constexpr double kMaxLoopRateHz = 10000.0;
+
+inline const Key<LoopConfig> kLoop[] = {
+    {"rate_hz", &LoopConfig::rate_hz, Range::closed(kMinLoopRateHz, kMaxLoopRateHz), 0, 0, "[Hz]", "control rate"},
+};
+
 inline const Key<RealtimeConfig> kRealtime[] = {
     {"enable", &RealtimeConfig::enable, {}, 0, 0, "", "try mlockall, prefaulting, SCHED_FIFO and pinning"},
     {"required", &RealtimeConfig::required, {}, 0, 0, "", "fail to start when any of them cannot be had"},
@@ -28,9 +35,12 @@ inline const Key<LimitsConfig> kLimits[] = {
     {"force", &LimitsConfig::force, Range::non_negative(), 0, 0, "[N]", "|force| per leg; 0 = the actuator's peak"},
     {"pose_min", &LimitsConfig::pose_min, {}, 0, 0, "[m, rad]", "X, Y, Z [m], alpha, beta, gamma [rad]"},
     {"pose_max", &LimitsConfig::pose_max, {}, 0, 0, "[m, rad]", "each entry > the same entry of pose_min"},
-    {"velocity", &LimitsConfig::velocity, Range::positive(), 0, 0, "[m/s, rad/s]", "per axis", false, true},
-    {"acceleration", &LimitsConfig::acceleration, Range::positive(), 0, 0, "[m/s^2, rad/s^2]", "per axis", false, true},
-    {"jerk", &LimitsConfig::jerk, Range::positive(), 0, 0, "[m/s^3, rad/s^3]", "per axis", false, true},
+    {.name = "velocity", .member = &LimitsConfig::velocity, .range = Range::positive(), .unit = "[m/s, rad/s]",
+     .help = "per axis", .one_for_all = true},
+    {.name = "acceleration", .member = &LimitsConfig::acceleration, .range = Range::positive(), .unit = "[m/s^2, rad/s^2]",
+     .help = "per axis", .one_for_all = true},
+    {.name = "jerk", .member = &LimitsConfig::jerk, .range = Range::positive(), .unit = "[m/s^3, rad/s^3]",
+     .help = "per axis", .one_for_all = true},
 };
 
 // The derived keys' defaults follow [loop] rate_hz and [controller]
@@ -40,17 +50,24 @@ inline const Key<WatchdogConfig> kWatchdog[] = {
     {"overrun_consecutive", &WatchdogConfig::overrun_consecutive, {}, 1, 1000000, "", "overrun cycles in a row -> fault"},
     {"overrun_max_periods", &WatchdogConfig::overrun_max_periods, Range::at_least(1.0), 0, 0, "",
      "one cycle later than this many periods -> fault"},
-    {"feedback_timeout", &WatchdogConfig::feedback_timeout, Range::positive(), 0, 0, "[s]", "a leg's feedback older -> fault", true},
-    {"feedback_jump", &WatchdogConfig::feedback_jump, Range::positive(), 0, 0, "[m]", "a position step in one cycle -> fault", true},
+    {.name = "feedback_timeout", .member = &WatchdogConfig::feedback_timeout, .range = Range::positive(), .unit = "[s]",
+     .help = "a leg's feedback older -> fault", .derived = true},
+    {.name = "feedback_jump", .member = &WatchdogConfig::feedback_jump, .range = Range::positive(), .unit = "[m]",
+     .help = "a position step in one cycle -> fault", .derived = true},
     {"enable_timeout", &WatchdogConfig::enable_timeout, Range::left_open(0.0, 60.0), 0, 0, "[s]",
      "every drive in operation enabled this soon after an engage"},
     {"reference_timeout", &WatchdogConfig::reference_timeout, Range::positive(), 0, 0, "[s]", "no setpoint -> hold"},
     {"reference_park_after", &WatchdogConfig::reference_park_after, Range::positive(), 0, 0, "[s]", "still none -> park"},
-    {"following_error", &WatchdogConfig::following_error, Range::positive(), 0, 0, "[m]", "a leg's |dq| above it ...", true},
-    {"following_time", &WatchdogConfig::following_time, Range::positive(), 0, 0, "[s]", "... for longer -> fault", true},
-    {"oscillation_force", &WatchdogConfig::oscillation_force, Range::positive(), 0, 0, "[N]", "half the swing counted", true},
-    {"oscillation_min_hz", &WatchdogConfig::oscillation_min_hz, Range::positive(), 0, 0, "[Hz]", "the slowest counted", true},
-    {"oscillation_time", &WatchdogConfig::oscillation_time, Range::positive(), 0, 0, "[s]", "how long the swings go on", true},
+    {.name = "following_error", .member = &WatchdogConfig::following_error, .range = Range::positive(), .unit = "[m]",
+     .help = "a leg's |dq| above it ...", .derived = true},
+    {.name = "following_time", .member = &WatchdogConfig::following_time, .range = Range::positive(), .unit = "[s]",
+     .help = "... for longer -> fault", .derived = true},
+    {.name = "oscillation_force", .member = &WatchdogConfig::oscillation_force, .range = Range::positive(), .unit = "[N]",
+     .help = "half the swing counted", .derived = true},
+    {.name = "oscillation_min_hz", .member = &WatchdogConfig::oscillation_min_hz, .range = Range::positive(), .unit = "[Hz]",
+     .help = "the slowest counted", .derived = true},
+    {.name = "oscillation_time", .member = &WatchdogConfig::oscillation_time, .range = Range::positive(), .unit = "[s]",
+     .help = "how long the swings go on", .derived = true},
     {"systemd", &WatchdogConfig::systemd, {}, 0, 0, "", "sd_notify READY/WATCHDOG when NOTIFY_SOCKET is set"},
     {"device", &WatchdogConfig::device, {}, 0, 0, "", "Linux watchdog device; \"\" = none"},
     {"device_timeout", &WatchdogConfig::device_timeout, Range::positive(), 0, 0, "[s]", "keep-alive timeout set on the device"},
@@ -69,6 +86,25 @@ inline const Key<MotionConfig> kMotion[] = {
 inline const Key<LogConfig> kLog[] = {
     {"path", &LogConfig::path, {}, 0, 0, "", "CSV log file; \"\" = no log"},
     {"every", &LogConfig::every, {}, 1, 1000000, "", "log every Nth control cycle"},
+};
+
+// [controller] but name (a choice of the laws) and the laws' tables.
+// feedback_delay_cycles' default is the backend's: the reader sets it before
+// read_keys().
+inline const Key<ControllerConfig> kController[] = {
+    {.name = "feedback_delay_cycles",
+     .member = &ControllerConfig::feedback_delay_cycles,
+     .min = 0,
+     .max = ControllerConfig::kMaxFeedbackDelayCycles,
+     .help = "control cycles from a measurement to the cycle that uses it",
+     .derived = true},
+    {"friction_compensation", &ControllerConfig::friction_compensation, Range::closed(0.0, 1e5), 0, 0, "[N]",
+     "per leg: the legs' Coulomb friction fed forward; 0 = none"},
+    {"friction_velocity", &ControllerConfig::friction_velocity, Range::left_open(0.0, 1.0), 0, 0, "[m/s]",
+     "the velocity over which its sign is smoothed"},
+    {"friction_adaptation", &ControllerConfig::friction_adaptation, Range::closed(0.0, 1e9), 0, 0, "[1/s]",
+     "bandwidth of its online identification; 0 = off"},
+    {"friction_max", &ControllerConfig::friction_max, Range::closed(0.0, 1e5), 0, 0, "[N]", "per leg: the identified friction's bound"},
 };
 
 using Tuning = ControllerConfig::Tuning;
