@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "../config/config_test_util.hpp"
+#include "key_docs.hpp"
 #include "stewart/config/platform_config.hpp"
 #include "stewart/config/reader.hpp"
 #include "stewart/daemon/daemon_config.hpp"
@@ -445,13 +446,7 @@ TEST(RuntimeConfig, EveryKeyIsDocumentedInTheShippedFiles) {
 std::string undocumented(const std::string& text, const std::vector<config::KeyDoc>& docs) {
   std::string wrong;
   for (const config::KeyDoc& k : docs) {
-    std::istringstream in(text);
-    std::string line, table, found;
-    while (std::getline(in, line)) {
-      std::smatch m;
-      if (std::regex_search(line, m, std::regex(R"(^\s*#?\s*\[([A-Za-z0-9_.]+)\])"))) table = m[1];
-      if (table == k.table && std::regex_search(line, std::regex(std::string(R"(^\s*#?\s*)") + k.name + R"(\s*=)"))) found = line;
-    }
+    const std::string found = test::documenting_line(text, k.table, k.name).line;
     if (found.empty()) {
       wrong += "\n  [" + std::string(k.table) + "] " + k.name + ": no line";
       continue;

@@ -3,14 +3,15 @@
 // and a line of help. The list drives the reading (range checks and
 // `file:line: key: message` errors, through reader.hpp), describe() (every
 // value written back) and the check that the shipped stewartd.toml documents
-// each key with its unit (tests/runtime_config). Checks between keys stay in
-// the section's reader, after read_keys().
+// each key with its unit and its default (tests/runtime_config). Checks
+// between keys stay in the section's reader, after read_keys().
 //
 // Start-up code only.
 #pragma once
 
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <span>
 #include <string>
@@ -41,8 +42,10 @@ struct Key {
   std::int64_t min = 0, max = 0;   // an integer's
   const char* unit = "";           // as the documentation writes it: "[m/s]"; "" for none
   const char* help = "";
-  // A number whose default follows other tables: absent, the member is NaN
-  // after read_keys() and the section's reader fills it in.
+  // A number whose default follows other tables (the documentation says
+  // "derived" and how): absent, a double is NaN after read_keys() and the
+  // section's reader fills it in; an integer keeps the value the reader set
+  // before read_keys().
   bool derived = false;
   // Six numbers: one number is accepted for all six too.
   bool one_for_all = false;
@@ -50,18 +53,35 @@ struct Key {
   bool required = false;
 };
 
+template <typename S>
+bool read_keys(const Table& t, S& s, std::span<const Key<S>> keys);
+template <typename S>
+void describe_keys(TomlWriter& o, const S& s, std::span<const Key<S>> keys);
+
 // What the documentation check needs of a key, whatever its section's type:
-// the documentation line of the key must name its unit and what it accepts.
+// the documentation line of the key must name its unit and what it accepts,
+// and the value it shows must be the default the code runs with.
 struct KeyDoc {
   const char* table;
   const char* name;
   const char* unit;
   std::string accepted;  // "integer in [1, 99]", "> 0"; "" for a flag or a string
+  // The default of the section's struct as describe() writes it ("name =
+  // value"); "" for a required key, which has none.
+  std::string default_line;
+  bool derived = false;  // its default follows other tables (Key::derived)
+  // A value as a file writes it ("0.010", "1.0" for six numbers), read
+  // through the key's line of the list and written back as describe() would
+  // ("name = 0.01"), so that it compares with default_line; the reader's
+  // errors when the key refuses it.
+  std::function<std::string(std::string_view value, bool& ok)> read_back;
 };
 
+// `defaults`: the section's struct as the code builds it.
 template <typename S>
-void add_docs(std::vector<KeyDoc>& out, const char* table, std::span<const Key<S>> keys) {
+void add_docs(std::vector<KeyDoc>& out, const char* table, std::span<const Key<S>> keys, const S& defaults = S{}) {
   for (const Key<S>& k : keys) {
+    const std::span<const Key<S>> one(&k, 1);
     std::string accepted = std::visit(
         [&](auto m) -> std::string {
           using T = std::remove_reference_t<decltype(std::declval<S&>().*m)>;
@@ -72,7 +92,32 @@ void add_docs(std::vector<KeyDoc>& out, const char* table, std::span<const Key<S
           else return "integer in [" + std::to_string(k.min) + ", " + std::to_string(k.max) + "]";
         },
         k.member);
-    out.push_back({table, k.name, k.unit, std::move(accepted)});
+    std::string default_line;
+    if (!k.required) {
+      TomlWriter o;
+      describe_keys<S>(o, defaults, one);
+      default_line = o.take();
+      default_line.pop_back();  // the newline
+    }
+    // The key is copied: a list given as a temporary span stays usable.
+    auto read_back = [key = k, defaults](std::string_view value, bool& ok) {
+      ConfigErrors errors;
+      const Document doc = Document::parse(std::string(key.name) + " = " + std::string(value) + "\n", "value", errors);
+      S s = defaults;
+      read_keys<S>(doc.root(), s, std::span<const Key<S>>(&key, 1));
+      ok = errors.empty();
+      if (!ok) {
+        std::string why = errors.text();
+        why.pop_back();  // the newline
+        return why;
+      }
+      TomlWriter o;
+      describe_keys<S>(o, s, std::span<const Key<S>>(&key, 1));
+      std::string line = o.take();
+      line.pop_back();
+      return line;
+    };
+    out.push_back({table, k.name, k.unit, std::move(accepted), std::move(default_line), k.derived, std::move(read_back)});
   }
 }
 
