@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "../config/config_test_util.hpp"
+#include "key_docs.hpp"
 #include "stewart/config/platform_config.hpp"
 #include "stewart/config/reader.hpp"
 #include "stewart/daemon/daemon_config.hpp"
@@ -200,6 +201,13 @@ INSTANTIATE_TEST_SUITE_P(
         BadValue{"", "settle_time =", "settle_time = -1", "motion.settle_time", ">= 0"},
         BadValue{"", "name = \"proposed\"", "name = \"lqr\"", "controller.name", "\"pid\""},
         BadValue{"", "name = \"proposed\"", "name = 3", "controller.name", "a string"},
+        BadValue{"", "friction_compensation =", "friction_compensation = -1", "controller.friction_compensation",
+                 "in [0, 1e+05], got -1"},
+        BadValue{"", "friction_velocity =", "friction_velocity = 0", "controller.friction_velocity", "in (0, 1]"},
+        BadValue{"", "friction_adaptation =", "friction_adaptation = nan", "controller.friction_adaptation", "got nan"},
+        BadValue{"", "friction_max =", "friction_max = \"1 kN\"", "controller.friction_max", "got string"},
+        BadValue{"", "# feedback_delay_cycles =", "feedback_delay_cycles = 17", "controller.feedback_delay_cycles",
+                 "[0, 16]"},
         BadValue{"", "path =", "path = 5", "log.path", "a string"},
         BadValue{"", "ring_capacity =", "ring_capacity = 1000", "log.ring_capacity", "power of two"},
         BadValue{"", "ring_capacity =", "ring_capacity = 1", "log.ring_capacity", "[2, "},
@@ -438,13 +446,7 @@ TEST(RuntimeConfig, EveryKeyIsDocumentedInTheShippedFiles) {
 std::string undocumented(const std::string& text, const std::vector<config::KeyDoc>& docs) {
   std::string wrong;
   for (const config::KeyDoc& k : docs) {
-    std::istringstream in(text);
-    std::string line, table, found;
-    while (std::getline(in, line)) {
-      std::smatch m;
-      if (std::regex_search(line, m, std::regex(R"(^\s*#?\s*\[([A-Za-z0-9_.]+)\])"))) table = m[1];
-      if (table == k.table && std::regex_search(line, std::regex(std::string(R"(^\s*#?\s*)") + k.name + R"(\s*=)"))) found = line;
-    }
+    const std::string found = test::documenting_line(text, k.table, k.name).line;
     if (found.empty()) {
       wrong += "\n  [" + std::string(k.table) + "] " + k.name + ": no line";
       continue;
