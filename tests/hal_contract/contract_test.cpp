@@ -20,6 +20,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -76,7 +77,7 @@ struct Ctx {
 };
 
 struct Scenario {
-  const char* name;
+  const char* name = "";
   std::vector<DriveFault> faults;
   // Runs the scripted trajectory (engage at start, park at its end) when true.
   bool scripted = true;
@@ -85,8 +86,11 @@ struct Scenario {
   State end_state = State::kParked;
   Fault end_fault = Fault::kNone;      // the fault latched at the end (kNone: none)
   Fault raised = Fault::kNone;         // a fault that must have been latched during the run
-  // The intents every leg must have received, in order (consecutive repeats collapsed).
-  std::vector<Intent> sequence = {Intent::kDisable, Intent::kEnable, Intent::kDisable};
+  // The intents every leg must have received, in order (consecutive repeats
+  // collapsed; from the first that is not "disable": the sim backend's
+  // record starts with the engage, the drives' on the bus with the cycles
+  // before it).
+  std::vector<Intent> sequence = {Intent::kEnable, Intent::kDisable};
   std::vector<Intent> faulted_leg_sequence;  // for the leg a drive fault hits (empty: as the others)
   int faulted_leg = -1;
   std::function<void(daemon::DaemonConfig&)> patch;  // configuration for this scenario
@@ -101,7 +105,7 @@ void quicken(daemon::DaemonConfig& cfg) {
 }
 
 // The outcome of one run on one backend.
-struct Run {
+struct RunResult {
   DriveTrace trace;
   State state = State::kBoot;
   Fault fault = Fault::kNone;
@@ -119,7 +123,7 @@ struct Run {
 
 class Observer final : public runtime::CycleObserver {
  public:
-  Observer(const Scenario& s, std::function<void(double, runtime::Runtime&)> faults, Run& run)
+  Observer(const Scenario& s, std::function<void(double, runtime::Runtime&)> faults, RunResult& run)
       : s_(s), faults_(std::move(faults)), run_(run) {
     run_.states.reserve(100000);
     run_.phases.reserve(100000);
@@ -147,7 +151,7 @@ class Observer final : public runtime::CycleObserver {
  private:
   const Scenario& s_;
   std::function<void(double, runtime::Runtime&)> faults_;
-  Run& run_;
+  RunResult& run_;
   State last_state_ = State::kBoot;
   Phase last_phase_ = Phase::kNone;
   double since_ = 0.0;
@@ -157,7 +161,7 @@ class Observer final : public runtime::CycleObserver {
 // Runs the loop to the end of the scenario: a scripted run ends parked or
 // holding; one the scenario ends itself (obs.stop: Loop::run then posts a
 // park, a no-op when parked) ends at rest.
-void run_loop(runtime::Runtime& rt, hal::Clock& clock, const daemon::DaemonConfig& cfg, Observer& obs, Run& run) {
+void run_loop(runtime::Runtime& rt, hal::Clock& clock, const daemon::DaemonConfig& cfg, Observer& obs, RunResult& run) {
   runtime::Loop loop(rt, clock, cfg, &obs);
   loop.run(obs.stop, static_cast<std::uint64_t>(60.0 * cfg.loop.rate_hz));
   run.state = rt.state();
@@ -213,8 +217,8 @@ class SimRecord final : public sim::DriveInputObserver {
   std::array<bool, kLegs> prev_fault_{};
 };
 
-Run run_on_sim(const Scenario& s) {
-  Run run;
+RunResult run_on_sim(const Scenario& s) {
+  RunResult run;
   config::LoadResult<daemon::DaemonConfig> loaded = daemon::load_daemon_config(kSource + "/firmware/config/stewartd.toml");
   if (!loaded.ok()) {
     run.error = loaded.errors.empty() ? "stewartd.toml" : loaded.errors.front();
@@ -344,8 +348,8 @@ std::string start_drive_sim(const Scenario& s, DriveSimProcess& p) {
   return "stewart-drive-sim not ready within 10 s: " + read_text(p.log);
 }
 
-Run run_on_can(const Scenario& s) {
-  Run run;
+RunResult run_on_can(const Scenario& s) {
+  RunResult run;
   DriveSimProcess proc;
   if (std::string why = start_drive_sim(s, proc); !why.empty()) {
     run.error = why;
@@ -391,6 +395,14 @@ Run run_on_can(const Scenario& s) {
   } catch (const std::exception& e) {
     run.error = e.what();
   }
+  // One drive cycle per SYNC: the boot's priming SYNC, then one per loop
+  // cycle. What follows is stewartd leaving (the backend disables the drives
+  // on the bus as the process ends), which the sim backend has no part of.
+  const std::size_t keep = static_cast<std::size_t>(run.cycles) + 1;
+  if (run.trace.cycle.size() > keep) {
+    run.trace.cycle.resize(keep);
+    run.trace.t.resize(keep);
+  }
   return run;
 }
 
@@ -411,13 +423,15 @@ std::function<void(Ctx&)> once_tracking(double after, std::function<void(Ctx&)> 
 std::vector<Scenario> scenarios() {
   std::vector<Scenario> v;
   {
-    Scenario s{"engage_track_park"};
+    Scenario s;
+    s.name = "engage_track_park";
     v.push_back(s);
   }
   {
     // The slowest drive takes 0.3 s to enable: the others hold their legs
     // meanwhile; the stop comes while waiting for it.
-    Scenario s{"stop_waiting_for_drives"};
+    Scenario s;
+    s.name = "stop_waiting_for_drives";
     s.faults = {{DriveFault::Kind::kSlowEnable, 0.0, 1, 0.3}};
     s.on_cycle = [](Ctx& c) {
       if (c.step == 0 && c.rt.phase() == Phase::kWaitingForDrives && c.in_state >= 0.1) {
@@ -429,7 +443,8 @@ std::vector<Scenario> scenarios() {
     v.push_back(s);
   }
   {
-    Scenario s{"stop_rising"};
+    Scenario s;
+    s.name = "stop_rising";
     s.on_cycle = [](Ctx& c) {
       if (c.step == 0 && c.rt.phase() == Phase::kRising && c.in_state >= 0.5) {
         c.step = 1;
@@ -440,13 +455,15 @@ std::vector<Scenario> scenarios() {
     v.push_back(s);
   }
   {
-    Scenario s{"stop_tracking"};
+    Scenario s;
+    s.name = "stop_tracking";
     s.on_cycle = once_tracking(0.5, [](Ctx& c) { c.rt.post(OperatorCommand::kStop); });
     s.end_fault = Fault::kOperatorStop;
     v.push_back(s);
   }
   {
-    Scenario s{"stop_parking"};
+    Scenario s;
+    s.name = "stop_parking";
     s.on_cycle = [](Ctx& c) {
       if (c.step == 0 && c.rt.state() == State::kEngaged && c.rt.phase() == Phase::kTracking && c.in_state >= 0.3) {
         c.step = 1;
@@ -460,25 +477,28 @@ std::vector<Scenario> scenarios() {
     v.push_back(s);
   }
   {
-    // Leg 3's encoder drifts at 0.5 m/s (no jump) until it reads beyond the
-    // hard limits; the following-error watchdog is set out of the way so
-    // that the range check is what sees it. A controlled stop cannot be
-    // driven by that reading: the drives quick-stop (FAULT_HOLD).
-    Scenario s{"leg_out_of_range"};
-    s.faults = {{DriveFault::Kind::kDrift, 2.0, 2, 0.5}};
+    // Every leg's encoder drifts at 2 m/s (no jump; the lengths keep making
+    // a pose, higher and higher) until the legs read beyond their hard
+    // limits; the following-error watchdog is set out of the way so that the
+    // range check is what sees it. A controlled stop cannot be driven by
+    // those readings: the drives quick-stop (FAULT_HOLD).
+    Scenario s;
+    s.name = "leg_out_of_range";
+    for (int leg = 0; leg < kLegs; ++leg) s.faults.push_back({DriveFault::Kind::kDrift, 2.0, leg, 2.0});
     s.patch = [](daemon::DaemonConfig& cfg) {
       cfg.watchdog.following_error = 5.0;
       cfg.watchdog.feedback_jump = 1.0;
     };
     s.end_state = State::kFaultHold;
     s.end_fault = Fault::kLegOutOfRange;
-    s.sequence = {Intent::kDisable, Intent::kEnable, Intent::kQuickStop};
+    s.sequence = {Intent::kEnable, Intent::kQuickStop};
     v.push_back(s);
   }
   {
     // Leg 3's drive faults while tracking: FAULT_HOLD (the others quick-stop),
     // then a reset, then a second engage and park.
-    Scenario s{"drive_fault_reset_engage_again"};
+    Scenario s;
+    s.name = "drive_fault_reset_engage_again";
     s.scripted = false;
     s.faults = {{DriveFault::Kind::kDriveFault, 2.0, 2, 0.0}};
     s.on_cycle = [](Ctx& c) {
@@ -499,10 +519,10 @@ std::vector<Scenario> scenarios() {
       }
     };
     s.raised = Fault::kDriveFault;
-    s.sequence = {Intent::kDisable, Intent::kEnable, Intent::kQuickStop, Intent::kDisable, Intent::kEnable, Intent::kDisable};
+    s.sequence = {Intent::kEnable, Intent::kQuickStop, Intent::kDisable, Intent::kEnable, Intent::kDisable};
     s.faulted_leg = 2;
-    s.faulted_leg_sequence = {Intent::kDisable, Intent::kEnable, Intent::kDisable, Intent::kFaultReset, Intent::kDisable,
-                              Intent::kEnable, Intent::kDisable};
+    s.faulted_leg_sequence = {Intent::kEnable, Intent::kDisable, Intent::kFaultReset, Intent::kDisable, Intent::kEnable,
+                              Intent::kDisable};
     v.push_back(s);
   }
   return v;
@@ -515,7 +535,7 @@ struct Param {
 
 class Contract : public ::testing::TestWithParam<Param> {};
 
-Run run(const Param& p) {
+RunResult run_scenario(const Param& p) {
 #if STEWART_CONTRACT_CAN
   if (p.backend == "can") return run_on_can(p.scenario);
 #endif
@@ -524,16 +544,17 @@ Run run(const Param& p) {
 
 TEST_P(Contract, WhatTheDrivesReceive) {
   const Scenario& s = GetParam().scenario;
-  const Run r = run(GetParam());
+  const RunResult r = run_scenario(GetParam());
   ASSERT_TRUE(r.error.empty()) << r.error;
   ASSERT_FALSE(r.trace.cycle.empty()) << "no drive record";
 
   // 1. The state and the fault it ends in.
   EXPECT_EQ(r.state, s.end_state) << "ended " << runtime::to_string(r.state) << " after " << r.t_end << " s";
   EXPECT_EQ(r.fault, s.end_fault) << "latched " << runtime::to_string(r.fault);
-  if (s.raised != Fault::kNone)
+  if (s.raised != Fault::kNone) {
     EXPECT_NE(std::find(r.faults_seen.begin(), r.faults_seen.end(), s.raised), r.faults_seen.end())
         << runtime::to_string(s.raised) << " was never latched";
+  }
   EXPECT_LT(r.t_end, s.max_time) << "the run was cut at max_time";
 
   // 2. No cycle with a missing or zero force on an enabled drive in torque.
@@ -547,7 +568,9 @@ TEST_P(Contract, WhatTheDrivesReceive) {
   //    scenario's order (the same list on both backends).
   for (int i = 0; i < kLegs; ++i) {
     const auto& want = (i == s.faulted_leg && !s.faulted_leg_sequence.empty()) ? s.faulted_leg_sequence : s.sequence;
-    EXPECT_EQ(describe(c.sequence[static_cast<std::size_t>(i)]), describe(want)) << "leg " << i + 1;
+    std::vector<Intent> got = c.sequence[static_cast<std::size_t>(i)];
+    if (!got.empty() && got.front() == Intent::kDisable) got.erase(got.begin());
+    EXPECT_EQ(describe(got), describe(want)) << "leg " << i + 1;
   }
 
   // 4. The loop wrote every commanded cycle: neither the backend had to
@@ -556,21 +579,34 @@ TEST_P(Contract, WhatTheDrivesReceive) {
   EXPECT_EQ(r.output.stopped, 0U);
   EXPECT_EQ(r.counters.unwritten, 0U);
 
-  // 5. The engage: the first cycle in which every drive is enabled in torque
-  //    and the one after it carry a force on every leg near the one before
-  //    (the hold handed over to the law: no gap, no step).
-  for (std::size_t k = 1; k + 1 < r.trace.cycle.size(); ++k) {
+  // 5. The engage: from the first cycle in which every drive is enabled in
+  //    torque, the next cycles carry a force on every leg that bears the
+  //    platform (the hold handed over to the law: no gap, no collapse;
+  //    within half of the first one either way, while the legs take the
+  //    load off the brakes).
+  for (std::size_t k = 1; k + 6 < r.trace.cycle.size(); ++k) {
     bool all = true, before = true;
     for (int i = 0; i < kLegs; ++i) {
       all = all && r.trace.cycle[k][static_cast<std::size_t>(i)].enabled;
       before = before && r.trace.cycle[k - 1][static_cast<std::size_t>(i)].enabled;
     }
     if (!all || before) continue;
+    std::string around;
+    for (std::size_t j = k - 1; j < k + 6; ++j) {
+      const Received& x = r.trace.cycle[j][0];
+      char buf[120];
+      std::snprintf(buf, sizeof buf, "\n  t=%.3f leg 1: %s%s, %s, %.0f N", r.trace.t[j], to_string(x.intent), x.fresh ? "" : " (no command)",
+                    x.enabled ? "enabled" : "not enabled", x.force);
+      around += buf;
+    }
     for (int i = 0; i < kLegs; ++i) {
       const double f0 = r.trace.cycle[k][static_cast<std::size_t>(i)].force;
-      const double f1 = r.trace.cycle[k + 1][static_cast<std::size_t>(i)].force;
-      EXPECT_GT(std::abs(f0), 1000.0) << "leg " << i + 1 << " at the engage (t=" << r.trace.t[k] << " s)";
-      EXPECT_LT(std::abs(f1 - f0), 0.1 * std::abs(f0)) << "leg " << i + 1 << ": the force stepped at the engage";
+      EXPECT_GT(std::abs(f0), 1000.0) << "leg " << i + 1 << " at the engage:" << around;
+      for (std::size_t j = k + 1; j < k + 6; ++j) {
+        const double f = r.trace.cycle[j][static_cast<std::size_t>(i)].force;
+        EXPECT_TRUE(f * f0 > 0.0 && std::abs(f - f0) < 0.5 * std::abs(f0))
+            << "leg " << i + 1 << " at t=" << r.trace.t[j] << " s: " << f << " N after " << f0 << " N at the engage:" << around;
+      }
     }
     break;
   }

@@ -78,14 +78,13 @@ bool Runtime::controllable(Fault f) noexcept {
   // Faults after which every leg still has a working drive and trustworthy
   // feedback: the loop brings the platform to rest itself. Not an
   // oscillation or a following error: then the loop itself cannot be trusted
-  // (monitors.hpp), and the drives' quick stop holds the legs. Not a leg
-  // measured beyond its hard limits either: past the end stop, the sensor or
-  // the mechanics contradict each other, and a stop driven by that sample
-  // (its FK pose, its leg's error) is not a controlled one.
+  // (monitors.hpp), and the drives' quick stop holds the legs. Nor a leg
+  // measured beyond its hard limits, or lengths that no pose has (forward
+  // kinematics fails): then the sensors or the mechanics contradict each
+  // other, and a stop driven by those samples is not a controlled one.
   switch (f) {
     case Fault::kLoopOverrun:
     case Fault::kOperatorStop:
-    case Fault::kForwardKinematics:
     case Fault::kReferenceTimeout:
       return true;
     default:
@@ -366,7 +365,10 @@ Runtime::Step Runtime::step_engaging(double t, std::int64_t now_ns) noexcept {
       return {limiter_.current(), false};  // the hold (write_hold) holds the legs meanwhile
     }
     // The rise starts now, in this cycle: the law takes over from the hold
-    // without a cycle of no command between them.
+    // without a cycle of no command between them, from the force the hold
+    // gave last (what the drives hold the platform with now; on CAN the
+    // torque a drive reported at the engage was a braked drive's, 0).
+    controller_->preload(cmd_force());
     power_ = Power::kOn;
     enter(State::kEngaging, Phase::kRising, now_ns);
     t = 0.0;

@@ -227,6 +227,11 @@ class Runtime {
   bool control_and_write(const control::LegMeasurement& meas, const LegMotion& aligned, const PoseSample& ref,
                          LegVec& force, std::int64_t now_ns) noexcept;
   bool write_forces(LegVec& force, std::int64_t now_ns) noexcept;
+  LegVec cmd_force() const noexcept {
+    LegVec f;
+    for (int i = 0; i < kLegs; ++i) f[i] = cmd_.force[static_cast<std::size_t>(i)];
+    return f;
+  }
   void record(const control::LegMeasurement& meas, const LegMotion& want, const LegMotion& aligned,
               const PoseSample& ref, const LegVec& force, std::int64_t now_ns) noexcept;
   bool cause_gone() const noexcept;
