@@ -681,12 +681,13 @@ int main(int argc, char** argv) {
   if (wd.is_open()) faulted ? wd.close_fault() : wd.close_clean();
 
   std::fprintf(stderr,
-               "stewartd: %s after %.3f s (%llu cycles), cycle work worst %.1f us, %llu overruns (worst %.1f us late), max|dq| "
-               "while tracking %.3f mm%s, %llu faults",
+               "stewartd: %s after %.3f s (%llu cycles), %llu overruns (worst %.1f us), max|dq| while tracking %.3f mm%s, %llu "
+               "faults, cycle work worst %.1f us",
                to_string(rt.state()), static_cast<double>(st.cycles) / cfg.loop.rate_hz,
-               static_cast<unsigned long long>(st.cycles), st.worst_cycle_us, static_cast<unsigned long long>(st.overruns),
+               static_cast<unsigned long long>(st.cycles), static_cast<unsigned long long>(st.overruns),
                static_cast<double>(st.worst_overrun_ns) * 1e-3, rt.max_abs_dq_engaged() * 1e3,
-               rt.tracking_cycles() == 0 ? " (it never tracked)" : "", static_cast<unsigned long long>(rt.counters().faults));
+               rt.tracking_cycles() == 0 ? " (it never tracked)" : "", static_cast<unsigned long long>(rt.counters().faults),
+               st.worst_cycle_us);
   if (rt.counters().refusals > 0)
     std::fprintf(stderr, ", %llu commands refused (newest: %s)", static_cast<unsigned long long>(rt.counters().refusals),
                  describe_refusal(rt.last_refusal().command, rt.last_refusal().reason, rt.last_refusal().leg,

@@ -29,6 +29,7 @@
 #include <fstream>
 #include <functional>
 #include <memory>
+#include <ostream>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -532,6 +533,9 @@ struct Param {
   std::string backend;
   Scenario scenario;
 };
+
+// The name ctest shows (instead of the parameter's bytes).
+void PrintTo(const Param& p, std::ostream* os) { *os << p.backend << "/" << p.scenario.name; }
 
 class Contract : public ::testing::TestWithParam<Param> {};
 

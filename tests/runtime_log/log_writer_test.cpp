@@ -19,6 +19,7 @@
 #include "stewart/runtime/faults.hpp"
 #include "stewart/runtime/log_ring.hpp"
 #include "stewart/runtime/log_writer.hpp"
+#include "stewart/runtime/commands.hpp"
 
 namespace stewart::runtime {
 namespace {
@@ -74,7 +75,7 @@ Footer parse_footer(const std::string& line) {
 
 TEST(LogWriter, HeaderHasTheDocumentedColumns) {
   const auto cols = split(log_csv_header());
-  ASSERT_EQ(cols.size(), 6u + 12u + 9u * 6u + 1u);
+  ASSERT_EQ(cols.size(), 6u + 12u + 9u * 6u + 3u);
   EXPECT_EQ(cols[0], "seq");
   EXPECT_EQ(cols[2], "state");
   EXPECT_EQ(cols[6], "X");
@@ -91,7 +92,9 @@ TEST(LogWriter, HeaderHasTheDocumentedColumns) {
   EXPECT_EQ(cols[60], "DG1");
   EXPECT_EQ(cols[66], "KG1");
   EXPECT_EQ(cols[71], "KG6");
-  EXPECT_EQ(cols.back(), "cycle_us");
+  EXPECT_EQ(cols[72], "cycle_us");
+  EXPECT_EQ(cols[73], "refusals");
+  EXPECT_EQ(cols.back(), "refusal");
 }
 
 TEST(LogWriter, RowMatchesHeaderAndRoundTrips) {
@@ -102,6 +105,9 @@ TEST(LogWriter, RowMatchesHeaderAndRoundTrips) {
   r.fault_leg = 3;
   r.dq[5] = 1.0 / 3.0;
   r.tau[0] = -1234.5678e3;
+  r.refusals = 2;
+  r.refused_command = static_cast<std::uint8_t>(OperatorCommand::kEngage);
+  r.refusal = static_cast<std::uint8_t>(CommandRefusal::kFaultLatched);
   char buf[kLogRowMaxChars];
   const std::size_t n = format_log_row(r, buf);
   ASSERT_GT(n, 0u);
@@ -116,7 +122,12 @@ TEST(LogWriter, RowMatchesHeaderAndRoundTrips) {
   EXPECT_EQ(f[5], "6");
   EXPECT_EQ(std::stod(f[41]), 1.0 / 3.0);  // dq6: shortest round-trip, exact
   EXPECT_EQ(std::stod(f[48]), -1234.5678e3);
-  EXPECT_EQ(std::stod(f.back()), 42.0);
+  EXPECT_EQ(std::stod(f[72]), 42.0);
+  EXPECT_EQ(f[73], "2");
+  EXPECT_EQ(f.back(), "engage:fault-latched");
+  r.refusals = 0;
+  const std::size_t m = format_log_row(r, buf);
+  EXPECT_EQ(split(std::string(buf, m - 1)).back(), "none") << "no command refused yet";
 }
 
 TEST(LogWriter, RowTooLongForBufferGivesZero) {
@@ -186,7 +197,7 @@ TEST(LogWriter, StopWritesEverythingPushedAndTheFooter) {
   for (std::uint64_t i = 0; i < 3000; ++i) {
     const auto f = split(lines[i + 1]);
     ASSERT_EQ(f[0], std::to_string(i));
-    ASSERT_EQ(std::stod(f.back()), static_cast<double>(i));
+    ASSERT_EQ(std::stod(f[72]), static_cast<double>(i));
   }
   const Footer foot = parse_footer(lines.back());
   ASSERT_TRUE(foot.ok) << lines.back();
@@ -265,11 +276,11 @@ void check_stress_file(const std::string& path, std::uint64_t total, const LogSu
       break;
     }
     const auto f = split(line);
-    ASSERT_EQ(f.size(), 73u) << line;
+    ASSERT_EQ(f.size(), 75u) << line;
     const std::uint64_t seq = std::stoull(f[0]);
     ASSERT_GT(static_cast<std::int64_t>(seq), last) << "order or duplicate at row " << rows;
     ASSERT_LT(seq, total);
-    ASSERT_EQ(std::stod(f.back()), static_cast<double>(seq)) << "torn record at seq " << seq;
+    ASSERT_EQ(std::stod(f[72]), static_cast<double>(seq)) << "torn record at seq " << seq;
     last = static_cast<std::int64_t>(seq);
     ++rows;
   }

@@ -22,13 +22,33 @@ TEST(StatusLine, FormatsStateTimeErrorOverrunsFault) {
   s.t = 12.34;
   s.max_abs_dq = 0.00042;
   s.overruns = 3;
+  s.cycle_us = 4.66;
   s.fault = Fault::kNone;
-  EXPECT_EQ(format_status_line(s), "ENGAGED t=12.3s max|dq|=0.42mm overruns=3 fault=none");
+  EXPECT_EQ(format_status_line(s), "ENGAGED t=12.3s max|dq|=0.42mm cycle=4.7us overruns=3 fault=none");
   s.state = State::kSafeStop;
   s.fault = Fault::kFeedbackStale;
   s.t = 0.0;
   s.max_abs_dq = 0.0125;
-  EXPECT_EQ(format_status_line(s), "SAFE_STOP t=0.0s max|dq|=12.50mm overruns=3 fault=feedback-stale");
+  EXPECT_EQ(format_status_line(s), "SAFE_STOP t=0.0s max|dq|=12.50mm cycle=4.7us overruns=3 fault=feedback-stale");
+  s.refusals = 2;
+  s.refused_command = OperatorCommand::kEngage;
+  s.refusal = CommandRefusal::kFaultLatched;
+  EXPECT_EQ(format_status_line(s),
+            "SAFE_STOP t=0.0s max|dq|=12.50mm cycle=4.7us overruns=3 fault=feedback-stale refused=engage:fault-latched(x2)");
+}
+
+TEST(StatusLine, TheCycleTimeIsThePeakSinceTheLastLine) {
+  LoopStatus st;
+  StatusSnapshot s;
+  for (const double us : {3.0, 41.5, 5.0}) {
+    s.cycle_us = us;
+    st.publish(s);
+  }
+  EXPECT_DOUBLE_EQ(st.read().cycle_us, 41.5);
+  st.restart_peak();
+  s.cycle_us = 4.0;
+  st.publish(s);
+  EXPECT_DOUBLE_EQ(st.read().cycle_us, 4.0);
 }
 
 TEST(StatusLine, FormatTruncatesToTheBuffer) {
@@ -112,7 +132,7 @@ TEST(StatusLine, PrintsOnATerminalWithCarriageReturnAndFinalNewline) {
   ::fcntl(master, F_SETFL, O_NONBLOCK);
   char buf[4096];
   for (ssize_t n; (n = ::read(master, buf, sizeof buf)) > 0;) out.append(buf, static_cast<std::size_t>(n));
-  EXPECT_NE(out.find("\rPARKED t=2.5s max|dq|=0.00mm overruns=0 fault=none"), std::string::npos) << out;
+  EXPECT_NE(out.find("\rPARKED t=2.5s max|dq|=0.00mm cycle=0.0us overruns=0 fault=none"), std::string::npos) << out;
   ASSERT_FALSE(out.empty());
   EXPECT_EQ(out.back(), '\n');
   ::close(slave);

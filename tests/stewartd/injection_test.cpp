@@ -66,7 +66,7 @@ TEST(Injection, EveryKindWithItsDefaultsAndArguments) {
 TEST(Injection, MalformedTextIsRefusedPrecisely) {
   EXPECT_EQ(refused("stall"), "expected KIND@SECONDS[:LEG][:ARG]");
   EXPECT_EQ(refused("melt@1"),
-            "unknown kind 'melt' (accepted: drive-fault, disable, freeze, delay, nan, glitch, seize, gain, stall, overruns, stop, "
+            "unknown kind 'melt' (accepted: drive-fault, disable, freeze, delay, nan, glitch, seize, drift, gain, stall, overruns, stop, "
             "sigterm)");
   EXPECT_EQ(refused("stop@1x"), "time '1x' is not a number of seconds >= 0");
   EXPECT_EQ(refused("stop@-1"), "time '-1' is not a number of seconds >= 0");

@@ -92,7 +92,10 @@ ClosedLoop build(const Channels& ch, const LinearLaw& law, const LoopTiming& tm)
   const Observer obs = est ? observer(tm) : Observer{};
   const int so = est ? static_cast<int>(obs.g.size()) : 0;  // observer states per leg
   const int p = lag ? 3 * n : 2 * n;  // plant: q, q', (f)
-  const int iX = 0, iO = p, iD = iO + so * n, iXi = iD + d * 2 * n, iB = iXi + nc, N = iB + n;
+  // The adaptive bias is a state only where it adapts: with bias_rate 0 it
+  // is a constant (a hold, a law without it), which moves no eigenvalue.
+  const int nb = law.bias_rate > 0.0 ? n : 0;
+  const int iX = 0, iO = p, iD = iO + so * n, iXi = iD + d * 2 * n, iB = iXi + nc, N = iB + nb;
   const MatrixXd I = MatrixXd::Identity(n, n);
 
   // The plant over one period with the force held (ZOH), by the exponential
@@ -130,7 +133,7 @@ ClosedLoop build(const Channels& ch, const LinearLaw& law, const LoopTiming& tm)
   const MatrixXd dv = -(law.km * lm + law.k * I);
   MatrixXd u = dq * q_used + dv * v_used;
   if (nc > 0) u.block(0, iXi, n, nc) += law.k * law.lambda * law.mu * ch.v;
-  u.block(0, iB, n, n) += I;
+  if (nb > 0) u.block(0, iB, n, n) += I;
   MatrixXd s = -v_used - lm * q_used;
   if (nc > 0) s.block(0, iXi, n, nc) += law.lambda * law.mu * ch.v;
 
@@ -159,8 +162,10 @@ ClosedLoop build(const Channels& ch, const LinearLaw& law, const LoopTiming& tm)
     cl.a0.block(iXi, iXi, nc, nc) = MatrixXd::Identity(nc, nc);
     cl.a0.middleRows(iXi, nc) += -T * ch.vt_lap * q_used;
   }
-  cl.a0.block(iB, iB, n, n) += I;
-  cl.a0.middleRows(iB, n) += T * law.bias_rate * s;
+  if (nb > 0) {
+    cl.a0.block(iB, iB, n, n) += I;
+    cl.a0.middleRows(iB, n) += T * law.bias_rate * s;
+  }
   return cl;
 }
 
