@@ -7,7 +7,7 @@ stewart_add_gtest(stewart_monitors_test
   LIBS stewart::runtime stewart::daemon stewart::sim)
 # The runtime on the simulated plant: scripted runs of tens of simulated seconds.
 stewart_add_gtest(stewart_runtime_test
-  SOURCES runtime_test.cpp
+  SOURCES runtime_test.cpp refusal_timing_test.cpp
   LIBS stewart::runtime stewart::daemon stewart::sim
   LABELS slow)
 stewart_add_gtest(stewart_runtime_alloc_test
