@@ -13,7 +13,8 @@ add_library(stewart_control STATIC
   src/tuning.cpp
   src/friction.cpp
   src/hold.cpp
-  src/output.cpp)
+  src/output.cpp
+  src/step.cpp)
 add_library(stewart::control ALIAS stewart_control)
 target_include_directories(stewart_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(stewart_control PUBLIC stewart::model)

@@ -19,10 +19,12 @@ stewart_add_gtest(stewartd_injection_test
 target_include_directories(stewartd_injection_test PRIVATE ${PROJECT_SOURCE_DIR}/firmware/stewartd)
 
 # stewartd --calibrate-zero's arithmetic and --home's monitor
-# (firmware/stewartd/zero_calibration.cpp, homing.cpp, compiled in).
-stewart_add_gtest(stewartd_zero_calibration_test
-  SOURCES zero_calibration_test.cpp homing_test.cpp ${PROJECT_SOURCE_DIR}/firmware/stewartd/zero_calibration.cpp
-          ${PROJECT_SOURCE_DIR}/firmware/stewartd/homing.cpp
-  LIBS stewart::runtime stewart::model stewart::canopen
-  LABELS unit)
-target_include_directories(stewartd_zero_calibration_test PRIVATE ${PROJECT_SOURCE_DIR}/firmware/stewartd)
+# (firmware/stewartd/zero_calibration.cpp, homing.cpp, compiled in): CAN only.
+if(STEWART_WITH_CAN)
+  stewart_add_gtest(stewartd_zero_calibration_test
+    SOURCES zero_calibration_test.cpp homing_test.cpp ${PROJECT_SOURCE_DIR}/firmware/stewartd/zero_calibration.cpp
+            ${PROJECT_SOURCE_DIR}/firmware/stewartd/homing.cpp
+    LIBS stewart::runtime stewart::model stewart::canopen
+    LABELS unit)
+  target_include_directories(stewartd_zero_calibration_test PRIVATE ${PROJECT_SOURCE_DIR}/firmware/stewartd)
+endif()

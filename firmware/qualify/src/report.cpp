@@ -75,7 +75,9 @@ std::string write_report(const QualifyResult& r, const daemon::DaemonConfig& cfg
   std::ofstream m(fs::path(dir) / "report.md");
   const bool can = cfg.backend == "can";
   std::string buses;
+#if STEWART_WITH_CAN
   for (const std::string& b : cfg.can.buses) buses += (buses.empty() ? "" : ", ") + b;
+#endif
   m << "# Motion-base qualification: " << cfg.platform.name << " platform, " << (can ? "CAN drives (" + buses + ")" : "simulated plant")
     << "\n\n"
     << "stewart-qualify" << (opt.quick ? " --quick" : "") << ", configuration " << cfg.source << "; loop " << num(cfg.loop.rate_hz, 0)

@@ -9,6 +9,7 @@
 
 #include "stewart/model/dynamics.hpp"
 #include "stewart/model/kinematics.hpp"
+#include "stewart/control/step.hpp"
 #include "stewart/sim/sim_actuators.hpp"
 
 namespace stewart::scenario {
@@ -59,6 +60,7 @@ RunResult run(const PlatformDescription& platform, const trajectory::Trajectory&
     return res;
   }
   control::Controller& ctl = *made.controller;
+  control::ControlStep step(ctl, platform.geometry);
 
   sim::Plant plant(platform, spec.plant);
   const trajectory::PoseSample s0 = traj.sample(0.0);
@@ -94,28 +96,20 @@ RunResult run(const PlatformDescription& platform, const trajectory::Trajectory&
     const LegMotion want = trajectory::desired_leg_motion(platform.geometry, ref);
     const control::LegReference lref{want.q, want.qd, want.qdd};
 
-    control::ControlOutput out;
+    // The runtime's control step (control/step.hpp), without the friction
+    // the paper's law has not: the model-based baseline's platform state from
+    // FK of the measured lengths (warm-started) and the measured leg rates.
     if (ctl.requires_platform_context()) {
-      // The model-based baseline needs the platform state: FK of the measured
-      // lengths (warm-started) and the twist from the measured leg rates.
-      control::PlatformContext ctx;
       const FkResult fk = forward_kinematics(platform.geometry, meas.q, fk_guess);
       if (fk.ok()) fk_guess = fk.pose;
-      const LegGeometry legs = inverse_kinematics(platform.geometry, fk_guess);
-      ctx.position = fk_guess.position;
-      ctx.rotation = rotation_from_angles(fk_guess.angles);
-      ctx.twist = jacobian(legs).partialPivLu().solve(meas.qd);
-      ctx.twist_ref = twist_from_pose_rate(ref.pose.angles, ref.rate);
-      ctx.twist_dot_ref = twist_dot_from_pose_acc(ref.pose.angles, ref.rate, ref.acc);
-      out = ctl.step(meas, lref, ctx, dt);
-    } else {
-      out = ctl.step(meas, lref, dt);
     }
+    const control::ControlOutput out = step.run(meas, lref, fk_guess, {ref.pose, ref.rate, ref.acc}, {}, dt);
     if (control::is_fault(out.status)) ++res.fault_cycles;
     if (out.status == control::ControlStatus::kSaturated) ++res.saturated_cycles;
     if (static_cast<int>(out.status) > static_cast<int>(res.worst_status)) res.worst_status = out.status;
     for (int i = 0; i < kLegs; ++i) cmd.force[static_cast<std::size_t>(i)] = out.force[i];
     drives.write(cmd);
+    drives.end_cycle();
 
     Row row;
     row.t = t;

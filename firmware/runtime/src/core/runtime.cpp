@@ -69,6 +69,7 @@ Runtime::Runtime(const RuntimeConfig& cfg, hal::Actuators& actuators, ReferenceS
     return;
   }
   controller_ = std::move(made.controller);
+  step_ = std::make_unique<control::ControlStep>(*controller_, cfg.platform.geometry, &friction_);
   pose_ = cfg.platform.park;
 }
 
@@ -499,40 +500,28 @@ bool Runtime::write_hold(const control::LegMeasurement& meas, LegVec& force, std
   return write_forces(force, now_ns);
 }
 
-// The law, the friction fed forward, the output guard and the write; false
-// when nothing was written (a fault: the drives were quick-stopped).
+// The control step (control/step.hpp: the law with its platform context,
+// the friction fed forward and identified on line), the output guard and the
+// write; false when nothing was written (a fault: the drives were
+// quick-stopped).
 bool Runtime::control_and_write(const control::LegMeasurement& meas, const LegMotion& aligned, const PoseSample& ref,
                                 LegVec& force, std::int64_t now_ns) noexcept {
   const control::LegReference lref{aligned.q, aligned.qd, aligned.qdd};
-  control::ControlOutput out;
-  if (controller_->requires_platform_context()) {
-    control::PlatformContext ctx;
-    const LegGeometry legs = inverse_kinematics(cfg_.platform.geometry, pose_);
-    ctx.position = pose_.position;
-    ctx.rotation = rotation_from_angles(pose_.angles);
-    ctx.twist = jacobian(legs).partialPivLu().solve(meas.qd);
-    ctx.twist_ref = twist_from_pose_rate(ref.pose.angles, ref.rate);
-    ctx.twist_dot_ref = twist_dot_from_pose_acc(ref.pose.angles, ref.rate, ref.acc);
-    out = controller_->step(meas, lref, ctx, dt_);
-  } else {
-    out = controller_->step(meas, lref, dt_);
+  // The friction learns while tracking, from every leg's fresh sample, each
+  // by its own sample's age.
+  control::SampleTiming timing;
+  timing.learn = state_ == State::kEngaged;
+  for (int i = 0; i < kLegs; ++i) {
+    timing.fresh = timing.fresh && fresh_[idx(i)];
+    timing.age_cycles[idx(i)] = static_cast<double>(now_ns - fb_.leg[idx(i)].stamp_ns) * 1e-9 / dt_;
   }
+  const control::ControlOutput out = step_->run(meas, lref, pose_, {ref.pose, ref.rate, ref.acc}, timing, dt_);
   if (control::is_fault(out.status)) {
     raise(Fault::kControllerFault, out.leg, static_cast<std::uint32_t>(out.status), now_ns);
     return false;
   }
   if (out.status == control::ControlStatus::kSaturated) ++counters_.controller_saturated;
-  // The friction's online identification (control/friction.hpp): the
-  // residual of the force that made the motion measured now, each leg by its
-  // own sample's age; while tracking, with every leg's sample fresh.
-  bool fresh = true;
-  std::array<double, kLegs> age{};
-  for (int i = 0; i < kLegs; ++i) {
-    fresh = fresh && fresh_[idx(i)];
-    age[idx(i)] = static_cast<double>(now_ns - fb_.leg[idx(i)].stamp_ns) * 1e-9 / dt_;
-  }
-  friction_.identify(pose_, meas.qd, age, fresh, aligned.qdd, state_ == State::kEngaged, dt_);
-  force = out.force + friction_.feedforward(aligned.qd);
+  force = out.force;
   // A leg with no new sample this cycle (a lost or late frame) keeps the
   // force it had: a law fed the same old position again would read the
   // reference running away from it and push the leg after it.
@@ -554,7 +543,7 @@ bool Runtime::write_forces(LegVec& force, std::int64_t now_ns) noexcept {
   if (c.clamped) ++counters_.output_clamped;
   for (int i = 0; i < kLegs; ++i) cmd_.force[idx(i)] = force[i];
   act_.write(cmd_);
-  friction_.written(force);
+  step_->written(force);
   return true;
 }
 
@@ -638,7 +627,7 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
       wrote = law = control_and_write(meas, aligned, step.ref, force, now_ns);
     }
   }
-  if (!wrote) friction_.not_written();
+  if (!wrote && step_) step_->not_written();
   if (commanded() && !wrote) ++counters_.unwritten;
   wrote_last_cycle_ = wrote;
   act_.end_cycle();

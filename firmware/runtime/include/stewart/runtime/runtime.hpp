@@ -38,6 +38,7 @@
 #include "stewart/control/controller.hpp"
 #include "stewart/control/friction.hpp"
 #include "stewart/control/hold.hpp"
+#include "stewart/control/step.hpp"
 #include "stewart/hal/actuators.hpp"
 #include "stewart/runtime/commands.hpp"
 #include "stewart/runtime/config.hpp"
@@ -284,6 +285,7 @@ class Runtime {
   // (firmware/control: friction.hpp, hold.hpp).
   control::FrictionCompensation friction_;
   control::LegHold hold_;
+  std::unique_ptr<control::ControlStep> step_;  // the law and the friction (made with the law)
   LegVec last_q_ = LegVec::Zero();
   std::array<std::int64_t, kLegs> last_stamp_{};
   bool have_last_q_ = false;
