@@ -1,5 +1,6 @@
 // The cyclic path allocates nothing: 10 000 send/receive pairs on the
-// user-space bus, error frames and filtered frames included.
+// user-space bus, error frames and filtered frames included, with a member
+// that never reads (its frames wait in the senders' backlogs, then are lost).
 #include <gtest/gtest.h>
 
 #include "bus_fixture.hpp"
@@ -10,8 +11,8 @@ namespace {
 
 TEST_F(BusTest, TenThousandSendReceivePairsAllocateNothing) {
   const Filter filters[] = {{0x180, 0x780}, {0x080, 0x7FF}};
-  auto a = open(), b = open(filters);
-  ASSERT_TRUE(a && b);
+  auto a = open(), b = open(filters), idle = open();  // (idle closes first: nothing lingers for it)
+  ASSERT_TRUE(a && b && idle);
   Frame bus_off;
   bus_off.id = err::kBusOff;
   bus_off.len = 8;
@@ -36,6 +37,7 @@ TEST_F(BusTest, TenThousandSendReceivePairsAllocateNothing) {
   EXPECT_EQ(received, 10'000 + 100);
   EXPECT_EQ(b->counters().filtered, 100u);
   EXPECT_EQ(a->counters().received, 10'000u);
+  EXPECT_GT(a->counters().peer_lost, 0u) << "the idle member fell behind the backlog";
   std::printf("10000 send/receive pairs: %lld allocations\n", allocated);
 }
 

@@ -1,14 +1,19 @@
 // The user-space bus in one process: frames reach every other transport on
 // the same PATH in order and never their sender; filters, malformed
-// datagrams, peers that leave, stale socket files, full receive queues
-// (kBusy, never blocking), error frames, and the open errors.
+// datagrams, peers that leave, stale socket files, members that do not read
+// (their frames wait in the sender's backlog: never refused, never
+// blocking, never repeated), error frames, and the open errors.
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
+#include <atomic>
+#include <chrono>
 #include <fstream>
+#include <thread>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -278,31 +283,159 @@ int receive_queue_frames() {
   return qlen + 1;
 }
 
-TEST_F(BusTest, AFullReceiverMakesSendBusyNeverBlockingAndOrderHolds) {
-  auto a = open(), b = open(), c = open();
+// Frame k of a long run: k in the first two data bytes, so 65536 differ.
+Frame seq(std::uint32_t id, int k) {
+  return Frame::make(id, {static_cast<std::uint8_t>(k), static_cast<std::uint8_t>(k >> 8)});
+}
+std::vector<Frame> run_of(std::uint32_t id, int from, int to) {
+  std::vector<Frame> v;
+  for (int k = from; k < to; ++k) v.push_back(seq(id, k));
+  return v;
+}
+// "" when got holds seq(id, k) for k in [from, to) exactly once each, in
+// order; else the first thing wrong ("frame 6 came 4 times").
+std::string run_error(const std::vector<Frame>& got, std::uint32_t id, int from, int to) {
+  std::vector<int> times(65536, 0);
+  int last = -1;
+  std::string order;
+  for (const Frame& f : got) {
+    const int k = f.data[0] | (f.data[1] << 8);
+    if (f.id != id || f.len != 2) return "a frame not of the run (id " + std::to_string(f.id) + ")";
+    ++times[static_cast<std::size_t>(k)];
+    if (k < last && order.empty()) order = "frame " + std::to_string(k) + " came after frame " + std::to_string(last);
+    last = k;
+  }
+  for (int k = from; k < to; ++k) {
+    const int t = times[static_cast<std::size_t>(k)];
+    if (t == 0) return "frame " + std::to_string(k) + " never came";
+    if (t > 1) return "frame " + std::to_string(k) + " came " + std::to_string(t) + " times";
+  }
+  if (!order.empty()) return order;
+  return got.size() == static_cast<std::size_t>(to - from) ? "" : "frames outside the run";
+}
+// The frames of got with this id, in the order they came.
+std::vector<Frame> with_id(const std::vector<Frame>& got, std::uint32_t id) {
+  std::vector<Frame> v;
+  for (const Frame& f : got)
+    if (f.id == id) v.push_back(f);
+  return v;
+}
+
+// A member that reads nothing (a stopped stewart-can dump) while two others
+// talk: they still get every frame of each other's exactly once and in
+// order, and no send is refused. The senders retry a refused frame as the
+// drive simulator's transmit queue does; the bus used to refuse (kBusy) a
+// frame the idle member's full queue did not take although the other had it,
+// so every retry reached the other again: the repeated SDO segments that
+// failed the boot with the listener on the bus. The idle member misses
+// nothing either: what its queue did not take waits in each sender's backlog
+// and goes out as it reads, in order.
+TEST_F(BusTest, AMemberThatDoesNotReadChangesNothingForTheOthers) {
   const int queue = receive_queue_frames();
   if (queue > 5000) GTEST_SKIP() << "net.unix.max_dgram_qlen is " << queue - 1 << ": too deep to fill in a unit test";
-  int sent = 0, busy = 0;
-  for (int k = 0; k < queue + 50; ++k) {  // b and c never read; a does not block
-    const SendStatus s = a->send(numbered(0x181, static_cast<std::uint8_t>(k)));
-    ASSERT_NE(s, SendStatus::kFailed) << std::strerror(a->counters().last_errno);
-    (s == SendStatus::kSent ? sent : busy)++;
+  auto a = open(), b = open(), idle = open();
+  const int n = queue + 100;
+  std::vector<Frame> at_a, at_b;
+  auto take = [](Transport& t, std::vector<Frame>& into) {
+    Frame f;
+    while (t.receive(f)) into.push_back(f);
+  };
+  int refused = 0;
+  for (int k = 0; k < n; ++k) {
+    for (auto [from, to, id] : {std::tuple{a.get(), b.get(), 0x181u}, std::tuple{b.get(), a.get(), 0x201u}}) {
+      SendStatus s = from->send(seq(id, k));
+      for (int tries = 0; s == SendStatus::kBusy && tries < 3; ++tries) {
+        ++refused;
+        take(*to, to == b.get() ? at_b : at_a);  // the next poll
+        s = from->send(seq(id, k));
+      }
+      ASSERT_NE(s, SendStatus::kFailed) << std::strerror(from->counters().last_errno);
+    }
+    take(*a, at_a);
+    take(*b, at_b);
   }
-  EXPECT_EQ(sent, queue);
-  EXPECT_EQ(busy, 50);
-  EXPECT_EQ(a->counters().busy, static_cast<std::uint64_t>(busy));
-  EXPECT_EQ(a->counters().peer_lost, 2u * static_cast<std::uint64_t>(busy));
-  EXPECT_EQ(a->counters().last_errno, EAGAIN);
-  // What got through is the first frames, in order, and nothing was lost in
-  // between; once read, the bus carries frames again.
-  const auto got = drain(*b);
-  ASSERT_EQ(got.size(), static_cast<std::size_t>(sent));
-  for (std::size_t k = 0; k < got.size(); ++k) {
-    EXPECT_EQ(got[k], numbered(0x181, static_cast<std::uint8_t>(k)));
+  EXPECT_EQ(refused, 0) << "a member that does not read held back the others' frames";
+  EXPECT_EQ(run_error(at_b, 0x181, 0, n), "") << "b: every frame of a's once, in order";
+  EXPECT_EQ(run_error(at_a, 0x201, 0, n), "") << "a: every frame of b's once, in order";
+  for (const Transport* t : {a.get(), b.get()}) {
+    EXPECT_EQ(t->counters().busy, 0u);
+    EXPECT_EQ(t->counters().peer_lost, 0u);
+    EXPECT_GT(t->counters().peer_waited, 0u) << "the idle member's copies waited";
   }
-  EXPECT_EQ(drain(*c).size(), static_cast<std::size_t>(sent));
-  EXPECT_EQ(a->send(numbered(0x181, 0xAA)), SendStatus::kSent);
-  EXPECT_EQ(drain(*b), std::vector<Frame>{numbered(0x181, 0xAA)});
+  // The idle member reads at last: each sender's frames, once, in order,
+  // as the senders get to them (here: when they look for frames).
+  std::vector<Frame> at_idle;
+  for (int round = 0; round < 4 * n && at_idle.size() < 2u * static_cast<std::size_t>(n); ++round) {
+    take(*idle, at_idle);
+    Frame f;
+    EXPECT_FALSE(a->receive(f));
+    EXPECT_FALSE(b->receive(f));
+  }
+  EXPECT_EQ(run_error(with_id(at_idle, 0x181), 0x181, 0, n), "");
+  EXPECT_EQ(run_error(with_id(at_idle, 0x201), 0x201, 0, n), "");
+  EXPECT_EQ(at_idle.size(), 2u * static_cast<std::size_t>(n));
+}
+
+// A member more than a sender's backlog behind loses that sender's oldest
+// frames it had not got, counted by the sender (peer_lost); what it gets is
+// in order, nothing twice, and the member that reads gets everything.
+TEST_F(BusTest, AMemberTooFarBehindLosesItsOldestFramesOnly) {
+  const int queue = receive_queue_frames();
+  if (queue > 5000) GTEST_SKIP() << "net.unix.max_dgram_qlen is " << queue - 1 << ": too deep to fill in a unit test";
+  auto a = open(), b = open(), slow = open();
+  const int n = queue + static_cast<int>(bus::kSenderBacklog) + 40;
+  std::vector<Frame> at_b;
+  for (int k = 0; k < n; ++k) {
+    ASSERT_EQ(a->send(seq(0x181, k)), SendStatus::kSent) << k;  // never refused, never blocking
+    for (const Frame& f : drain(*b)) at_b.push_back(f);
+  }
+  EXPECT_EQ(run_error(at_b, 0x181, 0, n), "");
+  EXPECT_EQ(a->counters().peer_lost, 40u);
+  EXPECT_EQ(a->counters().sent, static_cast<std::uint64_t>(n));
+  // Its own queue held the first frames; the backlog the last; the 40 in
+  // between are the ones it lost.
+  std::vector<Frame> at_slow;
+  for (int round = 0; round < 2 * n && at_slow.size() < static_cast<std::size_t>(n - 40); ++round) {
+    for (const Frame& f : drain(*slow)) at_slow.push_back(f);
+    EXPECT_FALSE(a->wait(0));  // the sender, waiting for frames, passes on what it holds
+  }
+  std::vector<Frame> want = run_of(0x181, 0, queue);
+  for (const Frame& f : run_of(0x181, queue + 40, n)) want.push_back(f);
+  EXPECT_EQ(at_slow, want);
+  // Caught up: the bus carries frames at once again.
+  ASSERT_EQ(a->send(seq(0x181, n)), SendStatus::kSent);
+  EXPECT_EQ(drain(*slow), std::vector<Frame>{seq(0x181, n)});
+  EXPECT_EQ(drain(*b), std::vector<Frame>{seq(0x181, n)});
+}
+
+// A sender closed while a member still has frames of its to come (a tool
+// that sends and exits, stewartd's last frames at a stop) delivers them
+// while that member reads, before it goes.
+TEST_F(BusTest, AClosingSenderDeliversWhatItStillHolds) {
+  const int queue = receive_queue_frames();
+  if (queue > 5000) GTEST_SKIP() << "net.unix.max_dgram_qlen is " << queue - 1 << ": too deep to fill in a unit test";
+  auto a = open(), b = open();
+  const int n = queue + 50;
+  for (int k = 0; k < n; ++k) ASSERT_EQ(a->send(seq(0x181, k)), SendStatus::kSent);
+  std::atomic<int> got{0};
+  std::vector<Frame> at_b;
+  // The reader runs on its own thread (b is used by it alone from here);
+  // it gives up after 10 s (a bound for a hung test, not a timing claim).
+  std::thread reader([&] {
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (got.load() < n && std::chrono::steady_clock::now() < give_up) {
+      Frame f;
+      while (b->receive(f)) {
+        at_b.push_back(f);
+        got.store(static_cast<int>(at_b.size()));
+      }
+      b->wait(1'000'000);
+    }
+  });
+  while (got.load() < queue) std::this_thread::yield();  // the reader is reading
+  a.reset();
+  reader.join();
+  EXPECT_EQ(run_error(at_b, 0x181, 0, n), "");
 }
 
 TEST_F(BusTest, AHelloThatMetAFullQueueIsSentAgain) {

@@ -5,28 +5,39 @@
 // introductions. On open it sends, from its frame socket, a hello to the
 // .hello socket of every peer whose .sock it finds; the peer learns the
 // newcomer's frame address from recvfrom. send() first reads its own .hello
-// socket (one syscall, EAGAIN when nobody new came), then does one sendto per
-// known peer, so every transport on PATH sees every frame the others send,
-// never its own, in each sender's order — also a transport that only sends,
-// and frames sent right after another transport opened. Introductions have
-// their own socket so that learning a peer never means reading (or holding
-// back) frames, and fd() stays the one socket that frames arrive on.
+// socket (one syscall, EAGAIN when nobody new came), then passes the frame
+// to every known peer, so every transport on PATH sees every frame the
+// others send, never its own, in each sender's order — also a transport that
+// only sends, and frames sent right after another transport opened.
+// Introductions have their own socket so that learning a peer never means
+// reading (or holding back) frames, and fd() stays the one socket that
+// frames arrive on.
 // A Unix datagram socket rather than UDP: the directory's mode keeps other
 // users off the bus (a stray datagram could move the platform), a full
 // receiver gives the sender EAGAIN instead of a silent drop, and a gone peer
 // gives ECONNREFUSED/ENOENT, so dead peers and stale files are cleaned up.
 //
-// The limit that matters: a receiver's queue holds net.unix.max_dgram_qlen + 1
-// datagrams (the default 10 gives 11 frames, from all senders together). A
-// reader must drain it at least that often; beyond it the sender gets kBusy
-// and that copy of the frame is lost (counted in peer_lost) — overload, as on
-// a real bus. Root can raise the sysctl for heavier traffic.
+// What a member sees is what a node on a real wire sees: every frame once,
+// in each sender's order, whatever the other members do. A receiver's queue
+// holds only net.unix.max_dgram_qlen + 1 datagrams (11 by default, from all
+// senders together), so each sender keeps its last bus::kSenderBacklog
+// frames, and a peer whose queue is full gets the ones it has not had, in
+// order, when the sender next sends, receives, waits or closes: never again
+// to the peers that did take them, and never refused to the caller (send()
+// is kSent; it used to be kBusy when one peer's queue was full and the
+// others had the frame, so every caller's retry repeated it to them: a
+// stopped stewart-can dump made the drive simulator repeat SDO segments to
+// stewartd). A peer more than the backlog behind loses its oldest frames
+// (counted in peer_lost): the overrun of a real node that does not read its
+// receive FIFO, which costs nobody else anything.
 #include <dirent.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
+#include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cerrno>
@@ -47,6 +58,20 @@ namespace {
 
 constexpr std::size_t kMaxPeers = 32;
 std::atomic<unsigned> g_next_socket{0};  // <n> of <pid>-<n>.sock, per process
+
+constexpr std::size_t kBacklog = bus::kSenderBacklog;
+// While peers are behind, wait() looks for room in their queues this often
+// (a full queue of another socket is nothing poll() can wait for).
+constexpr std::int64_t kRetryEvery = 1'000'000;  // [ns]
+// A closing transport goes on passing its backlog to peers that read it
+// until one makes no progress for this long (a stopped process).
+constexpr std::int64_t kLinger = 500'000'000;  // [ns]
+
+std::int64_t now_ns() noexcept {
+  timespec ts{};
+  ::clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
 
 constexpr char kFrameSuffix[] = ".sock";
 constexpr char kHelloSuffix[] = ".hello";
@@ -116,6 +141,7 @@ class UserSpaceBus final : public Transport {
     dir_prefix_ = own_path_.substr(0, own_path_.rfind('/') + 1);
   }
   ~UserSpaceBus() override {
+    linger();
     // The frame socket first: a newcomer that still finds .sock finds .hello.
     ::unlink(own_path_.c_str());
     ::unlink(own_hello_path_.c_str());
@@ -153,41 +179,16 @@ class UserSpaceBus final : public Transport {
 
   SendStatus send(const Frame& f) noexcept override {
     if (!bus::valid(f)) return fail(EINVAL);
-    read_hellos();
-    const bus::Record r = bus::encode(f);
-    bool busy = false;
-    int hard = 0;
-    for (std::size_t i = 0; i < npeers_;) {
-      Peer& p = peers_[i];
-      const ssize_t n = ::sendto(fd_, r.data(), r.size(), MSG_DONTWAIT | MSG_NOSIGNAL,
-                                 reinterpret_cast<const sockaddr*>(&p.addr), p.len);
-      if (n == static_cast<ssize_t>(r.size())) {
-        if (p.hello_pending) {  // the frame told it our address
-          p.hello_pending = false;
-          --hellos_pending_;
-        }
-        ++i;
-        continue;
-      }
-      const int e = n < 0 ? errno : EIO;
-      if (e == EINTR) continue;
-      if (e == EAGAIN || e == EWOULDBLOCK || e == ENOBUFS) {
-        busy = true;
+    read_hellos();  // a newcomer starts with this frame
+    // A peer the whole backlog behind loses its oldest frame to this one.
+    for (std::size_t i = 0; i < npeers_; ++i)
+      if (head_ - peers_[i].next == kBacklog) {
+        ++peers_[i].next;
         ++counters_.peer_lost;
-      } else if (e == ECONNREFUSED || e == ENOENT) {
-        remove_peer(i, e == ECONNREFUSED);
-        continue;
-      } else {
-        hard = e;
       }
-      ++i;
-    }
-    if (hard != 0) return fail(hard);
-    if (busy) {
-      ++counters_.busy;
-      counters_.last_errno = EAGAIN;
-      return SendStatus::kBusy;
-    }
+    ring_[head_ % kBacklog] = bus::encode(f);
+    ++head_;
+    if (const int hard = pass_on(); hard != 0) return fail(hard);
     ++counters_.sent;
     return SendStatus::kSent;
   }
@@ -204,6 +205,7 @@ class UserSpaceBus final : public Transport {
         if (e != EAGAIN && e != EWOULDBLOCK) counters_.last_errno = e;
         read_hellos();
         if (hellos_pending_ > 0) retry_hellos();
+        if (behind_ > 0) (void)pass_on();
         return false;
       }
       Frame f;
@@ -236,7 +238,17 @@ class UserSpaceBus final : public Transport {
   bool wait(std::int64_t timeout_ns) noexcept override {
     read_hellos();
     if (hellos_pending_ > 0) retry_hellos();
-    return wait_readable(fd_, timeout_ns);
+    if (behind_ > 0) (void)pass_on();
+    if (behind_ == 0) return wait_readable(fd_, timeout_ns);
+    // Peers are behind: look for room in their queues every kRetryEvery.
+    const std::int64_t deadline = timeout_ns < 0 ? -1 : now_ns() + timeout_ns;
+    for (;;) {
+      const std::int64_t left = deadline < 0 ? -1 : std::max<std::int64_t>(0, deadline - now_ns());
+      const std::int64_t slice = behind_ == 0 ? left : (left < 0 ? kRetryEvery : std::min(left, kRetryEvery));
+      if (wait_readable(fd_, slice)) return true;
+      if (slice == left) return false;  // (the whole wait, or its end)
+      (void)pass_on();
+    }
   }
 
  private:
@@ -244,7 +256,83 @@ class UserSpaceBus final : public Transport {
     sockaddr_un addr;
     socklen_t len;
     bool hello_pending;
+    std::uint64_t next;     // the first frame (of head_'s count) it has not got
+    std::uint64_t refused;  // 1 + the frame its full queue last refused (0: none)
   };
+
+  // Passes every peer the frames it has not got, in order, until its queue
+  // is full; peers that are gone are removed. 0, or the errno of a send that
+  // failed otherwise (that copy is lost).
+  int pass_on() noexcept {
+    int hard = 0;
+    behind_ = 0;
+    for (std::size_t i = 0; i < npeers_;) {
+      Peer& p = peers_[i];
+      bool gone = false;
+      while (p.next < head_) {
+        const bus::Record& r = ring_[p.next % kBacklog];
+        const ssize_t n = ::sendto(fd_, r.data(), r.size(), MSG_DONTWAIT | MSG_NOSIGNAL,
+                                   reinterpret_cast<const sockaddr*>(&p.addr), p.len);
+        if (n == static_cast<ssize_t>(r.size())) {
+          ++p.next;
+          if (p.hello_pending) {  // the frame told it our address
+            p.hello_pending = false;
+            --hellos_pending_;
+          }
+          continue;
+        }
+        const int e = n < 0 ? errno : EIO;
+        if (e == EINTR) continue;
+        if (e == EAGAIN || e == EWOULDBLOCK || e == ENOBUFS) {
+          if (p.refused != p.next + 1) {
+            p.refused = p.next + 1;
+            ++counters_.peer_waited;
+          }
+          break;
+        }
+        if (e == ECONNREFUSED || e == ENOENT) {
+          remove_peer(i, e == ECONNREFUSED);
+          gone = true;
+          break;
+        }
+        hard = e;
+        ++p.next;
+        ++counters_.peer_lost;
+        break;
+      }
+      if (gone) continue;
+      if (p.next < head_) ++behind_;
+      ++i;
+    }
+    return hard;
+  }
+
+  // Frames the peers have still to get.
+  std::uint64_t owed() const noexcept {
+    std::uint64_t n = 0;
+    for (std::size_t i = 0; i < npeers_; ++i) n += head_ - peers_[i].next;
+    return n;
+  }
+
+  // The backlog goes out (the last frames of a tool that sends and exits,
+  // a stop before stewartd exits) while the peers behind make progress.
+  void linger() noexcept {
+    std::int64_t progress = now_ns();
+    std::uint64_t left = owed();
+    while (left > 0) {
+      (void)pass_on();
+      const std::uint64_t now_left = owed();
+      const std::int64_t t = now_ns();
+      if (now_left < left)
+        progress = t;
+      else if (t - progress > kLinger)
+        break;
+      left = now_left;
+      if (left == 0) break;
+      timespec ts{0, static_cast<long>(kRetryEvery)};
+      ::nanosleep(&ts, nullptr);
+    }
+  }
 
   SendStatus fail(int e) noexcept {
     ++counters_.send_failed;
@@ -305,14 +393,14 @@ class UserSpaceBus final : public Transport {
       ++counters_.peer_overflow;
       return false;
     }
-    peers_[npeers_++] = Peer{a, len, hello_pending};
+    peers_[npeers_++] = Peer{a, len, hello_pending, head_, 0};  // from the next frame on
     if (hello_pending) ++hellos_pending_;
     counters_.peers = static_cast<std::uint32_t>(npeers_);
     return true;
   }
 
-  // Order of the table does not matter (each peer keeps its own queue), so
-  // the last entry fills the hole.
+  // Order of the table does not matter (each peer keeps its own queue and
+  // its place in the backlog), so the last entry fills the hole.
   void remove_peer(std::size_t i, bool stale_file) noexcept {
     if (stale_file) unlink_peer_files(peers_[i].addr);
     if (peers_[i].hello_pending) --hellos_pending_;
@@ -367,6 +455,10 @@ class UserSpaceBus final : public Transport {
   bool error_frames_;
   std::array<Peer, kMaxPeers> peers_{};
   std::size_t npeers_ = 0, hellos_pending_ = 0, last_sender_ = 0;
+  std::size_t behind_ = 0;  // peers that had not got every frame at the last pass_on()
+  // The last kBacklog frames sent: frame k (counting from 0) is ring_[k % kBacklog].
+  std::array<bus::Record, kBacklog> ring_{};
+  std::uint64_t head_ = 0;  // frames sent
   TransportCounters counters_;
 };
 

@@ -24,6 +24,10 @@
 namespace stewart::can::bus {
 
 inline constexpr std::size_t kRecordSize = 16;
+// Frames a sender keeps for peers whose receive queue is full: one further
+// behind loses its oldest (user_space_bus.cpp; tests/can_loop/cia402_peer.py
+// keeps as many per peer).
+inline constexpr std::size_t kSenderBacklog = 256;
 inline constexpr std::uint8_t kMagic = 0x5C;
 inline constexpr std::uint8_t kVersion = 1;
 inline constexpr std::uint8_t kKindFrame = 0;

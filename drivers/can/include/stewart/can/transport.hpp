@@ -29,7 +29,11 @@ struct Filter {
 
 enum class SendStatus : std::uint8_t {
   kSent,    // handed to the interface (not proof that anyone received it)
-  kBusy,    // ENOBUFS/EAGAIN: the transmit queue is full; not now, counted
+  // ENOBUFS/EAGAIN: the transmit queue is full; not now, counted. Nothing of
+  // the frame went out, so sending it again is a retry, never a repeat. Only
+  // SocketCAN says it: the user-space bus takes every frame (a peer with a
+  // full queue gets it later from the sender's backlog).
+  kBusy,
   kFailed,  // the interface is down or gone (errno in counters().last_errno)
 };
 
@@ -45,7 +49,8 @@ struct TransportCounters {
   // User-space bus only (0 on SocketCAN):
   std::uint32_t peers = 0;          // other transports on the same PATH known now
   std::uint64_t peer_overflow = 0;  // peers not added: the fixed peer table was full
-  std::uint64_t peer_lost = 0;      // frame copies lost for one peer whose queue was full (EAGAIN)
+  std::uint64_t peer_waited = 0;    // frame copies a peer's full queue refused at first (sent later, from the backlog)
+  std::uint64_t peer_lost = 0;      // frame copies a peer never got: it fell more than the backlog behind
 };
 
 class Transport {

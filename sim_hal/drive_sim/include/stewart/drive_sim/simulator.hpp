@@ -20,7 +20,9 @@
 //
 // Transmission: each bus has a fixed transmit queue (like a controller's
 // mailboxes); a frame the transport refuses with kBusy is retried on the
-// next poll(). poll() and everything it calls are allocation-free.
+// next poll(). kBusy means that nothing of the frame went out (SocketCAN's
+// full transmit queue; the user-space bus takes every frame), so the retry
+// repeats it to nobody. poll() and everything it calls are allocation-free.
 #pragma once
 
 #include <array>
