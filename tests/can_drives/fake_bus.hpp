@@ -37,6 +37,7 @@ class FakeTransport final : public can::Transport {
     ++c_.sent;
     if (record && log.size() < log.capacity()) log.push_back(f);
     if (on_send) on_send(f);
+    if (on_send && repeat_out && repeat_out(f)) on_send(f);  // the wire's copy, not the master's
     return can::SendStatus::kSent;
   }
   bool receive(Frame& out) noexcept override {
@@ -55,12 +56,19 @@ class FakeTransport final : public can::Transport {
 
   // What the other nodes put on the wire for the master.
   void deliver(const Frame& f) noexcept {
-    if (tail_ - head_ >= ring_.size()) return;  // overflow: dropped
-    ring_[tail_ % ring_.size()] = f;
-    ++tail_;
+    for (int copies = repeat_in && repeat_in(f) ? 2 : 1; copies > 0; --copies) {
+      if (tail_ - head_ >= ring_.size()) return;  // overflow: dropped
+      ring_[tail_ % ring_.size()] = f;
+      ++tail_;
+    }
   }
 
   std::function<void(const Frame&)> on_send;
+  // A bus that repeats frames (the user-space bus once did; on a real bus a
+  // frame whose last bit a receiver saw corrupted is sent again, and the
+  // others get it twice): a frame the master sends, or one the drives put
+  // on the wire for it, arrives twice when the predicate says so.
+  std::function<bool(const Frame&)> repeat_out, repeat_in;
   std::vector<Frame> log;  // frames the master sent (while record)
   bool record = true;
   int busy_left = 0;       // the next sends fail with kBusy

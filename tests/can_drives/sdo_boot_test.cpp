@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <memory>
 
 #include "rig.hpp"
 #include "stewart/drives/sdo_client.hpp"
@@ -25,8 +26,13 @@ TEST(SdoClient, TimesOutNamingTheObject) {
   EXPECT_GE(took, 3'000'000);
   EXPECT_NE(r.error.find("SDO read 0x1000 sub 0"), std::string::npos) << r.error;
   EXPECT_NE(r.error.find("no answer within 3 ms"), std::string::npos) << r.error;
-  ASSERT_EQ(t.log.size(), 1u);
+  // The request, then the abort that ends it on the drive's side (one that
+  // answers late, or is in the middle of a transfer, starts afresh).
+  ASSERT_EQ(t.log.size(), 2u);
   EXPECT_EQ(t.log[0], canopen::sdo_upload(5, 0x1000, 0));
+  EXPECT_EQ(t.log[1], canopen::sdo_abort(5, 0x1000, 0, canopen::abort::kTimeout, false));
+  EXPECT_EQ(r.master_abort, canopen::abort::kTimeout);
+  EXPECT_NE(r.error.find("; the master aborted the transfer, 0x05040000 (SDO protocol timed out)"), std::string::npos) << r.error;
 }
 
 TEST(SdoClient, DecodesAbortCodes) {
@@ -174,8 +180,12 @@ TEST(SdoClient, RetriesATimedOutTransferAndSaysHowOften) {
   drives::SdoClient c(t, 5, 2'000'000, {}, 2);
   const drives::SdoResult r = c.read(0x1018, 1);
   EXPECT_TRUE(r.timed_out);
-  EXPECT_EQ(t.log.size(), 3u) << "the request and two retries";
-  EXPECT_NE(r.error.find("no answer within 2 ms (timeout) (3 attempts)"), std::string::npos) << r.error;
+  EXPECT_EQ(r.attempts, 3);
+  EXPECT_EQ(c.retried(), 2);
+  EXPECT_EQ(t.log.size(), 6u) << "the request and two retries, each aborted";
+  EXPECT_EQ(r.error,
+            "SDO read 0x1018 sub 1: no answer within 2 ms (timeout); the master aborted the transfer, 0x05040000 (SDO "
+            "protocol timed out) (3 attempts)");
   // An abort is an answer: not retried.
   FakeTransport t2("fake1");
   ScriptedServer server(t2);
@@ -185,6 +195,160 @@ TEST(SdoClient, RetriesATimedOutTransferAndSaysHowOften) {
   };
   drives::SdoClient c2(t2, 5, 2'000'000, {}, 2);
   EXPECT_EQ(c2.read(0x1018, 1).abort_code, canopen::abort::kNoObject);
+  EXPECT_EQ(t2.log.size(), 1u);
+}
+
+// A server that serves "CiA402 servo 3kW" (16 bytes, segments of 7, 7, 2)
+// by segmented upload of 0x1008; `spoil` may change what it answers to
+// request number n (0 = the initiate of the first transfer), or add to it.
+struct NameServer {
+  explicit NameServer(FakeTransport& t) : server(t) {
+    server.reply = [this](const Frame& f) -> std::vector<Frame> {
+      const canopen::Sdo s = canopen::decode_sdo(f, false);
+      std::vector<Frame> out;
+      if (s.kind == canopen::SdoKind::kAbort) {
+        aborts.push_back(s.abort_code);
+        at = -1;
+        return out;
+      }
+      if (s.kind == canopen::SdoKind::kUploadRequest) {
+        at = 0;
+        toggle = false;
+        out.push_back(canopen::sdo_upload_reply_segmented(5, 0x1008, 0, 16));
+      } else if (s.kind == canopen::SdoKind::kUploadSegmentRequest && at >= 0 && s.toggle == toggle) {
+        const std::size_t n = std::min<std::size_t>(7, name.size() - static_cast<std::size_t>(at));
+        const auto* p = reinterpret_cast<const std::uint8_t*>(name.data()) + at;
+        out.push_back(canopen::sdo_upload_segment(5, toggle, {p, n}, static_cast<std::size_t>(at) + n == name.size()));
+        at += static_cast<int>(n);
+        toggle = !toggle;
+      } else {
+        out.push_back(canopen::sdo_abort(5, 0x1008, 0, canopen::abort::kToggle, true));
+      }
+      if (spoil) spoil(requests, out);
+      ++requests;
+      return out;
+    };
+  }
+  ScriptedServer server;
+  const std::string name = "CiA402 servo 3kW";
+  std::function<void(int, std::vector<Frame>&)> spoil;
+  int requests = 0, at = -1;
+  bool toggle = false;
+  std::vector<std::uint32_t> aborts;  // what the client aborted with
+};
+
+// One exchange that goes wrong (the server repeats its first segment: the
+// toggle bit does not alternate) is aborted on the bus with 0x05030000,
+// the answers still waiting are dropped, and the transfer is tried again
+// from its initiate. It used to be final: only timeouts were tried again.
+TEST(SdoClient, ABrokenSegmentedTransferIsAbortedThenTriedAgain) {
+  FakeTransport t("fake0");
+  NameServer s(t);
+  s.spoil = [](int n, std::vector<Frame>& out) {
+    if (n == 1) out.push_back(out.front());  // segment 0, twice
+  };
+  drives::SdoClient c(t, 5, 50'000'000, {}, 1);
+  const drives::SdoResult r = c.read_bytes(0x1008, 0);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(std::string(r.data.begin(), r.data.end()), s.name) << "no byte of the broken attempt in the result";
+  EXPECT_EQ(r.attempts, 2);
+  EXPECT_EQ(c.retried(), 1);
+  EXPECT_EQ(c.last_retry(), "SDO read 0x1008 sub 0: segment toggle bit not alternated (expected 1)");
+  EXPECT_EQ(s.aborts, std::vector<std::uint32_t>{canopen::abort::kToggle});
+  // Initiate, segment 0, segment 1 (answered by the repeated 0), the abort;
+  // then the whole transfer again.
+  ASSERT_EQ(t.log.size(), 8u);
+  EXPECT_EQ(t.log[3], canopen::sdo_abort(5, 0x1008, 0, canopen::abort::kToggle, false));
+  EXPECT_EQ(t.log[4], canopen::sdo_upload(5, 0x1008, 0));
+  // Without retries it is an error that says what went wrong and what the
+  // master did about it.
+  FakeTransport t0("fake1");
+  NameServer s0(t0);
+  s0.spoil = s.spoil;
+  drives::SdoClient once(t0, 5, 50'000'000);
+  const drives::SdoResult r0 = once.read_bytes(0x1008, 0);
+  EXPECT_FALSE(r0.ok);
+  EXPECT_TRUE(r0.protocol_error);
+  EXPECT_EQ(r0.error,
+            "SDO read 0x1008 sub 0: segment toggle bit not alternated (expected 1); the master aborted the transfer, "
+            "0x05030000 (toggle bit not alternated)");
+}
+
+// The other ways one exchange goes wrong, each tried again: an answer of
+// the wrong kind (the initiate's answer repeated where segment 0 belongs),
+// and the drive's own protocol abort (it got a segment request twice).
+TEST(SdoClient, AWrongAnswerAndADrivesProtocolAbortAreTriedAgain) {
+  {
+    FakeTransport t("fake0");
+    NameServer s(t);
+    s.spoil = [](int n, std::vector<Frame>& out) {
+      if (n == 0) out.push_back(out.front());
+    };
+    drives::SdoClient c(t, 5, 50'000'000, {}, 1);
+    const drives::SdoResult r = c.read_bytes(0x1008, 0);
+    ASSERT_TRUE(r.ok) << r.error;
+    EXPECT_EQ(c.last_retry(), "SDO read 0x1008 sub 0: unexpected answer to segment 0 (segmented upload reply)");
+    EXPECT_EQ(s.aborts, std::vector<std::uint32_t>{canopen::abort::kBadCommand});
+  }
+  {
+    FakeTransport t("fake0");
+    NameServer s(t);
+    s.spoil = [](int n, std::vector<Frame>& out) {
+      if (n == 1) out = {canopen::sdo_abort(5, 0x1008, 0, canopen::abort::kToggle, true)};
+    };
+    drives::SdoClient c(t, 5, 50'000'000, {}, 1);
+    const drives::SdoResult r = c.read_bytes(0x1008, 0);
+    ASSERT_TRUE(r.ok) << r.error;
+    EXPECT_EQ(c.last_retry(), "SDO read 0x1008 sub 0: aborted by the drive, 0x05030000 (toggle bit not alternated)");
+    EXPECT_TRUE(s.aborts.empty()) << "the drive ended it itself";
+  }
+  {  // An expedited read answered with a download reply (stale, or wrong).
+    FakeTransport t("fake0");
+    ScriptedServer server(t);
+    int n = 0;
+    server.reply = [&](const Frame& f) -> std::vector<Frame> {
+      const canopen::Sdo s = canopen::decode_sdo(f, false);
+      if (s.kind != canopen::SdoKind::kUploadRequest) return {};
+      if (n++ == 0) return {canopen::sdo_download_reply(5, s.index, s.sub)};
+      return {canopen::sdo_upload_reply(5, s.index, s.sub, 0x00020192, 4)};
+    };
+    drives::SdoClient c(t, 5, 50'000'000, {}, 1);
+    const drives::SdoResult r = c.read(0x1000, 0);
+    ASSERT_TRUE(r.ok) << r.error;
+    EXPECT_EQ(r.value, 0x00020192u);
+    EXPECT_EQ(c.last_retry(), "SDO read 0x1000 sub 0: unexpected answer (download reply)");
+    ASSERT_EQ(t.log.size(), 3u);
+    EXPECT_EQ(t.log[1], canopen::sdo_abort(5, 0x1000, 0, canopen::abort::kBadCommand, false));
+  }
+}
+
+// Every attempt going wrong: the last one's reason, the master's abort and
+// the number of attempts; each attempt was aborted on the bus.
+TEST(SdoClient, WhenEveryAttemptGoesWrongTheErrorSaysHowAndHowOften) {
+  FakeTransport t("fake0");
+  NameServer s(t);
+  s.spoil = [&s](int, std::vector<Frame>& out) {
+    if (s.at == 7) out.push_back(out.front());  // every segment 0, twice
+  };
+  drives::SdoClient c(t, 5, 50'000'000, {}, 2);
+  const drives::SdoResult r = c.read_bytes(0x1008, 0);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.attempts, 3);
+  EXPECT_EQ(r.error,
+            "SDO read 0x1008 sub 0: segment toggle bit not alternated (expected 1); the master aborted the transfer, "
+            "0x05030000 (toggle bit not alternated) (3 attempts)");
+  EXPECT_EQ(s.aborts, (std::vector<std::uint32_t>{canopen::abort::kToggle, canopen::abort::kToggle, canopen::abort::kToggle}));
+  // The drive's answer about the object is final, whatever the retries.
+  FakeTransport t2("fake1");
+  ScriptedServer refusing(t2);
+  refusing.reply = [](const Frame& f) -> std::vector<Frame> {
+    const canopen::Sdo q = canopen::decode_sdo(f, false);
+    return {canopen::sdo_abort(5, q.index, q.sub, canopen::abort::kReadOnly, true)};
+  };
+  drives::SdoClient c2(t2, 5, 50'000'000, {}, 2);
+  const drives::SdoResult w = c2.write(0x1017, 0, 20, 2);
+  EXPECT_EQ(w.attempts, 1);
+  EXPECT_EQ(w.error, "SDO write 0x1017 sub 0 = 0x00000014: aborted by the drive, 0x06010002 (attempt to write a read only object)");
   EXPECT_EQ(t2.log.size(), 1u);
 }
 
@@ -216,6 +380,8 @@ std::vector<std::string> frames_for(const FakeTransport& t, std::uint8_t node) {
         std::snprintf(buf, sizeof buf, "R %04X:%u", s.index, s.sub);
       else if (s.kind == canopen::SdoKind::kUploadSegmentRequest)
         std::snprintf(buf, sizeof buf, "SEG %d", s.toggle ? 1 : 0);
+      else if (s.kind == canopen::SdoKind::kAbort)
+        std::snprintf(buf, sizeof buf, "ABORT %04X:%u %08X", s.index, s.sub, s.abort_code);
       else
         std::snprintf(buf, sizeof buf, "W %04X:%u=%X", s.index, s.sub, s.value);
     } else if (f.id == canopen::rpdo_id(1, node)) {
@@ -262,6 +428,109 @@ TEST(Boot, SendsTheDocumentedSequence) {
   EXPECT_EQ(id.serial, 2u);
   EXPECT_EQ(id.name, "stewart-drive-sim");
   EXPECT_EQ(drives::describe(id), "\"stewart-drive-sim\" vendor 0x00535457 product 0x00000402 revision 0x00010000 serial 0x00000002");
+}
+
+// One SDO exchange of leg 3's boot that goes wrong on the bus, as frames the
+// user-space bus repeated (and a real bus may: a frame whose last bit one
+// receiver saw corrupted is sent again, and the others get it twice).
+struct BadTransfer {
+  const char* name;
+  bool to_drive;      // the master's frame repeated (else the drive's)
+  canopen::SdoKind kind;  // the first frame of this kind for node 3 comes twice
+  const char* says;   // the reason, after "SDO read 0x1008 sub 0: "
+};
+
+void PrintTo(const BadTransfer& p, std::ostream* os) { *os << p.name; }
+
+class BootSurvives : public ::testing::TestWithParam<BadTransfer> {};
+
+// Arms the rig's bus to repeat the first frame of leg 3's SDO that is of the
+// given kind (every one of them when `every`).
+void repeat_once(Rig& rig, const BadTransfer& p, bool every = false) {
+  auto armed = std::make_shared<bool>(true);
+  const std::uint32_t id = p.to_drive ? canopen::sdo_request_id(3) : canopen::sdo_response_id(3);
+  auto pick = [=](const Frame& f) {
+    if (!*armed || f.id != id || canopen::decode_sdo(f, !p.to_drive).kind != p.kind) return false;
+    if (p.kind == canopen::SdoKind::kUploadSegment && (f.data[0] & 0x10) != 0) return false;  // segment 0 (toggle 0)
+    *armed = every;
+    return true;
+  };
+  (p.to_drive ? rig.bus[0]->repeat_out : rig.bus[0]->repeat_in) = pick;
+}
+
+// Nothing enabled: no RPDO, no NMT start, and no enable.
+void expect_nothing_enabled(Rig& rig) {
+  for (const Frame& f : rig.bus[0]->log) {
+    EXPECT_NE(classify(f.id).kind, CobKind::kRpdo) << "an RPDO was sent";
+    if (f.id == canopen::kNmtId) {
+      EXPECT_NE(f.data[0], 0x01) << "NMT start sent";
+    }
+  }
+  EXPECT_FALSE(rig.act->request_enable().ok());
+}
+
+// With [can] sdo_retries = 1 the boot survives the bad transfer: leg 3's
+// device name is read again and the retry is noted with its reason.
+// Without retries the boot stops, naming the leg, the object and what went
+// wrong, with nothing enabled. (Before, only a timeout was tried again.)
+TEST_P(BootSurvives, OneBadTransfer) {
+  const BadTransfer p = GetParam();
+  const std::string reason = std::string("SDO read 0x1008 sub 0: ") + p.says;
+  drives::MasterOptions o = Rig::default_options();
+  o.sdo_retries = 1;
+  o.sdo_timeout = 0.05;
+  Rig rig(1, o);
+  repeat_once(rig, p);
+  const hal::Result r = rig.act->boot();
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_EQ(rig.act->identity(2).name, "stewart-drive-sim");
+  EXPECT_EQ(rig.act->identity(2).sdo_retries, 1);
+  EXPECT_EQ(rig.act->identity(2).sdo_retry, reason);
+  for (int leg : {0, 1, 3, 4, 5}) EXPECT_EQ(rig.act->identity(leg).sdo_retries, 0) << "leg " << leg + 1;
+  const std::vector<std::string> frames = frames_for(*rig.bus[0], 3);
+  EXPECT_EQ(std::count(frames.begin(), frames.end(), "R 1008:0"), 2) << "the transfer, tried again from its initiate";
+  if (!p.to_drive) {
+    EXPECT_NE(std::find_if(frames.begin(), frames.end(), [](const std::string& f) { return f.rfind("ABORT 1008:0", 0) == 0; }),
+              frames.end())
+        << "the master ended the broken transfer on the bus";
+  }
+  ASSERT_TRUE(rig.act->request_enable().ok());
+
+  o.sdo_retries = 0;
+  Rig once(1, o);
+  repeat_once(once, p);
+  const hal::Result f = once.act->boot();
+  ASSERT_FALSE(f.ok);
+  EXPECT_NE(f.message.find("leg 3 (node 3 on bus fake0): " + reason), std::string::npos) << f.message;
+  EXPECT_NE(f.message.find("; nothing was enabled"), std::string::npos) << f.message;
+  expect_nothing_enabled(once);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Bus, BootSurvives,
+    ::testing::Values(
+        BadTransfer{"repeated_segment", false, canopen::SdoKind::kUploadSegment, "segment toggle bit not alternated (expected 1)"},
+        BadTransfer{"repeated_initiate_answer", false, canopen::SdoKind::kUploadReplySegmented,
+                    "unexpected answer to segment 0 (segmented upload reply)"},
+        BadTransfer{"repeated_request", true, canopen::SdoKind::kUploadSegmentRequest,
+                    "aborted by the drive, 0x05030000 (toggle bit not alternated)"}),
+    [](const ::testing::TestParamInfo<BadTransfer>& p) { return std::string(p.param.name); });
+
+// Every attempt going wrong: the boot stops with the reason, the master's
+// abort and the number of attempts, nothing enabled; the retries are noted.
+TEST(Boot, FailsCleanlyWhenEveryRetryOfATransferGoesWrong) {
+  drives::MasterOptions o = Rig::default_options();
+  o.sdo_retries = 2;
+  o.sdo_timeout = 0.05;
+  Rig rig(1, o);
+  repeat_once(rig, BadTransfer{"", false, canopen::SdoKind::kUploadSegment, ""}, true);
+  const hal::Result r = rig.act->boot();
+  ASSERT_FALSE(r.ok);
+  EXPECT_EQ(r.message,
+            "leg 3 (node 3 on bus fake0): SDO read 0x1008 sub 0: segment toggle bit not alternated (expected 1); the master "
+            "aborted the transfer, 0x05030000 (toggle bit not alternated) (3 attempts); nothing was enabled");
+  EXPECT_EQ(rig.act->identity(2).sdo_retries, 2);
+  expect_nothing_enabled(rig);
 }
 
 // Only 0x1018 sub 1 is mandatory: a drive without a device name, product,

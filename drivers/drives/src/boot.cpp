@@ -83,7 +83,7 @@ hal::Result CanActuators::boot_drive(int leg) {
     return hal::Result::failure(name + ": cannot send NMT reset communication on " + t.name());
   const std::int64_t deadline = wall_ns() + boot_ns;
   can::Frame f;
-  SdoClient sdo(t, d.node, sdo_ns, other, opt_.sdo_retries);
+  SdoClient probe(t, d.node, sdo_ns, other, opt_.sdo_retries);
   d.identity = DriveIdentity{};
   // The probe goes out every probe_every while no boot-up came (a drive
   // still starting does not answer it either), and a last time at the end.
@@ -95,8 +95,8 @@ hal::Result CanActuators::boot_drive(int leg) {
     const std::int64_t now = wall_ns();
     if (now >= next_probe || now >= deadline) {
       next_probe = now + probe_every;
-      const SdoResult probe = sdo.read(canopen::od::kDeviceType, 0);
-      if (booted || probe.ok || probe.abort_code != 0) {  // (an abort is an answer too)
+      const SdoResult answer = probe.read(canopen::od::kDeviceType, 0);
+      if (booted || answer.ok || answer.abort_code != 0) {  // (an abort is an answer too)
         d.identity.boot_up_seen = booted;
         break;
       }
@@ -110,6 +110,18 @@ hal::Result CanActuators::boot_drive(int leg) {
     const std::int64_t w = wall_ns();
     t.wait(std::max<std::int64_t>(0, std::min(next_probe, deadline) - w));
   }
+
+  // The transfers from here on; those it tried again are noted in the
+  // identity whichever way the boot ends (stewartd prints them).
+  SdoClient sdo(t, d.node, sdo_ns, other, opt_.sdo_retries);
+  struct NoteRetries {
+    const SdoClient& sdo;
+    DriveIdentity& id;
+    ~NoteRetries() {
+      id.sdo_retries = sdo.retried();
+      id.sdo_retry = sdo.last_retry();
+    }
+  } note{sdo, d.identity};
 
   auto rd = [&](std::uint16_t index, std::uint8_t sub, std::uint32_t& value) -> std::string {
     const SdoResult r = sdo.read(index, sub);

@@ -37,7 +37,7 @@ const Key<CanConfig> kCanKeys[] = {
     {"heartbeat_timeout_ms", &CanConfig::heartbeat_timeout_ms, {}, 1, 65535, "[ms]", "the master's consumer timeout per drive"},
     {"master_heartbeat_ms", &CanConfig::master_heartbeat_ms, {}, 1, 21845, "[ms]", "the master's heartbeat"},
     {"sdo_timeout", &CanConfig::sdo_timeout, Range::left_open(0.0, 10.0), 0, 0, "[s]", "per SDO request at boot"},
-    {"sdo_retries", &CanConfig::sdo_retries, {}, 0, 10, "", "a timed-out transfer is tried this many times more"},
+    {"sdo_retries", &CanConfig::sdo_retries, {}, 0, 10, "", "a failed transfer (timeout, broken exchange) is tried this many times more"},
     {"boot_timeout", &CanConfig::boot_timeout, Range::left_open(0.0, 60.0), 0, 0, "[s]", "for a boot-up message"},
     {"lockstep", &CanConfig::lockstep, {}, 0, 0, "", "the loop's clock is the SYNC count (simulated drives)"},
     {"lockstep_timeout", &CanConfig::lockstep_timeout, Range::left_open(0.0, 60.0), 0, 0, "[s]", "wall-clock wait per cycle"},

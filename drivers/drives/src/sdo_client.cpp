@@ -40,15 +40,41 @@ SdoResult SdoClient::write(std::uint16_t index, std::uint8_t sub, std::uint32_t 
   return write_bytes(index, sub, std::span<const std::uint8_t>(b, size));
 }
 
+namespace {
+// An abort with an SDO protocol code: the drive saw the exchange go wrong
+// (a toggle, a command it did not expect, its own timeout), not the object.
+bool protocol_abort(std::uint32_t code) {
+  const std::uint32_t cls = code & 0xFFFF0000u;
+  return cls == 0x05030000u || cls == 0x05040000u;
+}
+}  // namespace
+
+template <class Once>
+SdoResult SdoClient::with_retries(std::uint16_t index, std::uint8_t sub, Once once) {
+  SdoResult r;
+  for (int attempt = 0;; ++attempt) {
+    r = once();
+    r.attempts = attempt + 1;
+    if (r.ok) return r;
+    if (r.timed_out && r.master_abort == 0) abort_transfer(index, sub, canopen::abort::kTimeout, r);
+    if (r.abort_code != 0 && protocol_abort(r.abort_code)) r.protocol_error = true;
+    if ((!r.timed_out && !r.protocol_error) || attempt == retries_) break;
+    ++retried_;
+    last_retry_ = r.error;
+    discard_waiting();
+  }
+  if (r.master_abort != 0 && r.abort_code == 0) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "0x%08X", r.master_abort);
+    r.error += std::string("; the master aborted the transfer, ") + buf + " (" + canopen::sdo_abort_text(r.master_abort) + ")";
+  }
+  if (retries_ > 0 && r.attempts > 1) r.error += " (" + std::to_string(r.attempts) + " attempts)";
+  return r;
+}
+
 SdoResult SdoClient::read_bytes(std::uint16_t index, std::uint8_t sub) {
   const std::string what = "SDO read " + object_name(index, sub);
-  SdoResult r;
-  for (int attempt = 0; attempt <= retries_; ++attempt) {
-    r = upload_once(index, sub, what);
-    if (!r.timed_out) break;
-  }
-  if (r.timed_out && retries_ > 0) r.error += " (" + std::to_string(retries_ + 1) + " attempts)";
-  return r;
+  return with_retries(index, sub, [&] { return upload_once(index, sub, what); });
 }
 
 SdoResult SdoClient::write_bytes(std::uint16_t index, std::uint8_t sub, std::span<const std::uint8_t> data) {
@@ -58,13 +84,19 @@ SdoResult SdoClient::write_bytes(std::uint16_t index, std::uint8_t sub, std::spa
   } else {
     what += " (" + std::to_string(data.size()) + " bytes)";
   }
-  SdoResult r;
-  for (int attempt = 0; attempt <= retries_; ++attempt) {
-    r = download_once(index, sub, data, what);
-    if (!r.timed_out) break;
-  }
-  if (r.timed_out && retries_ > 0) r.error += " (" + std::to_string(retries_ + 1) + " attempts)";
-  return r;
+  return with_retries(index, sub, [&] { return download_once(index, sub, data, what); });
+}
+
+void SdoClient::abort_transfer(std::uint16_t index, std::uint8_t sub, std::uint32_t code, SdoResult& r) {
+  (void)bus_.send(canopen::sdo_abort(node_, index, sub, code, false));  // best effort: a full queue cannot wait here
+  r.master_abort = code;
+}
+
+void SdoClient::discard_waiting() {
+  const std::uint32_t reply_id = canopen::sdo_response_id(node_);
+  can::Frame f;
+  while (bus_.receive(f))
+    if ((f.is_error() || f.id != reply_id) && other_) other_(f);
 }
 
 bool SdoClient::send(const can::Frame& f, std::int64_t deadline, SdoResult& r, const std::string& what) {
@@ -108,12 +140,6 @@ bool SdoClient::answer(canopen::Sdo& out, std::int64_t deadline, SdoResult& r, c
 
 namespace {
 
-// Aborts the transfer on the drive's side too (a segmented transfer the
-// client gives up on), best effort.
-void send_abort(can::Transport& bus, std::uint8_t node, std::uint16_t index, std::uint8_t sub, std::uint32_t code) {
-  (void)bus.send(canopen::sdo_abort(node, index, sub, code, false));
-}
-
 void aborted(SdoResult& r, const std::string& what, std::uint32_t code) {
   r.abort_code = code;
   r.error = what + ": aborted by the drive, " + hex32(code) + " (" + canopen::sdo_abort_text(code) + ")";
@@ -139,6 +165,14 @@ bool SdoClient::initiate(const can::Frame& request, std::uint16_t index, std::ui
 SdoResult SdoClient::upload_once(std::uint16_t index, std::uint8_t sub, const std::string& what) {
   SdoResult r;
   canopen::Sdo s;
+  // The exchange went wrong: the master ends it with `code` (0: nothing to
+  // end, the drive has finished) and it may be tried again.
+  auto broken = [&](std::uint32_t code, const std::string& why) {
+    if (code != 0) abort_transfer(index, sub, code, r);
+    r.protocol_error = true;
+    r.error = what + ": " + why;
+    return r;
+  };
   if (!initiate(canopen::sdo_upload(node_, index, sub), index, sub, s, r, what)) return r;
   if (s.kind == canopen::SdoKind::kUploadReply) {
     const std::uint8_t n = s.size == 0 ? 4 : s.size;
@@ -147,12 +181,10 @@ SdoResult SdoClient::upload_once(std::uint16_t index, std::uint8_t sub, const st
     r.ok = true;
     return r;
   }
-  if (s.kind != canopen::SdoKind::kUploadReplySegmented) {
-    r.error = what + ": unexpected answer (" + canopen::to_string(s.kind) + ")";
-    return r;
-  }
-  if (s.size_known && s.value > kMaxUpload) {
-    send_abort(bus_, node_, index, sub, canopen::abort::kLengthTooHigh);
+  if (s.kind != canopen::SdoKind::kUploadReplySegmented)
+    return broken(canopen::abort::kBadCommand, "unexpected answer (" + std::string(canopen::to_string(s.kind)) + ")");
+  if (s.size_known && s.value > kMaxUpload) {  // the drive's object, not the exchange: final
+    abort_transfer(index, sub, canopen::abort::kLengthTooHigh, r);
     r.error = what + ": the drive offers " + std::to_string(s.value) + " bytes, more than the " +
               std::to_string(kMaxUpload) + " read at most";
     return r;
@@ -167,31 +199,24 @@ SdoResult SdoClient::upload_once(std::uint16_t index, std::uint8_t sub, const st
       aborted(r, what, s.abort_code);
       return r;
     }
-    if (s.kind != canopen::SdoKind::kUploadSegment) {
-      send_abort(bus_, node_, index, sub, canopen::abort::kBadCommand);
-      r.error = what + ": unexpected answer to segment " + std::to_string(r.data.size() / 7) + " (" +
-                canopen::to_string(s.kind) + ")";
-      return r;
-    }
-    if (s.toggle != toggle) {
-      send_abort(bus_, node_, index, sub, canopen::abort::kToggle);
-      r.error = what + ": segment toggle bit not alternated (expected " + std::to_string(toggle ? 1 : 0) + ")";
-      return r;
-    }
+    if (s.kind != canopen::SdoKind::kUploadSegment)
+      return broken(canopen::abort::kBadCommand, "unexpected answer to segment " + std::to_string(r.data.size() / 7) + " (" +
+                                                     canopen::to_string(s.kind) + ")");
+    if (s.toggle != toggle)
+      return broken(canopen::abort::kToggle, "segment toggle bit not alternated (expected " + std::to_string(toggle ? 1 : 0) + ")");
     r.data.insert(r.data.end(), s.segment.begin(), s.segment.begin() + s.segment_len);
-    if (r.data.size() > kMaxUpload || (size_known && r.data.size() > length)) {
-      send_abort(bus_, node_, index, sub, canopen::abort::kLengthTooHigh);
-      r.error = what + ": the drive sent more bytes than " +
-                (size_known ? "it announced (" + std::to_string(length) + ")" : "the " + std::to_string(kMaxUpload) + " read at most");
+    if (size_known && r.data.size() > length)
+      return broken(canopen::abort::kLengthTooHigh, "the drive sent more bytes than it announced (" + std::to_string(length) + ")");
+    if (r.data.size() > kMaxUpload) {  // no size announced: the drive's object is too long, final
+      abort_transfer(index, sub, canopen::abort::kLengthTooHigh, r);
+      r.error = what + ": the drive sent more bytes than the " + std::to_string(kMaxUpload) + " read at most";
       return r;
     }
     if (s.last) break;
     toggle = !toggle;
   }
-  if (size_known && r.data.size() != length) {
-    r.error = what + ": the drive announced " + std::to_string(length) + " bytes and sent " + std::to_string(r.data.size());
-    return r;
-  }
+  if (size_known && r.data.size() != length)
+    return broken(0, "the drive announced " + std::to_string(length) + " bytes and sent " + std::to_string(r.data.size()));
   r.value = little_endian(r.data);
   r.ok = true;
   return r;
@@ -200,15 +225,19 @@ SdoResult SdoClient::upload_once(std::uint16_t index, std::uint8_t sub, const st
 SdoResult SdoClient::download_once(std::uint16_t index, std::uint8_t sub, std::span<const std::uint8_t> data,
                                    const std::string& what) {
   SdoResult r;
+  auto broken = [&](std::uint32_t code, const std::string& why) {
+    abort_transfer(index, sub, code, r);
+    r.protocol_error = true;
+    r.error = what + ": " + why;
+    return r;
+  };
   const bool expedited = !data.empty() && data.size() <= 4;
   const can::Frame request = expedited ? canopen::sdo_download(node_, index, sub, little_endian(data), static_cast<std::uint8_t>(data.size()))
                                         : canopen::sdo_download_segmented(node_, index, sub, static_cast<std::uint32_t>(data.size()));
   canopen::Sdo s;
   if (!initiate(request, index, sub, s, r, what)) return r;
-  if (s.kind != canopen::SdoKind::kDownloadReply) {
-    r.error = what + ": unexpected answer (" + canopen::to_string(s.kind) + ")";
-    return r;
-  }
+  if (s.kind != canopen::SdoKind::kDownloadReply)
+    return broken(canopen::abort::kBadCommand, "unexpected answer (" + std::string(canopen::to_string(s.kind)) + ")");
   if (expedited) {
     r.ok = true;
     return r;
@@ -224,16 +253,11 @@ SdoResult SdoClient::download_once(std::uint16_t index, std::uint8_t sub, std::s
       aborted(r, what, s.abort_code);
       return r;
     }
-    if (s.kind != canopen::SdoKind::kDownloadSegmentReply) {
-      send_abort(bus_, node_, index, sub, canopen::abort::kBadCommand);
-      r.error = what + ": unexpected answer to segment " + std::to_string(at / 7) + " (" + canopen::to_string(s.kind) + ")";
-      return r;
-    }
-    if (s.toggle != toggle) {
-      send_abort(bus_, node_, index, sub, canopen::abort::kToggle);
-      r.error = what + ": segment toggle bit not alternated (expected " + std::to_string(toggle ? 1 : 0) + ")";
-      return r;
-    }
+    if (s.kind != canopen::SdoKind::kDownloadSegmentReply)
+      return broken(canopen::abort::kBadCommand,
+                    "unexpected answer to segment " + std::to_string(at / 7) + " (" + canopen::to_string(s.kind) + ")");
+    if (s.toggle != toggle)
+      return broken(canopen::abort::kToggle, "segment toggle bit not alternated (expected " + std::to_string(toggle ? 1 : 0) + ")");
     toggle = !toggle;
   }
   r.ok = true;

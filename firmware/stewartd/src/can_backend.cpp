@@ -238,6 +238,12 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
                    "platform and the people on it. Set the drive's timeout (and its abort connection option 0x6007 to quick "
                    "stop) with its vendor's tool before running it so\n",
                    i + 1);
+    if (const drives::DriveIdentity& id = backend->act_->identity(i); id.sdo_retries > 0)
+      std::fprintf(stderr,
+                   "stewartd: can: NOTE: leg %d: %d SDO transfer%s at boot went wrong and %s tried again ([can] sdo_retries = "
+                   "%d), the last after: %s\n",
+                   i + 1, id.sdo_retries, id.sdo_retries == 1 ? "" : "s", id.sdo_retries == 1 ? "was" : "were", k.sdo_retries,
+                   id.sdo_retry.c_str());
     if (!backend->act_->identity(i).boot_up_seen)
       std::fprintf(stderr,
                    "stewartd: can: NOTE: leg %d's drive sent no boot-up message after NMT reset communication; it answered an "

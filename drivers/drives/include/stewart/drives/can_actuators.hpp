@@ -65,7 +65,7 @@ struct MasterOptions {
   std::uint32_t heartbeat_timeout_ms = 60; // the master's consumer timeout
   std::uint32_t master_heartbeat_ms = 20;  // the master's heartbeat period
   double sdo_timeout = 0.05;               // [s] per SDO request
-  int sdo_retries = 0;                     // a timed-out SDO transfer is tried this many times more
+  int sdo_retries = 0;                     // a failed SDO transfer (no answer, a broken exchange) is tried this many times more
   std::uint32_t expect_vendor = 0;         // 0x1018 sub 1 every drive must report; 0 = any
   std::uint32_t expect_product = 0;        // 0x1018 sub 2 every drive must report; 0 = any
   double boot_timeout = 2.0;               // [s] for a boot-up message, and for the priming TPDOs
@@ -100,6 +100,8 @@ struct DriveIdentity {
   bool quick_stop_deceleration = false;  // 0x6085 written (false: not asked for, or the drive has none)
   bool abort_connection_option = false;  // 0x6007 = 3 written (quick stop when the master is lost)
   bool boot_up_seen = true;        // false: no boot-up message came; the drive answered an SDO probe of 0x1000
+  int sdo_retries = 0;             // SDO transfers at boot tried again after one went wrong ([can] sdo_retries)
+  std::string sdo_retry;           // why the last of them was tried again ("" when none was)
 };
 // "\"stewart-drive-sim\" vendor 0x00535457 product 0x00000402 revision 0x00010000 serial 0x00000001"
 std::string describe(const DriveIdentity& id);

@@ -1,10 +1,15 @@
 // A blocking SDO client for the boot sequence: expedited and segmented
 // upload/download (CiA 301), one request outstanding, a timeout per frame
-// exchanged on CLOCK_MONOTONIC and a number of retries of a transfer that
-// timed out (an abort is the drive's answer and is not retried), and errors
-// that say what was asked and why it failed (the CiA 301 abort text). Never
-// used on the cyclic path. Frames that arrive meanwhile and are not the
-// answer go to `other` (boot-up messages, heartbeats, EMCYs).
+// exchanged on CLOCK_MONOTONIC, and errors that say what was asked and why
+// it failed (the CiA 301 abort text). A transfer the client gives up (no
+// answer in time, an answer that does not fit it: the wrong kind, a toggle
+// bit repeated, lengths that disagree) it aborts on the bus first, so the
+// drive is not left in the middle of it, and then tries again, up to
+// `retries` times more, as it does when the drive aborts with an SDO
+// protocol code (0x0503xxxx, 0x0504xxxx: it saw the exchange go wrong too).
+// Any other abort is the drive's answer about the object and is final.
+// Never used on the cyclic path. Frames that arrive meanwhile and are not
+// the answer go to `other` (boot-up messages, heartbeats, EMCYs).
 #pragma once
 
 #include <cstdint>
@@ -24,6 +29,10 @@ struct SdoResult {
   std::vector<std::uint8_t> data;  // upload by read_bytes(): every byte
   std::uint32_t abort_code = 0;  // when the server aborted
   bool timed_out = false;
+  // The exchange went wrong (see above): another try may succeed.
+  bool protocol_error = false;
+  std::uint32_t master_abort = 0;  // the abort the client sent to end the failed transfer (0: none)
+  int attempts = 0;                // transfers tried (1 + the retries used)
   std::string error;             // "SDO read 0x6502 sub 0: aborted by the drive, 0x06020000 (object does not exist ...)"
 };
 
@@ -48,10 +57,21 @@ class SdoClient {
   // Expedited up to 4 bytes, segmented beyond.
   SdoResult write_bytes(std::uint16_t index, std::uint8_t sub, std::span<const std::uint8_t> data);
 
+  // Transfers tried again so far, and why the latest was ("" before any).
+  int retried() const noexcept { return retried_; }
+  const std::string& last_retry() const noexcept { return last_retry_; }
+
  private:
-  // One transfer once; read_bytes()/write_bytes() retry it after a timeout.
+  // One transfer once; read_bytes()/write_bytes() retry it (retry()).
   SdoResult upload_once(std::uint16_t index, std::uint8_t sub, const std::string& what);
   SdoResult download_once(std::uint16_t index, std::uint8_t sub, std::span<const std::uint8_t> data, const std::string& what);
+  template <class Once>
+  SdoResult with_retries(std::uint16_t index, std::uint8_t sub, Once once);
+  // Ends the transfer on the drive's side: r.master_abort = code.
+  void abort_transfer(std::uint16_t index, std::uint8_t sub, std::uint32_t code, SdoResult& r);
+  // Takes the frames waiting now: an answer of the failed attempt is no
+  // answer to the next (the rest go to `other`).
+  void discard_waiting();
   bool initiate(const can::Frame& request, std::uint16_t index, std::uint8_t sub, canopen::Sdo& s, SdoResult& r,
                 const std::string& what);
   // Sends f (a full queue: again until the deadline); false with r.error set.
@@ -64,6 +84,8 @@ class SdoClient {
   std::int64_t timeout_ns_;
   int retries_;
   std::function<void(const can::Frame&)> other_;
+  int retried_ = 0;
+  std::string last_retry_;
 };
 
 // "0x6502 sub 0"
