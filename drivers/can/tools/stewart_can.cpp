@@ -94,9 +94,11 @@ int dump(const std::string& spec, int count, double timeout_s, const std::vector
     }
     filters.push_back(f);
   }
+  // Before the bus opens: a SIGTERM as soon as its socket is there (a
+  // supervisor, the tool test) ends the dump cleanly, files removed.
+  catch_stop_signals();
   auto bus = open_or_report(spec, filters);
   if (!bus) return 1;
-  catch_stop_signals();
   const std::string label = bus_label(spec);
   const std::int64_t deadline =
       timeout_s > 0 ? now_ns(CLOCK_MONOTONIC) + static_cast<std::int64_t>(timeout_s * 1e9) : INT64_MAX;
@@ -112,7 +114,9 @@ int dump(const std::string& spec, int count, double timeout_s, const std::vector
     }
     const std::int64_t left = deadline - now_ns(CLOCK_MONOTONIC);
     if (left <= 0) break;
-    bus->wait(deadline == INT64_MAX ? -1 : left);
+    // In slices: a signal that comes between the g_stop check and the
+    // wait does not interrupt it, and must not leave the dump hanging.
+    bus->wait(std::min<std::int64_t>(left, 100'000'000));
   }
   if (count > 0 && got < count && !g_stop) {
     std::fprintf(stderr, "stewart-can dump: %s: %d of %d frames within %.3g s\n", spec.c_str(), got, count, timeout_s);
@@ -172,9 +176,9 @@ int gen(const std::string& spec, int count, std::int64_t gap_us, const std::stri
     return 2;
   }
   if (!seed_given) seed = std::random_device{}();
+  catch_stop_signals();  // before the bus opens, as dump's
   auto bus = open_or_report(spec);
   if (!bus) return 1;
-  catch_stop_signals();
   std::fprintf(stderr, "stewart-can gen: seed %" PRIu64 "\n", seed);
   std::mt19937_64 rng(seed);
   std::uniform_int_distribution<std::uint32_t> id_dist(lo, hi);
