@@ -125,4 +125,15 @@ if(TARGET stewartd AND TARGET stewart-drive-sim AND TARGET stewart-can)
       --during 0 --expect-exit 1 --expect-fault "drive-fault on leg 1"
       -- $<TARGET_FILE:stewart-can> send udp:${CMAKE_CURRENT_BINARY_DIR}/foreign_emcy_udp/bus0 "081#1023010000000000")
   set_tests_properties(can_loop.foreign_emcy_udp PROPERTIES LABELS "integration;can" TIMEOUT 300)
+  # stewartd boots and runs three times (neutral_sine.csv, 0.3 s each) on
+  # stewartd-can-udp.toml's buses while two `stewart-can dump`s listen on
+  # bus 0, one stopped (SIGSTOP), one reading: every run boots and exits 0,
+  # stewartd receives as many frames on bus 0 as on bus 1 (nothing
+  # repeated), no send of the drive simulator is refused. ~4 s.
+  add_test(NAME can_loop.listener_boot
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/listener_boot_test.py
+      --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim> --stewart-can $<TARGET_FILE:stewart-can>
+      --base-config ${PROJECT_SOURCE_DIR}/firmware/config/stewartd-can-udp.toml
+      --trajectory ${CMAKE_CURRENT_SOURCE_DIR}/neutral_sine.csv --out ${CMAKE_CURRENT_BINARY_DIR}/listener_boot)
+  set_tests_properties(can_loop.listener_boot PROPERTIES LABELS "integration;can" TIMEOUT 120)
 endif()
