@@ -296,6 +296,7 @@ class UserSpaceBus final : public Transport {
           break;
         }
         hard = e;
+        counters_.last_errno = e;
         ++p.next;
         ++counters_.peer_lost;
         break;

@@ -68,7 +68,7 @@ SdoResult SdoClient::with_retries(std::uint16_t index, std::uint8_t sub, Once on
     std::snprintf(buf, sizeof buf, "0x%08X", r.master_abort);
     r.error += std::string("; the master aborted the transfer, ") + buf + " (" + canopen::sdo_abort_text(r.master_abort) + ")";
   }
-  if (retries_ > 0 && r.attempts > 1) r.error += " (" + std::to_string(r.attempts) + " attempts)";
+  if (r.attempts > 1) r.error += " (" + std::to_string(r.attempts) + " attempts)";
   return r;
 }
 
