@@ -15,7 +15,8 @@ def sdo(node, cmd, idx, sub=0, val=0, reply=False):
     return ((0x580 if reply else 0x600) + node, data)
 
 
-def good(cycles=50, period=0.001, drop_rpdo=None, extra=None, no_start=False, abort=False, drop_notes=()):
+def good(cycles=50, period=0.001, drop_rpdo=None, extra=None, no_start=False, abort=False, drop_notes=(), zero_torque=None,
+         enabled_from=0):
     t = 100.0
     out = []
 
@@ -39,10 +40,13 @@ def good(cycles=50, period=0.001, drop_rpdo=None, extra=None, no_start=False, ab
         t = start + k * period
         for n in NODES:
             if drop_rpdo != (k, n):
-                emit(0x200 + n, bytes([0x0F, 0, 0x10, 0]))
+                # Switched on until enabled_from, then enable operation with a torque.
+                cw = 0x0F if k >= enabled_from - 1 else 0x07
+                torque = 0 if zero_torque == (k, n) or cw != 0x0F else 0x10
+                emit(0x200 + n, bytes([cw, 0]) + torque.to_bytes(2, "little", signed=True))
         emit(0x080, b"")
         for n in NODES:
-            emit(0x180 + n, bytes([0x37, 2, 0, 0, 0, 0]))
+            emit(0x180 + n, bytes([0x37 if k >= enabled_from else 0x33, 2, 0, 0, 0, 0]))
             emit(0x280 + n, bytes([0, 0, 0, 0, 0, 0]))
         if k % 20 == 0:
             for n in NODES:
@@ -94,4 +98,8 @@ expect("a foreign id allowed", 0, good(extra=(0x123, b"\xde\xad")), "--allow-ids
 expect("no NMT start fails", 1, good(no_start=True), contains="boot  FAIL")
 expect("an SDO abort fails", 1, good(abort=True), contains="SDO abort 0x06020000")
 expect("an unreadable trace is a usage error", 2, "garbage line\n")
+expect("drives enabling after switched on pass", 0, good(enabled_from=10), contains="torque ok")
+expect("torque 0 to an enabled drive fails", 1, good(zero_torque=(20, 3)), contains="torque FAIL")
+expect("torque 0 with the controlword that enables a drive fails", 1, good(enabled_from=10, zero_torque=(9, 1)),
+       contains="(enabling)")
 sys.exit(1 if failures else 0)

@@ -80,7 +80,7 @@ struct CanConfig {
   std::uint32_t heartbeat_timeout_ms = 60;  // the master's consumer timeout per drive
   std::uint32_t master_heartbeat_ms = 20;   // the master's heartbeat; drives consume it with 3x this
   double sdo_timeout = 0.05;                // [s] per SDO request at boot
-  int sdo_retries = 0;                      // a failed SDO transfer at boot (no answer, a broken exchange) is tried this many times more
+  int sdo_retries = 1;                      // a failed SDO transfer at boot (no answer, a broken exchange) is tried this many times more
   double boot_timeout = 2.0;                // [s] for a boot-up message after NMT reset communication
   bool lockstep = false;                    // the loop's clock is the SYNC count (simulated drives)
   double lockstep_timeout = 0.1;            // [s] wall-clock wait per lockstep cycle for the TPDOs
