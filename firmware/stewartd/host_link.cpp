@@ -19,10 +19,10 @@ class UdpHostLink final : public HostLink {
   std::string listening() const { return host_.listening(); }
 
   stewart::runtime::ReferenceSource& source() noexcept override { return host_.source(); }
-  void on_cycle(stewart::runtime::Runtime& rt, const stewart::runtime::LogRecord& rec) noexcept override {
+  void on_cycle(const stewart::runtime::Runtime& rt, const stewart::runtime::LogRecord& rec) noexcept override {
     host_.on_cycle(rt, rec);
   }
-  void start() override { host_.start(); }
+  void start(stewart::runtime::Runtime& rt) override { host_.start(rt); }
   void stop() override { host_.stop(); }
   std::string summary() const override { return host_.summary(); }
 

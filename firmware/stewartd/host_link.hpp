@@ -18,12 +18,14 @@ class HostLink {
   virtual ~HostLink() = default;
   // The setpoint stream as the runtime's reference (valid while the link lives).
   virtual stewart::runtime::ReferenceSource& source() noexcept = 0;
-  // Loop thread, once per cycle after Runtime::cycle(): hand commands the
-  // host sent to the runtime (rt.post), publish telemetry. Real-time path:
-  // no allocation, no lock, no blocking, no logging.
-  virtual void on_cycle(stewart::runtime::Runtime& rt, const stewart::runtime::LogRecord& rec) noexcept = 0;
-  // Before the loop starts (threads that must not be real-time), and after it ended.
-  virtual void start() = 0;
+  // Loop thread, once per cycle after Runtime::cycle(): take the setpoints
+  // received into the reference, publish telemetry. Real-time path: no
+  // allocation, no lock, no blocking, no logging.
+  virtual void on_cycle(const stewart::runtime::Runtime& rt, const stewart::runtime::LogRecord& rec) noexcept = 0;
+  // Before the loop starts (threads that must not be real-time), and after
+  // it ended. The receiver thread posts the host's commands to `rt` the
+  // moment they arrive (Runtime::post), never behind its setpoints.
+  virtual void start(stewart::runtime::Runtime& rt) = 0;
   virtual void stop() = 0;
   // One line for the exit summary (packets accepted, rejected by reason), or "".
   virtual std::string summary() const = 0;

@@ -80,7 +80,7 @@ class Observer final : public CycleObserver {
   void on_cycle(const Runtime& rt, const LogRecord& rec) noexcept override {
     if (stop_at > 0.0 && rec.t >= stop_at) g_stop.store(true);
     if (injector != nullptr) injector->on_cycle(rec.t, drives, *clock, *runtime);
-    if (host != nullptr) host->on_cycle(*runtime, rec);
+    if (host != nullptr) host->on_cycle(rt, rec);
     if (ring_ != nullptr && (n_++ % every_ == 0 || rt.counters().faults != faults_seen_)) ring_->try_push(rec);
     double m = 0.0;
     for (double d : rec.dq) m = std::max(m, std::abs(d));
@@ -605,7 +605,7 @@ int main(int argc, char** argv) {
   observer.clock = &clock;
   observer.runtime = &rt;
 
-  if (host.link) host.link->start();
+  if (host.link) host.link->start(rt);
   std::atomic<bool> reporter_stop{false};
   std::thread reporter([&] {
     std::uint64_t seen = 0;

@@ -9,12 +9,12 @@ stewart_add_gtest(stewart_host_core_test
 if(TARGET stewart_host)
   stewart_add_gtest(stewart_host_test
     SOURCES hmac_test.cpp receive_test.cpp
-    LIBS stewart::host stewart::daemon)
+    LIBS stewart::host stewart::daemon stewart::sim)
   target_compile_definitions(stewart_host_test PRIVATE STEWART_CONFIG_DIR="${PROJECT_SOURCE_DIR}/firmware/config")
   # Its own program: it counts allocations too (tests/support/alloc_counter.hpp, one per program).
   stewart_add_gtest(stewart_host_string_test
     SOURCES string_filter_test.cpp
-    LIBS stewart::host stewart::daemon)
+    LIBS stewart::host stewart::daemon stewart::sim)
   target_compile_definitions(stewart_host_string_test PRIVATE STEWART_CONFIG_DIR="${PROJECT_SOURCE_DIR}/firmware/config")
 endif()
 if(TARGET stewartd AND TARGET stewartctl)

@@ -158,9 +158,13 @@ Log read_log(const fs::path& p) {
   return log;
 }
 
+// The states the log went through. The first cycle always enters PARKED
+// (from BOOT) before it takes commands: a first row (t = 0) already ENGAGING
+// took an engage received before the loop started, parked first.
 std::vector<std::string> states(const Log& log) {
   std::vector<std::string> s;
   const auto c = log.col("state");
+  if (!log.rows.empty() && log.rows.front()[log.col("t")] == "0" && log.rows.front()[c] == "ENGAGING") s.push_back("PARKED");
   for (const auto& r : log.rows)
     if (s.empty() || s.back() != r[c]) s.push_back(r[c]);
   return s;

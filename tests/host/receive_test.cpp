@@ -1,8 +1,9 @@
 // The authenticated receive path (PacketFilter with HMAC-SHA256) and the
 // loop side: every rejection reason through process(), 10 000 hostile
 // packets all rejected and counted by reason while valid setpoints still get
-// through, the allow-list, per-sender replay windows, commands and inhibit
-// on the loop side, and zero allocations there.
+// through, the allow-list, per-sender replay windows; commands straight to
+// the runtime's mailbox (a stop with the ring full), inhibit and resume in
+// their order among the setpoints, and zero allocations on either side.
 #include "support/alloc_counter.hpp"
 
 #include <cmath>
@@ -19,6 +20,7 @@
 #include "stewart/model/kinematics.hpp"
 #include "stewart/daemon/daemon_config.hpp"
 #include "stewart/runtime/config_loader.hpp"
+#include "runtime/fixture.hpp"
 
 namespace stewart::host {
 namespace {
@@ -252,53 +254,132 @@ TEST_F(Receive, TenThousandHostilePacketsAreAllRejectedAndCounted) {
 std::int64_t g_now = 0;
 std::int64_t fake_now() noexcept { return g_now; }
 
-TEST(HostReference, CommandsOnePerDrainAndInhibitHolds) {
-  daemon::DaemonConfig cfg = config();
-  HostReference ref(cfg, &fake_now);
-  g_now = 1000 * kMs;
+// A runtime on the simulated plant, PARKED: the mailbox deliver() posts to,
+// and the cycles that take what was posted.
+struct Parked {
+  Parked(const daemon::DaemonConfig& cfg, runtime::ReferenceSource& ref) : rig(cfg, &ref) { step(); }
+  void step() { rig.run(rig.loop->stats().cycles + 1); }
+  runtime::Runtime& rt() { return *rig.runtime; }
+  runtime::test::SimRig rig;
+};
+
+Setpoint pose_at(const daemon::DaemonConfig& cfg, double x, std::int64_t host_ns) {
   Setpoint s;
   s.has_pose = true;
-  s.new_stream = true;
-  s.pose = {0.1, 0, cfg.platform.neutral.position.z(), 0, 0, 0};
-  s.host_time_ns = 0;
+  s.pose = {x, 0, cfg.platform.neutral.position.z(), 0, 0, 0};
+  s.host_time_ns = host_ns;
   s.arrival_ns = g_now;
-  ASSERT_TRUE(ref.ring().push(s));
+  return s;
+}
+
+// Commands never wait behind setpoints: with the ring full (the loop has
+// not drained it), the setpoints that find no room are dropped and counted,
+// and a stop, alone or riding on such a setpoint, still reaches the
+// runtime's mailbox and is taken by the next cycle.
+TEST(HostReference, AStopIsTakenByTheNextCycleWithTheRingFull) {
+  daemon::DaemonConfig cfg = config();
+  HostReference ref(cfg, &fake_now);
+  Parked p(cfg, ref);
+  ASSERT_EQ(p.rt().state(), runtime::State::kParked);
+  g_now = 1000 * kMs;
+  for (int k = 0; k < 300; ++k) {
+    const HostReference::Delivery d = ref.deliver(pose_at(cfg, 0.0, k * kMs), p.rt());
+    EXPECT_EQ(d.setpoint, k < 256) << k;
+    EXPECT_EQ(d.queue_full, k >= 256) << k;
+  }
+  EXPECT_EQ(ref.queue_full(Origin::kStewart), 44u);
+  Setpoint stop = pose_at(cfg, 0.0, 300 * kMs);
+  stop.command = Command::kStop;
+  const HostReference::Delivery d = ref.deliver(stop, p.rt());
+  EXPECT_TRUE(d.queue_full);
+  EXPECT_TRUE(d.command);
+  EXPECT_EQ(ref.commands_posted(Origin::kStewart), 1u);
+  p.step();
+  EXPECT_EQ(p.rt().fault().fault, runtime::Fault::kOperatorStop) << "taken by the next cycle";
+  EXPECT_EQ(p.rt().state(), runtime::State::kParked) << "a stop when parked latches the fault";
+}
+
+TEST(HostReference, CommandsGoToTheRuntimeAndInhibitHolds) {
+  daemon::DaemonConfig cfg = config();
+  HostReference ref(cfg, &fake_now);
+  Parked p(cfg, ref);
+  g_now = 1000 * kMs;
+  Setpoint s = pose_at(cfg, 0.1, 0);
+  s.new_stream = true;
+  ASSERT_TRUE(ref.deliver(s, p.rt()).setpoint);
   Setpoint c;
   c.command = Command::kEngage;
-  ASSERT_TRUE(ref.ring().push(c));
+  EXPECT_TRUE(ref.deliver(c, p.rt()).command);
   c.command = Command::kPark;
-  ASSERT_TRUE(ref.ring().push(c));
-  EXPECT_EQ(ref.drain(), Command::kEngage);
-  EXPECT_EQ(ref.drain(), Command::kPark);
-  EXPECT_EQ(ref.drain(), Command::kNone);
+  EXPECT_TRUE(ref.deliver(c, p.rt()).command);
+  p.step();
+  EXPECT_EQ(p.rt().counters().commands, 2u) << "both taken by the same cycle";
+  EXPECT_EQ(p.rt().counters().commands_superseded, 1u) << "the engage, beside a park";
+  EXPECT_EQ(p.rt().state(), runtime::State::kParked);
+  ref.drain();
   trajectory::PoseSample out;
   ASSERT_TRUE(ref.sample(0, out));
   EXPECT_EQ(out.pose.position.x(), 0.1);
   // Inhibit: setpoints are ignored (counted), the pose holds, no timeout.
   c.command = Command::kInhibit;
-  ASSERT_TRUE(ref.ring().push(c));
-  s.new_stream = false;
-  s.pose[0] = 0.2;
-  s.host_time_ns = 10 * kMs;
-  ASSERT_TRUE(ref.ring().push(s));
-  EXPECT_EQ(ref.drain(), Command::kNone);
+  EXPECT_TRUE(ref.deliver(c, p.rt()).command);
+  EXPECT_TRUE(ref.inhibit_requested());
+  EXPECT_FALSE(ref.inhibited()) << "the loop side until its next drain";
+  EXPECT_TRUE(ref.deliver(pose_at(cfg, 0.2, 10 * kMs), p.rt()).ignored);
+  ref.drain();
   EXPECT_TRUE(ref.inhibited());
   EXPECT_EQ(ref.ignored_inhibited(), 1u);
   g_now += 5000 * kMs;
   ASSERT_TRUE(ref.sample(0, out));
   EXPECT_EQ(out.pose.position.x(), 0.1);
   c.command = Command::kResume;
-  ASSERT_TRUE(ref.ring().push(c));
-  EXPECT_EQ(ref.drain(), Command::kNone);
+  EXPECT_TRUE(ref.deliver(c, p.rt()).command);
+  ref.drain();
   EXPECT_FALSE(ref.inhibited());
   EXPECT_FALSE(ref.sample(0, out));  // nothing since resume: the runtime's timeout applies
+  EXPECT_EQ(ref.commands_posted(Origin::kStewart), 4u);
+  EXPECT_EQ(p.rt().counters().commands, 2u) << "inhibit and resume are the reference's, not the runtime's";
 }
 
-// The loop side (drain, sample, publish) allocates nothing, over 100 000
-// cycles with a 1 kHz stream and commands flowing in.
+// inhibit and resume keep their place among the setpoints however many
+// arrive between two drains: a setpoint before the inhibit is cleared by the
+// resume (as if drained between them), one between them is ignored, one
+// after the resume is played from afresh. Also when the resume comes with
+// no setpoint after it: what came before it is cleared.
+TEST(HostReference, InhibitAndResumeKeepTheirOrderAmongTheSetpoints) {
+  daemon::DaemonConfig cfg = config();
+  HostReference ref(cfg, &fake_now);
+  Parked p(cfg, ref);
+  g_now = 1000 * kMs;
+  Setpoint inhibit, resume;
+  inhibit.command = Command::kInhibit;
+  resume.command = Command::kResume;
+  ASSERT_TRUE(ref.deliver(pose_at(cfg, 0.1, 0), p.rt()).setpoint);
+  ref.deliver(inhibit, p.rt());
+  EXPECT_TRUE(ref.deliver(pose_at(cfg, 0.2, 20 * kMs), p.rt()).ignored);
+  ref.deliver(resume, p.rt());
+  ASSERT_TRUE(ref.deliver(pose_at(cfg, 0.3, 40 * kMs), p.rt()).setpoint);
+  ref.drain();
+  EXPECT_FALSE(ref.inhibited());
+  trajectory::PoseSample out;
+  ASSERT_TRUE(ref.sample(0, out));
+  EXPECT_EQ(out.pose.position.x(), 0.3) << "only the setpoint after the resume is left";
+  // A setpoint, inhibit and resume between two drains, nothing after them.
+  ASSERT_TRUE(ref.deliver(pose_at(cfg, 0.15, 60 * kMs), p.rt()).setpoint);
+  ref.deliver(inhibit, p.rt());
+  ref.deliver(resume, p.rt());
+  ref.drain();
+  EXPECT_FALSE(ref.sample(0, out)) << "the resume cleared what came before it";
+  EXPECT_EQ(ref.ignored_inhibited(), 1u);
+}
+
+// The loop side (drain, sample, publish) and the receiver side (deliver)
+// allocate nothing, over 100 000 cycles with a 1 kHz stream and inhibit and
+// resume flowing in.
 TEST(HostReference, LoopSideAllocatesNothing) {
   daemon::DaemonConfig cfg = config();
   HostReference ref(cfg, &fake_now);
+  Parked p(cfg, ref);
   Seqlock<LoopSnapshot> snap;
   g_now = 0;
   Setpoint s;
@@ -314,7 +395,7 @@ TEST(HostReference, LoopSideAllocatesNothing) {
     s.arrival_ns = g_now;
     s.pose[0] = 0.05 * std::sin(static_cast<double>(k) * 1e-3);
     s.command = (k % 1000 == 0) ? Command::kInhibit : (k % 1000 == 500 ? Command::kResume : Command::kNone);
-    ref.ring().push(s);
+    ref.deliver(s, p.rt());
     ref.drain();
     sampled += ref.sample(0, out) ? 1 : 0;
     LoopSnapshot ls;
@@ -334,6 +415,7 @@ TEST(HostReference, LoopSideAllocatesNothing) {
 TEST(HostReference, CuesGoThroughTheWashoutWithoutAllocating) {
   daemon::DaemonConfig cfg = config();
   HostReference ref(cfg, &fake_now);
+  Parked p(cfg, ref);
   g_now = 0;
   Setpoint cue;
   cue.has_cue = true;
@@ -346,7 +428,7 @@ TEST(HostReference, CuesGoThroughTheWashoutWithoutAllocating) {
     if (k % 17 == 0) {
       cue.arrival_ns = g_now;
       cue.host_time_ns = g_now;
-      ASSERT_TRUE(ref.ring().push(cue));
+      ASSERT_TRUE(ref.deliver(cue, p.rt()).setpoint);
     }
     ref.drain();
     ASSERT_TRUE(ref.sample(0, out)) << k;

@@ -17,6 +17,7 @@
 #include "stewart/host/host_interface.hpp"
 #include "stewart/host/string_filter.hpp"
 #include "stewart/model/kinematics.hpp"
+#include "runtime/fixture.hpp"
 
 namespace stewart::host {
 namespace {
@@ -208,35 +209,45 @@ Setpoint pose_from(Origin o, double x, const daemon::DaemonConfig& cfg) {
 
 // One protocol drives at a time: while one streams, another's setpoints are
 // counted and dropped (and a first-frame engage of it too); its commands
-// still go through; once the driver fell silent for the reference timeout
-// the other takes over. The loop side allocates nothing doing so.
+// still go through, to the runtime's mailbox; once the driver fell silent
+// for the reference timeout the other takes over. Neither side allocates
+// doing so.
 TEST(HostReference, OneProtocolDrivesAtATimeAndTheOthersAreCounted) {
   const daemon::DaemonConfig cfg = config("format = \"" + kSimTools + "\"\n");
   HostReference ref(cfg, &fake_now);
+  runtime::test::SimRig rig(cfg, &ref);
+  rig.run(1);
+  ASSERT_EQ(rig.runtime->state(), runtime::State::kParked);
   const long long before = stewart::test::allocations();
   g_now = 1000 * kMs;
   for (int k = 0; k < 50; ++k) {
     g_now += 16 * kMs;
-    ASSERT_TRUE(ref.ring().push(pose_from(Origin::kString, 0.01, cfg)));
+    ASSERT_TRUE(ref.deliver(pose_from(Origin::kString, 0.01, cfg), *rig.runtime).setpoint);
     Setpoint other = pose_from(Origin::kStewart, 0.2, cfg);
     if (k == 10) other.command = Command::kPark;
-    ASSERT_TRUE(ref.ring().push(other));
-    const Command c = ref.drain();
-    EXPECT_EQ(c, k == 10 ? Command::kPark : Command::kNone) << "the other protocol's command goes through";
+    const HostReference::Delivery d = ref.deliver(other, *rig.runtime);
+    EXPECT_TRUE(d.not_driving);
+    EXPECT_FALSE(d.setpoint);
+    EXPECT_EQ(d.command, k == 10) << "the other protocol's command goes through";
+    ref.drain();
   }
   EXPECT_EQ(ref.not_driving(Origin::kStewart), 50u);
   EXPECT_EQ(ref.not_driving(Origin::kString), 0u);
+  EXPECT_EQ(ref.commands_posted(Origin::kStewart), 1u);
   Setpoint engage = pose_from(Origin::kMoog, 0.2, cfg);
   engage.command = Command::kEngage;
-  ASSERT_TRUE(ref.ring().push(engage));
-  EXPECT_EQ(ref.drain(), Command::kNone) << "a first-frame engage of a protocol not driving is dropped with its frame";
+  const HostReference::Delivery d = ref.deliver(engage, *rig.runtime);
+  EXPECT_FALSE(d.command) << "a first-frame engage of a protocol not driving is dropped with its frame";
   EXPECT_EQ(ref.not_driving(Origin::kMoog), 1u);
+  EXPECT_EQ(ref.commands_posted(Origin::kMoog), 0u);
+  rig.run(2);
+  EXPECT_EQ(rig.runtime->counters().commands, 1u) << "the park, and no engage";
   // The string falls silent: after the reference timeout the stewart
   // protocol drives.
   g_now += static_cast<std::int64_t>(cfg.watchdog.reference_timeout * 1e9) + kMs;
   for (int k = 0; k < 10; ++k) {
     g_now += 16 * kMs;
-    ASSERT_TRUE(ref.ring().push(pose_from(Origin::kStewart, 0.05, cfg)));
+    ASSERT_TRUE(ref.deliver(pose_from(Origin::kStewart, 0.05, cfg), *rig.runtime).setpoint);
     ref.drain();
   }
   EXPECT_EQ(ref.not_driving(Origin::kStewart), 50u) << "taken now";
@@ -244,7 +255,7 @@ TEST(HostReference, OneProtocolDrivesAtATimeAndTheOthersAreCounted) {
   g_now += 45 * kMs;  // past the interpolation delay (40 ms), inside the timeout
   trajectory::PoseSample out;
   ASSERT_TRUE(ref.sample(0, out));
-  EXPECT_NEAR(out.pose.position.x(), 0.05, 1e-9);
+  EXPECT_NEAR(out.pose.position.x(), 0.05, 1e-9) << "the string's setpoints are gone: the interpolator started afresh";
 }
 
 }  // namespace

@@ -69,9 +69,14 @@ def free_port():
 
 
 def states(log_path):
+    """The states the log went through. The first cycle always enters PARKED
+    (from BOOT) before it takes commands: a first row (t = 0) already ENGAGING
+    took an engage received before the loop started, parked first."""
     out = []
     with open(log_path, newline="") as f:
         for row in csv.DictReader(f):
+            if not out and row.get("t") == "0" and row.get("state") == "ENGAGING":
+                out.append("PARKED")
             if row.get("state") and (not out or out[-1] != row["state"]):
                 out.append(row["state"])
     return out

@@ -45,62 +45,104 @@ sockaddr_in make_addr(std::uint32_t ip, std::uint16_t port) {
 
 HostReference::HostReference(const runtime::RuntimeConfig& cfg, NowFn now) noexcept
     : now_(now),
+      cue_timeout_ns_(static_cast<std::int64_t>(cfg.watchdog.reference_timeout * 1e9)),
       interp_(interpolator_options(cfg)),
       washout_(cfg.washout, 1.0 / cfg.loop.rate_hz),
       envelope_(host_envelope(cfg)),
-      geometry_(cfg.platform.geometry),
-      cue_timeout_ns_(static_cast<std::int64_t>(cfg.watchdog.reference_timeout * 1e9)) {}
+      geometry_(cfg.platform.geometry) {}
 
-Command HostReference::drain() noexcept {
-  Setpoint s;
-  while (ring_.pop(s)) {
-    if (s.has_cue || s.has_pose) {
-      // One protocol drives at a time: the one whose setpoint is newest
-      // within the reference timeout. Another's setpoints meanwhile are
-      // counted and dropped (its commands still go through, below).
-      const bool driving = have_driver_ && s.arrival_ns - driver_arrival_ns_ <= cue_timeout_ns_;
-      if (driving && s.origin != driver_) {
-        not_driving_[s.origin < kOrigins ? s.origin : 0].fetch_add(1, std::memory_order_relaxed);
-        s.has_cue = false;
-        s.has_pose = false;
-        if (s.command == Command::kEngage) s.command = Command::kNone;  // a first-frame engage of the one not driving
+HostReference::Delivery HostReference::deliver(const Setpoint& in, runtime::Runtime& rt) noexcept {
+  Delivery d;
+  Setpoint s = in;
+  const std::size_t o = s.origin < kOrigins ? s.origin : 0;
+  Command c = s.command;
+  s.command = Command::kNone;
+  // The runtime's commands first: nothing the ring holds delays them.
+  switch (c) {
+    case Command::kStop: rt.post(runtime::OperatorCommand::kStop); break;
+    case Command::kPark: rt.post(runtime::OperatorCommand::kPark); break;
+    case Command::kReset: rt.post(runtime::OperatorCommand::kReset); break;
+    default: break;
+  }
+  if (s.has_cue || s.has_pose) {
+    // One protocol drives at a time: the one whose setpoint is newest
+    // within the reference timeout. Another's setpoints meanwhile are
+    // counted and dropped, and an engage riding on one (a first-frame
+    // engage of the one not driving) with them; its other commands go on.
+    const bool driving = have_driver_ && s.arrival_ns - driver_arrival_ns_ <= cue_timeout_ns_;
+    if (driving && s.origin != driver_) {
+      bump(not_driving_, o);
+      d.not_driving = true;
+      if (c == Command::kEngage) c = Command::kNone;
+    } else {
+      if (have_driver_ && s.origin != driver_) restart_ = true;  // another host's clock: start afresh
+      driver_ = s.origin;
+      have_driver_ = true;
+      driver_arrival_ns_ = s.arrival_ns;
+      if (rx_inhibited_) {
+        ignored_.fetch_add(1, std::memory_order_relaxed);
+        d.ignored = true;
       } else {
-        if (have_driver_ && s.origin != driver_) {
-          interp_.clear();  // another host's clock: start afresh
-          mda_ = false;
+        s.resumes = rx_resumes_;
+        s.new_driver = restart_;
+        if (ring_.push(s)) {
+          restart_ = false;
+          d.setpoint = true;
+        } else {
+          bump(queue_full_, o);
+          d.queue_full = true;
         }
-        driver_ = s.origin;
-        have_driver_ = true;
-        driver_arrival_ns_ = s.arrival_ns;
       }
-    }
-    if (s.has_cue) {
-      if (inhibited_) {
-        ignored_.fetch_add(1, std::memory_order_relaxed);
-      } else {
-        if (!mda_) washout_.reset();  // a cue stream starts from neutral
-        mda_ = true;
-        cue_ = s;
-      }
-    }
-    if (s.has_pose) {
-      if (inhibited_) {
-        ignored_.fetch_add(1, std::memory_order_relaxed);
-      } else {
-        mda_ = false;
-        interp_.push(s);
-      }
-    }
-    if (s.command == Command::kInhibit) {
-      inhibited_ = true;
-    } else if (s.command == Command::kResume) {
-      if (inhibited_) interp_.clear();  // start afresh from the next setpoint
-      inhibited_ = false;
-    } else if (s.command != Command::kNone) {
-      return s.command;
     }
   }
-  return Command::kNone;
+  // After the setpoint it came with, as the packet's order is: a setpoint
+  // carrying an inhibit is still played, one carrying a resume is not.
+  if (c == Command::kEngage) rt.post(runtime::OperatorCommand::kEngage);
+  if (c == Command::kInhibit || c == Command::kResume) {
+    if (c == Command::kResume && rx_inhibited_) ++rx_resumes_;
+    rx_inhibited_ = c == Command::kInhibit;
+    inhibit_word_.store((rx_resumes_ << 1) | (rx_inhibited_ ? 1u : 0u), std::memory_order_release);
+  }
+  if (c != Command::kNone) {
+    bump(posted_, o);
+    d.command = true;
+  }
+  return d;
+}
+
+void HostReference::drain() noexcept {
+  Setpoint s;
+  while (ring_.pop(s)) {
+    // Received before a resume the loop already applied (below, in an
+    // earlier cycle): the resume cleared what came before it.
+    if (s.resumes < resumes_) continue;
+    if (s.resumes > resumes_) {
+      interp_.clear();  // the first setpoint after a resume: start afresh from it
+      resumes_ = s.resumes;
+    }
+    if (s.new_driver) {
+      interp_.clear();
+      mda_ = false;
+    }
+    if (s.has_cue) {
+      if (!mda_) washout_.reset();  // a cue stream starts from neutral
+      mda_ = true;
+      cue_ = s;
+    }
+    if (s.has_pose) {
+      mda_ = false;
+      interp_.push(s);
+    }
+  }
+  // After the ring: the word was stored before any setpoint popped above was
+  // pushed, so it is at least as new as each of them.
+  const std::uint64_t w = inhibit_word_.load(std::memory_order_acquire);
+  inhibited_ = (w & 1u) != 0;
+  const std::uint64_t resumes = w >> 1;
+  if (resumes > resumes_) {
+    interp_.clear();  // a resume with no setpoint after it yet
+    resumes_ = resumes;
+  }
 }
 
 bool HostReference::sample(double /*t*/, trajectory::PoseSample& out) noexcept {
@@ -276,16 +318,8 @@ std::string HostInterface::listening() const {
   return out;
 }
 
-void HostInterface::on_cycle(runtime::Runtime& rt, const runtime::LogRecord& rec) noexcept {
-  const Command c = reference_.drain();
-  switch (c) {
-    case Command::kEngage: rt.post(runtime::OperatorCommand::kEngage); break;
-    case Command::kPark: rt.post(runtime::OperatorCommand::kPark); break;
-    case Command::kReset: rt.post(runtime::OperatorCommand::kReset); break;
-    case Command::kStop: rt.post(runtime::OperatorCommand::kStop); break;
-    default: break;
-  }
-  if (c != Command::kNone) commands_posted_.fetch_add(1, std::memory_order_relaxed);
+void HostInterface::on_cycle(const runtime::Runtime& rt, const runtime::LogRecord& rec) noexcept {
+  reference_.drain();
   LoopSnapshot s;
   s.time_ns = static_cast<std::int64_t>(rec.t * 1e9);
   s.overruns = rec.overruns;
@@ -304,8 +338,9 @@ void HostInterface::on_cycle(runtime::Runtime& rt, const runtime::LogRecord& rec
   snapshot_.store(s);
 }
 
-void HostInterface::start() {
+void HostInterface::start(runtime::Runtime& rt) {
   if ((fd_ < 0 && serial_fd_ < 0) || rx_thread_.joinable()) return;
+  runtime_ = &rt;  // before the thread: its creation orders this write before its reads
   stop_.store(false);
   rx_thread_ = std::thread([this] { receive_loop(); });
   if (fd_ >= 0 && (hcfg_.telemetry_port != 0 || hcfg_.telemetry_reply)) tx_thread_ = std::thread([this] { telemetry_loop(); });
@@ -358,7 +393,7 @@ void HostInterface::receive_serial() noexcept {
       Setpoint s;
       if (!string_->byte(buf[k], arrival, s)) continue;
       s.origin = static_cast<std::uint8_t>(Origin::kString);
-      reference_.ring().push(s);  // a full ring: the stream holds (the interpolator's gap)
+      reference_.deliver(s, *runtime_);  // a full ring: the stream holds (the interpolator's gap), counted
     }
   }
 }
@@ -384,22 +419,21 @@ void HostInterface::receive_udp(Origin o, std::uint8_t* buf, std::size_t cap) no
       if (why != moog::Reject::kSourceNotAllowed) reply_moog(ip, ntohs(from.sin_port));
       if (why != moog::Reject::kNone || (!s.has_pose && !s.has_cue && s.command == Command::kNone)) continue;
       s.origin = static_cast<std::uint8_t>(Origin::kMoog);
-      reference_.ring().push(s);  // a full ring: the stream holds (the interpolator's gap)
+      reference_.deliver(s, *runtime_);  // a full ring: the stream holds (the interpolator's gap), counted
       continue;
     }
     if (o == Origin::kString) {
       if (!string_->datagram(std::span<const std::uint8_t>(buf, len), ip, arrival, s)) continue;
       s.origin = static_cast<std::uint8_t>(Origin::kString);
-      reference_.ring().push(s);
+      reference_.deliver(s, *runtime_);
       continue;
     }
     const Reject why = filter_->process(std::span<const std::uint8_t>(buf, len), ip, arrival, s);
     if (why != Reject::kNone) continue;
     s.origin = static_cast<std::uint8_t>(Origin::kStewart);
-    if (!reference_.ring().push(s)) {
-      filter_->count_dropped();
-      continue;
-    }
+    const HostReference::Delivery d = reference_.deliver(s, *runtime_);
+    if (d.queue_full) filter_->count_dropped();
+    if (d.queue_full && !d.command) continue;  // nothing of it was taken
     if (hcfg_.telemetry_reply)
       reply_to_.store((std::uint64_t{ip} << 16) | ntohs(from.sin_port), std::memory_order_relaxed);
   }
@@ -412,7 +446,7 @@ void HostInterface::reply_moog(std::uint32_t ip, std::uint16_t port) noexcept {
   const auto state = have ? static_cast<runtime::State>(snap.state) : runtime::State::kBoot;
   const auto fault = have ? static_cast<runtime::Fault>(snap.fault) : runtime::Fault::kNone;
   st.faults = moog::fault_bits(fault) | moog_->latched_faults();
-  st.machine_state = moog::machine_state_word(moog::machine_state(state, fault, reference_.inhibited()), moog_->mode());
+  st.machine_state = moog::machine_state_word(moog::machine_state(state, fault, reference_.inhibit_requested()), moog_->mode());
   if (have) {
     Pose p;
     p.position = Vec3(snap.pose[0], snap.pose[1], snap.pose[2]);
@@ -490,6 +524,13 @@ void HostInterface::telemetry_loop() {
   }
 }
 
+std::uint64_t HostInterface::commands_accepted(Origin o) const noexcept {
+  if (o == Origin::kStewart && filter_) return filter_->counters().accepted_commands.load(std::memory_order_relaxed);
+  if (o == Origin::kMoog && moog_) return moog_->counters().accepted_commands.load(std::memory_order_relaxed);
+  if (o == Origin::kString && string_) return string_->counters().engages.load(std::memory_order_relaxed);
+  return 0;
+}
+
 std::string HostInterface::summary() const {
   std::string out;
   for (const std::string& p : hcfg_.protocols) {
@@ -508,14 +549,18 @@ std::string HostInterface::summary_moog() const {
                   ", moog 6DOF2000E (no auth); received " + std::to_string(c.received.load()) + ", accepted " +
                   std::to_string(c.accepted_setpoints.load()) + " setpoints (" + std::to_string(c.scaled.load()) +
                   " scaled into the envelope) and " + std::to_string(c.accepted_commands.load()) + " commands (" +
-                  std::to_string(commands_posted_.load()) + " posted), " + std::to_string(reference_.ignored_inhibited()) +
-                  " ignored while inhibited; rejected " + std::to_string(c.rejected[0].load());
+                  std::to_string(reference_.commands_posted(Origin::kMoog)) + " posted), " +
+                  std::to_string(reference_.ignored_inhibited()) + " ignored while inhibited; rejected " +
+                  std::to_string(c.rejected[0].load());
   std::string by;
   for (std::size_t i = 1; i < moog::kRejectSlots; ++i) {
     const std::uint64_t n = c.rejected[i].load();
     if (n > 0) by += (by.empty() ? "" : ", ") + std::string(moog::to_string(static_cast<moog::Reject>(i))) + " " + std::to_string(n);
   }
   if (!by.empty()) s += " (" + by + ")";
+  // Accepted, but the loop had not taken the previous 256 yet (as the stewart protocol's queue-full).
+  if (const std::uint64_t n = reference_.queue_full(Origin::kMoog); n > 0)
+    s += "; " + std::to_string(n) + " setpoints dropped queue-full";
   return s + "; status replies " + std::to_string(moog_replies_.load());
 }
 
@@ -531,7 +576,10 @@ std::string HostInterface::summary_string() const {
                   std::to_string(string_->rejected()) + " (partial " + std::to_string(string_->dropped());
   if (!serial)
     s += ", no-frame " + std::to_string(c.no_frame.load()) + ", source-not-allowed " + std::to_string(c.not_allowed.load());
-  return s + ", no-pose " + std::to_string(c.no_pose.load()) + ")";
+  s += ", no-pose " + std::to_string(c.no_pose.load()) + ")";
+  if (const std::uint64_t n = reference_.queue_full(Origin::kString); n > 0)
+    s += "; " + std::to_string(n) + " frames dropped queue-full";
+  return s;
 }
 
 std::string HostInterface::summary_stewart() const {
@@ -539,8 +587,8 @@ std::string HostInterface::summary_stewart() const {
   std::string s = "udp " + hcfg_.bind_address + ":" + std::to_string(udp_port_[static_cast<std::size_t>(Origin::kStewart)]) +
                   ", auth " + (rx_mac_ ? "hmac-sha256" : "off") + "; received " + std::to_string(c.received.load()) +
                   ", accepted " + std::to_string(c.accepted_setpoints.load()) + " setpoints and " +
-                  std::to_string(c.accepted_commands.load()) + " commands (" + std::to_string(commands_posted_.load()) +
-                  " posted), " + std::to_string(reference_.ignored_inhibited()) + " ignored while inhibited; rejected " +
+                  std::to_string(c.accepted_commands.load()) + " commands (" +
+                  std::to_string(reference_.commands_posted(Origin::kStewart)) + " posted), " + std::to_string(reference_.ignored_inhibited()) + " ignored while inhibited; rejected " +
                   std::to_string(c.rejected[0].load());
   std::string by;
   for (std::size_t i = 1; i < kRejectSlots; ++i) {

@@ -70,12 +70,11 @@ class Session final : public runtime::CycleObserver {
         s.pose[static_cast<std::size_t>(i)] = neutral_(i) + off(i);
         s.velocity[static_cast<std::size_t>(i)] = opt_.send_velocity ? rate(i) : 0.0;
       }
-      ref_.ring().push(s);
+      ref_.deliver(s, rt_);  // on the loop's thread: the one that delivers
       ++ticks_;
       next_tick_ = static_cast<double>(ticks_) / opt_.host_rate_hz;
     }
-    const host::Command c = ref_.drain();
-    if (c == host::Command::kPark) rt_.post(runtime::OperatorCommand::kPark);
+    ref_.drain();
     g_now_ns = static_cast<std::int64_t>(std::llround(next * 1e9));
     if (phase_ >= 1 && out_.samples.size() < out_.samples.capacity()) {
       BenchSample b;

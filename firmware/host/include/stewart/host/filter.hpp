@@ -40,8 +40,15 @@ struct Setpoint {
   bool has_cue = false;
   std::array<double, 6> cue{};
   bool new_stream = false;       // first setpoint after a gap, or after the host's clock restarted
+  // What the receive path asks for besides: it goes to the command mailboxes
+  // (HostReference::deliver), never into the setpoint ring.
   Command command = Command::kNone;
   std::uint8_t origin = 0;       // the protocol it came in on (host::Origin)
+  // Stamped by HostReference::deliver for the loop side: the resumes from
+  // inhibit before it, and that its protocol took over from another (the
+  // interpolator starts afresh: another host's clock).
+  std::uint64_t resumes = 0;
+  bool new_driver = false;
 };
 
 // The protocols a HostInterface listens on at once ([host] protocol).
@@ -89,7 +96,8 @@ class PacketFilter {
   // kNone: `out` holds the accepted setpoint and/or command.
   Reject process(std::span<const std::uint8_t> datagram, std::uint32_t source, std::int64_t arrival_ns,
                  Setpoint& out) noexcept;
-  // The caller could not hand an accepted packet on (counted as kQueueFull).
+  // The caller could not hand an accepted packet's setpoint on (counted as
+  // kQueueFull; its command, if any, was still taken).
   void count_dropped() noexcept { count(Reject::kQueueFull); }
 
   const FilterCounters& counters() const noexcept { return counters_; }
