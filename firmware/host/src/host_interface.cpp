@@ -352,6 +352,13 @@ void HostInterface::stop() {
   if (tx_thread_.joinable()) tx_thread_.join();
 }
 
+// Each port (or the serial device) gets a bounded turn per poll() round: a
+// flood on one, faster than this thread can take it, never keeps another's
+// datagrams (an operator's stop on the stewart port beside a streaming
+// string host) waiting until the flood is over.
+constexpr int kDatagramsPerTurn = 32;
+constexpr int kSerialReadsPerTurn = 4;  // 2 KiB: some 100 frames
+
 void HostInterface::receive_loop() {
   std::uint8_t buf[2048];
   while (!stop_.load(std::memory_order_relaxed)) {
@@ -379,7 +386,7 @@ void HostInterface::receive_loop() {
 
 void HostInterface::receive_serial() noexcept {
   std::uint8_t buf[512];
-  for (;;) {
+  for (int turn = 0; turn < kSerialReadsPerTurn; ++turn) {
     const ssize_t n = ::read(serial_fd_, buf, sizeof buf);
     if (n <= 0) {
       // A port whose far end went away (a pty closed, a USB adapter
@@ -400,7 +407,7 @@ void HostInterface::receive_serial() noexcept {
 
 void HostInterface::receive_udp(Origin o, std::uint8_t* buf, std::size_t cap) noexcept {
   const int fd = udp_fd_[static_cast<std::size_t>(o)];
-  for (;;) {
+  for (int turn = 0; turn < kDatagramsPerTurn; ++turn) {
     sockaddr_in from{};
     socklen_t fl = sizeof from;
     // MSG_TRUNC: the datagram's real length, even when it exceeds buf.
