@@ -16,6 +16,17 @@ if(TARGET stewart_host)
     SOURCES string_filter_test.cpp
     LIBS stewart::host stewart::daemon stewart::sim)
   target_compile_definitions(stewart_host_string_test PRIVATE STEWART_CONFIG_DIR="${PROJECT_SOURCE_DIR}/firmware/config")
+  # A stop in the middle of 10 000 setpoints, on each protocol's real port
+  # (UDP; the string protocol also on a pty), into a runtime on the
+  # simulated plant: taken within two cycles, every time; also while a
+  # string host floods faster than the receiver reads (command_flood_test.cpp).
+  # Wall clock: ~6 s (idle), ~11 s beside a build.
+  stewart_add_gtest(stewart_host_flood_test
+    SOURCES command_flood_test.cpp
+    LIBS stewart::host stewart::daemon stewart::sim
+    LABELS integration-threads)
+  target_compile_definitions(stewart_host_flood_test PRIVATE STEWART_CONFIG_DIR="${PROJECT_SOURCE_DIR}/firmware/config")
+  set_property(GLOBAL APPEND PROPERTY STEWART_THREADS_TARGETS stewart_host_flood_test)  # also under TSan
 endif()
 if(TARGET stewartd AND TARGET stewartctl)
   stewart_add_gtest(stewart_host_integration_test
