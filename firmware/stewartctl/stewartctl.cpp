@@ -41,6 +41,7 @@
 #include "stewart/host/packet.hpp"
 #include "stewart/model/kinematics.hpp"
 #include "stewart/daemon/daemon_config.hpp"
+#include "stewart/runtime/commands.hpp"
 #include "stewart/runtime/faults.hpp"
 #include "stewart/runtime/log_record.hpp"
 #include "stewart/runtime/monotonic.hpp"
@@ -184,6 +185,14 @@ std::string rejections(const Telemetry& t) {
   return by.empty() ? s : s + " (" + by + ")";
 }
 
+// The runtime's newest refusal of an operator command in words ("" when it
+// refused none): why an engage or a reset did nothing.
+std::string refusal_text(const Telemetry& t) {
+  if (t.refusals == 0) return "";
+  return runtime::describe_refusal(static_cast<runtime::OperatorCommand>(t.refused_command),
+                                   static_cast<runtime::CommandRefusal>(t.refusal), t.refusal_leg, t.refusal_code);
+}
+
 void print_status(const Telemetry& t) {
   double dq = 0, eps = 0;
   for (int i = 0; i < 6; ++i) {
@@ -203,8 +212,10 @@ void print_status(const Telemetry& t) {
   for (double q : t.q) std::printf(" %.4f", q);
   std::printf("\n  forces   [N]  ");
   for (double f : t.tau) std::printf(" %.0f", f);
-  std::printf("\n  errors   max|dq| %.3f mm, max|eps| %.3f mm, max|dq| while tracking %.3f mm; overruns %u\n", dq * 1e3,
-              eps * 1e3, t.max_abs_dq_engaged * 1e3, t.overruns);
+  std::printf("\n  errors   max|dq| %.3f mm, max|eps| %.3f mm, max|dq| while tracking %.3f mm\n", dq * 1e3, eps * 1e3,
+              t.max_abs_dq_engaged * 1e3);
+  std::printf("  loop     cycle %.1f us (worst %.1f us), overruns %u\n", t.cycle_us, t.worst_cycle_us, t.overruns);
+  if (t.refusals > 0) std::printf("  refused  %u commands; newest: %s\n", t.refusals, refusal_text(t).c_str());
   std::printf("  packets  accepted %llu setpoints, %llu commands, %llu ignored (inhibited); rejected %s\n",
               static_cast<unsigned long long>(t.accepted_setpoints), static_cast<unsigned long long>(t.accepted_commands),
               static_cast<unsigned long long>(t.ignored_inhibited), rejections(t).c_str());
@@ -477,7 +488,9 @@ int main(int argc, char** argv) {
       }
       if (!there) {
         std::fprintf(stderr, "stewartctl: stewartd did not reach ENGAGED at the start pose within %.0f s (%s)\n", wait_timeout,
-                     have_t ? (std::string("last state ") + state_name(t.state) + (t.fault ? std::string(", fault ") + fault_name(t.fault) : "")).c_str()
+                     have_t ? (std::string("last state ") + state_name(t.state) + (t.fault ? std::string(", fault ") + fault_name(t.fault) : "") +
+                               (t.refusals > 0 ? "; " + refusal_text(t) : ""))
+                                  .c_str()
                             : "no telemetry: set [host] telemetry_to to --telemetry-port, or telemetry_reply = true");
         return 1;
       }
@@ -551,7 +564,8 @@ int main(int argc, char** argv) {
     engage_p.command = Command::kEngage;
     if (!wait_state(runtime::State::kEngaged, wait_timeout, engage_p)) {
       std::fprintf(stderr, "stewartctl: stewartd did not reach ENGAGED within %.0f s (%s)\n", wait_timeout,
-                   have_t ? state_name(t.state) : "no telemetry: set [host] telemetry_to to --telemetry-port, or telemetry_reply = true");
+                   have_t ? (std::string(state_name(t.state)) + (t.refusals > 0 ? "; " + refusal_text(t) : "")).c_str()
+                          : "no telemetry: set [host] telemetry_to to --telemetry-port, or telemetry_reply = true");
       return 1;
     }
     const Vec6 neutral = cfg.platform.neutral.as_vec();

@@ -11,8 +11,10 @@
 // (tests/fuzz/corpus/host_packet/): a command-only packet (64 bytes), a
 // pose setpoint (112), a pose + velocity setpoint (160), all version 1,
 // magic "STWH", zero tag (structure only: the tag is the filter's job); a
-// Moog NEW_POSITION command (32 bytes) and a Moog status datagram (40). An
-// accepted Moog command re-encodes to the same bytes.
+// Moog NEW_POSITION command (32 bytes) and a Moog status datagram (40); a
+// status packet (telemetry version 2, 544 bytes). An accepted Moog command
+// re-encodes to the same bytes, an accepted status packet to the same bytes
+// before its tag.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -53,7 +55,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   Telemetry t;
   std::array<std::uint8_t, kTagBytes> tag{};
-  (void)decode_telemetry(in, t, tag);
+  if (decode_telemetry(in, t, tag)) {
+    // Strict decode (reserved bytes zero): re-encoded, the same bytes before the tag.
+    require(size == kTelemetryBytes);
+    std::array<std::uint8_t, kTelemetryBytes> again{};
+    require(encode_telemetry(t, nullptr, again) == size);
+    require(std::memcmp(again.data(), data, size - kTagBytes) == 0);
+  }
   moog::CommandFrame c;
   const moog::Reject mr = moog::decode_command(in, c);
   require(moog::to_string(mr) != nullptr);

@@ -106,6 +106,13 @@ write("host_packet", "setpoint_pose_velocity",
 write("host_packet", "moog_new_position",
       struct.pack(">I6fI", 130, 0.1, 0.0, -0.2, 0.0, 0.0, 0.0, 0))
 write("host_packet", "moog_status", struct.pack(">III6fI", 0, 0, 0x23, 0.1, 0.0, -0.2, 0.0, 0.0, 0.0, 0))
+# A status packet (telemetry version 2, docs/host-protocol.md): ENGAGED, one
+# refused engage (drives-not-ready, leg 2), zero tag.
+write("host_packet", "telemetry_v2",
+      struct.pack("<IBBBbQqIBBH", 0x54575453, 2, 3, 0, -1, 42, 5_000_000_000, 1, 0x04, 16, 0)
+      + struct.pack("<36d", *([0.0] * 12 + [2.0] * 6 + [0.0] * 18)) + struct.pack("<d", 0.0005)
+      + struct.pack("<3Q", 600, 2, 0) + struct.pack("<16Q", *([0] * 16))
+      + struct.pack("<ddIBBbBII", 3.2, 41.0, 1, 4, 1, 2, 0, (3 << 16) | 0x11, 0) + bytes(32))
 
 # ---------------------------------------------------------------- text seeds
 def git_show(path):

@@ -1,5 +1,6 @@
 // The host protocol's wire format: round trip, the documented byte layout,
 // every structural rejection, and decode() on arbitrary bytes.
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -144,7 +145,14 @@ TEST(HostPacket, DecodeIsDefinedForArbitraryBytes) {
   EXPECT_LT(accepted, 200000);
 }
 
-TEST(Telemetry, RoundTripAndLayout) {
+// Little-endian fields at the offsets docs/host-protocol.md gives.
+std::uint64_t le(const std::uint8_t* b, std::size_t at, int bytes) {
+  std::uint64_t v = 0;
+  for (int i = 0; i < bytes; ++i) v |= static_cast<std::uint64_t>(b[at + static_cast<std::size_t>(i)]) << (8 * i);
+  return v;
+}
+
+Telemetry sample_telemetry() {
   Telemetry t;
   t.state = 3;
   t.fault = 12;
@@ -159,21 +167,74 @@ TEST(Telemetry, RoundTripAndLayout) {
   t.accepted_setpoints = 600;
   t.rejected[0] = 10;
   t.rejected[static_cast<std::size_t>(Reject::kBadTag)] = 10;
+  t.cycle_us = 3.25;
+  t.worst_cycle_us = 41.5;
+  t.refusals = 0x01020304;
+  t.refusal = 4;          // drives-not-ready
+  t.refused_command = 1;  // engage
+  t.refusal_leg = -1;
+  t.refusal_code = 0x00050011;
+  return t;
+}
+
+TEST(Telemetry, RoundTripAndLayout) {
+  const Telemetry t = sample_telemetry();
   std::uint8_t buf[kTelemetryBytes];
   ToyMac mac;
-  ASSERT_EQ(encode_telemetry(t, &mac, buf), 512u);
+  ASSERT_EQ(encode_telemetry(t, &mac, buf), 544u);
   EXPECT_EQ(std::memcmp(buf, "STWT", 4), 0);
+  EXPECT_EQ(buf[4], 2) << "version 2: the loop's timing and the refusals";
   EXPECT_EQ(buf[29], kRejectSlots);
+  // The fields version 2 added, after the rejection counters; the tag last.
+  EXPECT_EQ(le(buf, 480, 8), std::bit_cast<std::uint64_t>(3.25));
+  EXPECT_EQ(le(buf, 488, 8), std::bit_cast<std::uint64_t>(41.5));
+  EXPECT_EQ(le(buf, 496, 4), 0x01020304u);
+  EXPECT_EQ(buf[500], 4);
+  EXPECT_EQ(buf[501], 1);
+  EXPECT_EQ(buf[502], 0xff) << "leg -1";
+  EXPECT_EQ(buf[503], 0);
+  EXPECT_EQ(le(buf, 504, 4), 0x00050011u);
+  EXPECT_EQ(le(buf, 508, 4), 0u);
+  std::array<std::uint8_t, kTagBytes> want{};
+  ASSERT_TRUE(mac.compute(std::span<const std::uint8_t>(buf, 512), want));
+  EXPECT_EQ(std::memcmp(buf + 512, want.data(), kTagBytes), 0) << "the tag covers bytes 0..511";
   Telemetry u;
   std::array<std::uint8_t, kTagBytes> tag{};
   ASSERT_TRUE(decode_telemetry(buf, u, tag));
   EXPECT_EQ(u.state, 3);
   EXPECT_EQ(u.fault_leg, 4);
   EXPECT_EQ(u.time_ns, t.time_ns);
+  EXPECT_EQ(u.overruns, 7u);
   EXPECT_EQ(u.pose, t.pose);
   EXPECT_EQ(u.eps, t.eps);
   EXPECT_EQ(u.rejected, t.rejected);
-  EXPECT_FALSE(decode_telemetry(std::span<const std::uint8_t>(buf, 511), u, tag));
+  EXPECT_EQ(u.cycle_us, 3.25);
+  EXPECT_EQ(u.worst_cycle_us, 41.5);
+  EXPECT_EQ(u.refusals, t.refusals);
+  EXPECT_EQ(u.refusal, 4);
+  EXPECT_EQ(u.refused_command, 1);
+  EXPECT_EQ(u.refusal_leg, -1);
+  EXPECT_EQ(u.refusal_code, t.refusal_code);
+  EXPECT_EQ(std::memcmp(tag.data(), want.data(), kTagBytes), 0);
+}
+
+// Strict: only the whole version 2 packet, reserved bytes zero.
+TEST(Telemetry, DecodeRefusesAnyOtherLengthVersionOrReservedBytes) {
+  std::uint8_t buf[kTelemetryBytes + 1] = {};
+  ASSERT_EQ(encode_telemetry(sample_telemetry(), nullptr, std::span<std::uint8_t>(buf, kTelemetryBytes)), kTelemetryBytes);
+  Telemetry u;
+  std::array<std::uint8_t, kTagBytes> tag{};
+  ASSERT_TRUE(decode_telemetry(std::span<const std::uint8_t>(buf, kTelemetryBytes), u, tag));
+  EXPECT_FALSE(decode_telemetry(std::span<const std::uint8_t>(buf, kTelemetryBytes - 1), u, tag));
+  EXPECT_FALSE(decode_telemetry(std::span<const std::uint8_t>(buf, kTelemetryBytes + 1), u, tag));
+  EXPECT_FALSE(decode_telemetry(std::span<const std::uint8_t>(buf, 512), u, tag)) << "version 1's length";
+  for (const std::size_t at : {std::size_t{4}, std::size_t{29}, std::size_t{30}, std::size_t{31}, std::size_t{503},
+                               std::size_t{508}, std::size_t{511}}) {
+    std::uint8_t bad[kTelemetryBytes];
+    std::memcpy(bad, buf, kTelemetryBytes);
+    bad[at] = static_cast<std::uint8_t>(at == 4 ? 1 : bad[at] + 1);  // version 1, or a byte that must be what it is
+    EXPECT_FALSE(decode_telemetry(bad, u, tag)) << "byte " << at;
+  }
 }
 
 TEST(Tags, CompareEveryByte) {

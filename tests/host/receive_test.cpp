@@ -406,6 +406,57 @@ TEST(HostReference, LoopSideAllocatesNothing) {
   EXPECT_GT(sampled, 90000u);
 }
 
+// What the loop publishes reaches the telemetry: the cycle's work time (and
+// the longest so far), the overruns, and the runtime's refusals of operator
+// commands, from the log record of each cycle, through the wire format.
+TEST(HostInterface, OnCycleCarriesTheLoopsTimingAndRefusalsIntoTelemetry) {
+  daemon::DaemonConfig cfg = config();
+  cfg.host.key = kKey;
+  cfg.host.port = 0;  // ephemeral ports: other tests may run beside this one
+  cfg.host.stewart_port = 0;
+  HostInterface host(cfg, &fake_now);
+  ASSERT_EQ(host.error(), "");
+  Parked p(cfg, host.source());
+  runtime::LogRecord rec;
+  rec.t = 1.5;
+  rec.state = runtime::State::kEngaged;
+  rec.overruns = 3;
+  rec.cycle_us = 12.5;
+  rec.refusals = 1;
+  rec.refusal = static_cast<std::uint8_t>(runtime::CommandRefusal::kFaultLatched);
+  rec.refused_command = static_cast<std::uint8_t>(runtime::OperatorCommand::kEngage);
+  host.on_cycle(p.rt(), rec);
+  rec.t = 1.501;
+  rec.cycle_us = 4.25;
+  rec.refusals = 2;
+  rec.refusal = static_cast<std::uint8_t>(runtime::CommandRefusal::kFaultPersists);
+  rec.refused_command = static_cast<std::uint8_t>(runtime::OperatorCommand::kReset);
+  rec.refusal_leg = 3;
+  rec.refusal_code = 0x00020005;
+  host.on_cycle(p.rt(), rec);
+  const Telemetry t = host.telemetry();
+  EXPECT_EQ(t.state, static_cast<std::uint8_t>(runtime::State::kEngaged));
+  EXPECT_EQ(t.time_ns, 1'501'000'000);
+  EXPECT_EQ(t.overruns, 3u);
+  EXPECT_EQ(t.cycle_us, 4.25) << "the newest cycle's";
+  EXPECT_EQ(t.worst_cycle_us, 12.5) << "the longest so far";
+  EXPECT_EQ(t.refusals, 2u);
+  EXPECT_EQ(t.refusal, static_cast<std::uint8_t>(runtime::CommandRefusal::kFaultPersists));
+  EXPECT_EQ(t.refused_command, static_cast<std::uint8_t>(runtime::OperatorCommand::kReset));
+  EXPECT_EQ(t.refusal_leg, 3);
+  EXPECT_EQ(t.refusal_code, 0x00020005u);
+  // As the host reads it.
+  std::uint8_t buf[kTelemetryBytes];
+  HmacSha256 mac(kKey);
+  ASSERT_EQ(encode_telemetry(t, &mac, buf), kTelemetryBytes);
+  Telemetry u;
+  std::array<std::uint8_t, kTagBytes> tag{};
+  ASSERT_TRUE(decode_telemetry(buf, u, tag));
+  EXPECT_EQ(u.worst_cycle_us, 12.5);
+  EXPECT_EQ(u.refusal_leg, 3);
+  EXPECT_EQ(u.refusal_code, 0x00020005u);
+}
+
 // MDA cues (the Moog protocol's MDA mode): the loop side runs the on-board
 // washout on the newest cue, held, once per sample(); a sustained forward
 // specific force pitches the reference nose up (beta < 0) and surges it; no

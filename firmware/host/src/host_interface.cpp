@@ -320,6 +320,7 @@ std::string HostInterface::listening() const {
 
 void HostInterface::on_cycle(const runtime::Runtime& rt, const runtime::LogRecord& rec) noexcept {
   reference_.drain();
+  worst_cycle_us_ = std::max(worst_cycle_us_, rec.cycle_us);
   LoopSnapshot s;
   s.time_ns = static_cast<std::int64_t>(rec.t * 1e9);
   s.overruns = rec.overruns;
@@ -335,6 +336,13 @@ void HostInterface::on_cycle(const runtime::Runtime& rt, const runtime::LogRecor
   s.dq = rec.dq;
   s.eps = rec.eps;
   s.max_abs_dq_engaged = rt.max_abs_dq_engaged();
+  s.cycle_us = rec.cycle_us;
+  s.worst_cycle_us = worst_cycle_us_;
+  s.refusals = rec.refusals;
+  s.refusal = rec.refusal;
+  s.refused_command = rec.refused_command;
+  s.refusal_leg = rec.refusal_leg;
+  s.refusal_code = rec.refusal_code;
   snapshot_.store(s);
 }
 
@@ -486,6 +494,13 @@ Telemetry HostInterface::telemetry() const noexcept {
     t.dq = s.dq;
     t.eps = s.eps;
     t.max_abs_dq_engaged = s.max_abs_dq_engaged;
+    t.cycle_us = s.cycle_us;
+    t.worst_cycle_us = s.worst_cycle_us;
+    t.refusals = s.refusals;
+    t.refusal = s.refusal;
+    t.refused_command = s.refused_command;
+    t.refusal_leg = s.refusal_leg;
+    t.refusal_code = s.refusal_code;
   }
   if (hcfg_.require_auth) t.flags |= kTelemetryAuthRequired;
   if (!filter_) return t;  // the Moog protocol: its counters are in summary()

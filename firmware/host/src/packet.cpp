@@ -44,7 +44,6 @@ class Reader {
   void vec6(std::array<double, 6>& v) noexcept {
     for (double& x : v) x = f64();
   }
-  void skip(std::size_t k) noexcept { n_ += k; }
   std::size_t offset() const noexcept { return n_; }
 
  private:
@@ -170,7 +169,7 @@ std::size_t encode_telemetry(const Telemetry& t, Mac* mac, std::span<std::uint8_
   if (out.size() < kTelemetryBytes) return 0;
   Writer w(out);
   w.u32(kTelemetryMagic);
-  w.u8(kProtocolVersion);
+  w.u8(kTelemetryVersion);
   w.u8(t.state);
   w.u8(t.fault);
   w.u8(static_cast<std::uint8_t>(t.fault_leg));
@@ -191,6 +190,15 @@ std::size_t encode_telemetry(const Telemetry& t, Mac* mac, std::span<std::uint8_
   w.u64(t.accepted_commands);
   w.u64(t.ignored_inhibited);
   for (std::uint64_t c : t.rejected) w.u64(c);
+  w.f64(t.cycle_us);
+  w.f64(t.worst_cycle_us);
+  w.u32(t.refusals);
+  w.u8(t.refusal);
+  w.u8(t.refused_command);
+  w.u8(static_cast<std::uint8_t>(t.refusal_leg));
+  w.u8(0);
+  w.u32(t.refusal_code);
+  w.u32(0);
   const std::size_t body = w.size();
   auto tag = out.subspan(body).first<kTagBytes>();
   if (mac == nullptr)
@@ -204,7 +212,7 @@ bool decode_telemetry(std::span<const std::uint8_t> in, Telemetry& t, std::span<
   if (in.size() != kTelemetryBytes) return false;
   Reader r(in);
   if (r.u32() != kTelemetryMagic) return false;
-  if (r.u8() != kProtocolVersion) return false;
+  if (r.u8() != kTelemetryVersion) return false;
   t.state = r.u8();
   t.fault = r.u8();
   t.fault_leg = static_cast<std::int8_t>(r.u8());
@@ -213,7 +221,7 @@ bool decode_telemetry(std::span<const std::uint8_t> in, Telemetry& t, std::span<
   t.overruns = r.u32();
   t.flags = r.u8();
   if (r.u8() != kRejectSlots) return false;
-  r.skip(2);
+  if (r.u16() != 0) return false;
   r.vec6(t.pose);
   r.vec6(t.pose_ref);
   r.vec6(t.q);
@@ -225,6 +233,15 @@ bool decode_telemetry(std::span<const std::uint8_t> in, Telemetry& t, std::span<
   t.accepted_commands = r.u64();
   t.ignored_inhibited = r.u64();
   for (std::uint64_t& c : t.rejected) c = r.u64();
+  t.cycle_us = r.f64();
+  t.worst_cycle_us = r.f64();
+  t.refusals = r.u32();
+  t.refusal = r.u8();
+  t.refused_command = r.u8();
+  t.refusal_leg = static_cast<std::int8_t>(r.u8());
+  if (r.u8() != 0) return false;
+  t.refusal_code = r.u32();
+  if (r.u32() != 0) return false;
   std::memcpy(tag.data(), in.data() + r.offset(), kTagBytes);
   return true;
 }

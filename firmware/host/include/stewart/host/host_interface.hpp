@@ -140,6 +140,12 @@ struct LoopSnapshot {
   std::int8_t fault_leg = -1;
   std::array<double, 6> pose{}, pose_ref{}, q{}, tau{}, dq{}, eps{};
   double max_abs_dq_engaged = 0.0;
+  double cycle_us = 0.0, worst_cycle_us = 0.0;
+  // The runtime's refusals of operator commands (LogRecord's).
+  std::uint32_t refusals = 0;
+  std::uint8_t refusal = 0, refused_command = 0;
+  std::int8_t refusal_leg = -1;
+  std::uint32_t refusal_code = 0;
 };
 
 class HostInterface {
@@ -214,6 +220,7 @@ class HostInterface {
   std::atomic<std::uint64_t> telemetry_sent_{0};
   std::atomic<std::uint64_t> telemetry_seq_{0};
   runtime::Runtime* runtime_ = nullptr;  // set by start(), before the receiver thread
+  double worst_cycle_us_ = 0.0;          // loop side
   std::thread rx_thread_, tx_thread_;
 };
 

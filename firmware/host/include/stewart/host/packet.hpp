@@ -17,7 +17,8 @@ namespace stewart::host {
 
 inline constexpr std::uint32_t kHostMagic = 0x48575453;       // "STWH" as bytes on the wire
 inline constexpr std::uint32_t kTelemetryMagic = 0x54575453;  // "STWT"
-inline constexpr std::uint8_t kProtocolVersion = 1;
+inline constexpr std::uint8_t kProtocolVersion = 1;   // setpoint/command packets
+inline constexpr std::uint8_t kTelemetryVersion = 2;  // status packets: 2 added the loop's timing and the refusals
 inline constexpr std::size_t kTagBytes = 32;                  // HMAC-SHA256, not truncated
 inline constexpr std::size_t kHeaderBytes = 32;
 inline constexpr std::size_t kVec6Bytes = 48;
@@ -130,12 +131,23 @@ struct Telemetry {
   std::uint64_t accepted_commands = 0;
   std::uint64_t ignored_inhibited = 0;
   std::array<std::uint64_t, kRejectSlots> rejected{};  // [0] total, [r] by Reject r
+  double cycle_us = 0.0;         // the newest cycle's work [µs]
+  double worst_cycle_us = 0.0;   // the longest cycle's work since start [µs]
+  std::uint32_t refusals = 0;    // operator commands the runtime refused, since start
+  // The newest refusal: stewart::runtime::CommandRefusal (0 none), the
+  // OperatorCommand refused, the leg (-1 none), the code (a drive's:
+  // hal::Refusal << 16 | its code).
+  std::uint8_t refusal = 0;
+  std::uint8_t refused_command = 0;
+  std::int8_t refusal_leg = -1;
+  std::uint32_t refusal_code = 0;
 };
 
-inline constexpr std::size_t kTelemetryBytes = 352 + 8 * kRejectSlots + kTagBytes;  // 512
+inline constexpr std::size_t kTelemetryBytes = 352 + 8 * kRejectSlots + 32 + kTagBytes;  // 544
 
 std::size_t encode_telemetry(const Telemetry& t, Mac* mac, std::span<std::uint8_t> out) noexcept;
-// Structure only (magic, version, length); the tag is copied out for the caller to verify.
+// Structure only (magic, version, length, the counter count, reserved bytes
+// zero); the tag is copied out for the caller to verify.
 bool decode_telemetry(std::span<const std::uint8_t> in, Telemetry& out,
                       std::span<std::uint8_t, kTagBytes> tag) noexcept;
 
