@@ -16,7 +16,7 @@ def sdo(node, cmd, idx, sub=0, val=0, reply=False):
 
 
 def good(cycles=50, period=0.001, drop_rpdo=None, extra=None, no_start=False, abort=False, drop_notes=(), zero_torque=None,
-         enabled_from=0):
+         enabled_from=0, crossing=None):
     t = 100.0
     out = []
 
@@ -43,6 +43,10 @@ def good(cycles=50, period=0.001, drop_rpdo=None, extra=None, no_start=False, ab
                 # Switched on until enabled_from, then enable operation with a torque.
                 cw = 0x0F if k >= enabled_from - 1 else 0x07
                 torque = 0 if zero_torque == (k, n) or cw != 0x0F else 0x10
+                if crossing is not None and n == crossing[1] and k > crossing[0]:
+                    torque = -0x10  # the force changed sign: through 0 at crossing[0]
+                if crossing is not None and (k, n) == crossing:
+                    torque = 0
                 emit(0x200 + n, bytes([cw, 0]) + torque.to_bytes(2, "little", signed=True))
         emit(0x080, b"")
         for n in NODES:
@@ -102,4 +106,5 @@ expect("drives enabling after switched on pass", 0, good(enabled_from=10), conta
 expect("torque 0 to an enabled drive fails", 1, good(zero_torque=(20, 3)), contains="torque FAIL")
 expect("torque 0 with the controlword that enables a drive fails", 1, good(enabled_from=10, zero_torque=(9, 1)),
        contains="(enabling)")
+expect("a torque crossing zero may read 0 once", 0, good(crossing=(25, 2)), contains="torque ok")
 sys.exit(1 if failures else 0)

@@ -37,8 +37,9 @@ struct DriveTrace {
 
 // The contract, checked on a trace: no cycle in which an enabled drive that
 // is asked to run in torque got no command or a zero force (outside a
-// deliberate disable or quick stop, which are other intents); and each
-// leg's sequence of intents (consecutive repeats collapsed).
+// deliberate disable or quick stop, which are other intents; a force
+// crossing zero may read 0 for up to two cycles between forces of opposite
+// sign); and each leg's sequence of intents (consecutive repeats collapsed).
 struct ContractReport {
   std::vector<std::string> violations;  // at most kMaxViolations, then a count
   std::uint64_t violation_count = 0;

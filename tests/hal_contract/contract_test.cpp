@@ -25,6 +25,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <functional>
@@ -618,6 +619,47 @@ TEST_P(Contract, WhatTheDrivesReceive) {
               s.name, GetParam().backend.c_str(), r.trace.cycle.size(), static_cast<unsigned long long>(c.torque_cycles),
               c.min_abs_force, runtime::to_string(r.state), runtime::to_string(r.fault), describe(c.sequence[0]).c_str());
 }
+
+#if !STEWART_CONTRACT_CAN
+// The check itself, on synthetic traces: what it must catch and what it
+// must let through (in the sim binary only: it needs no backend).
+DriveTrace synthetic(const std::vector<double>& leg1_force, std::size_t no_command_at = SIZE_MAX) {
+  DriveTrace tr;
+  for (std::size_t k = 0; k < leg1_force.size(); ++k) {
+    std::array<Received, kLegs> row{};
+    for (int i = 0; i < kLegs; ++i) row[static_cast<std::size_t>(i)] = {Intent::kEnable, true, true, false, 3000.0};
+    row[0].force = leg1_force[k];
+    row[0].fresh = k != no_command_at;
+    tr.t.push_back(1e-3 * static_cast<double>(k));
+    tr.cycle.push_back(row);
+  }
+  return tr;
+}
+
+TEST(CheckContract, AForceCrossingZeroPasses) {
+  EXPECT_EQ(check_contract(synthetic({300, 120, 0, -110, -250})).violation_count, 0u);
+  EXPECT_EQ(check_contract(synthetic({300, 120, 0, 0, -110, -250})).violation_count, 0u);
+}
+
+TEST(CheckContract, AZeroBetweenForcesOfOneSignIsAGap) {
+  const ContractReport r = check_contract(synthetic({4377, 0, 5089, 5265}));  // the engage of issue 24
+  EXPECT_EQ(r.violation_count, 1u);
+  ASSERT_FALSE(r.violations.empty());
+  EXPECT_NE(r.violations[0].find("leg 1, enabled and in torque, was commanded zero force"), std::string::npos) << r.violations[0];
+}
+
+TEST(CheckContract, ZeroFromTheFirstTorqueCycleOrForLongIsAGap) {
+  EXPECT_EQ(check_contract(synthetic({0, 4000, 4100})).violation_count, 1u) << "the first enable operation with torque 0";
+  EXPECT_EQ(check_contract(synthetic({3000, 0, 0, 0, -3000})).violation_count, 3u) << "three zeros are not a crossing";
+  EXPECT_EQ(check_contract(synthetic({3000, 0, 0, 0, 0, 0, 0})).violation_count, 6u) << "the drives left at torque 0";
+}
+
+TEST(CheckContract, ACycleWithoutACommandIsAGap) {
+  const ContractReport r = check_contract(synthetic({3000, 3010, 3020}, 1));
+  EXPECT_EQ(r.violation_count, 1u);
+  EXPECT_NE(r.violations.at(0).find("got no command"), std::string::npos) << r.violations.at(0);
+}
+#endif
 
 std::vector<Param> params() {
   std::vector<Param> out;

@@ -113,6 +113,8 @@ class Row:
     # brake_engage_ms for the master): a disabled drive holds its leg
     # meanwhile, a faulted one leaves it free.
     brake: float = 0.0
+    config: str = ""          # added to the row's stewartd.toml
+    beyond_limits: bool = False  # the legs' readings leave the soft limits on purpose (not checked)
     at: float = 0.0           # injection time (filled in)
 
 
@@ -199,6 +201,19 @@ def rows():
         add(b, "gain", "torque scaling x8, leg 2 (loop unstable)", st, fault_kind="oscillation", fault_leg=0 if can else 2,
             **({"drive_faults": [f"gain@{T[st]}:2:8"]} if can else {"inject": [f"gain@{T[st]}:2:8"]}),
             path=["FAULT_HOLD"], end="FAULT_HOLD", exit=1, rest_max=0.5, sync_max=HOLD_SYNC)
+        # Every leg's encoder drifts at 2 m/s (no jump: the readings keep
+        # making a pose, higher and higher) until they read beyond the hard
+        # limits; the following-error and jump watchdogs are set out of the
+        # way so that the range check is what sees it. A stop driven by those
+        # readings would not be a controlled one: FAULT_HOLD, the drives'
+        # quick stop (hal/actuators.hpp). The measured legs go on drifting,
+        # so rest and sync are not judged from them; the drives' record says
+        # what they received.
+        drift = [f"drift@{T['ENGAGED']}:{leg}:2.0" for leg in range(1, 7)]
+        add(b, "drift", "encoder drift 2 m/s, every leg", "ENGAGED", fault_kind="leg-out-of-range",
+            **({"drive_faults": drift} if can else {"inject": drift}),
+            config="[watchdog]\nfollowing_error = 5.0\nfeedback_jump = 1.0\n", beyond_limits=True,
+            path=["FAULT_HOLD"], end="FAULT_HOLD", exit=1, stops=False)
         # The machine: loop overruns. Controllable: a synchronised safe stop.
         safe = dict(fault_kind="loop-overrun", path=["SAFE_STOP", "PARKED"], end="PARKED", exit=1, rest_max=0.6, sync_max=1.0)
         for st in ("ENGAGING", "ENGAGED", "PARKING"):
@@ -331,11 +346,31 @@ rate_hz = 1000
             text += "[watchdog]\noverrun_consecutive = 1000\noverrun_max_periods = 1000.0\n"
         if row.brake > 0:
             text += f"[sim.drive]\nbrake_engage_delay = {row.brake}\n"
+    text = add_keys(text, row.config)
     # Setpoint rows: the host engages quickly (the scripted run uses the defaults).
     if row.mode in ("stream-timeout", "stream-outside"):
         text += "[motion]\nengage_velocity = 0.4\nengage_acceleration = 2.0\n"
         if can_have_fifo():
             text += f"[realtime]\nenable = true\nrequired = true\npriority = {FIFO_LOOP}\nprefault_heap_kib = 4096\n"
+    return text
+
+
+def add_keys(text, extra):
+    """text with extra's tables added, keys going into a table text has already
+    (TOML allows a table once)."""
+    table = None
+    for line in extra.splitlines():
+        if line.startswith("["):
+            table = line.strip()
+            if table not in text.splitlines():
+                text += ("" if text.endswith("\n") else "\n") + table + "\n"
+            continue
+        if not line.strip():
+            continue
+        lines = text.splitlines()
+        at = lines.index(table)
+        lines.insert(at + 1, line)
+        text = "\n".join(lines) + "\n"
     return text
 
 
@@ -629,20 +664,54 @@ def read_drives(path, backend):
     return cycles
 
 
+def zero_runs(forces):
+    """Indices of the zero forces that are not a zero crossing: of each run of
+    zeros, unless it is at most 2 long between forces of opposite sign (on CAN
+    a force of a few newtons is sent as 0 permille)."""
+    bad = []
+    k = 0
+    while k < len(forces):
+        if forces[k] != 0:
+            k += 1
+            continue
+        j = k
+        while j < len(forces) and forces[j] == 0:
+            j += 1
+        before = forces[k - 1] if k > 0 else 0
+        after = forces[j] if j < len(forces) else 0
+        if not (j - k <= 2 and before * after < 0):
+            bad.extend(range(k, j))
+        k = j
+    return bad
+
+
 def check_drives(path, backend):
     """(summary, failures): each leg's requests in order and the cycles that broke the contract."""
     cycles = read_drives(path, backend)
     seq = [[] for _ in range(6)]
     bad = []
     torque = 0
+    runs = [[] for _ in range(6)]  # per leg: the current run of torque cycles [(t, force)]
+
+    def close(i):
+        for k in zero_runs([f for _, f in runs[i]]):
+            bad.append(f"t={runs[i][k][0]:.3f} s leg {i + 1}: enabled, in torque, zero force")
+        runs[i] = []
+
     for t, row in cycles:
         for i, (intent, fresh, enabled, force) in enumerate(row):
             if not seq[i] or seq[i][-1] != intent:
                 seq[i].append(intent)
             if enabled and intent == "enable":
                 torque += 1
-                if not fresh or force == 0:
-                    bad.append(f"t={t:.3f} s leg {i + 1}: enabled, in torque, {'no command' if not fresh else 'zero force'}")
+                if not fresh:
+                    bad.append(f"t={t:.3f} s leg {i + 1}: enabled, in torque, no command")
+                runs[i].append((t, force))
+            else:
+                close(i)
+    for i in range(6):
+        close(i)
+    bad.sort()
     short = {"disable": "dis", "enable": "en", "quick-stop": "qs", "fault-reset": "reset"}
     texts = [">".join(short[x] for x in s) for s in seq]
     if all(x == texts[0] for x in texts):
@@ -773,7 +842,7 @@ def measure(a, res, limits):
     if rc != row.exit:
         f.append(f"exit {rc}, expected {row.exit}")
     q_all = [float(r[i]) for r in recs for i in iq if math.isfinite(float(r[i]))]
-    if min(q_all) < limits["soft_min"] - 1e-4 or max(q_all) > limits["soft_max"] + 1e-4:
+    if not row.beyond_limits and (min(q_all) < limits["soft_min"] - 1e-4 or max(q_all) > limits["soft_max"] + 1e-4):
         f.append(f"a leg left the soft limits: {min(q_all):.4f}..{max(q_all):.4f} m")
     if row.rest_max >= 0 and (m["rest"] is None or m["rest"] > row.rest_max):
         f.append(f"at rest after {fmt(m['rest'])} s, allowed {row.rest_max} s")
