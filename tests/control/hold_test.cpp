@@ -15,17 +15,11 @@
 namespace stewart::control {
 namespace {
 
-LoopTiming timing(double rate, int delay, bool estimated = false) {
-  LoopTiming t;
-  t.rate_hz = rate;
-  t.delay_cycles = delay;
-  t.velocity_estimated = estimated;
-  return t;
-}
+constexpr LoopTiming kReference{.rate_hz = 1000.0, .delay_cycles = 1};
 
 TEST(HoldGains, AtTheReferenceInstallationTwoHertzDampedKeepsTheMargins) {
   const PlatformDescription p = reference_platform();
-  const HoldGains g = derive_hold_gains(p, timing(1000.0, 1));
+  const HoldGains g = derive_hold_gains(p, kReference);
   EXPECT_DOUBLE_EQ(g.bandwidth_hz, kHoldBandwidthHz);
   const double wn = 2.0 * std::numbers::pi * g.bandwidth_hz;
   EXPECT_NEAR(g.stiffness, g.mass * wn * wn, 1e-6 * g.stiffness);
@@ -42,9 +36,9 @@ TEST(HoldGains, AtTheReferenceInstallationTwoHertzDampedKeepsTheMargins) {
 TEST(HoldGains, ASlowLoopWithLongDelaySlowsTheHoldUntilTheMarginsHold) {
   const PlatformDescription p = reference_platform();
   // 100 Hz with 16 cycles (160 ms) of delay: a 2 Hz hold would be unstable.
-  const LoopTiming slow = timing(100.0, 16, true);
+  const LoopTiming slow{.rate_hz = 100.0, .delay_cycles = 16, .velocity_estimated = true};
   LinearLaw two_hz;
-  const HoldGains fast = derive_hold_gains(p, timing(1000.0, 1));
+  const HoldGains fast = derive_hold_gains(p, kReference);
   two_hz.k = fast.damping;
   two_hz.lambda = fast.stiffness / fast.damping;
   EXPECT_FALSE(mode_has_margins(fast.mass, 0.0, two_hz, slow, 6.0, 35.0)) << "the case must need a slower hold";
@@ -58,7 +52,7 @@ TEST(HoldGains, ASlowLoopWithLongDelaySlowsTheHoldUntilTheMarginsHold) {
 TEST(LegHold, StaticForcesAtTheHeldLengthsAndASpringDamperAwayFromThem) {
   const PlatformDescription p = reference_platform();
   const Dynamics model(p.geometry, p.mass);
-  const HoldGains g = derive_hold_gains(p, timing(1000.0, 1));
+  const HoldGains g = derive_hold_gains(p, kReference);
   LegHold hold(model, g);
   const LegVec q0 = inverse_kinematics(p.geometry, p.park).length;
   hold.hold_at(q0);
