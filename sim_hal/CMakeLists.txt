@@ -1,7 +1,7 @@
 # The simulated-plant backend of the HAL: the plant (rigid-body dynamics of
 # the platform and its legs, friction, end stops, drive and sensor models),
 # its hal::Actuators, and the reader of its [sim] table.
-add_library(stewart_sim STATIC src/plant.cpp src/drive_mechanics.cpp src/sim_actuators.cpp)
+add_library(stewart_sim STATIC src/plant.cpp src/drive_mechanics.cpp src/sim_actuators.cpp src/sim_digital_io.cpp)
 add_library(stewart::sim ALIAS stewart_sim)
 target_include_directories(stewart_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(stewart_sim PUBLIC stewart::model stewart::hal stewart::estimation)

@@ -21,6 +21,8 @@ add_library(stewart_runtime STATIC
   src/config/output_format.cpp
   # core: the state machine, motion paths, monitors, the loop
   src/core/motion.cpp
+  src/core/safety.cpp
+  src/config/safety_config.cpp
   src/core/runtime.cpp
   src/core/loop.cpp
   src/core/monitors.cpp)

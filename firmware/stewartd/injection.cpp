@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "stewart/common/injection.hpp"
@@ -44,6 +45,12 @@ const KindSpec kKinds[] = {
     {"overruns", id(K::kOverruns), KindSpec::Legs::kNone,
      {ArgSpec::Type::kWhole, "COUNT", 5, 1, 100000, false, false, "overruns", "must be a whole number of cycles in 1..100000"}},
     {"stop", id(K::kStop), KindSpec::Legs::kNone, kNoArg},
+    {"input-open", id(K::kInputOpen), KindSpec::Legs::kNone,
+     {ArgSpec::Type::kWhole, "INPUT", 1, 1, 32, false, false, "input", "must be a [safety] input's number, 1..32"}},
+    {"input-close", id(K::kInputClose), KindSpec::Legs::kNone,
+     {ArgSpec::Type::kWhole, "INPUT", 1, 1, 32, false, false, "input", "must be a [safety] input's number, 1..32"}},
+    {"input-silent", id(K::kInputSilent), KindSpec::Legs::kNone,
+     {ArgSpec::Type::kWhole, "INPUT", 1, 1, 32, false, false, "input", "must be a [safety] input's number, 1..32"}},
     {"sigterm", id(K::kSigterm), KindSpec::Legs::kNone, kNoArg},
 };
 static_assert(stewart::sim::SensorConfig::kMaxLatency == 16, "the delay message names 1..16");
@@ -72,6 +79,14 @@ bool parse_injection(const std::string& text, Injection& out, std::string& why) 
   out.phase = 0;
   out.remaining = 0;
   return true;
+}
+
+int Injector::max_input() const noexcept {
+  int n = 0;
+  for (const Injection& inj : injections_)
+    if (inj.kind == Injection::Kind::kInputOpen || inj.kind == Injection::Kind::kInputClose || inj.kind == Injection::Kind::kInputSilent)
+      n = std::max(n, static_cast<int>(inj.arg));
+  return n;
 }
 
 bool Injector::needs_clock() const noexcept {
@@ -117,6 +132,20 @@ void Injector::on_cycle(double t, stewart::sim::SimActuators* drives, stewart::r
         if (--inj.remaining > 0) inj.phase = 1;
         break;
       case Injection::Kind::kStop: rt.post(stewart::runtime::OperatorCommand::kStop); break;
+      case Injection::Kind::kInputOpen:
+      case Injection::Kind::kInputClose:
+      case Injection::Kind::kInputSilent: {
+        const int i = static_cast<int>(inj.arg) - 1;
+        if (io_ == nullptr || i < 0 || i >= static_cast<int>(healthy_.size())) break;
+        if (inj.kind == Injection::Kind::kInputSilent) {
+          io_->silence(i, true);
+        } else {
+          const bool healthy = healthy_[static_cast<std::size_t>(i)];
+          io_->silence(i, false);
+          io_->set_input(i, inj.kind == Injection::Kind::kInputClose ? healthy : !healthy);
+        }
+        break;
+      }
       case Injection::Kind::kSigterm: ::kill(::getpid(), SIGTERM); break;
     }
   }

@@ -18,6 +18,9 @@
 //                              while its drive goes on reporting "operation enabled"
 //   gain@SECONDS[:LEG[:FACTOR]]  the drive applies FACTOR x the commanded force (a wrong torque
 //                              scaling), LEG 1..6 or all (default all), FACTOR in (0, 100] (default 8)
+//   input-open@SECONDS:INPUT   sim backend: [safety] input INPUT (1.., as --check-config numbers
+//   input-close@SECONDS:INPUT  them) reads open (its unhealthy level) / closed again /
+//   input-silent@SECONDS:INPUT its source stops answering (stale: reads open after input_timeout)
 //   KIND@SECONDS[:ARG]         machine kinds, both backends:
 //     stall[:SECONDS]          the loop hangs once for SECONDS (default 0.05)
 //     overruns[:COUNT]         COUNT cycles in a row each finish 1.5 periods late (default 5)
@@ -32,12 +35,14 @@
 #include "stewart/runtime/runtime.hpp"
 #include "stewart/runtime/stallable_clock.hpp"
 #include "stewart/sim/sim_actuators.hpp"
+#include "stewart/sim/sim_digital_io.hpp"
 
 namespace stewartd {
 
 struct Injection {
   enum class Kind : std::uint8_t {
-    kDriveFault, kDisable, kFreeze, kDelay, kNan, kGlitch, kSeize, kGain, kStall, kOverruns, kStop, kSigterm, kDrift
+    kDriveFault, kDisable, kFreeze, kDelay, kNan, kGlitch, kSeize, kGain, kStall, kOverruns, kStop, kSigterm, kDrift,
+    kInputOpen, kInputClose, kInputSilent
   };
   // gain's FACTOR when none is given: the smallest round factor that makes
   // today's default law at 1 kHz oscillate within ~20 ms on both backends
@@ -73,10 +78,20 @@ class Injector {
   // around the backend's (only then: the production loop waits on the
   // backend's clock itself).
   bool needs_clock() const noexcept;
+  // The sim backend's safety lines and each input's healthy level (the
+  // input kinds; without them those kinds do nothing).
+  void set_io(stewart::sim::SimDigitalIo* io, std::vector<bool> healthy_high) {
+    io_ = io;
+    healthy_ = std::move(healthy_high);
+  }
+  // The largest INPUT an injection names (0: none), for the check at start.
+  int max_input() const noexcept;
 
  private:
   std::vector<Injection> injections_;
   double period_;
+  stewart::sim::SimDigitalIo* io_ = nullptr;
+  std::vector<bool> healthy_;
 };
 
 }  // namespace stewartd

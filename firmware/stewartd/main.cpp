@@ -49,6 +49,7 @@
 #include "stewart/runtime/stallable_clock.hpp"
 #include "stewart/runtime/status_line.hpp"
 #include "stewart/sim/sim_actuators.hpp"
+#include "stewart/sim/sim_digital_io.hpp"
 #include "stewart/trajectory/csv.hpp"
 #include "stewart/trajectory/paper.hpp"
 #include "stewart/trajectory/sinusoid.hpp"
@@ -95,6 +96,7 @@ class Observer final : public CycleObserver {
     s.refusals = rec.refusals;
     s.refusal = static_cast<CommandRefusal>(rec.refusal);
     s.refused_command = static_cast<OperatorCommand>(rec.refused_command);
+    s.safety_open = rec.safety_open;
     status_.publish(s);
     // A fault latched in this cycle, or by the loop watchdog after the last one.
     if (rt.counters().faults != faults_seen_) {
@@ -139,10 +141,22 @@ class Observer final : public CycleObserver {
   std::atomic<std::uint64_t> fault_seq_{0};
 };
 
+// The [safety] inputs' names, for messages (set once at start).
+std::vector<std::string> g_input_names;
+const char* input_name(std::uint32_t i) { return i < g_input_names.size() ? g_input_names[i].c_str() : "?"; }
+
 void print_fault(const FaultRecord& f) {
   std::fprintf(stderr, "\nstewartd: FAULT %s", to_string(f.fault));
   if (f.leg >= 0) std::fprintf(stderr, " on leg %d", f.leg + 1);
-  if (f.fault == Fault::kLoopOverrun || f.fault == Fault::kFeedbackStale)
+  if (f.fault == Fault::kEmergencyStop)
+    std::fprintf(stderr, " (input \"%s\" open: the drives are disabled, the brakes hold; close the chain, then reset)", input_name(f.code));
+  else if (f.fault == Fault::kLimitSwitch)
+    std::fprintf(stderr, " (input \"%s\": the %s end's overtravel switch)", input_name(f.code >> 8), (f.code & 1u) != 0 ? "upper" : "lower");
+  else if (f.fault == Fault::kPowerLost && f.code >= 0x100)
+    std::fprintf(stderr, " (leg %u's drive reports DC-link undervoltage: parking at once)", f.code - 0x100 + 1);
+  else if (f.fault == Fault::kPowerLost)
+    std::fprintf(stderr, " (input \"%s\" open: mains lost, parking at once)", input_name(f.code));
+  else if (f.fault == Fault::kLoopOverrun || f.fault == Fault::kFeedbackStale)
     std::fprintf(stderr, " (%u us late)", f.code);
   else if (f.fault == Fault::kFeedbackJump)
     std::fprintf(stderr, " (a %u um step)", f.code);
@@ -480,6 +494,7 @@ int main(int argc, char** argv) {
   }
   daemon::DaemonConfig cfg = *loaded.value;
   if (!log_path.empty()) cfg.log.path = log_path;
+  for (const SafetyInput& in : cfg.safety.inputs) g_input_names.push_back(in.name);
   if (calibrate) return calibrate_zero_main(cfg, zero_reference, fixture_pose, zero_tolerance_mm, speed.empty() ? "1" : speed);
   if (home) return home_main(cfg, speed.empty() ? "1" : speed);
 
@@ -519,6 +534,20 @@ int main(int argc, char** argv) {
     std::string why;
     if (!stewartd::parse_injection(text, inj, why)) {
       std::fprintf(stderr, "stewartd: --inject %s: %s\n", text.c_str(), why.c_str());
+      return 2;
+    }
+    const bool input_kind = inj.kind == stewartd::Injection::Kind::kInputOpen || inj.kind == stewartd::Injection::Kind::kInputClose ||
+                            inj.kind == stewartd::Injection::Kind::kInputSilent;
+    if (input_kind && static_cast<std::size_t>(inj.arg) > cfg.safety.inputs.size()) {
+      std::fprintf(stderr, "stewartd: --inject %s: %s has %zu [safety] input(s); stewartd --check-config numbers them; nothing was enabled\n",
+                   text.c_str(), config_path.c_str(), cfg.safety.inputs.size());
+      return 2;
+    }
+    if (cfg.backend != "sim" && input_kind) {
+      std::fprintf(stderr,
+                   "stewartd: --inject %s: the safety lines of backend \"can\" are the drives' and the I/O modules' own: use "
+                   "stewart-drive-sim's input faults\n",
+                   text.c_str());
       return 2;
     }
     if (cfg.backend != "sim" && stewartd::is_leg_kind(inj.kind)) {
@@ -574,6 +603,38 @@ int main(int argc, char** argv) {
     drives = sim_drives.get();
     base_clock = sim_clock.get();
   }
+  // The safety lines ([safety]): the backend's (the sim backend simulates
+  // every line, healthy at start; on CAN the drives' 0x60FD and the I/O
+  // modules), configured before anything runs.
+  std::unique_ptr<sim::SimDigitalIo> sim_io;
+  hal::DigitalIo* io = nullptr;
+  if (cfg.safety.any()) {
+    if (cfg.backend == "sim") {
+      sim_io = std::make_unique<sim::SimDigitalIo>(*plant);
+      io = sim_io.get();
+    }
+#if STEWART_WITH_CAN
+    if (can) io = can->digital_io();
+#endif
+    if (io == nullptr) {
+      std::fprintf(stderr, "stewartd: [safety] in %s: backend \"%s\" serves no safety lines in this build; nothing was enabled\n",
+                   config_path.c_str(), cfg.backend.c_str());
+      return 2;
+    }
+    const std::vector<hal::DigitalSource> in = cfg.safety.input_sources(), out = cfg.safety.output_sources();
+    if (hal::Result r = io->configure(in, out); !r.ok) {
+      std::fprintf(stderr, "stewartd: [safety] in %s: %s; nothing was enabled\n", config_path.c_str(), r.message.c_str());
+      return 2;
+    }
+    if (sim_io) {
+      std::vector<bool> healthy;
+      for (std::size_t i = 0; i < cfg.safety.inputs.size(); ++i) {
+        healthy.push_back(cfg.safety.inputs[i].healthy_high);
+        sim_io->set_input(static_cast<int>(i), cfg.safety.inputs[i].healthy_high);
+      }
+      injector.set_io(sim_io.get(), std::move(healthy));
+    }
+  }
   stewartd::DriveRecord drive_record;
   if (!drive_record_path.empty()) {
     if (cfg.backend != "sim") {
@@ -594,7 +655,7 @@ int main(int argc, char** argv) {
   if (injector.needs_clock()) stallable = std::make_unique<StallableClock>(*base_clock);
   hal::Clock& clock = stallable ? static_cast<hal::Clock&>(*stallable) : *base_clock;
 
-  Runtime rt(cfg, *drives, reference);
+  Runtime rt(cfg, *drives, reference, io);
   if (!rt.error().empty()) {
     std::fprintf(stderr, "%s: controller: %s\n", config_path.c_str(), rt.error().c_str());
     return 2;
@@ -613,7 +674,7 @@ int main(int argc, char** argv) {
     }
   }
   LoopStatus status;
-  StatusLine status_line(status);
+  StatusLine status_line(status, STDERR_FILENO, 1.0, g_input_names);
   if (!no_status) status_line.start();
 
   WatchdogDevice wd;

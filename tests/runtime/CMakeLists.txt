@@ -1,6 +1,10 @@
 stewart_add_gtest(stewart_motion_test
   SOURCES motion_test.cpp
   LIBS stewart::runtime stewart::daemon stewart::sim)
+# The safety chain ([safety]): every input role in the states it can change in.
+stewart_add_gtest(stewart_safety_test
+  SOURCES safety_test.cpp
+  LIBS stewart::runtime stewart::daemon stewart::sim)
 # The following-error and oscillation monitors on synthetic signals.
 stewart_add_gtest(stewart_monitors_test
   SOURCES monitors_test.cpp

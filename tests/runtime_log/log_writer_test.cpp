@@ -75,7 +75,7 @@ Footer parse_footer(const std::string& line) {
 
 TEST(LogWriter, HeaderHasTheDocumentedColumns) {
   const auto cols = split(log_csv_header());
-  ASSERT_EQ(cols.size(), 6u + 12u + 9u * 6u + 3u);
+  ASSERT_EQ(cols.size(), 6u + 12u + 9u * 6u + 6u);
   EXPECT_EQ(cols[0], "seq");
   EXPECT_EQ(cols[2], "state");
   EXPECT_EQ(cols[6], "X");
@@ -94,7 +94,9 @@ TEST(LogWriter, HeaderHasTheDocumentedColumns) {
   EXPECT_EQ(cols[71], "KG6");
   EXPECT_EQ(cols[72], "cycle_us");
   EXPECT_EQ(cols[73], "refusals");
-  EXPECT_EQ(cols.back(), "refusal");
+  EXPECT_EQ(cols[74], "refusal");
+  EXPECT_EQ(cols[75], "safety_open");
+  EXPECT_EQ(cols.back(), "safety_outputs");
 }
 
 TEST(LogWriter, RowMatchesHeaderAndRoundTrips) {
@@ -124,10 +126,10 @@ TEST(LogWriter, RowMatchesHeaderAndRoundTrips) {
   EXPECT_EQ(std::stod(f[48]), -1234.5678e3);
   EXPECT_EQ(std::stod(f[72]), 42.0);
   EXPECT_EQ(f[73], "2");
-  EXPECT_EQ(f.back(), "engage:fault-latched");
+  EXPECT_EQ(f[74], "engage:fault-latched");
   r.refusals = 0;
   const std::size_t m = format_log_row(r, buf);
-  EXPECT_EQ(split(std::string(buf, m - 1)).back(), "none") << "no command refused yet";
+  EXPECT_EQ(split(std::string(buf, m - 1))[74], "none") << "no command refused yet";
 }
 
 TEST(LogWriter, RowTooLongForBufferGivesZero) {
@@ -276,7 +278,7 @@ void check_stress_file(const std::string& path, std::uint64_t total, const LogSu
       break;
     }
     const auto f = split(line);
-    ASSERT_EQ(f.size(), 75u) << line;
+    ASSERT_EQ(f.size(), 78u) << line;
     const std::uint64_t seq = std::stoull(f[0]);
     ASSERT_GT(static_cast<std::int64_t>(seq), last) << "order or duplicate at row " << rows;
     ASSERT_LT(seq, total);

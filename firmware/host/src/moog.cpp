@@ -139,7 +139,10 @@ std::uint32_t fault_bits(runtime::Fault fault) noexcept {
     case Fault::kBusFault:
     case Fault::kHeartbeatLost: return kFaultDriveBus;
     case Fault::kReferenceTimeout: return kFaultComms;
-    case Fault::kOperatorStop: return kFaultEstop;
+    case Fault::kOperatorStop:
+    case Fault::kEmergencyStop: return kFaultEstop;
+    case Fault::kLimitSwitch: return kFaultLimitSwitch;
+    case Fault::kPowerLost: return kFaultBattery;
     case Fault::kCount: break;
   }
   return 0;

@@ -24,6 +24,9 @@ const char* to_string(Fault f) noexcept {
     case Fault::kOperatorStop: return "operator-stop";
     case Fault::kOscillation: return "oscillation";
     case Fault::kFollowingError: return "following-error";
+    case Fault::kEmergencyStop: return "emergency-stop";
+    case Fault::kLimitSwitch: return "limit-switch";
+    case Fault::kPowerLost: return "power-lost";
     case Fault::kCount: break;
   }
   return "unknown";
@@ -65,6 +68,9 @@ const char* to_string(CommandRefusal r) noexcept {
     case CommandRefusal::kStopRunning: return "stop-running";
     case CommandRefusal::kFaultPersists: return "fault-persists";
     case CommandRefusal::kCauseRemains: return "cause-remains";
+    case CommandRefusal::kEstopOpen: return "estop-open";
+    case CommandRefusal::kInterlockOpen: return "interlock-open";
+    case CommandRefusal::kPowerLost: return "power-lost";
     case CommandRefusal::kCount: break;
   }
   return "unknown";
@@ -84,6 +90,9 @@ std::string describe_refusal(OperatorCommand c, CommandRefusal r, int leg, std::
     case CommandRefusal::kStopRunning: return s + "a safe stop is still running; it finishes at park first";
     case CommandRefusal::kFaultPersists: return s + "a drive's fault persists: " + hal::describe(drive);
     case CommandRefusal::kCauseRemains: return s + "the fault's cause is still there";
+    case CommandRefusal::kEstopOpen: return s + "the emergency-stop chain is open (safety input " + std::to_string(code) + "): close it first";
+    case CommandRefusal::kInterlockOpen: return s + "an interlock or the enable key is open (safety input " + std::to_string(code) + ")";
+    case CommandRefusal::kPowerLost: return s + "mains power is lost (safety input " + std::to_string(code) + ")";
     case CommandRefusal::kCount: break;
   }
   return s + "unknown reason";

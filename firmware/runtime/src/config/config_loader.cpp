@@ -21,6 +21,7 @@
 #include "stewart/config/reader.hpp"
 #include "stewart/control/tuning.hpp"
 #include "stewart/runtime/config_sections.hpp"
+#include "safety_config.hpp"
 #include "section_keys.hpp"
 
 namespace stewart::runtime {
@@ -417,6 +418,7 @@ LoadResult<RuntimeConfig> read_all(const Document& doc, ConfigErrors& errors, co
   WatchdogGiven watchdog_given;
   const bool watchdog_ok = read_watchdog(root, c, errors, watchdog_given);
   read_motion(root, c);
+  read_safety(root, c);
   read_host_config(doc, c);
   cueing::read_washout_config(root.optional_table("washout"), c.washout);
   // After everything the default law's gains are derived from.
@@ -424,6 +426,7 @@ LoadResult<RuntimeConfig> read_all(const Document& doc, ConfigErrors& errors, co
   resolve_watchdog(c, platform_ok);
   read_log(root, c);
   if (doc.ok()) cross_checks(doc, c, platform_ok, loop_ok, limits_ok, watchdog_ok, watchdog_given);
+  if (doc.ok() && platform_ok && limits_ok) check_safety(root, c);
 
   doc.report_unknown_keys(true);
   errors.sort_by_line();

@@ -10,6 +10,7 @@
 #include "stewart/config/toml_writer.hpp"
 #include "stewart/runtime/config_loader.hpp"
 #include "stewart/runtime/config_sections.hpp"
+#include "safety_config.hpp"
 #include "section_keys.hpp"
 
 namespace stewart::runtime {
@@ -128,6 +129,7 @@ std::string describe(const RuntimeConfig& c, BackendSections backends) {
   for (const config::BackendSection* b : backends) text += b->describe(c.platform);
   text += describe_host_config(c);
   text += cueing::describe_washout_config(c.washout);
+  text += describe_safety(c.safety);
   return text;
 }
 

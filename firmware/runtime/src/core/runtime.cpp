@@ -52,7 +52,7 @@ control::HoldGains hold_gains_for(const RuntimeConfig& cfg) {
 }
 }  // namespace
 
-Runtime::Runtime(const RuntimeConfig& cfg, hal::Actuators& actuators, ReferenceSource* reference)
+Runtime::Runtime(const RuntimeConfig& cfg, hal::Actuators& actuators, ReferenceSource* reference, hal::DigitalIo* io)
     : cfg_(cfg),
       act_(actuators),
       source_(reference),
@@ -62,7 +62,14 @@ Runtime::Runtime(const RuntimeConfig& cfg, hal::Actuators& actuators, ReferenceS
       force_limit_(cfg.limits.force > 0.0 ? cfg.limits.force : cfg.platform.actuator.force_limit()),
       friction_(*model_, cfg.platform.geometry, friction_options(cfg.controller)),
       hold_(*model_, hold_gains_for(cfg)),
-      monitors_(cfg.watchdog) {
+      monitors_(cfg.watchdog),
+      io_(io),
+      safety_(cfg.safety) {
+  if (cfg.safety.any() && io == nullptr) {
+    error_ = "[safety] names " + std::to_string(cfg.safety.inputs.size()) + " input(s) and " +
+             std::to_string(cfg.safety.outputs.size()) + " output(s), but no backend serves safety lines";
+    return;
+  }
   control::MakeResult made = control::make_controller(cfg.controller.name, cfg.controller.gains, model_.get());
   if (!made) {
     error_ = made.error;
@@ -87,6 +94,7 @@ bool Runtime::controllable(Fault f) noexcept {
     case Fault::kLoopOverrun:
     case Fault::kOperatorStop:
     case Fault::kReferenceTimeout:
+    case Fault::kPowerLost:  // a park at once (raise()), while the UPS holds
       return true;
     default:
       return false;
@@ -105,9 +113,13 @@ void Runtime::start_stop(State s, std::int64_t now_ns) noexcept {
 }
 
 void Runtime::raise(Fault f, int leg, std::uint32_t code, std::int64_t now_ns) noexcept {
+  if (f == Fault::kEmergencyStop) return emergency_stop(static_cast<int>(code), now_ns);
   if (fault_.fault != Fault::kNone) {
-    // Already latched: only an escalation changes what we do.
-    if (state_ == State::kSafeStop && phase_ != Phase::kBraking && !controllable(f)) {
+    // Already latched: only an escalation changes what we do (a stop the
+    // loop drives -- SAFE_STOP, or the park of a power loss -- handed to
+    // the drives' own quick stop).
+    const bool stopping = state_ == State::kSafeStop || (state_ == State::kParking && fault_.fault == Fault::kPowerLost);
+    if (stopping && phase_ != Phase::kBraking && !controllable(f)) {
       quick_stop();
       enter(State::kFaultHold, Phase::kNone, now_ns);
       if (scripted_) script_done_ = true;
@@ -122,7 +134,9 @@ void Runtime::raise(Fault f, int leg, std::uint32_t code, std::int64_t now_ns) n
   const bool braking = phase_ == Phase::kBraking;
   const bool moving = !braking && (state_ == State::kEngaging || state_ == State::kEngaged || state_ == State::kParking);
   if (moving && controllable(f)) {
-    start_stop(State::kSafeStop, now_ns);
+    // Mains lost: a park at the engage speed at once ([safety]
+    // power_hold_time was checked against it), not the slow safe stop.
+    start_stop(f == Fault::kPowerLost ? State::kParking : State::kSafeStop, now_ns);
   } else if (moving || (state_ == State::kSafeStop && !braking)) {
     quick_stop();
     enter(State::kFaultHold, Phase::kNone, now_ns);
@@ -131,6 +145,65 @@ void Runtime::raise(Fault f, int leg, std::uint32_t code, std::int64_t now_ns) n
   // PARKED / BOOT / FAULT_HOLD: drives are off or holding; the latch blocks engage.
   // A scripted run that has not engaged yet never will: it ends, with the fault.
   if (scripted_ && (state_ == State::kBoot || state_ == State::kParked)) script_done_ = true;
+}
+
+// The emergency-stop chain opened: the safety relay has removed the drives'
+// torque (STO), the brakes drop. The firmware disables the drives (it must
+// not command what the hardware took away, nor fight the brakes) and says
+// so: this fault replaces whatever was latched, since the drive faults STO
+// causes are its consequence, not their own.
+void Runtime::emergency_stop(int input, std::int64_t now_ns) noexcept {
+  if (fault_.fault == Fault::kEmergencyStop) return;
+  fault_ = FaultRecord{Fault::kEmergencyStop, -1, static_cast<std::uint32_t>(input), now_ns};
+  fault_edge_ = true;
+  ++counters_.faults;
+  reset_until_ns_.reset();
+  act_.disable();
+  power_ = Power::kOff;
+  if (state_ != State::kParked && state_ != State::kBoot) enter(State::kFaultHold, Phase::kNone, now_ns);
+  if (scripted_) script_done_ = true;
+}
+
+// The safety inputs' reactions (safety.hpp), each cycle after the feedback.
+void Runtime::check_safety(std::int64_t now_ns) noexcept {
+  if (io_ == nullptr || safety_.inputs() == 0) return;
+  io_->read_inputs(std::span<hal::InputLevel>(levels_.data(), static_cast<std::size_t>(safety_.inputs())));
+  safety_.update(std::span<const hal::InputLevel>(levels_.data(), static_cast<std::size_t>(safety_.inputs())), now_ns);
+  if (const int e = safety_.first_open(SafetyRole::kEstopChain); e >= 0) raise(Fault::kEmergencyStop, -1, static_cast<std::uint32_t>(e), now_ns);
+  if (const int l = safety_.first_open(SafetyRole::kLimit); l >= 0)
+    raise(Fault::kLimitSwitch, safety_.leg(l), (static_cast<std::uint32_t>(l) << 8) | (safety_.side(l) > 0 ? 1u : 0u), now_ns);
+  if (const int p = safety_.first_open(SafetyRole::kPower); p >= 0) raise(Fault::kPowerLost, -1, static_cast<std::uint32_t>(p), now_ns);
+  // A permissive opened while the platform rises or tracks: a park (stop
+  // category 2: controlled, the drives stay powered until park).
+  const bool permissive_open = safety_.first_open(SafetyRole::kInterlock) >= 0 || safety_.first_open(SafetyRole::kEnableKey) >= 0;
+  if (permissive_open && (state_ == State::kEngaging || state_ == State::kEngaged)) post(OperatorCommand::kPark);
+}
+
+CommandRefusal Runtime::safety_refusal(int& input) const noexcept {
+  if ((input = safety_.first_open(SafetyRole::kEstopChain)) >= 0) return CommandRefusal::kEstopOpen;
+  if ((input = safety_.first_open(SafetyRole::kPower)) >= 0) return CommandRefusal::kPowerLost;
+  if ((input = safety_.first_open(SafetyRole::kInterlock)) >= 0) return CommandRefusal::kInterlockOpen;
+  if ((input = safety_.first_open(SafetyRole::kEnableKey)) >= 0) return CommandRefusal::kInterlockOpen;
+  input = -1;
+  return CommandRefusal::kNone;
+}
+
+// The outputs' roles: motion active while the drives are powered or the
+// platform is off its park; a fault latched; ready to engage.
+void Runtime::write_outputs() noexcept {
+  if (io_ == nullptr || cfg_.safety.outputs.empty()) return;
+  const bool moving = power_ != Power::kOff || (state_ != State::kParked && state_ != State::kBoot);
+  int input = -1;
+  const bool ready = state_ == State::kParked && fault_.fault == Fault::kNone && safety_refusal(input) == CommandRefusal::kNone;
+  outputs_ = 0;
+  const std::size_t n = cfg_.safety.outputs.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const SafetyOutput& o = cfg_.safety.outputs[i];
+    const bool on = o.role == OutputRole::kMotionActive ? moving : o.role == OutputRole::kFault ? fault_.fault != Fault::kNone : ready;
+    if (on) outputs_ |= 1u << i;
+    out_levels_[i] = on == o.on_high;
+  }
+  io_->write_outputs(std::span<const bool>(out_levels_.data(), n));
 }
 
 void Runtime::quick_stop() noexcept {
@@ -249,6 +322,10 @@ void Runtime::update_rest(std::int64_t now_ns) noexcept {
 }
 
 bool Runtime::cause_gone() const noexcept {
+  // The chain, a limit switch, mains: their fault stays until the input closes.
+  if (safety_.first_open(SafetyRole::kEstopChain) >= 0 || safety_.first_open(SafetyRole::kLimit) >= 0 ||
+      safety_.first_open(SafetyRole::kPower) >= 0)
+    return false;
   for (int i = 0; i < kLegs; ++i) {
     const hal::LegFeedback& f = fb_.leg[idx(i)];
     if (f.state == hal::DriveState::kFault || f.state == hal::DriveState::kOffline) return false;
@@ -285,6 +362,9 @@ void Runtime::take_commands(std::int64_t now_ns) noexcept {
 void Runtime::handle_command(OperatorCommand c, std::int64_t now_ns) noexcept {
   switch (c) {
     case OperatorCommand::kEngage: {
+      int input = -1;
+      if (const CommandRefusal why = safety_refusal(input); why != CommandRefusal::kNone)
+        return refuse(c, why, -1, static_cast<std::uint32_t>(input), now_ns);
       if (fault_.fault != Fault::kNone) return refuse(c, CommandRefusal::kFaultLatched, fault_.leg, static_cast<std::uint32_t>(fault_.fault), now_ns);
       if (state_ != State::kParked) return refuse(c, CommandRefusal::kNotParked, -1, static_cast<std::uint32_t>(state_), now_ns);
       if (const hal::RequestResult r = act_.request_enable(); !r.ok()) {
@@ -316,6 +396,8 @@ void Runtime::handle_command(OperatorCommand c, std::int64_t now_ns) noexcept {
       return;
     case OperatorCommand::kReset: {
       if (fault_.fault == Fault::kNone) return refuse(c, CommandRefusal::kNoFault, -1, 0, now_ns);
+      if (const int e = safety_.first_open(SafetyRole::kEstopChain); e >= 0)
+        return refuse(c, CommandRefusal::kEstopOpen, -1, static_cast<std::uint32_t>(e), now_ns);
       if (state_ != State::kFaultHold && state_ != State::kParked)  // a safe stop finishes first
         return refuse(c, CommandRefusal::kStopRunning, -1, static_cast<std::uint32_t>(state_), now_ns);
       if (const hal::RequestResult r = act_.request_fault_reset(); !r.ok())
@@ -558,6 +640,9 @@ void Runtime::record(const control::LegMeasurement& meas, const LegMotion& want,
   rec_.refused_command = static_cast<std::uint8_t>(refused_.command);
   rec_.refusal_leg = refused_.leg;
   rec_.refusal_code = refused_.code;
+  rec_.safety_open = safety_.open_mask();
+  rec_.safety_unknown = safety_.unknown_mask();
+  rec_.safety_outputs = outputs_;
   const Vec6 p = pose_.as_vec(), pr = ref.pose.as_vec();
   const control::ControllerView& v = controller_->view();
   double max_eps = 0.0, max_dq = 0.0;
@@ -590,6 +675,9 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
   fault_edge_ = false;
   ++counters_.cycles;
   read_feedback();
+  // The safety chain first: an opened emergency-stop chain explains the
+  // drive faults its STO causes, which the feedback checks would latch.
+  check_safety(now_ns);
   const bool feedback_ok = check_feedback(now_ns);
   const control::LegMeasurement meas = measure(now_ns);
   if (state_ == State::kBoot) {
@@ -630,6 +718,7 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
   if (!wrote && step_) step_->not_written();
   if (commanded() && !wrote) ++counters_.unwritten;
   wrote_last_cycle_ = wrote;
+  write_outputs();  // before the cycle closes: a module's outputs go out with it (CAN: its RPDO1)
   act_.end_cycle();
   // The loop's own behaviour, on the final forces and the dq the record logs.
   if (const MonitorTrip m = monitors_.update(law, aligned.q - meas.q, force, now_ns)) raise(m.fault, m.leg, m.code, now_ns);

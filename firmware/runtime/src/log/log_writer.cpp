@@ -66,7 +66,7 @@ std::string log_csv_header() {
   for (const char* n : kPoseNames) ((h += ',') += n) += 'd';
   for (const char* g : kLegGroups)
     for (int i = 1; i <= 6; ++i) ((h += ',') += g) += std::to_string(i);
-  h += ",cycle_us,refusals,refusal";
+  h += ",cycle_us,refusals,refusal,safety_open,safety_unknown,safety_outputs";
   return h;
 }
 
@@ -106,6 +106,12 @@ std::size_t format_log_row(const LogRecord& rec, std::span<char> out) noexcept {
     b.ch(':');
     b.text(to_string(static_cast<CommandRefusal>(rec.refusal)));
   }
+  b.ch(',');
+  b.num(rec.safety_open);
+  b.ch(',');
+  b.num(rec.safety_unknown);
+  b.ch(',');
+  b.num(rec.safety_outputs);
   b.ch('\n');
   return b.finish(out.data());
 }

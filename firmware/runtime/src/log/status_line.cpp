@@ -8,7 +8,7 @@
 
 namespace stewart::runtime {
 
-std::size_t format_status_line(const StatusSnapshot& s, std::span<char> out) noexcept {
+std::size_t format_status_line(const StatusSnapshot& s, std::span<char> out, std::span<const std::string> input_names) noexcept {
   if (out.empty()) return 0;
   int n = std::snprintf(out.data(), out.size(), "%s t=%.1fs max|dq|=%.2fmm cycle=%.1fus overruns=%u fault=%s",
                         to_string(s.state), s.t, s.max_abs_dq * 1e3, s.cycle_us, static_cast<unsigned>(s.overruns),
@@ -22,12 +22,24 @@ std::size_t format_status_line(const StatusSnapshot& s, std::span<char> out) noe
                                 to_string(s.refused_command), to_string(s.refusal), static_cast<unsigned>(s.refusals));
     if (m > 0) n += m;
   }
+  if (s.safety_open != 0 && static_cast<std::size_t>(n) < out.size()) {
+    int first = 0, count = 0;
+    for (int i = 31; i >= 0; --i)
+      if ((s.safety_open >> i) & 1u) {
+        first = i;
+        ++count;
+      }
+    const char* name = static_cast<std::size_t>(first) < input_names.size() ? input_names[static_cast<std::size_t>(first)].c_str() : "?";
+    const int m = count > 1 ? std::snprintf(out.data() + n, out.size() - static_cast<std::size_t>(n), " safety=%s:open+%d", name, count - 1)
+                            : std::snprintf(out.data() + n, out.size() - static_cast<std::size_t>(n), " safety=%s:open", name);
+    if (m > 0) n += m;
+  }
   return std::min(static_cast<std::size_t>(n), out.size() - 1);
 }
 
-std::string format_status_line(const StatusSnapshot& s) {
-  char buf[200];
-  const std::size_t n = format_status_line(s, buf);
+std::string format_status_line(const StatusSnapshot& s, std::span<const std::string> input_names) {
+  char buf[240];
+  const std::size_t n = format_status_line(s, buf, input_names);
   return std::string(buf, n);
 }
 
@@ -53,6 +65,7 @@ void LoopStatus::publish(const StatusSnapshot& s) noexcept {
   refusals_.store(s.refusals, std::memory_order_release);
   refusal_.store(static_cast<std::uint8_t>(s.refusal), std::memory_order_release);
   refused_command_.store(static_cast<std::uint8_t>(s.refused_command), std::memory_order_release);
+  safety_open_.store(s.safety_open, std::memory_order_release);
   t_.store(s.t, std::memory_order_release);
   peak_.store(writer_peak_, std::memory_order_release);
   cycle_peak_.store(writer_cycle_peak_, std::memory_order_release);
@@ -71,6 +84,7 @@ StatusSnapshot LoopStatus::read() const noexcept {
     s.refusals = refusals_.load(std::memory_order_acquire);
     s.refusal = static_cast<CommandRefusal>(refusal_.load(std::memory_order_acquire));
     s.refused_command = static_cast<OperatorCommand>(refused_command_.load(std::memory_order_acquire));
+    s.safety_open = safety_open_.load(std::memory_order_acquire);
     s.t = t_.load(std::memory_order_acquire);
     s.max_abs_dq = peak_.load(std::memory_order_acquire);
     s.cycle_us = cycle_peak_.load(std::memory_order_acquire);
@@ -116,9 +130,9 @@ void StatusLine::run() {
     if (Clock::now() >= next) {
       const StatusSnapshot s = status_.read();
       status_.restart_peak();
-      char line[200];
+      char line[240];
       line[0] = '\r';
-      std::size_t n = 1 + format_status_line(s, std::span<char>(line + 1, 160));
+      std::size_t n = 1 + format_status_line(s, std::span<char>(line + 1, 200), names_);
       // Blank out the rest of a longer previous line.
       const std::size_t shown = n - 1;
       for (std::size_t k = shown; k < last_len && n < sizeof line; ++k) line[n++] = ' ';

@@ -26,6 +26,9 @@ enum class CommandRefusal : std::uint8_t {
   kStopRunning = 6,    // reset: a safe stop is still bringing the platform to park (it finishes first)
   kFaultPersists = 7,  // reset: a drive's fault persists after its reset (leg; code = hal::Refusal << 16 | its code)
   kCauseRemains = 8,   // reset: the fault's cause was still there when the reset window closed
+  kEstopOpen = 9,      // engage, reset: the emergency-stop chain is open (code: the safety input)
+  kInterlockOpen = 10, // engage: an interlock or the enable key is open (code: the safety input)
+  kPowerLost = 11,     // engage: mains power is lost (code: the safety input)
   kCount
 };
 const char* to_string(CommandRefusal r) noexcept;

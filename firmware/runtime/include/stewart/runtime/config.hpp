@@ -13,6 +13,7 @@
 #include "stewart/config/backend.hpp"
 #include "stewart/control/factory.hpp"
 #include "stewart/control/tuning.hpp"
+#include "stewart/runtime/safety.hpp"
 #include "stewart/cueing/washout.hpp"
 #include "stewart/model/platform.hpp"
 #include "stewart/runtime/host_config.hpp"
@@ -178,6 +179,7 @@ struct RuntimeConfig {
   LogConfig log;
   HostConfig host;  // [host]
   cueing::WashoutConfig washout;  // [washout]: the on-board washout of a host's MDA frames
+  SafetyConfig safety;            // [safety]: the base's safety inputs and outputs (safety.hpp)
 };
 
 }  // namespace stewart::runtime

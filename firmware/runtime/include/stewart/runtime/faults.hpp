@@ -28,6 +28,10 @@ enum class Fault : std::uint8_t {
   // that cannot be trusted cannot bring the platform to rest itself.
   kOscillation = 14,        // a leg's force in a sustained limit cycle (code: amplitude [N] | frequency [Hz] << 16)
   kFollowingError = 15,     // a leg does not follow: |dq| too large for too long (code: |dq| [um])
+  // The base's safety chain ([safety], safety.hpp).
+  kEmergencyStop = 16,      // the emergency-stop chain opened: the drives are disabled (code: the input)
+  kLimitSwitch = 17,        // a leg reached its overtravel switch (leg; code: the input << 8 | 0 lower, 1 upper)
+  kPowerLost = 18,          // mains lost (a power input, or a drive's DC-link undervoltage): a park at once (code: the input, or 0x100 + leg)
   kCount
 };
 

@@ -46,6 +46,11 @@ struct LogRecord {
   std::uint8_t refused_command = 0;
   std::int8_t refusal_leg = -1;
   std::uint32_t refusal_code = 0;
+  // The safety lines ([safety]): bit i set, input i reads open (debounced);
+  // not confirmed by its source; output i's role is on.
+  std::uint32_t safety_open = 0;
+  std::uint32_t safety_unknown = 0;
+  std::uint32_t safety_outputs = 0;
 };
 static_assert(std::is_trivially_copyable_v<LogRecord>);
 

@@ -47,7 +47,7 @@ struct LogSummary {
   std::string error;
 };
 
-// "seq,t,state,fault,fault_leg,overruns,X,...,cycle_us,refusals,refusal" (no newline).
+// "seq,t,state,fault,fault_leg,overruns,X,...,cycle_us,refusals,refusal,safety_open,safety_unknown,safety_outputs" (no newline).
 std::string log_csv_header();
 // Formats rec as one CSV row with '\n' into out; returns its length, or 0 when
 // out is too small (kLogRowMaxChars always suffices). Doubles are written in

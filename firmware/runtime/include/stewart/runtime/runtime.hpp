@@ -46,6 +46,7 @@
 #include "stewart/runtime/log_record.hpp"
 #include "stewart/runtime/monitors.hpp"
 #include "stewart/runtime/motion.hpp"
+#include "stewart/runtime/safety.hpp"
 
 namespace stewart::runtime {
 
@@ -108,8 +109,10 @@ struct RuntimeCounters {
 class Runtime {
  public:
   // Configure: everything that allocates happens here. `reference` may be
-  // null (no reference: ENGAGED holds neutral).
-  Runtime(const RuntimeConfig& cfg, hal::Actuators& actuators, ReferenceSource* reference);
+  // null (no reference: ENGAGED holds neutral). `io`: the backend's safety
+  // lines ([safety], safety.hpp), configured already; null when the
+  // configuration has none (with lines configured that is an error()).
+  Runtime(const RuntimeConfig& cfg, hal::Actuators& actuators, ReferenceSource* reference, hal::DigitalIo* io = nullptr);
   ~Runtime();
   Runtime(const Runtime&) = delete;
   Runtime& operator=(const Runtime&) = delete;
@@ -183,6 +186,9 @@ class Runtime {
   // pose): the cycles max_abs_dq_engaged() is taken over.
   bool tracking() const noexcept { return state_ == State::kEngaged && phase_ == Phase::kTracking; }
   const control::Controller& controller() const noexcept { return *controller_; }
+  const SafetyMonitor& safety() const noexcept { return safety_; }
+  // The outputs' states (bit i: output i's role is on), as written last.
+  std::uint32_t outputs() const noexcept { return outputs_; }
 
   // Scripted run: engage at start, park when the reference is finished.
   // Turning it off hands the runtime to an operator (and the loop runs on).
@@ -208,6 +214,11 @@ class Runtime {
   bool commanded() const noexcept { return power_ == Power::kRequested || power_ == Power::kOn; }
   void quick_stop() noexcept;
   void refuse(OperatorCommand c, CommandRefusal why, int leg, std::uint32_t code, std::int64_t now_ns) noexcept;
+  void check_safety(std::int64_t now_ns) noexcept;
+  void write_outputs() noexcept;
+  // Why an engage cannot be taken for the safety inputs (kNone: it can), with the input in `input`.
+  CommandRefusal safety_refusal(int& input) const noexcept;
+  void emergency_stop(int input, std::int64_t now_ns) noexcept;
 
   void enter(State s, Phase p, std::int64_t now_ns) noexcept;
   void start_stop(State s, std::int64_t now_ns) noexcept;  // PARKING or SAFE_STOP from the current reference
@@ -303,6 +314,13 @@ class Runtime {
   int ref_hist_head_ = 0;
   int ref_hist_filled_ = 0;
   Monitors monitors_;  // following error, oscillation (monitors.hpp)
+
+  // The safety lines (safety.hpp).
+  hal::DigitalIo* io_ = nullptr;
+  SafetyMonitor safety_;
+  std::array<hal::InputLevel, kMaxSafetyInputs> levels_{};
+  std::array<bool, kMaxSafetyOutputs> out_levels_{};
+  std::uint32_t outputs_ = 0;
 
   LogRecord rec_{};
   RuntimeCounters counters_;

@@ -16,6 +16,7 @@
 #include <span>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <unistd.h>
 
@@ -35,12 +36,16 @@ struct StatusSnapshot {
   std::uint32_t refusals = 0;
   CommandRefusal refusal = CommandRefusal::kNone;
   OperatorCommand refused_command = OperatorCommand::kNone;
+  std::uint32_t safety_open = 0;  // [safety] inputs reading open (bit i: input i)
 };
 
 // Writes the line (no '\r', no newline) into out, truncated to fit, always
 // NUL-terminated when out is not empty; returns its length. Allocation-free.
-std::size_t format_status_line(const StatusSnapshot& s, std::span<char> out) noexcept;
-std::string format_status_line(const StatusSnapshot& s);
+// `input_names`: the [safety] inputs' names; with an input open the line ends
+// "safety=NAME:open" (and "+N" when more are open).
+std::size_t format_status_line(const StatusSnapshot& s, std::span<char> out,
+                               std::span<const std::string> input_names = {}) noexcept;
+std::string format_status_line(const StatusSnapshot& s, std::span<const std::string> input_names = {});
 
 // One writer (the loop), any number of readers.
 class LoopStatus {
@@ -61,6 +66,7 @@ class LoopStatus {
   std::atomic<std::uint32_t> refusals_{0};
   std::atomic<std::uint8_t> refusal_{0};
   std::atomic<std::uint8_t> refused_command_{0};
+  std::atomic<std::uint32_t> safety_open_{0};
   std::atomic<double> t_{0.0};
   std::atomic<double> peak_{0.0};
   std::atomic<double> cycle_peak_{0.0};
@@ -71,8 +77,9 @@ class LoopStatus {
 
 class StatusLine {
  public:
-  explicit StatusLine(LoopStatus& status, int fd = STDERR_FILENO, double period = 1.0)
-      : status_(status), fd_(fd), period_(period) {}
+  explicit StatusLine(LoopStatus& status, int fd = STDERR_FILENO, double period = 1.0,
+                      std::vector<std::string> input_names = {})
+      : status_(status), fd_(fd), period_(period), names_(std::move(input_names)) {}
   ~StatusLine() { stop(); }
   StatusLine(const StatusLine&) = delete;
   StatusLine& operator=(const StatusLine&) = delete;
@@ -88,6 +95,7 @@ class StatusLine {
   LoopStatus& status_;
   int fd_;
   double period_;  // [s]
+  std::vector<std::string> names_;
   std::thread thread_;
   std::atomic<bool> stop_{false};
 };

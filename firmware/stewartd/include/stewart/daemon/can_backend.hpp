@@ -9,6 +9,8 @@
 #include <memory>
 #include <string>
 
+#include "stewart/hal/digital_io.hpp"
+
 #include "stewart/hal/actuators.hpp"
 #include "stewart/daemon/daemon_config.hpp"
 #include "stewart/drives/can_actuators.hpp"
@@ -24,6 +26,9 @@ class CanBackend {
   virtual std::string summary() const = 0;
   // Booted for homing (stewartd --home): homing starts in every enabled drive while on.
   virtual void start_homing(bool on) noexcept = 0;
+  // The drives' digital inputs and the CiA 401 modules' lines ([safety]), or
+  // null where this build's master serves none.
+  virtual stewart::hal::DigitalIo* digital_io() noexcept { return nullptr; }
 };
 
 struct CanBackendResult {

@@ -1,0 +1,300 @@
+// The safety chain ([safety], runtime/safety.hpp) on the sim backend: each
+// input role in each state it can change in, what the runtime does and what
+// the drives are asked; the debounce and a silent source; the outputs.
+#include <gtest/gtest.h>
+
+#include "fixture.hpp"
+#include "stewart/runtime/config_loader.hpp"
+#include "stewart/sim/sim_digital_io.hpp"
+
+namespace stewart::runtime::test {
+namespace {
+
+using hal::DigitalSource;
+
+// An emergency-stop chain's feedback (leg 1's drive, bit 31: "STO active",
+// healthy low), a gate and a UPS relay on a CiA 401 module (healthy high:
+// normally closed), an enable key on a GPIO line, leg 3's two limit switches.
+enum Line { kEstop, kGate, kUps, kKey, kLimitLow, kLimitHigh, kLines };
+
+daemon::DaemonConfig safety_config() {
+  daemon::DaemonConfig c = sim_config();
+  c.motion.engage_velocity = 0.25;
+  c.motion.engage_acceleration = 1.0;
+  c.motion.settle_time = 0.2;
+  SafetyConfig& s = c.safety;
+  auto drive = [](int leg, int bit) {
+    DigitalSource d;
+    d.kind = DigitalSource::Kind::kDrive;
+    d.leg = leg;
+    d.bit = static_cast<std::uint8_t>(bit);
+    return d;
+  };
+  auto io = [](int bit) {
+    DigitalSource d;
+    d.kind = DigitalSource::Kind::kIoModule;
+    d.node = 20;
+    d.bit = static_cast<std::uint8_t>(bit);
+    return d;
+  };
+  DigitalSource gpio;
+  gpio.kind = DigitalSource::Kind::kGpio;
+  gpio.chip = "gpiochip0";
+  gpio.line = 4;
+  s.inputs = {
+      {"estop", SafetyRole::kEstopChain, drive(0, 31), false, 0.005},
+      {"gate", SafetyRole::kInterlock, io(0), true, 0.005},
+      {"ups", SafetyRole::kPower, io(1), true, 0.005},
+      {"key", SafetyRole::kEnableKey, gpio, true, 0.005},
+      {"leg3-lower", SafetyRole::kLimit, drive(2, 0), false, 0.002, 2, -1},
+      {"leg3-upper", SafetyRole::kLimit, drive(2, 1), false, 0.002, 2, +1},
+  };
+  s.power_hold_time = 60.0;
+  SafetyOutput beacon{"beacon", OutputRole::kMotionActive, io(0), true};
+  SafetyOutput lamp{"fault-lamp", OutputRole::kFault, io(1), true};
+  SafetyOutput ready{"ready", OutputRole::kReady, io(2), true};
+  s.outputs = {beacon, lamp, ready};
+  return c;
+}
+
+// A runtime on the plant with the safety lines healthy, stepped by hand.
+struct Rig {
+  explicit Rig(const daemon::DaemonConfig& cfg = safety_config())
+      : config(cfg), plant(cfg.platform, cfg.sim), drives(plant), clock(plant), io(plant) {
+    plant.reset_at_rest(cfg.platform.park);
+    const auto in = cfg.safety.input_sources(), out = cfg.safety.output_sources();
+    EXPECT_TRUE(io.configure(in, out).ok);
+    for (int i = 0; i < kLines; ++i) heal(i);
+    rt = std::make_unique<Runtime>(config, drives, nullptr, &io);
+    EXPECT_TRUE(rt->error().empty()) << rt->error();
+  }
+  void heal(int i) { io.set_input(i, config.safety.inputs[static_cast<std::size_t>(i)].healthy_high); }
+  void open(int i) { io.set_input(i, !config.safety.inputs[static_cast<std::size_t>(i)].healthy_high); }
+  void cycles(int n) {
+    for (int k = 0; k < n; ++k) {
+      rt->cycle(clock.now_ns());
+      clock.sleep_until(clock.now_ns() + 1'000'000);
+    }
+  }
+  void post(OperatorCommand c) {
+    rt->post(c);
+    cycles(1);
+  }
+  // Cycles until the state is `s` (at most n); true when it got there.
+  bool until(State s, int n) {
+    for (int k = 0; k < n && rt->state() != s; ++k) cycles(1);
+    return rt->state() == s;
+  }
+  bool tracking_after_engage() {
+    post(OperatorCommand::kEngage);
+    return until(State::kEngaged, 6000);
+  }
+
+  daemon::DaemonConfig config;
+  sim::Plant plant;
+  sim::SimActuators drives;
+  sim::SimClock clock;
+  sim::SimDigitalIo io;
+  std::unique_ptr<Runtime> rt;
+};
+
+TEST(SafetyMonitor, AChangeCountsOnlyOnceItHeldForTheDebounceTime) {
+  SafetyConfig c;
+  c.inputs = {{"gate", SafetyRole::kInterlock, {}, true, 0.005}};
+  SafetyMonitor m(c);
+  std::array<hal::InputLevel, 1> l{hal::InputLevel{true, true, 0}};
+  constexpr std::int64_t ms = 1'000'000;
+  m.update(l, 0);
+  EXPECT_TRUE(m.closed(0)) << "the first reading stands";
+  l[0] = {true, false, 1 * ms};
+  m.update(l, 1 * ms);
+  EXPECT_TRUE(m.closed(0)) << "1 ms of open is a bounce";
+  l[0] = {true, true, 2 * ms};
+  m.update(l, 2 * ms);
+  for (std::int64_t t = 3; t <= 7; ++t) {
+    l[0] = {true, false, t * ms};
+    m.update(l, t * ms);
+  }
+  EXPECT_TRUE(m.closed(0)) << "4 ms of open";
+  l[0] = {true, false, 8 * ms};
+  m.update(l, 8 * ms);
+  EXPECT_FALSE(m.closed(0)) << "5 ms of open: open";
+  EXPECT_EQ(m.opened_now(), 1u);
+  EXPECT_EQ(m.first_open(SafetyRole::kInterlock), 0);
+}
+
+TEST(SafetyMonitor, ALineItsSourceStoppedConfirmingReadsOpen) {
+  SafetyConfig c;
+  c.input_timeout = 0.3;
+  c.inputs = {{"estop", SafetyRole::kEstopChain, {}, false, 0.0}};
+  SafetyMonitor m(c);
+  constexpr std::int64_t ms = 1'000'000;
+  std::array<hal::InputLevel, 1> l{hal::InputLevel{true, false, 0}};
+  m.update(l, 0);
+  ASSERT_TRUE(m.closed(0));
+  m.update(l, 300 * ms);
+  EXPECT_TRUE(m.closed(0)) << "confirmed 300 ms ago: still within input_timeout";
+  m.update(l, 301 * ms);
+  EXPECT_FALSE(m.closed(0)) << "stale";
+  EXPECT_EQ(m.unknown_mask(), 1u);
+  std::array<hal::InputLevel, 1> never{};
+  SafetyMonitor fresh(c);
+  fresh.update(never, 0);
+  EXPECT_FALSE(fresh.closed(0)) << "never heard: open";
+}
+
+TEST(Safety, ParkedWithAPermissiveOpenEngageIsRefusedWithItsReason) {
+  Rig r;
+  r.cycles(5);
+  for (int i : {kGate, kKey}) {
+    r.open(i);
+    r.cycles(10);
+    r.post(OperatorCommand::kEngage);
+    EXPECT_EQ(r.rt->state(), State::kParked);
+    EXPECT_EQ(r.rt->last_refusal().reason, CommandRefusal::kInterlockOpen) << i;
+    EXPECT_EQ(r.rt->last_refusal().code, static_cast<std::uint32_t>(i));
+    EXPECT_EQ(r.rt->fault().fault, Fault::kNone) << "a permissive latches nothing";
+    EXPECT_FALSE(r.io.output(2)) << "not ready";
+    r.heal(i);
+    r.cycles(10);
+  }
+  EXPECT_TRUE(r.io.output(2)) << "ready: parked, no fault, every permissive closed";
+  r.post(OperatorCommand::kEngage);
+  EXPECT_EQ(r.rt->state(), State::kEngaging);
+  EXPECT_TRUE(r.io.output(0)) << "motion active";
+}
+
+TEST(Safety, AGateOpenedWhileEngagedParksTheBaseAndKeepsItParked) {
+  Rig r;
+  r.cycles(5);
+  ASSERT_TRUE(r.tracking_after_engage());
+  r.cycles(200);
+  r.open(kGate);
+  r.cycles(10);
+  EXPECT_EQ(r.rt->state(), State::kParking) << "a park, stop category 2";
+  EXPECT_EQ(r.rt->fault().fault, Fault::kNone);
+  ASSERT_TRUE(r.until(State::kParked, 20000));
+  r.post(OperatorCommand::kEngage);
+  EXPECT_EQ(r.rt->state(), State::kParked) << "refused while the gate is open";
+  EXPECT_EQ(r.rt->last_refusal().reason, CommandRefusal::kInterlockOpen);
+  EXPECT_EQ(r.rt->counters().unwritten, 0u);
+}
+
+TEST(Safety, AGateOpenedWhileEngagingParksToo) {
+  Rig r;
+  r.cycles(5);
+  r.post(OperatorCommand::kEngage);
+  ASSERT_TRUE(r.until(State::kEngaging, 5));
+  r.cycles(300);
+  ASSERT_EQ(r.rt->state(), State::kEngaging);
+  r.open(kKey);
+  r.cycles(10);
+  EXPECT_EQ(r.rt->state(), State::kParking);
+  EXPECT_TRUE(r.until(State::kParked, 20000));
+}
+
+TEST(Safety, TheEmergencyStopChainDisablesTheDrivesInEveryMovingStateAndBlocksUntilClosedAndReset) {
+  for (const State when : {State::kEngaging, State::kEngaged, State::kParking}) {
+    Rig r;
+    r.cycles(5);
+    r.post(OperatorCommand::kEngage);
+    if (when != State::kEngaging) ASSERT_TRUE(r.until(State::kEngaged, 6000));
+    if (when == State::kParking) {
+      r.post(OperatorCommand::kPark);
+      r.cycles(200);
+    } else {
+      r.cycles(100);
+    }
+    ASSERT_EQ(r.rt->state(), when);
+    r.open(kEstop);
+    r.cycles(10);
+    EXPECT_EQ(r.rt->fault().fault, Fault::kEmergencyStop) << to_string(when);
+    EXPECT_EQ(r.rt->state(), State::kFaultHold);
+    hal::Feedback fb;
+    r.drives.read(fb);
+    for (const auto& l : fb.leg) EXPECT_EQ(l.state, hal::DriveState::kDisabled) << "disabled (on the brakes), not quick-stopped";
+    r.post(OperatorCommand::kReset);
+    EXPECT_EQ(r.rt->last_refusal().reason, CommandRefusal::kEstopOpen);
+    r.post(OperatorCommand::kEngage);
+    EXPECT_EQ(r.rt->last_refusal().reason, CommandRefusal::kEstopOpen);
+    r.heal(kEstop);
+    r.cycles(20);
+    EXPECT_EQ(r.rt->fault().fault, Fault::kEmergencyStop) << "closing the chain alone clears nothing";
+    r.post(OperatorCommand::kReset);
+    r.cycles(20);
+    EXPECT_EQ(r.rt->fault().fault, Fault::kNone);
+    EXPECT_EQ(r.rt->state(), State::kParked);
+    EXPECT_EQ(r.rt->counters().unwritten, 0u);
+  }
+}
+
+TEST(Safety, TheEmergencyStopReplacesTheDriveFaultItsTorqueOffCauses) {
+  Rig r;
+  r.cycles(5);
+  ASSERT_TRUE(r.tracking_after_engage());
+  r.drives.inject_drive_fault(0, 0x5441);  // STO: the drive faults first
+  r.cycles(2);
+  ASSERT_EQ(r.rt->fault().fault, Fault::kDriveFault);
+  r.open(kEstop);
+  r.cycles(10);
+  EXPECT_EQ(r.rt->fault().fault, Fault::kEmergencyStop) << "the cause, not its consequence";
+}
+
+TEST(Safety, ALimitSwitchHoldsThePlatformByTheDrivesQuickStopAndNamesLegAndSide) {
+  Rig r;
+  r.cycles(5);
+  ASSERT_TRUE(r.tracking_after_engage());
+  r.cycles(100);
+  r.open(kLimitHigh);
+  r.cycles(5);
+  EXPECT_EQ(r.rt->fault().fault, Fault::kLimitSwitch);
+  EXPECT_EQ(r.rt->fault().leg, 2);
+  EXPECT_EQ(r.rt->fault().code, (static_cast<std::uint32_t>(kLimitHigh) << 8) | 1u);
+  EXPECT_EQ(r.rt->state(), State::kFaultHold);
+  hal::Feedback fb;
+  r.drives.read(fb);
+  for (const auto& l : fb.leg) EXPECT_EQ(l.state, hal::DriveState::kQuickStop);
+  r.post(OperatorCommand::kReset);
+  r.cycles(250);
+  EXPECT_EQ(r.rt->fault().fault, Fault::kLimitSwitch) << "the switch is still open: the cause remains";
+}
+
+TEST(Safety, MainsLostParksAtOnceAtTheEngageSpeedAndLatches) {
+  Rig r;
+  r.cycles(5);
+  ASSERT_TRUE(r.tracking_after_engage());
+  r.cycles(100);
+  r.open(kUps);
+  r.cycles(10);
+  EXPECT_EQ(r.rt->fault().fault, Fault::kPowerLost);
+  EXPECT_EQ(r.rt->state(), State::kParking) << "a park, not the slower safe stop";
+  ASSERT_TRUE(r.until(State::kParked, 20000));
+  EXPECT_LT(r.plant.time(), 60.0) << "within the UPS's hold time";
+  r.post(OperatorCommand::kEngage);
+  EXPECT_EQ(r.rt->last_refusal().reason, CommandRefusal::kPowerLost);
+  EXPECT_TRUE(r.io.output(1)) << "the fault lamp";
+}
+
+TEST(Safety, ASilentSourceIsAnOpenLine) {
+  Rig r;
+  r.cycles(5);
+  ASSERT_TRUE(r.tracking_after_engage());
+  r.io.silence(kGate, true);
+  r.cycles(250);
+  EXPECT_EQ(r.rt->state(), State::kEngaged) << "250 ms: within input_timeout";
+  r.cycles(100);
+  EXPECT_EQ(r.rt->state(), State::kParking) << "past input_timeout: the gate reads open";
+  EXPECT_NE(r.rt->safety().unknown_mask() & (1u << kGate), 0u);
+}
+
+TEST(Safety, ConfiguredLinesWithoutABackendToServeThemAreAnError) {
+  const daemon::DaemonConfig cfg = safety_config();
+  sim::Plant plant(cfg.platform, cfg.sim);
+  sim::SimActuators drives(plant);
+  Runtime rt(cfg, drives, nullptr, nullptr);
+  EXPECT_NE(rt.error().find("[safety] names 6 input(s) and 3 output(s), but no backend serves safety lines"), std::string::npos)
+      << rt.error();
+}
+
+}  // namespace
+}  // namespace stewart::runtime::test
