@@ -396,6 +396,119 @@ TEST(RuntimeConfig, AControllerGivenOnTheCommandLineKeepsTheFilesGainsForIt) {
 // stewartd.toml, or of platforms/reference.toml for [platform] and [sim] (as
 // a key, a commented-out key, or in the list of a law's gain keys). A key
 // added to a loader without its line in the documentation fails here.
+// [safety]: an emergency-stop chain, two interlocks, limit switches and a
+// UPS input on a CiA 401 module, a beacon; read, shown, and read back.
+const char kSafety[] = R"(
+[safety]
+power_hold_time = 60
+[safety.inputs.estop]
+role = "estop_chain"
+source = "drive"
+leg = 1
+bit = 31
+[safety.inputs.gate]
+role = "interlock"
+source = "io"
+bus = 0
+node = 20
+bit = 0
+[safety.inputs.ramp]
+role = "interlock"
+source = "io"
+bus = 0
+node = 20
+bit = 1
+[safety.inputs.ups]
+role = "power"
+source = "io"
+bus = 0
+node = 20
+bit = 2
+debounce = 0.02
+[safety.inputs.leg3-lower]
+role = "limit"
+source = "drive"
+leg = 3
+bit = 0
+[safety.inputs.leg4-upper]
+role = "limit"
+source = "gpio"
+chip = "gpiochip0"
+line = 17
+leg = 4
+side = "upper"
+[safety.outputs.beacon]
+role = "motion_active"
+source = "io"
+bus = 0
+node = 20
+bit = 0
+)";
+
+TEST(RuntimeConfig, SafetyLinesAreReadShownAndReadBack) {
+  std::string text = shipped_text();
+  append(text, kSafety);
+  const auto r = parse(text);
+  ASSERT_TRUE(r.ok()) << all(r.errors);
+  const SafetyConfig& s = r.value->safety;
+  ASSERT_EQ(s.inputs.size(), 6u);
+  EXPECT_EQ(s.inputs[0].name, "estop");
+  EXPECT_EQ(s.inputs[0].role, SafetyRole::kEstopChain);
+  EXPECT_FALSE(s.inputs[0].healthy_high) << "a drive's 0x60FD bit is healthy low";
+  EXPECT_TRUE(s.inputs[1].healthy_high) << "an I/O module's line is healthy high (normally closed)";
+  EXPECT_EQ(s.inputs[1].source.kind, hal::DigitalSource::Kind::kIoModule);
+  EXPECT_EQ(s.inputs[1].source.node, 20);
+  EXPECT_DOUBLE_EQ(s.inputs[3].debounce, 0.02);
+  EXPECT_EQ(s.inputs[4].leg, 2);
+  EXPECT_EQ(s.inputs[4].side, -1) << "0x60FD bit 0: the negative limit switch";
+  EXPECT_EQ(s.inputs[5].leg, 3);
+  EXPECT_EQ(s.inputs[5].side, +1);
+  EXPECT_EQ(s.inputs[5].source.chip, "gpiochip0");
+  ASSERT_EQ(s.outputs.size(), 1u);
+  EXPECT_EQ(s.outputs[0].role, OutputRole::kMotionActive);
+  const std::string shown = daemon::describe(*r.value);
+  EXPECT_NE(shown.find("[safety.inputs.ups]"), std::string::npos) << shown;
+  EXPECT_NE(shown.find("# input 1 (stewartd --inject input-open@SECONDS:1): input \"estop\": estop_chain, leg 1's digital inputs "
+                       "0x60FD bit 31, healthy low"),
+            std::string::npos)
+      << shown;
+  const auto back = parse(shown);
+  ASSERT_TRUE(back.ok()) << all(back.errors);
+  EXPECT_EQ(back.value->safety.inputs.size(), 6u);
+  EXPECT_EQ(back.value->safety.inputs[5].side, +1);
+  EXPECT_EQ(daemon::describe(*back.value), shown);
+}
+
+TEST(RuntimeConfig, BadSafetyLinesAreReportedAtTheirKey) {
+  struct Case {
+    std::string tables, want;
+  };
+  const std::vector<Case> cases = {
+      {"[safety.inputs.x]\nrole = \"limit\"\nsource = \"io\"\nbus = 0\nnode = 20\nbit = 3\n",
+       "safety.inputs.x.leg: a limit switch on an I/O module or a GPIO line must say its leg"},
+      {"[safety.inputs.x]\nrole = \"door\"\nsource = \"io\"\nbus = 0\nnode = 20\nbit = 3\n", "safety.inputs.x.role"},
+      {"[safety.inputs.x]\nrole = \"interlock\"\nsource = \"drive\"\nleg = 7\nbit = 3\n", "safety.inputs.x.leg"},
+      {"[safety.inputs.x]\nrole = \"interlock\"\nsource = \"io\"\nbus = 0\nnode = 20\nbit = 8\n", "safety.inputs.x.bit"},
+      {"[safety.inputs.a]\nrole = \"interlock\"\nsource = \"io\"\nbus = 0\nnode = 20\nbit = 1\n"
+       "[safety.inputs.b]\nrole = \"interlock\"\nsource = \"io\"\nbus = 0\nnode = 20\nbit = 1\n",
+       "safety.inputs.b.source: the same line as input \"a\""},
+      {"[safety.inputs.x]\nrole = \"power\"\nsource = \"io\"\nbus = 0\nnode = 20\nbit = 3\n",
+       "safety.power_hold_time: a power input is configured"},
+      {"[safety]\npower_hold_time = 2\n[safety.inputs.x]\nrole = \"power\"\nsource = \"io\"\nbus = 0\nnode = 20\nbit = 3\n",
+       "safety.power_hold_time: the UPS holds 2 s, but the park after a mains failure can take"},
+      {"[safety.outputs.x]\nrole = \"ready\"\nsource = \"drive\"\nleg = 1\nbit = 0\n", "safety.outputs.x.source"},
+      {"[safety.inputs.x]\nrole = \"interlock\"\nsource = \"io\"\nbus = 0\nnode = 20\nbit = 3\ncolour = 2\n",
+       "safety.inputs.x.colour"},
+  };
+  for (const Case& c : cases) {
+    std::string text = shipped_text();
+    append(text, "\n" + c.tables);
+    const auto r = parse(text);
+    EXPECT_FALSE(r.ok()) << c.tables;
+    EXPECT_EQ(count_lines(r.errors, c.want), 1) << "want: " << c.want << "\ngot:\n" << all(r.errors);
+  }
+}
+
 TEST(RuntimeConfig, EveryKeyIsDocumentedInTheShippedFiles) {
   const auto r = daemon::load_daemon_config(STEWARTD_CONFIG);
   ASSERT_TRUE(r.ok()) << all(r.errors);

@@ -81,6 +81,15 @@ bool same_line(const hal::DigitalSource& a, const hal::DigitalSource& b) {
   return false;
 }
 
+// A table's sub-table names in file order (the reader gives them sorted):
+// the inputs are numbered as the file lists them.
+std::vector<std::string> in_file_order(const Table& t) {
+  std::vector<std::string> names = t.keys();
+  std::stable_sort(names.begin(), names.end(),
+                   [&t](const std::string& a, const std::string& b) { return t.line_of(a) < t.line_of(b); });
+  return names;
+}
+
 }  // namespace
 
 void read_safety(const Table& root, RuntimeConfig& c) {
@@ -91,7 +100,7 @@ void read_safety(const Table& root, RuntimeConfig& c) {
   s.power_hold_time = t.optional_double("power_hold_time", s.power_hold_time, Range::closed(0.0, 86400.0));
 
   const Table inputs = t.optional_table("inputs");
-  for (const std::string& name : inputs.keys()) {
+  for (const std::string& name : in_file_order(inputs)) {
     const Table in = inputs.required_table(name);
     if (static_cast<int>(s.inputs.size()) >= kMaxSafetyInputs) {
       inputs.error(name, "at most " + std::to_string(kMaxSafetyInputs) + " inputs");
@@ -139,7 +148,7 @@ void read_safety(const Table& root, RuntimeConfig& c) {
   }
 
   const Table outputs = t.optional_table("outputs");
-  for (const std::string& name : outputs.keys()) {
+  for (const std::string& name : in_file_order(outputs)) {
     const Table out = outputs.required_table(name);
     if (static_cast<int>(s.outputs.size()) >= kMaxSafetyOutputs) {
       outputs.error(name, "at most " + std::to_string(kMaxSafetyOutputs) + " outputs");
@@ -227,9 +236,11 @@ std::string describe_safety(const SafetyConfig& s) {
         break;
     }
   };
+  int n = 0;
   for (const SafetyInput& i : s.inputs) {
     o.table("safety.inputs." + i.name);
-    o.comment(describe_safety_line(i));
+    o.comment("input " + std::to_string(++n) + " (stewartd --inject input-open@SECONDS:" + std::to_string(n) + "): " +
+              describe_safety_line(i));
     o.kv("role", config::toml_string(to_string(i.role)));
     source(i.source);
     o.kv("healthy", config::toml_string(i.healthy_high ? "high" : "low"));

@@ -90,7 +90,8 @@ class Table {
   int line_of(std::string_view key) const;
 
   bool has(std::string_view key) const;
-  // Keys present in this table, in file order.
+  // Keys present in this table, sorted by name (as toml++ keeps them; a
+  // reader that wants file order sorts by line_of()).
   std::vector<std::string> keys() const;
 
   // Sub-tables. A required one that is missing is reported at this table's line.
