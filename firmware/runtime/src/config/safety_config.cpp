@@ -239,8 +239,8 @@ std::string describe_safety(const SafetyConfig& s) {
   int n = 0;
   for (const SafetyInput& i : s.inputs) {
     o.table("safety.inputs." + i.name);
-    o.comment("input " + std::to_string(++n) + " (stewartd --inject input-open@SECONDS:" + std::to_string(n) + "): " +
-              describe_safety_line(i));
+    const std::string number = std::to_string(++n);
+    o.comment("input " + number + " (stewartd --inject input-open@SECONDS:" + number + "): " + describe_safety_line(i));
     o.kv("role", config::toml_string(to_string(i.role)));
     source(i.source);
     o.kv("healthy", config::toml_string(i.healthy_high ? "high" : "low"));
