@@ -89,6 +89,21 @@ int Injector::max_input() const noexcept {
   return n;
 }
 
+void Injector::apply_initial() noexcept {
+  for (Injection& inj : injections_) {
+    const bool input = inj.kind == Injection::Kind::kInputOpen || inj.kind == Injection::Kind::kInputClose ||
+                       inj.kind == Injection::Kind::kInputSilent;
+    const int i = static_cast<int>(inj.arg) - 1;
+    if (!input || inj.at > 0.0 || io_ == nullptr || i < 0 || i >= static_cast<int>(healthy_.size())) continue;
+    inj.phase = 2;
+    if (inj.kind == Injection::Kind::kInputSilent)
+      io_->silence(i, true);
+    else
+      io_->set_input(i, inj.kind == Injection::Kind::kInputClose ? healthy_[static_cast<std::size_t>(i)]
+                                                                  : !healthy_[static_cast<std::size_t>(i)]);
+  }
+}
+
 bool Injector::needs_clock() const noexcept {
   for (const Injection& inj : injections_)
     if (inj.kind == Injection::Kind::kStall || inj.kind == Injection::Kind::kOverruns) return true;

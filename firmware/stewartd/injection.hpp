@@ -86,6 +86,9 @@ class Injector {
   }
   // The largest INPUT an injection names (0: none), for the check at start.
   int max_input() const noexcept;
+  // Before the first cycle: the input kinds at 0 s (a line open from the
+  // start, as at power-on), so that the first cycle already sees them.
+  void apply_initial() noexcept;
 
  private:
   std::vector<Injection> injections_;

@@ -633,6 +633,7 @@ int main(int argc, char** argv) {
         sim_io->set_input(static_cast<int>(i), cfg.safety.inputs[i].healthy_high);
       }
       injector.set_io(sim_io.get(), std::move(healthy));
+      injector.apply_initial();
     }
   }
   stewartd::DriveRecord drive_record;

@@ -115,15 +115,16 @@ class Row:
     brake: float = 0.0
     config: str = ""          # added to the row's stewartd.toml
     beyond_limits: bool = False  # the legs' readings leave the soft limits on purpose (not checked)
+    refused: str = ""         # the scripted engage must be refused with this reason
     at: float = 0.0           # injection time (filled in)
 
 
 def rows():
     out = []
 
-    def add(backend, key, fault, state, **kw):
+    def add(backend, key, fault, state, at=None, **kw):
         r = Row(key=f"{backend}-{key}-{state.lower()}", fault=fault, state=state, backend=backend, **kw)
-        r.at = T.get(state, 0.0)
+        r.at = T.get(state, 0.0) if at is None else at
         out.append(r)
 
     for b in ("sim", "can"):
@@ -214,6 +215,33 @@ def rows():
             **({"drive_faults": drift} if can else {"inject": drift}),
             config="[watchdog]\nfollowing_error = 5.0\nfeedback_jump = 1.0\n", beyond_limits=True,
             path=["FAULT_HOLD"], end="FAULT_HOLD", exit=1, stops=False)
+        # The safety chain ([safety], docs/safety.md): the lines of SAFETY
+        # (1 estop chain, 2 gate, 3 UPS, 4 enable key, 5 leg 3's upper limit
+        # switch); each opened in the states where it changes something.
+        if not can:
+            lines = dict(config=SAFETY)
+            for st in ("PARKED", "ENGAGING", "ENGAGED", "PARKING"):
+                parked = st == "PARKED"
+                add(b, "estop", "emergency-stop chain opens", st, fault_kind="emergency-stop", inject=[f"input-open@{T[st]}:1"],
+                    path=[] if parked else ["FAULT_HOLD"], end="PARKED" if parked else "FAULT_HOLD", exit=1,
+                    mode="parked" if parked else "scripted", rest_max=0.5, **lines)
+            add(b, "gate", "interlock (gate) open from the start", "PARKED", at=0.0, inject=["input-open@0:2"], path=[], end="PARKED",
+                exit=1, stops=False, refused="interlock-open", **lines)
+            for st in ("ENGAGING", "ENGAGED"):
+                add(b, "gate", "interlock (gate) opens", st, inject=[f"input-open@{T[st]}:2"], path=["PARKING", "PARKED"], end="PARKED",
+                    exit=0, sync_max=1.0, **lines)
+            add(b, "key", "enable key turned off", "ENGAGED", inject=[f"input-open@{T['ENGAGED']}:4"], path=["PARKING", "PARKED"],
+                end="PARKED", exit=0, sync_max=1.0, **lines)
+            add(b, "gate-silent", "the gate's source goes silent", "ENGAGED", inject=[f"input-silent@{T['ENGAGED']}:2"],
+                path=["PARKING", "PARKED"], end="PARKED", exit=0, sync_max=1.0, **lines)
+            add(b, "limit", "leg 3's upper limit switch", "ENGAGED", fault_kind="limit-switch", fault_leg=3,
+                inject=[f"input-open@{T['ENGAGED']}:5"], path=["FAULT_HOLD"], end="FAULT_HOLD", exit=1, rest_max=0.5,
+                sync_max=HOLD_SYNC, **lines)
+            for st in ("PARKED", "ENGAGED"):
+                parked = st == "PARKED"
+                add(b, "ups", "mains lost (UPS on battery)", st, fault_kind="power-lost", inject=[f"input-open@{T[st]}:3"],
+                    path=[] if parked else ["PARKING", "PARKED"], end="PARKED", exit=1, mode="parked" if parked else "scripted",
+                    sync_max=-1.0 if parked else 1.0, **lines)
         # The machine: loop overruns. Controllable: a synchronised safe stop.
         safe = dict(fault_kind="loop-overrun", path=["SAFE_STOP", "PARKED"], end="PARKED", exit=1, rest_max=0.6, sync_max=1.0)
         for st in ("ENGAGING", "ENGAGED", "PARKING"):
@@ -248,6 +276,40 @@ def rows():
 def write(path, text):
     with open(path, "w", encoding="utf-8") as f:
         f.write(text)
+
+
+# The safety lines of the safety rows (docs/safety.md; numbered as listed).
+SAFETY = """[safety]
+power_hold_time = 120
+[safety.inputs.estop]
+role = "estop_chain"
+source = "drive"
+leg = 1
+bit = 31
+[safety.inputs.gate]
+role = "interlock"
+source = "io"
+bus = 0
+node = 20
+bit = 0
+[safety.inputs.ups]
+role = "power"
+source = "io"
+bus = 0
+node = 20
+bit = 1
+[safety.inputs.key]
+role = "enable_key"
+source = "io"
+bus = 0
+node = 20
+bit = 2
+[safety.inputs.leg3-upper]
+role = "limit"
+source = "drive"
+leg = 3
+bit = 1
+"""
 
 
 # Every row's bus directory (CanArgs), removed when the matrix ends.
@@ -837,6 +899,13 @@ def measure(a, res, limits):
         f.append(f"a fault latched ({kind}), expected none")
     if not subsequence(row.path, path):
         f.append(f"states {path}, expected {row.path} in order")
+    if row.refused:
+        last = recs[-1][h["refusal"]] if "refusal" in h else ""
+        if last != f"engage:{row.refused}":
+            f.append(f"the last record's refusal is {last!r}, expected 'engage:{row.refused}'")
+        if "did not engage" not in text:
+            f.append("stewartd did not say the scripted run did not engage")
+        m["reaction"] = f"engage refused ({row.refused}), " + m["reaction"]
     if row.end and recs[-1][ist] != row.end:
         f.append(f"ended in {recs[-1][ist]}, expected {row.end}")
     if rc != row.exit:
