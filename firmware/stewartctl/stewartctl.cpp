@@ -272,7 +272,7 @@ int main(int argc, char** argv) {
   int repeat = 1;
   cmd->add_option("name", command_name, "engage, park, reset, stop, inhibit (ignore setpoints, hold) or resume")
       ->required()
-      ->check(CLI::IsMember({"engage", "park", "reset", "stop", "inhibit", "resume"}));
+      ->check(CLI::IsMember({"engage", "park", "reset", "stop", "inhibit", "resume", "rescue"}));
   cmd->add_option("--repeat", repeat, "Send it this many times, 10 ms apart (commands are idempotent)")->check(CLI::Range(1, 100));
 
   auto* stream = app.add_subcommand("stream", "Stream a trajectory as setpoints");
@@ -422,7 +422,8 @@ int main(int argc, char** argv) {
   if (*cmd) {
     static const std::map<std::string, Command> names = {{"engage", Command::kEngage}, {"park", Command::kPark},
                                                           {"reset", Command::kReset},   {"stop", Command::kStop},
-                                                          {"inhibit", Command::kInhibit}, {"resume", Command::kResume}};
+                                                          {"inhibit", Command::kInhibit}, {"resume", Command::kResume},
+                                                          {"rescue", Command::kRescue}};
     HostPacket p;
     p.command = names.at(command_name);
     for (int i = 0; i < repeat; ++i) {

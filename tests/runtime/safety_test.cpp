@@ -287,6 +287,98 @@ TEST(Safety, ASilentSourceIsAnOpenLine) {
   EXPECT_NE(r.rt->safety().unknown_mask() & (1u << kGate), 0u);
 }
 
+// Rescue lowering: after an emergency stop with the platform raised, the
+// chain closed again, the loop lowers it to park slowly, every leg together.
+TEST(Rescue, AfterAnEmergencyStopTheChainClosedTheLoopLowersThePlatformSlowlyToPark) {
+  Rig r;
+  r.cycles(5);
+  ASSERT_TRUE(r.tracking_after_engage());
+  r.cycles(100);
+  r.open(kEstop);
+  r.cycles(200);
+  ASSERT_EQ(r.rt->state(), State::kFaultHold);
+  r.post(OperatorCommand::kRescue);
+  EXPECT_EQ(r.rt->last_refusal().reason, CommandRefusal::kEstopOpen) << "not while the chain is open";
+  r.heal(kEstop);
+  r.cycles(20);
+  r.post(OperatorCommand::kRescue);
+  ASSERT_EQ(r.rt->state(), State::kParking);
+  EXPECT_EQ(r.rt->counters().rescues, 1u);
+  const LegVec start = r.plant.leg_length();
+  double fastest = 0.0, worst_spread = 0.0;
+  LegVec before = r.plant.leg_length();
+  for (int k = 0; k < 200000 && r.rt->state() != State::kParked; ++k) {
+    r.cycles(1);
+    const LegVec now = r.plant.leg_length();
+    fastest = std::max(fastest, ((now - before) / 1e-3).cwiseAbs().maxCoeff());
+    before = now;
+    worst_spread = std::max(worst_spread, r.rt->record().eps[0]);
+  }
+  EXPECT_EQ(r.rt->state(), State::kParked);
+  EXPECT_LT(fastest, 0.025) << "each leg at most about rescue_velocity (20 mm/s)";
+  EXPECT_GT((start - r.plant.leg_length()).cwiseAbs().maxCoeff(), 0.1) << "it came down";
+  EXPECT_LT((r.plant.pose().position - r.config.platform.park.position).norm(), 5e-3) << "to the park pose";
+  EXPECT_EQ(r.rt->fault().fault, Fault::kEmergencyStop) << "still latched: a reset clears it, parked";
+  EXPECT_EQ(r.rt->counters().unwritten, 0u);
+  r.post(OperatorCommand::kReset);
+  r.cycles(20);
+  EXPECT_EQ(r.rt->fault().fault, Fault::kNone);
+}
+
+TEST(Rescue, IsRefusedWithItsReason) {
+  {
+    Rig r;
+    r.cycles(5);
+    r.post(OperatorCommand::kRescue);
+    EXPECT_EQ(r.rt->last_refusal().reason, CommandRefusal::kNotHeld) << "parked: nothing to rescue";
+  }
+  {
+    Rig r;
+    r.cycles(5);
+    ASSERT_TRUE(r.tracking_after_engage());
+    r.drives.inject_drive_fault(3, 0x2310);
+    r.cycles(300);
+    ASSERT_EQ(r.rt->state(), State::kFaultHold);
+    r.post(OperatorCommand::kRescue);
+    EXPECT_EQ(r.rt->last_refusal().reason, CommandRefusal::kRescueUnsafe) << "a drive fault";
+    EXPECT_NE(describe_refusal(OperatorCommand::kRescue, r.rt->last_refusal().reason, r.rt->last_refusal().leg,
+                               r.rt->last_refusal().code)
+                  .find("(drive-fault)"),
+              std::string::npos);
+  }
+  {
+    Rig r;
+    r.cycles(5);
+    ASSERT_TRUE(r.tracking_after_engage());
+    r.drives.freeze_feedback(4, true);  // leg 5 goes stale, and stays so
+    r.cycles(300);
+    ASSERT_EQ(r.rt->fault().fault, Fault::kFeedbackStale);
+    r.post(OperatorCommand::kRescue);
+    EXPECT_EQ(r.rt->last_refusal().reason, CommandRefusal::kFeedbackUntrusted);
+    EXPECT_EQ(r.rt->last_refusal().leg, 4);
+    EXPECT_EQ(r.rt->state(), State::kFaultHold);
+  }
+}
+
+TEST(Rescue, AStopHaltsItAtOnce) {
+  Rig r;
+  r.cycles(5);
+  ASSERT_TRUE(r.tracking_after_engage());
+  r.open(kEstop);
+  r.cycles(200);
+  r.heal(kEstop);
+  r.cycles(20);
+  r.post(OperatorCommand::kRescue);
+  r.cycles(500);
+  ASSERT_EQ(r.rt->state(), State::kParking);
+  r.post(OperatorCommand::kStop);
+  EXPECT_EQ(r.rt->state(), State::kFaultHold);
+  r.cycles(3);  // the drives' state comes back with the feedback's one cycle of latency
+  hal::Feedback fb;
+  r.drives.read(fb);
+  for (const auto& l : fb.leg) EXPECT_EQ(l.state, hal::DriveState::kQuickStop);
+}
+
 TEST(Safety, ConfiguredLinesWithoutABackendToServeThemAreAnError) {
   const daemon::DaemonConfig cfg = safety_config();
   sim::Plant plant(cfg.platform, cfg.sim);

@@ -62,6 +62,7 @@ HostReference::Delivery HostReference::deliver(const Setpoint& in, runtime::Runt
     case Command::kStop: rt.post(runtime::OperatorCommand::kStop); break;
     case Command::kPark: rt.post(runtime::OperatorCommand::kPark); break;
     case Command::kReset: rt.post(runtime::OperatorCommand::kReset); break;
+    case Command::kRescue: rt.post(runtime::OperatorCommand::kRescue); break;
     default: break;
   }
   if (s.has_cue || s.has_pose) {

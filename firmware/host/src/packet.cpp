@@ -67,6 +67,7 @@ const char* to_string(Command c) noexcept {
     case Command::kStop: return "stop";
     case Command::kInhibit: return "inhibit";
     case Command::kResume: return "resume";
+    case Command::kRescue: return "rescue";
   }
   return "unknown";
 }

@@ -53,6 +53,7 @@ const char* to_string(OperatorCommand c) noexcept {
     case OperatorCommand::kPark: return "park";
     case OperatorCommand::kReset: return "reset";
     case OperatorCommand::kStop: return "stop";
+    case OperatorCommand::kRescue: return "rescue";
   }
   return "unknown";
 }
@@ -71,6 +72,9 @@ const char* to_string(CommandRefusal r) noexcept {
     case CommandRefusal::kEstopOpen: return "estop-open";
     case CommandRefusal::kInterlockOpen: return "interlock-open";
     case CommandRefusal::kPowerLost: return "power-lost";
+    case CommandRefusal::kNotHeld: return "not-held";
+    case CommandRefusal::kRescueUnsafe: return "rescue-unsafe";
+    case CommandRefusal::kFeedbackUntrusted: return "feedback-untrusted";
     case CommandRefusal::kCount: break;
   }
   return "unknown";
@@ -93,6 +97,12 @@ std::string describe_refusal(OperatorCommand c, CommandRefusal r, int leg, std::
     case CommandRefusal::kEstopOpen: return s + "the emergency-stop chain is open (safety input " + std::to_string(code) + "): close it first";
     case CommandRefusal::kInterlockOpen: return s + "an interlock or the enable key is open (safety input " + std::to_string(code) + ")";
     case CommandRefusal::kPowerLost: return s + "mains power is lost (safety input " + std::to_string(code) + ")";
+    case CommandRefusal::kNotHeld: return s + "the platform is not held after a fault (FAULT_HOLD)";
+    case CommandRefusal::kRescueUnsafe:
+      return s + "the fault latched (" + to_string(static_cast<Fault>(code)) +
+             ") says a leg's sensor, mechanics or drive cannot be trusted: lower it by hand (docs/safety.md)";
+    case CommandRefusal::kFeedbackUntrusted:
+      return s + "leg " + std::to_string(leg + 1) + "'s feedback is not trusted now (" + to_string(static_cast<Fault>(code)) + ")";
     case CommandRefusal::kCount: break;
   }
   return s + "unknown reason";

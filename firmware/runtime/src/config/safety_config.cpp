@@ -98,6 +98,8 @@ void read_safety(const Table& root, RuntimeConfig& c) {
   SafetyConfig& s = c.safety;
   s.input_timeout = t.optional_double("input_timeout", s.input_timeout, Range::left_open(0.0, 10.0));
   s.power_hold_time = t.optional_double("power_hold_time", s.power_hold_time, Range::closed(0.0, 86400.0));
+  s.rescue_velocity = t.optional_double("rescue_velocity", s.rescue_velocity, Range::left_open(0.0, 0.1));
+  s.rescue_acceleration = t.optional_double("rescue_acceleration", s.rescue_acceleration, Range::left_open(0.0, 1.0));
 
   const Table inputs = t.optional_table("inputs");
   for (const std::string& name : in_file_order(inputs)) {
@@ -210,11 +212,12 @@ std::string describe_safety_line(const SafetyInput& i) {
 }
 
 std::string describe_safety(const SafetyConfig& s) {
-  if (!s.any() && s.input_timeout == SafetyConfig{}.input_timeout && s.power_hold_time == 0.0) return {};
   config::TomlWriter o;
   o.table("safety");
   o.kv("input_timeout", config::toml_number(s.input_timeout));
   o.kv("power_hold_time", config::toml_number(s.power_hold_time));
+  o.kv("rescue_velocity", config::toml_number(s.rescue_velocity));
+  o.kv("rescue_acceleration", config::toml_number(s.rescue_acceleration));
   auto source = [&o](const hal::DigitalSource& src) {
     switch (src.kind) {
       case hal::DigitalSource::Kind::kDrive:

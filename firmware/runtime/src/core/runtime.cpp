@@ -118,8 +118,10 @@ void Runtime::raise(Fault f, int leg, std::uint32_t code, std::int64_t now_ns) n
     // Already latched: only an escalation changes what we do (a stop the
     // loop drives -- SAFE_STOP, or the park of a power loss -- handed to
     // the drives' own quick stop).
-    const bool stopping = state_ == State::kSafeStop || (state_ == State::kParking && fault_.fault == Fault::kPowerLost);
-    if (stopping && phase_ != Phase::kBraking && !controllable(f)) {
+    const bool stopping = state_ == State::kSafeStop || (state_ == State::kParking && fault_.fault != Fault::kNone);
+    // A stop during the rescue lowering halts it: the drives' quick stop.
+    const bool halt = !controllable(f) || (rescuing_ && f == Fault::kOperatorStop);
+    if (stopping && phase_ != Phase::kBraking && halt) {
       quick_stop();
       enter(State::kFaultHold, Phase::kNone, now_ns);
       if (scripted_) script_done_ = true;
@@ -356,6 +358,7 @@ void Runtime::take_commands(std::int64_t now_ns) noexcept {
   take(OperatorCommand::kStop, false);
   take(OperatorCommand::kPark, false);
   take(OperatorCommand::kReset, stop);
+  take(OperatorCommand::kRescue, stop || park);
   take(OperatorCommand::kEngage, stop || park);
 }
 
@@ -407,9 +410,78 @@ void Runtime::handle_command(OperatorCommand c, std::int64_t now_ns) noexcept {
       reset_until_ns_ = now_ns + kResetWindow;
       return;
     }
+    case OperatorCommand::kRescue:
+      return rescue(now_ns);
     case OperatorCommand::kNone:
       return;
   }
+}
+
+// The faults after which the platform may be lowered by the loop: the drives
+// are healthy and nothing says a leg's sensor or mechanics are wrong (the
+// feedback must also be trusted now: untrusted()). Not after a drive fault or
+// a drive that left "operation enabled", a jump, NaN, a leg out of range or
+// no pose, a following error (a leg that does not follow), an oscillation or
+// a controller fault (the loop itself was not trusted), a limit switch.
+bool Runtime::rescue_allowed(Fault f) noexcept {
+  switch (f) {
+    case Fault::kEmergencyStop:
+    case Fault::kOperatorStop:
+    case Fault::kLoopOverrun:
+    case Fault::kReferenceTimeout:
+    case Fault::kPowerLost:
+    case Fault::kFeedbackStale:
+    case Fault::kHeartbeatLost:
+    case Fault::kBusFault:
+      return true;
+    default:
+      return false;
+  }
+}
+
+Fault Runtime::untrusted(int& leg, std::int64_t now) const noexcept {
+  const auto timeout_ns = static_cast<std::int64_t>(cfg_.watchdog.feedback_timeout * 1e9);
+  for (leg = 0; leg < kLegs; ++leg) {
+    const hal::LegFeedback& f = fb_.leg[idx(leg)];
+    if (!std::isfinite(f.position) || !std::isfinite(f.velocity)) return Fault::kFeedbackNonFinite;
+    if (f.link == hal::LinkFault::kHeartbeatLost) return Fault::kHeartbeatLost;
+    if (f.link != hal::LinkFault::kNone) return Fault::kBusFault;
+    if (f.state == hal::DriveState::kFault) return Fault::kDriveFault;
+    if (f.state == hal::DriveState::kOffline || now - f.stamp_ns > timeout_ns) return Fault::kFeedbackStale;
+    if (f.position < cfg_.platform.limits.hard_min - kOutOfRangeMargin || f.position > cfg_.platform.limits.hard_max + kOutOfRangeMargin)
+      return Fault::kLegOutOfRange;
+  }
+  leg = -1;
+  return Fault::kNone;
+}
+
+// Rescue lowering (docs/safety.md): from FAULT_HOLD, with the chain closed,
+// healthy drives and trusted feedback, the drives are enabled again, hold
+// the legs where they are while they come up, then the loop lowers the
+// platform to park at [safety] rescue_velocity, every axis together (PARKING,
+// the fault still latched: a reset clears it once parked).
+void Runtime::rescue(std::int64_t now_ns) noexcept {
+  constexpr OperatorCommand c = OperatorCommand::kRescue;
+  if (state_ != State::kFaultHold) return refuse(c, CommandRefusal::kNotHeld, -1, static_cast<std::uint32_t>(state_), now_ns);
+  if (const int e = safety_.first_open(SafetyRole::kEstopChain); e >= 0)
+    return refuse(c, CommandRefusal::kEstopOpen, -1, static_cast<std::uint32_t>(e), now_ns);
+  if (!rescue_allowed(fault_.fault))
+    return refuse(c, CommandRefusal::kRescueUnsafe, fault_.leg, static_cast<std::uint32_t>(fault_.fault), now_ns);
+  int leg = -1;
+  if (const Fault f = untrusted(leg, now_ns); f != Fault::kNone)
+    return refuse(c, CommandRefusal::kFeedbackUntrusted, leg, static_cast<std::uint32_t>(f), now_ns);
+  if (const hal::RequestResult r = act_.request_enable(); !r.ok())
+    return refuse(c, CommandRefusal::kDrivesNotReady, r.leg, (static_cast<std::uint32_t>(r.refusal) << 16) | r.code, now_ns);
+  power_ = Power::kRequested;
+  enabled_at_ns_ = now_ns;
+  monitors_.reset();
+  controller_->reset();
+  controller_->preload(model_->static_forces(pose_));
+  limiter_.reset(pose_);
+  hold_.hold_at(last_q_);
+  rescuing_ = true;
+  ++counters_.rescues;
+  enter(State::kParking, Phase::kWaitingForDrives, now_ns);
 }
 
 // A requested reset clears the fault once the feedback shows its cause gone,
@@ -509,6 +581,25 @@ PoseSample Runtime::reference(double t) noexcept {
 // settle_time (SAFE_STOP), then down to park (slower after a fault), then
 // the drives are disabled: PARKED.
 Runtime::Step Runtime::step_stopping(double t, std::int64_t now_ns) noexcept {
+  if (phase_ == Phase::kWaitingForDrives) {  // the rescue's drives coming up (rescue())
+    bool all = true;
+    for (const auto& f : fb_.leg) all = all && f.state == hal::DriveState::kEnabled && f.stamp_ns > enabled_at_ns_;
+    if (!all) {
+      if (t > cfg_.watchdog.enable_timeout) {
+        int leg = 0;
+        for (int i = 0; i < kLegs; ++i)
+          if (fb_.leg[idx(i)].state != hal::DriveState::kEnabled) leg = i;
+        const hal::LegFeedback& f = fb_.leg[idx(leg)];
+        raise(Fault::kDriveDisabled, leg, drive_disabled_code(static_cast<std::uint8_t>(f.state), f.drive_status, true), now_ns);
+      }
+      return {limiter_.current(), false};
+    }
+    controller_->preload(cmd_force());
+    power_ = Power::kOn;
+    phase_ = Phase::kDescending;
+    stop_settle_t_ = t;
+    move_ = MovePath(pose_, cfg_.platform.park, cfg_.safety.rescue_velocity, cfg_.safety.rescue_acceleration);
+  }
   if (phase_ == Phase::kBraking) {
     if (now_ns >= brakes_hold_at_ns_) parked(now_ns);
     return {limiter_.current(), false};
@@ -550,6 +641,7 @@ void Runtime::disable_and_park(std::int64_t now_ns) noexcept {
 
 void Runtime::parked(std::int64_t now_ns) noexcept {
   if (scripted_) script_done_ = true;
+  rescuing_ = false;
   enter(State::kParked, Phase::kNone, now_ns);
 }
 
@@ -709,7 +801,7 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
   LegVec force = LegVec::Zero();
   bool wrote = false, law = false;
   if (commanded() && feedback_ok) {
-    if (state_ == State::kEngaging && phase_ == Phase::kWaitingForDrives) {
+    if (phase_ == Phase::kWaitingForDrives) {  // ENGAGING, or a rescue's PARKING
       wrote = write_hold(meas, force, now_ns);
     } else if (step.drive) {
       wrote = law = control_and_write(meas, aligned, step.ref, force, now_ns);

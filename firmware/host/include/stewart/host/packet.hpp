@@ -45,8 +45,9 @@ enum class Command : std::uint16_t {
   kStop = 4,     // operator stop: SAFE_STOP (a latched fault)
   kInhibit = 5,  // ignore setpoints: the reference holds where it is until kResume
   kResume = 6,   // follow setpoints again
+  kRescue = 7,   // FAULT_HOLD: lower the platform slowly to park (docs/safety.md, "Rescue lowering")
 };
-inline constexpr std::uint16_t kMaxCommand = 6;
+inline constexpr std::uint16_t kMaxCommand = 7;
 const char* to_string(Command c) noexcept;
 
 // Why a packet was dropped; every one is counted (Reject::kNone = accepted).

@@ -12,7 +12,9 @@
 
 namespace stewart::runtime {
 
-enum class OperatorCommand : std::uint8_t { kNone, kEngage, kPark, kReset, kStop };
+// kRescue: from FAULT_HOLD, lower the platform slowly to park on the loop's
+// position hold (docs/safety.md, "Rescue lowering").
+enum class OperatorCommand : std::uint8_t { kNone, kEngage, kPark, kReset, kStop, kRescue };
 const char* to_string(OperatorCommand c) noexcept;
 
 // Stable values: they go into the log and the telemetry.
@@ -29,6 +31,9 @@ enum class CommandRefusal : std::uint8_t {
   kEstopOpen = 9,      // engage, reset: the emergency-stop chain is open (code: the safety input)
   kInterlockOpen = 10, // engage: an interlock or the enable key is open (code: the safety input)
   kPowerLost = 11,     // engage: mains power is lost (code: the safety input)
+  kNotHeld = 12,       // rescue: the platform is not held after a fault (FAULT_HOLD)
+  kRescueUnsafe = 13,  // rescue: the fault latched says a leg's sensor, mechanics or drive cannot be trusted (code: the Fault)
+  kFeedbackUntrusted = 14,  // rescue: a leg's feedback is not trusted now (leg; code: the Fault its check would latch)
   kCount
 };
 const char* to_string(CommandRefusal r) noexcept;

@@ -98,7 +98,8 @@ struct RuntimeCounters {
   std::uint64_t faults = 0;           // faults latched
   std::uint64_t commands = 0;         // operator commands taken (each posted kind once per cycle)
   std::uint64_t commands_superseded = 0;  // dropped for a stop or park of the same cycle (also counted in refusals)
-  std::uint64_t refusals = 0;         // engage and reset commands refused (the newest: Runtime::last_refusal())
+  std::uint64_t refusals = 0;         // engage, reset and rescue commands refused (the newest: Runtime::last_refusal())
+  std::uint64_t rescues = 0;          // rescue lowerings started
   // Commanded cycles (hal/actuators.hpp, contract 2) that wrote nothing: a
   // defect of the runtime, which the backend answers by repeating the last
   // command and then a quick stop. Tests hold it at 0.
@@ -219,6 +220,10 @@ class Runtime {
   // Why an engage cannot be taken for the safety inputs (kNone: it can), with the input in `input`.
   CommandRefusal safety_refusal(int& input) const noexcept;
   void emergency_stop(int input, std::int64_t now_ns) noexcept;
+  void rescue(std::int64_t now_ns) noexcept;
+  // The fault a leg's feedback would latch now (kNone: every leg trusted), and the leg.
+  Fault untrusted(int& leg, std::int64_t now_ns) const noexcept;
+  static bool rescue_allowed(Fault f) noexcept;
 
   void enter(State s, Phase p, std::int64_t now_ns) noexcept;
   void start_stop(State s, std::int64_t now_ns) noexcept;  // PARKING or SAFE_STOP from the current reference
@@ -326,6 +331,7 @@ class Runtime {
   RuntimeCounters counters_;
   Refused refused_;
   bool script_refused_ = false;
+  bool rescuing_ = false;  // PARKING: the rescue lowering (from FAULT_HOLD, the fault still latched)
   double worst_stop_eps_ = 0.0;
   bool at_rest_ = false;
   std::optional<std::int64_t> still_since_ns_;  // FAULT_HOLD: since when no live leg moves

@@ -70,6 +70,8 @@ struct SafetyConfig {
   std::vector<SafetyOutput> outputs;  // at most kMaxSafetyOutputs
   double input_timeout = 0.3;         // [s] a line its source has not confirmed for this long reads open
   double power_hold_time = 0.0;       // [s] the UPS holds the base this long after mains fail (with a power input)
+  double rescue_velocity = 0.02;      // [m/s] the rescue lowering's peak speed (pose space, so each leg's too)
+  double rescue_acceleration = 0.1;   // [m/s^2]
   bool any() const noexcept { return !inputs.empty() || !outputs.empty(); }
   // The lines in the order the backend's hal::DigitalIo takes them.
   std::vector<hal::DigitalSource> input_sources() const;
