@@ -22,6 +22,7 @@ add_library(stewart_runtime STATIC
   # core: the state machine, motion paths, monitors, the loop
   src/core/motion.cpp
   src/core/safety.cpp
+  src/core/brake_test.cpp
   src/config/safety_config.cpp
   src/core/runtime.cpp
   src/core/loop.cpp

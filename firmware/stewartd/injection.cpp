@@ -34,6 +34,8 @@ const KindSpec kKinds[] = {
     {"glitch", id(K::kGlitch), KindSpec::Legs::kOne,
      {ArgSpec::Type::kNumber, "METRES", 0.02, -10.0, 10.0, false, true, "glitch", "must be metres, non-zero, |x| <= 10"}},
     {"seize", id(K::kSeize), KindSpec::Legs::kOne, kNoArg},
+    {"brake-slip", id(K::kBrakeSlip), KindSpec::Legs::kOne,
+     {ArgSpec::Type::kNumber, "FACTOR", 0.05, 0.0, 1.0, false, false, "brake factor", "must be a number in [0, 1] (of the brake's capacity)"}},
     {"drift", id(K::kDrift), KindSpec::Legs::kOne,
      {ArgSpec::Type::kNumber, "METRES_PER_SECOND", 0.2, -10.0, 10.0, false, true, "drift rate",
       "must be m/s, non-zero, |x| <= 10"}},
@@ -89,6 +91,16 @@ int Injector::max_input() const noexcept {
   return n;
 }
 
+void Injector::apply_initial(stewart::sim::SimActuators& drives) noexcept {
+  for (Injection& inj : injections_) {
+    if (inj.at > 0.0 || !is_leg_kind(inj.kind)) continue;
+    if (inj.kind == Injection::Kind::kBrakeSlip) {
+      drives.weaken_brake(inj.leg, inj.arg);
+      inj.phase = 2;
+    }
+  }
+}
+
 void Injector::apply_initial() noexcept {
   for (Injection& inj : injections_) {
     const bool input = inj.kind == Injection::Kind::kInputOpen || inj.kind == Injection::Kind::kInputClose ||
@@ -138,6 +150,7 @@ void Injector::on_cycle(double t, stewart::sim::SimActuators* drives, stewart::r
       case Injection::Kind::kNan: drives->report_nan(inj.leg, true); break;
       case Injection::Kind::kGlitch: drives->glitch_position(inj.leg, inj.arg); break;
       case Injection::Kind::kDrift: drives->drift_position(inj.leg, inj.arg); break;
+      case Injection::Kind::kBrakeSlip: drives->weaken_brake(inj.leg, inj.arg); break;
       case Injection::Kind::kSeize: drives->seize(inj.leg); break;
       case Injection::Kind::kGain: drives->scale_force(inj.leg, inj.arg); break;
       case Injection::Kind::kStall: clock->stall(static_cast<std::int64_t>(std::llround(inj.arg * 1e9))); break;

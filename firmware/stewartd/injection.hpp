@@ -14,6 +14,8 @@
 //     nan                      the leg's position reads NaN from then on
 //     glitch[:METRES]          one sample of the leg's position reads METRES off (default 0.02)
 //     drift[:M_PER_S]          the leg's position runs off at M_PER_S from then on (default 0.2), no jump
+//     brake-slip[:FACTOR]      the leg's holding brake holds only FACTOR x its capacity (default 0.05: it slips
+//                              under the brake test; at 0 s it is worn from the start)
 //     seize                    the leg seizes (or its brake did not release): held where it is,
 //                              while its drive goes on reporting "operation enabled"
 //   gain@SECONDS[:LEG[:FACTOR]]  the drive applies FACTOR x the commanded force (a wrong torque
@@ -42,7 +44,7 @@ namespace stewartd {
 struct Injection {
   enum class Kind : std::uint8_t {
     kDriveFault, kDisable, kFreeze, kDelay, kNan, kGlitch, kSeize, kGain, kStall, kOverruns, kStop, kSigterm, kDrift,
-    kInputOpen, kInputClose, kInputSilent
+    kInputOpen, kInputClose, kInputSilent, kBrakeSlip
   };
   // gain's FACTOR when none is given: the smallest round factor that makes
   // today's default law at 1 kHz oscillate within ~20 ms on both backends
@@ -89,6 +91,9 @@ class Injector {
   // Before the first cycle: the input kinds at 0 s (a line open from the
   // start, as at power-on), so that the first cycle already sees them.
   void apply_initial() noexcept;
+  // The leg kinds at 0 s on the sim backend's drives before anything runs
+  // (stewartd --brake-test runs no loop of the runtime's).
+  void apply_initial(stewart::sim::SimActuators& drives) noexcept;
 
  private:
   std::vector<Injection> injections_;

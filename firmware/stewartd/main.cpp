@@ -14,6 +14,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <ctime>
 #include <csignal>
 #include <cstdio>
 #include <memory>
@@ -36,6 +39,7 @@
 
 #include "stewart/model/dynamics.hpp"
 #include "stewart/model/kinematics.hpp"
+#include "stewart/runtime/brake_test.hpp"
 #include "stewart/runtime/config_loader.hpp"
 #include "stewart/daemon/daemon_config.hpp"
 #include "stewart/runtime/latency.hpp"
@@ -399,6 +403,7 @@ int main(int argc, char** argv) {
   bool no_status = false;
   bool calibrate = false;
   bool home = false;
+  bool brake_test = false;
   std::string zero_reference = "end-stops";
   std::vector<double> fixture_pose;
   double zero_tolerance_mm = 5.0;
@@ -442,6 +447,12 @@ int main(int argc, char** argv) {
   app.add_flag("--calibrate-zero", calibrate,
                "CAN backend: boot the drives (never enable them), read every leg's position for 0.5 s with the platform at "
                "rest on its reference, print [can.drive] zero_offset to paste (exit 0), or why not (exit 1)");
+  app.add_flag("--brake-test", brake_test,
+               "Test the holding brakes, parked: every brake held closed with the drives enabled, each leg in turn pushes and "
+               "pulls with [safety] brake_test_factor x its static load against its brake; a leg that moves more than "
+               "brake_test_max_travel fails. Prints a line per leg, writes [safety] brake_test_record; exit 0 passed, 1 failed "
+               "(docs/safety.md)")
+      ->excludes("--calibrate-zero");
   app.add_flag("--home", home,
                "CAN backend: home the drives (CiA 402 mode 6, [can.drive] homing_method and home_length): all legs together at "
                "homing_speed and at most homing_force, stopped all together when one goes wrong; exit 0 homed, 1 not")
@@ -569,7 +580,7 @@ int main(int argc, char** argv) {
     return host.exit_code != 0 ? host.exit_code : 2;
   }
   ReferenceSource* reference = host.link ? &host.link->source() : static_cast<ReferenceSource*>(source.get());
-  if (!host.link && !source)
+  if (!host.link && !source && !brake_test)
     std::fprintf(stderr,
                  "stewartd: no --trajectory and [host] is not enabled: the drives are booted and the platform stays parked "
                  "until SIGTERM (nothing can engage it); --trajectory paper|demo|FILE runs a scripted run\n");
@@ -635,6 +646,34 @@ int main(int argc, char** argv) {
       injector.set_io(sim_io.get(), std::move(healthy));
       injector.apply_initial();
     }
+  }
+  if (brake_test) {
+    // Parked on the brakes: the test's own loop at the loop rate (no runtime).
+    if (sim_drives) injector.apply_initial(*sim_drives);
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+    std::fprintf(stderr, "stewartd: --brake-test: %.2f x each leg's static load, pushed and pulled for %.1f s each; at most %.1f mm\n",
+                 cfg.safety.brake_test_factor, cfg.safety.brake_test_time, cfg.safety.brake_test_max_travel * 1e3);
+    const BrakeTestReport r = run_brake_test(*drives, *base_clock, cfg, g_stop);
+    std::fputs(r.text().c_str(), stdout);
+    if (!r.error.empty()) return 1;
+    if (!cfg.safety.brake_test_record.empty()) {
+      const std::time_t now = std::time(nullptr);
+      char when[40];
+      std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+      std::FILE* f = std::fopen(cfg.safety.brake_test_record.c_str(), "w");
+      if (f == nullptr || std::fputs(r.record(when).c_str(), f) < 0 || std::fclose(f) != 0) {
+        std::fprintf(stderr, "stewartd: --brake-test: cannot write [safety] brake_test_record %s: %s\n", cfg.safety.brake_test_record.c_str(),
+                     std::strerror(errno));
+        return 1;
+      }
+      std::fprintf(stderr, "stewartd: --brake-test: the result is in %s%s\n", cfg.safety.brake_test_record.c_str(),
+                   r.pass ? "" : "; engage is refused until a test passes");
+    }
+    return r.pass ? 0 : 1;
   }
   stewartd::DriveRecord drive_record;
   if (!drive_record_path.empty()) {

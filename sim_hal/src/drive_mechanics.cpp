@@ -2,10 +2,6 @@
 
 namespace stewart::sim {
 
-namespace {
-bool lets_go(Mechanics m) noexcept { return m == Mechanics::kBrake || m == Mechanics::kOff; }
-}  // namespace
-
 // The first call, and each change of mode: where the hold or the brake
 // begins. Before the first call the brake holds (at rest on its brakes).
 void DriveMechanics::change_mode(Mechanics m, double position, double velocity, double force_now, double now) noexcept {

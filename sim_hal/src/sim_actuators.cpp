@@ -130,6 +130,17 @@ void SimActuators::glitch_position(int leg, double offset) noexcept {
   if (leg >= 0 && leg < kLegs) glitch_[static_cast<std::size_t>(leg)] = offset;
 }
 
+bool SimActuators::hold_brakes(bool closed) {
+  for (int i = 0; i < kLegs; ++i) mechanics_[static_cast<std::size_t>(i)].hold_brake(closed, plant_.leg_length()[i]);
+  apply_drive_side_forces();
+  return true;
+}
+
+void SimActuators::weaken_brake(int leg, double factor) noexcept {
+  if (leg < 0 || leg >= kLegs || !std::isfinite(factor) || factor < 0.0) return;
+  mechanics_[static_cast<std::size_t>(leg)].set_brake_capacity(factor * 2.0 * plant_.force_limit());
+}
+
 void SimActuators::drift_position(int leg, double rate) noexcept {
   if (leg < 0 || leg >= kLegs || !std::isfinite(rate)) return;
   drift_rate_[static_cast<std::size_t>(leg)] = rate;
@@ -236,7 +247,7 @@ void SimActuators::read(hal::Feedback& out) noexcept {
   // The drive's own hold loop runs at the loop rate too.
   bool own_loop = false;
   for (auto s : state_) own_loop = own_loop || s != hal::DriveState::kEnabled;
-  for (const DriveMechanics& m : mechanics_) own_loop = own_loop || m.seized() || m.brake_closing();
+  for (const DriveMechanics& m : mechanics_) own_loop = own_loop || m.seized() || m.brake_closing() || m.brake_held();
   if (own_loop) apply_drive_side_forces();
 
   head_ = (head_ + 1) % static_cast<int>(history_.size());

@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include "fixture.hpp"
+#include <filesystem>
+
+#include "stewart/runtime/brake_test.hpp"
 #include "stewart/runtime/config_loader.hpp"
 #include "stewart/sim/sim_digital_io.hpp"
 
@@ -377,6 +380,72 @@ TEST(Rescue, AStopHaltsItAtOnce) {
   hal::Feedback fb;
   r.drives.read(fb);
   for (const auto& l : fb.leg) EXPECT_EQ(l.state, hal::DriveState::kQuickStop);
+}
+
+// The holding-brake test on the sim backend: brakes that hold pass; a worn
+// one slips under the pull and fails the test, naming its leg; the drives get
+// a command every cycle they are enabled; the record then refuses engage.
+TEST(BrakeTest, HoldingBrakesPassAWornOneSlipsAndEngageIsRefusedAfterIt) {
+  daemon::DaemonConfig cfg = sim_config();
+  cfg.safety.brake_test_record = (std::filesystem::temp_directory_path() / "stewart-brake-test.toml").string();
+  std::filesystem::remove(cfg.safety.brake_test_record);
+  std::atomic<bool> stop{false};
+  {
+    sim::Plant plant(cfg.platform, cfg.sim);
+    plant.reset_at_rest(cfg.platform.park);
+    sim::SimActuators drives(plant);
+    sim::SimClock clock(plant);
+    const LegVec before = plant.leg_length();
+    const BrakeTestReport r = run_brake_test(drives, clock, cfg, stop);
+    ASSERT_TRUE(r.error.empty()) << r.error;
+    EXPECT_TRUE(r.pass) << r.text();
+    for (const LegBrakeResult& l : r.legs) {
+      EXPECT_TRUE(l.tested);
+      EXPECT_GT(l.load, 1000.0);
+      EXPECT_GT(l.pull_travel, l.push_travel) << "pulling loads the brake with the platform and the motor: 2.3 x, pushing 0.3 x";
+    }
+    EXPECT_LT((plant.leg_length() - before).cwiseAbs().maxCoeff(), 1e-3) << "back where it was, on the brakes";
+    EXPECT_EQ(drives.output_counters().repeated, 0u) << "a command every cycle the drives were enabled";
+    hal::Feedback fb;
+    drives.read(fb);
+    for (const auto& l : fb.leg) EXPECT_EQ(l.state, hal::DriveState::kDisabled);
+  }
+  sim::Plant plant(cfg.platform, cfg.sim);
+  plant.reset_at_rest(cfg.platform.park);
+  sim::SimActuators drives(plant);
+  sim::SimClock clock(plant);
+  drives.weaken_brake(3, 0.05);
+  const BrakeTestReport r = run_brake_test(drives, clock, cfg, stop);
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_FALSE(r.pass);
+  EXPECT_TRUE(r.legs[2].pass);
+  EXPECT_FALSE(r.legs[3].pass) << r.text();
+  EXPECT_FALSE(r.legs[4].tested) << "the test ends at the brake that slipped";
+  EXPECT_NE(r.text().find("leg 4: load"), std::string::npos);
+  EXPECT_NE(r.text().find("SLIPS"), std::string::npos);
+  {
+    std::FILE* f = std::fopen(cfg.safety.brake_test_record.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs(r.record("2026-12-25T00:00:00Z").c_str(), f);
+    std::fclose(f);
+  }
+  std::string why;
+  EXPECT_TRUE(brake_test_failed(cfg.safety.brake_test_record, why)) << why;
+  // The runtime reads the record: engage refused.
+  sim::Plant p2(cfg.platform, cfg.sim);
+  p2.reset_at_rest(cfg.platform.park);
+  sim::SimActuators d2(p2);
+  sim::SimClock c2(p2);
+  Runtime rt(cfg, d2, nullptr);
+  for (int k = 0; k < 3; ++k) {
+    rt.cycle(c2.now_ns());
+    c2.sleep_until(c2.now_ns() + 1'000'000);
+  }
+  rt.post(OperatorCommand::kEngage);
+  rt.cycle(c2.now_ns());
+  EXPECT_EQ(rt.state(), State::kParked);
+  EXPECT_EQ(rt.last_refusal().reason, CommandRefusal::kBrakeTestFailed);
+  std::filesystem::remove(cfg.safety.brake_test_record);
 }
 
 TEST(Safety, ConfiguredLinesWithoutABackendToServeThemAreAnError) {

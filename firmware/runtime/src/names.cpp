@@ -75,6 +75,7 @@ const char* to_string(CommandRefusal r) noexcept {
     case CommandRefusal::kNotHeld: return "not-held";
     case CommandRefusal::kRescueUnsafe: return "rescue-unsafe";
     case CommandRefusal::kFeedbackUntrusted: return "feedback-untrusted";
+    case CommandRefusal::kBrakeTestFailed: return "brake-test-failed";
     case CommandRefusal::kCount: break;
   }
   return "unknown";
@@ -103,6 +104,8 @@ std::string describe_refusal(OperatorCommand c, CommandRefusal r, int leg, std::
              ") says a leg's sensor, mechanics or drive cannot be trusted: lower it by hand (docs/safety.md)";
     case CommandRefusal::kFeedbackUntrusted:
       return s + "leg " + std::to_string(leg + 1) + "'s feedback is not trusted now (" + to_string(static_cast<Fault>(code)) + ")";
+    case CommandRefusal::kBrakeTestFailed:
+      return s + "the last holding-brake test failed (stewartd --brake-test; [safety] brake_test_record)";
     case CommandRefusal::kCount: break;
   }
   return s + "unknown reason";

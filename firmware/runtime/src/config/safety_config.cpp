@@ -100,6 +100,11 @@ void read_safety(const Table& root, RuntimeConfig& c) {
   s.power_hold_time = t.optional_double("power_hold_time", s.power_hold_time, Range::closed(0.0, 86400.0));
   s.rescue_velocity = t.optional_double("rescue_velocity", s.rescue_velocity, Range::left_open(0.0, 0.1));
   s.rescue_acceleration = t.optional_double("rescue_acceleration", s.rescue_acceleration, Range::left_open(0.0, 1.0));
+  s.brake_test_factor = t.optional_double("brake_test_factor", s.brake_test_factor, Range::left_open(1.0, 3.0));
+  s.brake_test_time = t.optional_double("brake_test_time", s.brake_test_time, Range::left_open(0.0, 10.0));
+  s.brake_test_ramp = t.optional_double("brake_test_ramp", s.brake_test_ramp, Range::left_open(0.0, 2.0));
+  s.brake_test_max_travel = t.optional_double("brake_test_max_travel", s.brake_test_max_travel, Range::left_open(0.0, 0.05));
+  s.brake_test_record = t.optional_string("brake_test_record", s.brake_test_record);
 
   const Table inputs = t.optional_table("inputs");
   for (const std::string& name : in_file_order(inputs)) {
@@ -218,6 +223,11 @@ std::string describe_safety(const SafetyConfig& s) {
   o.kv("power_hold_time", config::toml_number(s.power_hold_time));
   o.kv("rescue_velocity", config::toml_number(s.rescue_velocity));
   o.kv("rescue_acceleration", config::toml_number(s.rescue_acceleration));
+  o.kv("brake_test_factor", config::toml_number(s.brake_test_factor));
+  o.kv("brake_test_time", config::toml_number(s.brake_test_time));
+  o.kv("brake_test_ramp", config::toml_number(s.brake_test_ramp));
+  o.kv("brake_test_max_travel", config::toml_number(s.brake_test_max_travel));
+  o.kv("brake_test_record", config::toml_string(s.brake_test_record));
   auto source = [&o](const hal::DigitalSource& src) {
     switch (src.kind) {
       case hal::DigitalSource::Kind::kDrive:

@@ -9,6 +9,7 @@
 #include "stewart/control/factory.hpp"
 #include "stewart/control/output.hpp"
 #include "stewart/model/dynamics.hpp"
+#include "stewart/runtime/brake_test.hpp"
 #include "stewart/runtime/config_loader.hpp"
 
 namespace stewart::runtime {
@@ -65,6 +66,10 @@ Runtime::Runtime(const RuntimeConfig& cfg, hal::Actuators& actuators, ReferenceS
       monitors_(cfg.watchdog),
       io_(io),
       safety_(cfg.safety) {
+  if (!cfg.safety.brake_test_record.empty()) {
+    std::string why;
+    brake_test_failed_ = brake_test_failed(cfg.safety.brake_test_record, why);
+  }
   if (cfg.safety.any() && io == nullptr) {
     error_ = "[safety] names " + std::to_string(cfg.safety.inputs.size()) + " input(s) and " +
              std::to_string(cfg.safety.outputs.size()) + " output(s), but no backend serves safety lines";
@@ -368,6 +373,7 @@ void Runtime::handle_command(OperatorCommand c, std::int64_t now_ns) noexcept {
       int input = -1;
       if (const CommandRefusal why = safety_refusal(input); why != CommandRefusal::kNone)
         return refuse(c, why, -1, static_cast<std::uint32_t>(input), now_ns);
+      if (brake_test_failed_) return refuse(c, CommandRefusal::kBrakeTestFailed, -1, 0, now_ns);
       if (fault_.fault != Fault::kNone) return refuse(c, CommandRefusal::kFaultLatched, fault_.leg, static_cast<std::uint32_t>(fault_.fault), now_ns);
       if (state_ != State::kParked) return refuse(c, CommandRefusal::kNotParked, -1, static_cast<std::uint32_t>(state_), now_ns);
       if (const hal::RequestResult r = act_.request_enable(); !r.ok()) {

@@ -149,6 +149,12 @@ class Actuators {
   // Ask the drives to stop and hold on their own, without the loop's commands
   // (used when feedback is lost).
   virtual void quick_stop() noexcept = 0;
+  // The holding-brake test (docs/safety.md): while `closed`, every drive
+  // keeps its brake closed even when enabled (CiA 402 0x60FE "set brake"
+  // with its mask), so a torque commanded in CST acts against the brake;
+  // false hands the brakes back to the drives. Off the cyclic path (may
+  // block: SDO on CAN). False when this backend cannot.
+  virtual bool hold_brakes(bool closed) { (void)closed; return false; }
   // Ask the drives to clear their latched faults (the CiA 402 fault-reset
   // edge) and the backend its latched link faults. Refused, naming the leg,
   // when a fault is known to persist.

@@ -62,6 +62,12 @@ class DriveMechanics {
       brake_position_ = position;
       applied_ = Mechanics::kBrake;
     }
+    if (brake_held_ && applied_ == Mechanics::kTorque) {
+      // A brake test: the motor's torque against the closed brake, which
+      // holds the leg where it closed up to its capacity, then slips.
+      return command + std::clamp(kBrakeStiffness * (brake_position_ - position) - kBrakeDamping * velocity, -brake_capacity_,
+                                  brake_capacity_);
+    }
     switch (applied_) {
       case Mechanics::kTorque: return command;
       case Mechanics::kHold: {
@@ -87,6 +93,17 @@ class DriveMechanics {
   // already holds it if it is on) from now on, whatever the mode.
   void seize(double position) noexcept;
   bool seized() const noexcept { return seized_; }
+  // A holding-brake test (CiA 402 0x60FE "set brake"): while `on`, the brake
+  // stays closed with the drive enabled, holding the leg where it is now (or
+  // where it already holds it), and the drive's torque acts against it.
+  void hold_brake(bool on, double position) noexcept {
+    if (on && !brake_held_ && !(lets_go(mode()) && !closing_)) brake_position_ = position;
+    brake_held_ = on;
+  }
+  bool brake_held() const noexcept { return brake_held_; }
+  // [N] how much the brake holds before it slips (a worn brake: less).
+  void set_brake_capacity(double f) noexcept { brake_capacity_ = f > 0.0 ? f : 0.0; }
+  double brake_capacity() const noexcept { return brake_capacity_; }
   // The mode of the last force() call (kBrake before the first).
   Mechanics mode() const noexcept { return mode_ == kNone ? Mechanics::kBrake : mode_; }
   // [m/s^2] > 0: a quick stop (kHold) slows the leg at this rate from the
@@ -100,6 +117,7 @@ class DriveMechanics {
 
  private:
   void change_mode(Mechanics m, double position, double velocity, double force_now, double now) noexcept;
+  static bool lets_go(Mechanics m) noexcept { return m == Mechanics::kBrake || m == Mechanics::kOff; }
 
   // Before the first force(): no mode yet, the brake position is not known.
   static constexpr Mechanics kNone = static_cast<Mechanics>(0xFF);
@@ -109,6 +127,7 @@ class DriveMechanics {
   Mechanics mode_ = kNone;
   Mechanics applied_ = Mechanics::kBrake;  // what acts: the mode, or the brake of a seized leg
   bool seized_ = false;
+  bool brake_held_ = false;
   double hold_position_ = 0.0;
   double hold_force_ = 0.0;
   double brake_position_ = 0.0;

@@ -66,6 +66,9 @@ class SimActuators final : public hal::Actuators {
   void disable() noexcept override;
   double brake_engage_time() const noexcept override { return mechanics_[0].brake_engage_delay(); }
   void quick_stop() noexcept override;
+  bool hold_brakes(bool closed) override;
+  // A worn brake: it holds `factor` x its capacity (2 x the force limit) before it slips.
+  void weaken_brake(int leg, double factor) noexcept;
   hal::RequestResult request_fault_reset() noexcept override;
   void read(hal::Feedback& out) noexcept override;
   void write(const hal::Command& cmd) noexcept override;

@@ -34,6 +34,7 @@ enum class CommandRefusal : std::uint8_t {
   kNotHeld = 12,       // rescue: the platform is not held after a fault (FAULT_HOLD)
   kRescueUnsafe = 13,  // rescue: the fault latched says a leg's sensor, mechanics or drive cannot be trusted (code: the Fault)
   kFeedbackUntrusted = 14,  // rescue: a leg's feedback is not trusted now (leg; code: the Fault its check would latch)
+  kBrakeTestFailed = 15,    // engage: the last holding-brake test failed ([safety] brake_test_record)
   kCount
 };
 const char* to_string(CommandRefusal r) noexcept;

@@ -72,6 +72,12 @@ struct SafetyConfig {
   double power_hold_time = 0.0;       // [s] the UPS holds the base this long after mains fail (with a power input)
   double rescue_velocity = 0.02;      // [m/s] the rescue lowering's peak speed (pose space, so each leg's too)
   double rescue_acceleration = 0.1;   // [m/s^2]
+  // The holding-brake test (brake_test.hpp).
+  double brake_test_factor = 1.3;       // x each leg's static load, both ways
+  double brake_test_time = 1.0;         // [s] each way
+  double brake_test_ramp = 0.2;         // [s] to the test torque and back
+  double brake_test_max_travel = 0.005; // [m] more than this is a brake that slips (the brake's and the drive train's give is less)
+  std::string brake_test_record;        // the last test's result ("" none); engage refused while it says "fail"
   bool any() const noexcept { return !inputs.empty() || !outputs.empty(); }
   // The lines in the order the backend's hal::DigitalIo takes them.
   std::vector<hal::DigitalSource> input_sources() const;

@@ -1,0 +1,54 @@
+// The holding-brake test (docs/safety.md, "Brake test"): parked on its
+// brakes, every brake held closed with the drives enabled (hal::Actuators::
+// hold_brakes), each leg in turn pushes with +factor x its static load and
+// pulls with -factor x it for hold_time each, in cyclic synchronous torque
+// against its closed brake, while the others stay at their static load; a
+// leg that moves more than max_travel fails. Then the drives are disabled
+// and the brakes handed back. As the servo drives' own brake-test blocks do
+// (Beckhoff's, Staeubli's safe brake test), but with the load the platform
+// itself gives each leg.
+//
+// Off the runtime's state machine: stewartd --brake-test runs it parked, in
+// a loop of its own at the loop rate that keeps the HAL's output contract
+// (a command every cycle while the drives are enabled).
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+#include "stewart/hal/actuators.hpp"
+#include "stewart/runtime/config.hpp"
+
+namespace stewart::runtime {
+
+struct LegBrakeResult {
+  double load = 0.0;          // [N] the leg's static load at the pose it rests in
+  double push_travel = 0.0;   // [m] the most it moved while pushing with +factor x load
+  double pull_travel = 0.0;   // [m] ... while pulling with -factor x load
+  bool tested = false;        // (a brake that slips ends the test: the legs after it are not pushed)
+  bool pass = false;
+};
+
+struct BrakeTestReport {
+  std::string error;  // why it could not run (then nothing else is set)
+  std::array<LegBrakeResult, kLegs> legs{};
+  bool pass = false;  // every leg passed
+  double factor = 0.0, hold_time = 0.0, max_travel = 0.0;
+  // One line per leg and a verdict, for stdout and the record.
+  std::string text() const;
+  // The record stewartd keeps ([safety] brake_test_record): "result = "pass"" ... (TOML).
+  std::string record(const std::string& when) const;
+};
+
+// Runs the test at cfg.loop.rate_hz on the booted backend; `stop` (a
+// signal) ends it early, disabled. The platform must be parked (at rest on
+// its brakes): the caller checks.
+BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const RuntimeConfig& cfg, const std::atomic<bool>& stop);
+
+// A record written by a test, read back: true when it says "fail". Missing
+// or unreadable: false, and `why` says so ("" when it read a pass).
+bool brake_test_failed(const std::string& path, std::string& why);
+
+}  // namespace stewart::runtime

@@ -1,0 +1,172 @@
+// The holding-brake test (see brake_test.hpp).
+#include "stewart/runtime/brake_test.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "stewart/model/dynamics.hpp"
+#include "stewart/model/kinematics.hpp"
+
+namespace stewart::runtime {
+
+namespace {
+std::size_t u(int i) { return static_cast<std::size_t>(i); }
+}  // namespace
+
+std::string BrakeTestReport::text() const {
+  if (!error.empty()) return "brake test not run: " + error + "\n";
+  std::string s;
+  char buf[200];
+  for (int i = 0; i < kLegs; ++i) {
+    const LegBrakeResult& l = legs[u(i)];
+    if (!l.tested) {
+      std::snprintf(buf, sizeof buf, "leg %d: load %.0f N; not tested (the test ended at a brake that slipped)\n", i + 1, l.load);
+      s += buf;
+      continue;
+    }
+    std::snprintf(buf, sizeof buf, "leg %d: load %.0f N; pushing %+.0f N moved %.2f mm, pulling %+.0f N moved %.2f mm: %s\n", i + 1,
+                  l.load, factor * l.load, l.push_travel * 1e3, -factor * l.load, l.pull_travel * 1e3, l.pass ? "holds" : "SLIPS");
+    s += buf;
+  }
+  std::snprintf(buf, sizeof buf, "brake test: %s (%.2f x each leg's static load both ways for %.1f s, at most %.1f mm of travel)\n",
+                pass ? "passed" : "FAILED", factor, hold_time, max_travel * 1e3);
+  return s + buf;
+}
+
+std::string BrakeTestReport::record(const std::string& when) const {
+  std::string s = "# stewartd --brake-test\nresult = \"" + std::string(pass ? "pass" : "fail") + "\"\nwhen = \"" + when + "\"\n";
+  char buf[160];
+  for (int i = 0; i < kLegs; ++i) {
+    const LegBrakeResult& l = legs[u(i)];
+    std::snprintf(buf, sizeof buf, "[leg%d]\nload = %.1f\ntested = %s\npush_travel = %.6f\npull_travel = %.6f\npass = %s\n", i + 1,
+                  l.load, l.tested ? "true" : "false", l.push_travel, l.pull_travel, l.pass ? "true" : "false");
+    s += buf;
+  }
+  return s;
+}
+
+bool brake_test_failed(const std::string& path, std::string& why) {
+  std::ifstream in(path);
+  if (!in) {
+    why = path + ": no brake-test record (stewartd --brake-test makes it)";
+    return false;
+  }
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("result = ", 0) != 0) continue;
+    if (line == "result = \"pass\"") {
+      why.clear();
+      return false;
+    }
+    if (line == "result = \"fail\"") {
+      why = path + ": the last brake test failed";
+      return true;
+    }
+  }
+  why = path + ": not a brake-test record (no result line)";
+  return false;
+}
+
+BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const RuntimeConfig& cfg, const std::atomic<bool>& stop) {
+  BrakeTestReport r;
+  const SafetyConfig& s = cfg.safety;
+  r.factor = s.brake_test_factor;
+  r.hold_time = s.brake_test_time;
+  r.max_travel = s.brake_test_max_travel;
+  const auto period = static_cast<std::int64_t>(std::llround(1e9 / cfg.loop.rate_hz));
+  const Dynamics model(cfg.platform.geometry, cfg.platform.mass);
+  const double limit = cfg.limits.force > 0.0 ? cfg.limits.force : cfg.platform.actuator.force_limit();
+  hal::Feedback fb;
+  hal::Command cmd;
+  auto cycle = [&](bool write) {
+    if (write) act.write(cmd);
+    act.end_cycle();
+    clock.sleep_until(clock.now_ns() + period);
+    act.read(fb);
+  };
+  act.read(fb);
+  for (int k = 0; k < 5; ++k) cycle(false);
+  LegVec q;
+  for (int i = 0; i < kLegs; ++i) {
+    const hal::LegFeedback& f = fb.leg[u(i)];
+    if (f.state != hal::DriveState::kDisabled) {
+      r.error = "leg " + std::to_string(i + 1) + "'s drive is " + hal::to_string(f.state) + ", not disabled on its brake";
+      return r;
+    }
+    q[i] = f.position;
+  }
+  const FkResult fk = forward_kinematics(cfg.platform.geometry, q, cfg.platform.park);
+  if (!fk.ok()) {
+    r.error = "the legs' lengths make no pose";
+    return r;
+  }
+  const LegVec load = model.static_forces(fk.pose);
+  for (int i = 0; i < kLegs; ++i) {
+    r.legs[u(i)].load = load[i];
+    if (s.brake_test_factor * std::abs(load[i]) > limit) {
+      r.error = "leg " + std::to_string(i + 1) + ": " + std::to_string(s.brake_test_factor) + " x its load is more than the force limit";
+      return r;
+    }
+  }
+  if (!act.hold_brakes(true)) {
+    r.error = "this backend cannot hold the brakes closed with the drives enabled";
+    return r;
+  }
+  auto give_up = [&](const std::string& why) {
+    act.disable();
+    for (int k = 0; k < 20; ++k) cycle(false);
+    act.hold_brakes(false);
+    r.error = why;
+    r.pass = false;
+    return r;
+  };
+  for (int i = 0; i < kLegs; ++i) cmd.force[u(i)] = load[i];
+  if (const hal::RequestResult e = act.request_enable(); !e.ok()) return give_up("enable refused: " + hal::describe(e));
+  // The drives come up holding the load they will carry (the brakes take it all the while).
+  const auto enable_cycles = static_cast<int>(cfg.watchdog.enable_timeout * cfg.loop.rate_hz);
+  bool all = false;
+  for (int k = 0; k < enable_cycles && !all; ++k) {
+    cycle(true);
+    all = std::all_of(fb.leg.begin(), fb.leg.end(), [](const hal::LegFeedback& f) { return f.state == hal::DriveState::kEnabled; });
+    if (stop.load()) return give_up("stopped by a signal");
+  }
+  if (!all) return give_up("not every drive reached operation enabled within enable_timeout");
+  const auto ramp = std::max(1, static_cast<int>(s.brake_test_ramp * cfg.loop.rate_hz));
+  const auto hold = std::max(1, static_cast<int>(s.brake_test_time * cfg.loop.rate_hz));
+  r.pass = true;
+  for (int leg = 0; leg < kLegs; ++leg) {
+    for (const double sign : {+1.0, -1.0}) {
+      const double start = fb.leg[u(leg)].position;
+      const double target = sign * s.brake_test_factor * load[leg];
+      double travel = 0.0;
+      // Up to the test torque, held, and back to the load.
+      for (int k = 0; k < 2 * ramp + hold; ++k) {
+        const double a = k < ramp ? static_cast<double>(k + 1) / ramp : k < ramp + hold ? 1.0 : static_cast<double>(2 * ramp + hold - k - 1) / ramp;
+        for (int i = 0; i < kLegs; ++i) cmd.force[u(i)] = load[i];
+        cmd.force[u(leg)] = load[leg] + a * (target - load[leg]);
+        cycle(true);
+        const hal::LegFeedback& f = fb.leg[u(leg)];
+        if (f.state != hal::DriveState::kEnabled) return give_up("leg " + std::to_string(leg + 1) + "'s drive left operation enabled");
+        travel = std::max(travel, std::abs(f.position - start));
+        if (stop.load()) return give_up("stopped by a signal");
+        if (travel > s.brake_test_max_travel) break;  // it slips: no further push on a failed brake
+      }
+      (sign > 0 ? r.legs[u(leg)].push_travel : r.legs[u(leg)].pull_travel) = travel;
+      if (travel > s.brake_test_max_travel) break;
+    }
+    LegBrakeResult& l = r.legs[u(leg)];
+    l.tested = true;
+    l.pass = l.push_travel <= s.brake_test_max_travel && l.pull_travel <= s.brake_test_max_travel;
+    r.pass = r.pass && l.pass;
+    if (!l.pass) break;  // a brake that slips ends the test: the others are not pushed on a platform it no longer holds
+  }
+  act.disable();
+  for (int k = 0; k < 20; ++k) cycle(false);
+  act.hold_brakes(false);
+  return r;
+}
+
+}  // namespace stewart::runtime
