@@ -584,7 +584,7 @@ def checks(ct):
           "wanted code=exited, status=0/SUCCESS (SIGTERM handled: parked, then exit 0)\njournal:\n"
           + journal(ct, "stewartd.service", c))
     m, _ = wait_journal(ct, "stewartd.service", c, r"^stewartd: (\S+) after [0-9.]+ s .*$", 10, "stewartd's last line")
-    check(m.group(1) == "PARKED" and "(it never tracked)" in m.group(0) and m.group(0).endswith(" 0 faults"),
+    check(m.group(1) == "PARKED" and "(it never tracked)" in m.group(0) and re.search(r", 0 faults(,|$)", m.group(0)) is not None,
           f"stewartd's last line: '{m.group(0)}'; wanted PARKED, it never tracked, 0 faults")
     say(f"ok: exit status 0; '{m.group(0)}' ({time.monotonic() - t:.1f} s)")
 
