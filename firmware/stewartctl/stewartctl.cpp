@@ -270,10 +270,16 @@ int main(int argc, char** argv) {
   auto* cmd = app.add_subcommand("command", "Send one command");
   std::string command_name;
   int repeat = 1;
-  cmd->add_option("name", command_name, "engage, park, reset, stop, inhibit (ignore setpoints, hold) or resume")
+  cmd->add_option("name", command_name, "engage, park, reset, stop, inhibit (ignore setpoints, hold), resume or rescue")
       ->required()
       ->check(CLI::IsMember({"engage", "park", "reset", "stop", "inhibit", "resume", "rescue"}));
   cmd->add_option("--repeat", repeat, "Send it this many times, 10 ms apart (commands are idempotent)")->check(CLI::Range(1, 100));
+
+  auto* rescue = app.add_subcommand("rescue",
+                                    "FAULT_HOLD: lower the platform slowly to park on the loop's position hold (the same as "
+                                    "`command rescue`; refused, with the reason in `status`, unless the chain is closed and every "
+                                    "leg's drive and feedback can be trusted: docs/safety.md)");
+  rescue->add_option("--repeat", repeat, "Send it this many times, 10 ms apart")->check(CLI::Range(1, 100));
 
   auto* stream = app.add_subcommand("stream", "Stream a trajectory as setpoints");
   std::string traj_name;
@@ -419,7 +425,8 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   const std::string target = ipv4_text(ip) + ":" + std::to_string(port);
 
-  if (*cmd) {
+  if (*rescue) command_name = "rescue";
+  if (*cmd || *rescue) {
     static const std::map<std::string, Command> names = {{"engage", Command::kEngage}, {"park", Command::kPark},
                                                           {"reset", Command::kReset},   {"stop", Command::kStop},
                                                           {"inhibit", Command::kInhibit}, {"resume", Command::kResume},
