@@ -97,7 +97,7 @@ TEST(HostPacket, EveryStructuralRejection) {
   EXPECT_EQ(with([](auto& b) { b[5] = 0x80 | 3; }, n), Reject::kBadFlags);
   EXPECT_EQ(with([](auto& b) { b[5] = kFlagVelocity; }, n), Reject::kBadFlags);
   EXPECT_EQ(with([](auto& b) { b[5] = kFlagPose; }, n), Reject::kBadLength);  // flags say 112 bytes
-  EXPECT_EQ(with([](auto& b) { b[6] = 7; }, n), Reject::kBadCommand);
+  EXPECT_EQ(with([](auto& b) { b[6] = 8; }, n), Reject::kBadCommand);
   EXPECT_EQ(with([](auto& b) { b[7] = 1; }, n), Reject::kBadCommand);
   EXPECT_EQ(with([](auto& b) { b[13] = 1; }, n), Reject::kBadFlags);  // reserved
 }
