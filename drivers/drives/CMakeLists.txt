@@ -12,6 +12,7 @@ add_library(stewart_drives STATIC
   src/bus_load.cpp
   src/sdo_client.cpp
   src/can_actuators.cpp
+  src/digital_lines.cpp
   src/boot.cpp)
 add_library(stewart::drives ALIAS stewart_drives)
 target_include_directories(stewart_drives PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -4,7 +4,7 @@
 # link faults, scaling, bus load, back-pressure, velocity from positions,
 # allocations.
 stewart_add_gtest(stewart_can_drives_test
-  SOURCES sdo_boot_test.cpp cyclic_test.cpp scaling_load_test.cpp velocity_test.cpp
+  SOURCES sdo_boot_test.cpp cyclic_test.cpp scaling_load_test.cpp velocity_test.cpp safety_lines_test.cpp
   LIBS stewart::drives stewart::drive_sim stewart::estimation
   LABELS unit)
 stewart_add_gtest(stewart_can_drives_alloc_test

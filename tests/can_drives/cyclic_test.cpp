@@ -132,6 +132,52 @@ TEST_F(Booted, ForeignEmcyIsAFaultUntilErrorResetOrOperatorReset) {
   EXPECT_NE(rig.fb.leg[1].state, hal::DriveState::kFault);
 }
 
+// EMCY 0x3220 (DC link undervoltage: the mains gone, a UPS running down)
+// from a drive that stays operation enabled is a power warning, not a drive
+// fault: the leg stays kEnabled (the runtime parks while the DC link still
+// holds), fault_code says which, until EMCY 0x0000. A fault that latched
+// before keeps its code; a drive that faults on it is a fault as any other.
+TEST_F(Booted, ADcLinkUndervoltageEmcyIsAPowerWarningNotAFault) {
+  ASSERT_TRUE(rig.act->request_enable().ok());
+  for (int i = 0; i < 6; ++i) rig.cycle();
+  ASSERT_TRUE(all(hal::DriveState::kEnabled));
+  canopen::Emcy e;
+  e.code = 0x3220;
+  e.error_register = 0x05;  // generic + voltage
+  rig.bus[0]->deliver(canopen::emcy(3, e));
+  rig.cycle();
+  EXPECT_EQ(rig.fb.leg[2].state, hal::DriveState::kEnabled);
+  EXPECT_TRUE(rig.fb.leg[2].power_warning);
+  EXPECT_EQ(rig.fb.leg[2].fault_code, 0x3220);
+  EXPECT_FALSE(rig.fb.leg[1].power_warning);
+  EXPECT_EQ(rig.act->counters(0).emcys, 1u);
+  for (int i = 0; i < 50; ++i) rig.cycle();
+  EXPECT_TRUE(rig.fb.leg[2].power_warning) << "until the drive says it is gone";
+  EXPECT_EQ(rig.fb.leg[2].state, hal::DriveState::kEnabled);
+  rig.bus[0]->deliver(canopen::emcy(3, canopen::Emcy{}));
+  rig.cycle();
+  EXPECT_FALSE(rig.fb.leg[2].power_warning);
+  EXPECT_EQ(rig.fb.leg[2].fault_code, 0);
+
+  // A fault first, then the warning: the fault's code stays the one shown.
+  e.code = 0x4310;
+  rig.bus[0]->deliver(canopen::emcy(2, e));
+  e.code = 0x3220;
+  rig.bus[0]->deliver(canopen::emcy(2, e));
+  rig.cycle();
+  EXPECT_EQ(rig.fb.leg[1].state, hal::DriveState::kFault);
+  EXPECT_EQ(rig.fb.leg[1].fault_code, 0x4310);
+  EXPECT_TRUE(rig.fb.leg[1].power_warning);
+
+  // A drive that faults on its undervoltage: its statusword says fault.
+  rig.drive(4).raise_fault(0x3220, false);
+  rig.cycle();
+  rig.cycle();
+  EXPECT_EQ(rig.fb.leg[4].state, hal::DriveState::kFault);
+  EXPECT_EQ(rig.fb.leg[4].fault_code, 0x3220);
+  EXPECT_TRUE(rig.fb.leg[4].power_warning);
+}
+
 TEST_F(Booted, QuickStopAndDisable) {
   ASSERT_TRUE(rig.act->request_enable().ok());
   for (int i = 0; i < 6; ++i) rig.cycle();

@@ -55,7 +55,9 @@ class FakeTransport final : public can::Transport {
   const can::TransportCounters& counters() const noexcept override { return c_; }
 
   // What the other nodes put on the wire for the master.
-  void deliver(const Frame& f) noexcept {
+  void deliver(const Frame& sent) noexcept {
+    Frame f = sent;
+    if (rewrite_in) rewrite_in(f);
     for (int copies = repeat_in && repeat_in(f) ? 2 : 1; copies > 0; --copies) {
       if (tail_ - head_ >= ring_.size()) return;  // overflow: dropped
       ring_[tail_ % ring_.size()] = f;
@@ -69,6 +71,10 @@ class FakeTransport final : public can::Transport {
   // others get it twice): a frame the master sends, or one the drives put
   // on the wire for it, arrives twice when the predicate says so.
   std::function<bool(const Frame&)> repeat_out, repeat_in;
+  // Changes what a node sends before the master gets it: a test's stand-in
+  // for what the drive model does not do (a drive's 0x60FD bits other than
+  // its home switch, until SimulatedDrive has them).
+  std::function<void(Frame&)> rewrite_in;
   std::vector<Frame> log;  // frames the master sent (while record)
   bool record = true;
   int busy_left = 0;       // the next sends fail with kBusy

@@ -3,8 +3,10 @@
 
 #include <cmath>
 
-#include "stewart/drives/bus_load.hpp"
+#include "stewart/canopen/canopen.hpp"
 #include "stewart/canopen/scaling.hpp"
+#include "stewart/drives/bus_load.hpp"
+#include "stewart/drives/can_actuators.hpp"
 
 namespace stewart::drives {
 namespace {
@@ -70,6 +72,77 @@ TEST(BusLoad, VelocityPdoCostsAFramePerDrive) {
 
 TEST(BusLoad, Describe) {
   EXPECT_EQ(describe_bus_load("vcan0", six(3), 1000, 1e6), "vcan0: 3 drives, 0.76 ms per cycle worst case (76 % at 1000 Hz, nominal 63 %)");
+}
+
+// The safety lines: TPDO3 (4 bytes) per drive and a module's TPDO1 at the
+// event timer (100 ms), the module's RPDO1 every cycle and its heartbeat;
+// the figures say that input changes come on top.
+TEST(BusLoad, SafetyLinesAreCountedAtTheirEventTimer) {
+  BusTraffic t = six(3);
+  t.input_pdo = true;
+  t.modules = {ModuleTraffic{2, 1}};
+  const BusLoad l = bus_load(t, 1000, 1e6);
+  // 758 bits as above, + 3 x 0.01 x 95 (TPDO3) + 0.01 x 75 (TPDO1, 2 bytes) + 65 (RPDO1, 1 byte) + 0.05 x 65 (heartbeat).
+  EXPECT_NEAR(l.bits_worst, 758 + 2.85 + 0.75 + 65 + 3.25, 1e-9);
+  EXPECT_NEAR(l.frames, 1 + 3 * 2 + 0.2 + 0.03 + 0.01 + 1 + 0.05, 1e-9);
+  EXPECT_EQ(check_bus_load("vcan0", t, 1000, 1e6, 0.8, 6),
+            "bus vcan0: 3 drives (TPDO3 0x60FD every 100 ms) and 1 I/O module (TPDO1 every 100 ms, RPDO1 every cycle) at "
+            "1000 Hz need 0.83 ms of 1.00 ms per cycle worst case (83 %, limit 80 %; each input change adds one frame): use "
+            "1.5 ms, or split the legs over three buses");
+  t.modules = {};
+  EXPECT_EQ(describe_bus_load("vcan0", t, 1000, 1e6),
+            "vcan0: 3 drives (TPDO3 0x60FD every 100 ms), 0.76 ms per cycle worst case (76 % at 1000 Hz, nominal 63 %; each "
+            "input change adds one frame)");
+  t.modules = {ModuleTraffic{0, 1}};
+  t.input_pdo = false;
+  EXPECT_EQ(describe_bus_load("vcan0", t, 1000, 1e6),
+            "vcan0: 3 drives and 1 I/O module (RPDO1 every cycle), 0.83 ms per cycle worst case (83 % at 1000 Hz, nominal 69 %)");
+}
+
+// From the lines to the bus: the modules each bus carries, and what the
+// master lets through its receive filters there.
+TEST(SafetyLines, ThePlanSaysWhatEachBusCarriesAndReceives) {
+  std::array<DriveSpec, hal::kLegs> drives{};
+  for (int i = 0; i < hal::kLegs; ++i) {
+    drives[static_cast<std::size_t>(i)].bus = i / 3;
+    drives[static_cast<std::size_t>(i)].node = static_cast<std::uint8_t>(i + 1);
+  }
+  hal::DigitalSource leg, a, b, c;
+  leg.kind = hal::DigitalSource::Kind::kDrive;
+  leg.leg = 4;
+  leg.bit = 31;
+  a.kind = b.kind = c.kind = hal::DigitalSource::Kind::kIoModule;
+  a.bus = 1, a.node = 20, a.group = 2, a.bit = 1;
+  b.bus = 1, b.node = 20, b.group = 1, b.bit = 0;
+  c.bus = 1, c.node = 20, c.group = 3, c.bit = 7;
+  const std::array in{leg, a, b};
+  const std::array out{c};
+  LinePlan plan;
+  ASSERT_TRUE(plan_lines(in, out, drives, 2, 127, plan).ok);
+  EXPECT_TRUE(plan.drive_inputs);
+  ASSERT_EQ(plan.modules.size(), 1u);
+  EXPECT_EQ(plan.modules[0].groups_in, 2) << "the highest input group a line uses";
+  EXPECT_EQ(plan.modules[0].groups_out, 3);
+  BusTraffic t0 = six(3), t1 = six(3);
+  add_line_traffic(plan, 0, t0);
+  add_line_traffic(plan, 1, t1);
+  EXPECT_TRUE(t0.input_pdo && t1.input_pdo) << "TPDO3 on every drive";
+  EXPECT_TRUE(t0.modules.empty());
+  ASSERT_EQ(t1.modules.size(), 1u);
+  EXPECT_EQ(t1.modules[0].in_bytes, 2);
+  EXPECT_EQ(t1.modules[0].out_bytes, 3);
+
+  std::vector<std::uint32_t> ids;
+  for (const can::Filter& f : receive_filters(drives, plan, 1)) {
+    EXPECT_EQ(f.mask, 0x7FFu);
+    ids.push_back(f.id);
+  }
+  EXPECT_EQ(ids, (std::vector<std::uint32_t>{0x184, 0x284, 0x084, 0x584, 0x704, 0x384,  // leg 4
+                                             0x185, 0x285, 0x085, 0x585, 0x705, 0x385,  // leg 5
+                                             0x186, 0x286, 0x086, 0x586, 0x706, 0x386,  // leg 6
+                                             0x194, 0x094, 0x594, 0x714}));              // the module: TPDO1, EMCY, SDO, heartbeat
+  // Without lines: the drives' identifiers as before.
+  EXPECT_EQ(receive_filters(drives, LinePlan{}, 0).size(), 15u);
 }
 
 }  // namespace

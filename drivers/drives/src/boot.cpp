@@ -1,10 +1,11 @@
 // The boot sequence of the master (docs/can-backend.md, "Boot"): per drive
 // NMT reset communication, its boot-up message, the identity and capability
 // checks, the heartbeats, the PDO mappings and CST mode, all by expedited
-// SDO; then NMT start for every drive and one priming cycle, so the loop's
-// first read() has feedback. Blocking, off the real-time path; the first
-// failure stops the boot, named, and no RPDO with enable bits has been sent
-// (the priming RPDO carries controlword 0x0000).
+// SDO; per CiA 401 I/O module of the safety lines the same, with its device
+// type, its groups and its PDOs; then NMT start for every node and one
+// priming cycle, so the loop's first read() has feedback. Blocking, off the
+// real-time path; the first failure stops the boot, named, and no RPDO with
+// enable bits has been sent (the priming RPDO carries controlword 0x0000).
 #include <cmath>
 #include <algorithm>
 #include <cstdio>
@@ -41,9 +42,50 @@ std::string hex(std::uint32_t v, int digits) {
   std::snprintf(buf, sizeof buf, "0x%0*X", digits, v);
   return buf;
 }
+
+bool absent(const SdoResult& r) {
+  return r.abort_code == canopen::abort::kNoObject || r.abort_code == canopen::abort::kNoSubindex;
+}
+
+std::string sdo_write(SdoClient& sdo, std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size) {
+  const SdoResult r = sdo.write(index, sub, value, size);
+  return r.ok ? std::string() : r.error;
+}
+
+// CiA 301 re-mapping: invalid, count 0, entries, count, transmission type,
+// (event-driven: inhibit time 0 where the node has one, the event timer),
+// valid.
+std::string map_pdo(SdoClient& sdo, std::uint16_t comm, std::uint16_t map, std::uint32_t cob, const canopen::PdoMap& m,
+                    std::uint8_t type = kTransmissionSync, std::uint16_t event_timer_ms = 0) {
+  if (auto e = sdo_write(sdo, comm, 1, kCobInvalid | cob, 4); !e.empty()) return e;
+  if (auto e = sdo_write(sdo, map, 0, 0, 1); !e.empty()) return e;
+  for (int i = 0; i < m.count; ++i)
+    if (auto e = sdo_write(sdo, map, static_cast<std::uint8_t>(i + 1), m.entry[u(i)].mapping(), 4); !e.empty()) return e;
+  if (auto e = sdo_write(sdo, map, 0, m.count, 1); !e.empty()) return e;
+  if (auto e = sdo_write(sdo, comm, 2, type, 1); !e.empty()) return e;
+  if (event_timer_ms != 0) {
+    // Inhibit time 0: a change goes out at once (a node without one does that anyway).
+    if (const SdoResult r = sdo.write(comm, 3, 0, 2); !r.ok && !absent(r)) return r.error;
+    // The event timer repeats an unchanged value: its age is what tells a silent node.
+    if (const SdoResult r = sdo.write(comm, 5, event_timer_ms, 2); !r.ok)
+      return r.error + (absent(r) ? " (without an event timer an unchanged input is never repeated, and a silent node "
+                                    "cannot be told from a quiet one)"
+                                  : "");
+  }
+  return sdo_write(sdo, comm, 1, cob, 4);
+}
+
+// A PDO the node does not have needs no disabling.
+std::string disable_pdo(SdoClient& sdo, std::uint16_t comm, std::uint32_t cob) {
+  const SdoResult r = sdo.write(comm, 1, kCobInvalid | cob, 4);
+  return r.ok || absent(r) ? std::string() : r.error;
+}
+
+constexpr std::uint8_t kTransmissionEvent = 254;  // event-driven (manufacturer-specific event: a change), repeated by the event timer
 }  // namespace
 
 hal::Result CanActuators::boot() {
+  booted_ = true;
   for (int b = 0; b < bus_count(); ++b) {
     if (hal::Result r = boot_bus(b); !r.ok) return r;
   }
@@ -54,38 +96,40 @@ hal::Result CanActuators::boot_bus(int bus) {
   for (const int leg : buses_[u(bus)].legs) {
     if (hal::Result r = boot_drive(leg); !r.ok) return r;
   }
+  for (const int m : buses_[u(bus)].modules) {
+    if (hal::Result r = boot_module(m); !r.ok) return r;
+  }
   return hal::Result::success();
 }
 
-hal::Result CanActuators::boot_drive(int leg) {
-  Drive& d = (*drive_)[u(leg)];
-  can::Transport& t = *buses_[u(d.bus)].transport;
-  const std::string name = who(leg);
+std::string CanActuators::who_module(int m) const {
+  const IoModuleSpec& s = modules_[u(m)].spec;
+  return "I/O module node " + std::to_string(s.node) + " on bus " + bus_name(s.bus);
+}
+
+// 1. of a node's boot: NMT reset communication, then the boot-up message.
+// Without one (missed, or the node does not send it after a reset
+// communication), an SDO read of 0x1000 is the probe, as a CiA 302 master's:
+// a node that answers it is there and boots.
+hal::Result CanActuators::reset_and_find(can::Transport& t, std::uint8_t node, const std::string& name, canopen::NmtState* nmt,
+                                         bool& boot_up_seen) {
   const auto sdo_ns = static_cast<std::int64_t>(opt_.sdo_timeout * 1e9);
   const auto boot_ns = static_cast<std::int64_t>(opt_.boot_timeout * 1e9);
-
-  // Frames seen meanwhile: boot-up and heartbeats of this drive.
   bool booted = false;
   auto other = [&](const can::Frame& f) {
-    std::uint8_t node = 0;
+    std::uint8_t from = 0;
     canopen::NmtState s{};
-    if (!f.is_error() && canopen::decode_heartbeat(f, node, s) && node == d.node) {
-      d.nmt = s;
+    if (!f.is_error() && canopen::decode_heartbeat(f, from, s) && from == node) {
+      *nmt = s;
       if (s == canopen::NmtState::kBootUp) booted = true;
     }
   };
-
-  // 1. NMT reset communication, then the boot-up message. Without one
-  // (missed, or the drive does not send it after a reset communication),
-  // an SDO read of 0x1000 is the probe, as a CiA 302 master's: a drive that
-  // answers it is there and boots.
-  if (!send_retry(t, canopen::nmt(canopen::NmtCommand::kResetCommunication, d.node), wall_ns() + sdo_ns))
+  if (!send_retry(t, canopen::nmt(canopen::NmtCommand::kResetCommunication, node), wall_ns() + sdo_ns))
     return hal::Result::failure(name + ": cannot send NMT reset communication on " + t.name());
   const std::int64_t deadline = wall_ns() + boot_ns;
   can::Frame f;
-  SdoClient probe(t, d.node, sdo_ns, other, opt_.sdo_retries);
-  d.identity = DriveIdentity{};
-  // The probe goes out every probe_every while no boot-up came (a drive
+  SdoClient probe(t, node, sdo_ns, other, opt_.sdo_retries);
+  // The probe goes out every probe_every while no boot-up came (a node
   // still starting does not answer it either), and a last time at the end.
   const std::int64_t probe_every = std::max<std::int64_t>(100'000'000, 4 * sdo_ns);
   std::int64_t next_probe = wall_ns() + probe_every;
@@ -96,10 +140,7 @@ hal::Result CanActuators::boot_drive(int leg) {
     if (now >= next_probe || now >= deadline) {
       next_probe = now + probe_every;
       const SdoResult answer = probe.read(canopen::od::kDeviceType, 0);
-      if (booted || answer.ok || answer.abort_code != 0) {  // (an abort is an answer too)
-        d.identity.boot_up_seen = booted;
-        break;
-      }
+      if (booted || answer.ok || answer.abort_code != 0) break;  // (an abort is an answer too)
     }
     if (now >= deadline) {  // (probed above, at this same instant)
       char buf[160];
@@ -110,6 +151,99 @@ hal::Result CanActuators::boot_drive(int leg) {
     const std::int64_t w = wall_ns();
     t.wait(std::max<std::int64_t>(0, std::min(next_probe, deadline) - w));
   }
+  boot_up_seen = booted;
+  return hal::Result::success();
+}
+
+hal::Result CanActuators::boot_module(int mi) {
+  Module& m = modules_[u(mi)];
+  can::Transport& t = *buses_[u(m.spec.bus)].transport;
+  const std::string name = who_module(mi);
+  const auto sdo_ns = static_cast<std::int64_t>(opt_.sdo_timeout * 1e9);
+  auto fail = [&](const std::string& why) { return hal::Result::failure(name + ": " + why + "; nothing was enabled"); };
+  if (hal::Result r = reset_and_find(t, m.spec.node, name, &m.nmt, m.boot_up_seen); !r.ok)
+    return hal::Result::failure(r.message + "; nothing was enabled");
+  auto other = [&](const can::Frame& f) {
+    std::uint8_t node = 0;
+    canopen::NmtState s{};
+    if (!f.is_error() && canopen::decode_heartbeat(f, node, s) && node == m.spec.node) m.nmt = s;
+  };
+  SdoClient sdo(t, m.spec.node, sdo_ns, other, opt_.sdo_retries);
+
+  // What it is, and whether it has the groups the lines need.
+  const SdoResult type = sdo.read(canopen::od::kDeviceType, 0);
+  if (!type.ok) return fail(type.error);
+  if ((type.value & 0xFFFF) != cia401::kProfile)
+    return fail("device type (0x1000) " + hex(type.value, 8) + " is not a CiA 401 I/O module (profile " +
+                std::to_string(type.value & 0xFFFF) + ", expected 401)");
+  for (const auto& [index, need, what] : {std::tuple{cia401::kInputs8, m.spec.groups_in, "input"},
+                                          std::tuple{cia401::kOutputs8, m.spec.groups_out, "output"}}) {
+    if (need == 0) continue;
+    const SdoResult r = sdo.read(index, 0);
+    if (!r.ok) return fail(r.error + " (the number of " + what + " groups)");
+    const auto has = static_cast<int>(r.value & 0xFF);
+    if (has < need)
+      return fail(hex(index, 4) + " sub 0 says " + std::to_string(has) + " " + what + (has == 1 ? " group" : " groups") +
+                  "; a configured line needs group " + std::to_string(need) + " (" + hex(index, 4) + " sub " +
+                  std::to_string(need) + ")");
+  }
+
+  // Heartbeats: its own, and its watch on the master's (on loss it sets its
+  // outputs to 0, as a drive stops when the master does).
+  if (auto e = sdo_write(sdo, canopen::od::kProducerHeartbeat, 0, opt_.heartbeat_ms, 2); !e.empty()) return fail(e);
+  {
+    const std::uint32_t consumer = (static_cast<std::uint32_t>(opt_.master_node) << 16) | (3u * opt_.master_heartbeat_ms);
+    if (const SdoResult r = sdo.write(canopen::od::kConsumerHeartbeat, 1, consumer, 4); !r.ok)
+      return fail(r.error + (absent(r) ? " (the module cannot watch the master's heartbeat: its outputs would stay as they "
+                                         "are when stewartd stops)"
+                                       : ""));
+  }
+
+  // PDOs: TPDO1 = its input groups, event-driven; RPDO1 = its output groups,
+  // applied at the SYNC; the rest off.
+  if (m.spec.groups_in > 0) {
+    if (auto e = map_pdo(sdo, canopen::od::kTpdoComm, canopen::od::kTpdoMap, canopen::tpdo_id(1, m.spec.node), m.tpdo,
+                         kTransmissionEvent, kInputEventTimerMs);
+        !e.empty())
+      return fail(e);
+  } else if (auto e = disable_pdo(sdo, canopen::od::kTpdoComm, canopen::tpdo_id(1, m.spec.node)); !e.empty()) {
+    return fail(e);
+  }
+  if (m.spec.groups_out > 0) {
+    if (auto e = map_pdo(sdo, canopen::od::kRpdoComm, canopen::od::kRpdoMap, canopen::rpdo_id(1, m.spec.node), m.rpdo);
+        !e.empty())
+      return fail(e);
+  } else if (auto e = disable_pdo(sdo, canopen::od::kRpdoComm, canopen::rpdo_id(1, m.spec.node)); !e.empty()) {
+    return fail(e);
+  }
+  for (int n = 2; n <= 4; ++n) {
+    const auto k = static_cast<std::uint16_t>(n - 1);
+    if (auto e = disable_pdo(sdo, static_cast<std::uint16_t>(canopen::od::kTpdoComm + k), canopen::tpdo_id(n, m.spec.node));
+        !e.empty())
+      return fail(e);
+    if (auto e = disable_pdo(sdo, static_cast<std::uint16_t>(canopen::od::kRpdoComm + k), canopen::rpdo_id(n, m.spec.node));
+        !e.empty())
+      return fail(e);
+  }
+  return hal::Result::success();
+}
+
+hal::Result CanActuators::boot_drive(int leg) {
+  Drive& d = (*drive_)[u(leg)];
+  can::Transport& t = *buses_[u(d.bus)].transport;
+  const std::string name = who(leg);
+  const auto sdo_ns = static_cast<std::int64_t>(opt_.sdo_timeout * 1e9);
+
+  // Heartbeats of this drive seen meanwhile.
+  auto other = [&](const can::Frame& f) {
+    std::uint8_t node = 0;
+    canopen::NmtState s{};
+    if (!f.is_error() && canopen::decode_heartbeat(f, node, s) && node == d.node) d.nmt = s;
+  };
+
+  // 1. NMT reset communication, then its boot-up message (or an answer to the SDO probe).
+  d.identity = DriveIdentity{};
+  if (hal::Result r = reset_and_find(t, d.node, name, &d.nmt, d.identity.boot_up_seen); !r.ok) return r;
 
   // The transfers from here on; those it tried again are noted in the
   // identity whichever way the boot ends (stewartd prints them).
@@ -132,12 +266,6 @@ hal::Result CanActuators::boot_drive(int leg) {
   auto wr = [&](std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size) -> std::string {
     const SdoResult r = sdo.write(index, sub, value, size);
     return r.ok ? std::string() : r.error;
-  };
-  // A PDO the drive does not have needs no disabling.
-  auto disable_pdo = [&](std::uint16_t comm, std::uint32_t cob) -> std::string {
-    const SdoResult r = sdo.write(comm, 1, kCobInvalid | cob, 4);
-    if (r.ok || r.abort_code == canopen::abort::kNoObject || r.abort_code == canopen::abort::kNoSubindex) return {};
-    return r.error;
   };
   auto fail = [&](const std::string& why) { return hal::Result::failure(name + ": " + why + "; nothing was enabled"); };
 
@@ -241,32 +369,33 @@ hal::Result CanActuators::boot_drive(int leg) {
   }
 
   // 5. PDOs (CiA 301 re-mapping: invalid, count 0, entries, count, type, valid).
-  auto map_pdo = [&](std::uint16_t comm, std::uint16_t map, std::uint32_t cob, const canopen::PdoMap& m) -> std::string {
-    if (auto e = wr(comm, 1, kCobInvalid | cob, 4); !e.empty()) return e;
-    if (auto e = wr(map, 0, 0, 1); !e.empty()) return e;
-    for (int i = 0; i < m.count; ++i)
-      if (auto e = wr(map, static_cast<std::uint8_t>(i + 1), m.entry[u(i)].mapping(), 4); !e.empty()) return e;
-    if (auto e = wr(map, 0, m.count, 1); !e.empty()) return e;
-    if (auto e = wr(comm, 2, kTransmissionSync, 1); !e.empty()) return e;
-    return wr(comm, 1, cob, 4);
-  };
-  if (auto e = map_pdo(canopen::od::kRpdoComm, canopen::od::kRpdoMap, canopen::rpdo_id(1, d.node), rpdo1_); !e.empty())
+  // TPDO3 = the digital inputs 0x60FD when a safety line reads them (on
+  // every drive: one mapping for all), event-driven with the event timer.
+  const std::uint8_t node = d.node;
+  if (auto e = map_pdo(sdo, canopen::od::kRpdoComm, canopen::od::kRpdoMap, canopen::rpdo_id(1, node), rpdo1_); !e.empty())
     return fail(e);
   for (int n = 2; n <= 4; ++n)
-    if (auto e = disable_pdo(static_cast<std::uint16_t>(canopen::od::kRpdoComm + n - 1), canopen::rpdo_id(n, d.node)); !e.empty())
-      return fail(e);
-  if (auto e = map_pdo(canopen::od::kTpdoComm, canopen::od::kTpdoMap, canopen::tpdo_id(1, d.node), tpdo1_); !e.empty())
-    return fail(e);
-  if (opt_.velocity_pdo) {
-    if (auto e = map_pdo(canopen::od::kTpdoComm + 1, canopen::od::kTpdoMap + 1, canopen::tpdo_id(2, d.node), tpdo2_);
+    if (auto e = disable_pdo(sdo, static_cast<std::uint16_t>(canopen::od::kRpdoComm + n - 1), canopen::rpdo_id(n, node));
         !e.empty())
       return fail(e);
-  } else if (auto e = disable_pdo(canopen::od::kTpdoComm + 1, canopen::tpdo_id(2, d.node)); !e.empty()) {
+  if (auto e = map_pdo(sdo, canopen::od::kTpdoComm, canopen::od::kTpdoMap, canopen::tpdo_id(1, node), tpdo1_); !e.empty())
+    return fail(e);
+  if (opt_.velocity_pdo) {
+    if (auto e = map_pdo(sdo, canopen::od::kTpdoComm + 1, canopen::od::kTpdoMap + 1, canopen::tpdo_id(2, node), tpdo2_);
+        !e.empty())
+      return fail(e);
+  } else if (auto e = disable_pdo(sdo, canopen::od::kTpdoComm + 1, canopen::tpdo_id(2, node)); !e.empty()) {
     return fail(e);
   }
-  for (int n = 3; n <= 4; ++n)
-    if (auto e = disable_pdo(static_cast<std::uint16_t>(canopen::od::kTpdoComm + n - 1), canopen::tpdo_id(n, d.node)); !e.empty())
-      return fail(e);
+  if (plan_.drive_inputs) {
+    if (auto e = map_pdo(sdo, canopen::od::kTpdoComm + 2, canopen::od::kTpdoMap + 2, canopen::tpdo_id(3, node), tpdo3_,
+                         kTransmissionEvent, kInputEventTimerMs);
+        !e.empty())
+      return fail(e + " (TPDO3: the digital inputs 0x60FD a safety line reads)");
+  } else if (auto e = disable_pdo(sdo, canopen::od::kTpdoComm + 2, canopen::tpdo_id(3, node)); !e.empty()) {
+    return fail(e);
+  }
+  if (auto e = disable_pdo(sdo, canopen::od::kTpdoComm + 3, canopen::tpdo_id(4, node)); !e.empty()) return fail(e);
 
   // 6. The SYNC period (for the drive's own SYNC watch; optional), the
   // quick stop option (6: quick stop ramp, then stay in "quick stop active",
@@ -328,6 +457,11 @@ hal::Result CanActuators::prime() {
     if (!send_retry(t, canopen::nmt(canopen::NmtCommand::kStart, d.node), wall_ns() + sdo_ns))
       return hal::Result::failure(who(i) + ": cannot send NMT start on " + t.name() + "; nothing was enabled");
   }
+  for (int m = 0; m < static_cast<int>(modules_.size()); ++m) {
+    can::Transport& t = *buses_[u(modules_[u(m)].spec.bus)].transport;
+    if (!send_retry(t, canopen::nmt(canopen::NmtCommand::kStart, modules_[u(m)].spec.node), wall_ns() + sdo_ns))
+      return hal::Result::failure(who_module(m) + ": cannot send NMT start on " + t.name() + "; nothing was enabled");
+  }
   // RPDO1 to leg i: controlword "disable voltage", no torque.
   auto send_disabled = [&](int i) {
     const Drive& d = (*drive_)[u(i)];
@@ -370,6 +504,13 @@ hal::Result CanActuators::prime() {
     // The heartbeat watch starts now, on the loop's clock.
     d.last_hb_ns = now;
     d.heartbeat_lost = false;
+  }
+  // The modules' too. Their lines are unknown until their first TPDO1 comes
+  // (sent on entering operational, or by the event timer within 100 ms): the
+  // boot does not wait for it.
+  for (Module& m : modules_) {
+    m.last_hb_ns = now;
+    m.heartbeat_lost = false;
   }
   return hal::Result::success();
 }

@@ -31,6 +31,13 @@ hal::DriveState drive_state(PowerState s) noexcept {
 namespace {
 constexpr int kMaxFramesPerDrain = 512;  // per bus and read(): a babbling node cannot hold the loop
 std::size_t u(int i) { return static_cast<std::size_t>(i); }
+// CiA 301 EMCY 0x32xx: DC link voltage (0x3220 undervoltage).
+constexpr bool dc_link_emcy(std::uint16_t code) noexcept { return (code & 0xFF00) == 0x3200; }
+// The code a leg reports: its fault's, else its power warning's.
+template <class Drive>
+std::uint16_t shown_code(const Drive& d) noexcept {
+  return d.emcy_code != 0 ? d.emcy_code : d.power_code;
+}
 }  // namespace
 
 CanActuators::CanActuators(std::vector<std::unique_ptr<can::Transport>> buses, std::array<DriveSpec, hal::kLegs> drives,
@@ -48,6 +55,7 @@ CanActuators::CanActuators(std::vector<std::unique_ptr<can::Transport>> buses, s
   rpdo1_ = rpdo1_map();
   tpdo1_ = tpdo1_map();
   tpdo2_ = tpdo2_map();
+  tpdo3_ = tpdo3_map();
 }
 
 CanActuators::~CanActuators() = default;
@@ -69,6 +77,7 @@ BusTraffic CanActuators::traffic(int bus) const {
   if (opt_.velocity_pdo) t.tpdo_bytes.push_back(tpdo2_.bytes());
   t.heartbeat_ms = opt_.heartbeat_ms;
   t.master_heartbeat_ms = opt_.master_heartbeat_ms;
+  add_line_traffic(plan_, bus, t);
   return t;
 }
 
@@ -149,7 +158,7 @@ hal::RequestResult CanActuators::request_enable() noexcept {
     if (d.heartbeat_lost) return hal::RequestResult::refused(hal::Refusal::kHeartbeatLost, i);
     if (!d.have_sample) return hal::RequestResult::refused(hal::Refusal::kNoFeedback, i);
     if (d.power == PowerState::kFault || d.power == PowerState::kFaultReactionActive || d.emcy_error)
-      return hal::RequestResult::refused(hal::Refusal::kDriveFault, i, d.emcy_code);
+      return hal::RequestResult::refused(hal::Refusal::kDriveFault, i, shown_code(d));
   }
   // Bumpless: until the loop's first write() the last command is the force
   // each drive reports (contract 3 in hal/actuators.hpp).
@@ -187,6 +196,11 @@ hal::RequestResult CanActuators::request_fault_reset() noexcept {
     d.emcy_error = false;
     d.request = canopen::DriveRequest::kDisabled;
   }
+  for (Module& m : modules_)
+    if (m.heartbeat_lost) {
+      m.heartbeat_lost = false;
+      m.last_hb_ns = now;
+    }
   for (int i = 0; i < hal::kLegs; ++i)
     if (!(*drive_)[u(i)].have_sample) return hal::RequestResult::refused(hal::Refusal::kNoFeedback, i);
   return hal::RequestResult::accepted();
@@ -227,7 +241,10 @@ void CanActuators::process(int bus, const can::Frame& f, std::int64_t now) noexc
       break;
     }
   }
-  if (d == nullptr) return;
+  if (d == nullptr) {
+    process_module(b, ci, f, now);
+    return;
+  }
   const canopen::DriveScaling& sc = spec_[u(leg)].scaling;
   switch (ci.kind) {
     case canopen::CobKind::kTpdo: {
@@ -262,6 +279,11 @@ void CanActuators::process(int bus, const can::Frame& f, std::int64_t now) noexc
         if (!canopen::pdo_unpack(tpdo2_, f, v)) return;
         d->velocity = sc.count_rate_to_mps(static_cast<double>(static_cast<std::int32_t>(v[0])));
         d->answered2 = sync_count_;
+      } else if (ci.pdo == 3 && plan_.drive_inputs) {
+        if (!canopen::pdo_unpack(tpdo3_, f, v)) return;
+        d->inputs = static_cast<std::uint32_t>(v[0]);
+        d->have_inputs = true;
+        d->inputs_ns = now;
       }
       return;
     }
@@ -272,8 +294,21 @@ void CanActuators::process(int bus, const can::Frame& f, std::int64_t now) noexc
       ++b.counters.emcys;
       b.counters.last_emcy = e.code;
       b.counters.last_emcy_leg = leg;
-      d->emcy_code = e.code;
-      d->emcy_error = e.code != 0;
+      if (e.code == 0) {  // error reset: the drive has no error, nor a warning, left
+        d->emcy_code = 0;
+        d->emcy_error = false;
+        d->power_code = 0;
+      } else if (dc_link_emcy(e.code)) {
+        // The DC link (0x3220 undervoltage: mains lost, a UPS running out)
+        // while the drive may still hold its leg: the runtime parks on a
+        // power warning while there is energy left. Latching a drive fault
+        // here would drop the legs onto their brakes at once. A drive that
+        // faults on it says so in its statusword.
+        d->power_code = e.code;
+      } else {
+        d->emcy_code = e.code;
+        d->emcy_error = true;
+      }
       return;
     }
     case canopen::CobKind::kHeartbeat: {
@@ -282,6 +317,39 @@ void CanActuators::process(int bus, const can::Frame& f, std::int64_t now) noexc
       if (!canopen::decode_heartbeat(f, node, s)) return;
       d->nmt = s;
       d->last_hb_ns = now;
+      return;
+    }
+    default: return;
+  }
+}
+
+void CanActuators::process_module(Bus& b, const canopen::CobInfo& ci, const can::Frame& f, std::int64_t now) noexcept {
+  Module* m = nullptr;
+  for (const int i : b.modules)
+    if (modules_[u(i)].spec.node == ci.node) m = &modules_[u(i)];
+  if (m == nullptr) return;
+  switch (ci.kind) {
+    case canopen::CobKind::kTpdo: {
+      if (ci.pdo != 1 || m->spec.groups_in == 0) return;
+      std::array<std::int64_t, canopen::PdoMap::kMaxEntries> v{};
+      if (!canopen::pdo_unpack(m->tpdo, f, v)) return;
+      for (int g = 0; g < m->spec.groups_in; ++g) m->in[u(g)] = static_cast<std::uint8_t>(v[u(g)]);
+      m->have_inputs = true;
+      m->inputs_ns = now;
+      return;
+    }
+    case canopen::CobKind::kEmcy: {
+      std::uint8_t node = 0;
+      canopen::Emcy e;
+      if (canopen::decode_emcy(f, node, e)) ++b.counters.emcys;
+      return;
+    }
+    case canopen::CobKind::kHeartbeat: {
+      std::uint8_t node = 0;
+      canopen::NmtState s{};
+      if (!canopen::decode_heartbeat(f, node, s)) return;
+      m->nmt = s;
+      m->last_hb_ns = now;
       return;
     }
     default: return;
@@ -356,7 +424,8 @@ void CanActuators::read(hal::Feedback& out) noexcept {
     o.velocity = d.velocity;
     o.force = sc.permille_to_force(d.torque_permille);
     o.state = d.have_sample ? (d.emcy_error ? hal::DriveState::kFault : drive_state(d.power)) : hal::DriveState::kOffline;
-    o.fault_code = d.emcy_code;
+    o.fault_code = shown_code(d);
+    o.power_warning = d.power_code != 0;
     o.drive_status = d.statusword;
     // The boot's priming sample stands for the first cycle (nothing moved: every drive is disabled).
     // (Its age counts from there: the drive's answer to the first SYNC is
@@ -367,6 +436,12 @@ void CanActuators::read(hal::Feedback& out) noexcept {
     o.sequence = d.sequence;
     o.link = b.link != hal::LinkFault::kNone ? b.link
                                              : (d.heartbeat_lost ? hal::LinkFault::kHeartbeatLost : hal::LinkFault::kNone);
+  }
+  for (Module& m : modules_) {
+    if (!m.heartbeat_lost && now - m.last_hb_ns > hb_timeout) {
+      m.heartbeat_lost = true;
+      ++buses_[u(m.spec.bus)].counters.heartbeats_lost;
+    }
   }
   first_read_ = false;
   cycle_open_ = true;
@@ -427,6 +502,16 @@ void CanActuators::send_cycle(const hal::Command* cmd) noexcept {
     f.id = canopen::rpdo_id(1, d.node);
     canopen::pdo_pack(rpdo1_, v, f);
     buses_[u(d.bus)].transport->send(f);  // kBusy/kFailed are counted by the transport; the drive keeps its last RPDO
+  }
+  // The modules' outputs, applied at the same SYNC (transmission type 1).
+  for (const Module& m : modules_) {
+    if (m.spec.groups_out == 0) continue;
+    std::array<std::int64_t, canopen::PdoMap::kMaxEntries> v{};
+    for (int g = 0; g < m.spec.groups_out; ++g) v[u(g)] = m.out[u(g)];
+    can::Frame f;
+    f.id = canopen::rpdo_id(1, m.spec.node);
+    canopen::pdo_pack(m.rpdo, v, f);
+    buses_[u(m.spec.bus)].transport->send(f);
   }
   ++sync_count_;
   last_sync_ns_ = now;

@@ -42,11 +42,45 @@ struct CanActuators::Drive {
   std::uint16_t last_controlword = 0;
   std::int16_t last_torque = 0;
   DriveIdentity identity;
+  // The last EMCY of the DC-link group 0x32xx, until an EMCY 0x0000: a
+  // power warning, not a fault (hal::LegFeedback::power_warning); 0 = none.
+  std::uint16_t power_code = 0;
+  // Digital inputs 0x60FD from TPDO3 (mapped when a drive line is configured).
+  std::uint32_t inputs = 0;
+  bool have_inputs = false;
+  std::int64_t inputs_ns = 0;  // loop clock, when the newest TPDO3 came
+};
+
+// A CiA 401 I/O module the safety lines use.
+struct CanActuators::Module {
+  IoModuleSpec spec;
+  canopen::PdoMap tpdo, rpdo;  // 0x6000 / 0x6200 sub 1..n, 8 bits each
+  std::array<std::uint8_t, 8> in{}, out{};
+  bool have_inputs = false;
+  std::int64_t inputs_ns = 0;  // loop clock, when the newest TPDO1 came
+  canopen::NmtState nmt = canopen::NmtState::kBootUp;
+  std::int64_t last_hb_ns = 0;
+  bool heartbeat_lost = false;
+  bool boot_up_seen = true;
+};
+
+struct CanActuators::InLine {
+  bool drive = true;  // else a module's
+  int index = 0;      // the leg, or the module
+  std::uint8_t group = 1;
+  std::uint8_t bit = 0;
+};
+
+struct CanActuators::OutLine {
+  int module = 0;
+  std::uint8_t group = 1;
+  std::uint8_t bit = 0;
 };
 
 struct CanActuators::Bus {
   std::unique_ptr<can::Transport> transport;
-  std::vector<int> legs;  // legs on this bus
+  std::vector<int> legs;     // legs on this bus
+  std::vector<int> modules;  // I/O modules on this bus
   hal::LinkFault link = hal::LinkFault::kNone;
   BusCounters counters;
 };
@@ -73,6 +107,28 @@ inline canopen::PdoMap tpdo2_map() noexcept {
   m.count = 1;
   return m;
 }
+inline canopen::PdoMap tpdo3_map() noexcept {
+  canopen::PdoMap m;
+  m.entry[0] = {canopen::od::kDigitalInputs, 0, 32, false};
+  m.count = 1;
+  return m;
+}
+
+// CiA 401 (generic I/O modules): what the master uses of it.
+namespace cia401 {
+inline constexpr std::uint32_t kProfile = 401;          // 0x1000, low word
+inline constexpr std::uint16_t kInputs8 = 0x6000;       // sub 0: groups, sub 1..8: 8 lines each
+inline constexpr std::uint16_t kOutputs8 = 0x6200;
+inline constexpr int kMaxGroups = 8;
+// 0x6000 / 0x6200 sub 1..groups, 8 bits each.
+inline canopen::PdoMap groups_map(std::uint16_t index, int groups) noexcept {
+  canopen::PdoMap m;
+  for (int g = 0; g < groups && g < canopen::PdoMap::kMaxEntries; ++g)
+    m.entry[static_cast<std::size_t>(g)] = {index, static_cast<std::uint8_t>(g + 1), 8, false};
+  m.count = static_cast<std::uint8_t>(groups);
+  return m;
+}
+}  // namespace cia401
 
 inline const char* link_text(hal::LinkFault l) noexcept {
   switch (l) {

@@ -81,6 +81,15 @@ struct LegFeedback {
   std::int64_t stamp_ns = 0;     // when the sample was taken, on the loop's Clock
   std::uint32_t sequence = 0;    // increments with every new sample from this drive
   LinkFault link = LinkFault::kNone;
+  // The drive's supply is failing while the drive itself goes on: its last
+  // EMCY was one of the DC-link group 0x32xx (0x3220 undervoltage), not yet
+  // cleared by an EMCY 0x0000. Not a fault: state stays what the drive says
+  // (kEnabled while it still holds its leg) and fault_code carries that
+  // EMCY's code; the runtime reacts as to a lost power input (a controlled
+  // park while the DC link still has energy). A drive that faults on it
+  // reports kFault as for any other fault. Backends without such a report
+  // leave it false.
+  bool power_warning = false;
 };
 
 struct Feedback {

@@ -14,11 +14,17 @@
 // every cycle while the drives are commanded (the output contract of
 // hal/actuators.hpp); end_cycle() closes every cycle, and sends the frames
 // when write() did not.
+//
+// The safety lines (hal::DigitalIo, docs/can-backend.md "Safety lines"): a
+// drive's digital inputs 0x60FD in its TPDO3, and CiA 401 I/O modules on the
+// buses (inputs 0x6000 in their TPDO1, outputs 0x6200 in their RPDO1, which
+// goes out with the drives' RPDO1s), configure()d before boot().
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -29,6 +35,7 @@
 #include "stewart/canopen/scaling.hpp"
 #include "stewart/drives/bus_load.hpp"
 #include "stewart/hal/actuators.hpp"
+#include "stewart/hal/digital_io.hpp"
 
 namespace stewart::drives {
 
@@ -107,6 +114,40 @@ struct DriveIdentity {
 // "\"stewart-drive-sim\" vendor 0x00535457 product 0x00000402 revision 0x00010000 serial 0x00000001"
 std::string describe(const DriveIdentity& id);
 
+// The safety lines as the bus sees them: which CiA 401 modules the master
+// boots and what it maps in each, and whether every drive's TPDO3 carries
+// its digital inputs. Made by plan_lines() from the lines configure() gets;
+// stewartd makes it before it opens the buses (bus load, receive filters).
+struct IoModuleSpec {
+  int bus = 0;
+  std::uint8_t node = 0;
+  int groups_in = 0;   // TPDO1 = 0x6000 sub 1..groups_in (the highest group an input line uses); 0: no TPDO1
+  int groups_out = 0;  // RPDO1 = 0x6200 sub 1..groups_out; 0: no RPDO1
+};
+struct LinePlan {
+  bool drive_inputs = false;  // some input is a drive's 0x60FD bit: TPDO3 = 0x60FD on every drive
+  std::vector<IoModuleSpec> modules;
+};
+// Checks each line against what this master can serve (a drive's leg 0..5
+// and bit 0..31, inputs only; a module's bus, node 1..127 that is neither a
+// drive's node on that bus nor the master's, group 1..8, bit 0..7; no output
+// twice; no GPIO line) and fills `plan`. A refusal names the line ("input 2
+// (leg 3's digital inputs 0x60FD bit 40): ...") and what would be accepted.
+hal::Result plan_lines(std::span<const hal::DigitalSource> inputs, std::span<const hal::DigitalSource> outputs,
+                       const std::array<DriveSpec, hal::kLegs>& drives, int bus_count, std::uint8_t master_node, LinePlan& plan);
+// What the plan adds to `bus`'s traffic (the bus-load check).
+void add_line_traffic(const LinePlan& plan, int bus, BusTraffic& t);
+// The identifiers the master receives on `bus`: per drive TPDO1, TPDO2,
+// TPDO3 (with drive inputs), EMCY, SDO answers and heartbeat; per module
+// TPDO1, EMCY, SDO answers and heartbeat. (Error frames come besides.)
+std::vector<can::Filter> receive_filters(const std::array<DriveSpec, hal::kLegs>& drives, const LinePlan& plan, int bus);
+
+// How often an event-driven input PDO (a drive's TPDO3, a module's TPDO1)
+// repeats an unchanged value (its event timer), and after how many such
+// periods without one its lines are unknown.
+inline constexpr std::uint16_t kInputEventTimerMs = 100;
+inline constexpr int kInputStalePeriods = 3;
+
 struct BusCounters {
   std::uint64_t sent = 0, received = 0, busy = 0, send_failed = 0, error_frames = 0;
   std::uint64_t emcys = 0, heartbeats_lost = 0, bus_off = 0, error_passive = 0, controller = 0;
@@ -115,7 +156,7 @@ struct BusCounters {
   int last_emcy_leg = -1;
 };
 
-class CanActuators final : public hal::Actuators {
+class CanActuators final : public hal::Actuators, public hal::DigitalIo {
  public:
   static constexpr int kMaxBuses = 8;
 
@@ -126,9 +167,14 @@ class CanActuators final : public hal::Actuators {
 
   void set_clock(hal::Clock* clock) noexcept { clock_ = clock; }
 
-  // Boots every drive (docs/can-backend.md, "Boot"). On failure the message
-  // names the leg, node, bus, object and the SDO abort text; no RPDO with
-  // enable bits was sent.
+  // The safety lines (hal::DigitalIo), before boot(): checked by
+  // plan_lines(); a drive input makes boot() map TPDO3 on every drive, a
+  // module line makes it boot that module. Again before boot() replaces them.
+  hal::Result configure(std::span<const hal::DigitalSource> inputs, std::span<const hal::DigitalSource> outputs) override;
+
+  // Boots every drive and every I/O module (docs/can-backend.md, "Boot").
+  // On failure the message names the leg (or module), node, bus, object and
+  // the SDO abort text; no RPDO with enable bits was sent.
   hal::Result boot();
 
   hal::RequestResult request_enable() noexcept override;
@@ -142,6 +188,13 @@ class CanActuators final : public hal::Actuators {
   hal::RequestResult request_fault_reset() noexcept override;
   void read(hal::Feedback& out) noexcept override;
   void write(const hal::Command& cmd) noexcept override;
+  // Cyclic, from what the last read() received: a line is known once its
+  // PDO came and while its node is operational, its heartbeat not lost, its
+  // bus without a link fault and its PDO no older than kInputStalePeriods x
+  // kInputEventTimerMs; stamp: when its newest PDO came (loop clock).
+  void read_inputs(std::span<hal::InputLevel> out) noexcept override;
+  // Cyclic: the modules' output lines, sent in each cycle's RPDO1s (all low until set).
+  void write_outputs(std::span<const bool> levels) noexcept override;
 
   // Once per cycle, after it (the runtime calls it; the backend's clock
   // calls it too before it sleeps, for the programs that cycle the drives
@@ -172,7 +225,11 @@ class CanActuators final : public hal::Actuators {
  private:
   struct Drive;
   struct Bus;
+  struct Module;
+  struct InLine;
+  struct OutLine;
   void process(int bus, const can::Frame& f, std::int64_t now) noexcept;
+  void process_module(Bus& b, const canopen::CobInfo& ci, const can::Frame& f, std::int64_t now) noexcept;
   void drain(std::int64_t now) noexcept;
   void send_cycle(const hal::Command* cmd) noexcept;
   // The master's heartbeat on every bus, and a guard request to each drive that is node-guarded.
@@ -181,6 +238,11 @@ class CanActuators final : public hal::Actuators {
   std::string who(int leg) const;
   hal::Result boot_bus(int bus);
   hal::Result boot_drive(int leg);
+  hal::Result boot_module(int m);
+  // NMT reset communication, then the node's boot-up message or an answer to an SDO probe of 0x1000.
+  hal::Result reset_and_find(can::Transport& t, std::uint8_t node, const std::string& name, canopen::NmtState* nmt,
+                             bool& boot_up_seen);
+  std::string who_module(int m) const;
   hal::Result prime();
 
   std::vector<Bus> buses_;
@@ -188,7 +250,13 @@ class CanActuators final : public hal::Actuators {
   MasterOptions opt_;
   hal::Clock* clock_;
   std::unique_ptr<std::array<Drive, hal::kLegs>> drive_;
-  canopen::PdoMap rpdo1_, tpdo1_, tpdo2_;
+  canopen::PdoMap rpdo1_, tpdo1_, tpdo2_, tpdo3_;
+  // The safety lines (configure()).
+  LinePlan plan_;
+  std::vector<Module> modules_;
+  std::vector<InLine> in_;
+  std::vector<OutLine> out_;
+  bool booted_ = false;
   std::uint32_t sync_count_ = 0;
   static constexpr std::uint32_t kGiveUpAfter = 10;  // SYNCs without an answer before lockstep stops waiting
   std::int64_t last_sync_ns_ = 0;
