@@ -1,6 +1,7 @@
 // The CAN backend of stewartd (see can_backend.hpp): opens the buses with
-// receive filters for the configured drives, refuses a bus load above the
-// limit, boots every drive, and picks the loop's clock: CLOCK_MONOTONIC, or
+// receive filters for the configured drives and the safety lines' I/O
+// modules, refuses a bus load above the limit, boots every drive and
+// module, and picks the loop's clock: CLOCK_MONOTONIC, or
 // in lockstep (simulated drives: [can] lockstep, or --speed max on buses
 // that are all simulated) a clock whose time is cycles x period and whose
 // sleep waits for the drives' answers to the last SYNC.
@@ -12,7 +13,6 @@
 #include <vector>
 
 #include "stewart/can/transport.hpp"
-#include "stewart/canopen/canopen.hpp"
 #include "stewart/drives/bus_load.hpp"
 #include "stewart/drives/can_actuators.hpp"
 #include "stewart/runtime/monotonic.hpp"
@@ -86,6 +86,7 @@ class Backend final : public CanBackend {
   }
   stewart::hal::Actuators& actuators() noexcept override { return *act_; }
   stewart::hal::Clock& clock() noexcept override { return clock_; }
+  stewart::hal::DigitalIo& digital_io() noexcept override { return *act_; }
   void start_homing(bool on) noexcept override { act_->start_homing(on); }
   std::string summary() const override {
     std::string s = act_->summary();
@@ -114,7 +115,7 @@ bool simulated_buses(const stewart::daemon::DaemonConfig& cfg) {
 }
 
 CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, const std::string& speed,
-                                  const stewart::drives::HomingOptions* homing) {
+                                  const stewart::drives::HomingOptions* homing, const CanLines& lines) {
   using namespace stewart;
   const drives::CanConfig& k = cfg.can;
   CanBackendResult r;
@@ -167,6 +168,12 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
                           : (w == "node-guarding" ? drives::MasterWatch::kNodeGuarding : drives::MasterWatch::kHeartbeat);
   }
 
+  // The safety lines, before anything is opened: what each bus carries for them.
+  drives::LinePlan plan;
+  if (hal::Result p = drives::plan_lines(lines.inputs, lines.outputs, spec, static_cast<int>(k.buses.size()), opt.master_node, plan);
+      !p.ok)
+    return refuse(2, p.message + " ([safety] in " + cfg.source + "); nothing was enabled");
+
   // The bus load, before anything is opened.
   {
     std::vector<std::string> refused;
@@ -177,6 +184,7 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
       t.tpdo_bytes = k.velocity_pdo ? std::vector<int>{8, 4} : std::vector<int>{8};
       t.heartbeat_ms = k.heartbeat_ms;
       t.master_heartbeat_ms = k.master_heartbeat_ms;
+      drives::add_line_traffic(plan, static_cast<int>(b), t);
       const std::string why = drives::check_bus_load(k.buses[b], t, cfg.loop.rate_hz, k.bitrate, k.load_limit, hal::kLegs);
       if (!why.empty()) {
         refused.push_back(why);
@@ -192,17 +200,10 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
     }
   }
 
-  // The buses, each with the receive filters of its drives.
+  // The buses, each with the receive filters of its drives and modules.
   std::vector<std::unique_ptr<can::Transport>> buses;
   for (std::size_t b = 0; b < k.buses.size(); ++b) {
-    std::vector<can::Filter> filters;
-    for (int i = 0; i < hal::kLegs; ++i) {
-      if (spec[static_cast<std::size_t>(i)].bus != static_cast<int>(b)) continue;
-      const std::uint8_t n = spec[static_cast<std::size_t>(i)].node;
-      for (const std::uint32_t id : {canopen::tpdo_id(1, n), canopen::tpdo_id(2, n), canopen::emcy_id(n),
-                                     canopen::sdo_response_id(n), canopen::heartbeat_id(n)})
-        filters.push_back({id, 0x7FF});
-    }
+    const std::vector<can::Filter> filters = drives::receive_filters(spec, plan, static_cast<int>(b));
     can::OpenResult o = can::open_transport(k.buses[b], filters, true);
     if (!o.ok()) return refuse(1, "bus " + std::to_string(b) + " (" + k.buses[b] + "): " + o.error + "; nothing was enabled");
     buses.push_back(std::move(o.transport));
@@ -211,9 +212,18 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
   auto backend = std::make_unique<Backend>(lockstep, static_cast<std::int64_t>(k.lockstep_timeout * 1e9), cfg.loop.rate_hz);
   backend->act_ = std::make_unique<CanActuators>(std::move(buses), spec, opt, &backend->clock_);
   backend->clock_.attach(backend->act_.get());
+  if (hal::Result c = backend->act_->configure(lines.inputs, lines.outputs); !c.ok)
+    return refuse(2, c.message + " ([safety] in " + cfg.source + "); nothing was enabled");
   if (hal::Result b = backend->act_->boot(); !b.ok) return refuse(1, b.message);
   std::fprintf(stderr, "stewartd: can: %d drives booted on %zu bus%s%s\n", hal::kLegs, k.buses.size(),
                k.buses.size() == 1 ? "" : "es", lockstep ? " (lockstep: loop time = SYNC count x period)" : "");
+  if (plan.drive_inputs)
+    std::fprintf(stderr, "stewartd: can: every drive sends its digital inputs 0x60FD in TPDO3 (0x380 + node, on change and "
+                         "every %u ms) for the safety lines\n", static_cast<unsigned>(drives::kInputEventTimerMs));
+  for (const drives::IoModuleSpec& m : plan.modules)
+    std::fprintf(stderr, "stewartd: can: I/O module node %d on %s booted: %d input group%s in TPDO1, %d output group%s in RPDO1\n",
+                 m.node, k.buses[static_cast<std::size_t>(m.bus)].c_str(), m.groups_in, m.groups_in == 1 ? "" : "s",
+                 m.groups_out, m.groups_out == 1 ? "" : "s");
   if (k.drive.homing_method != 0 && homing == nullptr)
     std::fprintf(stderr,
                  "stewartd: can: NOTE: [can.drive] homing_method = %d: these drives know where their legs are only once homed "

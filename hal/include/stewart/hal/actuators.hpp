@@ -85,10 +85,10 @@ struct LegFeedback {
   // EMCY was one of the DC-link group 0x32xx (0x3220 undervoltage), not yet
   // cleared by an EMCY 0x0000. Not a fault: state stays what the drive says
   // (kEnabled while it still holds its leg) and fault_code carries that
-  // EMCY's code; the runtime reacts as to a lost power input (a controlled
-  // park while the DC link still has energy). A drive that faults on it
-  // reports kFault as for any other fault. Backends without such a report
-  // leave it false.
+  // EMCY's code (unless a fault latched first); the runtime reacts as to a
+  // lost power input (a controlled park while the DC link still has
+  // energy). A drive that faults on it reports kFault as for any other
+  // fault. Backends without such a report leave it false.
   bool power_warning = false;
 };
 
