@@ -595,8 +595,10 @@ int main(int argc, char** argv) {
   hal::Actuators* drives = nullptr;
   hal::Clock* base_clock = nullptr;
 #if STEWART_WITH_CAN
+  const std::vector<hal::DigitalSource> safety_in = cfg.safety.input_sources(), safety_out = cfg.safety.output_sources();
   if (cfg.backend == "can") {
-    stewartd::CanBackendResult made = stewartd::make_can_backend(cfg, speed);
+    // The safety lines are the master's to map and boot (TPDO3, CiA 401 modules).
+    stewartd::CanBackendResult made = stewartd::make_can_backend(cfg, speed, nullptr, stewartd::CanLines{safety_in, safety_out});
     if (!made.backend) {
       std::fprintf(stderr, "%s\n", made.error.c_str());
       return made.exit_code != 0 ? made.exit_code : 1;
@@ -625,17 +627,18 @@ int main(int argc, char** argv) {
       io = sim_io.get();
     }
 #if STEWART_WITH_CAN
-    if (can) io = can->digital_io();
+    if (can) io = &can->digital_io();  // configured and booted by make_can_backend()
 #endif
     if (io == nullptr) {
       std::fprintf(stderr, "stewartd: [safety] in %s: backend \"%s\" serves no safety lines in this build; nothing was enabled\n",
                    config_path.c_str(), cfg.backend.c_str());
       return 2;
     }
-    const std::vector<hal::DigitalSource> in = cfg.safety.input_sources(), out = cfg.safety.output_sources();
-    if (hal::Result r = io->configure(in, out); !r.ok) {
-      std::fprintf(stderr, "stewartd: [safety] in %s: %s; nothing was enabled\n", config_path.c_str(), r.message.c_str());
-      return 2;
+    if (sim_io) {
+      if (hal::Result r = sim_io->configure(safety_in, safety_out); !r.ok) {
+        std::fprintf(stderr, "stewartd: [safety] in %s: %s; nothing was enabled\n", config_path.c_str(), r.message.c_str());
+        return 2;
+      }
     }
     if (sim_io) {
       std::vector<bool> healthy;

@@ -31,9 +31,6 @@ class CanBackend {
   virtual std::string summary() const = 0;
   // Booted for homing (stewartd --home): homing starts in every enabled drive while on.
   virtual void start_homing(bool on) noexcept = 0;
-  // The drives' digital inputs and the CiA 401 modules' lines ([safety]), or
-  // null where this build's master serves none.
-  virtual stewart::hal::DigitalIo* digital_io() noexcept { return nullptr; }
 };
 
 struct CanBackendResult {
