@@ -647,6 +647,104 @@ TEST_F(DriveTest, GainKnobScalesTheTorqueCommanded) {
   EXPECT_NEAR(drive.actuator_force({2.0, 0.0, 0.0}, now), 0.0, 1e-6);  // the hold, about where it began
 }
 
+// ------------------------------------------------------------------ digital inputs, event-driven TPDOs
+
+// 0x60FD: 0 while healthy; the knob sets a bit to what a wired switch
+// would read (the limit reached, STO active), over what the drive itself
+// reports there, and an NMT reset does not undo the wiring.
+TEST_F(DriveTest, DigitalInputsReadTheKnobsBits) {
+  EXPECT_EQ(upload(0x60FD, 0), bytes(0x583, {0x43, 0xFD, 0x60, 0x00, 0x00, 0x00, 0x00, 0x00}));
+  drive.set_digital_input(1, true);   // positive limit switch
+  drive.set_digital_input(31, true);  // STO active (Beckhoff)
+  EXPECT_EQ(upload(0x60FD, 0), bytes(0x583, {0x43, 0xFD, 0x60, 0x00, 0x02, 0x00, 0x00, 0x80}));
+  drive.set_digital_input(31, false);
+  EXPECT_EQ(read(0x60FD, 0), 0x00000002u);
+  drive.on_frame(co::nmt(co::NmtCommand::kResetNode, kNode), now);
+  EXPECT_EQ(read(0x60FD, 0), 0x00000002u) << "a wire, not a setting";
+  expect_abort(download(0x60FD, 0, 0, 4), 0x60FD, 0, ab::kReadOnly);
+}
+
+// The master's TPDO3 (docs/can-backend.md): 0x60FD, type 254, event timer
+// 100 ms, inhibit 0. Its first value goes out at once after NMT start, a
+// change at the next chance (here: the SYNC the knob came before), an
+// unchanged value every 100 ms, nothing in between; TPDO1 goes on at every SYNC.
+TEST_F(DriveTest, EventDrivenTpdoOnChangeAndAtItsEventTimer) {
+  expect_ok_download(0x1A02, 0, 0, 1);
+  expect_ok_download(0x1A02, 1, 0x60FD0020, 4);
+  expect_ok_download(0x1A02, 0, 1, 1);
+  expect_ok_download(0x1802, 2, 254, 1);
+  expect_ok_download(0x1802, 3, 0, 2);
+  expect_ok_download(0x1802, 5, 100, 2);
+  expect_ok_download(0x1802, 1, 0x00000383, 4);
+  start();
+  std::vector<double> at;
+  std::vector<std::uint32_t> value;
+  auto run = [&](int cycles) {
+    for (int k = 0; k < cycles; ++k) {
+      const double t = now;
+      const auto out = cycle(co::controlword::kDisableVoltage, 0);
+      EXPECT_EQ(test::with_id(out, 0x183).size(), 1u) << "TPDO1 at every SYNC";
+      for (const Frame& f : test::with_id(out, 0x383)) {
+        EXPECT_EQ(f.len, 4u);
+        at.push_back(t);
+        value.push_back(co::get_le(f.data.data(), 4));
+      }
+    }
+  };
+  run(250);
+  ASSERT_EQ(at.size(), 3u);
+  EXPECT_NEAR(at[0], 0.0, 1e-12);
+  EXPECT_NEAR(at[1], 0.100, 1e-9);
+  EXPECT_NEAR(at[2], 0.200, 1e-9);
+  EXPECT_EQ(value, (std::vector<std::uint32_t>{0, 0, 0}));
+  // t = 0.250: the positive limit switch is reached.
+  drive.set_digital_input(1, true);
+  run(150);
+  ASSERT_EQ(at.size(), 5u);
+  EXPECT_NEAR(at[3], 0.250, 1e-9) << "the change at once";
+  EXPECT_EQ(value[3], 0x2u);
+  EXPECT_NEAR(at[4], 0.350, 1e-9) << "the event timer restarts at each transmission";
+  EXPECT_EQ(value[4], 0x2u);
+  // NMT stopped: no PDO; operational again: the value goes out at once.
+  drive.on_frame(co::nmt(co::NmtCommand::kStop, kNode), now);
+  sink.frames.clear();
+  for (int k = 0; k < 200; ++k) drive.tick(now += 1e-3);
+  EXPECT_TRUE(test::with_id(sink.frames, 0x383).empty());
+  start();
+  drive.tick(now);
+  EXPECT_EQ(test::with_id(sink.frames, 0x383).size(), 1u);
+}
+
+// Inhibit time 0x1802 sub 3 (100 us units): a change within it waits until
+// it has passed since the last transmission, then goes out (the newest value).
+TEST_F(DriveTest, InhibitTimeHoldsBackAChange) {
+  expect_ok_download(0x1A02, 0, 0, 1);
+  expect_ok_download(0x1A02, 1, 0x60FD0020, 4);
+  expect_ok_download(0x1A02, 0, 1, 1);
+  expect_ok_download(0x1802, 2, 255, 1);
+  expect_ok_download(0x1802, 3, 100, 2);  // 10 ms
+  expect_ok_download(0x1802, 1, 0x00000383, 4);
+  start();
+  sink.frames.clear();
+  drive.tick(now);
+  ASSERT_EQ(test::with_id(sink.frames, 0x383).size(), 1u);
+  const double first = now;
+  drive.set_digital_input(0, true);
+  drive.tick(now += 0.002);
+  drive.set_digital_input(3, true);
+  drive.tick(now += 0.002);
+  EXPECT_EQ(test::with_id(sink.frames, 0x383).size(), 1u) << "within the inhibit time";
+  for (int ms = 5; ms <= 9; ++ms) drive.tick(now = first + ms * 1e-3);
+  EXPECT_EQ(test::with_id(sink.frames, 0x383).size(), 1u);
+  drive.tick(now = first + 0.010);
+  const auto sent = test::with_id(sink.frames, 0x383);
+  ASSERT_EQ(sent.size(), 2u);
+  EXPECT_EQ(co::get_le(sent[1].data.data(), 4), 0x9u) << "bits 0 and 3";
+  // No event timer (0): an unchanged value is not repeated.
+  for (int k = 0; k < 1000; ++k) drive.tick(now += 0.001);
+  EXPECT_EQ(test::with_id(sink.frames, 0x383).size(), 2u);
+}
+
 
 namespace stewart::drive_sim {
 namespace {

@@ -1,11 +1,13 @@
 // One simulated CiA 402 servo drive in cyclic synchronous torque mode, as
-// seen from the CAN bus: object dictionary, expedited SDO server, NMT slave,
-// heartbeat producer and consumer (0x1017 / 0x1016), EMCY producer, four
-// RPDOs and four TPDOs mapped the way the master writes them (CiA 301
-// re-mapping), the CiA 402 power state machine (canopen::DrivePowerMachine)
-// and the communication watchdog of docs/can-backend.md (master heartbeat
-// lost -> EMCY 0x8130, no SYNC/RPDO for 5 periods while enabled -> EMCY
-// 0x8250; both quick stop the drive, then it drops to "switch on disabled").
+// seen from the CAN bus: the CiA 301 node it is (SimulatedNode: object
+// dictionary, SDO server, NMT slave, heartbeat producer and consumer,
+// EMCY producer, four RPDOs and four TPDOs mapped the way the master writes
+// them, synchronous or event-driven), the CiA 402 power state machine
+// (canopen::DrivePowerMachine), its digital inputs 0x60FD (the home switch,
+// and the limit switches, interlock and STO bits the fault knobs set), and
+// the communication watchdog of docs/can-backend.md (master heartbeat lost
+// -> EMCY 0x8130, no SYNC/RPDO for 5 periods while enabled -> EMCY 0x8250;
+// both quick stop the drive, then it drops to "switch on disabled").
 //
 // Pure protocol and drive logic: no transport, no clock, no plant. Frames go
 // out through a FrameSink; time comes in as `now` [s] on the drive clock the
@@ -18,21 +20,16 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 
 #include "stewart/can/frame.hpp"
 #include "stewart/canopen/canopen.hpp"
 #include "stewart/canopen/cia402.hpp"
 #include "stewart/canopen/scaling.hpp"
+#include "stewart/drive_sim/node.hpp"
 #include "stewart/sim/drive_mechanics.hpp"
 
 namespace stewart::drive_sim {
-
-// Where a drive's frames go (the bus it is on). Must not block.
-class FrameSink {
- public:
-  virtual ~FrameSink() = default;
-  virtual void send(const can::Frame& f) noexcept = 0;
-};
 
 // The drive's units are the master's (stewart/canopen/scaling.hpp):
 // max_torque_permille is 0x6072 at power-on, rated_torque 0x6076.
@@ -74,23 +71,11 @@ struct DriveSettings {
 using sim::LegSample;
 using sim::Mechanics;
 
-struct DriveCounters {
-  std::uint64_t received = 0;   // frames addressed to this drive (NMT, SYNC, SDO, RPDO, heartbeats it consumes)
-  std::uint64_t sent = 0;       // frames handed to the sink
-  std::uint64_t suppressed = 0; // frames not sent because of a fault knob (silent, bus-off, heartbeat-stop, drop)
-  std::uint64_t syncs = 0;
-  std::uint64_t rpdos = 0;
-  std::uint64_t sdo_requests = 0;
-  std::uint64_t sdo_aborts = 0;
-  std::uint64_t emcys = 0;
-  std::uint64_t rpdo_length_errors = 0;
-};
+using DriveCounters = NodeCounters;
 
-class SimulatedDrive {
+class SimulatedDrive final : public SimulatedNode {
  public:
-  static constexpr int kPdos = 4;
   static constexpr int kMaxDelayedFrames = 512;
-  static constexpr int kMaxRefusals = 8;
   // Manufacturer-specific: two UNSIGNED32 of user data (sub 1, 2), kept
   // until a reset of the application, as drives keep an installation's
   // values; what a DCF writes at boot (firmware/config/drives/).
@@ -100,38 +85,23 @@ class SimulatedDrive {
 
   // Power on: every object to its default, boot-up message, pre-operational.
   void power_on(double now) noexcept;
-  // Any frame seen on the drive's bus; the drive takes what concerns it
-  // (NMT to it or to all, SYNC, its SDO requests and RPDOs, the heartbeat of
-  // the node 0x1016 names). SYNC here only stamps the time: the owner calls
-  // on_sync() when the cycle runs.
-  void on_frame(const can::Frame& f, double now) noexcept;
   // SYNC k: applies the RPDOs received since SYNC k-1, steps the power
-  // machine, runs the watchdog.
+  // machine, runs the watchdog. (on_frame() takes a SYNC only as a frame;
+  // the owner calls this when the cycle runs.)
   void on_sync(double now) noexcept;
   // The force this drive applies to its leg from now (`now` [s]) until the next SYNC.
   double actuator_force(const LegSample& s, double now) noexcept;
   // Samples the feedback at this SYNC and sends the TPDOs due.
   void transmit(const LegSample& s, double now) noexcept;
-  // Timers between SYNCs: heartbeat producer, master-heartbeat consumer, watchdog.
+  // Timers between SYNCs: heartbeat producer, master-heartbeat consumer,
+  // watchdog, event-driven TPDOs (0x60FD in TPDO3 changed, its event timer).
   void tick(double now) noexcept;
 
   // Fault knobs.
   void raise_fault(std::uint16_t code, bool persistent) noexcept;
-  void stop_heartbeat(bool on = true) noexcept { heartbeat_stopped_ = on; }
-  // Sends nothing at all (not there, or unplugged) while `on`; still listens.
-  void go_silent(bool on = true) noexcept { silent_ = on; }
-  // SDO requests for this object are answered with this abort code (0: no
-  // longer), as a drive that lacks it or refuses its value does. At most
-  // kMaxRefusals objects; further ones are ignored.
-  // (sub kAnySub: every sub-index of the object.)
-  void refuse_object(std::uint16_t index, std::uint8_t sub, std::uint32_t abort_code) noexcept;
-  static constexpr std::uint8_t kAnySub = 0xFF;
   // "Enable operation" takes `seconds` of drive time to take effect (it stays
   // "switched on" meanwhile), as a drive that releases its brake first.
   void enable_delay(double seconds) noexcept { enable_delay_ = seconds; }
-  // No boot-up message from now on (a node the master must probe for).
-  void suppress_boot_up(bool on = true) noexcept { boot_up_suppressed_ = on; }
-  void set_bus_off(bool on) noexcept { bus_off_ = on; }
   void drop_tpdos_until(double t) noexcept { drop_until_ = t; }
   void delay_tpdos(int periods) noexcept;
   // The next sample sent reports the position `metres` off (one glitch).
@@ -150,13 +120,14 @@ class SimulatedDrive {
   // The motor makes `factor` x the torque commanded (a wrong torque scaling:
   // 0x6076 misconfigured, a gearbox ratio entered wrong).
   void scale_torque(double factor) noexcept { torque_factor_ = factor; }
+  // 0x60FD bit `bit` (0..31) reads `level` from now on, whatever the drive
+  // would report there itself (bit 2: its home switch), until set again: a
+  // limit switch reached (bits 0, 1), the interlock (bit 3), STO active
+  // (bit 31 on Beckhoff drives). A wired input: NMT resets keep it.
+  void set_digital_input(int bit, bool level) noexcept;
 
-  // Object dictionary, as the SDO server sees it: 0 or an SDO abort code.
-  std::uint32_t read_object(std::uint16_t index, std::uint8_t sub, std::uint32_t& value, std::uint8_t& size) const noexcept;
-  std::uint32_t write_object(std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size, double now) noexcept;
-
-  std::uint8_t node() const noexcept { return settings_.node; }
-  canopen::NmtState nmt_state() const noexcept { return nmt_; }
+  // 0x60FD as the drive reports it now.
+  std::uint32_t digital_inputs() const noexcept;
   canopen::PowerState power_state() const noexcept { return machine_.state(); }
   // The controlword the power machine applied last (0x6040).
   std::uint16_t controlword() const noexcept { return machine_.last_controlword(); }
@@ -168,80 +139,33 @@ class SimulatedDrive {
   Mechanics mechanics() const noexcept;
   bool fault_active() const noexcept { return fault_code_ != 0; }
   double sync_period() const noexcept;  // 0x1006 when set, else the setting
-  std::uint32_t sync_period_us() const noexcept { return sync_period_us_; }
-  const DriveCounters& counters() const noexcept { return counters_; }
   const DriveSettings& settings() const noexcept { return settings_; }
 
  private:
-  struct ObjInfo {
-    std::uint8_t size = 0;   // bytes
-    bool writable = false;
-    std::uint8_t map = 0;    // 0 not mappable, 1 RPDO, 2 TPDO
-    bool is_signed = false;
-  };
-  struct Pdo {
-    std::uint32_t cob_id = 0;
-    std::uint8_t type = 1;
-    std::uint16_t inhibit = 0;
-    std::uint16_t event_timer = 0;
-    std::array<std::uint32_t, canopen::PdoMap::kMaxEntries> raw{};
-    canopen::PdoMap map;
-    std::uint32_t syncs = 0;  // SYNCs since the last transmission (TPDO type n)
-    bool pending = false;     // RPDO: received, applied at the next SYNC
-    can::Frame frame;         // RPDO: the received data
-    bool valid() const noexcept { return (cob_id & 0x80000000u) == 0; }
-  };
-  // A segmented upload in progress (one at a time, as CiA 301 has it).
-  struct Upload {
-    bool active = false;
-    std::uint16_t index = 0;
-    std::uint8_t sub = 0;
-    const char* data = nullptr;
-    std::size_t length = 0, offset = 0;
-    bool toggle = false;
-  };
   struct Delayed {
     can::Frame f;
     std::uint64_t release = 0;  // sync count at which it goes out
   };
 
-  std::uint32_t info(std::uint16_t index, std::uint8_t sub, ObjInfo& out) const noexcept;
-  std::uint32_t check_entry(std::uint32_t mapping, bool rpdo) const noexcept;
-  std::uint32_t write_pdo(bool rpdo, int n, std::uint8_t sub, std::uint32_t value) noexcept;
-  void reset_communication(double now) noexcept;
-  void reset_application() noexcept;
-  void boot(double now) noexcept;
-  void on_nmt(canopen::NmtCommand c, double now) noexcept;
-  void on_sdo(const can::Frame& f, double now) noexcept;
-  void apply_rpdo(const Pdo& p) noexcept;
+  // SimulatedNode: the CiA 402 objects and what the drive does with them.
+  std::uint32_t app_info(std::uint16_t index, std::uint8_t sub, ObjInfo& out) const noexcept override;
+  std::uint32_t app_read(std::uint16_t index, std::uint8_t sub) const noexcept override;
+  std::uint32_t app_write(std::uint16_t index, std::uint8_t sub, std::uint32_t value, double now) noexcept override;
+  void apply_rpdo(const canopen::PdoMap& map, std::span<const std::int64_t> values) noexcept override;
+  void communication_defaults() noexcept override;
+  void reset_application() noexcept override;
+  std::uint8_t error_register() const noexcept override;
+  void on_master_lost(double now) noexcept override { comm_loss(0x8130, now); }
+  void on_master_back() noexcept override { comm_error_ = false; }
+  void send_tpdo(const can::Frame& f) noexcept override;
+
   void apply_controlword(std::uint16_t cw) noexcept;
-  void send(const can::Frame& f) noexcept;
-  void send_tpdo(const can::Frame& f) noexcept;
-  void send_emcy(std::uint16_t code) noexcept;
   void comm_loss(std::uint16_t code, double now) noexcept;
   void check_watchdog(double now) noexcept;
-  std::uint8_t error_register() const noexcept;
   void after_power_change(canopen::PowerState before) noexcept;
 
   DriveSettings settings_;
-  FrameSink& sink_;
   canopen::DrivePowerMachine machine_;
-  canopen::NmtState nmt_ = canopen::NmtState::kBootUp;
-
-  // Communication objects.
-  std::uint32_t sync_cob_id_ = 0x80;
-  std::uint32_t sync_period_us_ = 0;
-  std::uint32_t consumer_ = 0;  // 0x1016 sub 1
-  std::uint16_t heartbeat_ms_ = 0;
-  // Node guarding (0x100C, 0x100D): answered while heartbeat_ms_ is 0; life
-  // guarding armed by the first request, late after guard x factor.
-  std::uint16_t guard_time_ms_ = 0;
-  std::uint8_t life_time_factor_ = 0;
-  bool guard_toggle_ = false;
-  bool guard_armed_ = false;
-  double guard_seen_ = 0.0;
-  std::array<Pdo, kPdos> rpdo_{};
-  std::array<Pdo, kPdos> tpdo_{};
 
   // Homing (mode 6): controlword bit 4's rising edge in operation enabled
   // starts it; the drive's own velocity loop moves the leg at 0x6099 sub 1
@@ -272,6 +196,8 @@ class SimulatedDrive {
   bool homing_switch_at_start_ = false;
   double homing_dir_ = 0.0, homing_v_ = 0.0, homing_target_ = 0.0, homing_from_ = 0.0, homing_ff_ = 0.0;
   bool last_switch_ = false;                   // 0x60FD bit 2 at the last sample
+  std::uint32_t inputs_forced_ = 0;            // 0x60FD bits the knob set ...
+  std::uint32_t inputs_level_ = 0;             // ... and what they read
 
   // Application objects.
   std::int8_t mode_ = 0;
@@ -280,7 +206,6 @@ class SimulatedDrive {
   std::array<std::uint32_t, 2> user_data_{};  // 0x2000 sub 1, 2
   double enable_delay_ = 0.0;       // [s] see enable_delay()
   double enable_asked_at_ = -1.0;   // drive time "enable operation" first came while switched on; -1: not asked
-  bool boot_up_suppressed_ = false;
   std::int16_t target_torque_ = 0;
   std::uint16_t max_torque_ = 0;
   std::int32_t position_counts_ = 0;
@@ -295,23 +220,14 @@ class SimulatedDrive {
   double comm_stop_until_ = 0.0;
 
   // Timers [s, drive clock].
-  double next_heartbeat_ = 0.0;
-  double master_seen_ = 0.0;
-  bool master_armed_ = false;     // monitoring starts at the first heartbeat
-  bool master_lost_ = false;
   double last_sync_ = 0.0;
-  double last_rpdo_ = 0.0;
   double enabled_at_ = 0.0;
   bool watchdog_tripped_ = false;
-  double now_ = 0.0;
 
   // What the drive does to its leg (hold and brake positions where each began; seized).
   sim::DriveMechanics mech_;
 
   // Fault knobs.
-  bool silent_ = false;
-  bool bus_off_ = false;
-  bool heartbeat_stopped_ = false;
   double drop_until_ = -1.0;
   double glitch_ = 0.0;  // [m] added to the next position sample sent
   bool rpdo_applied_ = false;
@@ -319,19 +235,10 @@ class SimulatedDrive {
   double drift_since_ = 0.0;
   bool drift_started_ = false;
   double torque_factor_ = 1.0;
-  struct Refusal {
-    std::uint32_t key = 0;  // index << 8 | sub
-    std::uint32_t code = 0;
-  };
-  std::array<Refusal, kMaxRefusals> refusals_{};
-  Upload upload_;
-  const char* string_object(std::uint16_t index) const noexcept;
   int delay_periods_ = 0;
   std::array<Delayed, kMaxDelayedFrames> delayed_{};
   int delayed_head_ = 0;
   int delayed_count_ = 0;
-
-  DriveCounters counters_;
 };
 
 }  // namespace stewart::drive_sim
