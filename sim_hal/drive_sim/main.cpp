@@ -1,6 +1,7 @@
 // stewart-drive-sim: six simulated CiA 402 servo drives (cyclic synchronous
-// torque) on CAN, attached to the simulated plant: the other end of
-// stewartd's CAN backend (docs/can-backend.md). On a second PC on a real CAN
+// torque) on CAN, attached to the simulated plant, and the CiA 401 I/O
+// modules of the base's safety lines: the other end of stewartd's CAN
+// backend (docs/can-backend.md). On a second PC on a real CAN
 // bus it is a hardware-in-the-loop rig for the controller PC; on the
 // user-space bus (udp:PATH) or vcan it closes the loop in one machine.
 //
@@ -10,6 +11,7 @@
 //                     [--leg-node N,N,N,N,N,N] [--heartbeat-ms MS]
 //                     [--start-pose park|neutral|end-stops] [--sync-idle S] [--log FILE]
 //                     [--exit-after-idle S] [--fault KIND@SECONDS[:LEG][:ARG]]...
+//                     [--io-module BUS:NODE[:GROUPS_IN[:GROUPS_OUT]]]... [--record-inputs FILE]
 //
 // --config: stewartd's configuration file; its [platform], [sim] (the
 //   plant), [loop] rate_hz (the SYNC period until the master writes 0x1006)
@@ -45,11 +47,27 @@
 //     no-object@0:L:INDEX     the drive lacks object INDEX (every sub-index aborts), e.g. 0x1016
 //     no-boot-up@0:L          no boot-up message (found only by the master's SDO probe)
 //     slow-enable@0:L:SECONDS "enable operation" takes SECONDS (default 1.5) to take effect
+//     input@S:L:BIT[:LEVEL]   the leg's 0x60FD bit BIT (0..31) reads LEVEL (default 1: the
+//                             function active, e.g. bit 1 the positive limit switch reached)
+//     io-input@S:NODE:GROUP.BIT[:LEVEL]  the line of I/O module NODE (0x6000 sub GROUP,
+//                             bit BIT) reads LEVEL (default 0: the circuit opened)
+//     io-silent@S:NODE        I/O module NODE sends nothing at all from then on (no heartbeat,
+//                             no PDO; at 0: not there)
+// --io-module BUS:NODE[:GROUPS_IN[:GROUPS_OUT]] (repeatable): a CiA 401 module on bus
+//   index BUS, node 1..127 (no drive's on that bus), GROUPS_IN 1..8 input groups
+//   (default 1, every line closed: healthy), GROUPS_OUT 0..8 output groups (default 1).
 // --log FILE: CSV of the plant's truth after every SYNC cycle:
 //   t,l1..l6,X,Y,Z,alpha,beta,gamma (s, m, rad).
+// --record-inputs FILE: CSV of what each drive received per SYNC cycle
+//   (t,leg,controlword,torque_permille,rpdo,statusword); with I/O modules a
+//   second CSV next to it, FILE with "-io" before its extension (rec.csv ->
+//   rec-io.csv): t,clock,bus,node,outputs,cause, one row per module at power-on
+//   and one at every change of its outputs (outputs hex, group 1 in the low
+//   byte; cause power-on, rpdo, sdo, master-lost, nmt; t plant time, clock the
+//   drive clock [s]).
 // --exit-after-idle S: exit 0 once no SYNC or NMT frame came for S seconds
 //   (counted from start until the master first appears).
-// Output: one line at start naming the buses and nodes
+// Output: one line at start naming the buses, nodes and I/O modules
 //   ("stewart-drive-sim: ready: bus 0 udp:/tmp/b (legs 1-6 = nodes 1-6) ..."),
 //   one summary line at exit. SIGINT/SIGTERM: exit 0.
 // Exit codes: 0 clean; 1 a bus could not be opened; 2 bad arguments or configuration.
@@ -183,12 +201,85 @@ class InputRecord final : public drive_sim::CycleObserver {
   const drive_sim::DriveSimulator& sim_;
 };
 
+// --record-inputs with I/O modules: each module's outputs as the master set
+// them, a row at power-on and at every change.
+class IoRecord final : public drive_sim::CycleObserver {
+ public:
+  IoRecord(std::FILE* f, const drive_sim::DriveSimulator& sim) : f_(f), sim_(sim) {
+    std::setvbuf(f_, nullptr, _IOFBF, 1 << 16);
+    std::fprintf(f_, "t,clock,bus,node,outputs,cause\n");
+  }
+  ~IoRecord() override { std::fclose(f_); }
+  IoRecord(const IoRecord&) = delete;
+  IoRecord& operator=(const IoRecord&) = delete;
+  void on_cycle(double, const sim::Plant&) noexcept override {}
+  void on_io_outputs(double t, int bus, const drive_sim::SimulatedIoModule& m, drive_sim::SimulatedIoModule::OutputCause cause) noexcept override {
+    std::fprintf(f_, "%.6f,%.6f,%d,%d,0x%0*llX,%s\n", t, sim_.clock(), bus, m.node(), 2 * m.output_groups(),
+                 static_cast<unsigned long long>(m.outputs()), drive_sim::to_string(cause));
+  }
+
+ private:
+  std::FILE* f_;
+  const drive_sim::DriveSimulator& sim_;
+};
+
+// The second CSV of --record-inputs: rec.csv -> rec-io.csv.
+std::string io_record_path(const std::string& path) {
+  const std::filesystem::path p(path);
+  return (p.parent_path() / (p.stem().string() + "-io" + p.extension().string())).string();
+}
+
+// --io-module BUS:NODE[:GROUPS_IN[:GROUPS_OUT]]; false with the reason.
+bool parse_io_module(const std::string& text, drive_sim::IoModuleSpec& out, std::string& why) {
+  std::vector<std::string> parts;
+  for (std::size_t pos = 0;;) {
+    const auto colon = text.find(':', pos);
+    parts.push_back(text.substr(pos, colon == std::string::npos ? std::string::npos : colon - pos));
+    if (colon == std::string::npos) break;
+    pos = colon + 1;
+  }
+  if (parts.size() < 2 || parts.size() > 4) {
+    why = "expected BUS:NODE[:GROUPS_IN[:GROUPS_OUT]]";
+    return false;
+  }
+  auto whole = [](const std::string& s, int lo, int hi, int& v) {
+    char* end = nullptr;
+    if (s.empty() || s[0] == '-' || s[0] == '+') return false;
+    const long n = std::strtol(s.c_str(), &end, 10);
+    if (end != s.c_str() + s.size() || n < lo || n > hi) return false;
+    v = static_cast<int>(n);
+    return true;
+  };
+  int node = 0;
+  if (!whole(parts[0], 0, 63, out.bus)) {
+    why = "bus '" + parts[0] + "' must be a bus index 0, 1, ... (--bus / [can] buses)";
+    return false;
+  }
+  if (!whole(parts[1], 1, 127, node)) {
+    why = "node '" + parts[1] + "' must be 1..127";
+    return false;
+  }
+  out.node = static_cast<std::uint8_t>(node);
+  if (parts.size() > 2 && !whole(parts[2], 1, 8, out.input_groups)) {
+    why = "input groups '" + parts[2] + "' must be 1..8 (0x6000 sub 0)";
+    return false;
+  }
+  if (parts.size() > 3 && !whole(parts[3], 0, 8, out.output_groups)) {
+    why = "output groups '" + parts[3] + "' must be 0..8 (0x6200 sub 0)";
+    return false;
+  }
+  return true;
+}
+
 // Both observers at once.
 class Observers final : public drive_sim::CycleObserver {
  public:
   void add(drive_sim::CycleObserver* o) { list_.push_back(o); }
   void on_cycle(double t, const sim::Plant& plant) noexcept override {
     for (drive_sim::CycleObserver* o : list_) o->on_cycle(t, plant);
+  }
+  void on_io_outputs(double t, int bus, const drive_sim::SimulatedIoModule& m, drive_sim::SimulatedIoModule::OutputCause cause) noexcept override {
+    for (drive_sim::CycleObserver* o : list_) o->on_io_outputs(t, bus, m, cause);
   }
 
  private:
@@ -215,6 +306,7 @@ int main(int argc, char** argv) {
   double home_switch = 0.0;
   std::string encoder = "absolute";
   std::vector<std::string> fault_texts;
+  std::vector<std::string> io_texts;
   app.add_option("--config", config_path, std::string("stewartd's configuration file: [platform], [sim], [loop] rate_hz, [can]") + stewart::default_config_help("stewart-drive-sim.toml"));
   app.add_option("--bus", bus_specs, "Bus spec, repeatable or comma-separated (bus 0, 1, ...): socketcan:IFNAME, IFNAME or udp:PATH; overrides [can] buses");
   app.add_option("--leg-bus", leg_bus, "Bus index of legs 1..6, comma-separated (default [can] leg_bus, else all 0)")
@@ -247,15 +339,21 @@ int main(int argc, char** argv) {
   app.add_option("--log", log_path, "CSV of the plant's truth per SYNC cycle: t,l1..l6,X,Y,Z,alpha,beta,gamma");
   app.add_option("--record-inputs", record_path,
                  "CSV of what each drive received per SYNC cycle: t,leg,controlword,torque_permille,rpdo (1: an RPDO came for "
-                 "this SYNC),statusword (after it)");
+                 "this SYNC),statusword (after it); with --io-module also FILE-io (before the extension: rec.csv -> rec-io.csv), "
+                 "each module's outputs at power-on and at every change: t,clock,bus,node,outputs (hex, group 1 in the low byte),"
+                 "cause (power-on, rpdo, sdo, master-lost, nmt)");
+  app.add_option("--io-module", io_texts,
+                 "A CiA 401 I/O module, BUS:NODE[:GROUPS_IN[:GROUPS_OUT]]: bus index, node 1..127 (no drive's on that bus), "
+                 "input groups 1..8 (default 1; every line closed at start), output groups 0..8 (default 1); repeatable");
   app.add_option("--exit-after-idle", exit_after_idle, "Exit 0 when no SYNC/NMT frame came for this many seconds (0 = never)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--fault", fault_texts,
                  "Fault knob on simulated time, KIND@SECONDS[:LEG][:ARG]: drop@S:L:SECONDS, delay@S:L:PERIODS, heartbeat-stop@S:L, "
                  "drive-fault@S:L:CODE[:persistent], silent@S:L, bus-off@S:L, glitch@S:L:METRES, drift@S:L:M_PER_S, seize@S:L (held on its brake, the drive still "
                  "enabled), gain@S[:L|all][:FACTOR] (the motor makes FACTOR x the torque, default every leg, 8), no-object@0:L:INDEX, "
-                 "no-boot-up@0:L, slow-enable@0:L:SECONDS (a drive without an object, without boot-up message, slow to enable); "
-                 "repeatable");
+                 "no-boot-up@0:L, slow-enable@0:L:SECONDS (a drive without an object, without boot-up message, slow to enable), "
+                 "input@S:L:BIT[:LEVEL] (0x60FD bit, default 1 = active), io-input@S:NODE:GROUP.BIT[:LEVEL] (an I/O module's "
+                 "line, default 0 = opened), io-silent@S:NODE (the module sends nothing); repeatable");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -330,6 +428,56 @@ int main(int argc, char** argv) {
       }
   }
 
+  // The I/O modules: on a given bus, clear of the drives and of each other.
+  std::vector<drive_sim::IoModuleSpec> io_modules;
+  for (const std::string& t : io_texts) {
+    drive_sim::IoModuleSpec m;
+    std::string why;
+    if (!parse_io_module(t, m, why)) {
+      std::fprintf(stderr, "stewart-drive-sim: --io-module %s: %s\n", t.c_str(), why.c_str());
+      return 2;
+    }
+    if (m.bus >= static_cast<int>(plan.buses.size())) {
+      std::fprintf(stderr, "stewart-drive-sim: --io-module %s: bus %d, but %zu bus(es) are given (--bus / [can] buses)\n", t.c_str(), m.bus,
+                   plan.buses.size());
+      return 2;
+    }
+    for (int i = 0; i < kLegs; ++i)
+      if (plan.leg_bus[static_cast<std::size_t>(i)] == m.bus && plan.leg_node[static_cast<std::size_t>(i)] == m.node) {
+        std::fprintf(stderr, "stewart-drive-sim: --io-module %s: node %d on bus %d is leg %d's drive\n", t.c_str(), m.node, m.bus, i + 1);
+        return 2;
+      }
+    for (const drive_sim::IoModuleSpec& o : io_modules)
+      if (o.bus == m.bus && o.node == m.node) {
+        std::fprintf(stderr, "stewart-drive-sim: --io-module %s: node %d on bus %d is already a module\n", t.c_str(), m.node, m.bus);
+        return 2;
+      }
+    io_modules.push_back(m);
+  }
+  // A module's knob names it by node: one module, and the line must exist.
+  for (std::size_t k = 0; k < faults.size(); ++k) {
+    const drive_sim::FaultSpec& f = faults[k];
+    if (f.kind != drive_sim::FaultSpec::Kind::kIoInput && f.kind != drive_sim::FaultSpec::Kind::kIoSilent) continue;
+    const drive_sim::IoModuleSpec* found = nullptr;
+    int count = 0;
+    for (const drive_sim::IoModuleSpec& m : io_modules)
+      if (m.node == f.node) {
+        found = &m;
+        ++count;
+      }
+    if (count != 1) {
+      std::fprintf(stderr, "stewart-drive-sim: --fault %s: %s\n", fault_texts[k].c_str(),
+                   count == 0 ? ("no I/O module is node " + std::to_string(f.node) + " (--io-module BUS:NODE)").c_str()
+                              : ("node " + std::to_string(f.node) + " is a module on more than one bus: which one is meant").c_str());
+      return 2;
+    }
+    if (f.kind == drive_sim::FaultSpec::Kind::kIoInput && f.group > found->input_groups) {
+      std::fprintf(stderr, "stewart-drive-sim: --fault %s: module node %d has %d input group(s) (--io-module BUS:NODE:GROUPS_IN)\n",
+                   fault_texts[k].c_str(), f.node, found->input_groups);
+      return 2;
+    }
+  }
+
   // The buses.
   std::vector<std::unique_ptr<can::Transport>> owned;
   std::vector<can::Transport*> buses;
@@ -370,6 +518,7 @@ int main(int argc, char** argv) {
   s.idle_wall = sync_idle > 0.0 ? sync_idle : plan.lockstep_timeout + 1.0;
   s.home_switch = home_switch;
   s.incremental_encoder = encoder == "incremental";
+  s.io_modules = io_modules;
   drive_sim::DriveSimulator sim(plant, s, buses, faults);
 
   Observers observers;
@@ -393,6 +542,17 @@ int main(int argc, char** argv) {
     record = std::make_unique<InputRecord>(f, sim);
     observers.add(record.get());
   }
+  std::unique_ptr<IoRecord> io_record;
+  if (!record_path.empty() && !io_modules.empty()) {
+    const std::string path = io_record_path(record_path);
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    if (f == nullptr) {
+      std::fprintf(stderr, "stewart-drive-sim: --record-inputs %s: %s\n", path.c_str(), std::strerror(errno));
+      return 2;
+    }
+    io_record = std::make_unique<IoRecord>(f, sim);
+    observers.add(io_record.get());
+  }
   sim.set_observer(&observers);
 
   struct sigaction sa {};
@@ -413,6 +573,9 @@ int main(int argc, char** argv) {
     line += " bus " + std::to_string(b) + " " + buses[b]->name() + " (legs " + (legs.empty() ? std::string("none") : leg_list(legs)) +
             " = nodes " + (nodes.empty() ? std::string("-") : nodes) + ");";
   }
+  for (const drive_sim::IoModuleSpec& m : io_modules)
+    line += " I/O module node " + std::to_string(m.node) + " on bus " + std::to_string(m.bus) + " (" + std::to_string(m.input_groups) +
+            " input group(s), " + std::to_string(m.output_groups) + " output group(s));";
   char tail[320];
   std::snprintf(tail, sizeof tail, " SYNC period %.3f ms until 0x1006%s; wall clock after %.2f s without SYNC; plant at %s; %s encoders%s; %zu fault knob(s)",
                 s.sync_period * 1e3, s.real_time ? ", skipped SYNC slots moved through (--real-time)" : "", s.idle_wall,
@@ -468,5 +631,14 @@ int main(int argc, char** argv) {
                static_cast<unsigned long long>(c.tx_overflow), static_cast<unsigned long long>(suppressed),
                static_cast<unsigned long long>(sdo), static_cast<unsigned long long>(aborts), static_cast<unsigned long long>(emcys),
                static_cast<unsigned long long>(c.faults_raised));
+  for (int i = 0; i < sim.io_modules(); ++i) {
+    const drive_sim::SimulatedIoModule& m = sim.io_module(i);
+    std::fprintf(stderr, "stewart-drive-sim: I/O module node %d on bus %d: %s, sent %llu (%llu held back by fault knobs), %llu RPDOs "
+                 "(%llu while the master was lost), %llu SDO requests (%llu aborted), outputs 0x%0*llX\n",
+                 m.node(), sim.io_module_bus(i), canopen::to_string(m.nmt_state()), static_cast<unsigned long long>(m.counters().sent),
+                 static_cast<unsigned long long>(m.counters().suppressed), static_cast<unsigned long long>(m.counters().rpdos),
+                 static_cast<unsigned long long>(m.ignored_rpdos()), static_cast<unsigned long long>(m.counters().sdo_requests),
+                 static_cast<unsigned long long>(m.counters().sdo_aborts), 2 * m.output_groups(), static_cast<unsigned long long>(m.outputs()));
+  }
   return 0;
 }

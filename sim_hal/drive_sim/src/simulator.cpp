@@ -1,7 +1,8 @@
-// Six simulated drives on CAN buses and the plant, in lockstep with SYNC (see simulator.hpp).
+// Six simulated drives and the I/O modules on CAN buses and the plant, in lockstep with SYNC (see simulator.hpp).
 #include "stewart/drive_sim/simulator.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 
@@ -48,7 +49,102 @@ const KindSpec kKinds[] = {
     {"drift", id(K::kDrift), KindSpec::Legs::kOne,
      {ArgSpec::Type::kNumber, "METRES_PER_SECOND", 0.2, -10.0, 10.0, false, true, "drift rate",
       "must be m/s, non-zero, |x| <= 10"}},
+    // Fields of their own (parse_line_fault()): listed here for the names.
+    {"input", id(K::kInput), KindSpec::Legs::kNone, kNoArg},
+    {"io-input", id(K::kIoInput), KindSpec::Legs::kNone, kNoArg},
+    {"io-silent", id(K::kIoSilent), KindSpec::Legs::kNone, kNoArg},
 };
+
+const char* line_usage(K k) {
+  switch (k) {
+    case K::kInput: return "input@SECONDS:LEG:BIT[:LEVEL]";
+    case K::kIoInput: return "io-input@SECONDS:NODE:GROUP.BIT[:LEVEL]";
+    default: return "io-silent@SECONDS:NODE";
+  }
+}
+
+bool whole(const std::string& s, int lo, int hi, int& out) {
+  int v = 0;
+  const char* end = s.data() + s.size();
+  const auto r = std::from_chars(s.data(), end, v);
+  if (s.empty() || r.ec != std::errc() || r.ptr != end || v < lo || v > hi) return false;
+  out = v;
+  return true;
+}
+
+// The safety lines' knobs: a node instead of a leg, a line GROUP.BIT, a
+// level after the bit; not the common grammar's shape, so read here, with
+// messages in its style.
+bool parse_line_fault(K kind, const std::string& rest, FaultSpec& out, std::string& why) {
+  std::vector<std::string> parts;
+  for (std::size_t pos = 0;;) {
+    const auto colon = rest.find(':', pos);
+    parts.push_back(rest.substr(pos, colon == std::string::npos ? std::string::npos : colon - pos));
+    if (colon == std::string::npos) break;
+    pos = colon + 1;
+  }
+  const std::size_t need = kind == K::kIoSilent ? 2 : 3;
+  const std::size_t most = kind == K::kIoSilent ? 2 : 4;
+  const std::string name = to_string(kind);
+  if (parts.size() > most) {
+    why = "too many fields for " + name + " (" + line_usage(kind) + ")";
+    return false;
+  }
+  FaultSpec f;
+  f.kind = kind;
+  {
+    double at = 0.0;
+    const char* end = parts[0].data() + parts[0].size();
+    const auto r = std::from_chars(parts[0].data(), end, at);
+    if (parts[0].empty() || r.ec != std::errc() || r.ptr != end || !std::isfinite(at) || at < 0.0) {
+      why = "time '" + parts[0] + "' is not a number of seconds >= 0";
+      return false;
+    }
+    f.at = at;
+  }
+  if (parts.size() < need) {
+    why = name + (kind == K::kInput ? " needs LEG and BIT" : kind == K::kIoInput ? " needs NODE and GROUP.BIT" : " needs NODE") + " (" +
+          line_usage(kind) + ")";
+    return false;
+  }
+  if (kind == K::kInput) {
+    int leg = 0;
+    if (!whole(parts[1], 1, 6, leg)) {
+      why = "leg '" + parts[1] + "' must be 1..6";
+      return false;
+    }
+    f.leg = leg - 1;
+    if (!whole(parts[2], 0, 31, f.bit)) {
+      why = "bit '" + parts[2] + "' must be 0..31 (of 0x60FD)";
+      return false;
+    }
+    f.level = true;  // the function active: the limit reached, STO active
+  } else {
+    if (!whole(parts[1], 1, 127, f.node)) {
+      why = "node '" + parts[1] + "' must be 1..127";
+      return false;
+    }
+    if (kind == K::kIoInput) {
+      const std::string& line = parts[2];
+      const auto dot = line.find('.');
+      if (dot == std::string::npos || !whole(line.substr(0, dot), 1, 8, f.group) || !whole(line.substr(dot + 1), 0, 7, f.bit)) {
+        why = "line '" + line + "' must be GROUP.BIT, GROUP 1..8 (0x6000 sub-index), BIT 0..7";
+        return false;
+      }
+      f.level = false;  // the circuit opened
+    }
+  }
+  if (parts.size() == 4) {
+    int level = 0;
+    if (!whole(parts[3], 0, 1, level)) {
+      why = "level '" + parts[3] + "' must be 0 or 1";
+      return false;
+    }
+    f.level = level == 1;
+  }
+  out = f;
+  return true;
+}
 
 }  // namespace
 
@@ -59,6 +155,12 @@ const char* to_string(FaultSpec::Kind k) noexcept {
 }
 
 bool parse_fault(const std::string& text, FaultSpec& out, std::string& why) {
+  const auto at = text.find('@');
+  if (at != std::string::npos) {
+    const std::string name = text.substr(0, at);
+    for (const K k : {K::kInput, K::kIoInput, K::kIoSilent})
+      if (name == to_string(k)) return parse_line_fault(k, text.substr(at + 1), out, why);
+  }
   injection::Parsed p;
   if (!injection::parse(text, kKinds, p, why)) return false;
   out.kind = static_cast<FaultSpec::Kind>(p.id);
@@ -131,6 +233,17 @@ DriveSimulator::DriveSimulator(sim::Plant& plant, const SimulatorSettings& setti
     d.incremental_encoder = settings.incremental_encoder;
     drives_.push_back(std::make_unique<SimulatedDrive>(d, bus_[static_cast<std::size_t>(b)]));
   }
+  modules_.reserve(settings.io_modules.size());
+  for (const IoModuleSpec& m : settings.io_modules) {
+    const int b = std::clamp(m.bus, 0, static_cast<int>(bus_.size()) - 1);
+    ++bus_[static_cast<std::size_t>(b)].modules;
+    IoModuleSettings io;
+    io.node = m.node;
+    io.heartbeat_ms = settings.heartbeat_ms;
+    io.input_groups = m.input_groups;
+    io.output_groups = m.output_groups;
+    modules_.push_back(Module{b, std::make_unique<SimulatedIoModule>(io, bus_[static_cast<std::size_t>(b)])});
+  }
   faults_.assign(faults.begin(), faults.begin() + static_cast<std::ptrdiff_t>(std::min<std::size_t>(faults.size(), 64)));
 }
 
@@ -144,6 +257,15 @@ void DriveSimulator::start(std::int64_t wall_ns) noexcept {
       apply_fault(f);
     }
   for (auto& d : drives_) d->power_on(clock_);
+  for (Module& m : modules_) m.module->power_on(clock_);
+  report_io();
+}
+
+void DriveSimulator::report_io() noexcept {
+  for (Module& m : modules_) {
+    SimulatedIoModule::OutputCause cause{};
+    if (m.module->take_output_change(cause) && observer_ != nullptr) observer_->on_io_outputs(plant_.time(), m.bus, *m.module, cause);
+  }
 }
 
 void DriveSimulator::advance_clock(std::int64_t wall_ns) noexcept {
@@ -178,6 +300,8 @@ int DriveSimulator::poll(std::int64_t wall_ns) noexcept {
   // not running must not count as a pause of the master.
   advance_clock(wall_ns);
   for (auto& d : drives_) d->tick(clock_);
+  for (Module& m : modules_) m.module->tick(clock_);
+  report_io();
   for (Bus& b : bus_) b.flush();
   return taken;
 }
@@ -195,6 +319,10 @@ void DriveSimulator::dispatch(int bus, const Frame& f, std::int64_t wall_ns) noe
     if (b.drives > 0) {
       b.sync_pending = true;
       b.sync_wall_ns = wall_ns;
+    } else {
+      // No drive to wait for: its modules take the SYNC now.
+      for (Module& m : modules_)
+        if (m.bus == bus) m.module->on_sync(clock_);
     }
     return;
   }
@@ -204,6 +332,8 @@ void DriveSimulator::dispatch(int bus, const Frame& f, std::int64_t wall_ns) noe
   }
   for (int i = 0; i < kLegs; ++i)
     if (settings_.leg_bus[static_cast<std::size_t>(i)] == bus) drives_[static_cast<std::size_t>(i)]->on_frame(f, clock_);
+  for (Module& m : modules_)
+    if (m.bus == bus) m.module->on_frame(f, clock_);
 }
 
 void DriveSimulator::maybe_run_cycle(std::int64_t wall_ns) noexcept {
@@ -263,7 +393,10 @@ void DriveSimulator::run_cycle(std::int64_t wall_ns) noexcept {
   std::int64_t sync_wall = wall_ns;  // when the SYNC came (the first bus's)
   for (const Bus& b : bus_)
     if (b.sync_pending) sync_wall = std::min(sync_wall, b.sync_wall_ns);
-  for (Bus& b : bus_) b.sync_pending = false;
+  for (Bus& b : bus_) {
+    b.cycle_sync = b.sync_pending;
+    b.sync_pending = false;
+  }
   if (!synced_) {
     synced_ = true;
     plant_target_ = plant_.time();
@@ -275,6 +408,8 @@ void DriveSimulator::run_cycle(std::int64_t wall_ns) noexcept {
   const double period = drives_[0]->sync_period();
   // SYNC k at t_k: the RPDOs received since SYNC k-1 take effect ...
   for (auto& d : drives_) d->on_sync(clock_);
+  for (Module& m : modules_)
+    if (bus_[static_cast<std::size_t>(m.bus)].cycle_sync) m.module->on_sync(clock_);
   // ... their forces act from t_k on ...
   std::array<LegSample, kLegs> s;
   LegVec force;
@@ -295,6 +430,7 @@ void DriveSimulator::run_cycle(std::int64_t wall_ns) noexcept {
   sim_time_ += advance;
   clock_ += advance;
   if (observer_ != nullptr) observer_->on_cycle(plant_.time(), plant_);
+  report_io();
 }
 
 void DriveSimulator::apply_due_faults() noexcept {
@@ -306,6 +442,15 @@ void DriveSimulator::apply_due_faults() noexcept {
 }
 
 void DriveSimulator::apply_fault(const FaultSpec& f) noexcept {
+  if (f.kind == FaultSpec::Kind::kIoInput || f.kind == FaultSpec::Kind::kIoSilent) {
+    for (Module& m : modules_) {
+      if (m.module->node() != f.node) continue;
+      ++counters_.faults_raised;
+      if (f.kind == FaultSpec::Kind::kIoSilent) m.module->go_silent();
+      else m.module->set_input(f.group, f.bit, f.level);
+    }
+    return;
+  }
   if (f.kind == FaultSpec::Kind::kGain && f.leg < 0) {  // every drive
     ++counters_.faults_raised;
     for (auto& d : drives_) d->scale_torque(f.arg);
@@ -329,6 +474,9 @@ void DriveSimulator::apply_fault(const FaultSpec& f) noexcept {
     case FaultSpec::Kind::kNoBootUp: d.suppress_boot_up(); break;
     case FaultSpec::Kind::kSlowEnable: d.enable_delay(f.arg); break;
     case FaultSpec::Kind::kDrift: d.drift_position(f.arg); break;
+    case FaultSpec::Kind::kInput: d.set_digital_input(f.bit, f.level); break;
+    case FaultSpec::Kind::kIoInput:
+    case FaultSpec::Kind::kIoSilent: break;  // above
     case FaultSpec::Kind::kBusOff: {
       const int bi = settings_.leg_bus[static_cast<std::size_t>(f.leg)];
       Bus& b = bus_[static_cast<std::size_t>(bi)];
@@ -336,6 +484,8 @@ void DriveSimulator::apply_fault(const FaultSpec& f) noexcept {
       b.off = true;
       for (int i = 0; i < kLegs; ++i)
         if (settings_.leg_bus[static_cast<std::size_t>(i)] == bi) drives_[static_cast<std::size_t>(i)]->set_bus_off(true);
+      for (Module& m : modules_)
+        if (m.bus == bi) m.module->set_bus_off(true);  // the simulator's controller on that bus serves them too
       b.count = 0;  // a controller that went bus-off loses what it was sending
       // A real controller's error frame would tell the master; the user-space
       // bus has none of its own, so say it on the bus. On SocketCAN: silence.

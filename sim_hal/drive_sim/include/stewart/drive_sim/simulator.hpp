@@ -1,5 +1,7 @@
 // Six simulated CiA 402 drives (SimulatedDrive) on one or more CAN buses,
-// attached to the simulated plant, in lockstep with the master's SYNC.
+// attached to the simulated plant, in lockstep with the master's SYNC; and
+// the CiA 401 I/O modules of the base's safety lines (SimulatedIoModule) on
+// those buses, on the same drive clock.
 //
 // One cycle per SYNC (when every bus in use has delivered its SYNC k; see
 // SimulatorSettings::sync_skew_wall for a bus whose SYNC does not come): each
@@ -23,6 +25,9 @@
 // next poll(). kBusy means that nothing of the frame went out (SocketCAN's
 // full transmit queue; the user-space bus takes every frame), so the retry
 // repeats it to nobody. poll() and everything it calls are allocation-free.
+//
+// An I/O module takes its frames like a drive; a SYNC applies its RPDOs in
+// the cycle of its bus (on a bus without drives: when the SYNC comes).
 #pragma once
 
 #include <array>
@@ -35,10 +40,19 @@
 
 #include "stewart/can/transport.hpp"
 #include "stewart/drive_sim/drive.hpp"
+#include "stewart/drive_sim/io_module.hpp"
 #include "stewart/model/types.hpp"
 #include "stewart/sim/plant.hpp"
 
 namespace stewart::drive_sim {
+
+// A CiA 401 module on a bus (stewart-drive-sim --io-module BUS:NODE[:IN[:OUT]]).
+struct IoModuleSpec {
+  int bus = 0;                // index into the transports
+  std::uint8_t node = 20;     // 1..127, no drive's on that bus
+  int input_groups = 1;       // 0x6000 sub 0: 1..8
+  int output_groups = 1;      // 0x6200 sub 0: 0..8
+};
 
 struct SimulatorSettings {
   std::array<int, kLegs> leg_bus{};                          // index into the transports
@@ -66,6 +80,9 @@ struct SimulatorSettings {
   // incremental_encoder): --home-switch, --encoder.
   double home_switch = 0.0;
   bool incremental_encoder = false;
+  // The I/O modules, their inputs all closed at power-on (healthy), their
+  // 0x1017 at power-on heartbeat_ms.
+  std::vector<IoModuleSpec> io_modules;
 };
 
 // A fault knob (stewart-drive-sim --fault KIND@SECONDS[:LEG][:ARG]).
@@ -76,7 +93,10 @@ struct FaultSpec {
     // object (every sub-index), its boot-up message, a quick enable.
     kNoObject, kNoBootUp, kSlowEnable,
     // The encoder drifts: the positions sent run off at `arg` m/s from then on.
-    kDrift
+    kDrift,
+    // Safety lines: a drive's 0x60FD bit (leg, bit, level); an I/O module's
+    // input line (node, group, bit, level); a module that goes silent (node).
+    kInput, kIoInput, kIoSilent
   };
   // gain's FACTOR when none is given (as stewartd --inject gain's).
   static constexpr double kDefaultGain = 8.0;
@@ -87,12 +107,18 @@ struct FaultSpec {
   double arg = 0.0;    // drop: seconds; delay: SYNC periods; drive-fault: EMCY code; glitch: metres; gain: factor;
                        // no-object: the index; slow-enable: seconds; drift: m/s
   bool persistent = false;  // drive-fault only: survives the fault reset
+  int node = 0;        // io-input, io-silent: the module's node (every module of that node)
+  int group = 0;       // io-input: 1..8
+  int bit = 0;         // input: 0..31 (0x60FD); io-input: 0..7
+  bool level = true;   // input (default 1: the function active), io-input (default 0: the circuit opened)
   bool done = false;
 };
 const char* to_string(FaultSpec::Kind k) noexcept;
-// Parses KIND@SECONDS[:LEG][:ARG] (drive-fault also takes a last ":persistent").
-// LEG is 1..6 (default 1; gain: 1..6 or all, default all). On error returns
-// false with `why` precise.
+// Parses KIND@SECONDS[:LEG][:ARG] (drive-fault also takes a last
+// ":persistent"); LEG is 1..6 (default 1; gain: 1..6 or all, default all).
+// The safety lines' kinds have fields of their own: input@SECONDS:LEG:BIT[:LEVEL],
+// io-input@SECONDS:NODE:GROUP.BIT[:LEVEL], io-silent@SECONDS:NODE. On error
+// returns false with `why` precise.
 bool parse_fault(const std::string& text, FaultSpec& out, std::string& why);
 
 // Called after every cycle (log writer): plant time and the plant.
@@ -100,6 +126,9 @@ class CycleObserver {
  public:
   virtual ~CycleObserver() = default;
   virtual void on_cycle(double t, const sim::Plant& plant) noexcept = 0;
+  // An I/O module's outputs changed (t: plant time; after the cycle when a
+  // SYNC applied them): the record of what the master set.
+  virtual void on_io_outputs(double /*t*/, int /*bus*/, const SimulatedIoModule& /*m*/, SimulatedIoModule::OutputCause /*cause*/) noexcept {}
 };
 
 struct SimulatorCounters {
@@ -126,7 +155,7 @@ class DriveSimulator {
   DriveSimulator(const DriveSimulator&) = delete;
   DriveSimulator& operator=(const DriveSimulator&) = delete;
 
-  // Power on every drive: boot-up messages, pre-operational. Faults at <= 0 s apply here.
+  // Power on every drive and module: boot-up messages, pre-operational. Faults at <= 0 s apply here.
   void start(std::int64_t wall_ns) noexcept;
   // Drains every bus, runs the cycles whose SYNCs arrived, the timers, and
   // the transmit queues. Returns the number of frames taken off the buses.
@@ -141,6 +170,10 @@ class DriveSimulator {
   void set_observer(CycleObserver* o) noexcept { observer_ = o; }
   SimulatedDrive& drive(int leg) noexcept { return *drives_[static_cast<std::size_t>(leg)]; }
   const SimulatedDrive& drive(int leg) const noexcept { return *drives_[static_cast<std::size_t>(leg)]; }
+  int io_modules() const noexcept { return static_cast<int>(modules_.size()); }
+  SimulatedIoModule& io_module(int i) noexcept { return *modules_[static_cast<std::size_t>(i)].module; }
+  const SimulatedIoModule& io_module(int i) const noexcept { return *modules_[static_cast<std::size_t>(i)].module; }
+  int io_module_bus(int i) const noexcept { return modules_[static_cast<std::size_t>(i)].bus; }
   sim::Plant& plant() noexcept { return plant_; }
   double clock() const noexcept { return clock_; }         // the drive clock [s]
   double sim_time() const noexcept { return sim_time_; }   // time since the first SYNC [s]
@@ -165,8 +198,10 @@ class DriveSimulator {
     int head = 0;
     int count = 0;
     int drives = 0;
+    int modules = 0;
     bool off = false;
     bool sync_pending = false;
+    bool cycle_sync = false;  // its SYNC is the one the running cycle takes
     std::int64_t sync_wall_ns = 0;
     void send(const can::Frame& f) noexcept override;
     void flush() noexcept;
@@ -179,11 +214,18 @@ class DriveSimulator {
   std::int64_t slots_since_last_sync(std::int64_t wall_ns, double period) noexcept;
   void apply_due_faults() noexcept;
   LegSample sample(int leg) noexcept;
+  // Hands the modules' output changes to the observer.
+  void report_io() noexcept;
+  struct Module {
+    int bus = 0;
+    std::unique_ptr<SimulatedIoModule> module;
+  };
 
   sim::Plant& plant_;
   SimulatorSettings settings_;
   std::vector<Bus> bus_;
   std::vector<std::unique_ptr<SimulatedDrive>> drives_;
+  std::vector<Module> modules_;
   std::vector<FaultSpec> faults_;
   CycleObserver* observer_ = nullptr;
   SimulatorCounters counters_;
