@@ -8,6 +8,21 @@ endif()
 add_test(NAME can_loop.trace_check COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/trace_check_test.py)
 set_tests_properties(can_loop.trace_check PROPERTIES LABELS "unit" TIMEOUT 60)
 
+if(TARGET stewart-drive-sim)
+  # The safety lines' CiA 401 module, two implementations that share no
+  # code: stewart-drive-sim --io-module (C++) and cia401_peer.py (Python,
+  # from the specifications), each run through the same master-like script
+  # on its own user-space bus (boot, identity, the master's mapping, inputs on
+  # change and at the 100 ms event timer, outputs at SYNC, outputs 0 when the
+  # master's heartbeat stops and on leaving operational, the records).
+  # SYNC-paced by SDO round trips: ~1-3 s each.
+  add_test(NAME can_loop.io_module_peers
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/io_module_peers_test.py
+      --drive-sim $<TARGET_FILE:stewart-drive-sim> --config ${PROJECT_SOURCE_DIR}/firmware/config/stewartd.toml
+      --python ${Python3_EXECUTABLE} --out ${CMAKE_CURRENT_BINARY_DIR}/io_module_peers)
+  set_tests_properties(can_loop.io_module_peers PROPERTIES LABELS "integration;can" TIMEOUT 180)
+endif()
+
 if(TARGET stewartd AND TARGET stewart-drive-sim)
   # stewartd (CAN backend, lockstep on the SYNCs) and stewart-drive-sim on the
   # user-space bus, the drives configured at boot from their profile
