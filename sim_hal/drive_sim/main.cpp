@@ -48,7 +48,8 @@
 //     no-boot-up@0:L          no boot-up message (found only by the master's SDO probe)
 //     slow-enable@0:L:SECONDS "enable operation" takes SECONDS (default 1.5) to take effect
 //     input@S:L:BIT[:LEVEL]   the leg's 0x60FD bit BIT (0..31) reads LEVEL (default 1: the
-//                             function active, e.g. bit 1 the positive limit switch reached)
+//                             function active, e.g. bit 1 the positive limit switch reached);
+//                             L 1..6 or all (STO on every drive: input@S:all:31)
 //     io-input@S:NODE:GROUP.BIT[:LEVEL]  the line of I/O module NODE (0x6000 sub GROUP,
 //                             bit BIT) reads LEVEL (default 0: the circuit opened)
 //     io-silent@S:NODE        I/O module NODE sends nothing at all from then on (no heartbeat,
@@ -352,7 +353,7 @@ int main(int argc, char** argv) {
                  "drive-fault@S:L:CODE[:persistent], silent@S:L, bus-off@S:L, glitch@S:L:METRES, drift@S:L:M_PER_S, seize@S:L (held on its brake, the drive still "
                  "enabled), gain@S[:L|all][:FACTOR] (the motor makes FACTOR x the torque, default every leg, 8), no-object@0:L:INDEX, "
                  "no-boot-up@0:L, slow-enable@0:L:SECONDS (a drive without an object, without boot-up message, slow to enable), "
-                 "input@S:L:BIT[:LEVEL] (0x60FD bit, default 1 = active), io-input@S:NODE:GROUP.BIT[:LEVEL] (an I/O module's "
+                 "input@S:L|all:BIT[:LEVEL] (0x60FD bit, default 1 = active), io-input@S:NODE:GROUP.BIT[:LEVEL] (an I/O module's "
                  "line, default 0 = opened), io-silent@S:NODE (the module sends nothing); repeatable");
   try {
     app.parse(argc, argv);

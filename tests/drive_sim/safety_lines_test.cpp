@@ -190,6 +190,13 @@ TEST_F(SafetyLines, ADrivesInputBitReachesTpdo3AtTheNextSyncThenEvery100ms) {
   EXPECT_EQ(sim->drive(1).digital_inputs(), 0x2u);
 }
 
+// An emergency-stop chain: STO active (bit 31) on every drive at once.
+TEST_F(SafetyLines, TheInputKnobOnEveryLeg) {
+  make({}, {knob("input@0:all:31")});
+  for (int i = 0; i < kLegs; ++i) EXPECT_EQ(sim->drive(i).digital_inputs(), 0x80000000u) << "leg " << i + 1;
+  EXPECT_EQ(read(4, 0x60FD, 0), 0x80000000u);
+}
+
 // ------------------------------------------------------------------ the I/O module
 
 TEST_F(SafetyLines, TheModuleBootsAndAnswersItsIdentityAndGroups) {
@@ -422,6 +429,9 @@ TEST(ParseSafetyFault, AcceptsTheSafetyKinds) {
   EXPECT_EQ(f.leg, 5);
   EXPECT_EQ(f.bit, 0);
   EXPECT_FALSE(f.level);
+  ASSERT_TRUE(parse_fault("input@0.5:all:31", f, why)) << why;
+  EXPECT_EQ(f.leg, -1) << "every drive";
+  EXPECT_EQ(f.bit, 31);
   ASSERT_TRUE(parse_fault("io-input@0.5:20:2.7", f, why)) << why;
   EXPECT_EQ(f.kind, FaultSpec::Kind::kIoInput);
   EXPECT_EQ(f.node, 20);
@@ -442,14 +452,14 @@ TEST(ParseSafetyFault, RejectsWithAPreciseReason) {
   FaultSpec f;
   std::string why;
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"input@1", "input needs LEG and BIT (input@SECONDS:LEG:BIT[:LEVEL])"},
-      {"input@1:2", "input needs LEG and BIT (input@SECONDS:LEG:BIT[:LEVEL])"},
+      {"input@1", "input needs LEG and BIT (input@SECONDS:LEG|all:BIT[:LEVEL])"},
+      {"input@1:2", "input needs LEG and BIT (input@SECONDS:LEG|all:BIT[:LEVEL])"},
       {"input@x:2:1", "time 'x' is not a number of seconds >= 0"},
       {"input@-1:2:1", "time '-1' is not a number of seconds >= 0"},
-      {"input@1:7:1", "leg '7' must be 1..6"},
+      {"input@1:7:1", "leg '7' must be 1..6 or all"},
       {"input@1:2:32", "bit '32' must be 0..31 (of 0x60FD)"},
       {"input@1:2:1:2", "level '2' must be 0 or 1"},
-      {"input@1:2:1:1:1", "too many fields for input (input@SECONDS:LEG:BIT[:LEVEL])"},
+      {"input@1:2:1:1:1", "too many fields for input (input@SECONDS:LEG|all:BIT[:LEVEL])"},
       {"io-input@1:20", "io-input needs NODE and GROUP.BIT (io-input@SECONDS:NODE:GROUP.BIT[:LEVEL])"},
       {"io-input@1:0:1.0", "node '0' must be 1..127"},
       {"io-input@1:20:9.0", "line '9.0' must be GROUP.BIT, GROUP 1..8 (0x6000 sub-index), BIT 0..7"},

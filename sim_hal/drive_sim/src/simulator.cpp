@@ -57,7 +57,7 @@ const KindSpec kKinds[] = {
 
 const char* line_usage(K k) {
   switch (k) {
-    case K::kInput: return "input@SECONDS:LEG:BIT[:LEVEL]";
+    case K::kInput: return "input@SECONDS:LEG|all:BIT[:LEVEL]";
     case K::kIoInput: return "io-input@SECONDS:NODE:GROUP.BIT[:LEVEL]";
     default: return "io-silent@SECONDS:NODE";
   }
@@ -108,12 +108,16 @@ bool parse_line_fault(K kind, const std::string& rest, FaultSpec& out, std::stri
     return false;
   }
   if (kind == K::kInput) {
+    // "all": an emergency-stop chain takes the torque off every drive at once.
     int leg = 0;
-    if (!whole(parts[1], 1, 6, leg)) {
-      why = "leg '" + parts[1] + "' must be 1..6";
+    if (parts[1] == "all") {
+      f.leg = -1;
+    } else if (!whole(parts[1], 1, 6, leg)) {
+      why = "leg '" + parts[1] + "' must be 1..6 or all";
       return false;
+    } else {
+      f.leg = leg - 1;
     }
-    f.leg = leg - 1;
     if (!whole(parts[2], 0, 31, f.bit)) {
       why = "bit '" + parts[2] + "' must be 0..31 (of 0x60FD)";
       return false;
@@ -454,6 +458,11 @@ void DriveSimulator::apply_fault(const FaultSpec& f) noexcept {
   if (f.kind == FaultSpec::Kind::kGain && f.leg < 0) {  // every drive
     ++counters_.faults_raised;
     for (auto& d : drives_) d->scale_torque(f.arg);
+    return;
+  }
+  if (f.kind == FaultSpec::Kind::kInput && f.leg < 0) {
+    ++counters_.faults_raised;
+    for (auto& d : drives_) d->set_digital_input(f.bit, f.level);
     return;
   }
   if (f.leg < 0 || f.leg >= kLegs) return;

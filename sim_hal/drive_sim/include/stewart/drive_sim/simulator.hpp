@@ -103,7 +103,7 @@ struct FaultSpec {
   static constexpr double kMaxGain = 100.0;
   Kind kind = Kind::kDrop;
   double at = 0.0;     // [s] simulated time (plant time since the first SYNC); <= 0: at start
-  int leg = 0;         // 0-based; -1 = every leg (gain)
+  int leg = 0;         // 0-based; -1 = every leg (gain, input)
   double arg = 0.0;    // drop: seconds; delay: SYNC periods; drive-fault: EMCY code; glitch: metres; gain: factor;
                        // no-object: the index; slow-enable: seconds; drift: m/s
   bool persistent = false;  // drive-fault only: survives the fault reset
@@ -116,7 +116,7 @@ struct FaultSpec {
 const char* to_string(FaultSpec::Kind k) noexcept;
 // Parses KIND@SECONDS[:LEG][:ARG] (drive-fault also takes a last
 // ":persistent"); LEG is 1..6 (default 1; gain: 1..6 or all, default all).
-// The safety lines' kinds have fields of their own: input@SECONDS:LEG:BIT[:LEVEL],
+// The safety lines' kinds have fields of their own: input@SECONDS:LEG|all:BIT[:LEVEL],
 // io-input@SECONDS:NODE:GROUP.BIT[:LEVEL], io-silent@SECONDS:NODE. On error
 // returns false with `why` precise.
 bool parse_fault(const std::string& text, FaultSpec& out, std::string& why);
