@@ -249,6 +249,7 @@ def script(m):
 
 def run(kind, a):
     out = os.path.join(a.out, kind)
+    os.makedirs(out, exist_ok=True)
     if a.bus:
         spec = a.bus
     else:

@@ -36,6 +36,27 @@ if(TARGET stewartd AND TARGET stewart-drive-sim)
     ENVIRONMENT "VCAN_VM_TOOL=${STEWART_VCAN_VM}")
 endif()
 
+# The safety lines' CiA 401 module on SocketCAN: the master-like script of
+# tests/can_loop/io_module_peers_test.py against stewart-drive-sim
+# --io-module and cia401_peer.py (Python's AF_CAN socket), all on vcan0.
+# ~30 s with the boot.
+if(TARGET stewart-drive-sim)
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_FOUND)
+    add_test(NAME vcan.io_module_peers
+      COMMAND ${STEWART_VCAN_VM} --out ${CMAKE_CURRENT_BINARY_DIR}/io_module_peers --timeout 540
+        -- python3 ${PROJECT_SOURCE_DIR}/tests/can_loop/io_module_peers_test.py
+          --drive-sim $<TARGET_FILE:stewart-drive-sim> --config ${PROJECT_SOURCE_DIR}/firmware/config/stewartd.toml
+          --python python3 --out ${CMAKE_CURRENT_BINARY_DIR}/io_module_peers/run --bus socketcan:vcan0)
+    set_tests_properties(vcan.io_module_peers PROPERTIES
+      LABELS "integration;vcan;can"
+      SKIP_RETURN_CODE 77
+      TIMEOUT 600
+      PROCESSORS 2
+      RESOURCE_LOCK vcan-vm)
+  endif()
+endif()
+
 # The SocketCAN transport's own tests on a real vcan0 (natively they skip:
 # this kernel has no CAN).
 if(TARGET stewart_can_transport_test)
