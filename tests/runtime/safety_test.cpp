@@ -201,7 +201,9 @@ TEST(Safety, TheEmergencyStopChainDisablesTheDrivesInEveryMovingStateAndBlocksUn
     Rig r;
     r.cycles(5);
     r.post(OperatorCommand::kEngage);
-    if (when != State::kEngaging) ASSERT_TRUE(r.until(State::kEngaged, 6000));
+    if (when != State::kEngaging) {
+      ASSERT_TRUE(r.until(State::kEngaged, 6000));
+    }
     if (when == State::kParking) {
       r.post(OperatorCommand::kPark);
       r.cycles(200);
