@@ -6,8 +6,11 @@ namespace stewart::sim {
 // begins. Before the first call the brake holds (at rest on its brakes).
 void DriveMechanics::change_mode(Mechanics m, double position, double velocity, double force_now, double now) noexcept {
   if (mode_ == kNone) {
+    // At start the leg rests on its brake, which carries the force the leg
+    // has now (the plant at rest: its static load): the brake's spring is
+    // already deflected by it, so a platform parked at rest stays at rest.
     mode_ = Mechanics::kBrake;
-    if (!seized_) brake_position_ = position;
+    if (!seized_) brake_position_ = position + std::clamp(force_now, -brake_capacity_, brake_capacity_) / kBrakeStiffness;
   }
   if (m != mode_) {
     if (m == Mechanics::kHold) {

@@ -167,7 +167,7 @@ TEST(SafetyLines, ADriveLineMapsTpdo3OnEveryDriveAndReadsIt) {
   rig.act->read_inputs(lv);
   EXPECT_TRUE(lv[0].known);
   EXPECT_FALSE(lv[0].high) << "leg 3 below its home switch";
-  EXPECT_EQ(lv[0].stamp_ns, rig.clock.now - 1'000'000) << "the newest TPDO3, drained by the last read()";
+  EXPECT_LE(rig.clock.now - lv[0].stamp_ns, 100'000'000) << "the newest TPDO3 (on change, and every 100 ms)";
   rig.leg(2).position = 3.06;
   rig.idle_cycle();  // the drive samples at the SYNC
   rig.idle_cycle();  // the master reads it
@@ -198,11 +198,12 @@ TEST(SafetyLines, ADriveLineIsUnknownWhenStaleHeartbeatLostOrBusDown) {
   Rig rig;
   const std::array in{drive_line(4, 31), drive_line(1, 0)};
   ASSERT_TRUE(rig.act->configure(in, {}).ok);
-  ASSERT_TRUE(rig.act->boot().ok);
-  // Leg 5's drive reports STO active (SimulatedDrive has only bit 2 of 0x60FD).
+  // Leg 5's drive reports STO active (bit 31 set in every TPDO3 it sends,
+  // the first at its start in operational).
   rig.bus[0]->rewrite_in = [](Frame& f) {
     if (f.id == canopen::tpdo_id(3, 5)) f.data[3] |= 0x80;
   };
+  ASSERT_TRUE(rig.act->boot().ok);
   std::array<hal::InputLevel, 2> lv{};
   for (int k = 0; k < 30; ++k) rig.idle_cycle();
   rig.act->read_inputs(lv);
@@ -215,11 +216,11 @@ TEST(SafetyLines, ADriveLineIsUnknownWhenStaleHeartbeatLostOrBusDown) {
   rig.idle_cycle();
   rig.act->read_inputs(lv);
   const std::int64_t last = lv[0].stamp_ns;
-  for (int k = 0; k < 290; ++k) rig.idle_cycle();
+  while (rig.clock.now - last < 290'000'000) rig.idle_cycle();
   rig.act->read_inputs(lv);
-  EXPECT_TRUE(lv[0].known) << "291 ms old: not yet stale";
+  EXPECT_TRUE(lv[0].known) << "290 ms old: not yet stale";
   EXPECT_EQ(lv[0].stamp_ns, last);
-  for (int k = 0; k < 20; ++k) rig.idle_cycle();
+  while (rig.clock.now - last <= 310'000'000) rig.idle_cycle();
   rig.act->read_inputs(lv);
   EXPECT_FALSE(lv[0].known) << "311 ms old";
   EXPECT_TRUE(lv[0].high) << "the last value is kept, unknown";

@@ -116,6 +116,7 @@ class Row:
     config: str = ""          # added to the row's stewartd.toml
     beyond_limits: bool = False  # the legs' readings leave the soft limits on purpose (not checked)
     refused: str = ""         # the scripted engage must be refused with this reason
+    sim_args: list = field(default_factory=list)  # more stewart-drive-sim arguments (CAN rows)
     at: float = 0.0           # injection time (filled in)
 
 
@@ -216,32 +217,44 @@ def rows():
             config="[watchdog]\nfollowing_error = 5.0\nfeedback_jump = 1.0\n", beyond_limits=True,
             path=["FAULT_HOLD"], end="FAULT_HOLD", exit=1, stops=False)
         # The safety chain ([safety], docs/safety.md): the lines of SAFETY
-        # (1 estop chain, 2 gate, 3 UPS, 4 enable key, 5 leg 3's upper limit
-        # switch); each opened in the states where it changes something.
-        if not can:
-            lines = dict(config=SAFETY)
-            for st in ("PARKED", "ENGAGING", "ENGAGED", "PARKING"):
-                parked = st == "PARKED"
-                add(b, "estop", "emergency-stop chain opens", st, fault_kind="emergency-stop", inject=[f"input-open@{T[st]}:1"],
-                    path=[] if parked else ["FAULT_HOLD"], end="PARKED" if parked else "FAULT_HOLD", exit=1,
-                    mode="parked" if parked else "scripted", rest_max=0.5, **lines)
-            add(b, "gate", "interlock (gate) open from the start", "PARKED", at=0.0, inject=["input-open@0:2"], path=[], end="PARKED",
-                exit=1, stops=False, refused="interlock-open", **lines)
-            for st in ("ENGAGING", "ENGAGED"):
-                add(b, "gate", "interlock (gate) opens", st, inject=[f"input-open@{T[st]}:2"], path=["PARKING", "PARKED"], end="PARKED",
-                    exit=0, sync_max=1.0, **lines)
-            add(b, "key", "enable key turned off", "ENGAGED", inject=[f"input-open@{T['ENGAGED']}:4"], path=["PARKING", "PARKED"],
-                end="PARKED", exit=0, sync_max=1.0, **lines)
-            add(b, "gate-silent", "the gate's source goes silent", "ENGAGED", inject=[f"input-silent@{T['ENGAGED']}:2"],
-                path=["PARKING", "PARKED"], end="PARKED", exit=0, sync_max=1.0, **lines)
-            add(b, "limit", "leg 3's upper limit switch", "ENGAGED", fault_kind="limit-switch", fault_leg=3,
-                inject=[f"input-open@{T['ENGAGED']}:5"], path=["FAULT_HOLD"], end="FAULT_HOLD", exit=1, rest_max=0.5,
-                sync_max=HOLD_SYNC, **lines)
-            for st in ("PARKED", "ENGAGED"):
-                parked = st == "PARKED"
-                add(b, "ups", "mains lost (UPS on battery)", st, fault_kind="power-lost", inject=[f"input-open@{T[st]}:3"],
-                    path=[] if parked else ["PARKING", "PARKED"], end="PARKED", exit=1, mode="parked" if parked else "scripted",
-                    sync_max=-1.0 if parked else 1.0, **lines)
+        # (1 estop chain on leg 1's 0x60FD bit 31, 2 gate, 3 UPS and 4 enable
+        # key on a CiA 401 module, node 20 of bus 0, 5 leg 3's upper limit
+        # switch on its drive's 0x60FD bit 1); each opened in the states where
+        # it changes something. On CAN the drive simulator plays the module
+        # and the drives' bits.
+        lines = dict(config=SAFETY, sim_args=["--io-module", "0:20"] if can else [])
+
+        def opened(n, at, how="open"):
+            """The knob that opens (or silences) SAFETY's input n at `at` s."""
+            if not can:
+                return {"inject": [f"input-{how}@{at}:{n}"]}
+            if how == "silent":
+                return {"drive_faults": [f"io-silent@{at}:20"]}
+            return {"drive_faults": [{1: f"input@{at}:1:31:1", 5: f"input@{at}:3:1:1"}.get(n, f"io-input@{at}:20:1.{n - 2}:0")]}
+
+        for st in ("PARKED", "ENGAGING", "ENGAGED", "PARKING"):
+            parked = st == "PARKED"
+            add(b, "estop", "emergency-stop chain opens", st, fault_kind="emergency-stop", **opened(1, T[st]),
+                path=[] if parked else ["FAULT_HOLD"], end="PARKED" if parked else "FAULT_HOLD", exit=1,
+                mode="parked" if parked else "scripted", rest_max=0.5, **lines)
+        add(b, "gate", "interlock (gate) open from the start", "PARKED", at=0.0, **opened(2, 0), path=[], end="PARKED",
+            exit=1, stops=False, refused="interlock-open", **lines)
+        for st in ("ENGAGING", "ENGAGED"):
+            add(b, "gate", "interlock (gate) opens", st, **opened(2, T[st]), path=["PARKING", "PARKED"], end="PARKED",
+                exit=0, sync_max=1.0, **lines)
+        add(b, "key", "enable key turned off", "ENGAGED", **opened(4, T["ENGAGED"]), path=["PARKING", "PARKED"],
+            end="PARKED", exit=0, sync_max=1.0, **lines)
+        add(b, "gate-silent", "the module goes silent" if can else "the gate's source goes silent", "ENGAGED",
+            **opened(2, T["ENGAGED"], "silent"), path=["PARKING", "PARKED"] if not can else ["PARKING"],
+            fault_kind="power-lost" if can else "", end="PARKED", exit=1 if can else 0, sync_max=1.0, **lines)
+        add(b, "limit", "leg 3's upper limit switch", "ENGAGED", fault_kind="limit-switch", fault_leg=3,
+            **opened(5, T["ENGAGED"]), path=["FAULT_HOLD"], end="FAULT_HOLD", exit=1, rest_max=0.5,
+            sync_max=HOLD_SYNC, **lines)
+        for st in ("PARKED", "ENGAGED"):
+            parked = st == "PARKED"
+            add(b, "ups", "mains lost (UPS on battery)", st, fault_kind="power-lost", **opened(3, T[st]),
+                path=[] if parked else ["PARKING", "PARKED"], end="PARKED", exit=1, mode="parked" if parked else "scripted",
+                sync_max=-1.0 if parked else 1.0, **lines)
         # The machine: loop overruns. Controllable: a synchronised safe stop.
         safe = dict(fault_kind="loop-overrun", path=["SAFE_STOP", "PARKED"], end="PARKED", exit=1, rest_max=0.6, sync_max=1.0)
         for st in ("ENGAGING", "ENGAGED", "PARKING"):
@@ -515,7 +528,7 @@ def run_row(a, row):
     sim = None
     sim_out = None
     if row.backend == "can":
-        sim_args = [a.drive_sim, "--config", cfg, "--exit-after-idle", "3", "--record-inputs", drives]
+        sim_args = [a.drive_sim, "--config", cfg, "--exit-after-idle", "3", "--record-inputs", drives] + row.sim_args
         if speed == "1":
             # stewartd in real time: a cycle it skips (woken too late on a
             # loaded machine) is a period the plant moves through too.

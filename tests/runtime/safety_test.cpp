@@ -146,6 +146,48 @@ TEST(SafetyMonitor, ALineItsSourceStoppedConfirmingReadsOpen) {
   EXPECT_FALSE(fresh.closed(0)) << "never heard: open";
 }
 
+TEST(SafetyMonitor, ALineFirstHeardLateTakesItsFirstReadingAsIsWithoutDebounce) {
+  SafetyConfig c;
+  c.inputs = {{"estop", SafetyRole::kEstopChain, {}, false, 0.005}, {"gate", SafetyRole::kInterlock, {}, true, 0.005}};
+  SafetyMonitor m(c);
+  constexpr std::int64_t ms = 1'000'000;
+  std::array<hal::InputLevel, 2> l{};  // both sources still booting
+  for (std::int64_t t = 0; t < 3; ++t) m.update(l, t * ms);
+  EXPECT_EQ(m.first_open(SafetyRole::kEstopChain), 0) << "not heard: open";
+  EXPECT_EQ(m.first_open_heard(SafetyRole::kEstopChain), -1) << "but not heard, so nothing to latch";
+  EXPECT_FALSE(m.all_heard());
+  l[0] = {true, false, 3 * ms};  // the drive's first TPDO: chain closed
+  l[1] = {true, false, 3 * ms};  // the module's first TPDO: gate open
+  m.update(l, 3 * ms);
+  EXPECT_TRUE(m.closed(0)) << "closed at once: a first reading has nothing to debounce";
+  EXPECT_FALSE(m.closed(1));
+  EXPECT_EQ(m.opened_now(), 0u) << "open from its first reading is not an opening edge";
+  EXPECT_EQ(m.first_open_heard(SafetyRole::kInterlock), 1);
+  EXPECT_TRUE(m.all_heard());
+  l[0] = {true, true, 4 * ms};  // from now on a change is debounced
+  m.update(l, 4 * ms);
+  EXPECT_TRUE(m.closed(0));
+}
+
+TEST(Safety, AnEstopLineNotHeardYetRefusesEngageButLatchesNothing) {
+  Rig r;
+  r.io.silence(kEstop, true);  // leg 1's drive has not sent its 0x60FD yet
+  r.cycles(20);
+  EXPECT_EQ(r.rt->fault().fault, Fault::kNone) << "a line still booting is no emergency stop";
+  r.post(OperatorCommand::kEngage);
+  EXPECT_EQ(r.rt->state(), State::kParked);
+  EXPECT_EQ(r.rt->last_refusal().reason, CommandRefusal::kEstopOpen);
+  r.io.silence(kEstop, false);  // heard, closed
+  r.cycles(1);
+  EXPECT_EQ(r.rt->fault().fault, Fault::kNone);
+  r.post(OperatorCommand::kEngage);
+  EXPECT_EQ(r.rt->state(), State::kEngaging) << "closed from its first reading: no debounce wait";
+  r.cycles(5);
+  r.io.silence(kEstop, true);  // heard once, then silent: open
+  r.cycles(400);
+  EXPECT_EQ(r.rt->fault().fault, Fault::kEmergencyStop);
+}
+
 TEST(Safety, ParkedWithAPermissiveOpenEngageIsRefusedWithItsReason) {
   Rig r;
   r.cycles(5);

@@ -176,10 +176,14 @@ void Runtime::check_safety(std::int64_t now_ns) noexcept {
   if (io_ == nullptr || safety_.inputs() == 0) return;
   io_->read_inputs(std::span<hal::InputLevel>(levels_.data(), static_cast<std::size_t>(safety_.inputs())));
   safety_.update(std::span<const hal::InputLevel>(levels_.data(), static_cast<std::size_t>(safety_.inputs())), now_ns);
-  if (const int e = safety_.first_open(SafetyRole::kEstopChain); e >= 0) raise(Fault::kEmergencyStop, -1, static_cast<std::uint32_t>(e), now_ns);
-  if (const int l = safety_.first_open(SafetyRole::kLimit); l >= 0)
+  // (A line not heard yet since start refuses an engage -- safety_refusal()
+  // -- but latches nothing: its drive or module may still be booting.)
+  if (const int e = safety_.first_open_heard(SafetyRole::kEstopChain); e >= 0)
+    raise(Fault::kEmergencyStop, -1, static_cast<std::uint32_t>(e), now_ns);
+  if (const int l = safety_.first_open_heard(SafetyRole::kLimit); l >= 0)
     raise(Fault::kLimitSwitch, safety_.leg(l), (static_cast<std::uint32_t>(l) << 8) | (safety_.side(l) > 0 ? 1u : 0u), now_ns);
-  if (const int p = safety_.first_open(SafetyRole::kPower); p >= 0) raise(Fault::kPowerLost, -1, static_cast<std::uint32_t>(p), now_ns);
+  if (const int p = safety_.first_open_heard(SafetyRole::kPower); p >= 0)
+    raise(Fault::kPowerLost, -1, static_cast<std::uint32_t>(p), now_ns);
   // A permissive opened while the platform rises or tracks: a park (stop
   // category 2: controlled, the drives stay powered until park).
   const bool permissive_open = safety_.first_open(SafetyRole::kInterlock) >= 0 || safety_.first_open(SafetyRole::kEnableKey) >= 0;
@@ -781,7 +785,14 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
   if (state_ == State::kBoot) {
     // The first cycle with feedback from every drive: the platform rests on its brakes.
     enter(State::kParked, Phase::kNone, now_ns);
-    if (scripted_ && fault_.fault == Fault::kNone && !script_done_) post(OperatorCommand::kEngage);
+    script_engage_ = scripted_ && fault_.fault == Fault::kNone && !script_done_;
+  }
+  // A scripted run engages once its safety lines have been heard (a drive's
+  // or a module's first PDO comes after the boot), or after input_timeout
+  // without them: then the engage is refused with the line that is silent.
+  if (script_engage_ && (safety_.all_heard() || static_cast<double>(now_ns - *start_ns_) * 1e-9 > cfg_.safety.input_timeout)) {
+    script_engage_ = false;
+    post(OperatorCommand::kEngage);
   }
   take_commands(now_ns);
   finish_reset(now_ns);

@@ -60,10 +60,15 @@ void SafetyMonitor::update(std::span<const hal::InputLevel> levels, std::int64_t
     if (!confirmed) unknown_ |= 1u << i;
     const bool raw = confirmed && l.high == healthy_high_[k];
     const bool now_closed = closed(i);
-    if (first_) {
-      // The first reading stands: nothing has changed yet to debounce. An
-      // input open at start is open (engage is refused), never "opening".
+    if (confirmed && (heard_ & (1u << i)) == 0) {
+      // A line's first reading stands (at start, or when its source is
+      // heard for the first time, e.g. a drive that booted late): nothing has
+      // changed yet to debounce. An input open then is open (engage is
+      // refused), never "opening"; one closed then is closed at once.
+      heard_ |= 1u << i;
+      pending_[k] = false;
       if (raw) closed_ |= 1u << i;
+      else closed_ &= ~(1u << i);
       continue;
     }
     if (raw == now_closed) {
@@ -84,7 +89,12 @@ void SafetyMonitor::update(std::span<const hal::InputLevel> levels, std::int64_t
       }
     }
   }
-  first_ = false;
+}
+
+int SafetyMonitor::first_open_heard(SafetyRole r) const noexcept {
+  for (int i = 0; i < n_; ++i)
+    if (role_[static_cast<std::size_t>(i)] == r && !closed(i) && (heard_ & (1u << i)) != 0) return i;
+  return -1;
 }
 
 int SafetyMonitor::first_open(SafetyRole r) const noexcept {

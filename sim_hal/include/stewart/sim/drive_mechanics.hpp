@@ -15,7 +15,8 @@
 // reaction) leaves the leg free: no force at all until the brake holds.
 // Pure and allocation-free; the positions where a hold or the brake began
 // are taken at the first force() call in that mode (the brake's at the
-// instant it closes).
+// instant it closes; at the very first call the leg rests on its brake,
+// which already carries the force the leg has then).
 #pragma once
 
 #include <algorithm>

@@ -332,6 +332,7 @@ class Runtime {
   Refused refused_;
   bool script_refused_ = false;
   bool rescuing_ = false;  // PARKING: the rescue lowering (from FAULT_HOLD, the fault still latched)
+  bool script_engage_ = false;  // a scripted run's engage, waiting for its safety lines to be heard
   bool brake_test_failed_ = false;  // [safety] brake_test_record says the last test failed: engage refused
   double worst_stop_eps_ = 0.0;
   bool at_rest_ = false;

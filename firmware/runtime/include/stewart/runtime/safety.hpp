@@ -100,6 +100,12 @@ class SafetyMonitor {
   std::uint32_t unknown_mask() const noexcept { return unknown_; }
   // The first open input with this role, or -1.
   int first_open(SafetyRole r) const noexcept;
+  // The same among the inputs whose source has been heard at least once: a
+  // line not heard yet since start (a drive or a module still booting) keeps
+  // an engage refused but latches nothing; once heard, open or silent is open.
+  int first_open_heard(SafetyRole r) const noexcept;
+  // Every input's source has been heard at least once.
+  bool all_heard() const noexcept { return heard_ == all_; }
   // Inputs that opened in this cycle (debounced), for edge reactions.
   std::uint32_t opened_now() const noexcept { return opened_; }
   SafetyRole role(int i) const noexcept { return role_[static_cast<std::size_t>(i)]; }
@@ -109,7 +115,7 @@ class SafetyMonitor {
  private:
   int n_ = 0;
   std::uint32_t all_ = 0;
-  std::uint32_t closed_ = 0, unknown_ = 0, opened_ = 0;
+  std::uint32_t closed_ = 0, unknown_ = 0, opened_ = 0, heard_ = 0;
   std::int64_t timeout_ns_ = 0;
   std::array<SafetyRole, kMaxSafetyInputs> role_{};
   std::array<bool, kMaxSafetyInputs> healthy_high_{};
@@ -118,7 +124,6 @@ class SafetyMonitor {
   // A raw state different from the debounced one, and since when.
   std::array<bool, kMaxSafetyInputs> pending_{};
   std::array<std::int64_t, kMaxSafetyInputs> pending_since_{};
-  bool first_ = true;
 };
 
 }  // namespace stewart::runtime
