@@ -141,7 +141,7 @@ TEST_P(RuntimeConfigBadValue, IsReportedAtItsLineAndKey) {
 INSTANTIATE_TEST_SUITE_P(
     EachTable, RuntimeConfigBadValue,
     ::testing::Values(
-        BadValue{"", "type =", "type = \"ethercat\"", "backend.type", "\"sim\", \"can\""},
+        BadValue{"", "type =", "type = \"ethercat\"", "backend.type", "must be one of \"sim\""},
         BadValue{"", "type =", "type = 1", "backend.type", "got integer 1"},
         BadValue{"[loop]", "rate_hz =", "rate_hz = 50", "loop.rate_hz", "in [100, 10000]"},
         BadValue{"[loop]", "rate_hz =", "rate_hz = 20000", "loop.rate_hz", "got 20000"},
@@ -607,15 +607,21 @@ TEST(RuntimeConfig, UnknownKeysAreReportedInEveryTableAndAtTheTop) {
   std::string text = shipped_text();
   const int top = insert_after(text, "platform_file =", "frobnicate = 1");
   const int in_loop = insert_after(text, "[loop]", "rate = 500");
+#if defined(STEWART_WITH_CAN)
   append(text, "[can]\n");
   const int table = append(text, "bitrat = 1000000\n");
+#endif
   const auto r = parse(text);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(find_error(r.errors, kSource, in_loop, "loop.rate").find("accepted: rate_hz"), std::string::npos);
   EXPECT_NE(find_error(r.errors, kSource, top, "frobnicate").find("unknown key at the top level"),
             std::string::npos);
+#if defined(STEWART_WITH_CAN)
   find_error(r.errors, kSource, table, "can.bitrat");
   EXPECT_EQ(r.errors.size(), 3u) << all(r.errors);
+#else
+  EXPECT_EQ(r.errors.size(), 2u) << all(r.errors);
+#endif
 }
 
 TEST(RuntimeConfig, MissingPlatformIsReported) {
@@ -731,7 +737,9 @@ TEST(RuntimeConfig, DescribeReadsBackToTheSameConfig) {
 
   // Every table away from its default, with values that do not print short.
   std::string text = shipped_text();
+#if defined(STEWART_WITH_CAN)
   replace_line(text, "type =", "type = \"can\"");
+#endif
   replace_line_after(text, "[loop]", "rate_hz =", "rate_hz = 2500");
   replace_line(text, "enable =", "enable = true");
   replace_line(text, "required =", "required = true");
