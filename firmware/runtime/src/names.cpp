@@ -95,9 +95,9 @@ std::string describe_refusal(OperatorCommand c, CommandRefusal r, int leg, std::
     case CommandRefusal::kStopRunning: return s + "a safe stop is still running; it finishes at park first";
     case CommandRefusal::kFaultPersists: return s + "a drive's fault persists: " + hal::describe(drive);
     case CommandRefusal::kCauseRemains: return s + "the fault's cause is still there";
-    case CommandRefusal::kEstopOpen: return s + "the emergency-stop chain is open (safety input " + std::to_string(code) + "): close it first";
-    case CommandRefusal::kInterlockOpen: return s + "an interlock or the enable key is open (safety input " + std::to_string(code) + ")";
-    case CommandRefusal::kPowerLost: return s + "mains power is lost (safety input " + std::to_string(code) + ")";
+    case CommandRefusal::kEstopOpen: return s + "the emergency-stop chain is open (safety input " + std::to_string(code + 1) + "): close it first";
+    case CommandRefusal::kInterlockOpen: return s + "an interlock or the enable key is open (safety input " + std::to_string(code + 1) + ")";
+    case CommandRefusal::kPowerLost: return s + "mains power is lost (safety input " + std::to_string(code + 1) + ")";
     case CommandRefusal::kNotHeld: return s + "the platform is not held after a fault (FAULT_HOLD)";
     case CommandRefusal::kRescueUnsafe:
       return s + "the fault latched (" + to_string(static_cast<Fault>(code)) +

@@ -213,11 +213,11 @@ RealtimeReport apply_realtime(const RealtimeConfig& config) {
       r.error += (r.error.empty() ? "real-time set-up required ([realtime] required = true) but failed: " : "; ");
       r.error += s.name + ": " + s.detail;
     } else {
-      r.warnings.push_back("warning: realtime " + s.name + " not applied: " + s.detail);
+      r.warnings.push_back("realtime " + s.name + " not applied: " + s.detail);
     }
   }
   if (!r.preempt_rt && !r.fatal) {
-    r.warnings.push_back("warning: kernel " + r.kernel +
+    r.warnings.push_back("kernel " + r.kernel +
                          " is not PREEMPT_RT: expect wake-up latencies of tens to hundreds of us "
                          "(stewartd --measure-latency tells)");
   }
