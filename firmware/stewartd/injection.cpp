@@ -54,6 +54,7 @@ const KindSpec kKinds[] = {
     {"input-silent", id(K::kInputSilent), KindSpec::Legs::kNone,
      {ArgSpec::Type::kWhole, "INPUT", 1, 1, 32, false, false, "input", "must be a [safety] input's number, 1..32"}},
     {"sigterm", id(K::kSigterm), KindSpec::Legs::kNone, kNoArg},
+    {"undervoltage", id(K::kUndervoltage), KindSpec::Legs::kOneOrAll, kNoArg},
 };
 static_assert(stewart::sim::SensorConfig::kMaxLatency == 16, "the delay message names 1..16");
 
@@ -153,6 +154,7 @@ void Injector::on_cycle(double t, stewart::sim::SimActuators* drives, stewart::r
       case Injection::Kind::kBrakeSlip: drives->weaken_brake(inj.leg, inj.arg); break;
       case Injection::Kind::kSeize: drives->seize(inj.leg); break;
       case Injection::Kind::kGain: drives->scale_force(inj.leg, inj.arg); break;
+      case Injection::Kind::kUndervoltage: drives->warn_undervoltage(inj.leg); break;
       case Injection::Kind::kStall: clock->stall(static_cast<std::int64_t>(std::llround(inj.arg * 1e9))); break;
       case Injection::Kind::kOverruns:
         if (first) inj.remaining = static_cast<int>(inj.arg);

@@ -20,6 +20,8 @@
 //                              while its drive goes on reporting "operation enabled"
 //   gain@SECONDS[:LEG[:FACTOR]]  the drive applies FACTOR x the commanded force (a wrong torque
 //                              scaling), LEG 1..6 or all (default all), FACTOR in (0, 100] (default 8)
+//   undervoltage@SECONDS[:LEG] the drive reports its DC link low (a CAN drive's EMCY 0x3220
+//                              warning) and goes on holding its leg; LEG 1..6 or all (default all)
 //   input-open@SECONDS:INPUT   sim backend: [safety] input INPUT (1.., as --check-config numbers
 //   input-close@SECONDS:INPUT  them) reads open (its unhealthy level) / closed again /
 //   input-silent@SECONDS:INPUT its source stops answering (stale: reads open after input_timeout)
@@ -44,7 +46,7 @@ namespace stewartd {
 struct Injection {
   enum class Kind : std::uint8_t {
     kDriveFault, kDisable, kFreeze, kDelay, kNan, kGlitch, kSeize, kGain, kStall, kOverruns, kStop, kSigterm, kDrift,
-    kInputOpen, kInputClose, kInputSilent, kBrakeSlip
+    kInputOpen, kInputClose, kInputSilent, kBrakeSlip, kUndervoltage
   };
   // gain's FACTOR when none is given: the smallest round factor that makes
   // today's default law at 1 kHz oscillate within ~20 ms on both backends
@@ -54,7 +56,7 @@ struct Injection {
   static constexpr double kMaxGain = 100.0;
   Kind kind = Kind::kStop;
   double at = 0.0;   // loop time [s]
-  int leg = 0;       // 0-based (leg kinds); -1 = every leg (gain)
+  int leg = 0;       // 0-based (leg kinds); -1 = every leg (gain, undervoltage)
   double arg = 0.0;  // the kind's argument, its default filled in
   // Run state (the loop's): 0 pending, 1 active (freeze for a time, overruns), 2 done.
   int phase = 0;

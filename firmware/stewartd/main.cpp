@@ -434,7 +434,9 @@ int main(int argc, char** argv) {
                  "drive-fault[:CODE], disable (the drive leaves operation enabled), freeze[:SECONDS] (stale feedback; for good or "
                  "SECONDS), delay[:CYCLES] (late feedback), nan, glitch[:METRES] (one position jump, default 0.02), drift[:M_PER_S] (the position "
                  "runs off, default 0.2 m/s), seize (the leg is held on its brake, its drive still enabled), gain[:FACTOR] (the drive applies FACTOR x the commanded "
-                 "force, default 8; LEG 1..6 or all, default all); both backends: "
+                 "force, default 8; LEG 1..6 or all, default all), brake-slip[:FACTOR] (the brake holds FACTOR x its capacity), "
+                 "undervoltage (the drive reports its DC link low; LEG 1..6 or all), input-open/input-close/input-silent@SECONDS:INPUT "
+                 "(a [safety] input); both backends: "
                  "stall[:SECONDS] (the loop hangs, default 0.05), overruns[:COUNT] (COUNT late cycles in a row, default 5), stop "
                  "(operator stop), sigterm");
   app.add_flag("--no-status", no_status, "No status line on stderr (it is shown only when stderr is a terminal anyway)");
@@ -594,8 +596,8 @@ int main(int argc, char** argv) {
 #endif
   hal::Actuators* drives = nullptr;
   hal::Clock* base_clock = nullptr;
-#if STEWART_WITH_CAN
   const std::vector<hal::DigitalSource> safety_in = cfg.safety.input_sources(), safety_out = cfg.safety.output_sources();
+#if STEWART_WITH_CAN
   if (cfg.backend == "can") {
     // The safety lines are the master's to map and boot (TPDO3, CiA 401 modules).
     stewartd::CanBackendResult made = stewartd::make_can_backend(cfg, speed, nullptr, stewartd::CanLines{safety_in, safety_out});

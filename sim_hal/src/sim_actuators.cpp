@@ -96,6 +96,7 @@ hal::RequestResult SimActuators::request_fault_reset() noexcept {
   request_.fill(DriveRequest::kDisable);
   reset_edge_ = true;
   enable_at_.setConstant(-1.0);
+  power_warning_.fill(false);
   hal::RequestResult result = hal::RequestResult::accepted();
   for (int i = 0; i < kLegs; ++i) {
     const auto k = static_cast<std::size_t>(i);
@@ -157,6 +158,11 @@ void SimActuators::drop_enable(int leg) noexcept {
 
 void SimActuators::report_nan(int leg, bool on) noexcept {
   if (leg >= 0 && leg < kLegs) nan_[static_cast<std::size_t>(leg)] = on;
+}
+
+void SimActuators::warn_undervoltage(int leg) noexcept {
+  for (int i = 0; i < kLegs; ++i)
+    if (leg < 0 || leg == i) power_warning_[static_cast<std::size_t>(i)] = true;
 }
 
 void SimActuators::delay_feedback(int leg, int cycles) noexcept {
@@ -281,6 +287,7 @@ void SimActuators::read(hal::Feedback& out) noexcept {
     f.force = plant_.actuator_force()[i];
     f.state = state_[k];
     f.fault_code = fault_code_[k];
+    f.power_warning = power_warning_[k];
     f.stamp_ns = stamp;
     f.sequence = ++sequence_[k];
   }

@@ -67,7 +67,7 @@ struct Rig {
     plant.reset_at_rest(cfg.platform.park);
     const auto in = cfg.safety.input_sources(), out = cfg.safety.output_sources();
     EXPECT_TRUE(io.configure(in, out).ok);
-    for (int i = 0; i < kLines; ++i) heal(i);
+    for (int i = 0; i < static_cast<int>(cfg.safety.inputs.size()); ++i) heal(i);
     rt = std::make_unique<Runtime>(config, drives, nullptr, &io);
     EXPECT_TRUE(rt->error().empty()) << rt->error();
   }
@@ -320,6 +320,24 @@ TEST(Safety, MainsLostParksAtOnceAtTheEngageSpeedAndLatches) {
   r.post(OperatorCommand::kEngage);
   EXPECT_EQ(r.rt->last_refusal().reason, CommandRefusal::kPowerLost);
   EXPECT_TRUE(r.io.output(1)) << "the fault lamp";
+}
+
+TEST(Safety, ADriveReportingItsDcLinkLowParksAtOnceWithoutAPowerInput) {
+  daemon::DaemonConfig c = safety_config();
+  c.safety.inputs.clear();
+  c.safety.outputs.clear();
+  Rig r(c);
+  r.cycles(5);
+  ASSERT_TRUE(r.tracking_after_engage());
+  r.cycles(100);
+  r.drives.warn_undervoltage(2);
+  r.cycles(3);  // the sensor's latency
+  EXPECT_EQ(r.rt->fault().fault, Fault::kPowerLost);
+  EXPECT_EQ(r.rt->fault().code, 0x102u) << "0x100 + leg 3";
+  EXPECT_EQ(r.rt->state(), State::kParking) << "a park while the drives still hold, not the slower safe stop";
+  ASSERT_TRUE(r.until(State::kParked, 20000));
+  r.post(OperatorCommand::kEngage);
+  EXPECT_EQ(r.rt->state(), State::kParked) << "latched";
 }
 
 TEST(Safety, ASilentSourceIsAnOpenLine) {

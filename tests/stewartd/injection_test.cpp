@@ -67,7 +67,7 @@ TEST(Injection, MalformedTextIsRefusedPrecisely) {
   EXPECT_EQ(refused("stall"), "expected KIND@SECONDS[:LEG][:ARG]");
   EXPECT_EQ(refused("melt@1"),
             "unknown kind 'melt' (accepted: drive-fault, disable, freeze, delay, nan, glitch, seize, brake-slip, drift, gain, stall, "
-            "overruns, stop, input-open, input-close, input-silent, sigterm)");
+            "overruns, stop, input-open, input-close, input-silent, sigterm, undervoltage)");
   EXPECT_EQ(refused("stop@1x"), "time '1x' is not a number of seconds >= 0");
   EXPECT_EQ(refused("stop@-1"), "time '-1' is not a number of seconds >= 0");
   EXPECT_EQ(refused("nan@1:7"), "leg '7' must be 1..6");

@@ -53,6 +53,7 @@ const KindSpec kKinds[] = {
     {"input", id(K::kInput), KindSpec::Legs::kNone, kNoArg},
     {"io-input", id(K::kIoInput), KindSpec::Legs::kNone, kNoArg},
     {"io-silent", id(K::kIoSilent), KindSpec::Legs::kNone, kNoArg},
+    {"undervoltage", id(K::kUndervoltage), KindSpec::Legs::kOneOrAll, kNoArg},
 };
 
 const char* line_usage(K k) {
@@ -460,6 +461,11 @@ void DriveSimulator::apply_fault(const FaultSpec& f) noexcept {
     for (auto& d : drives_) d->scale_torque(f.arg);
     return;
   }
+  if (f.kind == FaultSpec::Kind::kUndervoltage && f.leg < 0) {
+    ++counters_.faults_raised;
+    for (auto& d : drives_) d->warn_undervoltage();
+    return;
+  }
   if (f.kind == FaultSpec::Kind::kInput && f.leg < 0) {
     ++counters_.faults_raised;
     for (auto& d : drives_) d->set_digital_input(f.bit, f.level);
@@ -484,6 +490,7 @@ void DriveSimulator::apply_fault(const FaultSpec& f) noexcept {
     case FaultSpec::Kind::kSlowEnable: d.enable_delay(f.arg); break;
     case FaultSpec::Kind::kDrift: d.drift_position(f.arg); break;
     case FaultSpec::Kind::kInput: d.set_digital_input(f.bit, f.level); break;
+    case FaultSpec::Kind::kUndervoltage: d.warn_undervoltage(); break;
     case FaultSpec::Kind::kIoInput:
     case FaultSpec::Kind::kIoSilent: break;  // above
     case FaultSpec::Kind::kBusOff: {

@@ -173,6 +173,14 @@ void Runtime::emergency_stop(int input, std::int64_t now_ns) noexcept {
 
 // The safety inputs' reactions (safety.hpp), each cycle after the feedback.
 void Runtime::check_safety(std::int64_t now_ns) noexcept {
+  // A drive's DC link going low (CiA 402 EMCY 0x3220: mains lost, a UPS
+  // running out) while it still holds its leg: the power-lost park, at once,
+  // whether or not a [safety] power input is wired (code 0x100 + the leg).
+  for (int i = 0; i < kLegs; ++i)
+    if (fb_.leg[idx(i)].power_warning) {
+      raise(Fault::kPowerLost, -1, 0x100u + static_cast<std::uint32_t>(i), now_ns);
+      break;
+    }
   if (io_ == nullptr || safety_.inputs() == 0) return;
   io_->read_inputs(std::span<hal::InputLevel>(levels_.data(), static_cast<std::size_t>(safety_.inputs())));
   safety_.update(std::span<const hal::InputLevel>(levels_.data(), static_cast<std::size_t>(safety_.inputs())), now_ns);

@@ -97,6 +97,10 @@ class SimActuators final : public hal::Actuators {
   // The drive of `leg` leaves "operation enabled" on its own (brake engages).
   void drop_enable(int leg) noexcept;
   void report_nan(int leg, bool on) noexcept;
+  // The drive of `leg` (-1: every leg) reports its DC link low (a CAN
+  // drive's EMCY 0x3220 warning: hal::LegFeedback::power_warning) and goes
+  // on holding its leg, until a fault reset (the CAN drive's EMCY 0000).
+  void warn_undervoltage(int leg) noexcept;
   // From now on the samples of `leg` arrive `cycles` control cycles later
   // than the others (on top of the sensor latency; 0 = on time again), each
   // with the stamp of when it was taken: a drive whose frames are delayed.
@@ -131,6 +135,7 @@ class SimActuators final : public hal::Actuators {
   std::array<double, kLegs> drift_rate_{};   // [m/s] see drift_position()
   std::array<double, kLegs> drift_since_{};  // [s plant time]
   std::array<bool, kLegs> nan_{};  // fault survives request_fault_reset()
+  std::array<bool, kLegs> power_warning_{};  // see warn_undervoltage()
   std::array<int, kLegs> extra_delay_{};  // [cycles] per leg, see delay_feedback()
   LegVec force_scale_ = LegVec::Ones();   // see scale_force()
   LegVec enable_delay_ = LegVec::Zero();  // [s] see delay_enable()

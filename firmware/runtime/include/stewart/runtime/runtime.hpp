@@ -190,6 +190,7 @@ class Runtime {
   const SafetyMonitor& safety() const noexcept { return safety_; }
   // The outputs' states (bit i: output i's role is on), as written last.
   std::uint32_t outputs() const noexcept { return outputs_; }
+  int safety_outputs() const noexcept { return static_cast<int>(cfg_.safety.outputs.size()); }
 
   // Scripted run: engage at start, park when the reference is finished.
   // Turning it off hands the runtime to an operator (and the loop runs on).

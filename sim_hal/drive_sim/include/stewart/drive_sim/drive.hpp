@@ -99,6 +99,9 @@ class SimulatedDrive final : public SimulatedNode {
 
   // Fault knobs.
   void raise_fault(std::uint16_t code, bool persistent) noexcept;
+  // The DC link low (CiA 402 EMCY 0x3220, "DC link undervoltage") as a
+  // warning: the drive stays in its power state and goes on holding its leg.
+  void warn_undervoltage() noexcept { send_emcy(0x3220); }
   // "Enable operation" takes `seconds` of drive time to take effect (it stays
   // "switched on" meanwhile), as a drive that releases its brake first.
   void enable_delay(double seconds) noexcept { enable_delay_ = seconds; }

@@ -96,14 +96,17 @@ struct FaultSpec {
     kDrift,
     // Safety lines: a drive's 0x60FD bit (leg, bit, level); an I/O module's
     // input line (node, group, bit, level); a module that goes silent (node).
-    kInput, kIoInput, kIoSilent
+    kInput, kIoInput, kIoSilent,
+    // The drive's DC link goes low (mains lost, the UPS running out): EMCY
+    // 0x3220 as a warning; the drive goes on holding its leg.
+    kUndervoltage
   };
   // gain's FACTOR when none is given (as stewartd --inject gain's).
   static constexpr double kDefaultGain = 8.0;
   static constexpr double kMaxGain = 100.0;
   Kind kind = Kind::kDrop;
   double at = 0.0;     // [s] simulated time (plant time since the first SYNC); <= 0: at start
-  int leg = 0;         // 0-based; -1 = every leg (gain, input)
+  int leg = 0;         // 0-based; -1 = every leg (gain, input, undervoltage)
   double arg = 0.0;    // drop: seconds; delay: SYNC periods; drive-fault: EMCY code; glitch: metres; gain: factor;
                        // no-object: the index; slow-enable: seconds; drift: m/s
   bool persistent = false;  // drive-fault only: survives the fault reset
@@ -115,7 +118,7 @@ struct FaultSpec {
 };
 const char* to_string(FaultSpec::Kind k) noexcept;
 // Parses KIND@SECONDS[:LEG][:ARG] (drive-fault also takes a last
-// ":persistent"); LEG is 1..6 (default 1; gain: 1..6 or all, default all).
+// ":persistent"); LEG is 1..6 (default 1; gain, undervoltage: 1..6 or all, default all).
 // The safety lines' kinds have fields of their own: input@SECONDS:LEG|all:BIT[:LEVEL],
 // io-input@SECONDS:NODE:GROUP.BIT[:LEVEL], io-silent@SECONDS:NODE. On error
 // returns false with `why` precise.
