@@ -185,6 +185,23 @@ std::string rejections(const Telemetry& t) {
   return by.empty() ? s : s + " (" + by + ")";
 }
 
+// The [safety] lines, numbered as stewartd --check-config numbers them:
+// "5 inputs: 2 open, 4 not heard; outputs on: 1, 3 of 3".
+std::string safety_text(const Telemetry& t) {
+  auto list = [](std::uint32_t mask, int n) {
+    std::string s;
+    for (int i = 0; i < n && i < 32; ++i)
+      if ((mask >> i) & 1u) s += (s.empty() ? "" : ", ") + std::to_string(i + 1);
+    return s.empty() ? std::string("none") : s;
+  };
+  const int n = t.safety_inputs, m = t.safety_output_count;
+  std::string s = std::to_string(n) + (n == 1 ? " input" : " inputs");
+  const std::uint32_t open = t.safety_open & ~t.safety_unknown;
+  s += ": open " + list(open, n) + "; not heard " + list(t.safety_unknown, n);
+  if (m > 0) s += "; outputs on " + list(t.safety_outputs, m) + " of " + std::to_string(m);
+  return s;
+}
+
 // The runtime's newest refusal of an operator command in words ("" when it
 // refused none): why an engage or a reset did nothing.
 std::string refusal_text(const Telemetry& t) {
@@ -216,6 +233,8 @@ void print_status(const Telemetry& t) {
               t.max_abs_dq_engaged * 1e3);
   std::printf("  loop     cycle %.1f us (worst %.1f us), overruns %u\n", t.cycle_us, t.worst_cycle_us, t.overruns);
   if (t.refusals > 0) std::printf("  refused  %u commands; newest: %s\n", t.refusals, refusal_text(t).c_str());
+  if (t.safety_inputs > 0 || t.safety_output_count > 0)
+    std::printf("  safety   %s\n", safety_text(t).c_str());
   std::printf("  packets  accepted %llu setpoints, %llu commands, %llu ignored (inhibited); rejected %s\n",
               static_cast<unsigned long long>(t.accepted_setpoints), static_cast<unsigned long long>(t.accepted_commands),
               static_cast<unsigned long long>(t.ignored_inhibited), rejections(t).c_str());

@@ -174,6 +174,11 @@ Telemetry sample_telemetry() {
   t.refused_command = 1;  // engage
   t.refusal_leg = -1;
   t.refusal_code = 0x00050011;
+  t.safety_open = 0x0000000A;
+  t.safety_unknown = 0x00000008;
+  t.safety_outputs = 0x5;
+  t.safety_inputs = 5;
+  t.safety_output_count = 3;
   return t;
 }
 
@@ -181,9 +186,9 @@ TEST(Telemetry, RoundTripAndLayout) {
   const Telemetry t = sample_telemetry();
   std::uint8_t buf[kTelemetryBytes];
   ToyMac mac;
-  ASSERT_EQ(encode_telemetry(t, &mac, buf), 544u);
+  ASSERT_EQ(encode_telemetry(t, &mac, buf), 560u);
   EXPECT_EQ(std::memcmp(buf, "STWT", 4), 0);
-  EXPECT_EQ(buf[4], 2) << "version 2: the loop's timing and the refusals";
+  EXPECT_EQ(buf[4], 3) << "version 3: the safety lines (2: the loop's timing and the refusals)";
   EXPECT_EQ(buf[29], kRejectSlots);
   // The fields version 2 added, after the rejection counters; the tag last.
   EXPECT_EQ(le(buf, 480, 8), std::bit_cast<std::uint64_t>(3.25));
@@ -194,10 +199,16 @@ TEST(Telemetry, RoundTripAndLayout) {
   EXPECT_EQ(buf[502], 0xff) << "leg -1";
   EXPECT_EQ(buf[503], 0);
   EXPECT_EQ(le(buf, 504, 4), 0x00050011u);
-  EXPECT_EQ(le(buf, 508, 4), 0u);
+  // Version 3's: the safety lines.
+  EXPECT_EQ(le(buf, 508, 4), 0x0Au);
+  EXPECT_EQ(le(buf, 512, 4), 0x08u);
+  EXPECT_EQ(le(buf, 516, 4), 0x05u);
+  EXPECT_EQ(buf[520], 5);
+  EXPECT_EQ(buf[521], 3);
+  for (int i = 522; i < 528; ++i) EXPECT_EQ(buf[i], 0) << "reserved byte " << i;
   std::array<std::uint8_t, kTagBytes> want{};
-  ASSERT_TRUE(mac.compute(std::span<const std::uint8_t>(buf, 512), want));
-  EXPECT_EQ(std::memcmp(buf + 512, want.data(), kTagBytes), 0) << "the tag covers bytes 0..511";
+  ASSERT_TRUE(mac.compute(std::span<const std::uint8_t>(buf, 528), want));
+  EXPECT_EQ(std::memcmp(buf + 528, want.data(), kTagBytes), 0) << "the tag covers bytes 0..527";
   Telemetry u;
   std::array<std::uint8_t, kTagBytes> tag{};
   ASSERT_TRUE(decode_telemetry(buf, u, tag));
@@ -215,7 +226,14 @@ TEST(Telemetry, RoundTripAndLayout) {
   EXPECT_EQ(u.refused_command, 1);
   EXPECT_EQ(u.refusal_leg, -1);
   EXPECT_EQ(u.refusal_code, t.refusal_code);
+  EXPECT_EQ(u.safety_open, 0x0Au);
+  EXPECT_EQ(u.safety_unknown, 0x08u);
+  EXPECT_EQ(u.safety_outputs, 0x05u);
+  EXPECT_EQ(u.safety_inputs, 5);
+  EXPECT_EQ(u.safety_output_count, 3);
   EXPECT_EQ(std::memcmp(tag.data(), want.data(), kTagBytes), 0);
+  buf[524] = 1;  // a reserved byte set: not a version-3 packet
+  EXPECT_FALSE(decode_telemetry(buf, u, tag));
 }
 
 // Strict: only the whole version 2 packet, reserved bytes zero.
@@ -228,8 +246,9 @@ TEST(Telemetry, DecodeRefusesAnyOtherLengthVersionOrReservedBytes) {
   EXPECT_FALSE(decode_telemetry(std::span<const std::uint8_t>(buf, kTelemetryBytes - 1), u, tag));
   EXPECT_FALSE(decode_telemetry(std::span<const std::uint8_t>(buf, kTelemetryBytes + 1), u, tag));
   EXPECT_FALSE(decode_telemetry(std::span<const std::uint8_t>(buf, 512), u, tag)) << "version 1's length";
+  EXPECT_FALSE(decode_telemetry(std::span<const std::uint8_t>(buf, 544), u, tag)) << "version 2's length";
   for (const std::size_t at : {std::size_t{4}, std::size_t{29}, std::size_t{30}, std::size_t{31}, std::size_t{503},
-                               std::size_t{508}, std::size_t{511}}) {
+                               std::size_t{522}, std::size_t{527}}) {
     std::uint8_t bad[kTelemetryBytes];
     std::memcpy(bad, buf, kTelemetryBytes);
     bad[at] = static_cast<std::uint8_t>(at == 4 ? 1 : bad[at] + 1);  // version 1, or a byte that must be what it is

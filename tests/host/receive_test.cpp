@@ -433,6 +433,9 @@ TEST(HostInterface, OnCycleCarriesTheLoopsTimingAndRefusalsIntoTelemetry) {
   rec.refused_command = static_cast<std::uint8_t>(runtime::OperatorCommand::kReset);
   rec.refusal_leg = 3;
   rec.refusal_code = 0x00020005;
+  rec.safety_open = 0x3;
+  rec.safety_unknown = 0x2;
+  rec.safety_outputs = 0x4;
   host.on_cycle(p.rt(), rec);
   const Telemetry t = host.telemetry();
   EXPECT_EQ(t.state, static_cast<std::uint8_t>(runtime::State::kEngaged));
@@ -455,6 +458,10 @@ TEST(HostInterface, OnCycleCarriesTheLoopsTimingAndRefusalsIntoTelemetry) {
   EXPECT_EQ(u.worst_cycle_us, 12.5);
   EXPECT_EQ(u.refusal_leg, 3);
   EXPECT_EQ(u.refusal_code, 0x00020005u);
+  EXPECT_EQ(u.safety_open, 0x3u) << "the record's safety masks, as sent";
+  EXPECT_EQ(u.safety_unknown, 0x2u);
+  EXPECT_EQ(u.safety_outputs, 0x4u);
+  EXPECT_EQ(u.safety_inputs, 0) << "this runtime has no [safety] lines";
 }
 
 // MDA cues (the Moog protocol's MDA mode): the loop side runs the on-board

@@ -344,6 +344,11 @@ void HostInterface::on_cycle(const runtime::Runtime& rt, const runtime::LogRecor
   s.refused_command = rec.refused_command;
   s.refusal_leg = rec.refusal_leg;
   s.refusal_code = rec.refusal_code;
+  s.safety_open = rec.safety_open;
+  s.safety_unknown = rec.safety_unknown;
+  s.safety_outputs = rec.safety_outputs;
+  s.safety_inputs = static_cast<std::uint8_t>(rt.safety().inputs());
+  s.safety_output_count = static_cast<std::uint8_t>(rt.safety_outputs());
   snapshot_.store(s);
 }
 
@@ -502,6 +507,11 @@ Telemetry HostInterface::telemetry() const noexcept {
     t.refused_command = s.refused_command;
     t.refusal_leg = s.refusal_leg;
     t.refusal_code = s.refusal_code;
+    t.safety_open = s.safety_open;
+    t.safety_unknown = s.safety_unknown;
+    t.safety_outputs = s.safety_outputs;
+    t.safety_inputs = s.safety_inputs;
+    t.safety_output_count = s.safety_output_count;
   }
   if (hcfg_.require_auth) t.flags |= kTelemetryAuthRequired;
   if (!filter_) return t;  // the Moog protocol: its counters are in summary()

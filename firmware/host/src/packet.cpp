@@ -199,6 +199,12 @@ std::size_t encode_telemetry(const Telemetry& t, Mac* mac, std::span<std::uint8_
   w.u8(static_cast<std::uint8_t>(t.refusal_leg));
   w.u8(0);
   w.u32(t.refusal_code);
+  w.u32(t.safety_open);
+  w.u32(t.safety_unknown);
+  w.u32(t.safety_outputs);
+  w.u8(t.safety_inputs);
+  w.u8(t.safety_output_count);
+  w.u16(0);
   w.u32(0);
   const std::size_t body = w.size();
   auto tag = out.subspan(body).first<kTagBytes>();
@@ -242,7 +248,12 @@ bool decode_telemetry(std::span<const std::uint8_t> in, Telemetry& t, std::span<
   t.refusal_leg = static_cast<std::int8_t>(r.u8());
   if (r.u8() != 0) return false;
   t.refusal_code = r.u32();
-  if (r.u32() != 0) return false;
+  t.safety_open = r.u32();
+  t.safety_unknown = r.u32();
+  t.safety_outputs = r.u32();
+  t.safety_inputs = r.u8();
+  t.safety_output_count = r.u8();
+  if (r.u16() != 0 || r.u32() != 0) return false;
   std::memcpy(tag.data(), in.data() + r.offset(), kTagBytes);
   return true;
 }

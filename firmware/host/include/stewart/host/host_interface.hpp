@@ -146,6 +146,9 @@ struct LoopSnapshot {
   std::uint8_t refusal = 0, refused_command = 0;
   std::int8_t refusal_leg = -1;
   std::uint32_t refusal_code = 0;
+  // The safety lines (LogRecord's masks) and how many are configured.
+  std::uint32_t safety_open = 0, safety_unknown = 0, safety_outputs = 0;
+  std::uint8_t safety_inputs = 0, safety_output_count = 0;
 };
 
 class HostInterface {

@@ -18,7 +18,7 @@ namespace stewart::host {
 inline constexpr std::uint32_t kHostMagic = 0x48575453;       // "STWH" as bytes on the wire
 inline constexpr std::uint32_t kTelemetryMagic = 0x54575453;  // "STWT"
 inline constexpr std::uint8_t kProtocolVersion = 1;   // setpoint/command packets
-inline constexpr std::uint8_t kTelemetryVersion = 2;  // status packets: 2 added the loop's timing and the refusals
+inline constexpr std::uint8_t kTelemetryVersion = 3;  // status packets: 2 added the loop's timing and the refusals, 3 the safety lines
 inline constexpr std::size_t kTagBytes = 32;                  // HMAC-SHA256, not truncated
 inline constexpr std::size_t kHeaderBytes = 32;
 inline constexpr std::size_t kVec6Bytes = 48;
@@ -142,9 +142,18 @@ struct Telemetry {
   std::uint8_t refused_command = 0;
   std::int8_t refusal_leg = -1;
   std::uint32_t refusal_code = 0;
+  // The [safety] lines (runtime/safety.hpp), bit 0 = input or output 1 as
+  // stewartd --check-config numbers them, and so on: inputs open
+  // (debounced), inputs their source has not confirmed, outputs on; and how
+  // many of each are configured.
+  std::uint32_t safety_open = 0;
+  std::uint32_t safety_unknown = 0;
+  std::uint32_t safety_outputs = 0;
+  std::uint8_t safety_inputs = 0;
+  std::uint8_t safety_output_count = 0;
 };
 
-inline constexpr std::size_t kTelemetryBytes = 352 + 8 * kRejectSlots + 32 + kTagBytes;  // 544
+inline constexpr std::size_t kTelemetryBytes = 352 + 8 * kRejectSlots + 48 + kTagBytes;  // 560
 
 std::size_t encode_telemetry(const Telemetry& t, Mac* mac, std::span<std::uint8_t> out) noexcept;
 // Structure only (magic, version, length, the counter count, reserved bytes
