@@ -255,6 +255,13 @@ def rows():
             add(b, "ups", "mains lost (UPS on battery)", st, fault_kind="power-lost", **opened(3, T[st]),
                 path=[] if parked else ["PARKING", "PARKED"], end="PARKED", exit=1, mode="parked" if parked else "scripted",
                 sync_max=-1.0 if parked else 1.0, **lines)
+        # A drive's DC link low (EMCY 0x3220 on CAN, a warning: the drive
+        # goes on holding its leg): the same park as mains lost, with or
+        # without a [safety] power input.
+        uv = [f"undervoltage@{T['ENGAGED']}:3"]
+        add(b, "undervoltage", "leg 3's drive: DC link low", "ENGAGED", fault_kind="power-lost",
+            **({"drive_faults": uv} if can else {"inject": uv}), path=["PARKING", "PARKED"], end="PARKED", exit=1,
+            sync_max=1.0)
         # The machine: loop overruns. Controllable: a synchronised safe stop.
         safe = dict(fault_kind="loop-overrun", path=["SAFE_STOP", "PARKED"], end="PARKED", exit=1, rest_max=0.6, sync_max=1.0)
         for st in ("ENGAGING", "ENGAGED", "PARKING"):
@@ -739,6 +746,9 @@ def read_drives(path, backend):
     return cycles
 
 
+NEAR_ZERO_PERMILLE = 10  # [permille of rated torque] ~56 N on the reference drives
+
+
 def zero_runs(forces):
     """Indices of the zero forces that are not a zero crossing: of each run of
     zeros, unless it is at most 2 long between forces of opposite sign (on CAN
@@ -760,6 +770,18 @@ def zero_runs(forces):
     return bad
 
 
+def intent_change_after(path, backend, at):
+    """The first cycle's time (the drive record's) at or after `at` in which a
+    drive's request differs from the cycle before, or None."""
+    prev = None
+    for t, row in read_drives(path, backend):
+        intents = tuple(x[0] for x in row)
+        if prev is not None and t >= at - 1e-9 and intents != prev:
+            return t
+        prev = intents
+    return None
+
+
 def check_drives(path, backend):
     """(summary, failures): each leg's requests in order and the cycles that broke the contract."""
     cycles = read_drives(path, backend)
@@ -774,6 +796,12 @@ def check_drives(path, backend):
         runs[i] = []
 
     for t, row in cycles:
+        # A cycle whose whole command passed near zero (the law computed a
+        # few newtons on every leg, one or two sent as 0 permille: seen after
+        # a late cycle): its zeros are computed values. A zero written for
+        # want of a command is exact, and beside real forces or on every leg.
+        live = [force for intent, _, enabled, force in row if enabled and intent == "enable"]
+        computed = backend == "can" and any(f != 0 for f in live) and all(abs(f) <= NEAR_ZERO_PERMILLE for f in live)
         for i, (intent, fresh, enabled, force) in enumerate(row):
             if not seq[i] or seq[i][-1] != intent:
                 seq[i].append(intent)
@@ -781,7 +809,7 @@ def check_drives(path, backend):
                 torque += 1
                 if not fresh:
                     bad.append(f"t={t:.3f} s leg {i + 1}: enabled, in torque, no command")
-                runs[i].append((t, force))
+                runs[i].append((t, force if force != 0 or not computed else 1e-3))
             else:
                 close(i)
     for i in range(6):
@@ -832,8 +860,10 @@ def measure(a, res, limits):
     try:
         m["drives"], fails = check_drives(drives, row.backend)
         f.extend(fails)
+        first_intent_change = intent_change_after(drives, row.backend, row.at)
     except (OSError, ValueError) as e:
         m["drives"] = "-"
+        first_intent_change = None
         f.append(f"no drive record: {e}")
     log = os.path.join(res["dir"], "stewartd.csv")
     why = closed_loop.log_complete(log)
@@ -853,6 +883,18 @@ def measure(a, res, limits):
     ieps = [h[f"eps{k}"] for k in range(1, 7)]
     idq = [h[f"dq{k}"] for k in range(1, 7)]
     t = [float(r[it]) for r in recs]
+    # The reaction's first command: the first cycle from the cause on whose
+    # commands differ -- a drive's request (the controlword on CAN: disable,
+    # quick stop) or the loop's state (a park's path, in that cycle's
+    # forces). On CAN the commands of the cycle at loop time t go out with
+    # the SYNC the drive simulator counts as t + 1 period (lockstep).
+    period = 1.0 / limits.get("rate_hz", 1000.0)
+    state_change = next((t[k] for k in range(1, len(recs)) if t[k] >= row.at - 1e-9 and recs[k][ist] != recs[k - 1][ist]), None)
+    if state_change is not None and row.backend == "can":
+        state_change += period
+    firsts = [x for x in (first_intent_change, state_change) if x is not None]
+    if firsts and row.at > 0.0 and row.mode not in ("parked",) and row.path:
+        m["stop"] = 1e3 * (min(firsts) - row.at)
     # Where the fault (or the injection) lands.
     k0 = next((k for k, r in enumerate(recs) if r[ifl] != "none"), None)
     latched = k0 is not None
@@ -1074,12 +1116,12 @@ def main(argv):
     order = {r.key: i for i, r in enumerate(rows())}
     results.sort(key=lambda res: order[res["row"].key])
 
-    head = ("backend", "fault", "state", "reaction", "to rest s", "to end s", "sync mm", "|dq| mm", "moved mm", "log", "drives",
-            "row")
+    head = ("backend", "fault", "state", "reaction", "stop ms", "to rest s", "to end s", "sync mm", "|dq| mm", "moved mm", "log",
+            "drives", "row")
     table = []
     for res in results:
         r, m = res["row"], res["m"]
-        table.append((r.backend, r.fault, m["state"], m["reaction"], fmt(m["rest"]), fmt(m["end"], 2), fmt(m["sync"]),
+        table.append((r.backend, r.fault, m["state"], m["reaction"], fmt(m.get("stop"), 0), fmt(m["rest"]), fmt(m["end"], 2), fmt(m["sync"]),
                       fmt(m["dq"]), fmt(m.get("moved")), m["log"], m.get("drives", "-"),
                       "n/a" if r.mode == "n/a" else ("not judged" if res.get("not_judged") else ("ok" if not res["failures"] else "FAIL"))))
     widths = [max(len(str(x[i])) for x in table + [head]) for i in range(len(head))]
