@@ -54,6 +54,10 @@
 //                             bit BIT) reads LEVEL (default 0: the circuit opened)
 //     io-silent@S:NODE        I/O module NODE sends nothing at all from then on (no heartbeat,
 //                             no PDO; at 0: not there)
+//     undervoltage@S[:L]      the drive's DC link goes low: EMCY 0x3220, the drive holds on;
+//                             L 1..6 or all (default all)
+//     brake-slip@S:L[:FACTOR] the leg's holding brake holds only FACTOR (default 0.05) x its
+//                             capacity: the brake test (0x60FE "set brake") must fail it
 // --io-module BUS:NODE[:GROUPS_IN[:GROUPS_OUT]] (repeatable): a CiA 401 module on bus
 //   index BUS, node 1..127 (no drive's on that bus), GROUPS_IN 1..8 input groups
 //   (default 1, every line closed: healthy), GROUPS_OUT 0..8 output groups (default 1).
@@ -354,7 +358,8 @@ int main(int argc, char** argv) {
                  "enabled), gain@S[:L|all][:FACTOR] (the motor makes FACTOR x the torque, default every leg, 8), no-object@0:L:INDEX, "
                  "no-boot-up@0:L, slow-enable@0:L:SECONDS (a drive without an object, without boot-up message, slow to enable), "
                  "input@S:L|all:BIT[:LEVEL] (0x60FD bit, default 1 = active), io-input@S:NODE:GROUP.BIT[:LEVEL] (an I/O module's "
-                 "line, default 0 = opened), io-silent@S:NODE (the module sends nothing); repeatable");
+                 "line, default 0 = opened), io-silent@S:NODE (the module sends nothing), undervoltage@S[:L|all] (EMCY 0x3220), "
+                 "brake-slip@S:L[:FACTOR] (the brake holds FACTOR x its capacity, default 0.05); repeatable");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

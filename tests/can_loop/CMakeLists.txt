@@ -151,4 +151,13 @@ if(TARGET stewartd AND TARGET stewart-drive-sim AND TARGET stewart-can)
       --base-config ${PROJECT_SOURCE_DIR}/firmware/config/stewartd-can-udp.toml
       --trajectory ${CMAKE_CURRENT_SOURCE_DIR}/neutral_sine.csv --out ${CMAKE_CURRENT_BINARY_DIR}/listener_boot)
   set_tests_properties(can_loop.listener_boot PROPERTIES LABELS "integration;can" TIMEOUT 120)
+  # stewartd --brake-test on CAN drives, the bus decoded (0x60FE set brake
+  # around every enable), beside the sim backend's figures: brakes that
+  # hold, leg 3's worn brake (brake-slip), leg 2 without 0x60FE (refused, no
+  # drive enabled, leg 1's brake released again). ~10 s.
+  add_test(NAME can_loop.brake_test
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/brake_test_test.py
+      --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim> --stewart-can $<TARGET_FILE:stewart-can>
+      --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml --out ${CMAKE_CURRENT_BINARY_DIR}/brake_test)
+  set_tests_properties(can_loop.brake_test PROPERTIES LABELS "integration;can" TIMEOUT 180)
 endif()

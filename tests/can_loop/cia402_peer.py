@@ -257,6 +257,7 @@ class Drive:
         self.quick_stop_option = 2
         self.abort_connection_option = 1  # CiA 402's default: fault signal
         self.quick_stop_deceleration = 0   # 0x6085 [position units / s^2]; kept, the legs never move
+        self.digital_outputs = [0, 0]      # 0x60FE sub 1 (physical outputs; bit 0 set brake), sub 2 (bit mask)
 
     def reset_communication(self):
         a = self.args
@@ -347,13 +348,17 @@ class Drive:
         if index == 0x6076: return only0(RATED_TORQUE_MNM, 4)
         if index == 0x6077: return only0(self.torque_actual(), 2)
         if index == 0x6502: return only0(SUPPORTED_MODES, 4)
+        if index == 0x60FE:
+            if sub == 0: return 2, 1
+            if sub in (1, 2): return self.digital_outputs[sub - 1], 4
+            raise Abort(0x06090011, "no sub-index")
         raise Abort(0x06020000, "no such object")
 
     def write(self, index, sub, value, size):
         self.read(index, sub)            # existence (object, sub-index) first
         ro = {0x1000, 0x1001, 0x1018, 0x603F, 0x6041, 0x6061, 0x6064, 0x606C, 0x6076, 0x6077, 0x6502}
         if index in ro or (sub == 0 and (0x1400 <= index <= 0x1403 or 0x1800 <= index <= 0x1803
-                                         or index == 0x1016)):
+                                         or index == 0x1016 or index == 0x60FE)):
             raise Abort(0x06010002, "read-only")
         _, want = self.read(index, sub)
         if size is not None and size != want:
@@ -450,6 +455,8 @@ class Drive:
             self.target_torque = signed(value, 16)
         elif index == 0x6072:
             self.max_torque = value
+        elif index == 0x60FE and sub in (1, 2):
+            self.digital_outputs[sub - 1] = value
 
     def mappable(self, entry, tx):
         idx, sub, bits = entry >> 16, (entry >> 8) & 0xFF, entry & 0xFF

@@ -425,6 +425,16 @@ hal::Result CanActuators::boot_drive(int leg) {
     id.abort_connection_option = r.ok;
     if (!r.ok && r.abort_code != canopen::abort::kNoObject) return fail(r.error);
   }
+  {
+    // A brake test's hold left set (a stewartd killed in the middle of
+    // --brake-test: a reset of communication keeps 0x60FE): released, the
+    // drive's other outputs as they are. A drive without 0x60FE has none.
+    const SdoResult r = sdo.read(canopen::od::kDigitalOutputs, 1);
+    const bool absent = r.abort_code == canopen::abort::kNoObject || r.abort_code == canopen::abort::kNoSubindex;
+    if (!r.ok && !absent) return fail(r.error);
+    if (r.ok && (r.value & 1u) != 0)
+      if (auto e = wr(canopen::od::kDigitalOutputs, 1, r.value & ~1u, 4); !e.empty()) return fail(e + " (releasing a brake test's hold)");
+  }
   // Homing (stewartd --home): the method, speeds, acceleration and home
   // offset, the low force limit, and mode 6 instead of CST.
   const HomingOptions& h = opt_.homing;
@@ -513,6 +523,35 @@ hal::Result CanActuators::prime() {
     m.heartbeat_lost = false;
   }
   return hal::Result::success();
+}
+
+bool CanActuators::hold_brakes(bool closed) {
+  hold_brakes_error_.clear();
+  const auto sdo_ns = static_cast<std::int64_t>(opt_.sdo_timeout * 1e9);
+  auto set = [&](int leg, bool on) -> std::string {
+    Drive& d = (*drive_)[u(leg)];
+    const int bus = d.bus;
+    SdoClient sdo(*buses_[u(bus)].transport, d.node, sdo_ns,
+                  [&](const can::Frame& f) { process(bus, f, clock_ != nullptr ? clock_->now_ns() : 0); }, opt_.sdo_retries);
+    // The mask first when closing, last when opening: the bit is never set unmasked.
+    if (on) {
+      if (SdoResult r = sdo.write(canopen::od::kDigitalOutputs, 2, 1u, 4); !r.ok) return r.error;
+      if (SdoResult r = sdo.write(canopen::od::kDigitalOutputs, 1, 1u, 4); !r.ok) return r.error;
+    } else {
+      if (SdoResult r = sdo.write(canopen::od::kDigitalOutputs, 1, 0u, 4); !r.ok) return r.error;
+      if (SdoResult r = sdo.write(canopen::od::kDigitalOutputs, 2, 0u, 4); !r.ok) return r.error;
+    }
+    return {};
+  };
+  for (int leg = 0; leg < hal::kLegs; ++leg) {
+    if (const std::string e = set(leg, closed); !e.empty()) {
+      hold_brakes_error_ = who(leg) + ": " + (closed ? "set brake" : "release the brake test's hold") + " (0x60FE): " + e;
+      if (closed)
+        for (int k = 0; k < leg; ++k) (void)set(k, false);  // none left set
+      return false;
+    }
+  }
+  return true;
 }
 
 }  // namespace stewart::drives

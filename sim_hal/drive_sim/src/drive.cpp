@@ -61,6 +61,7 @@ void SimulatedDrive::reset_application() noexcept {
   quick_stop_option_ = 6;
   max_torque_ = static_cast<std::uint16_t>(settings_.scaling.max_torque_permille);
   user_data_ = {};
+  outputs_ = outputs_mask_ = 0;
   comm_stop_ = false;
   quick_stop_deceleration_ = 0;  // its own: the hold stops the leg at once
   mech_.set_quick_stop_deceleration(0.0);
@@ -141,6 +142,10 @@ std::uint32_t SimulatedDrive::app_info(std::uint16_t index, std::uint8_t sub, Ob
       return 0;
     case co::od::kHomingAcceleration: return single(4, true, 0, false);
     case co::od::kDigitalInputs: return single(4, false, 2, false);
+    case co::od::kDigitalOutputs:
+      if (sub > 2) return ab::kNoSubindex;
+      o = sub == 0 ? ObjInfo{1, false, 0, false} : ObjInfo{4, true, 0, false};
+      return 0;
     case kUserData:
       if (sub > user_data_.size()) return ab::kNoSubindex;
       o = sub == 0 ? ObjInfo{1, false, 0, false} : ObjInfo{4, true, 0, false};
@@ -171,6 +176,7 @@ std::uint32_t SimulatedDrive::app_read(std::uint16_t index, std::uint8_t sub) co
     case co::od::kHomingSpeeds: return sub == 0 ? 2u : homing_speed_[sub - 1u];
     case co::od::kHomingAcceleration: return homing_acceleration_;
     case co::od::kDigitalInputs: return digital_inputs();
+    case co::od::kDigitalOutputs: return sub == 0 ? 2u : sub == 1 ? outputs_ : outputs_mask_;
     case kUserData: return sub == 0 ? static_cast<std::uint32_t>(user_data_.size()) : user_data_[sub - 1u];
     default: return 0;
   }
@@ -227,6 +233,7 @@ std::uint32_t SimulatedDrive::app_write(std::uint16_t index, std::uint8_t sub, s
     case co::od::kHomingAcceleration: homing_acceleration_ = value; return 0;
     case co::od::kTargetTorque: target_torque_ = static_cast<std::int16_t>(static_cast<std::uint16_t>(value)); return 0;
     case co::od::kMaxTorque: max_torque_ = static_cast<std::uint16_t>(value); return 0;
+    case co::od::kDigitalOutputs: (sub == 1 ? outputs_ : outputs_mask_) = value; return 0;
     case kUserData: user_data_[sub - 1u] = value; return 0;
     default: return ab::kReadOnly;
   }
@@ -463,6 +470,7 @@ double SimulatedDrive::actuator_force(const LegSample& s, double now) noexcept {
     const int p = std::clamp(static_cast<int>(target_torque_), -limit, limit);
     command = torque_factor_ * p * settings_.scaling.newtons_per_permille();
   }
+  mech_.hold_brake(brake_set(), s.position);
   return mech_.force(m, command, s, now);
 }
 

@@ -54,6 +54,9 @@ const KindSpec kKinds[] = {
     {"io-input", id(K::kIoInput), KindSpec::Legs::kNone, kNoArg},
     {"io-silent", id(K::kIoSilent), KindSpec::Legs::kNone, kNoArg},
     {"undervoltage", id(K::kUndervoltage), KindSpec::Legs::kOneOrAll, kNoArg},
+    {"brake-slip", id(K::kBrakeSlip), KindSpec::Legs::kOne,
+     {ArgSpec::Type::kNumber, "FACTOR", 0.05, 0.0, 1.0, false, false, "brake factor",
+      "must be a number in [0, 1] (of the brake's capacity; default 0.05)"}},
 };
 
 const char* line_usage(K k) {
@@ -491,6 +494,7 @@ void DriveSimulator::apply_fault(const FaultSpec& f) noexcept {
     case FaultSpec::Kind::kDrift: d.drift_position(f.arg); break;
     case FaultSpec::Kind::kInput: d.set_digital_input(f.bit, f.level); break;
     case FaultSpec::Kind::kUndervoltage: d.warn_undervoltage(); break;
+    case FaultSpec::Kind::kBrakeSlip: d.weaken_brake(f.arg); break;
     case FaultSpec::Kind::kIoInput:
     case FaultSpec::Kind::kIoSilent: break;  // above
     case FaultSpec::Kind::kBusOff: {

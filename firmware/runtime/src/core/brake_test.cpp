@@ -112,14 +112,21 @@ BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const Run
     }
   }
   if (!act.hold_brakes(true)) {
-    r.error = "this backend cannot hold the brakes closed with the drives enabled";
+    r.error = act.hold_brakes_error();
     return r;
   }
+  // The brakes handed back to the drives: a hold that stays set would have
+  // the next engage drive against closed brakes.
+  auto release = [&]() -> std::string {
+    return act.hold_brakes(false) ? std::string()
+                                  : "the brakes' test hold is still set (" + act.hold_brakes_error() +
+                                        "): power-cycle the drives before an engage";
+  };
   auto give_up = [&](const std::string& why) {
     act.disable();
     for (int k = 0; k < 20; ++k) cycle(false);
-    act.hold_brakes(false);
-    r.error = why;
+    const std::string held = release();
+    r.error = held.empty() ? why : why + "; " + held;
     r.pass = false;
     return r;
   };
@@ -165,7 +172,10 @@ BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const Run
   }
   act.disable();
   for (int k = 0; k < 20; ++k) cycle(false);
-  act.hold_brakes(false);
+  if (std::string held = release(); !held.empty()) {
+    r.error = std::move(held);
+    r.pass = false;
+  }
   return r;
 }
 

@@ -162,8 +162,10 @@ class Actuators {
   // keeps its brake closed even when enabled (CiA 402 0x60FE "set brake"
   // with its mask), so a torque commanded in CST acts against the brake;
   // false hands the brakes back to the drives. Off the cyclic path (may
-  // block: SDO on CAN). False when this backend cannot.
+  // block: SDO on CAN). False when this backend or a drive cannot, and
+  // hold_brakes_error() says why.
   virtual bool hold_brakes(bool closed) { (void)closed; return false; }
+  virtual std::string hold_brakes_error() const { return "this backend cannot hold the brakes closed with the drives enabled"; }
   // Ask the drives to clear their latched faults (the CiA 402 fault-reset
   // edge) and the backend its latched link faults. Refused, naming the leg,
   // when a fault is known to persist.

@@ -180,6 +180,13 @@ class CanActuators final : public hal::Actuators, public hal::DigitalIo {
   hal::RequestResult request_enable() noexcept override;
   void disable() noexcept override;
   double brake_engage_time() const noexcept override { return opt_.brake_engage_time; }
+  // The brake test (hal::Actuators::hold_brakes): by SDO, to every drive,
+  // 0x60FE sub 2 (bit mask) bit 0 and sub 1 bit 0 "set brake" = closed.
+  // False when a drive refuses it (hold_brakes_error() says which and why);
+  // then none is left set. Off the cyclic path: frames that come meanwhile
+  // are taken as in a cycle.
+  bool hold_brakes(bool closed) override;
+  std::string hold_brakes_error() const override { return hold_brakes_error_; }
   void quick_stop() noexcept override;
   // Homing mode (boot() with MasterOptions::homing.run): while `on`, every
   // enabled drive gets controlword bit 4 (homing operation start) with its
@@ -249,6 +256,7 @@ class CanActuators final : public hal::Actuators, public hal::DigitalIo {
   std::array<DriveSpec, hal::kLegs> spec_;
   MasterOptions opt_;
   hal::Clock* clock_;
+  std::string hold_brakes_error_;
   std::unique_ptr<std::array<Drive, hal::kLegs>> drive_;
   canopen::PdoMap rpdo1_, tpdo1_, tpdo2_, tpdo3_;
   // The safety lines (configure()).

@@ -102,6 +102,12 @@ class SimulatedDrive final : public SimulatedNode {
   // The DC link low (CiA 402 EMCY 0x3220, "DC link undervoltage") as a
   // warning: the drive stays in its power state and goes on holding its leg.
   void warn_undervoltage() noexcept { send_emcy(0x3220); }
+  // A worn holding brake: it holds `factor` x its capacity before it slips
+  // (--fault brake-slip; the brake test must fail it).
+  void weaken_brake(double factor) noexcept { mech_.set_brake_capacity(factor * settings_.brake_capacity); }
+  // CiA 402 0x60FE sub 1 bit 0 "set brake", enabled by sub 2 (bit mask) bit 0:
+  // the brake stays closed whatever the power state (the brake test).
+  bool brake_set() const noexcept { return (outputs_ & outputs_mask_ & 1u) != 0; }
   // "Enable operation" takes `seconds` of drive time to take effect (it stays
   // "switched on" meanwhile), as a drive that releases its brake first.
   void enable_delay(double seconds) noexcept { enable_delay_ = seconds; }
@@ -207,6 +213,7 @@ class SimulatedDrive final : public SimulatedNode {
   std::int16_t quick_stop_option_ = 6;  // 0x605A: quick stop ramp, stay in quick stop active
   std::uint32_t quick_stop_deceleration_ = 0;  // 0x6085 [counts/s^2]; 0: the hold stops the leg at once
   std::array<std::uint32_t, 2> user_data_{};  // 0x2000 sub 1, 2
+  std::uint32_t outputs_ = 0, outputs_mask_ = 0;  // 0x60FE sub 1 (physical outputs), sub 2 (bit mask)
   double enable_delay_ = 0.0;       // [s] see enable_delay()
   double enable_asked_at_ = -1.0;   // drive time "enable operation" first came while switched on; -1: not asked
   std::int16_t target_torque_ = 0;

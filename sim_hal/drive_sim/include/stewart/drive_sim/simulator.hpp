@@ -99,7 +99,10 @@ struct FaultSpec {
     kInput, kIoInput, kIoSilent,
     // The drive's DC link goes low (mains lost, the UPS running out): EMCY
     // 0x3220 as a warning; the drive goes on holding its leg.
-    kUndervoltage
+    kUndervoltage,
+    // The leg's holding brake holds only `arg` x its capacity (worn): the
+    // brake test must fail it.
+    kBrakeSlip
   };
   // gain's FACTOR when none is given (as stewartd --inject gain's).
   static constexpr double kDefaultGain = 8.0;
@@ -108,7 +111,8 @@ struct FaultSpec {
   double at = 0.0;     // [s] simulated time (plant time since the first SYNC); <= 0: at start
   int leg = 0;         // 0-based; -1 = every leg (gain, input, undervoltage)
   double arg = 0.0;    // drop: seconds; delay: SYNC periods; drive-fault: EMCY code; glitch: metres; gain: factor;
-                       // no-object: the index; slow-enable: seconds; drift: m/s
+                       // no-object: the index; slow-enable: seconds; drift: m/s;
+                       // brake-slip: the brake's capacity factor
   bool persistent = false;  // drive-fault only: survives the fault reset
   int node = 0;        // io-input, io-silent: the module's node (every module of that node)
   int group = 0;       // io-input: 1..8
