@@ -410,7 +410,7 @@ TEST(Boot, SendsTheDocumentedSequence) {
       "W 1403:1=80000502", "W 1800:1=80000182", "W 1A00:0=0",       "W 1A00:1=60410010", "W 1A00:2=60640020",
       "W 1A00:3=60770010", "W 1A00:0=3",        "W 1800:2=1",       "W 1800:1=182",      "W 1801:1=80000282",
       "W 1802:1=80000382", "W 1803:1=80000482", "W 1006:0=3E8",     "W 605A:0=6",
-      "W 6007:0=3",       "W 6072:0=BB8",     "W 6060:0=A",        "R 6061:0",
+      "W 6007:0=3",       "R 60FE:1",         "W 6072:0=BB8",      "W 6060:0=A",        "R 6061:0",
       "NMT 01",           "RPDO1 cw=0000",     "SYNC"};
   EXPECT_EQ(frames_for(*rig.bus[0], 2), want);
   // Every drive answered the priming SYNC: the first read has feedback.
@@ -685,6 +685,45 @@ TEST(Boot, TheQuickStopDecelerationIsWrittenWhereTheDriveHasIt) {
   EXPECT_EQ(v, 262144000u);
   EXPECT_TRUE(rig.act->identity(0).quick_stop_deceleration);
   EXPECT_FALSE(rig.act->identity(2).quick_stop_deceleration);
+}
+
+// A brake test's hold left set on a drive (a stewartd killed in the middle
+// of --brake-test; a reset of communication keeps 0x60FE) is released at
+// boot, that drive's other outputs as they were; a drive without 0x60FE boots.
+TEST(Boot, ABrakeTestsHoldLeftSetIsReleasedAndOtherOutputsKept) {
+  Rig rig(1, Rig::default_options(), [](Rig& r) {
+    ASSERT_EQ(r.drive(1).write_object(0x60FE, 2, 0x00010001u, 4, 0.0), 0u);
+    ASSERT_EQ(r.drive(1).write_object(0x60FE, 1, 0x00010001u, 4, 0.0), 0u);
+    r.drive(4).refuse_object(0x60FE, drive_sim::SimulatedDrive::kAnySub, canopen::abort::kNoObject);
+  });
+  ASSERT_TRUE(rig.drive(1).brake_set());
+  const hal::Result r = rig.act->boot();
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_FALSE(rig.drive(1).brake_set());
+  std::uint32_t v = 0;
+  std::uint8_t size = 0;
+  ASSERT_EQ(rig.drive(1).read_object(0x60FE, 1, v, size), 0u);
+  EXPECT_EQ(v, 0x00010000u);
+}
+
+// The brake test's hold (hal::Actuators::hold_brakes): every drive's mask
+// then its "set brake" bit, and back; a drive that refuses 0x60FE fails it
+// naming the leg and the object, and the drives before it are released.
+TEST(HoldBrakes, SetsAndReleasesEveryDrivesBrakeOrNone) {
+  Rig rig;
+  ASSERT_TRUE(rig.act->boot().ok);
+  ASSERT_TRUE(rig.act->hold_brakes(true)) << rig.act->hold_brakes_error();
+  for (int i = 0; i < hal::kLegs; ++i) EXPECT_TRUE(rig.drive(i).brake_set()) << "leg " << i + 1;
+  ASSERT_TRUE(rig.act->hold_brakes(false)) << rig.act->hold_brakes_error();
+  for (int i = 0; i < hal::kLegs; ++i) EXPECT_FALSE(rig.drive(i).brake_set()) << "leg " << i + 1;
+
+  Rig refusing(1, Rig::default_options(),
+               [](Rig& r) { r.drive(3).refuse_object(0x60FE, drive_sim::SimulatedDrive::kAnySub, canopen::abort::kNoObject); });
+  ASSERT_TRUE(refusing.act->boot().ok);
+  EXPECT_FALSE(refusing.act->hold_brakes(true));
+  EXPECT_NE(refusing.act->hold_brakes_error().find("leg 4"), std::string::npos) << refusing.act->hold_brakes_error();
+  EXPECT_NE(refusing.act->hold_brakes_error().find("0x60FE"), std::string::npos) << refusing.act->hold_brakes_error();
+  for (int i = 0; i < hal::kLegs; ++i) EXPECT_FALSE(refusing.drive(i).brake_set()) << "leg " << i + 1;
 }
 
 // Booted for homing (stewartd --home): the homing objects, the low torque
