@@ -743,11 +743,29 @@ int main(int argc, char** argv) {
   std::thread reporter([&] {
     std::uint64_t seen = 0;
     FaultRecord f;
+    // [safety] brake_test_every_parks: each park counted into the record
+    // (off the loop's thread), and said when that makes a test due.
+    std::uint32_t parks_seen = 0;
+    auto count_parks = [&] {
+      const int every = cfg.safety.brake_test_every_parks, since = rt.brake_test_parks_since();
+      const std::uint32_t parks = rt.parks();
+      if (every <= 0 || since < 0 || parks == parks_seen) return;
+      parks_seen = parks;
+      const int now = since + static_cast<int>(parks);
+      if (const std::string e = record_brake_test_parks(cfg.safety.brake_test_record, now); !e.empty())
+        std::fprintf(stderr, "stewartd: ERROR: [safety] brake_test_every_parks: the park is not counted in the record: %s\n",
+                     e.c_str());
+      else if (now == every)
+        std::fprintf(stderr, "stewartd: a holding-brake test is due (%d parks since the last): engage is refused until "
+                             "stewartd --brake-test passes\n", now);
+    };
     while (!reporter_stop.load()) {
       if (observer.take_fault(seen, f)) print_fault(f);
+      count_parks();
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     if (observer.take_fault(seen, f)) print_fault(f);
+    count_parks();
   });
 
   // 6. Real time, then signals, then run.

@@ -2,9 +2,12 @@
 // input role in each state it can change in, what the runtime does and what
 // the drives are asked; the debounce and a silent source; the outputs.
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
 
 #include "fixture.hpp"
-#include <filesystem>
 
 #include "stewart/runtime/brake_test.hpp"
 #include "stewart/runtime/config_loader.hpp"
@@ -508,6 +511,68 @@ TEST(BrakeTest, HoldingBrakesPassAWornOneSlipsAndEngageIsRefusedAfterIt) {
   EXPECT_EQ(rt.state(), State::kParked);
   EXPECT_EQ(rt.last_refusal().reason, CommandRefusal::kBrakeTestFailed);
   std::filesystem::remove(cfg.safety.brake_test_record);
+}
+
+// [safety] brake_test_every_parks: the record counts the parks since its
+// test (stewartd raises it at each park); once it reaches N, engage is
+// refused until a test passes; no record at all: due at once. The count is
+// rewritten in place, the record's per-leg tables kept.
+TEST(BrakeTest, IsDueAfterEveryNParksAndEngageIsRefusedUntilItPasses) {
+  daemon::DaemonConfig cfg = sim_config();
+  cfg.motion.engage_velocity = 0.25;
+  cfg.motion.engage_acceleration = 1.0;
+  cfg.motion.settle_time = 0.2;
+  const std::string path = (std::filesystem::temp_directory_path() / ("stewart-brake-due-" + std::to_string(::getpid()) + ".toml")).string();
+  std::filesystem::remove(path);
+  cfg.safety.brake_test_record = path;
+  cfg.safety.brake_test_every_parks = 2;
+  {
+    Rig none(cfg);
+    none.cycles(3);
+    none.post(OperatorCommand::kEngage);
+    EXPECT_EQ(none.rt->state(), State::kParked);
+    EXPECT_EQ(none.rt->last_refusal().reason, CommandRefusal::kBrakeTestDue);
+    EXPECT_EQ(none.rt->last_refusal().code, kNoBrakeTest);
+    EXPECT_NE(describe_refusal(OperatorCommand::kEngage, CommandRefusal::kBrakeTestDue, -1, kNoBrakeTest).find("none recorded"),
+              std::string::npos);
+  }
+  EXPECT_NE(record_brake_test_parks(path, 1).find("no brake-test record"), std::string::npos);
+  BrakeTestReport passed;
+  passed.pass = true;
+  for (auto& l : passed.legs) l.tested = l.pass = true;
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs(passed.record("2026-12-25T00:00:00Z").c_str(), f);
+    std::fclose(f);
+  }
+  EXPECT_EQ(brake_test_parks_since(path), 0);
+  ASSERT_EQ(record_brake_test_parks(path, 1), "");
+  EXPECT_EQ(brake_test_parks_since(path), 1);
+  std::string why;
+  EXPECT_FALSE(brake_test_failed(path, why)) << why;
+  {
+    std::ifstream in(path);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("[leg6]"), std::string::npos) << text;
+    EXPECT_EQ(text.find("parks_since = 0"), std::string::npos) << "the old count replaced: " << text;
+  }
+  // One park since the test, two allowed: this engage and park run; the next engage is refused.
+  Rig r(cfg);
+  r.cycles(3);
+  ASSERT_TRUE(r.tracking_after_engage());
+  EXPECT_EQ(r.rt->parks(), 0u);
+  r.post(OperatorCommand::kPark);
+  ASSERT_TRUE(r.until(State::kParked, 20000));
+  EXPECT_EQ(r.rt->parks(), 1u);
+  EXPECT_EQ(r.rt->brake_test_parks_since(), 1);
+  r.post(OperatorCommand::kEngage);
+  EXPECT_EQ(r.rt->state(), State::kParked);
+  EXPECT_EQ(r.rt->last_refusal().reason, CommandRefusal::kBrakeTestDue);
+  EXPECT_EQ(r.rt->last_refusal().code, 2u);
+  EXPECT_NE(describe_refusal(OperatorCommand::kEngage, CommandRefusal::kBrakeTestDue, -1, 2).find("2 parks since the last"),
+            std::string::npos);
+  std::filesystem::remove(path);
 }
 
 TEST(Safety, ConfiguredLinesWithoutABackendToServeThemAreAnError) {

@@ -497,6 +497,8 @@ TEST(RuntimeConfig, BadSafetyLinesAreReportedAtTheirKey) {
       {"[safety]\npower_hold_time = 2\n[safety.inputs.x]\nrole = \"power\"\nsource = \"io\"\nbus = 0\nnode = 20\nbit = 3\n",
        "safety.power_hold_time: the UPS holds 2 s, but the park after a mains failure can take"},
       {"[safety.outputs.x]\nrole = \"ready\"\nsource = \"drive\"\nleg = 1\nbit = 0\n", "safety.outputs.x.source"},
+      {"[safety]\nbrake_test_every_parks = 10\n", "safety.brake_test_every_parks: counts the parks in brake_test_record"},
+      {"[safety]\nbrake_test_every_parks = -1\nbrake_test_record = \"r.toml\"\n", "safety.brake_test_every_parks"},
       {"[safety.inputs.x]\nrole = \"interlock\"\nsource = \"io\"\nbus = 0\nnode = 20\nbit = 3\ncolour = 2\n",
        "safety.inputs.x.colour"},
   };

@@ -281,6 +281,38 @@ TEST(Stewartd, BadConfigIsRefusedPreciselyAndNothingIsEnabled) {
   EXPECT_NE(c.err.find("bad.toml:3: loop.rate_hz:"), std::string::npos) << c.err;
 }
 
+// [safety] brake_test_every_parks = 1, as the installed service would run
+// it: without a record the scripted run is refused (nothing moves); a
+// passed --brake-test writes parks_since = 0; one run that parks counts
+// its park into the record and says the test is due; the next run is
+// refused naming it. All at --speed max (a few seconds of loop time each).
+TEST(Stewartd, ABrakeTestIsDueAfterEveryNthParkAndEngageIsRefusedUntilThen) {
+  const fs::path record = temp_dir() / "brake-record.toml", cfg = temp_dir() / "brake-due.toml";
+  fs::remove(record);
+  {
+    std::ofstream f(cfg);
+    f << "platform_file = \"" << STEWART_CONFIG_DIR << "/platforms/reference.toml\"\n"
+      << "[safety]\nbrake_test_record = \"" << record.string() << "\"\nbrake_test_every_parks = 1\n";
+  }
+  const std::string common = "--no-status --speed max --config " + cfg.string();
+  const RunResult none = run(common + " --trajectory paper --duration 2");
+  EXPECT_NE(none.rc, 0);
+  EXPECT_NE(none.err.find("a holding-brake test is due (none recorded"), std::string::npos) << none.err;
+  EXPECT_NE(none.err.find("nothing moved"), std::string::npos) << none.err;
+  const RunResult test = run(common + " --brake-test");
+  ASSERT_EQ(test.rc, 0) << test.out << test.err;
+  EXPECT_NE(slurp(record).find("parks_since = 0"), std::string::npos) << slurp(record);
+  const RunResult first = run(common + " --trajectory paper --duration 2");
+  ASSERT_EQ(first.rc, 0) << first.err;
+  EXPECT_NE(first.err.find("a holding-brake test is due (1 parks since the last)"), std::string::npos) << first.err;
+  EXPECT_NE(slurp(record).find("parks_since = 1"), std::string::npos) << slurp(record);
+  const RunResult refused = run(common + " --trajectory paper --duration 2");
+  EXPECT_NE(refused.rc, 0);
+  EXPECT_NE(refused.err.find("1 parks since the last; [safety] brake_test_every_parks): run stewartd --brake-test"), std::string::npos)
+      << refused.err;
+  EXPECT_NE(slurp(record).find("parks_since = 1"), std::string::npos) << "nothing parked, nothing counted: " << slurp(record);
+}
+
 TEST(Stewartd, CheckConfigPrintsTheResolvedConfiguration) {
   const RunResult r = run(std::string("--check-config ") + STEWART_CONFIG_DIR + "/stewartd.toml");
   EXPECT_EQ(r.rc, 0) << r.err;

@@ -76,6 +76,7 @@ const char* to_string(CommandRefusal r) noexcept {
     case CommandRefusal::kRescueUnsafe: return "rescue-unsafe";
     case CommandRefusal::kFeedbackUntrusted: return "feedback-untrusted";
     case CommandRefusal::kBrakeTestFailed: return "brake-test-failed";
+    case CommandRefusal::kBrakeTestDue: return "brake-test-due";
     case CommandRefusal::kCount: break;
   }
   return "unknown";
@@ -106,6 +107,11 @@ std::string describe_refusal(OperatorCommand c, CommandRefusal r, int leg, std::
       return s + "leg " + std::to_string(leg + 1) + "'s feedback is not trusted now (" + to_string(static_cast<Fault>(code)) + ")";
     case CommandRefusal::kBrakeTestFailed:
       return s + "the last holding-brake test failed (stewartd --brake-test; [safety] brake_test_record)";
+    case CommandRefusal::kBrakeTestDue:
+      return s + "a holding-brake test is due (" +
+             (code == kNoBrakeTest ? std::string("none recorded in [safety] brake_test_record")
+                                   : std::to_string(code) + " parks since the last; [safety] brake_test_every_parks") +
+             "): run stewartd --brake-test";
     case CommandRefusal::kCount: break;
   }
   return s + "unknown reason";

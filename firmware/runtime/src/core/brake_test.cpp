@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -37,7 +39,8 @@ std::string BrakeTestReport::text() const {
 }
 
 std::string BrakeTestReport::record(const std::string& when) const {
-  std::string s = "# stewartd --brake-test\nresult = \"" + std::string(pass ? "pass" : "fail") + "\"\nwhen = \"" + when + "\"\n";
+  std::string s = "# stewartd --brake-test\nresult = \"" + std::string(pass ? "pass" : "fail") + "\"\nwhen = \"" + when +
+                  "\"\nparks_since = 0\n";
   char buf[160];
   for (int i = 0; i < kLegs; ++i) {
     const LegBrakeResult& l = legs[u(i)];
@@ -68,6 +71,46 @@ bool brake_test_failed(const std::string& path, std::string& why) {
   }
   why = path + ": not a brake-test record (no result line)";
   return false;
+}
+
+int brake_test_parks_since(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return -1;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line[0] == '[') break;  // the top-level keys end at the first table
+    int n = 0;
+    if (std::sscanf(line.c_str(), "parks_since = %d", &n) == 1) return n < 0 ? 0 : n;
+  }
+  return 0;
+}
+
+std::string record_brake_test_parks(const std::string& path, int parks_since) {
+  std::ifstream in(path);
+  if (!in) return path + ": no brake-test record to count parks in (stewartd --brake-test makes it)";
+  std::string out, line;
+  bool top = true, done = false;
+  while (std::getline(in, line)) {
+    if (top && !line.empty() && line[0] == '[') {
+      if (!done) out += "parks_since = " + std::to_string(parks_since) + "\n";
+      top = false;
+      done = true;
+    }
+    if (top && line.rfind("parks_since", 0) == 0) {
+      if (!done) out += "parks_since = " + std::to_string(parks_since) + "\n";
+      done = true;
+      continue;
+    }
+    out += line + "\n";
+  }
+  if (!done) out += "parks_since = " + std::to_string(parks_since) + "\n";
+  const std::string tmp = path + ".new";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (f == nullptr) return tmp + ": " + std::strerror(errno);
+  const bool written = std::fputs(out.c_str(), f) >= 0;
+  if (std::fclose(f) != 0 || !written) return tmp + ": " + std::strerror(errno);
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) return path + ": " + std::strerror(errno);
+  return {};
 }
 
 BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const RuntimeConfig& cfg, const std::atomic<bool>& stop) {

@@ -69,6 +69,7 @@ Runtime::Runtime(const RuntimeConfig& cfg, hal::Actuators& actuators, ReferenceS
   if (!cfg.safety.brake_test_record.empty()) {
     std::string why;
     brake_test_failed_ = brake_test_failed(cfg.safety.brake_test_record, why);
+    brake_test_parks_since_ = ::stewart::runtime::brake_test_parks_since(cfg.safety.brake_test_record);
   }
   if (cfg.safety.any() && io == nullptr) {
     error_ = "[safety] names " + std::to_string(cfg.safety.inputs.size()) + " input(s) and " +
@@ -386,6 +387,12 @@ void Runtime::handle_command(OperatorCommand c, std::int64_t now_ns) noexcept {
       if (const CommandRefusal why = safety_refusal(input); why != CommandRefusal::kNone)
         return refuse(c, why, -1, static_cast<std::uint32_t>(input), now_ns);
       if (brake_test_failed_) return refuse(c, CommandRefusal::kBrakeTestFailed, -1, 0, now_ns);
+      if (const int every = cfg_.safety.brake_test_every_parks; every > 0) {
+        const std::uint32_t n = parks_.load(std::memory_order_relaxed);
+        if (brake_test_parks_since_ < 0) return refuse(c, CommandRefusal::kBrakeTestDue, -1, kNoBrakeTest, now_ns);
+        if (static_cast<std::uint32_t>(brake_test_parks_since_) + n >= static_cast<std::uint32_t>(every))
+          return refuse(c, CommandRefusal::kBrakeTestDue, -1, static_cast<std::uint32_t>(brake_test_parks_since_) + n, now_ns);
+      }
       if (fault_.fault != Fault::kNone) return refuse(c, CommandRefusal::kFaultLatched, fault_.leg, static_cast<std::uint32_t>(fault_.fault), now_ns);
       if (state_ != State::kParked) return refuse(c, CommandRefusal::kNotParked, -1, static_cast<std::uint32_t>(state_), now_ns);
       if (const hal::RequestResult r = act_.request_enable(); !r.ok()) {
@@ -660,6 +667,7 @@ void Runtime::disable_and_park(std::int64_t now_ns) noexcept {
 void Runtime::parked(std::int64_t now_ns) noexcept {
   if (scripted_) script_done_ = true;
   rescuing_ = false;
+  parks_.store(parks_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);  // one writer: this thread
   enter(State::kParked, Phase::kNone, now_ns);
 }
 

@@ -51,4 +51,13 @@ BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const Run
 // or unreadable: false, and `why` says so ("" when it read a pass).
 bool brake_test_failed(const std::string& path, std::string& why);
 
+// The parks since the test a record keeps ("parks_since = N", which the
+// test writes 0 and stewartd raises at each park with [safety]
+// brake_test_every_parks); -1 when there is no record (0 in a record
+// without the line).
+int brake_test_parks_since(const std::string& path);
+// Rewrites that line (a new file renamed over the old: a crash leaves one
+// or the other). Off the cyclic path. "" or why it could not.
+std::string record_brake_test_parks(const std::string& path, int parks_since);
+
 }  // namespace stewart::runtime

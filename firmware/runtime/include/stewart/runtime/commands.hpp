@@ -35,8 +35,11 @@ enum class CommandRefusal : std::uint8_t {
   kRescueUnsafe = 13,  // rescue: the fault latched says a leg's sensor, mechanics or drive cannot be trusted (code: the Fault)
   kFeedbackUntrusted = 14,  // rescue: a leg's feedback is not trusted now (leg; code: the Fault its check would latch)
   kBrakeTestFailed = 15,    // engage: the last holding-brake test failed ([safety] brake_test_record)
+  kBrakeTestDue = 16,       // engage: brake_test_every_parks parks since the last test (code: the parks; kNoBrakeTest: none recorded)
   kCount
 };
+// kBrakeTestDue's code when no test is recorded at all.
+inline constexpr std::uint32_t kNoBrakeTest = 0xFFFFFFFFu;
 const char* to_string(CommandRefusal r) noexcept;
 
 // "engage refused: a fault is latched (operator-stop): reset it first". Off the cyclic path.

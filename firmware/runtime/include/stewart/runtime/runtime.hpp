@@ -191,6 +191,11 @@ class Runtime {
   // The outputs' states (bit i: output i's role is on), as written last.
   std::uint32_t outputs() const noexcept { return outputs_; }
   int safety_outputs() const noexcept { return static_cast<int>(cfg_.safety.outputs.size()); }
+  // Parks completed this run (any thread: stewartd counts them into the
+  // brake-test record, [safety] brake_test_every_parks), and the record's
+  // count when the runtime started (-1: no record).
+  std::uint32_t parks() const noexcept { return parks_.load(std::memory_order_relaxed); }
+  int brake_test_parks_since() const noexcept { return brake_test_parks_since_; }
 
   // Scripted run: engage at start, park when the reference is finished.
   // Turning it off hands the runtime to an operator (and the loop runs on).
@@ -335,6 +340,8 @@ class Runtime {
   bool rescuing_ = false;  // PARKING: the rescue lowering (from FAULT_HOLD, the fault still latched)
   bool script_engage_ = false;  // a scripted run's engage, waiting for its safety lines to be heard
   bool brake_test_failed_ = false;  // [safety] brake_test_record says the last test failed: engage refused
+  int brake_test_parks_since_ = -1;  // the record's parks since its test (-1: no record)
+  std::atomic<std::uint32_t> parks_{0};  // PARKED reached after a park, a safe stop or a rescue, this run
   double worst_stop_eps_ = 0.0;
   bool at_rest_ = false;
   std::optional<std::int64_t> still_since_ns_;  // FAULT_HOLD: since when no live leg moves
