@@ -160,4 +160,19 @@ if(TARGET stewartd AND TARGET stewart-drive-sim AND TARGET stewart-can)
       --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim> --stewart-can $<TARGET_FILE:stewart-can>
       --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml --out ${CMAKE_CURRENT_BINARY_DIR}/brake_test)
   set_tests_properties(can_loop.brake_test PROPERTIES LABELS "integration;can" TIMEOUT 180)
+  # stewartd against the independent CiA 401 module peer (cia401_peer.py,
+  # node 20 on bus 0: the emergency-stop chain and a gate interlock), the
+  # drives played by stewart-drive-sim without --io-module; bus 0 dumped and
+  # decoded (io_peer_master_test.py): healthy lines (boot, engage, track,
+  # park, exit 0), the chain opened while ENGAGED (emergency-stop, the drives
+  # disabled, exit 1), the gate opened (a park, exit 0), the module silent
+  # (its lines open: emergency-stop, exit 1); from the module's TPDO1 to the
+  # first reaction command, in SYNCs, bounded at 20 ms. Four lockstep runs,
+  # ~20 s; each wait bounded in the script.
+  add_test(NAME can_loop.io_peer_master
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/io_peer_master_test.py
+      --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim> --stewart-can $<TARGET_FILE:stewart-can>
+      --python ${Python3_EXECUTABLE} --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
+      --trajectory ${CMAKE_CURRENT_SOURCE_DIR}/neutral_sine.csv --out ${CMAKE_CURRENT_BINARY_DIR}/io_peer_master)
+  set_tests_properties(can_loop.io_peer_master PROPERTIES LABELS "integration;can" TIMEOUT 240)
 endif()
