@@ -183,7 +183,9 @@ def main(argv):
     if not buses:
         tmp = tempfile.mkdtemp(prefix="iopm-")
         buses = [f"udp:{os.path.join(tmp, 'bus0')}", f"udp:{os.path.join(tmp, 'bus1')}"]
+    a.udp = buses[0].startswith("udp:")
     # How stewartd names bus 0 in its summary ("can: NAME: sent N, ...").
+    # (candump's trace is filtered: its RPDO1s and SYNCs are checked, not this count)
     a.bus0_name = (re.escape(buses[0]) if buses[0].startswith("udp:")
                    else r"(?:socketcan:)?" + re.escape(buses[0].split(":", 1)[-1]))
     if buses[0].startswith("udp:") and not a.stewart_can:
@@ -258,7 +260,7 @@ def run_row(a, row, buses, platform):
             fail(f"the peer or the drive simulator did not start (peer {peer.poll()}, drive-sim {sim.poll()})")
             return res
         # 3. The dump of bus 0 (the module's and drives 1-3's), once it is on the bus.
-        dump_path = os.path.join(d, "bus0.log")
+        dump_path, dump_tmp = os.path.join(d, "bus0.log"), None
         spec = buses[0]
         if spec.startswith("udp:"):
             bus_dir = spec[4:]
@@ -273,9 +275,15 @@ def run_row(a, row, buses, platform):
             iface = spec.split(":", 1)[1] if ":" in spec else spec
             # As closed_loop.py --candump: SCHED_FIFO above the loop where
             # allowed, a large receive buffer, -d to report what it lost.
+            # Only what is decoded (kernel filters: SYNC, the module's TPDO1,
+            # the RPDO1s), into the guest's own tmpfs, copied out at the end:
+            # written straight into the 9p --out folder the trace lost a
+            # fifth of the SYNCs in a TCG guest (candump blocked on writes).
             rt = ["chrt", "-f", "90"] if os.geteuid() == 0 and shutil.which("chrt") else []
-            dump = subprocess.Popen(rt + ["candump", "-L", "-d", "-r", "8388608", iface], stdout=open(dump_path, "w"),
-                                    stderr=subprocess.DEVNULL)
+            dump_tmp = tempfile.mkdtemp(prefix="iopm-dump-")
+            dump_path = os.path.join(dump_tmp, "bus0.log")
+            dump = subprocess.Popen(rt + ["candump", "-L", "-d", "-r", "8388608", f"{iface},080:7FF,{TPDO1:03X}:7FF,200:780"],
+                                    stdout=open(dump_path, "w"), stderr=subprocess.DEVNULL)
             procs.append(dump)
             if not closed_loop.wait_candump([iface], timeout=30 * scale):
                 fail("candump not seen in /proc/net/can/rcvlist_all")
@@ -297,11 +305,17 @@ def run_row(a, row, buses, platform):
         res["wall"] = time.monotonic() - t0
         res["exit"] = rc
         text = open(os.path.join(d, "stewartd.txt"), encoding="utf-8", errors="replace").read()
-        wait_file_quiet(dump_path, bound=20 * scale)
-        stop(dump)
-        # The peer writes its record on SIGTERM.
+        # The peer (it writes its record on SIGTERM) and the drives first:
+        # 30 s after the last SYNC the peer's clock follows the wall clock
+        # again and its heartbeats would keep the dump from going quiet.
         prc = stop(peer, timeout=10 * scale)
         stop(sim)
+        wait_file_quiet(dump_path, bound=20 * scale)
+        stop(dump)
+        if dump_tmp:
+            shutil.copy(dump_path, os.path.join(d, "bus0.log"))
+            shutil.rmtree(dump_tmp, ignore_errors=True)
+            dump_path = os.path.join(d, "bus0.log")
     finally:
         for q in procs:
             if q.poll() is None:
@@ -362,7 +376,9 @@ def check_row(a, row, res, d, rc, text, log, peer_json, prc, dump_path):
     # drive per SYNC: the SYNC counts below are the bus's.
     m = re.search(a.bus0_name + r": sent (\d+)", text)
     mine = sum(1 for c, _ in frames if master_frame(c))
-    if not m or not int(m.group(1)) <= mine <= int(m.group(1)) + 2:
+    if "DROPCOUNT" in open(dump_path, encoding="ascii", errors="replace").read():
+        fail("candump reports frames it dropped: the SYNC counts would be wrong")
+    if a.udp and (not m or not int(m.group(1)) <= mine <= int(m.group(1)) + 2):
         fail(f"the dump has {mine} of the master's frames (NMT aside), stewartd sent {m.group(1) if m else '?'}: "
              f"it lost some, the SYNC counts would be wrong")
     per_node = {n: sum(1 for c, _ in frames if c == 0x200 + n) for n in (1, 2, 3)}

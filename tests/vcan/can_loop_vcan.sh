@@ -16,6 +16,9 @@
 #   quirky     leg 2 without 0x1016 (drive_watches_master "none"), leg 3 taking 1.5 s to
 #              enable, leg 4 without boot-up message (SDO probe) -> runs, exit 0;
 #              quirky-refused: the same drives with the default watch -> refused at boot
+#   io-peer-estop  stewartd against the independent CiA 401 module peer (cia401_peer.py) carrying
+#              the emergency-stop chain: the chain opens while ENGAGED -> emergency-stop, the
+#              drives disabled, exit 1; the module's TPDO1 to the first disable on vcan0, in SYNCs
 #
 #   tests/vcan/can_loop_vcan.sh --build DIR [--out DIR] [--timeout SEC]   host (CTest: vcan.can_loop)
 #   tests/vcan/can_loop_vcan.sh --guest --build DIR                       inside the guest
@@ -117,6 +120,20 @@ guest() {
     --max-wait-motion 2.0 "--expect-text=NOTE: leg 4's drive sent no boot-up message" || failed=1
   loop quirky-refused --duration 6 "${quirks[@]}" --expect-exit 1 --refused-at-boot \
     "--expect-text=drive_watches_master = \"none\" runs it without" || failed=1
+
+  # 4. stewartd against the independent CiA 401 module peer (cia401_peer.py,
+  # Python's AF_CAN socket, node 20 on vcan0: the emergency-stop chain and a
+  # gate), the drives by stewart-drive-sim: booted and watched, engaged, the
+  # chain opened while ENGAGED -> emergency-stop, the drives disabled, exit
+  # 1; from the module's TPDO1 to the first disable on vcan0 (candump),
+  # bounded at 20 ms of loop time (the same row as can_loop.io_peer_master's
+  # estop). One lockstep run, ~50 s under TCG.
+  echo "=== io-peer-estop"
+  python3 "$ROOT/tests/can_loop/io_peer_master_test.py" --stewartd "$BIN/stewartd" --drive-sim "$BIN/stewart-drive-sim" \
+    --python python3 --platform "$ROOT/firmware/config/platforms/reference.toml" \
+    --trajectory "$ROOT/tests/can_loop/neutral_sine.csv" --out "$OUTDIR/io-peer" \
+    --bus socketcan:vcan0 --bus socketcan:vcan1 --rows estop \
+    --sdo-timeout 1.0 --boot-timeout 20 --lockstep-timeout 2.0 --timeout-scale 10 || failed=1
 
   echo "guest checks done in $((SECONDS - t0)) s"
   exit "$failed"
