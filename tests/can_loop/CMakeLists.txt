@@ -168,7 +168,7 @@ if(TARGET stewartd AND TARGET stewart-drive-sim AND TARGET stewart-can)
   # disabled, exit 1), the gate opened (a park, exit 0), the module silent
   # (its lines open: emergency-stop, exit 1); from the module's TPDO1 to the
   # first reaction command, in SYNCs, bounded at 20 ms. Four lockstep runs,
-  # ~20 s; each wait bounded in the script.
+  # ~20 s (~40 s on a loaded machine); each wait bounded in the script.
   add_test(NAME can_loop.io_peer_master
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/io_peer_master_test.py
       --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim> --stewart-can $<TARGET_FILE:stewart-can>
