@@ -488,10 +488,22 @@ def check_row(a, row, res, d, rc, text, log, peer_json, prc, dump_path):
             return
         k_react = k_fault + anchor[1] - anchor[0]
         what = f"the first PARKING cycle's commands (log record {k_fault}, record {anchor[0]} = the first enable command after SYNC {anchor[1]})"
-    n_syncs = k_react - k_open
-    ms = n_syncs * 1.0
-    src = "the module's last TPDO1 0x194" if row == "silent" else "TPDO1 0x194 showing the line open"
-    res["figure"] = f"{src} -> {what}: {n_syncs} SYNCs = {ms:.0f} ms of loop time"
+    if row == "silent":
+        n_syncs = k_react - k_open
+        res["figure"] = f"the module's last TPDO1 0x194 -> {what}: {n_syncs} SYNCs = {n_syncs} ms of loop time"
+    else:
+        # From the input's change: the peer opens the line at the SYNC its
+        # clock (SYNC count x 1 ms, the first SYNC at 0) reaches --fault-at,
+        # and sends the TPDO1 in answer to that SYNC. Where the TPDO1 sits in
+        # the dump is printed beside it, not asserted: a lagging dump takes a
+        # user-space bus's senders in the order their backlogs reach it (it
+        # once put the TPDO1 4 SYNCs late: 1 SYNC to the disable, inside the
+        # 5 ms debounce); on SocketCAN (candump) its order is the bus's.
+        k_in = round(a.fault_at * 1000.0) + 1
+        n_syncs = k_react - k_in
+        res["figure"] = (f"the input opened (SYNC {k_in}, the peer's TPDO1) -> {what}: {n_syncs} SYNCs = {n_syncs} ms "
+                         f"of loop time (from the TPDO1's place in the dump: {k_react - k_open})")
+    ms = float(n_syncs)
     print(res["figure"])
     bound = a.max_stop_ms if row != "silent" else a.max_stop_ms + INPUT_TIMEOUT_MS
     if not 0 < ms <= bound:
