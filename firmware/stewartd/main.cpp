@@ -664,15 +664,15 @@ int main(int argc, char** argv) {
                  cfg.safety.brake_test_factor, cfg.safety.brake_test_time, cfg.safety.brake_test_max_travel * 1e3);
     const BrakeTestReport r = run_brake_test(*drives, *base_clock, cfg, g_stop);
     std::fputs(r.text().c_str(), stdout);
-    if (!r.error.empty()) return 1;
+    // A test that could not start leaves the record as it was; one that
+    // started and did not pass (a slip, or ended early) is recorded failed.
+    if (!r.error.empty() && !r.started) return 1;
     if (!cfg.safety.brake_test_record.empty()) {
       const std::time_t now = std::time(nullptr);
       char when[40];
       std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-      std::FILE* f = std::fopen(cfg.safety.brake_test_record.c_str(), "w");
-      if (f == nullptr || std::fputs(r.record(when).c_str(), f) < 0 || std::fclose(f) != 0) {
-        std::fprintf(stderr, "stewartd: --brake-test: cannot write [safety] brake_test_record %s: %s\n", cfg.safety.brake_test_record.c_str(),
-                     std::strerror(errno));
+      if (const std::string e = write_brake_test_file(cfg.safety.brake_test_record, r.record(when)); !e.empty()) {
+        std::fprintf(stderr, "stewartd: --brake-test: cannot write [safety] brake_test_record: %s\n", e.c_str());
         return 1;
       }
       std::fprintf(stderr, "stewartd: --brake-test: the result is in %s%s\n", cfg.safety.brake_test_record.c_str(),
@@ -752,12 +752,16 @@ int main(int argc, char** argv) {
       if (every <= 0 || since < 0 || parks == parks_seen) return;
       parks_seen = parks;
       const int now = since + static_cast<int>(parks);
-      if (const std::string e = record_brake_test_parks(cfg.safety.brake_test_record, now); !e.empty())
-        std::fprintf(stderr, "stewartd: ERROR: [safety] brake_test_every_parks: the park is not counted in the record: %s\n",
+      if (const std::string e = record_brake_test_parks(cfg.safety.brake_test_record, now); !e.empty()) {
+        rt.park_count_lost();  // a restart would forget this park: engage refused from now on
+        std::fprintf(stderr,
+                     "stewartd: ERROR: [safety] brake_test_every_parks: the park is not counted in the record (%s); engage is "
+                     "refused until stewartd --brake-test passes\n",
                      e.c_str());
-      else if (now == every)
+      } else if (now == every) {
         std::fprintf(stderr, "stewartd: a holding-brake test is due (%d parks since the last): engage is refused until "
                              "stewartd --brake-test passes\n", now);
+      }
     };
     while (!reporter_stop.load()) {
       if (observer.take_fault(seen, f)) print_fault(f);

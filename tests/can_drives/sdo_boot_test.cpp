@@ -410,7 +410,7 @@ TEST(Boot, SendsTheDocumentedSequence) {
       "W 1403:1=80000502", "W 1800:1=80000182", "W 1A00:0=0",       "W 1A00:1=60410010", "W 1A00:2=60640020",
       "W 1A00:3=60770010", "W 1A00:0=3",        "W 1800:2=1",       "W 1800:1=182",      "W 1801:1=80000282",
       "W 1802:1=80000382", "W 1803:1=80000482", "W 1006:0=3E8",     "W 605A:0=6",
-      "W 6007:0=3",       "R 60FE:1",         "W 6072:0=BB8",      "W 6060:0=A",        "R 6061:0",
+      "W 6007:0=3",       "R 60FE:1",         "R 60FE:2",          "W 6072:0=BB8",      "W 6060:0=A",        "R 6061:0",
       "NMT 01",           "RPDO1 cw=0000",     "SYNC"};
   EXPECT_EQ(frames_for(*rig.bus[0], 2), want);
   // Every drive answered the priming SYNC: the first read has feedback.
@@ -704,6 +704,8 @@ TEST(Boot, ABrakeTestsHoldLeftSetIsReleasedAndOtherOutputsKept) {
   std::uint8_t size = 0;
   ASSERT_EQ(rig.drive(1).read_object(0x60FE, 1, v, size), 0u);
   EXPECT_EQ(v, 0x00010000u);
+  ASSERT_EQ(rig.drive(1).read_object(0x60FE, 2, v, size), 0u);
+  EXPECT_EQ(v, 0x00010000u) << "the mask's bit 0 cleared too, its other bits kept";
 }
 
 // The brake test's hold (hal::Actuators::hold_brakes): every drive's mask
@@ -712,10 +714,21 @@ TEST(Boot, ABrakeTestsHoldLeftSetIsReleasedAndOtherOutputsKept) {
 TEST(HoldBrakes, SetsAndReleasesEveryDrivesBrakeOrNone) {
   Rig rig;
   ASSERT_TRUE(rig.act->boot().ok);
+  // A drive output of the installation's own (bit 8) stays as it is.
+  ASSERT_EQ(rig.drive(4).write_object(0x60FE, 2, 0x100u, 4, 0.0), 0u);
+  ASSERT_EQ(rig.drive(4).write_object(0x60FE, 1, 0x100u, 4, 0.0), 0u);
   ASSERT_TRUE(rig.act->hold_brakes(true)) << rig.act->hold_brakes_error();
   for (int i = 0; i < hal::kLegs; ++i) EXPECT_TRUE(rig.drive(i).brake_set()) << "leg " << i + 1;
+  std::uint32_t v = 0;
+  std::uint8_t size = 0;
+  ASSERT_EQ(rig.drive(4).read_object(0x60FE, 1, v, size), 0u);
+  EXPECT_EQ(v, 0x101u);
   ASSERT_TRUE(rig.act->hold_brakes(false)) << rig.act->hold_brakes_error();
   for (int i = 0; i < hal::kLegs; ++i) EXPECT_FALSE(rig.drive(i).brake_set()) << "leg " << i + 1;
+  ASSERT_EQ(rig.drive(4).read_object(0x60FE, 1, v, size), 0u);
+  EXPECT_EQ(v, 0x100u);
+  ASSERT_EQ(rig.drive(4).read_object(0x60FE, 2, v, size), 0u);
+  EXPECT_EQ(v, 0x100u);
 
   Rig refusing(1, Rig::default_options(),
                [](Rig& r) { r.drive(3).refuse_object(0x60FE, drive_sim::SimulatedDrive::kAnySub, canopen::abort::kNoObject); });

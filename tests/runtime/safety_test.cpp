@@ -572,6 +572,28 @@ TEST(BrakeTest, IsDueAfterEveryNParksAndEngageIsRefusedUntilItPasses) {
   EXPECT_EQ(r.rt->last_refusal().code, 2u);
   EXPECT_NE(describe_refusal(OperatorCommand::kEngage, CommandRefusal::kBrakeTestDue, -1, 2).find("2 parks since the last"),
             std::string::npos);
+  // A park that could not be counted (stewartd's writer failed): refused from then on.
+  {
+    ASSERT_EQ(record_brake_test_parks(path, 0), "");
+    Rig lost(cfg);
+    lost.cycles(3);
+    lost.rt->park_count_lost();
+    lost.post(OperatorCommand::kEngage);
+    EXPECT_EQ(lost.rt->state(), State::kParked);
+    EXPECT_EQ(lost.rt->last_refusal().reason, CommandRefusal::kBrakeTestDue);
+    EXPECT_EQ(lost.rt->last_refusal().code, kParkCountLost);
+  }
+  // A record cut off or emptied (a power cut mid-write) says neither pass
+  // nor a count: failed, and due.
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fclose(f);
+  }
+  EXPECT_TRUE(brake_test_failed(path, why)) << why;
+  ASSERT_EQ(write_brake_test_file(path, "result = \"pass\"\nparks_since = x\n"), "");
+  EXPECT_FALSE(brake_test_failed(path, why)) << why;
+  EXPECT_EQ(brake_test_parks_since(path), -1) << "a count that does not read as one: due";
   std::filesystem::remove(path);
 }
 

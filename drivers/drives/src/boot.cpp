@@ -6,6 +6,7 @@
 // priming cycle, so the loop's first read() has feedback. Blocking, off the
 // real-time path; the first failure stops the boot, named, and no RPDO with
 // enable bits has been sent (the priming RPDO carries controlword 0x0000).
+#include <array>
 #include <cmath>
 #include <algorithm>
 #include <cstdio>
@@ -425,15 +426,18 @@ hal::Result CanActuators::boot_drive(int leg) {
     id.abort_connection_option = r.ok;
     if (!r.ok && r.abort_code != canopen::abort::kNoObject) return fail(r.error);
   }
-  {
-    // A brake test's hold left set (a stewartd killed in the middle of
-    // --brake-test: a reset of communication keeps 0x60FE): released, the
-    // drive's other outputs as they are. A drive without 0x60FE has none.
-    const SdoResult r = sdo.read(canopen::od::kDigitalOutputs, 1);
+  // A brake test's hold left set (a stewartd killed in the middle of
+  // --brake-test: a reset of communication keeps 0x60FE): "set brake" (sub
+  // 1 bit 0) and then its mask (sub 2 bit 0) cleared, the drive's other
+  // outputs as they are. A drive without 0x60FE has none.
+  for (const std::uint8_t sub : {std::uint8_t{1}, std::uint8_t{2}}) {
+    const SdoResult r = sdo.read(canopen::od::kDigitalOutputs, sub);
     const bool absent = r.abort_code == canopen::abort::kNoObject || r.abort_code == canopen::abort::kNoSubindex;
     if (!r.ok && !absent) return fail(r.error);
-    if (r.ok && (r.value & 1u) != 0)
-      if (auto e = wr(canopen::od::kDigitalOutputs, 1, r.value & ~1u, 4); !e.empty()) return fail(e + " (releasing a brake test's hold)");
+    if (!r.ok) break;
+    if ((r.value & 1u) != 0)
+      if (auto e = wr(canopen::od::kDigitalOutputs, sub, r.value & ~1u, 4); !e.empty())
+        return fail(e + " (releasing a brake test's hold)");
   }
   // Homing (stewartd --home): the method, speeds, acceleration and home
   // offset, the low force limit, and mode 6 instead of CST.
@@ -533,25 +537,35 @@ bool CanActuators::hold_brakes(bool closed) {
     const int bus = d.bus;
     SdoClient sdo(*buses_[u(bus)].transport, d.node, sdo_ns,
                   [&](const can::Frame& f) { process(bus, f, clock_ != nullptr ? clock_->now_ns() : 0); }, opt_.sdo_retries);
-    // The mask first when closing, last when opening: the bit is never set unmasked.
-    if (on) {
-      if (SdoResult r = sdo.write(canopen::od::kDigitalOutputs, 2, 1u, 4); !r.ok) return r.error;
-      if (SdoResult r = sdo.write(canopen::od::kDigitalOutputs, 1, 1u, 4); !r.ok) return r.error;
-    } else {
-      if (SdoResult r = sdo.write(canopen::od::kDigitalOutputs, 1, 0u, 4); !r.ok) return r.error;
-      if (SdoResult r = sdo.write(canopen::od::kDigitalOutputs, 2, 0u, 4); !r.ok) return r.error;
-    }
+    // Bit 0 of each sub-index only (the drive's other outputs as they are):
+    // the mask first when closing, last when opening, so the bit is never
+    // set unmasked.
+    auto bit0 = [&](std::uint8_t sub) -> std::string {
+      const SdoResult r = sdo.read(canopen::od::kDigitalOutputs, sub);
+      if (!r.ok) return r.error;
+      const std::uint32_t v = on ? (r.value | 1u) : (r.value & ~1u);
+      if (v == r.value) return {};
+      const SdoResult w = sdo.write(canopen::od::kDigitalOutputs, sub, v, 4);
+      return w.ok ? std::string() : w.error;
+    };
+    for (const std::uint8_t sub : on ? std::array<std::uint8_t, 2>{2, 1} : std::array<std::uint8_t, 2>{1, 2})
+      if (std::string e = bit0(sub); !e.empty()) return e;
     return {};
   };
+  // Every drive is tried; a refusal is reported for the first that refused.
+  // Closing: when one refuses, every drive (that one too: its write may have
+  // taken effect with only the answer lost) is released again.
+  bool ok = true;
   for (int leg = 0; leg < hal::kLegs; ++leg) {
-    if (const std::string e = set(leg, closed); !e.empty()) {
+    if (const std::string e = set(leg, closed); !e.empty() && ok) {
       hold_brakes_error_ = who(leg) + ": " + (closed ? "set brake" : "release the brake test's hold") + " (0x60FE): " + e;
-      if (closed)
-        for (int k = 0; k < leg; ++k) (void)set(k, false);  // none left set
-      return false;
+      ok = false;
+      if (closed) break;
     }
   }
-  return true;
+  if (!ok && closed)
+    for (int k = 0; k < hal::kLegs; ++k) (void)set(k, false);
+  return ok;
 }
 
 }  // namespace stewart::drives

@@ -109,8 +109,9 @@ std::string describe_refusal(OperatorCommand c, CommandRefusal r, int leg, std::
       return s + "the last holding-brake test failed (stewartd --brake-test; [safety] brake_test_record)";
     case CommandRefusal::kBrakeTestDue:
       return s + "a holding-brake test is due (" +
-             (code == kNoBrakeTest ? std::string("none recorded in [safety] brake_test_record")
-                                   : std::to_string(code) + " parks since the last; [safety] brake_test_every_parks") +
+             (code == kNoBrakeTest     ? std::string("none recorded in [safety] brake_test_record")
+              : code == kParkCountLost ? std::string("a park could not be counted in [safety] brake_test_record")
+                                       : std::to_string(code) + " parks since the last; [safety] brake_test_every_parks") +
              "): run stewartd --brake-test";
     case CommandRefusal::kCount: break;
   }

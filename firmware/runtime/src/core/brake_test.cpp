@@ -3,6 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -19,7 +22,7 @@ std::size_t u(int i) { return static_cast<std::size_t>(i); }
 }  // namespace
 
 std::string BrakeTestReport::text() const {
-  if (!error.empty()) return "brake test not run: " + error + "\n";
+  if (!error.empty() && !started) return "brake test not run: " + error + "\n";
   std::string s;
   char buf[200];
   for (int i = 0; i < kLegs; ++i) {
@@ -35,7 +38,9 @@ std::string BrakeTestReport::text() const {
   }
   std::snprintf(buf, sizeof buf, "brake test: %s (%.2f x each leg's static load both ways for %.1f s, at most %.1f mm of travel)\n",
                 pass ? "passed" : "FAILED", factor, hold_time, max_travel * 1e3);
-  return s + buf;
+  s += buf;
+  if (!error.empty()) s += "brake test ended early: " + error + "\n";
+  return s;
 }
 
 std::string BrakeTestReport::record(const std::string& when) const {
@@ -69,8 +74,9 @@ bool brake_test_failed(const std::string& path, std::string& why) {
       return true;
     }
   }
-  why = path + ": not a brake-test record (no result line)";
-  return false;
+  // Empty, cut off, or another file: nothing says the brakes passed.
+  why = path + ": not a brake-test record (no result line): counted as failed";
+  return true;
 }
 
 int brake_test_parks_since(const std::string& path) {
@@ -79,10 +85,47 @@ int brake_test_parks_since(const std::string& path) {
   std::string line;
   while (std::getline(in, line)) {
     if (!line.empty() && line[0] == '[') break;  // the top-level keys end at the first table
+    if (line.rfind("parks_since", 0) != 0) continue;
     int n = 0;
-    if (std::sscanf(line.c_str(), "parks_since = %d", &n) == 1) return n < 0 ? 0 : n;
+    char rest = 0;
+    // Anything but a whole count >= 0: as if no test were recorded (due).
+    if (std::sscanf(line.c_str(), "parks_since = %d %c", &n, &rest) != 1 || n < 0 || n > 100000000) return -1;
+    return n;
   }
   return 0;
+}
+
+std::string write_brake_test_file(const std::string& path, const std::string& text) {
+  // A new file, flushed to the disk, renamed over the old, and the rename
+  // itself flushed: a power cut leaves the old record or the new, whole.
+  const std::string tmp = path + ".new";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return tmp + ": " + std::strerror(errno);
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string e = tmp + ": " + std::strerror(errno);
+      ::close(fd);
+      return e;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0) {
+    const std::string e = tmp + ": " + std::strerror(errno);
+    ::close(fd);
+    return e;
+  }
+  if (::close(fd) != 0) return tmp + ": " + std::strerror(errno);
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) return path + ": " + std::strerror(errno);
+  const auto slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
+  if (const int d = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); d >= 0) {
+    ::fsync(d);
+    ::close(d);
+  }
+  return {};
 }
 
 std::string record_brake_test_parks(const std::string& path, int parks_since) {
@@ -104,13 +147,7 @@ std::string record_brake_test_parks(const std::string& path, int parks_since) {
     out += line + "\n";
   }
   if (!done) out += "parks_since = " + std::to_string(parks_since) + "\n";
-  const std::string tmp = path + ".new";
-  std::FILE* f = std::fopen(tmp.c_str(), "w");
-  if (f == nullptr) return tmp + ": " + std::strerror(errno);
-  const bool written = std::fputs(out.c_str(), f) >= 0;
-  if (std::fclose(f) != 0 || !written) return tmp + ": " + std::strerror(errno);
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) return path + ": " + std::strerror(errno);
-  return {};
+  return write_brake_test_file(path, out);
 }
 
 BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const RuntimeConfig& cfg, const std::atomic<bool>& stop) {
@@ -163,7 +200,7 @@ BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const Run
   auto release = [&]() -> std::string {
     return act.hold_brakes(false) ? std::string()
                                   : "the brakes' test hold is still set (" + act.hold_brakes_error() +
-                                        "): power-cycle the drives before an engage";
+                                        "): the next start of stewartd releases it at its boot";
   };
   auto give_up = [&](const std::string& why) {
     act.disable();
@@ -184,6 +221,7 @@ BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const Run
     if (stop.load()) return give_up("stopped by a signal");
   }
   if (!all) return give_up("not every drive reached operation enabled within enable_timeout");
+  r.started = true;  // from here on, a test that does not pass is recorded as failed
   const auto ramp = std::max(1, static_cast<int>(s.brake_test_ramp * cfg.loop.rate_hz));
   const auto hold = std::max(1, static_cast<int>(s.brake_test_time * cfg.loop.rate_hz));
   r.pass = true;

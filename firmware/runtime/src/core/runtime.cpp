@@ -351,6 +351,7 @@ bool Runtime::cause_gone() const noexcept {
     if (f.state == hal::DriveState::kFault || f.state == hal::DriveState::kOffline) return false;
     if (f.link != hal::LinkFault::kNone) return false;
     if (!std::isfinite(f.position) || !std::isfinite(f.velocity)) return false;
+    if (f.power_warning) return false;  // a drive's DC link still low: power-lost again at once
   }
   return true;
 }
@@ -389,6 +390,8 @@ void Runtime::handle_command(OperatorCommand c, std::int64_t now_ns) noexcept {
       if (brake_test_failed_) return refuse(c, CommandRefusal::kBrakeTestFailed, -1, 0, now_ns);
       if (const int every = cfg_.safety.brake_test_every_parks; every > 0) {
         const std::uint32_t n = parks_.load(std::memory_order_relaxed);
+        if (park_count_lost_.load(std::memory_order_relaxed))
+          return refuse(c, CommandRefusal::kBrakeTestDue, -1, kParkCountLost, now_ns);
         if (brake_test_parks_since_ < 0) return refuse(c, CommandRefusal::kBrakeTestDue, -1, kNoBrakeTest, now_ns);
         if (static_cast<std::uint32_t>(brake_test_parks_since_) + n >= static_cast<std::uint32_t>(every))
           return refuse(c, CommandRefusal::kBrakeTestDue, -1, static_cast<std::uint32_t>(brake_test_parks_since_) + n, now_ns);

@@ -32,7 +32,8 @@ struct LegBrakeResult {
 };
 
 struct BrakeTestReport {
-  std::string error;  // why it could not run (then nothing else is set)
+  std::string error;  // why it could not run, or (started) why it ended early
+  bool started = false;  // the drives were enabled against the brakes: a test that did not pass is a "fail" record
   std::array<LegBrakeResult, kLegs> legs{};
   bool pass = false;  // every leg passed
   double factor = 0.0, hold_time = 0.0, max_travel = 0.0;
@@ -47,17 +48,21 @@ struct BrakeTestReport {
 // its brakes): the caller checks.
 BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const RuntimeConfig& cfg, const std::atomic<bool>& stop);
 
-// A record written by a test, read back: true when it says "fail". Missing
-// or unreadable: false, and `why` says so ("" when it read a pass).
+// A record written by a test, read back: true when it says "fail", or has
+// no result line (empty, cut off, another file). Missing: false, and `why`
+// says so ("" when it read a pass).
 bool brake_test_failed(const std::string& path, std::string& why);
 
 // The parks since the test a record keeps ("parks_since = N", which the
 // test writes 0 and stewartd raises at each park with [safety]
-// brake_test_every_parks); -1 when there is no record (0 in a record
-// without the line).
+// brake_test_every_parks); -1 when there is no record or the line is not a
+// count (due), 0 in a record without the line.
 int brake_test_parks_since(const std::string& path);
 // Rewrites that line (a new file renamed over the old: a crash leaves one
 // or the other). Off the cyclic path. "" or why it could not.
 std::string record_brake_test_parks(const std::string& path, int parks_since);
+// Writes a record (or any of its rewrites) whole: a new file, fsync, renamed
+// over the old, the directory synced. "" or why it could not.
+std::string write_brake_test_file(const std::string& path, const std::string& text);
 
 }  // namespace stewart::runtime

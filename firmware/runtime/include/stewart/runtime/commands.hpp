@@ -40,6 +40,8 @@ enum class CommandRefusal : std::uint8_t {
 };
 // kBrakeTestDue's code when no test is recorded at all.
 inline constexpr std::uint32_t kNoBrakeTest = 0xFFFFFFFFu;
+// ... and when a park could not be counted into the record.
+inline constexpr std::uint32_t kParkCountLost = 0xFFFFFFFEu;
 const char* to_string(CommandRefusal r) noexcept;
 
 // "engage refused: a fault is latched (operator-stop): reset it first". Off the cyclic path.

@@ -196,6 +196,9 @@ class Runtime {
   // count when the runtime started (-1: no record).
   std::uint32_t parks() const noexcept { return parks_.load(std::memory_order_relaxed); }
   int brake_test_parks_since() const noexcept { return brake_test_parks_since_; }
+  // A park could not be written to the record (any thread): a restart
+  // would forget it, so engage is refused from now on (brake-test-due).
+  void park_count_lost() noexcept { park_count_lost_.store(true, std::memory_order_relaxed); }
 
   // Scripted run: engage at start, park when the reference is finished.
   // Turning it off hands the runtime to an operator (and the loop runs on).
@@ -342,6 +345,7 @@ class Runtime {
   bool brake_test_failed_ = false;  // [safety] brake_test_record says the last test failed: engage refused
   int brake_test_parks_since_ = -1;  // the record's parks since its test (-1: no record)
   std::atomic<std::uint32_t> parks_{0};  // PARKED reached after a park, a safe stop or a rescue, this run
+  std::atomic<bool> park_count_lost_{false};  // a park could not be counted into the record: engage refused
   double worst_stop_eps_ = 0.0;
   bool at_rest_ = false;
   std::optional<std::int64_t> still_since_ns_;  // FAULT_HOLD: since when no live leg moves
