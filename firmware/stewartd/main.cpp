@@ -662,7 +662,7 @@ int main(int argc, char** argv) {
     sigaction(SIGTERM, &sa, nullptr);
     std::fprintf(stderr, "stewartd: --brake-test: %.2f x each leg's static load, pushed and pulled for %.1f s each; at most %.1f mm\n",
                  cfg.safety.brake_test_factor, cfg.safety.brake_test_time, cfg.safety.brake_test_max_travel * 1e3);
-    const BrakeTestReport r = run_brake_test(*drives, *base_clock, cfg, g_stop);
+    const BrakeTestReport r = run_brake_test(*drives, *base_clock, cfg, g_stop, io);  // io: the safety lines (or none)
     std::fputs(r.text().c_str(), stdout);
     // A test that could not start leaves the record as it was; one that
     // started and did not pass (a slip, or ended early) is recorded failed.

@@ -513,6 +513,77 @@ TEST(BrakeTest, HoldingBrakesPassAWornOneSlipsAndEngageIsRefusedAfterIt) {
   std::filesystem::remove(cfg.safety.brake_test_record);
 }
 
+// The brake test watches the safety lines: with the gate open nothing is
+// enabled; the gate opening during the test ends it (the drives disabled,
+// the brakes handed back) and the test counts as started and not passed
+// (recorded "fail").
+struct OpensAfter final : hal::DigitalIo {
+  OpensAfter(sim::SimDigitalIo& lines, int after, int line, bool high)
+      : io(lines), reads(after), input(line), healthy_high(high) {}
+  hal::Result configure(std::span<const hal::DigitalSource> in, std::span<const hal::DigitalSource> out) override {
+    return io.configure(in, out);
+  }
+  void read_inputs(std::span<hal::InputLevel> out) noexcept override {
+    if (++count == reads) io.set_input(input, !healthy_high);
+    io.read_inputs(out);
+  }
+  void write_outputs(std::span<const bool> levels) noexcept override { io.write_outputs(levels); }
+  sim::SimDigitalIo& io;
+  int reads, input;
+  bool healthy_high;
+  int count = 0;
+};
+
+// (The rig of the other tests resets its plant after its drives are built:
+// their brakes would not hold where the test begins. Here the plant rests
+// first, as stewartd's does.)
+struct BrakeBench {
+  BrakeBench() : config(safety_config()), plant(config.platform, config.sim), drives((plant.reset_at_rest(config.platform.park), plant)),
+                 clock(plant), io(plant) {
+    const auto in = config.safety.input_sources(), out = config.safety.output_sources();
+    EXPECT_TRUE(io.configure(in, out).ok);
+    for (int i = 0; i < static_cast<int>(config.safety.inputs.size()); ++i)
+      io.set_input(i, config.safety.inputs[static_cast<std::size_t>(i)].healthy_high);
+  }
+  bool all_disabled() {
+    hal::Feedback fb;
+    drives.read(fb);
+    return std::all_of(fb.leg.begin(), fb.leg.end(), [](const hal::LegFeedback& l) { return l.state == hal::DriveState::kDisabled; });
+  }
+  daemon::DaemonConfig config;
+  sim::Plant plant;
+  sim::SimActuators drives;
+  sim::SimClock clock;
+  sim::SimDigitalIo io;
+};
+
+TEST(BrakeTest, RunsOnlyWithTheSafetyLinesClosedAndEndsWhenOneOpens) {
+  std::atomic<bool> stop{false};
+  {
+    BrakeBench b;
+    const BrakeTestReport t = run_brake_test(b.drives, b.clock, b.config, stop, &b.io);
+    EXPECT_TRUE(t.pass) << t.text();
+  }
+  {
+    BrakeBench b;
+    b.io.set_input(kGate, !b.config.safety.inputs[kGate].healthy_high);
+    const BrakeTestReport t = run_brake_test(b.drives, b.clock, b.config, stop, &b.io);
+    EXPECT_FALSE(t.started);
+    EXPECT_NE(t.error.find("safety input 2 (gate, interlock) is open: close it first"), std::string::npos) << t.error;
+    EXPECT_TRUE(b.all_disabled());
+  }
+  BrakeBench b;
+  // Open after 2 s of cycles: the drives enabled, leg 1 being pushed.
+  OpensAfter gate(b.io, 2000, kGate, b.config.safety.inputs[kGate].healthy_high);
+  const BrakeTestReport t = run_brake_test(b.drives, b.clock, b.config, stop, &gate);
+  EXPECT_TRUE(t.started);
+  EXPECT_FALSE(t.pass);
+  EXPECT_NE(t.error.find("safety input 2 (gate, interlock) is open during the test"), std::string::npos) << t.error;
+  EXPECT_NE(t.text().find("brake test ended early"), std::string::npos) << t.text();
+  EXPECT_NE(t.record("2026-12-25T00:00:00Z").find("result = \"fail\""), std::string::npos);
+  EXPECT_TRUE(b.all_disabled());
+}
+
 // [safety] brake_test_every_parks: the record counts the parks since its
 // test (stewartd raises it at each park); once it reaches N, engage is
 // refused until a test passes; no record at all: due at once. The count is

@@ -1,19 +1,22 @@
 // The holding-brake test (see brake_test.hpp).
 #include "stewart/runtime/brake_test.hpp"
 
-#include <algorithm>
-#include <cmath>
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <span>
 #include <sstream>
 
 #include "stewart/model/dynamics.hpp"
 #include "stewart/model/kinematics.hpp"
+#include "stewart/runtime/safety.hpp"
 
 namespace stewart::runtime {
 
@@ -150,7 +153,8 @@ std::string record_brake_test_parks(const std::string& path, int parks_since) {
   return write_brake_test_file(path, out);
 }
 
-BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const RuntimeConfig& cfg, const std::atomic<bool>& stop) {
+BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const RuntimeConfig& cfg, const std::atomic<bool>& stop,
+                               hal::DigitalIo* io) {
   BrakeTestReport r;
   const SafetyConfig& s = cfg.safety;
   r.factor = s.brake_test_factor;
@@ -161,14 +165,38 @@ BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const Run
   const double limit = cfg.limits.force > 0.0 ? cfg.limits.force : cfg.platform.actuator.force_limit();
   hal::Feedback fb;
   hal::Command cmd;
+  // The safety lines, watched as the runtime watches them: the test runs
+  // only with every line heard and closed, and ends when one opens.
+  SafetyMonitor lines(s);
+  const auto n_lines = static_cast<std::size_t>(io != nullptr ? lines.inputs() : 0);
+  std::array<hal::InputLevel, kMaxSafetyInputs> levels{};
   auto cycle = [&](bool write) {
     if (write) act.write(cmd);
     act.end_cycle();
     clock.sleep_until(clock.now_ns() + period);
     act.read(fb);
+    if (n_lines > 0) {
+      io->read_inputs(std::span<hal::InputLevel>(levels.data(), n_lines));
+      lines.update(std::span<const hal::InputLevel>(levels.data(), n_lines), clock.now_ns());
+    }
+  };
+  auto open_line = [&]() -> std::string {
+    if (n_lines == 0) return {};
+    for (std::size_t i = 0; i < n_lines; ++i)
+      if (!lines.closed(static_cast<int>(i)))
+        return "safety input " + std::to_string(i + 1) + " (" + s.inputs[i].name + ", " + to_string(s.inputs[i].role) + ") is " +
+               ((lines.unknown_mask() & (1u << i)) != 0 ? "not confirmed by its source" : "open");
+    return {};
   };
   act.read(fb);
-  for (int k = 0; k < 5; ++k) cycle(false);
+  // At least 5 cycles; with safety lines, until every source was heard (a
+  // drive's TPDO3 or a module's TPDO1 within its event timer), at most 1 s.
+  const int settle = n_lines == 0 ? 5 : std::max(5, static_cast<int>(cfg.loop.rate_hz));
+  for (int k = 0; k < settle && (k < 5 || !lines.all_heard()); ++k) cycle(false);
+  if (const std::string why = open_line(); !why.empty()) {
+    r.error = why + ": close it first (nothing was enabled)";
+    return r;
+  }
   LegVec q;
   for (int i = 0; i < kLegs; ++i) {
     const hal::LegFeedback& f = fb.leg[u(i)];
@@ -219,6 +247,7 @@ BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const Run
     cycle(true);
     all = std::all_of(fb.leg.begin(), fb.leg.end(), [](const hal::LegFeedback& f) { return f.state == hal::DriveState::kEnabled; });
     if (stop.load()) return give_up("stopped by a signal");
+    if (std::string why = open_line(); !why.empty()) return give_up(why);
   }
   if (!all) return give_up("not every drive reached operation enabled within enable_timeout");
   r.started = true;  // from here on, a test that does not pass is recorded as failed
@@ -238,6 +267,7 @@ BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const Run
         cycle(true);
         const hal::LegFeedback& f = fb.leg[u(leg)];
         if (f.state != hal::DriveState::kEnabled) return give_up("leg " + std::to_string(leg + 1) + "'s drive left operation enabled");
+        if (std::string why = open_line(); !why.empty()) return give_up(why + " during the test");
         travel = std::max(travel, std::abs(f.position - start));
         if (stop.load()) return give_up("stopped by a signal");
         if (travel > s.brake_test_max_travel) break;  // it slips: no further push on a failed brake

@@ -19,6 +19,7 @@
 #include <string>
 
 #include "stewart/hal/actuators.hpp"
+#include "stewart/hal/digital_io.hpp"
 #include "stewart/runtime/config.hpp"
 
 namespace stewart::runtime {
@@ -46,7 +47,11 @@ struct BrakeTestReport {
 // Runs the test at cfg.loop.rate_hz on the booted backend; `stop` (a
 // signal) ends it early, disabled. The platform must be parked (at rest on
 // its brakes): the caller checks.
-BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const RuntimeConfig& cfg, const std::atomic<bool>& stop);
+// With `io` (the backend's safety lines, configured), every [safety] input
+// must be heard and closed before anything is enabled, and the test ends
+// (disabled, brakes handed back, recorded "fail") when one opens.
+BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const RuntimeConfig& cfg, const std::atomic<bool>& stop,
+                               hal::DigitalIo* io = nullptr);
 
 // A record written by a test, read back: true when it says "fail", or has
 // no result line (empty, cut off, another file). Missing: false, and `why`
