@@ -194,6 +194,20 @@ def main(argv):
                 if torque_outside:
                     failures.append(f"{name}: node {n}: torque {torque_outside[0][2]} commanded while its brake was not held by the test")
 
+    def run_can(name, faults):
+        """stewartd --brake-test against the drive simulator with these
+        faults, the bus dumped: (result, record, (dump, path)); None when the
+        simulator did not start."""
+        sim, dump = start_can(name, faults)
+        if sim is None:
+            return None, None, None
+        try:
+            r, rec = run_stewartd(name, "can")
+        finally:
+            stop_dump(dump)
+            stop(sim)
+        return r, rec, dump
+
     # 0. The sim backend: the reference figures.
     r_sim, rec_sim = run_stewartd("sim", "sim")
     sim_legs = parse_report(r_sim.stdout)
@@ -201,14 +215,9 @@ def main(argv):
         failures.append(f"sim backend: exit {r_sim.returncode}, {len(sim_legs)} legs reported")
 
     # 1, 2. Brakes that hold, on CAN.
-    sim, dump = start_can("holds", [])
-    if sim is None:
+    r, rec, dump = run_can("holds", [])
+    if r is None:
         return 1
-    try:
-        r, rec = run_stewartd("holds", "can")
-    finally:
-        stop_dump(dump)
-        stop(sim)
     legs = parse_report(r.stdout)
     if r.returncode != 0 or [legs.get(i, (0, 0, ""))[2] for i in range(1, 7)] != ["holds"] * 6:
         failures.append(f"holding brakes on CAN: exit {r.returncode}, verdicts {legs}")
@@ -222,14 +231,9 @@ def main(argv):
     bus_checks("holds", decode(dump[1]), set(range(1, 7)))
 
     # 3. Leg 3's brake worn.
-    sim, dump = start_can("slips", ["brake-slip@0:3"])
-    if sim is None:
+    r, rec, dump = run_can("slips", ["brake-slip@0:3"])
+    if r is None:
         return 1
-    try:
-        r, rec = run_stewartd("slips", "can")
-    finally:
-        stop_dump(dump)
-        stop(sim)
     legs = parse_report(r.stdout)
     verdicts = [legs.get(i, (0, 0, "?"))[2] for i in range(1, 7)]
     if r.returncode != 1 or verdicts != ["holds", "holds", "SLIPS", "not tested", "not tested", "not tested"]:
@@ -239,14 +243,9 @@ def main(argv):
     bus_checks("slips", decode(dump[1]), set(range(1, 7)))
 
     # 4. Leg 2 without 0x60FE.
-    sim, dump = start_can("no-object", ["no-object@0:2:0x60FE"])
-    if sim is None:
+    r, rec, dump = run_can("no-object", ["no-object@0:2:0x60FE"])
+    if r is None:
         return 1
-    try:
-        r, rec = run_stewartd("no-object", "can")
-    finally:
-        stop_dump(dump)
-        stop(sim)
     if r.returncode != 1 or not re.search(r"leg 2 .*0x60FE", r.stdout + r.stderr):
         failures.append(f"leg 2 without 0x60FE: exit {r.returncode} (expected 1), no reason naming leg 2 and 0x60FE")
     decoded = decode(dump[1])

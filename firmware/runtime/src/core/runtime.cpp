@@ -530,23 +530,25 @@ void Runtime::finish_reset(std::int64_t now_ns) noexcept {
 // ENGAGING: wait for every drive to report "operation enabled" (the brakes
 // hold until then), then rise from park to neutral; then ENGAGED, first
 // approaching the reference's start pose when there is one.
+bool Runtime::drives_came_up(double t, std::int64_t now_ns) noexcept {
+  bool all = true;
+  // Only a sample taken after the enable counts: with delayed feedback the
+  // newest one may be from before it (or, right after a park, from before
+  // the disable: still "enabled").
+  for (const auto& f : fb_.leg) all = all && f.state == hal::DriveState::kEnabled && f.stamp_ns > enabled_at_ns_;
+  if (!all && t > cfg_.watchdog.enable_timeout) {
+    int leg = 0;
+    for (int i = 0; i < kLegs; ++i)
+      if (fb_.leg[idx(i)].state != hal::DriveState::kEnabled) leg = i;
+    const hal::LegFeedback& f = fb_.leg[idx(leg)];
+    raise(Fault::kDriveDisabled, leg, drive_disabled_code(static_cast<std::uint8_t>(f.state), f.drive_status, true), now_ns);
+  }
+  return all;
+}
+
 Runtime::Step Runtime::step_engaging(double t, std::int64_t now_ns) noexcept {
   if (phase_ == Phase::kWaitingForDrives) {
-    bool all = true;
-    // Only a sample taken after the enable counts: with delayed feedback the
-    // newest one may be from before it (or, right after a park, from before
-    // the disable: still "enabled").
-    for (const auto& f : fb_.leg) all = all && f.state == hal::DriveState::kEnabled && f.stamp_ns > enabled_at_ns_;
-    if (!all) {
-      if (t > cfg_.watchdog.enable_timeout) {
-        int leg = 0;
-        for (int i = 0; i < kLegs; ++i)
-          if (fb_.leg[idx(i)].state != hal::DriveState::kEnabled) leg = i;
-        const hal::LegFeedback& f = fb_.leg[idx(leg)];
-        raise(Fault::kDriveDisabled, leg, drive_disabled_code(static_cast<std::uint8_t>(f.state), f.drive_status, true), now_ns);
-      }
-      return {limiter_.current(), false};  // the hold (write_hold) holds the legs meanwhile
-    }
+    if (!drives_came_up(t, now_ns)) return {limiter_.current(), false};  // the hold (write_hold) holds the legs meanwhile
     // The rise starts now, in this cycle: the law takes over from the hold
     // without a cycle of no command between them, from the force the hold
     // gave last (what the drives hold the platform with now; on CAN the
@@ -610,18 +612,7 @@ PoseSample Runtime::reference(double t) noexcept {
 // the drives are disabled: PARKED.
 Runtime::Step Runtime::step_stopping(double t, std::int64_t now_ns) noexcept {
   if (phase_ == Phase::kWaitingForDrives) {  // the rescue's drives coming up (rescue())
-    bool all = true;
-    for (const auto& f : fb_.leg) all = all && f.state == hal::DriveState::kEnabled && f.stamp_ns > enabled_at_ns_;
-    if (!all) {
-      if (t > cfg_.watchdog.enable_timeout) {
-        int leg = 0;
-        for (int i = 0; i < kLegs; ++i)
-          if (fb_.leg[idx(i)].state != hal::DriveState::kEnabled) leg = i;
-        const hal::LegFeedback& f = fb_.leg[idx(leg)];
-        raise(Fault::kDriveDisabled, leg, drive_disabled_code(static_cast<std::uint8_t>(f.state), f.drive_status, true), now_ns);
-      }
-      return {limiter_.current(), false};
-    }
+    if (!drives_came_up(t, now_ns)) return {limiter_.current(), false};
     controller_->preload(cmd_force());
     power_ = Power::kOn;
     phase_ = Phase::kDescending;

@@ -242,6 +242,9 @@ class Runtime {
   void take_commands(std::int64_t now_ns) noexcept;
   void handle_command(OperatorCommand c, std::int64_t now_ns) noexcept;
   void finish_reset(std::int64_t now_ns) noexcept;
+  // Every drive reports "operation enabled" in a sample from after the
+  // enable; past enable_timeout (t: the state's time) not: drive-disabled.
+  bool drives_came_up(double t, std::int64_t now_ns) noexcept;
   Step step_engaging(double t, std::int64_t now_ns) noexcept;
   Step step_engaged(double t) noexcept;
   Step step_stopping(double t, std::int64_t now_ns) noexcept;
