@@ -58,6 +58,8 @@
 //                             L 1..6 or all (default all)
 //     brake-slip@S:L[:FACTOR] the leg's holding brake holds only FACTOR (default 0.05) x its
 //                             capacity: the brake test (0x60FE "set brake") must fail it
+//     dc-link@S[:L|all]:VOLTS  the drive's DC-link voltage 0x6079 (560 V until then) reads VOLTS
+//                             from then on, with no EMCY ([can.drive] dc_link_min watches it)
 // --io-module BUS:NODE[:GROUPS_IN[:GROUPS_OUT]] (repeatable): a CiA 401 module on bus
 //   index BUS, node 1..127 (no drive's on that bus), GROUPS_IN 1..8 input groups
 //   (default 1, every line closed: healthy), GROUPS_OUT 0..8 output groups (default 1).
@@ -359,7 +361,8 @@ int main(int argc, char** argv) {
                  "no-boot-up@0:L, slow-enable@0:L:SECONDS (a drive without an object, without boot-up message, slow to enable), "
                  "input@S:L|all:BIT[:LEVEL] (0x60FD bit, default 1 = active), io-input@S:NODE:GROUP.BIT[:LEVEL] (an I/O module's "
                  "line, default 0 = opened), io-silent@S:NODE (the module sends nothing), undervoltage@S[:L|all] (EMCY 0x3220), "
-                 "brake-slip@S:L[:FACTOR] (the brake holds FACTOR x its capacity, default 0.05); repeatable");
+                 "brake-slip@S:L[:FACTOR] (the brake holds FACTOR x its capacity, default 0.05), dc-link@S[:L|all]:VOLTS (0x6079 "
+                 "reads VOLTS, 560 until then); repeatable");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

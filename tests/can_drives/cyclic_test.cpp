@@ -178,6 +178,77 @@ TEST_F(Booted, ADcLinkUndervoltageEmcyIsAPowerWarningNotAFault) {
   EXPECT_TRUE(rig.fb.leg[4].power_warning);
 }
 
+// [can.drive] dc_link_min: the DC-link voltage 0x6079, read at boot and
+// then in TPDO4 every 100 SYNCs (at 1 kHz), a power warning below the
+// minimum (with no EMCY from the drive) until back above 1.05 x it; the
+// leg stays enabled (the runtime parks while the DC link holds). A drive
+// without 0x6079 is refused at boot, naming the object and the way out.
+TEST(DcLink, A0x6079BelowTheMinimumIsAPowerWarningUntilItIsBackAboveItsHysteresis) {
+  drives::MasterOptions o = Rig::default_options();
+  o.dc_link_min = 450.0;
+  Rig rig(1, o);
+  const hal::Result booted = rig.act->boot();
+  ASSERT_TRUE(booted.ok) << booted.message;
+  EXPECT_EQ(drives::dc_link_every(1000.0), 100);
+  EXPECT_EQ(drives::dc_link_every(250.0), 25);
+  EXPECT_EQ(drives::dc_link_every(5.0), 1);
+  // TPDO4 on every drive: one per 100 SYNCs.
+  int tpdo4 = 0;
+  rig.bus[0]->rewrite_in = [&](can::Frame& f) {
+    if (f.id == canopen::tpdo_id(4, 3)) ++tpdo4;
+  };
+  ASSERT_TRUE(rig.act->request_enable().ok());
+  for (int i = 0; i < 300; ++i) rig.cycle();
+  EXPECT_EQ(tpdo4, 3) << "300 SYNCs";
+  for (const auto& l : rig.fb.leg) {
+    EXPECT_EQ(l.state, hal::DriveState::kEnabled);
+    EXPECT_FALSE(l.power_warning) << "560 V";
+  }
+  // Leg 3's DC link sags to 300 V: a warning within one TPDO4 period.
+  rig.drive(2).set_dc_link(300.0);
+  int took = 0;
+  while (!rig.fb.leg[2].power_warning && took < 200) {
+    rig.cycle();
+    ++took;
+  }
+  EXPECT_TRUE(rig.fb.leg[2].power_warning);
+  EXPECT_LE(took, 101);
+  EXPECT_EQ(rig.fb.leg[2].fault_code, 0x3220);
+  EXPECT_EQ(rig.fb.leg[2].state, hal::DriveState::kEnabled);
+  EXPECT_FALSE(rig.fb.leg[1].power_warning);
+  // Back to 460 V: above the minimum, below 1.05 x it: still a warning.
+  rig.drive(2).set_dc_link(460.0);
+  for (int i = 0; i < 250; ++i) rig.cycle();
+  EXPECT_TRUE(rig.fb.leg[2].power_warning) << "460 V < 1.05 x 450 V";
+  rig.drive(2).set_dc_link(480.0);
+  for (int i = 0; i < 250; ++i) rig.cycle();
+  EXPECT_FALSE(rig.fb.leg[2].power_warning);
+  EXPECT_EQ(rig.fb.leg[2].fault_code, 0);
+}
+
+TEST(DcLink, ALowDcLinkAtBootIsAWarningFromTheFirstCycleAndADriveWithout0x6079IsRefused) {
+  drives::MasterOptions o = Rig::default_options();
+  o.dc_link_min = 450.0;
+  {
+    Rig rig(1, o, {}, [](int leg, drive_sim::DriveSettings& d) {
+      if (leg == 4) d.dc_link = 200.0;
+    });
+    const hal::Result booted = rig.act->boot();
+    ASSERT_TRUE(booted.ok) << booted.message;
+    rig.idle_cycle();
+    EXPECT_TRUE(rig.fb.leg[4].power_warning);
+    EXPECT_FALSE(rig.fb.leg[0].power_warning);
+  }
+  Rig rig(1, o, [](Rig& r) {
+    r.drive(1).refuse_object(canopen::od::kDcLinkVoltage, drive_sim::SimulatedDrive::kAnySub, canopen::abort::kNoObject);
+  });
+  const hal::Result booted = rig.act->boot();
+  ASSERT_FALSE(booted.ok);
+  EXPECT_NE(booted.message.find("leg 2"), std::string::npos) << booted.message;
+  EXPECT_NE(booted.message.find("0x6079"), std::string::npos) << booted.message;
+  EXPECT_NE(booted.message.find("dc_link_min = 0"), std::string::npos) << booted.message;
+}
+
 TEST_F(Booted, QuickStopAndDisable) {
   ASSERT_TRUE(rig.act->request_enable().ok());
   for (int i = 0; i < 6; ++i) rig.cycle();

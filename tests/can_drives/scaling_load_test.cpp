@@ -99,6 +99,25 @@ TEST(BusLoad, SafetyLinesAreCountedAtTheirEventTimer) {
             "vcan0: 3 drives and 1 I/O module (RPDO1 every cycle), 0.83 ms per cycle worst case (83 % at 1000 Hz, nominal 69 %)");
 }
 
+// [can.drive] dc_link_min: TPDO4 (0x6079, 4 bytes) on every drive every
+// dc_link_every() SYNCs, counted as such and named.
+TEST(BusLoad, TheDcLinkVoltageCountsOneFramePerDriveEveryNSyncs) {
+  BusTraffic t = six(6);
+  const BusLoad before = bus_load(t, 1000, 1e6);
+  t.dc_link_every = drives::dc_link_every(1000);
+  const BusLoad l = bus_load(t, 1000, 1e6);
+  // 6 x 0.01 frames of 4 bytes, 95 bits each worst case.
+  EXPECT_NEAR(l.bits_worst - before.bits_worst, 6 * 0.01 * 95, 1e-9);
+  EXPECT_NEAR(l.frames - before.frames, 0.06, 1e-12);
+  EXPECT_NEAR(l.load_worst - before.load_worst, 0.0057, 1e-9) << "+0.57 % at 1 Mbit/s";
+  EXPECT_NE(describe_bus_load("can0", t, 1000, 1e6).find("6 drives (TPDO4 0x6079 every 100 SYNCs)"), std::string::npos)
+      << describe_bus_load("can0", t, 1000, 1e6);
+  // And its receive filter, only when asked.
+  std::array<DriveSpec, hal::kLegs> d{};
+  for (int i = 0; i < hal::kLegs; ++i) d[static_cast<std::size_t>(i)].node = static_cast<std::uint8_t>(i + 1);
+  EXPECT_EQ(receive_filters(d, LinePlan{}, 0, true).size(), receive_filters(d, LinePlan{}, 0).size() + 6);
+}
+
 // From the lines to the bus: the modules each bus carries, and what the
 // master lets through its receive filters there.
 TEST(SafetyLines, ThePlanSaysWhatEachBusCarriesAndReceives) {

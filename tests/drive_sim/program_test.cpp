@@ -207,7 +207,7 @@ TEST(DriveSimProgram, BadArgumentsExitTwoWithAPreciseMessage) {
   };
   const std::vector<Case> cases = {
       {{"--fault", "melt@1"}, "stewart-drive-sim: --fault melt@1: unknown kind 'melt' (accepted: drop, delay, heartbeat-stop, drive-fault, silent, bus-off, glitch, seize, gain, "
-                                "no-object, no-boot-up, slow-enable, drift, input, io-input, io-silent, undervoltage, brake-slip)"},
+                                "no-object, no-boot-up, slow-enable, drift, input, io-input, io-silent, undervoltage, brake-slip, dc-link)"},
       {{"--fault", "drop@1:9"}, "stewart-drive-sim: --fault drop@1:9: leg '9' must be 1..6"},
       {{"--leg-bus", "0,0,0,1,1,1"}, "stewart-drive-sim: leg 4 is on bus 1, but 1 bus(es) are given (--bus / [can] buses)"},
       {{"--leg-node", "1,1,2,3,4,5"}, "stewart-drive-sim: legs 1 and 2 are both node 1 on bus 0 (nodes must be unique per bus)"},

@@ -423,7 +423,7 @@ TEST(ParseFault, RejectsWithAPreciseReason) {
   EXPECT_EQ(why, "expected KIND@SECONDS[:LEG][:ARG]");
   EXPECT_FALSE(parse_fault("melt@1", f, why));
   EXPECT_EQ(why, "unknown kind 'melt' (accepted: drop, delay, heartbeat-stop, drive-fault, silent, bus-off, glitch, seize, gain, "
-                 "no-object, no-boot-up, slow-enable, drift, input, io-input, io-silent, undervoltage, brake-slip)");
+                 "no-object, no-boot-up, slow-enable, drift, input, io-input, io-silent, undervoltage, brake-slip, dc-link)");
   EXPECT_FALSE(parse_fault("glitch@1:1:0", f, why));
   EXPECT_EQ(why, "glitch '0' must be metres, non-zero, |x| <= 10");
   EXPECT_FALSE(parse_fault("drop@x", f, why));

@@ -262,6 +262,12 @@ def rows():
         add(b, "undervoltage", "leg 3's drive: DC link low", "ENGAGED", fault_kind="power-lost",
             **({"drive_faults": uv} if can else {"inject": uv}), path=["PARKING", "PARKED"], end="PARKED", exit=1,
             sync_max=1.0)
+        if can:
+            # The DC-link voltage itself (0x6079 in TPDO4, [can.drive]
+            # dc_link_min), a drive that sends no EMCY for it: the same park.
+            add(b, "dc-link-low", "leg 3's 0x6079 below dc_link_min", "ENGAGED", fault_kind="power-lost",
+                drive_faults=[f"dc-link@{T['ENGAGED']}:3:300"], config="[can.drive]\ndc_link_min = 450\n",
+                path=["PARKING", "PARKED"], end="PARKED", exit=1, sync_max=1.0)
         # The machine: loop overruns. Controllable: a synchronised safe stop.
         safe = dict(fault_kind="loop-overrun", path=["SAFE_STOP", "PARKED"], end="PARKED", exit=1, rest_max=0.6, sync_max=1.0)
         for st in ("ENGAGING", "ENGAGED", "PARKING"):

@@ -396,7 +396,24 @@ hal::Result CanActuators::boot_drive(int leg) {
   } else if (auto e = disable_pdo(sdo, canopen::od::kTpdoComm + 2, canopen::tpdo_id(3, node)); !e.empty()) {
     return fail(e);
   }
-  if (auto e = disable_pdo(sdo, canopen::od::kTpdoComm + 3, canopen::tpdo_id(4, node)); !e.empty()) return fail(e);
+  if (opt_.dc_link_min > 0.0) {
+    // TPDO4 = the DC-link voltage 0x6079 ([can.drive] dc_link_min), read
+    // once here first: a drive without it is refused, and a DC link that is
+    // low already is a power warning from the first cycle.
+    const SdoResult r = sdo.read(canopen::od::kDcLinkVoltage, 0);
+    if (!r.ok)
+      return fail(r.error + (absent(r) ? " (the DC-link voltage 0x6079: [can.drive] dc_link_min = 0 runs without it, the "
+                                         "drive's EMCY 0x3220 alone telling a low DC link)"
+                                       : ""));
+    d.dc_link_mv = r.value;
+    d.dc_link_known = true;
+    if (auto e = map_pdo(sdo, canopen::od::kTpdoComm + 3, canopen::od::kTpdoMap + 3, canopen::tpdo_id(4, node), tpdo4_,
+                         static_cast<std::uint8_t>(dc_link_every(opt_.rate_hz)));
+        !e.empty())
+      return fail(e + " (TPDO4: the DC-link voltage 0x6079 [can.drive] dc_link_min watches)");
+  } else if (auto e = disable_pdo(sdo, canopen::od::kTpdoComm + 3, canopen::tpdo_id(4, node)); !e.empty()) {
+    return fail(e);
+  }
 
   // 6. The SYNC period (for the drive's own SYNC watch; optional), the
   // quick stop option (6: quick stop ramp, then stay in "quick stop active",

@@ -28,6 +28,7 @@ BusLoad bus_load(const BusTraffic& t, double rate_hz, double bitrate) noexcept {
     l.bits_worst += frames * frame_bits_worst(bytes);
   };
   if (t.input_pdo) add(n * per_event, 4);
+  if (t.dc_link_every > 0) add(n / t.dc_link_every, 4);
   double hb = n * period_ms / t.heartbeat_ms + period_ms / t.master_heartbeat_ms;
   for (const ModuleTraffic& m : t.modules) {
     if (m.in_bytes > 0) add(per_event, m.in_bytes);
@@ -54,7 +55,12 @@ const char* count_word(int n) {
 // "6 drives", or with the safety lines "6 drives (TPDO3 0x60FD every 100 ms) and 1 I/O module (TPDO1 every 100 ms, RPDO1 every cycle)".
 std::string what(const BusTraffic& t) {
   std::string s = std::to_string(t.drives) + (t.drives == 1 ? " drive" : " drives");
-  if (t.input_pdo && t.drives > 0) s += " (TPDO3 0x60FD every " + fmt("%g", t.event_timer_ms) + " ms)";
+  if (t.drives > 0 && (t.input_pdo || t.dc_link_every > 0)) {
+    s += " (";
+    if (t.input_pdo) s += "TPDO3 0x60FD every " + fmt("%g", t.event_timer_ms) + " ms";
+    if (t.dc_link_every > 0) s += std::string(t.input_pdo ? ", " : "") + "TPDO4 0x6079 every " + std::to_string(t.dc_link_every) + " SYNCs";
+    s += ")";
+  }
   if (t.modules.empty()) return s;
   bool in = false, out = false;
   for (const ModuleTraffic& m : t.modules) {

@@ -33,10 +33,12 @@ constexpr int kMaxFramesPerDrain = 512;  // per bus and read(): a babbling node 
 std::size_t u(int i) { return static_cast<std::size_t>(i); }
 // CiA 301 EMCY 0x32xx: DC link voltage (0x3220 undervoltage).
 constexpr bool dc_link_emcy(std::uint16_t code) noexcept { return (code & 0xFF00) == 0x3200; }
+// A low 0x6079 is shown with the code a drive would send for it.
+constexpr std::uint16_t kDcLinkUndervoltage = 0x3220;
 // The code a leg reports: its fault's, else its power warning's.
 template <class Drive>
 std::uint16_t shown_code(const Drive& d) noexcept {
-  return d.emcy_code != 0 ? d.emcy_code : d.power_code;
+  return d.emcy_code != 0 ? d.emcy_code : d.power_code != 0 ? d.power_code : d.dc_low ? kDcLinkUndervoltage : 0;
 }
 }  // namespace
 
@@ -56,6 +58,7 @@ CanActuators::CanActuators(std::vector<std::unique_ptr<can::Transport>> buses, s
   tpdo1_ = tpdo1_map();
   tpdo2_ = tpdo2_map();
   tpdo3_ = tpdo3_map();
+  tpdo4_ = tpdo4_map();
 }
 
 CanActuators::~CanActuators() = default;
@@ -78,6 +81,7 @@ BusTraffic CanActuators::traffic(int bus) const {
   t.heartbeat_ms = opt_.heartbeat_ms;
   t.master_heartbeat_ms = opt_.master_heartbeat_ms;
   add_line_traffic(plan_, bus, t);
+  if (opt_.dc_link_min > 0.0) t.dc_link_every = dc_link_every(opt_.rate_hz);
   return t;
 }
 
@@ -284,6 +288,10 @@ void CanActuators::process(int bus, const can::Frame& f, std::int64_t now) noexc
         d->inputs = static_cast<std::uint32_t>(v[0]);
         d->have_inputs = true;
         d->inputs_ns = now;
+      } else if (ci.pdo == 4 && opt_.dc_link_min > 0.0) {
+        if (!canopen::pdo_unpack(tpdo4_, f, v)) return;
+        d->dc_link_mv = static_cast<std::uint32_t>(v[0]);
+        d->dc_link_known = true;
       }
       return;
     }
@@ -418,6 +426,11 @@ void CanActuators::read(hal::Feedback& out) noexcept {
       d.heartbeat_lost = true;
       ++b.counters.heartbeats_lost;
     }
+    if (opt_.dc_link_min > 0.0 && d.dc_link_known) {
+      const double volts = 1e-3 * d.dc_link_mv;
+      if (volts < opt_.dc_link_min) d.dc_low = true;
+      else if (volts >= 1.05 * opt_.dc_link_min) d.dc_low = false;  // hysteresis: a ripple at the minimum does not chatter
+    }
     hal::LegFeedback& o = out.leg[u(i)];
     const canopen::DriveScaling& sc = spec_[u(i)].scaling;
     o.position = d.position;
@@ -425,7 +438,7 @@ void CanActuators::read(hal::Feedback& out) noexcept {
     o.force = sc.permille_to_force(d.torque_permille);
     o.state = d.have_sample ? (d.emcy_error ? hal::DriveState::kFault : drive_state(d.power)) : hal::DriveState::kOffline;
     o.fault_code = shown_code(d);
-    o.power_warning = d.power_code != 0;
+    o.power_warning = d.power_code != 0 || d.dc_low;
     o.drive_status = d.statusword;
     // The boot's priming sample stands for the first cycle (nothing moved: every drive is disabled).
     // (Its age counts from there: the drive's answer to the first SYNC is

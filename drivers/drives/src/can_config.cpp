@@ -55,6 +55,8 @@ const Key<CanDriveConfig> kDriveIdentityKeys[] = {
     {"expect_product", &CanDriveConfig::expect_product, {}, 0, 0xFFFFFFFF, "", "0x1018 sub 2 of every drive; 0 = any"},
     {"brake_engage_ms", &CanDriveConfig::brake_engage_ms, {}, 0, 2000, "[ms]",
      "from a disable to the brakes holding; PARKED waits for it"},
+    {"dc_link_min", &CanDriveConfig::dc_link_min, Range::closed(0.0, 2000.0), 0, 0, "[V]",
+     "0x6079 below this: a power warning, the platform parks; 0 = not read"},
     {"quick_stop_deceleration", &CanDriveConfig::quick_stop_deceleration, Range::closed(0.0, 1000.0), 0, 0, "[m/s^2]",
      "0x6085: a quick stop slows each leg at this rate; 0 = the drive's own"},
     {"homing_method", &CanDriveConfig::homing_method, {}, -128, 127, "", "0x6098 for stewartd --home; 0 = no homing"},

@@ -99,7 +99,8 @@ void add_line_traffic(const LinePlan& plan, int bus, BusTraffic& t) {
     if (m.bus == bus) t.modules.push_back(ModuleTraffic{m.groups_in, m.groups_out});
 }
 
-std::vector<can::Filter> receive_filters(const std::array<DriveSpec, hal::kLegs>& drives, const LinePlan& plan, int bus) {
+std::vector<can::Filter> receive_filters(const std::array<DriveSpec, hal::kLegs>& drives, const LinePlan& plan, int bus,
+                                         bool dc_link) {
   std::vector<can::Filter> filters;
   for (const DriveSpec& d : drives) {
     if (d.bus != bus) continue;
@@ -107,6 +108,7 @@ std::vector<can::Filter> receive_filters(const std::array<DriveSpec, hal::kLegs>
                                    canopen::sdo_response_id(d.node), canopen::heartbeat_id(d.node)})
       filters.push_back({id, 0x7FF});
     if (plan.drive_inputs) filters.push_back({canopen::tpdo_id(3, d.node), 0x7FF});
+    if (dc_link) filters.push_back({canopen::tpdo_id(4, d.node), 0x7FF});
   }
   for (const IoModuleSpec& m : plan.modules) {
     if (m.bus != bus) continue;

@@ -49,6 +49,12 @@ struct CanActuators::Drive {
   std::uint32_t inputs = 0;
   bool have_inputs = false;
   std::int64_t inputs_ns = 0;  // loop clock, when the newest TPDO3 came
+  // The DC-link voltage 0x6079 [mV] from TPDO4 (MasterOptions::dc_link_min >
+  // 0: read at boot, then every dc_link_every() SYNCs); dc_low: below the
+  // minimum, until back above 1.05 x it (a power warning).
+  std::uint32_t dc_link_mv = 0;
+  bool dc_link_known = false;
+  bool dc_low = false;
 };
 
 // A CiA 401 I/O module the safety lines use.
@@ -104,6 +110,12 @@ inline canopen::PdoMap tpdo1_map() noexcept {
 inline canopen::PdoMap tpdo2_map() noexcept {
   canopen::PdoMap m;
   m.entry[0] = {canopen::od::kVelocityActual, 0, 32, true};
+  m.count = 1;
+  return m;
+}
+inline canopen::PdoMap tpdo4_map() noexcept {
+  canopen::PdoMap m;
+  m.entry[0] = {canopen::od::kDcLinkVoltage, 0, 32, false};
   m.count = 1;
   return m;
 }

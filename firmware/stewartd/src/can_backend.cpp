@@ -154,6 +154,7 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
   opt.boot_writes = k.drive.boot_writes;
   opt.brake_engage_time = 1e-3 * k.drive.brake_engage_ms;
   opt.quick_stop_deceleration = k.drive.quick_stop_deceleration;
+  opt.dc_link_min = k.drive.dc_link_min;
   if (homing != nullptr) opt.homing = *homing;
 
   std::array<drives::DriveSpec, hal::kLegs> spec{};
@@ -185,6 +186,7 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
       t.heartbeat_ms = k.heartbeat_ms;
       t.master_heartbeat_ms = k.master_heartbeat_ms;
       drives::add_line_traffic(plan, static_cast<int>(b), t);
+      if (k.drive.dc_link_min > 0.0) t.dc_link_every = drives::dc_link_every(cfg.loop.rate_hz);
       const std::string why = drives::check_bus_load(k.buses[b], t, cfg.loop.rate_hz, k.bitrate, k.load_limit, hal::kLegs);
       if (!why.empty()) {
         refused.push_back(why);
@@ -203,7 +205,7 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
   // The buses, each with the receive filters of its drives and modules.
   std::vector<std::unique_ptr<can::Transport>> buses;
   for (std::size_t b = 0; b < k.buses.size(); ++b) {
-    const std::vector<can::Filter> filters = drives::receive_filters(spec, plan, static_cast<int>(b));
+    const std::vector<can::Filter> filters = drives::receive_filters(spec, plan, static_cast<int>(b), k.drive.dc_link_min > 0.0);
     can::OpenResult o = can::open_transport(k.buses[b], filters, true);
     if (!o.ok()) return refuse(1, "bus " + std::to_string(b) + " (" + k.buses[b] + "): " + o.error + "; nothing was enabled");
     buses.push_back(std::move(o.transport));
@@ -220,6 +222,10 @@ CanBackendResult make_can_backend(const stewart::daemon::DaemonConfig& cfg, cons
   if (plan.drive_inputs)
     std::fprintf(stderr, "stewartd: can: every drive sends its digital inputs 0x60FD in TPDO3 (0x380 + node, on change and "
                          "every %u ms) for the safety lines\n", static_cast<unsigned>(drives::kInputEventTimerMs));
+  if (k.drive.dc_link_min > 0.0)
+    std::fprintf(stderr, "stewartd: can: every drive sends its DC-link voltage 0x6079 in TPDO4 (0x480 + node, every %d "
+                         "SYNCs): below %.0f V the platform parks ([can.drive] dc_link_min)\n",
+                 drives::dc_link_every(cfg.loop.rate_hz), k.drive.dc_link_min);
   for (const drives::IoModuleSpec& m : plan.modules)
     std::fprintf(stderr, "stewartd: can: I/O module node %d on %s booted: %d input group%s in TPDO1, %d output group%s in RPDO1\n",
                  m.node, k.buses[static_cast<std::size_t>(m.bus)].c_str(), m.groups_in, m.groups_in == 1 ? "" : "s",

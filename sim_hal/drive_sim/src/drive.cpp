@@ -49,6 +49,7 @@ SimulatedDrive::SimulatedDrive(const DriveSettings& settings, FrameSink& sink) n
   // The application at its defaults; the communication objects come with
   // power_on() (and its boot-up message).
   SimulatedDrive::reset_application();
+  set_dc_link(settings_.dc_link);
 }
 
 // ------------------------------------------------------------------ resets
@@ -142,6 +143,7 @@ std::uint32_t SimulatedDrive::app_info(std::uint16_t index, std::uint8_t sub, Ob
       return 0;
     case co::od::kHomingAcceleration: return single(4, true, 0, false);
     case co::od::kDigitalInputs: return single(4, false, 2, false);
+    case co::od::kDcLinkVoltage: return single(4, false, 2, false);
     case co::od::kDigitalOutputs:
       if (sub > 2) return ab::kNoSubindex;
       o = sub == 0 ? ObjInfo{1, false, 0, false} : ObjInfo{4, true, 0, false};
@@ -176,6 +178,7 @@ std::uint32_t SimulatedDrive::app_read(std::uint16_t index, std::uint8_t sub) co
     case co::od::kHomingSpeeds: return sub == 0 ? 2u : homing_speed_[sub - 1u];
     case co::od::kHomingAcceleration: return homing_acceleration_;
     case co::od::kDigitalInputs: return digital_inputs();
+    case co::od::kDcLinkVoltage: return dc_link_mv_;
     case co::od::kDigitalOutputs: return sub == 0 ? 2u : sub == 1 ? outputs_ : outputs_mask_;
     case kUserData: return sub == 0 ? static_cast<std::uint32_t>(user_data_.size()) : user_data_[sub - 1u];
     default: return 0;

@@ -57,6 +57,9 @@ const KindSpec kKinds[] = {
     {"brake-slip", id(K::kBrakeSlip), KindSpec::Legs::kOne,
      {ArgSpec::Type::kNumber, "FACTOR", 0.05, 0.0, 1.0, false, false, "brake factor",
       "must be a number in [0, 1] (of the brake's capacity; default 0.05)"}},
+    {"dc-link", id(K::kDcLink), KindSpec::Legs::kOneOrAll,
+     {ArgSpec::Type::kNumber, "VOLTS", 300.0, 0.0, 2000.0, false, false, "DC-link voltage",
+      "must be volts in [0, 2000] (0x6079 from then on; default 300)"}},
 };
 
 const char* line_usage(K k) {
@@ -469,6 +472,11 @@ void DriveSimulator::apply_fault(const FaultSpec& f) noexcept {
     for (auto& d : drives_) d->warn_undervoltage();
     return;
   }
+  if (f.kind == FaultSpec::Kind::kDcLink && f.leg < 0) {
+    ++counters_.faults_raised;
+    for (auto& d : drives_) d->set_dc_link(f.arg);
+    return;
+  }
   if (f.kind == FaultSpec::Kind::kInput && f.leg < 0) {
     ++counters_.faults_raised;
     for (auto& d : drives_) d->set_digital_input(f.bit, f.level);
@@ -495,6 +503,7 @@ void DriveSimulator::apply_fault(const FaultSpec& f) noexcept {
     case FaultSpec::Kind::kInput: d.set_digital_input(f.bit, f.level); break;
     case FaultSpec::Kind::kUndervoltage: d.warn_undervoltage(); break;
     case FaultSpec::Kind::kBrakeSlip: d.weaken_brake(f.arg); break;
+    case FaultSpec::Kind::kDcLink: d.set_dc_link(f.arg); break;
     case FaultSpec::Kind::kIoInput:
     case FaultSpec::Kind::kIoSilent: break;  // above
     case FaultSpec::Kind::kBusOff: {

@@ -48,6 +48,7 @@ inline constexpr std::uint16_t kHomeOffset = 0x607C;       // [counts] the posit
 inline constexpr std::uint16_t kHomingMethod = 0x6098;     // i8
 inline constexpr std::uint16_t kHomingSpeeds = 0x6099;     // sub 1 search for switch, sub 2 search for zero [counts/s]
 inline constexpr std::uint16_t kHomingAcceleration = 0x609A;  // [counts/s^2]
+inline constexpr std::uint16_t kDcLinkVoltage = 0x6079;   // u32 [mV]: the DC-link circuit voltage
 inline constexpr std::uint16_t kDigitalInputs = 0x60FD;    // bit 2: home switch
 inline constexpr std::uint16_t kDigitalOutputs = 0x60FE;   // sub 1 physical outputs (bit 0: set brake), sub 2 bit mask
 }  // namespace od

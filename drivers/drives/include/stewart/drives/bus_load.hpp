@@ -30,6 +30,7 @@ struct BusTraffic {
   // more, which is not counted (a line that changes rarely), and the
   // figures say so.
   bool input_pdo = false;             // every drive's TPDO3 = 0x60FD (4 bytes)
+  int dc_link_every = 0;              // every drive's TPDO4 = 0x6079 (4 bytes) every N SYNCs; 0 = not mapped
   std::vector<ModuleTraffic> modules;
   double event_timer_ms = 100.0;
 };

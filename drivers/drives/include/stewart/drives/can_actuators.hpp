@@ -80,6 +80,10 @@ struct MasterOptions {
   bool velocity_pdo = false;               // TPDO2 = 0x606C; false: velocity from positions (the observer below)
   double brake_engage_time = 0.0;          // [s] from a disable to the brakes holding ([can.drive] brake_engage_ms)
   double quick_stop_deceleration = 0.0;    // [m/s^2] written to 0x6085 where the drive has it; 0 = not written
+  // [V] ([can.drive] dc_link_min): > 0 maps the DC-link voltage 0x6079 into
+  // every drive's TPDO4 (every dc_link_every() SYNCs); below it, the leg's
+  // power_warning is set until it is back above 1.05 x this. 0 = not read.
+  double dc_link_min = 0.0;
   // Bandwidth [Hz] of the velocity observer (stewart/estimation/velocity_observer.hpp)
   // that estimates each drive's velocity from its positions when velocity_pdo
   // is false; 0 = rate_hz / 4.
@@ -140,12 +144,20 @@ void add_line_traffic(const LinePlan& plan, int bus, BusTraffic& t);
 // The identifiers the master receives on `bus`: per drive TPDO1, TPDO2,
 // TPDO3 (with drive inputs), EMCY, SDO answers and heartbeat; per module
 // TPDO1, EMCY, SDO answers and heartbeat. (Error frames come besides.)
-std::vector<can::Filter> receive_filters(const std::array<DriveSpec, hal::kLegs>& drives, const LinePlan& plan, int bus);
+// dc_link: every drive's TPDO4 (0x6079, MasterOptions::dc_link_min) too.
+std::vector<can::Filter> receive_filters(const std::array<DriveSpec, hal::kLegs>& drives, const LinePlan& plan, int bus,
+                                         bool dc_link = false);
 
 // How often an event-driven input PDO (a drive's TPDO3, a module's TPDO1)
 // repeats an unchanged value (its event timer), and after how many such
 // periods without one its lines are unknown.
 inline constexpr std::uint16_t kInputEventTimerMs = 100;
+// The DC-link voltage's TPDO4 (0x6079, [can.drive] dc_link_min): synchronous,
+// every N-th SYNC (transmission type N), N the SYNCs in about 100 ms (1..240).
+inline int dc_link_every(double rate_hz) noexcept {
+  const double n = rate_hz * 0.1 + 0.5;
+  return n < 1.0 ? 1 : n > 240.0 ? 240 : static_cast<int>(n);
+}
 inline constexpr int kInputStalePeriods = 3;
 
 struct BusCounters {
@@ -258,7 +270,7 @@ class CanActuators final : public hal::Actuators, public hal::DigitalIo {
   hal::Clock* clock_;
   std::string hold_brakes_error_;
   std::unique_ptr<std::array<Drive, hal::kLegs>> drive_;
-  canopen::PdoMap rpdo1_, tpdo1_, tpdo2_, tpdo3_;
+  canopen::PdoMap rpdo1_, tpdo1_, tpdo2_, tpdo3_, tpdo4_;
   // The safety lines (configure()).
   LinePlan plan_;
   std::vector<Module> modules_;

@@ -32,6 +32,10 @@ struct CanDriveConfig {
   // [ms] from a disable to the drives' holding brakes holding (the brake
   // engage delay the drive sequences); PARKED, and leaving, wait for it.
   std::uint32_t brake_engage_ms = 0;
+  // [V] a drive's DC-link voltage (0x6079, in its TPDO4) below which its
+  // leg reports a power warning: the platform parks at once, as on a lost
+  // `power` input. 0 = 0x6079 not read.
+  double dc_link_min = 0.0;
   // [m/s^2] the drives' quick stop deceleration (0x6085, written where the
   // drive has it): a quick stop (FAULT_HOLD) slows each leg at this rate,
   // then holds it. 0 = not written (the drive's own).

@@ -44,6 +44,7 @@ struct DriveSettings {
   double comm_stop_hold = 0.05;      // [s] quick stop after a communication loss, then "switch on disabled"
   double brake_capacity = 3.4e4;     // [N] holding brake force limit (SimActuators: 2 x the force limit)
   double brake_engage_delay = 0.0;   // [s] from letting go of the leg to the brake holding ([sim.drive])
+  double dc_link = 560.0;            // [V] 0x6079 (a 400 V three-phase drive's rectified mains) until --fault dc-link
   std::uint32_t device_type = 0x00020192;     // 0x1000: CiA 402, servo drive
   std::uint32_t supported_modes = (1u << 5) | (1u << 7) | (1u << 8) | (1u << 9);  // 0x6502: homing, CSP, CSV, CST
   // Homing (mode 6, methods 19, 21, 37): the leg length [m] at which the
@@ -102,6 +103,9 @@ class SimulatedDrive final : public SimulatedNode {
   // The DC link low (CiA 402 EMCY 0x3220, "DC link undervoltage") as a
   // warning: the drive stays in its power state and goes on holding its leg.
   void warn_undervoltage() noexcept { send_emcy(0x3220); }
+  // The DC-link voltage 0x6079 reads `volts` from now on (--fault dc-link:
+  // the mains gone and the capacitors or a UPS running down, with no EMCY).
+  void set_dc_link(double volts) noexcept { dc_link_mv_ = volts <= 0.0 ? 0u : static_cast<std::uint32_t>(volts * 1e3 + 0.5); }
   // A worn holding brake: it holds `factor` x its capacity before it slips
   // (--fault brake-slip; the brake test must fail it).
   void weaken_brake(double factor) noexcept { mech_.set_brake_capacity(factor * settings_.brake_capacity); }
@@ -214,6 +218,7 @@ class SimulatedDrive final : public SimulatedNode {
   std::uint32_t quick_stop_deceleration_ = 0;  // 0x6085 [counts/s^2]; 0: the hold stops the leg at once
   std::array<std::uint32_t, 2> user_data_{};  // 0x2000 sub 1, 2
   std::uint32_t outputs_ = 0, outputs_mask_ = 0;  // 0x60FE sub 1 (physical outputs), sub 2 (bit mask)
+  std::uint32_t dc_link_mv_ = 0;                  // 0x6079 [mV]
   double enable_delay_ = 0.0;       // [s] see enable_delay()
   double enable_asked_at_ = -1.0;   // drive time "enable operation" first came while switched on; -1: not asked
   std::int16_t target_torque_ = 0;

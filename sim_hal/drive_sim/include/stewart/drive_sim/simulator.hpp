@@ -102,7 +102,9 @@ struct FaultSpec {
     kUndervoltage,
     // The leg's holding brake holds only `arg` x its capacity (worn): the
     // brake test must fail it.
-    kBrakeSlip
+    kBrakeSlip,
+    // The drive's DC-link voltage 0x6079 drops to `arg` volts (no EMCY).
+    kDcLink
   };
   // gain's FACTOR when none is given (as stewartd --inject gain's).
   static constexpr double kDefaultGain = 8.0;
@@ -112,7 +114,7 @@ struct FaultSpec {
   int leg = 0;         // 0-based; -1 = every leg (gain, input, undervoltage)
   double arg = 0.0;    // drop: seconds; delay: SYNC periods; drive-fault: EMCY code; glitch: metres; gain: factor;
                        // no-object: the index; slow-enable: seconds; drift: m/s;
-                       // brake-slip: the brake's capacity factor
+                       // brake-slip: the brake's capacity factor; dc-link: volts
   bool persistent = false;  // drive-fault only: survives the fault reset
   int node = 0;        // io-input, io-silent: the module's node (every module of that node)
   int group = 0;       // io-input: 1..8
