@@ -96,7 +96,9 @@ hal::RequestResult SimActuators::request_fault_reset() noexcept {
   request_.fill(DriveRequest::kDisable);
   reset_edge_ = true;
   enable_at_.setConstant(-1.0);
-  power_warning_.fill(false);
+  // A low DC link is not a fault a reset clears: it stays until the mains
+  // are back (restore_power()), as a drive's EMCY 0x3220 stays on CAN until
+  // its EMCY 0x0000, and a low 0x6079 until the voltage is back.
   hal::RequestResult result = hal::RequestResult::accepted();
   for (int i = 0; i < kLegs; ++i) {
     const auto k = static_cast<std::size_t>(i);
@@ -163,6 +165,11 @@ void SimActuators::report_nan(int leg, bool on) noexcept {
 void SimActuators::warn_undervoltage(int leg) noexcept {
   for (int i = 0; i < kLegs; ++i)
     if (leg < 0 || leg == i) power_warning_[static_cast<std::size_t>(i)] = true;
+}
+
+void SimActuators::restore_power(int leg) noexcept {
+  for (int i = 0; i < kLegs; ++i)
+    if (leg < 0 || leg == i) power_warning_[static_cast<std::size_t>(i)] = false;
 }
 
 void SimActuators::delay_feedback(int leg, int cycles) noexcept {

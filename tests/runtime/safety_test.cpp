@@ -341,6 +341,21 @@ TEST(Safety, ADriveReportingItsDcLinkLowParksAtOnceWithoutAPowerInput) {
   ASSERT_TRUE(r.until(State::kParked, 20000));
   r.post(OperatorCommand::kEngage);
   EXPECT_EQ(r.rt->state(), State::kParked) << "latched";
+  // A reset while the drive still reports its DC link low clears nothing
+  // (as on CAN: the warning stays until the drive's EMCY 0000).
+  r.post(OperatorCommand::kReset);
+  r.cycles(300);
+  EXPECT_EQ(r.rt->fault().fault, Fault::kPowerLost) << "the DC link is still low";
+  r.post(OperatorCommand::kEngage);
+  EXPECT_EQ(r.rt->state(), State::kParked);
+  // The mains back: the reset clears it, and an engage is taken.
+  r.drives.restore_power(2);
+  r.cycles(5);
+  r.post(OperatorCommand::kReset);
+  r.cycles(300);
+  EXPECT_EQ(r.rt->fault().fault, Fault::kNone);
+  r.post(OperatorCommand::kEngage);
+  EXPECT_EQ(r.rt->state(), State::kEngaging);
 }
 
 TEST(Safety, ASilentSourceIsAnOpenLine) {

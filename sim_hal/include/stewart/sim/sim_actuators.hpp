@@ -99,8 +99,10 @@ class SimActuators final : public hal::Actuators {
   void report_nan(int leg, bool on) noexcept;
   // The drive of `leg` (-1: every leg) reports its DC link low (a CAN
   // drive's EMCY 0x3220 warning: hal::LegFeedback::power_warning) and goes
-  // on holding its leg, until a fault reset (the CAN drive's EMCY 0000).
+  // on holding its leg, until restore_power() (the CAN drive's EMCY 0000,
+  // or its 0x6079 back above [can.drive] dc_link_min): a reset does not clear it.
   void warn_undervoltage(int leg) noexcept;
+  void restore_power(int leg) noexcept;
   // From now on the samples of `leg` arrive `cycles` control cycles later
   // than the others (on top of the sensor latency; 0 = on time again), each
   // with the stamp of when it was taken: a drive whose frames are delayed.
