@@ -20,7 +20,7 @@ if(STEWART_WITH_CAN)
 endif()
 
 if(STEWART_BUILD_TOOLS)
-  add_executable(stewartd main.cpp host_link.cpp injection.cpp drive_record.cpp)
+  add_executable(stewartd main.cpp host_link.cpp injection.cpp drive_record.cpp brake_test_window.cpp)
   target_link_libraries(stewartd PRIVATE stewart::daemon stewart::sim stewart::host CLI11::CLI11)
   if(STEWART_WITH_CAN)
     target_sources(stewartd PRIVATE zero_calibration.cpp homing.cpp)

@@ -20,6 +20,7 @@
 #include <csignal>
 #include <cstdio>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -33,6 +34,7 @@
 #include "homing.hpp"
 #include "zero_calibration.hpp"
 #endif
+#include "brake_test_window.hpp"
 #include "drive_record.hpp"
 #include "host_link.hpp"
 #include "injection.hpp"
@@ -739,6 +741,8 @@ int main(int argc, char** argv) {
   observer.runtime = &rt;
 
   if (host.link) host.link->start(rt);
+  std::mutex record_mutex;  // [safety] brake_test_record: the parks counted (reporter), a test's result (the loop's window)
+  stewartd::BrakeTestWindow brake_window(cfg, *drives, clock, io, &observer, g_stop, record_mutex);
   std::atomic<bool> reporter_stop{false};
   std::thread reporter([&] {
     std::uint64_t seen = 0;
@@ -747,11 +751,11 @@ int main(int argc, char** argv) {
     // (off the loop's thread), and said when that makes a test due.
     std::uint32_t parks_seen = 0;
     auto count_parks = [&] {
-      const int every = cfg.safety.brake_test_every_parks, since = rt.brake_test_parks_since();
+      const std::lock_guard<std::mutex> lock(record_mutex);  // the brake test at a park writes the record too
+      const int every = cfg.safety.brake_test_every_parks, now = rt.parks_since_test();
       const std::uint32_t parks = rt.parks();
-      if (every <= 0 || since < 0 || parks == parks_seen) return;
+      if (every <= 0 || now < 0 || parks == parks_seen) return;
       parks_seen = parks;
-      const int now = since + static_cast<int>(parks);
       if (const std::string e = record_brake_test_parks(cfg.safety.brake_test_record, now); !e.empty()) {
         rt.park_count_lost();  // a restart would forget this park: engage refused from now on
         std::fprintf(stderr,
@@ -759,8 +763,12 @@ int main(int argc, char** argv) {
                      "refused until stewartd --brake-test passes\n",
                      e.c_str());
       } else if (now == every) {
-        std::fprintf(stderr, "stewartd: a holding-brake test is due (%d parks since the last): engage is refused until "
-                             "stewartd --brake-test passes\n", now);
+        std::fprintf(stderr, cfg.safety.brake_test_at_park
+                                 ? "stewartd: a holding-brake test is due (%d parks since the last): it runs once the platform "
+                                   "has rested, parked (brake_test_at_park); engage is refused until it passes\n"
+                                 : "stewartd: a holding-brake test is due (%d parks since the last): engage is refused until "
+                                   "stewartd --brake-test passes\n",
+                     now);
       }
     };
     while (!reporter_stop.load()) {
@@ -787,7 +795,7 @@ int main(int argc, char** argv) {
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
 
-  Loop loop(rt, clock, cfg, &observer);
+  Loop loop(rt, clock, cfg, &observer, cfg.safety.brake_test_at_park ? &brake_window : nullptr);
   notifier.status("running");
   notifier.ready();
   // Runs until the scripted run has parked, or a signal / --duration asked

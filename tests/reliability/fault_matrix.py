@@ -41,6 +41,7 @@ import argparse
 import atexit
 import concurrent.futures
 import csv
+import itertools
 import math
 import os
 import re
@@ -118,6 +119,10 @@ class Row:
     refused: str = ""         # the scripted engage must be refused with this reason
     sim_args: list = field(default_factory=list)  # more stewart-drive-sim arguments (CAN rows)
     at: float = 0.0           # injection time (filled in)
+    # [m] how far a leg may move while parked, from the fault until the
+    # platform leaves PARKED (the brake test's rows: its travel against the
+    # brakes, BRAKE_TEST counted as parked)
+    parked_move: float = PARKED_MOVE
 
 
 def rows():
@@ -268,6 +273,25 @@ def rows():
             add(b, "dc-link-low", "leg 3's 0x6079 below dc_link_min", "ENGAGED", fault_kind="power-lost",
                 drive_faults=[f"dc-link@{T['ENGAGED']}:3:300"], config="[can.drive]\ndc_link_min = 450\n",
                 path=["PARKING", "PARKED"], end="PARKED", exit=1, sync_max=1.0)
+        # The holding-brake test stewartd runs itself ([safety]
+        # brake_test_at_park): none recorded at start, so it runs first,
+        # parked (BRAKE_TEST: the drives enabled against their brakes), then
+        # the scripted run engages; a brake that slips fails it, and the
+        # engage is refused. The drives' requests are checked as everywhere.
+        bt = ("[safety]\nbrake_test_record = \"{dir}/brake-test.toml\"\nbrake_test_every_parks = 1\n"
+              "brake_test_at_park = true\n")
+        add(b, "brake-test", "none: the brake test at the first park (none recorded)", "PARKED", at=0.0, config=bt,
+            path=["BRAKE_TEST", "ENGAGING", "ENGAGED", "PARKING", "PARKED"], end="PARKED", exit=0, stops=False,
+            parked_move=0.0025)  # the brakes' give (2.04 mm pulled, the plant's brake model) within the test's 5 mm
+        slip = ["brake-slip@0:3:0.15"]
+        add(b, "brake-test-slip", "leg 3's brake slips in the test at the first park", "PARKED", at=0.0, config=bt,
+            **({"drive_faults": slip} if can else {"inject": slip}), path=["BRAKE_TEST", "PARKED"], end="PARKED",
+            exit=1, stops=False, refused="brake-test-failed", parked_move=0.008)  # the slip (> 5 mm ends it) and the give
+        # A stop during the test ends it (disabled, the brakes handed back)
+        # and is taken as everywhere: operator-stop latched.
+        add(b, "brake-test-stop", "operator stop during the brake test at the first park", "BRAKE_TEST", at=4.0, config=bt,
+            inject=["stop@4"], fault_kind="operator-stop", path=["PARKED"], end="PARKED", exit=1, stops=False,
+            parked_move=0.0025)
         # The machine: loop overruns. Controllable: a synchronised safe stop.
         safe = dict(fault_kind="loop-overrun", path=["SAFE_STOP", "PARKED"], end="PARKED", exit=1, rest_max=0.6, sync_max=1.0)
         for st in ("ENGAGING", "ENGAGED", "PARKING"):
@@ -434,7 +458,7 @@ rate_hz = 1000
             text += "[watchdog]\noverrun_consecutive = 1000\noverrun_max_periods = 1000.0\n"
         if row.brake > 0:
             text += f"[sim.drive]\nbrake_engage_delay = {row.brake}\n"
-    text = add_keys(text, row.config)
+    text = add_keys(text, row.config.replace("{dir}", row_dir))  # {dir}: the row's folder
     # Setpoint rows: the host engages quickly (the scripted run uses the defaults).
     if row.mode in ("stream-timeout", "stream-outside"):
         text += "[motion]\nengage_velocity = 0.4\nengage_acceleration = 2.0\n"
@@ -931,13 +955,17 @@ def measure(a, res, limits):
     t0 = t[k0]
     m["end"] = t[-1] - t0
     after = recs[k0 + 1:] or recs[k0:]
-    if state_at == "PARKED":
+    if state_at in ("PARKED", "BRAKE_TEST"):
         # Nothing tracks while parked: what matters is that nothing moved.
         q0 = [float(recs[k0][i]) for i in iq]
-        moved = max(abs(float(r[i]) - q0[j]) for r in after for j, i in enumerate(iq) if math.isfinite(float(r[i])))
+        parked = list(itertools.takewhile(lambda r: r[ist] in ("PARKED", "BRAKE_TEST"), after))
+        moved = max((abs(float(r[i]) - q0[j]) for r in parked for j, i in enumerate(iq) if math.isfinite(float(r[i]))),
+                    default=0.0)
         m["rest"] = 0.0
-        if moved > PARKED_MOVE:
-            f.append(f"a leg moved {moved * 1e3:.3f} mm while parked (allowed {PARKED_MOVE * 1e3} mm)")
+        if row.parked_move != PARKED_MOVE:
+            m["moved"] = moved * 1e3
+        if moved > row.parked_move:
+            f.append(f"a leg moved {moved * 1e3:.3f} mm while parked (allowed {row.parked_move * 1e3} mm)")
     else:
         # How far a leg went from where the fault found it (back again or not).
         q0 = [float(recs[k0][i]) for i in iq]

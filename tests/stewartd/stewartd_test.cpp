@@ -313,6 +313,61 @@ TEST(Stewartd, ABrakeTestIsDueAfterEveryNthParkAndEngageIsRefusedUntilThen) {
   EXPECT_NE(slurp(record).find("parks_since = 1"), std::string::npos) << "nothing parked, nothing counted: " << slurp(record);
 }
 
+// [safety] brake_test_at_park: stewartd runs the due test itself, parked,
+// before the scripted run engages (state BRAKE_TEST in the log), records
+// it, and counts the run's park after it; with the test passed and one park
+// counted, the next run tests again first. A stop during the test ends it
+// with no verdict: the record is left as it was (here: none), still due.
+TEST(Stewartd, BrakeTestAtParkRunsTheDueTestItselfAndRecordsIt) {
+  const fs::path record = temp_dir() / "brake-at-park.toml", cfg = temp_dir() / "brake-at-park-cfg.toml";
+  fs::remove(record);
+  {
+    std::ofstream f(cfg);
+    f << "platform_file = \"" << STEWART_CONFIG_DIR << "/platforms/reference.toml\"\n"
+      << "[safety]\nbrake_test_record = \"" << record.string() << "\"\nbrake_test_every_parks = 1\nbrake_test_at_park = true\n";
+  }
+  const std::string common = "--no-status --speed max --config " + cfg.string() + " --trajectory paper";
+  const fs::path logp = temp_dir() / "brake-at-park.csv";
+  const RunResult first = run(common + " --log " + logp.string());
+  ASSERT_EQ(first.rc, 0) << first.err;
+  EXPECT_NE(first.err.find("no holding-brake test is recorded: testing the brakes now"), std::string::npos) << first.err;
+  EXPECT_NE(first.err.find("brake test: passed"), std::string::npos) << first.err;
+  const std::string rec = slurp(record);
+  EXPECT_NE(rec.find("result = \"pass\""), std::string::npos) << rec;
+  EXPECT_NE(rec.find("parks_since = 1"), std::string::npos) << "the run's own park, counted after the test: " << rec;
+  const Log log = read_log(logp);
+  expect_complete(log);
+  std::vector<std::string> seq;
+  for (const std::string& st : states(log))
+    if (seq.empty() || seq.back() != st) seq.push_back(st);
+  EXPECT_EQ(seq, (std::vector<std::string>{"PARKED", "BRAKE_TEST", "ENGAGING", "ENGAGED", "PARKING", "PARKED"}));
+
+  const RunResult second = run(common + " --duration 30");
+  EXPECT_NE(second.err.find("a holding-brake test is due (1 parks since the last): testing the brakes now"), std::string::npos)
+      << second.err;
+
+  fs::remove(record);
+  const RunResult stopped = run(common + " --inject stop@4");
+  EXPECT_EQ(stopped.rc, 1) << stopped.err;
+  EXPECT_NE(stopped.err.find("brake test: STOPPED before its verdict"), std::string::npos) << stopped.err;
+  EXPECT_NE(stopped.err.find("it is still due"), std::string::npos) << stopped.err;
+  EXPECT_FALSE(fs::exists(record)) << "no verdict, nothing recorded: " << slurp(record);
+}
+
+TEST(Stewartd, BrakeTestAtParkNeedsTheParksToCount) {
+  const fs::path cfg = temp_dir() / "brake-at-park-bad.toml";
+  {
+    std::ofstream f(cfg);
+    f << "platform_file = \"" << STEWART_CONFIG_DIR << "/platforms/reference.toml\"\n"
+      << "[safety]\nbrake_test_at_park = true\n";
+  }
+  const RunResult c = run("--check-config " + cfg.string());
+  EXPECT_EQ(c.rc, 2);
+  EXPECT_NE(c.err.find("brake-at-park-bad.toml:3: safety.brake_test_at_park: runs the test brake_test_every_parks asks for"),
+            std::string::npos)
+      << c.err;
+}
+
 TEST(Stewartd, CheckConfigPrintsTheResolvedConfiguration) {
   const RunResult r = run(std::string("--check-config ") + STEWART_CONFIG_DIR + "/stewartd.toml");
   EXPECT_EQ(r.rc, 0) << r.err;

@@ -117,6 +117,7 @@ MachineState machine_state(runtime::State s, runtime::Fault fault, bool inhibite
     case State::kParking: return MachineState::kParking;
     case State::kSafeStop: return MachineState::kFault2;
     case State::kFaultHold: return MachineState::kFault3;
+    case State::kBrakeTest: return MachineState::kDisabled;  // parked, testing its brakes: not available
   }
   return MachineState::kPowerUp;
 }

@@ -41,6 +41,7 @@ const char* to_string(State s) noexcept {
     case State::kParking: return "PARKING";
     case State::kSafeStop: return "SAFE_STOP";
     case State::kFaultHold: return "FAULT_HOLD";
+    case State::kBrakeTest: return "BRAKE_TEST";
   }
   return "UNKNOWN";
 }

@@ -109,6 +109,9 @@ void read_safety(const Table& root, RuntimeConfig& c) {
   if (s.brake_test_every_parks > 0 && s.brake_test_record.empty())
     t.error("brake_test_every_parks", "counts the parks in brake_test_record: set brake_test_record too (e.g. "
                                       "\"/var/lib/stewart/brake-test.toml\")");
+  s.brake_test_at_park = t.optional_bool("brake_test_at_park", s.brake_test_at_park);
+  if (s.brake_test_at_park && s.brake_test_every_parks == 0)
+    t.error("brake_test_at_park", "runs the test brake_test_every_parks asks for: set brake_test_every_parks > 0 too");
 
   const Table inputs = t.optional_table("inputs");
   for (const std::string& name : in_file_order(inputs)) {
@@ -233,6 +236,7 @@ std::string describe_safety(const SafetyConfig& s) {
   o.kv("brake_test_max_travel", config::toml_number(s.brake_test_max_travel));
   o.kv("brake_test_record", config::toml_string(s.brake_test_record));
   o.kv("brake_test_every_parks", std::to_string(s.brake_test_every_parks));
+  o.kv("brake_test_at_park", s.brake_test_at_park ? "true" : "false");
   auto source = [&o](const hal::DigitalSource& src) {
     switch (src.kind) {
       case hal::DigitalSource::Kind::kDrive:

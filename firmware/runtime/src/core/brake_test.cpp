@@ -28,10 +28,13 @@ std::string BrakeTestReport::text() const {
   if (!error.empty() && !started) return "brake test not run: " + error + "\n";
   std::string s;
   char buf[200];
+  bool slipped = false;
+  for (const LegBrakeResult& l : legs) slipped = slipped || (l.tested && !l.pass);
   for (int i = 0; i < kLegs; ++i) {
     const LegBrakeResult& l = legs[u(i)];
     if (!l.tested) {
-      std::snprintf(buf, sizeof buf, "leg %d: load %.0f N; not tested (the test ended at a brake that slipped)\n", i + 1, l.load);
+      std::snprintf(buf, sizeof buf, "leg %d: load %.0f N; not tested (%s)\n", i + 1, l.load,
+                    slipped ? "the test ended at a brake that slipped" : "the test ended before it");
       s += buf;
       continue;
     }
@@ -40,7 +43,7 @@ std::string BrakeTestReport::text() const {
     s += buf;
   }
   std::snprintf(buf, sizeof buf, "brake test: %s (%.2f x each leg's static load both ways for %.1f s, at most %.1f mm of travel)\n",
-                pass ? "passed" : "FAILED", factor, hold_time, max_travel * 1e3);
+                pass ? "passed" : interrupted ? "STOPPED before its verdict" : "FAILED", factor, hold_time, max_travel * 1e3);
   s += buf;
   if (!error.empty()) s += "brake test ended early: " + error + "\n";
   return s;
@@ -154,7 +157,7 @@ std::string record_brake_test_parks(const std::string& path, int parks_since) {
 }
 
 BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const RuntimeConfig& cfg, const std::atomic<bool>& stop,
-                               hal::DigitalIo* io) {
+                               hal::DigitalIo* io, BrakeTestWatcher* watcher) {
   BrakeTestReport r;
   const SafetyConfig& s = cfg.safety;
   r.factor = s.brake_test_factor;
@@ -170,6 +173,7 @@ BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const Run
   SafetyMonitor lines(s);
   const auto n_lines = static_cast<std::size_t>(io != nullptr ? lines.inputs() : 0);
   std::array<hal::InputLevel, kMaxSafetyInputs> levels{};
+  bool watcher_stop = false;
   auto cycle = [&](bool write) {
     if (write) act.write(cmd);
     act.end_cycle();
@@ -179,6 +183,15 @@ BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const Run
       io->read_inputs(std::span<hal::InputLevel>(levels.data(), n_lines));
       lines.update(std::span<const hal::InputLevel>(levels.data(), n_lines), clock.now_ns());
     }
+    if (watcher != nullptr &&
+        !watcher->on_cycle(fb, write ? cmd : hal::Command{}, n_lines > 0 ? lines.open_mask() : 0u, n_lines > 0 ? lines.unknown_mask() : 0u))
+      watcher_stop = true;
+  };
+  // Why the test is to end now though nothing went wrong (nullptr: it goes on).
+  auto halted = [&]() -> const char* {
+    if (stop.load()) return "stopped by a signal";
+    if (watcher_stop) return "stopped by a stop command";
+    return nullptr;
   };
   auto open_line = [&]() -> std::string {
     if (n_lines == 0) return {};
@@ -192,7 +205,14 @@ BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const Run
   // At least 5 cycles; with safety lines, until every source was heard (a
   // drive's TPDO3 or a module's TPDO1 within its event timer), at most 1 s.
   const int settle = n_lines == 0 ? 5 : std::max(5, static_cast<int>(cfg.loop.rate_hz));
-  for (int k = 0; k < settle && (k < 5 || !lines.all_heard()); ++k) cycle(false);
+  for (int k = 0; k < settle && (k < 5 || !lines.all_heard()); ++k) {
+    cycle(false);
+    if (const char* why = halted()) {
+      r.error = std::string(why) + " (nothing was enabled)";
+      r.interrupted = true;
+      return r;
+    }
+  }
   if (const std::string why = open_line(); !why.empty()) {
     r.error = why + ": close it first (nothing was enabled)";
     return r;
@@ -246,7 +266,10 @@ BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const Run
   for (int k = 0; k < enable_cycles && !all; ++k) {
     cycle(true);
     all = std::all_of(fb.leg.begin(), fb.leg.end(), [](const hal::LegFeedback& f) { return f.state == hal::DriveState::kEnabled; });
-    if (stop.load()) return give_up("stopped by a signal");
+    if (const char* why = halted()) {
+      r.interrupted = true;
+      return give_up(why);
+    }
     if (std::string why = open_line(); !why.empty()) return give_up(why);
   }
   if (!all) return give_up("not every drive reached operation enabled within enable_timeout");
@@ -269,8 +292,11 @@ BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const Run
         if (f.state != hal::DriveState::kEnabled) return give_up("leg " + std::to_string(leg + 1) + "'s drive left operation enabled");
         if (std::string why = open_line(); !why.empty()) return give_up(why + " during the test");
         travel = std::max(travel, std::abs(f.position - start));
-        if (stop.load()) return give_up("stopped by a signal");
-        if (travel > s.brake_test_max_travel) break;  // it slips: no further push on a failed brake
+        if (travel > s.brake_test_max_travel) break;  // it slips: no further push on a failed brake (a verdict, whatever else)
+        if (const char* why = halted()) {
+          r.interrupted = true;
+          return give_up(why);
+        }
       }
       (sign > 0 ? r.legs[u(leg)].push_travel : r.legs[u(leg)].pull_travel) = travel;
       if (travel > s.brake_test_max_travel) break;

@@ -7,13 +7,14 @@
 
 namespace stewart::runtime {
 
-Loop::Loop(Runtime& rt, hal::Clock& clock, const RuntimeConfig& cfg, CycleObserver* observer) noexcept
+Loop::Loop(Runtime& rt, hal::Clock& clock, const RuntimeConfig& cfg, CycleObserver* observer, Maintenance* maintenance) noexcept
     : rt_(rt),
       clock_(clock),
       period_ns_(static_cast<std::int64_t>(std::llround(1e9 / cfg.loop.rate_hz))),
       overrun_limit_(cfg.watchdog.overrun_consecutive),
       overrun_fault_ns_(static_cast<std::int64_t>(cfg.watchdog.overrun_max_periods * 1e9 / cfg.loop.rate_hz)),
-      observer_(observer) {}
+      observer_(observer),
+      maintenance_(maintenance) {}
 
 const LoopStats& Loop::run(std::atomic<bool>& stop, std::uint64_t max_cycles) noexcept {
   std::int64_t deadline = clock_.now_ns();
@@ -37,6 +38,13 @@ const LoopStats& Loop::run(std::atomic<bool>& stop, std::uint64_t max_cycles) no
     if (park_requested && at_rest) break;
     if (rt_.script_done() && at_rest) break;
     if (max_cycles != 0 && stats_.cycles >= max_cycles) break;
+    if (maintenance_ != nullptr && !park_requested && !stop.load(std::memory_order_acquire) && maintenance_->wanted(rt_)) {
+      maintenance_->run(rt_);
+      ++stats_.maintenance_windows;
+      stats_.consecutive = 0;
+      deadline = clock_.now_ns();  // the grid starts afresh: the window is no overrun
+      continue;
+    }
 
     // Next deadline on the fixed grid; a late cycle skips the deadlines it missed.
     deadline += period_ns_;

@@ -388,14 +388,7 @@ void Runtime::handle_command(OperatorCommand c, std::int64_t now_ns) noexcept {
       if (const CommandRefusal why = safety_refusal(input); why != CommandRefusal::kNone)
         return refuse(c, why, -1, static_cast<std::uint32_t>(input), now_ns);
       if (brake_test_failed_) return refuse(c, CommandRefusal::kBrakeTestFailed, -1, 0, now_ns);
-      if (const int every = cfg_.safety.brake_test_every_parks; every > 0) {
-        const std::uint32_t n = parks_.load(std::memory_order_relaxed);
-        if (park_count_lost_.load(std::memory_order_relaxed))
-          return refuse(c, CommandRefusal::kBrakeTestDue, -1, kParkCountLost, now_ns);
-        if (brake_test_parks_since_ < 0) return refuse(c, CommandRefusal::kBrakeTestDue, -1, kNoBrakeTest, now_ns);
-        if (static_cast<std::uint32_t>(brake_test_parks_since_) + n >= static_cast<std::uint32_t>(every))
-          return refuse(c, CommandRefusal::kBrakeTestDue, -1, static_cast<std::uint32_t>(brake_test_parks_since_) + n, now_ns);
-      }
+      if (std::uint32_t code = 0; brake_test_due(&code)) return refuse(c, CommandRefusal::kBrakeTestDue, -1, code, now_ns);
       if (fault_.fault != Fault::kNone) return refuse(c, CommandRefusal::kFaultLatched, fault_.leg, static_cast<std::uint32_t>(fault_.fault), now_ns);
       if (state_ != State::kParked) return refuse(c, CommandRefusal::kNotParked, -1, static_cast<std::uint32_t>(state_), now_ns);
       if (const hal::RequestResult r = act_.request_enable(); !r.ok()) {
@@ -658,6 +651,58 @@ void Runtime::disable_and_park(std::int64_t now_ns) noexcept {
   phase_ = Phase::kBraking;
 }
 
+bool Runtime::brake_test_due(std::uint32_t* code) const noexcept {
+  const int every = cfg_.safety.brake_test_every_parks;
+  if (every <= 0) return false;
+  std::uint32_t c = 0;
+  const int since = parks_since_test();
+  if (park_count_lost_.load(std::memory_order_relaxed)) c = kParkCountLost;
+  else if (since < 0) c = kNoBrakeTest;
+  else if (since >= every) c = static_cast<std::uint32_t>(since);
+  else return false;
+  if (code != nullptr) *code = c;
+  return true;
+}
+
+int Runtime::parks_since_test() const noexcept {
+  const int since = brake_test_parks_since_.load(std::memory_order_acquire);
+  if (since < 0) return -1;
+  return since + static_cast<int>(parks_.load(std::memory_order_relaxed) - parks_at_test_.load(std::memory_order_relaxed));
+}
+
+void Runtime::brake_test_done(bool pass) noexcept {
+  if (!pass) {
+    brake_test_failed_ = true;
+    return;
+  }
+  parks_at_test_.store(parks_.load(std::memory_order_relaxed), std::memory_order_relaxed);
+  brake_test_parks_since_.store(0, std::memory_order_release);
+}
+
+bool Runtime::ready_for_maintenance() const noexcept {
+  if (state_ != State::kParked || phase_ != Phase::kNone || !at_rest_ || fault_.fault != Fault::kNone) return false;
+  if (power_ != Power::kOff || pending_.load(std::memory_order_acquire) != 0) return false;
+  if (safety_.open_mask() != 0 || safety_.unknown_mask() != 0) return false;
+  for (const hal::LegFeedback& f : fb_.leg)
+    if (f.state != hal::DriveState::kDisabled || f.link != hal::LinkFault::kNone || f.power_warning) return false;
+  return true;
+}
+
+void Runtime::note_maintenance_cycle(State shown, const hal::Feedback& fb, const hal::Command& cmd, std::int64_t now_ns,
+                                     std::uint32_t safety_open, std::uint32_t safety_unknown) noexcept {
+  if (start_ns_) rec_.t = static_cast<double>(now_ns - *start_ns_) * 1e-9;
+  rec_.state = shown;
+  for (int i = 0; i < kLegs; ++i) {
+    rec_.q[idx(i)] = fb.leg[idx(i)].position;
+    rec_.qdot[idx(i)] = fb.leg[idx(i)].velocity;
+    rec_.tau[idx(i)] = cmd.force[idx(i)];
+    rec_.dq[idx(i)] = 0.0;
+    rec_.eps[idx(i)] = 0.0;
+  }
+  rec_.safety_open = safety_open;
+  rec_.safety_unknown = safety_unknown;
+}
+
 void Runtime::parked(std::int64_t now_ns) noexcept {
   if (scripted_) script_done_ = true;
   rescuing_ = false;
@@ -800,7 +845,11 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
   // A scripted run engages once its safety lines have been heard (a drive's
   // or a module's first PDO comes after the boot), or after input_timeout
   // without them: then the engage is refused with the line that is silent.
-  if (script_engage_ && (safety_.all_heard() || static_cast<double>(now_ns - *start_ns_) * 1e-9 > cfg_.safety.input_timeout)) {
+  // With [safety] brake_test_at_park it waits, too, for a due brake test
+  // the loop runs first (unless that could not start).
+  const bool test_first = cfg_.safety.brake_test_at_park && !brake_test_not_started_ && !brake_test_failed_ && brake_test_due();
+  if (script_engage_ && !test_first &&
+      (safety_.all_heard() || static_cast<double>(now_ns - *start_ns_) * 1e-9 > cfg_.safety.input_timeout)) {
     script_engage_ = false;
     post(OperatorCommand::kEngage);
   }
@@ -812,6 +861,7 @@ void Runtime::cycle(std::int64_t now_ns) noexcept {
   switch (state_) {
     case State::kBoot:
     case State::kParked:
+    case State::kBrakeTest:  // never the runtime's own: the loop's maintenance window
     case State::kFaultHold: break;
     case State::kEngaging: step = step_engaging(t, now_ns); break;
     case State::kEngaged: step = step_engaged(t); break;

@@ -35,6 +35,7 @@ struct LegBrakeResult {
 struct BrakeTestReport {
   std::string error;  // why it could not run, or (started) why it ended early
   bool started = false;  // the drives were enabled against the brakes: a test that did not pass is a "fail" record
+  bool interrupted = false;  // ended early by a signal or by its watcher (a stop), not by what it found
   std::array<LegBrakeResult, kLegs> legs{};
   bool pass = false;  // every leg passed
   double factor = 0.0, hold_time = 0.0, max_travel = 0.0;
@@ -44,6 +45,17 @@ struct BrakeTestReport {
   std::string record(const std::string& when) const;
 };
 
+// Told of each of the test's cycles (stewartd's maintenance window: the
+// watchdogs, the log, the telemetry): the legs, the command written (zero
+// when none was) and the test's view of the safety lines (bit i: input i
+// open / not confirmed). false ends the test early, as a signal does.
+class BrakeTestWatcher {
+ public:
+  virtual ~BrakeTestWatcher() = default;
+  virtual bool on_cycle(const hal::Feedback& fb, const hal::Command& written, std::uint32_t open,
+                        std::uint32_t unknown) noexcept = 0;
+};
+
 // Runs the test at cfg.loop.rate_hz on the booted backend; `stop` (a
 // signal) ends it early, disabled. The platform must be parked (at rest on
 // its brakes): the caller checks.
@@ -51,7 +63,7 @@ struct BrakeTestReport {
 // must be heard and closed before anything is enabled, and the test ends
 // (disabled, brakes handed back, recorded "fail") when one opens.
 BrakeTestReport run_brake_test(hal::Actuators& act, hal::Clock& clock, const RuntimeConfig& cfg, const std::atomic<bool>& stop,
-                               hal::DigitalIo* io = nullptr);
+                               hal::DigitalIo* io = nullptr, BrakeTestWatcher* watcher = nullptr);
 
 // A record written by a test, read back: true when it says "fail", or has
 // no result line (empty, cut off, another file). Missing: false, and `why`

@@ -17,6 +17,9 @@ enum class State : std::uint8_t {
   kParking,
   kSafeStop,
   kFaultHold,
+  // Parked, the drives handed to the holding-brake test (stewartd,
+  // [safety] brake_test_at_park): the loop's maintenance window (loop.hpp).
+  kBrakeTest,
 };
 const char* to_string(State s) noexcept;
 

@@ -195,7 +195,32 @@ class Runtime {
   // brake-test record, [safety] brake_test_every_parks), and the record's
   // count when the runtime started (-1: no record).
   std::uint32_t parks() const noexcept { return parks_.load(std::memory_order_relaxed); }
-  int brake_test_parks_since() const noexcept { return brake_test_parks_since_; }
+  int brake_test_parks_since() const noexcept { return brake_test_parks_since_.load(std::memory_order_acquire); }
+  // The parks since the last test passed (the record's count at start plus
+  // this run's parks since then; -1: no test recorded), any thread.
+  int parks_since_test() const noexcept;
+  // A holding-brake test is due ([safety] brake_test_every_parks): engage is
+  // refused with kBrakeTestDue and `code` (the parks, kNoBrakeTest,
+  // kParkCountLost). False when brake_test_every_parks is 0.
+  bool brake_test_due(std::uint32_t* code = nullptr) const noexcept;
+  bool brake_test_failed_latched() const noexcept { return brake_test_failed_; }
+  // The loop's maintenance window (loop.hpp), on the loop's thread between
+  // cycles: whether the drives may be handed over now (PARKED at rest, no
+  // fault, no command waiting, every drive disabled and trusted, every
+  // safety line heard and closed); what a brake test run in it did to the
+  // record (pass: the parks count from 0 again; fail: engage refused, as
+  // after a failed record); and each of its cycles for the record (state
+  // `shown`, the legs as they are, the forces commanded, the test's lines).
+  bool ready_for_maintenance() const noexcept;
+  void brake_test_done(bool pass) noexcept;
+  // The window's test could not start: a scripted run's engage no longer waits for it (and is refused).
+  void brake_test_not_started() noexcept { brake_test_not_started_ = true; }
+  void note_maintenance_cycle(State shown, const hal::Feedback& fb, const hal::Command& cmd, std::int64_t now_ns,
+                              std::uint32_t safety_open, std::uint32_t safety_unknown) noexcept;
+  // A stop is waiting for the next cycle (a maintenance window ends for it).
+  bool stop_pending() const noexcept {
+    return (pending_.load(std::memory_order_acquire) & command_bit(OperatorCommand::kStop)) != 0;
+  }
   // A park could not be written to the record (any thread): a restart
   // would forget it, so engage is refused from now on (brake-test-due).
   void park_count_lost() noexcept { park_count_lost_.store(true, std::memory_order_relaxed); }
@@ -346,7 +371,9 @@ class Runtime {
   bool rescuing_ = false;  // PARKING: the rescue lowering (from FAULT_HOLD, the fault still latched)
   bool script_engage_ = false;  // a scripted run's engage, waiting for its safety lines to be heard
   bool brake_test_failed_ = false;  // [safety] brake_test_record says the last test failed: engage refused
-  int brake_test_parks_since_ = -1;  // the record's parks since its test (-1: no record)
+  std::atomic<int> brake_test_parks_since_{-1};  // the record's parks since its test (-1: no record); 0 after a test passed here
+  bool brake_test_not_started_ = false;  // the maintenance window's test could not start
+  std::atomic<std::uint32_t> parks_at_test_{0};  // parks_ when a test run here passed
   std::atomic<std::uint32_t> parks_{0};  // PARKED reached after a park, a safe stop or a rescue, this run
   std::atomic<bool> park_count_lost_{false};  // a park could not be counted into the record: engage refused
   double worst_stop_eps_ = 0.0;
