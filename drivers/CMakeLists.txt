@@ -5,3 +5,4 @@
 add_subdirectory(can)
 add_subdirectory(canopen)
 add_subdirectory(drives)
+add_subdirectory(gpio)

@@ -23,6 +23,7 @@ set(STEWART_LAYERS
   "drivers/can|common"
   "drivers/canopen|common,can"
   "drivers/drives|common,model,config,hal,estimation,can,canopen"
+  "drivers/gpio|common,hal"
   # Tools on a backend: the paper's scenarios (a law on the plant, no
   # runtime), the simulated drives (the CAN peer of the master, no runtime).
   "sim_hal/scenario|common,model,config,hal,estimation,sim,control,trajectory"
