@@ -30,6 +30,8 @@
 
 #if STEWART_WITH_CAN
 #include "stewart/daemon/can_backend.hpp"
+#include "stewart/gpio/gpio_lines.hpp"
+#include "stewart/hal/routed_digital_io.hpp"
 #include "homing.hpp"
 #include "zero_calibration.hpp"
 #endif
@@ -598,16 +600,47 @@ int main(int argc, char** argv) {
   hal::Clock* base_clock = nullptr;
   const std::vector<hal::DigitalSource> safety_in = cfg.safety.input_sources(), safety_out = cfg.safety.output_sources();
 #if STEWART_WITH_CAN
+  // On CAN the safety lines come from two backends: the GPIO lines from the
+  // controller's own (drivers/gpio), every other line from the master (a
+  // drive's 0x60FD in TPDO3, CiA 401 modules), each given only its own.
+  std::unique_ptr<gpio::GpioLines> gpio_io;
+  std::unique_ptr<hal::RoutedDigitalIo> routed_io;
   if (cfg.backend == "can") {
-    // The safety lines are the master's to map and boot (TPDO3, CiA 401 modules).
-    stewartd::CanBackendResult made = stewartd::make_can_backend(cfg, speed, nullptr, stewartd::CanLines{safety_in, safety_out});
+    gpio_io = std::make_unique<gpio::GpioLines>();
+    routed_io = std::make_unique<hal::RoutedDigitalIo>(*gpio_io);
+    routed_io->plan(safety_in, safety_out);
+    // The GPIO lines first: a line that cannot be had stops the start before
+    // a drive is booted. An output starts at its role's off level.
+    if (!routed_io->gpio_inputs().empty() || !routed_io->gpio_outputs().empty()) {
+      std::vector<bool> off;
+      for (const std::size_t i : routed_io->gpio_output_indices()) off.push_back(!cfg.safety.outputs[i].on_high);
+      gpio_io->set_initial_levels(std::move(off));
+      if (hal::Result r = gpio_io->configure(routed_io->gpio_inputs(), routed_io->gpio_outputs()); !r.ok) {
+        const gpio::GpioLines::Refusal& f = gpio_io->refusal();
+        const auto k = static_cast<std::size_t>(f.index);
+        const std::size_t i = f.output ? routed_io->gpio_output_indices()[k] : routed_io->gpio_input_indices()[k];
+        const std::string& name = f.output ? cfg.safety.outputs[i].name : cfg.safety.inputs[i].name;
+        const hal::DigitalSource& src = f.output ? safety_out[i] : safety_in[i];
+        std::fprintf(stderr, "stewartd: [safety] in %s: %s %zu \"%s\" (%s): %s; nothing was enabled\n", config_path.c_str(),
+                     f.output ? "output" : "input", i + 1, name.c_str(), hal::describe(src, f.output).c_str(), f.why.c_str());
+        return 2;
+      }
+      std::fprintf(stderr, "stewartd: gpio: %d input%s and %d output%s of [safety] on GPIO lines (consumer \"%s\")\n",
+                   gpio_io->inputs(), gpio_io->inputs() == 1 ? "" : "s", gpio_io->outputs(), gpio_io->outputs() == 1 ? "" : "s",
+                   gpio::GpioLines::kConsumer);
+    }
+    stewartd::CanBackendResult made = stewartd::make_can_backend(
+        cfg, speed, nullptr, stewartd::CanLines{routed_io->other_inputs(), routed_io->other_outputs()});
     if (!made.backend) {
-      std::fprintf(stderr, "%s\n", made.error.c_str());
+      // The master numbers its own lines; the operator knows the runtime's numbers.
+      std::fprintf(stderr, "%s\n", routed_io->in_runtime_order(false, made.error).c_str());
       return made.exit_code != 0 ? made.exit_code : 1;
     }
     can = std::move(made.backend);
     drives = &can->actuators();
     base_clock = &can->clock();
+    gpio_io->set_clock(base_clock);  // GPIO readings stamped on the loop's clock, as the master's
+    routed_io->set_other(can->digital_io());
   }
 #endif
   if (cfg.backend == "sim") {
@@ -620,7 +653,7 @@ int main(int argc, char** argv) {
   }
   // The safety lines ([safety]): the backend's (the sim backend simulates
   // every line, healthy at start; on CAN the drives' 0x60FD and the I/O
-  // modules), configured before anything runs.
+  // modules, and the GPIO lines), configured before anything runs.
   std::unique_ptr<sim::SimDigitalIo> sim_io;
   hal::DigitalIo* io = nullptr;
   if (cfg.safety.any()) {
@@ -629,7 +662,7 @@ int main(int argc, char** argv) {
       io = sim_io.get();
     }
 #if STEWART_WITH_CAN
-    if (can) io = &can->digital_io();  // configured and booted by make_can_backend()
+    if (can) io = routed_io.get();  // the master's lines configured and booted by make_can_backend(), the GPIO ones above
 #endif
     if (io == nullptr) {
       std::fprintf(stderr, "stewartd: [safety] in %s: backend \"%s\" serves no safety lines in this build; nothing was enabled\n",

@@ -175,4 +175,17 @@ if(TARGET stewartd AND TARGET stewart-drive-sim AND TARGET stewart-can)
       --python ${Python3_EXECUTABLE} --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
       --trajectory ${CMAKE_CURRENT_SOURCE_DIR}/neutral_sine.csv --out ${CMAKE_CURRENT_BINARY_DIR}/io_peer_master)
   set_tests_properties(can_loop.io_peer_master PROPERTIES LABELS "integration;can" TIMEOUT 240)
+  # stewartd on CAN with a [safety] GPIO line it cannot have (a chip that is
+  # not there; /dev/null, which is no chip): exit 2, the line named with the
+  # configuration file, its name, its source and the errno text, "nothing was
+  # enabled", and not one frame of the master on either bus (two dumps); the
+  # same configuration without the GPIO line boots and runs (the dumps hear
+  # it). No GPIO chip is needed: none of these machines has one. ~2 s.
+  add_test(NAME can_loop.safety_gpio_refused
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/gpio_refused_test.py
+      --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim> --stewart-can $<TARGET_FILE:stewart-can>
+      --base-config ${PROJECT_SOURCE_DIR}/firmware/config/stewartd-can-udp.toml
+      --trajectory ${CMAKE_CURRENT_SOURCE_DIR}/neutral_sine.csv --out ${CMAKE_CURRENT_BINARY_DIR}/safety_gpio_refused
+      --gpio ${STEWART_WITH_GPIO})
+  set_tests_properties(can_loop.safety_gpio_refused PROPERTIES LABELS "integration;can" TIMEOUT 120)
 endif()

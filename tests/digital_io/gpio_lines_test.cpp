@@ -58,7 +58,7 @@ TEST(GpioLines, AChipThatIsNotThereIsRefusedNamingTheLineTheChipAndErrno) {
   }
   EXPECT_EQ(r.message, std::string("input 1 (GPIO ") + kMissing + " line 3): cannot open GPIO chip \"" + kMissing + "\": " +
                            std::strerror(ENOENT) +
-                           " (errno 2); no such chip (the chips this kernel offers are /dev/gpiochip*; `gpiodetect` lists them)");
+                           " (errno 2); no such chip (the chips this kernel offers are /dev/gpiochip*, which gpiodetect of the Debian package gpiod lists)");
   EXPECT_FALSE(g.refusal().output);
   EXPECT_EQ(g.refusal().index, 0);
   EXPECT_EQ(g.inputs(), 0);

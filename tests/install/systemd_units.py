@@ -77,7 +77,7 @@ SKIP = 77
 # system bus logind and a normal boot need), and the shared libraries the
 # packages' Depends name that minbase lacks (libc6, libgcc-s1 and libstdc++6
 # are in it). A change here makes a new cache entry.
-ROOTFS_PACKAGES = ("systemd", "dbus", "libinih1", "libssl3", "libsystemd0")
+ROOTFS_PACKAGES = ("systemd", "dbus", "libinih1", "libssl3", "libsystemd0", "libgpiod2")
 DEBS = ("stewart-motion-base-common", "stewart-controller", "stewart-host-tools", "stewart-hil-rig")
 CGROUP_PREFIX = "stewart-systemd-test-"
 DEBS_IN = "/mnt/stewart-debs"  # where the container sees SCRATCH/pkg

@@ -20,7 +20,7 @@ std::string errno_text(int e) { return std::string(std::strerror(e)) + " (errno 
 std::string open_failure(const std::string& chip, int e) {
   std::string why = "cannot open GPIO chip \"" + chip + "\": " + errno_text(e);
   if (e == ENOENT)
-    why += "; no such chip (the chips this kernel offers are /dev/gpiochip*; `gpiodetect` lists them)";
+    why += "; no such chip (the chips this kernel offers are /dev/gpiochip*, which gpiodetect of the Debian package gpiod lists)";
   else if (e == ENOTTY || e == ENODEV)
     why += "; it is not a GPIO chip's character device";
   else if (e == EACCES || e == EPERM)
