@@ -71,3 +71,21 @@ if(TARGET stewart_can_transport_test)
     RESOURCE_LOCK vcan-vm
     FAIL_REGULAR_EXPRESSION "\\[  SKIPPED \\] [1-9][0-9]* test.*SocketCan\\.Vcan")
 endif()
+
+# The GPIO lines' row: GpioLines on a gpio-sim chip in the guest. Whether the
+# guest kernel has gpio-sim is read from its config (tools/vcan-vm
+# --kernel-config) before anything boots: Debian's 6.1 RT kernel has no
+# CONFIG_GPIO_SIM, so today the row skips at once (77) and names the kernel
+# and the option.
+if(TARGET stewart_gpio_lines_test)
+  add_test(NAME vcan.gpio_sim
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gpio_sim_vcan.sh
+      --test $<TARGET_FILE:stewart_gpio_lines_test> --out ${CMAKE_CURRENT_BINARY_DIR}/gpio_sim --timeout 540)
+  set_tests_properties(vcan.gpio_sim PROPERTIES
+    LABELS "integration;vcan"
+    SKIP_RETURN_CODE 77
+    TIMEOUT 600
+    PROCESSORS 2
+    RESOURCE_LOCK vcan-vm
+    ENVIRONMENT "VCAN_VM_TOOL=${STEWART_VCAN_VM}")
+endif()
