@@ -560,7 +560,7 @@ int main(int argc, char** argv) {
     }
     if (cfg.backend != "sim" && input_kind) {
       std::fprintf(stderr,
-                   "stewartd: --inject %s: the safety lines of backend \"can\" are the drives' and the I/O modules' own: use "
+                   "stewartd: --inject %s: the safety lines of backend \"can\" are the drives', the I/O modules' and the GPIO lines' own: use "
                    "stewart-drive-sim's input faults\n",
                    text.c_str());
       return 2;
