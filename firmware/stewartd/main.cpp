@@ -741,6 +741,13 @@ int main(int argc, char** argv) {
     return 2;
   }
   rt.set_scripted(source != nullptr);
+  if (rt.brake_test_failed_latched())
+    std::fprintf(stderr, cfg.safety.brake_test_fail_refuses
+                             ? "stewartd: the last holding-brake test failed (%s): engage is refused until stewartd --brake-test "
+                               "passes\n"
+                             : "stewartd: WARNING: the last holding-brake test failed (%s); [safety] brake_test_fail_refuses = "
+                               "false: engage is taken all the same\n",
+                 cfg.safety.brake_test_record.c_str());
 
   // 5. Non-real-time threads first (they must not inherit SCHED_FIFO).
   std::unique_ptr<LogRing> ring;

@@ -354,6 +354,35 @@ TEST(Stewartd, BrakeTestAtParkRunsTheDueTestItselfAndRecordsIt) {
   EXPECT_FALSE(fs::exists(record)) << "no verdict, nothing recorded: " << slurp(record);
 }
 
+// [safety] brake_test_fail_refuses = false (commissioning): a record that
+// says "fail" is said at the start and refuses nothing; true (the default)
+// refuses the engage.
+TEST(Stewartd, AFailedBrakeTestRefusesEngageUnlessConfiguredNotTo) {
+  const fs::path record = temp_dir() / "brake-failed.toml";
+  {
+    std::ofstream f(record);
+    f << "# stewartd --brake-test\nresult = \"fail\"\nwhen = \"2026-12-25T00:00:00Z\"\nparks_since = 0\n";
+  }
+  auto config = [&](const char* name, bool refuses) {
+    const fs::path cfg = temp_dir() / name;
+    std::ofstream f(cfg);
+    f << "platform_file = \"" << STEWART_CONFIG_DIR << "/platforms/reference.toml\"\n"
+      << "[safety]\nbrake_test_record = \"" << record.string() << "\"\nbrake_test_fail_refuses = " << (refuses ? "true" : "false")
+      << "\n";
+    return cfg;
+  };
+  const RunResult refused = run("--no-status --speed max --trajectory paper --duration 2 --config " +
+                                config("brake-failed-refuses.toml", true).string());
+  EXPECT_NE(refused.rc, 0);
+  EXPECT_NE(refused.err.find("the last holding-brake test failed"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("nothing moved"), std::string::npos) << refused.err;
+  const RunResult taken = run("--no-status --speed max --trajectory paper --config " +
+                              config("brake-failed-taken.toml", false).string());
+  EXPECT_EQ(taken.rc, 0) << taken.err;
+  EXPECT_NE(taken.err.find("brake_test_fail_refuses = false: engage is taken all the same"), std::string::npos) << taken.err;
+  EXPECT_NE(taken.err.find("PARKED after"), std::string::npos) << taken.err;
+}
+
 TEST(Stewartd, BrakeTestAtParkNeedsTheParksToCount) {
   const fs::path cfg = temp_dir() / "brake-at-park-bad.toml";
   {

@@ -105,6 +105,7 @@ void read_safety(const Table& root, RuntimeConfig& c) {
   s.brake_test_ramp = t.optional_double("brake_test_ramp", s.brake_test_ramp, Range::left_open(0.0, 2.0));
   s.brake_test_max_travel = t.optional_double("brake_test_max_travel", s.brake_test_max_travel, Range::left_open(0.0, 0.05));
   s.brake_test_record = t.optional_string("brake_test_record", s.brake_test_record);
+  s.brake_test_fail_refuses = t.optional_bool("brake_test_fail_refuses", s.brake_test_fail_refuses);
   s.brake_test_every_parks = static_cast<int>(t.optional_int("brake_test_every_parks", s.brake_test_every_parks, 0, 1000000));
   if (s.brake_test_every_parks > 0 && s.brake_test_record.empty())
     t.error("brake_test_every_parks", "counts the parks in brake_test_record: set brake_test_record too (e.g. "
@@ -235,6 +236,7 @@ std::string describe_safety(const SafetyConfig& s) {
   o.kv("brake_test_ramp", config::toml_number(s.brake_test_ramp));
   o.kv("brake_test_max_travel", config::toml_number(s.brake_test_max_travel));
   o.kv("brake_test_record", config::toml_string(s.brake_test_record));
+  o.kv("brake_test_fail_refuses", s.brake_test_fail_refuses ? "true" : "false");
   o.kv("brake_test_every_parks", std::to_string(s.brake_test_every_parks));
   o.kv("brake_test_at_park", s.brake_test_at_park ? "true" : "false");
   auto source = [&o](const hal::DigitalSource& src) {

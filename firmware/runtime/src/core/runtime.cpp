@@ -387,7 +387,7 @@ void Runtime::handle_command(OperatorCommand c, std::int64_t now_ns) noexcept {
       int input = -1;
       if (const CommandRefusal why = safety_refusal(input); why != CommandRefusal::kNone)
         return refuse(c, why, -1, static_cast<std::uint32_t>(input), now_ns);
-      if (brake_test_failed_) return refuse(c, CommandRefusal::kBrakeTestFailed, -1, 0, now_ns);
+      if (brake_test_failed_ && cfg_.safety.brake_test_fail_refuses) return refuse(c, CommandRefusal::kBrakeTestFailed, -1, 0, now_ns);
       if (std::uint32_t code = 0; brake_test_due(&code)) return refuse(c, CommandRefusal::kBrakeTestDue, -1, code, now_ns);
       if (fault_.fault != Fault::kNone) return refuse(c, CommandRefusal::kFaultLatched, fault_.leg, static_cast<std::uint32_t>(fault_.fault), now_ns);
       if (state_ != State::kParked) return refuse(c, CommandRefusal::kNotParked, -1, static_cast<std::uint32_t>(state_), now_ns);

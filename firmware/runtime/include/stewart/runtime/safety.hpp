@@ -78,6 +78,7 @@ struct SafetyConfig {
   double brake_test_ramp = 0.2;         // [s] to the test torque and back
   double brake_test_max_travel = 0.005; // [m] more than this is a brake that slips (the brake's and the drive train's give is less)
   std::string brake_test_record;        // the last test's result ("" none); engage refused while it says "fail"
+  bool brake_test_fail_refuses = true;  // false: a failed record is said (start, each refused-not engage) but refuses nothing
   int brake_test_every_parks = 0;       // > 0: a test is due after this many parks since the last (engage refused)
   bool brake_test_at_park = false;      // true: stewartd runs a due test itself, parked, once every line is closed
   bool any() const noexcept { return !inputs.empty() || !outputs.empty(); }
