@@ -156,6 +156,53 @@ TEST(Watchdog, OneLongOverrunTripsTheLoopWatchdogAndTheRuntimeStopsSafely) {
   EXPECT_TRUE(visited_in_order(rig.recorder.states, {State::kEngaged, State::kSafeStop, State::kParked}));
 }
 
+// Late cycles the loop rides through (fewer in a row than
+// overrun_consecutive): the loop skips the deadlines it missed, the plant
+// moves on in that time, and the reference keeps to the clock (the limiter
+// stepped through the skipped periods, the reference history one entry per
+// period), so tracking and the forces go on as if nothing happened: 0.03 mm
+// and 1 N per cycle here. Before, the reference fell a period behind per
+// deadline skipped: 1.16 mm of |dq| and force steps of 429 N per cycle in
+// this rig (the fault matrix's sim row, with its feedback delay: the forces
+// from 3.8 kN to 0 and then 4.9 kN within 12 ms).
+TEST(Loop, LateCyclesAreRiddenThroughWithoutATransient) {
+  TrajectorySource src(kPaper);
+  SimRig rig(sim_config(), &src);
+  rig.runtime->set_scripted(true);
+  StallableClock clock(*rig.clock);
+  Loop loop(*rig.runtime, clock, rig.config, &rig.recorder);
+  int late = 0;
+  double worst_dq_after = 0.0, worst_step = 0.0;
+  LogRecord prev;
+  bool have_prev = false;
+  rig.recorder.hook = [&](const Runtime&, const LogRecord& rec) {
+    // 13.6 s: ENGAGED at the paper run's fastest (~0.38 m/s per leg).
+    if (rec.state == State::kEngaged && rec.t > 13.6 && late < 3) {
+      ++late;
+      clock.stall(1'500'000);  // each cycle 1.5 ms late: one deadline skipped
+    }
+    if (late > 0 && rec.t < 13.7) {
+      for (int i = 0; i < kLegs; ++i) {
+        worst_dq_after = std::max(worst_dq_after, std::abs(rec.dq[static_cast<std::size_t>(i)]));
+        if (have_prev)
+          worst_step = std::max(worst_step, std::abs(rec.tau[static_cast<std::size_t>(i)] - prev.tau[static_cast<std::size_t>(i)]));
+      }
+    }
+    prev = rec;
+    have_prev = true;
+  };
+  std::atomic<bool> stop{false};
+  const LoopStats& st = loop.run(stop, 60000);
+  rig.recorder.hook = nullptr;
+  EXPECT_EQ(late, 3);
+  EXPECT_GE(st.overruns, 3u);
+  EXPECT_EQ(rig.runtime->fault().fault, Fault::kNone) << to_string(rig.runtime->fault().fault);
+  std::printf("three late cycles at full speed: worst |dq| %.3f mm, worst force step %.0f N per cycle\n", worst_dq_after * 1e3,
+              worst_step);
+  EXPECT_LT(worst_dq_after, 0.1e-3) << "the reference kept to the clock";
+  EXPECT_LT(worst_step, 50.0) << "no force transient";
+}
+
 // A setpoint stream that stops after `until` seconds.
 class DyingStream final : public ReferenceSource {
  public:

@@ -76,6 +76,19 @@ bool ReferenceLimiter::admissible(const Pose& pose) const noexcept {
   return l.allFinite() && l.minCoeff() >= legs_.soft_min && l.maxCoeff() <= legs_.soft_max;
 }
 
+PoseSample ReferenceLimiter::step(const PoseSample& raw, int periods) noexcept {
+  const int n = periods < 1 ? 1 : periods > kMaxCatchUp ? kMaxCatchUp : periods;
+  for (int j = n - 1; j >= 1; --j) {
+    const double back = j * dt_;
+    PoseSample s;
+    s.pose = Pose::from_vec(raw.pose.as_vec() - raw.rate * back + 0.5 * raw.acc * back * back);
+    s.rate = raw.rate - raw.acc * back;
+    s.acc = raw.acc;
+    step(s);
+  }
+  return step(raw);
+}
+
 PoseSample ReferenceLimiter::step(const PoseSample& raw_in) noexcept {
   Vec6 r = raw_in.pose.as_vec(), rd = raw_in.rate, rdd = raw_in.acc;
   if (!r.allFinite() || !rd.allFinite() || !rdd.allFinite()) {

@@ -551,7 +551,7 @@ Runtime::Step Runtime::step_engaging(double t, std::int64_t now_ns) noexcept {
     enter(State::kEngaging, Phase::kRising, now_ns);
     t = 0.0;
   }
-  const PoseSample ref = limiter_.step(move_.sample(t));
+  const PoseSample ref = limit(move_.sample(t));
   if (t >= move_.duration()) {
     enter(State::kEngaged, Phase::kTracking, now_ns);
     engaged_t0_ = 0.0;
@@ -580,7 +580,7 @@ PoseSample Runtime::reference(double t) noexcept {
       engaged_t0_ = t;
       limiter_.reset(s.pose);
     }
-    return limiter_.step(s);
+    return limit(s);
   }
   PoseSample raw = limiter_.current();
   raw.rate.setZero();
@@ -597,7 +597,7 @@ PoseSample Runtime::reference(double t) noexcept {
     }
     if (scripted_ && source_->finished(ts)) post(OperatorCommand::kPark);
   }
-  return limiter_.step(raw);
+  return limit(raw);
 }
 
 // PARKING and SAFE_STOP: every axis to rest together, at rest for
@@ -617,7 +617,7 @@ Runtime::Step Runtime::step_stopping(double t, std::int64_t now_ns) noexcept {
     return {limiter_.current(), false};
   }
   if (phase_ != Phase::kDescending) {
-    const PoseSample ref = limiter_.step(stop_.sample(t));
+    const PoseSample ref = limit(stop_.sample(t));
     const bool safe = state_ == State::kSafeStop;
     const double settle = safe ? cfg_.motion.settle_time : 0.0;
     if (phase_ == Phase::kDecelerating && t >= stop_.duration()) phase_ = Phase::kSettling;
@@ -630,7 +630,7 @@ Runtime::Step Runtime::step_stopping(double t, std::int64_t now_ns) noexcept {
     return {ref, true};
   }
   const double tm = t - stop_settle_t_;
-  const PoseSample ref = limiter_.step(move_.sample(tm));
+  const PoseSample ref = limit(move_.sample(tm));
   if (tm < move_.duration()) return {ref, true};
   disable_and_park(now_ns);  // a deliberate disable: the drives let go onto their brakes
   return {ref, false};
@@ -718,9 +718,23 @@ void Runtime::parked(std::int64_t now_ns) noexcept {
 // (taking it half a cycle and the torque lag ahead made the corners worse:
 // 1.29 -> 1.30 mm at 1 kHz, 3.06 -> 3.15 mm at 500 Hz).
 LegMotion Runtime::align_reference(const LegMotion& want, std::int64_t now_ns) noexcept {
-  ref_hist_head_ = (ref_hist_head_ + 1) % kRefHistory;
-  ref_hist_[idx(ref_hist_head_)] = want;
-  ref_hist_filled_ = std::min(ref_hist_filled_ + 1, kRefHistory);
+  // One entry per period: after a late cycle the periods it skipped are
+  // filled in between the last entry and this one, so that a sample's age
+  // in periods finds the reference of its instant.
+  const LegMotion prev = ref_hist_filled_ > 0 ? ref_hist_[idx(ref_hist_head_)] : want;
+  for (int k = 1; k <= periods_; ++k) {
+    const double w = static_cast<double>(k) / periods_;
+    LegMotion& h = ref_hist_[idx((ref_hist_head_ + 1) % kRefHistory)];
+    ref_hist_head_ = (ref_hist_head_ + 1) % kRefHistory;
+    if (k == periods_) {
+      h = want;
+    } else {
+      h.q = prev.q + w * (want.q - prev.q);
+      h.qd = prev.qd + w * (want.qd - prev.qd);
+      h.qdd = prev.qdd + w * (want.qdd - prev.qdd);
+    }
+    ref_hist_filled_ = std::min(ref_hist_filled_ + 1, kRefHistory);
+  }
   LegMotion aligned = want;
   for (int i = 0; i < kLegs; ++i) {
     const double age = static_cast<double>(now_ns - fb_.leg[idx(i)].stamp_ns) * 1e-9 / dt_;
@@ -829,6 +843,14 @@ void Runtime::record(const control::LegMeasurement& meas, const LegMotion& want,
 
 void Runtime::cycle(std::int64_t now_ns) noexcept {
   if (!start_ns_) start_ns_ = now_ns;
+  // Periods since the last cycle: more than one after a late cycle (the loop
+  // skipped the deadlines it missed); the reference catches up by as many.
+  periods_ = 1;
+  if (last_cycle_ns_) {
+    const double p = static_cast<double>(now_ns - *last_cycle_ns_) / (dt_ * 1e9);
+    periods_ = p < 1.5 ? 1 : p > ReferenceLimiter::kMaxCatchUp ? ReferenceLimiter::kMaxCatchUp : static_cast<int>(p + 0.5);
+  }
+  last_cycle_ns_ = now_ns;
   fault_edge_ = false;
   ++counters_.cycles;
   read_feedback();

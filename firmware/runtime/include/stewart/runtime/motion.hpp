@@ -63,6 +63,14 @@ class ReferenceLimiter {
   void reset(const Pose& pose) noexcept;
   // One cycle: the limited reference that follows `raw`.
   PoseSample step(const PoseSample& raw) noexcept;
+  // `periods` cycles' worth (a late cycle: the loop skipped the deadlines it
+  // missed, and the platform moved on meanwhile): the filter is stepped
+  // through the skipped periods on `raw` taken back along its own rate and
+  // acceleration, then on `raw`, so that the reference keeps to the clock
+  // and does not fall behind by a period per deadline skipped. At most
+  // kMaxCatchUp periods (a longer stall is the loop watchdog's: a fault).
+  static constexpr int kMaxCatchUp = 16;
+  PoseSample step(const PoseSample& raw, int periods) noexcept;
   const PoseSample& current() const noexcept { return out_; }
   const LimiterEvents& events() const noexcept { return events_; }
   // True when the pose is inside the box and every leg inside the soft limits.

@@ -260,6 +260,9 @@ class Runtime {
   static bool rescue_allowed(Fault f) noexcept;
 
   void enter(State s, Phase p, std::int64_t now_ns) noexcept;
+  // The reference through the limiter, stepped through the periods since the
+  // last cycle (a late cycle's skipped deadlines: ReferenceLimiter::step).
+  PoseSample limit(const PoseSample& raw) noexcept { return limiter_.step(raw, periods_); }
   void start_stop(State s, std::int64_t now_ns) noexcept;  // PARKING or SAFE_STOP from the current reference
   void read_feedback() noexcept;
   bool check_feedback(std::int64_t now_ns) noexcept;
@@ -372,6 +375,8 @@ class Runtime {
   bool script_engage_ = false;  // a scripted run's engage, waiting for its safety lines to be heard
   bool brake_test_failed_ = false;  // [safety] brake_test_record says the last test failed: engage refused
   std::atomic<int> brake_test_parks_since_{-1};  // the record's parks since its test (-1: no record); 0 after a test passed here
+  std::optional<std::int64_t> last_cycle_ns_;  // the previous cycle's loop time
+  int periods_ = 1;                            // periods since it (1, or more after a late cycle)
   bool brake_test_not_started_ = false;  // the maintenance window's test could not start
   std::atomic<std::uint32_t> parks_at_test_{0};  // parks_ when a test run here passed
   std::atomic<std::uint32_t> parks_{0};  // PARKED reached after a park, a safe stop or a rescue, this run
