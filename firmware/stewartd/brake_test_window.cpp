@@ -11,7 +11,12 @@ using stewart::runtime::Runtime;
 using stewart::runtime::State;
 
 bool BrakeTestWindow::wanted(const Runtime& rt) noexcept {
-  if (!cfg_.safety.brake_test_at_park || rt.brake_test_failed_latched() || !rt.brake_test_due()) {
+  // Due because a park could not be counted into the record is a record that
+  // cannot be written: a test would not change that (and would run again
+  // and again), so none is started for it.
+  std::uint32_t code = 0;
+  if (!cfg_.safety.brake_test_at_park || rt.brake_test_failed_latched() || !rt.brake_test_due(&code) ||
+      code == stewart::runtime::kParkCountLost) {
     ready_since_ns_ = -1;
     return false;
   }

@@ -11,7 +11,9 @@
 // early by a command or a signal is no verdict: the record is left as it was
 // (still due), and the test runs again once the platform has rested again.
 // One that could not start (named in the journal) is tried again at the next
-// park only: `stewartd --brake-test` says why by hand.
+// park only: `stewartd --brake-test` says why by hand. A record that cannot
+// be written (a park not counted, or this test's result) starts no test: it
+// would not be recorded either.
 #pragma once
 
 #include <atomic>

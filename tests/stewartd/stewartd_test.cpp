@@ -383,6 +383,27 @@ TEST(Stewartd, AFailedBrakeTestRefusesEngageUnlessConfiguredNotTo) {
   EXPECT_NE(taken.err.find("PARKED after"), std::string::npos) << taken.err;
 }
 
+// A record that cannot be written (its folder is not there): the test runs
+// once, passes, cannot be recorded, and engage stays refused; it is not run
+// again and again (each time the drives energised against the brakes).
+TEST(Stewartd, BrakeTestAtParkRunsOnceWhenItsRecordCannotBeWritten) {
+  const fs::path cfg = temp_dir() / "brake-at-park-nodir.toml";
+  {
+    std::ofstream f(cfg);
+    f << "platform_file = \"" << STEWART_CONFIG_DIR << "/platforms/reference.toml\"\n"
+      << "[safety]\nbrake_test_record = \"" << (temp_dir() / "no-such-folder" / "rec.toml").string()
+      << "\"\nbrake_test_every_parks = 1\nbrake_test_at_park = true\n";
+  }
+  const RunResult r = run("--no-status --speed max --trajectory paper --duration 60 --config " + cfg.string());
+  std::size_t runs = 0;
+  for (std::size_t at = r.err.find("testing the brakes now"); at != std::string::npos;
+       at = r.err.find("testing the brakes now", at + 1))
+    ++runs;
+  EXPECT_EQ(runs, 1u) << r.err;
+  EXPECT_NE(r.err.find("the brake test's result could not be recorded"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("ENGAGED"), std::string::npos) << "nothing engaged: " << r.err;
+}
+
 TEST(Stewartd, BrakeTestAtParkNeedsTheParksToCount) {
   const fs::path cfg = temp_dir() / "brake-at-park-bad.toml";
   {
