@@ -28,6 +28,9 @@ import subprocess
 import sys
 import time
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from udp_config import on_udp_buses  # noqa: E402
+
 
 def main(argv):
     ap = argparse.ArgumentParser()
@@ -42,15 +45,10 @@ def main(argv):
     shutil.rmtree(a.out, ignore_errors=True)
     os.makedirs(a.out)
     base = os.path.abspath(a.base_config)
-    text = open(base).read()
-    buses = [os.path.join(a.out, "bus0"), os.path.join(a.out, "bus1")]
-    text, n = re.subn(r"^buses = .*$", f'buses = "udp:{buses[0]}, udp:{buses[1]}"', text, count=1, flags=re.M)
-    if n != 1:
+    text, buses = on_udp_buses(base, a.out)
+    if text is None:
         print(f"FAIL: {base}: no [can] buses line to move into {a.out}")
         return 1
-    # The configuration moves; its platform file stays where it was.
-    text = re.sub(r'^platform_file = "([^"]*)"',
-                  lambda m: f'platform_file = "{os.path.join(os.path.dirname(base), m.group(1))}"', text, count=1, flags=re.M)
     cfg = os.path.join(a.out, "stewartd.toml")
     with open(cfg, "w") as f:
         f.write(text)
