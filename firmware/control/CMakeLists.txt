@@ -12,6 +12,7 @@ add_library(stewart_control STATIC
   src/loop_analysis.cpp
   src/tuning.cpp
   src/friction.cpp
+  src/payload.cpp
   src/hold.cpp
   src/output.cpp
   src/step.cpp)

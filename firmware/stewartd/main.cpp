@@ -873,6 +873,18 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "; log %s: %llu records, %llu dropped%s%s", cfg.log.path.c_str(), static_cast<unsigned long long>(log.records),
                  static_cast<unsigned long long>(log.dropped), log.error.empty() ? "" : ", ERROR ", log.error.c_str());
   std::fprintf(stderr, "\n");
+  // The payload identified on line ([controller] payload_forgetting_time).
+  if (const control::PayloadEstimator& pl = rt.payload(); pl.adapts() && (pl.information() > 0.0 || rt.tracking_cycles() > 0)) {
+    const double nominal = cfg.platform.mass.platform.mass;
+    if (pl.excited())
+      std::fprintf(stderr, "stewartd: payload: platform mass %.1f kg identified ([platform] mass %.1f kg: %+.1f %%), %.1f kg fed forward\n",
+                   pl.estimate(), nominal, std::round(1000.0 * (pl.estimate() / nominal - 1.0)) / 10.0 + 0.0, pl.fed_forward());
+    else
+      std::fprintf(stderr,
+                   "stewartd: payload: not identified (too little quasi-static motion since the last engage); %.1f kg fed forward "
+                   "([platform] mass %.1f kg)\n",
+                   pl.fed_forward(), nominal);
+  }
   // The output contract (hal/actuators.hpp): what the drives were sent that the loop did not write.
   const hal::OutputCounters oc = drives->output_counters();
   if (oc.repeated + oc.stopped + rt.counters().unwritten > 0)

@@ -73,7 +73,8 @@ void no_repeats(const std::string& option, const std::vector<T>& v, const std::v
 // The dimension lists given on the command line (empty: not given).
 Dimensions parse_dimensions(const std::vector<std::string>& rates, const std::vector<std::string>& delays,
                             const std::vector<std::string>& payloads, const std::vector<std::string>& velocities,
-                            const std::vector<std::string>& noises, const std::vector<std::string>& controllers) {
+                            const std::vector<std::string>& noises, const std::vector<std::string>& controllers,
+                            const std::vector<std::string>& feedforwards) {
   Dimensions d;
   for (const std::string& t : rates) {
     const double v = parse_number("--rates", t);
@@ -119,6 +120,11 @@ Dimensions parse_dimensions(const std::vector<std::string>& rates, const std::ve
       throw UsageError{"--controllers " + t + ": must be one of " + join(names)};
   d.controllers = controllers;
   no_repeats("--controllers", d.controllers, controllers);
+  for (const std::string& t : feedforwards)
+    if (std::find(std::begin(kFeedforwards), std::end(kFeedforwards), t) == std::end(kFeedforwards))
+      throw UsageError{"--feedforward " + t + ": must be model or decentralised"};
+  d.feedforwards = feedforwards;
+  no_repeats("--feedforward", d.feedforwards, feedforwards);
   return d;
 }
 
@@ -141,12 +147,15 @@ void check_in_reduced(const Dimensions& d) {
   for (const std::string& v : d.controllers)
     if (!has([&v](const Cell& c) { return c.controller == v; }))
       throw UsageError{"--controllers " + v + ": no cell of the reduced grid has this law (it has proposed, pid)"};
+  for (const std::string& v : d.feedforwards)
+    if (!has([&v](const Cell& c) { return c.feedforward == v; }))
+      throw UsageError{"--feedforward " + v + ": no cell of the reduced grid has this feedforward (it has model, decentralised)"};
 }
 
-// DIR/logs/<this>.csv: "rate1000_delay1_payload1.00_exact_none_proposed".
+// DIR/logs/<this>.csv: "rate1000_delay1_payload1.00_exact_none_proposed_model".
 std::string log_name(const Cell& c) {
   return "rate" + rate_text(c.rate_hz) + "_delay" + std::to_string(c.delay_cycles) + "_payload" + payload_text(c.payload_scale) + "_" +
-         sim::to_string(c.velocity) + "_" + noise_name(c.noise_um) + "_" + c.controller;
+         sim::to_string(c.velocity) + "_" + noise_name(c.noise_um) + "_" + c.controller + "_" + c.feedforward;
 }
 
 }  // namespace
@@ -160,7 +169,8 @@ int main(int argc, char** argv) {
       "(so every default it derives from the rate and the delay applies):\n"
       "  [loop] rate_hz = RATE;  [sim.sensor] latency_cycles = D, velocity = exact|estimated, position_noise = N e-6,\n"
       "  velocity_noise = N e-3 (exact velocity only; 0 otherwise), seed = FNV-1a of the cell's key (the same in every\n"
-      "  grid);  [controller] name = LAW, feedback_delay_cycles = D (the controller is told the delay);  and [watchdog]\n"
+      "  grid);  [controller] name = LAW, feedforward = model|decentralised, feedback_delay_cycles = D (the controller is\n"
+      "  told the delay);  and [watchdog]\n"
       "  feedback_timeout = (D + 2) periods where the base's is shorter (else a delayed sample would read stale, or the\n"
       "  loader refuse the rate; the summary counts these cells).\n"
       "The payload scales the PLANT's platform mass and inertia only (not the legs'); the runtime and its controller keep\n"
@@ -170,7 +180,10 @@ int main(int argc, char** argv) {
       "measured lengths, stewartd's figure); max_dq_true_mm = max |q_ref - the plant's true length| over the same cycles;\n"
       "max_eps_mm = max |eps_i| over them; force_step_rms_n / force_step_max_n = over the cycles in ENGAGING, ENGAGED,\n"
       "PARKING or SAFE_STOP whose previous cycle also wrote forces, the largest |tau_i(k) - tau_i(k-1)| of the six legs,\n"
-      "its RMS and max; fault = none, the latched fault, or timeout.\n"
+      "its RMS and max; saturated_ms = tracking time with some leg's force at the force limit (the reference asks for\n"
+      "more than the actuators give: no law follows it there); payload_ratio = the platform mass the payload's online\n"
+      "identification had found by the end of ENGAGING over the plant's (0: not identified); fault = none, the latched\n"
+      "fault, or timeout.\n"
       "\n"
       "Writes DIR/sweep.csv with the columns\n  " +
       std::string(kCsvHeader) +
@@ -179,7 +192,8 @@ int main(int argc, char** argv) {
       "\n"
       "\n"
       "--grid full (the default): the product of the lists below; by default rates 250,500,1000,2000, delays 0,1,2,3,\n"
-      "payloads 0.8,1.0,1.3,1.6, velocity exact,estimated, noise none,2um, controllers proposed,pid (512 cells).\n"
+      "payloads 0.8,1.0,1.3,1.6, velocity exact,estimated, noise none,2um, controllers proposed,pid, feedforward\n"
+      "model,decentralised (1024 cells).\n"
       "--grid reduced (what CTest's sweep_reduced runs, ~40 s of CPU): " +
       reduced_grid_description() +
       ".\nWith --grid reduced the lists select among its cells.\n"
@@ -192,7 +206,7 @@ int main(int argc, char** argv) {
   std::string out_dir;
   std::string config_path = stewart::default_config_file();
   std::string grid = "full";
-  std::vector<std::string> rates, delays, payloads, velocities, noises, controllers;
+  std::vector<std::string> rates, delays, payloads, velocities, noises, controllers, feedforwards;
   unsigned jobs = std::max(1u, std::thread::hardware_concurrency());
   bool check_targets = false;
   bool logs = false;
@@ -207,6 +221,8 @@ int main(int argc, char** argv) {
   app.add_option("--noise", noises, "Sensor noise, comma-separated: none, or Num followed by um (Num um position, Num mm/s velocity)")
       ->delimiter(',');
   app.add_option("--controllers", controllers, "Control laws, comma-separated: " + join(control::controller_names()))->delimiter(',');
+  app.add_option("--feedforward", feedforwards, "Feedforwards ([controller] feedforward), comma-separated: model, decentralised")
+      ->delimiter(',');
   app.add_option("--jobs", jobs, "Cells run at once (threads); default: the hardware's concurrency")
       ->capture_default_str()
       ->check(CLI::Range(1u, 1024u));
@@ -225,7 +241,7 @@ int main(int argc, char** argv) {
   // 1. The cells.
   std::vector<Cell> cells;
   try {
-    const Dimensions given = parse_dimensions(rates, delays, payloads, velocities, noises, controllers);
+    const Dimensions given = parse_dimensions(rates, delays, payloads, velocities, noises, controllers, feedforwards);
     if (grid == "reduced") {
       check_in_reduced(given);
       cells = filter(reduced_grid(), given);
@@ -237,6 +253,7 @@ int main(int argc, char** argv) {
       if (!given.velocities.empty()) d.velocities = given.velocities;
       if (!given.noises_um.empty()) d.noises_um = given.noises_um;
       if (!given.controllers.empty()) d.controllers = given.controllers;
+      if (!given.feedforwards.empty()) d.feedforwards = given.feedforwards;
       cells = product(d);
     }
   } catch (const UsageError& e) {
@@ -374,6 +391,25 @@ int main(int argc, char** argv) {
     }
     std::printf("\ntargets (max |dq| of issue 11, reported): met in %zu of the %zu cells that have one%s\n%s", target_met, with_target,
                 missed.empty() ? "" : "; missed:", missed.c_str());
+    // The model feedforward's targets: met, or out of reach (the force limit).
+    std::size_t model_cells = 0, model_met = 0;
+    std::string out_of_reach;
+    for (const CellResult& r : results) {
+      const auto t = dq_model_target_mm(r.cell);
+      if (!t) continue;
+      ++model_cells;
+      if (r.fault == "none" && r.m.max_dq_mm <= *t) {
+        ++model_met;
+      } else if (r.m.saturated_ms > 0.0) {
+        char buf[320];
+        std::snprintf(buf, sizeof buf, "  (out of reach) %s: max_dq_mm %.3f, target %.3g mm; a leg at the force limit for %.0f ms\n",
+                      r.cell.key().c_str(), r.m.max_dq_mm, *t, r.m.saturated_ms);
+        out_of_reach += buf;
+      }
+    }
+    if (model_cells > 0)
+      std::printf("\ntargets of the model feedforward (asserted where no leg reached the force limit): met in %zu of the %zu cells%s\n%s",
+                  model_met, model_cells, out_of_reach.empty() ? "" : "; out of reach:", out_of_reach.c_str());
     std::string reported;
     std::size_t n_reported = 0;
     for (const CellResult& r : results)

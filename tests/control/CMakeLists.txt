@@ -4,7 +4,7 @@
 # binary that counts heap allocations around the cyclic step.
 stewart_add_gtest(control_test
   SOURCES proposed_test.cpp pid_test.cpp faults_test.cpp closed_loop_test.cpp adaptive_sync_test.cpp friction_test.cpp hold_test.cpp
-    output_test.cpp
+    output_test.cpp feedforward_test.cpp payload_test.cpp
   LIBS stewart::control)
 # The loop analysis and the derived gains (MIMO margins over the sweep's
 # installations: a few seconds natively, minutes under qemu).

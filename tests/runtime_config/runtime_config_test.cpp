@@ -330,6 +330,50 @@ TEST(RuntimeConfig, BadGainIsReportedUnderItsLawsTable) {
   EXPECT_EQ(r.errors.size(), 1u) << all(r.errors);
 }
 
+// [controller] feedforward: "model" by default for the default law, the
+// law's own for the others; A-S (a model of its own) refuses "model" at the
+// key's line, and a value that is neither is named with what is accepted.
+TEST(RuntimeConfig, TheFeedforwardFollowsTheLawAndIsCheckedAgainstIt) {
+  {
+    const auto r = parse(shipped_text());
+    ASSERT_TRUE(r.ok()) << all(r.errors);
+    EXPECT_EQ(r.value->controller.name, "proposed");
+    EXPECT_EQ(r.value->controller.feedforward, "model");
+  }
+  for (const char* law : {"pid", "sun", "proposed-paper", "as"}) {
+    std::string text = shipped_text();
+    replace_line(text, "name = \"proposed\"", std::string("name = \"") + law + "\"");
+    const auto r = parse(text);
+    ASSERT_TRUE(r.ok()) << law << ": " << all(r.errors);
+    EXPECT_EQ(r.value->controller.feedforward, "decentralised") << law;
+  }
+  {
+    std::string text = shipped_text();
+    replace_line(text, "name = \"proposed\"", "name = \"pid\"\nfeedforward = \"model\"");
+    const auto r = parse(text);
+    ASSERT_TRUE(r.ok()) << all(r.errors);
+    EXPECT_EQ(r.value->controller.feedforward, "model");
+  }
+  {
+    std::string text = shipped_text();
+    replace_line(text, "name = \"proposed\"", "name = \"as\"\nfeedforward = \"model\"");
+    const auto r = parse(text);
+    ASSERT_FALSE(r.ok());
+    const std::string e = find_error(r.errors, kSource, line_of(text, "feedforward = \"model\""), "controller.feedforward");
+    EXPECT_NE(e.find("\"decentralised\""), std::string::npos) << e;
+    EXPECT_EQ(r.errors.size(), 1u) << all(r.errors);
+  }
+  {
+    std::string text = shipped_text();
+    replace_line(text, "name = \"proposed\"", "name = \"proposed\"\nfeedforward = \"modle\"");
+    const auto r = parse(text);
+    ASSERT_FALSE(r.ok());
+    const std::string e = find_error(r.errors, kSource, line_of(text, "feedforward = \"modle\""), "controller.feedforward");
+    EXPECT_NE(e.find("modle"), std::string::npos) << e;
+    EXPECT_NE(e.find("decentralised"), std::string::npos) << e;
+  }
+}
+
 TEST(RuntimeConfig, GainKeysAreCaseSensitive) {
   std::string text = shipped_text();
   append(text, "[controller.pid]\n");

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "stewart/control/factory.hpp"
 #include "stewart/sweep/cell_config.hpp"
 #include "stewart/sweep/grid.hpp"
 #include "stewart/sweep/targets.hpp"
@@ -25,12 +26,13 @@ Cell cell(double rate, int delay, double payload = 1.0, double noise = 0.0,
   c.noise_um = noise;
   c.velocity = v;
   c.controller = law;
+  c.feedforward = control::default_feedforward(law);
   return c;
 }
 
 TEST(SweepGrid, FullIsTheWholeProductWithDistinctKeysAndSeeds) {
   const std::vector<Cell> cells = product(full_dimensions());
-  EXPECT_EQ(cells.size(), 512u);
+  EXPECT_EQ(cells.size(), 1024u);
   std::set<std::string> keys;
   std::set<std::uint64_t> seeds;
   for (const Cell& c : cells) {
@@ -61,6 +63,12 @@ TEST(SweepGrid, ReducedCoversEveryValueForTheDefaultLawAndIsInTheFullGrid) {
   for (auto v : d.velocities) EXPECT_TRUE(has([&](const Cell& c) { return c.velocity == v; }));
   for (double n : d.noises_um) EXPECT_TRUE(has([&](const Cell& c) { return c.noise_um == n; }));
   EXPECT_TRUE(std::any_of(reduced.begin(), reduced.end(), [](const Cell& c) { return c.controller == "pid"; }));
+  // Both feedforwards of the default law at every rate x every delay, side by side.
+  for (const std::string_view f : kFeedforwards)
+    for (double r : d.rates_hz)
+      for (int dl : d.delays)
+        EXPECT_TRUE(has([&](const Cell& c) { return c.feedforward == f && c.rate_hz == r && c.delay_cycles == dl; }))
+            << f << ", " << r << " Hz, delay " << dl;
   EXPECT_EQ(reduced_grid_description().rfind(std::to_string(reduced.size()) + " cells:", 0), 0u);
 }
 
@@ -183,16 +191,55 @@ TEST(SweepTargets, OnlyTheDefaultLawIsAsserted) {
   r.m.max_dq_mm = 2.6;
   r.m.force_step_rms_n = 301.0;
   r.fault = "feedback-jump";
+  r.cell.feedforward = "decentralised";
   const std::vector<Failure> f = check(r);
   ASSERT_EQ(f.size(), 3u);
   EXPECT_EQ(f[0].metric, "fault");
   EXPECT_EQ(f[1].text, "max_dq_mm 2.600 > 2.5 (assured) (tau 2 ms, payload 1.00)");  // 1.25 mm/ms x 2 ms, above the target 1.5
   EXPECT_EQ(f[2].bound, 300.0);
+  // The model feedforward's cell is held to its own target besides.
+  r.cell.feedforward = "model";
+  const std::vector<Failure> g = check(r);
+  ASSERT_EQ(g.size(), 4u);
+  EXPECT_EQ(g[2].text, "max_dq_mm 2.600 > 0.5 (the model feedforward's target) (tau 2 ms, payload 1.00)");
   r.cell.controller = "pid";
   EXPECT_TRUE(check(r).empty());
   r.cell = cell(1000.0, 1);
   r.m = {};
   r.fault = "none";
+  EXPECT_TRUE(check(r).empty());
+}
+
+// The model feedforward's target: 0.5 / 1.0 / 2.0 mm for tau <= 2 / 4 / 8 ms
+// at every payload 0.8..1.6, x 1.3 with an estimated velocity, + 0.3 mm with
+// noise; not asserted where a leg reached the force limit; and the payload
+// identified within 3 %.
+TEST(SweepTargets, TheModelFeedforwardsTargetAndItsPayload) {
+  EXPECT_EQ(dq_model_target_mm(cell(2000.0, 3)), 0.5);
+  EXPECT_EQ(dq_model_target_mm(cell(500.0, 1)), 1.0);
+  EXPECT_EQ(dq_model_target_mm(cell(250.0, 1)), 2.0);
+  EXPECT_FALSE(dq_model_target_mm(cell(250.0, 2)));
+  EXPECT_EQ(dq_model_target_mm(cell(1000.0, 1, 1.6)), 0.5);
+  EXPECT_FALSE(dq_model_target_mm(cell(1000.0, 1, 1.7)));
+  EXPECT_DOUBLE_EQ(*dq_model_target_mm(cell(1000.0, 1, 1.0, 0.0, sim::VelocitySource::kEstimated)), 0.65);
+  EXPECT_DOUBLE_EQ(*dq_model_target_mm(cell(1000.0, 1, 1.0, 2.0)), 0.8);
+  EXPECT_FALSE(dq_model_target_mm(cell(1000.0, 1, 1.0, 0.0, sim::VelocitySource::kExact, "pid")));
+  Cell d = cell(1000.0, 1);
+  d.feedforward = "decentralised";
+  EXPECT_FALSE(dq_model_target_mm(d));
+
+  CellResult r;
+  r.cell = cell(1000.0, 1, 1.6);
+  r.m.max_dq_mm = 1.7;  // within the assured 3.5 mm, above the model's 0.5
+  r.m.payload_ratio = 1.0;
+  ASSERT_EQ(check(r).size(), 1u);
+  r.m.saturated_ms = 81.0;  // the reference asks for more than the actuators give
+  EXPECT_TRUE(check(r).empty());
+  r.m.payload_ratio = 1.031;
+  const std::vector<Failure> f = check(r);
+  ASSERT_EQ(f.size(), 1u);
+  EXPECT_EQ(f[0].metric, "payload_ratio");
+  r.m.payload_ratio = 0.0;  // not identified: nothing to assert
   EXPECT_TRUE(check(r).empty());
 }
 

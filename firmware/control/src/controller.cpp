@@ -61,7 +61,7 @@ ControlOutput Controller::step(const LegMeasurement& m, const LegReference& ref,
 
 ControlOutput Controller::run(const LegMeasurement& m, const LegReference& ref,
                               const PlatformContext* ctx, double dt) noexcept {
-  for (const LegVec* v : {&m.q, &m.qd, &ref.q, &ref.qd, &ref.qdd}) {
+  for (const LegVec* v : {&m.q, &m.qd, &ref.q, &ref.qd, &ref.qdd, &ref.force}) {
     const int leg = first_non_finite(*v);
     if (leg >= 0) return fault(ControlStatus::kFaultNonFiniteInput, leg);
   }

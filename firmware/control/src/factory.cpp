@@ -17,6 +17,8 @@ const std::vector<std::string>& controller_names() {
   return names;
 }
 
+const char* default_feedforward(std::string_view name) noexcept { return name == "proposed" ? "model" : "decentralised"; }
+
 ControllerGains default_gains(std::string_view name) {
   ControllerGains g;
   if (name == "proposed-paper") g.proposed = proposed_paper_gains();

@@ -46,15 +46,18 @@ LegVec FrictionCompensation::feedforward(const LegVec& qd_ref) const noexcept {
 }
 
 void FrictionCompensation::identify(const Pose& pose, const LegVec& q_dot, const std::array<double, kLegs>& age_cycles,
-                                    bool fresh, const LegVec& qdd_ref, bool learn, double dt) noexcept {
-  if (!estimator_.adapts()) return;
+                                    bool fresh, const LegVec& qdd_ref, const Vec6& twist_dot_ref, bool learn, bool learn_payload,
+                                    double dt) noexcept {
+  learn = learn && estimator_.adapts();
+  learn_payload = learn_payload && payload_.adapts();
+  if (!estimator_.adapts() && !payload_.adapts()) return;
   const LegGeometry legs = inverse_kinematics(geometry_, pose);
   const Vec6 twist = jacobian(legs).partialPivLu().solve(q_dot);
   const bool had = have_prev_twist_;
   const Vec6 prev = prev_twist_;
   prev_twist_ = twist;
   have_prev_twist_ = fresh && twist.allFinite();
-  if (!had || !have_prev_twist_ || !learn || !(dt > 0.0)) return;
+  if (!had || !have_prev_twist_ || !(learn || learn_payload) || !(dt > 0.0)) return;
   // The force each leg's measured motion answers: written back[i] cycles
   // before the newest write, by the age of that leg's own sample.
   constexpr int n = kHistory + 2;
@@ -66,12 +69,23 @@ void FrictionCompensation::identify(const Pose& pose, const LegVec& q_dot, const
     deepest = std::max(deepest, back[static_cast<std::size_t>(i)]);
   }
   if (written_run_ < deepest + 1) return;
-  const Vec6 twist_dot = (twist - prev) / dt;
-  const LegVec model = model_->inverse_dynamics(rigid_state(pose, twist), twist_dot);
-  LegVec residual;
-  for (int i = 0; i < kLegs; ++i)
-    residual[i] = force_hist_[static_cast<std::size_t>((head_ - back[static_cast<std::size_t>(i)] + 1 + n) % n)][i] - model[i];
-  estimator_.update(residual, q_dot, qdd_ref, dt);
+  LegVec force;
+  for (int i = 0; i < kLegs; ++i) force[i] = force_hist_[static_cast<std::size_t>((head_ - back[static_cast<std::size_t>(i)] + 1 + n) % n)][i];
+  const RigidState state = rigid_state(pose, twist);
+  // The payload against the nominal model, less the friction fed forward
+  // on the measured motion.
+  if (learn_payload) {
+    LegVec model, column;
+    model_->inverse_dynamics_and_platform_column(state, twist_dot_ref, model, column);
+    payload_.update(force - model - feedforward(q_dot), column, qdd_ref, dt);
+  }
+  // The friction against the identified payload (a constant offset cancels
+  // in it anyway), on the measured motion.
+  if (learn) {
+    LegVec model, column;
+    model_->inverse_dynamics_and_platform_column(state, (twist - prev) / dt, model, column);
+    estimator_.update(force - model - (payload_.fed_forward() - model_->mass().platform.mass) * column, q_dot, qdd_ref, dt);
+  }
 }
 
 void FrictionCompensation::written(const LegVec& force) noexcept {

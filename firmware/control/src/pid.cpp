@@ -58,7 +58,8 @@ ControlStatus PidController::compute(const LegMeasurement& m, const LegReference
   bool saturated = false;
   LegVec tau, integral_new = integral_;
   for (int i = 0; i < kLegs; ++i) {
-    const double raw = g.kp * dq[i] + g.ki * integral_[i] + g.kd * dq_dot[i];
+    const double ff = ref.model_force ? ref.force[i] : 0.0;
+    const double raw = ff + g.kp * dq[i] + g.ki * integral_[i] + g.kd * dq_dot[i];
     tau[i] = std::clamp(raw, -g.force_max, g.force_max);
     const bool sat = tau[i] != raw;
     saturated = saturated || sat;
@@ -71,8 +72,13 @@ ControlStatus PidController::compute(const LegMeasurement& m, const LegReference
   force = tau;
   view_.position_error = dq;
   view_.integral = integral_;
-  view_.feedforward.setZero();
-  view_.feedback = tau;
+  if (ref.model_force) {
+    view_.feedforward = ref.force;
+    view_.feedback = tau - ref.force;
+  } else {
+    view_.feedforward.setZero();
+    view_.feedback = tau;
+  }
   view_.dt = dt;
   ++view_.steps;
   integral_ = integral_new;

@@ -211,7 +211,10 @@ ControlStatus ProposedController::compute(const LegMeasurement& m, const LegRefe
   std::array<double, kLegs> sat_sign{};  // +1 / -1 at the upper / lower force limit, else 0
   for (int i = 0; i < kLegs; ++i) {
     const double kn = std::min(dm_hat_[i] * std::abs(w[i]) + dc_hat_[i] * std::abs(v[i]) + dg_hat_[i], g.kn_max);
-    ff[i] = g.km * w[i] + g.kc * v[i] + bias_hat_[i];
+    // The model's force of the reference replaces KM's share of it: w_i =
+    // q̈d_i + (the feedback part) whatever the coupling.
+    ff[i] = ref.model_force ? g.km * (w[i] - ref.qdd[i]) + ref.force[i] : g.km * w[i];
+    ff[i] += g.kc * v[i] + bias_hat_[i];
     fb[i] = switching(s[i], g.phi) * kn + kr_hat_[i] * s[i] + c[i] * g.k_eps * delta[i];
     const double raw = ff[i] + fb[i];
     tau[i] = std::clamp(raw, -g.force_limit, g.force_limit);

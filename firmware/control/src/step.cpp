@@ -5,25 +5,57 @@
 
 namespace stewart::control {
 
-ControlOutput ControlStep::run(const LegMeasurement& m, const LegReference& ref, const Pose& measured,
+ControlOutput ControlStep::run(const LegMeasurement& m, const LegReference& ref_in, const Pose& measured,
                                const PlatformReference& platform, const SampleTiming& timing, double dt) noexcept {
   ControlOutput out;
-  if (law_.requires_platform_context()) {
+  const bool context = law_.requires_platform_context();
+  Vec6 twist_ref = Vec6::Zero(), twist_dot_ref = Vec6::Zero();
+  if (context || feedforward_ != nullptr || (friction_ != nullptr && friction_->payload().adapts())) {
+    twist_ref = twist_from_pose_rate(platform.pose.angles, platform.rate);
+    twist_dot_ref = twist_dot_from_pose_acc(platform.pose.angles, platform.rate, platform.acc);
+  }
+  LegReference ref = ref_in;
+  if (feedforward_ != nullptr) {
+    ref.force = model_force(rigid_state(platform.pose, twist_ref), twist_dot_ref);
+    ref.model_force = true;
+  }
+  if (context) {
     PlatformContext ctx;
     const LegGeometry legs = inverse_kinematics(geometry_, measured);
     ctx.position = measured.position;
     ctx.rotation = rotation_from_angles(measured.angles);
     ctx.twist = jacobian(legs).partialPivLu().solve(m.qd);
-    ctx.twist_ref = twist_from_pose_rate(platform.pose.angles, platform.rate);
-    ctx.twist_dot_ref = twist_dot_from_pose_acc(platform.pose.angles, platform.rate, platform.acc);
+    ctx.twist_ref = twist_ref;
+    ctx.twist_dot_ref = twist_dot_ref;
     out = law_.step(m, ref, ctx, dt);
   } else {
     out = law_.step(m, ref, dt);
   }
   if (is_fault(out.status) || friction_ == nullptr) return out;
-  friction_->identify(measured, m.qd, timing.age_cycles, timing.fresh, ref.qdd, timing.learn, dt);
+  friction_->identify(measured, m.qd, timing.age_cycles, timing.fresh, ref.qdd, twist_dot_ref, timing.learn, timing.learn_payload, dt);
+  friction_->payload().advance(dt);
   out.force += friction_->feedforward(ref.qd);
   return out;
+}
+
+LegVec ControlStep::model_force(const RigidState& s, const Vec6& twist_dot) const noexcept {
+  if (friction_ == nullptr || !friction_->payload().adapts()) return feedforward_->inverse_dynamics(s, twist_dot);
+  LegVec total, column;
+  feedforward_->inverse_dynamics_and_platform_column(s, twist_dot, total, column);
+  return total + (friction_->payload().fed_forward() - feedforward_->mass().platform.mass) * column;
+}
+
+double ControlStep::platform_mass() const noexcept {
+  if (friction_ != nullptr && friction_->payload().adapts()) return friction_->payload().fed_forward();
+  return feedforward_ != nullptr ? feedforward_->mass().platform.mass : 0.0;
+}
+
+void ControlStep::preload(const LegVec& holding, const Pose& pose) noexcept {
+  law_.preload(feedforward_ != nullptr ? LegVec(holding - model_force(rigid_state(pose), Vec6::Zero())) : holding);
+}
+
+void ControlStep::restart_identification() noexcept {
+  if (friction_ != nullptr) friction_->payload().restart(friction_->payload().fed_forward());
 }
 
 }  // namespace stewart::control

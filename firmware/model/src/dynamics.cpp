@@ -291,6 +291,15 @@ LegVec Dynamics::inverse_dynamics(const RigidState& s, const Vec6& twist_dot) co
   return J.transpose().partialPivLu().solve(generalized_force(s, twist_dot));
 }
 
+void Dynamics::inverse_dynamics_and_platform_column(const RigidState& s, const Vec6& twist_dot, LegVec& total,
+                                                    LegVec& platform) const noexcept {
+  LegGeometry legs;
+  inverse_kinematics(geometry_, s.p, s.R, legs);
+  const Eigen::PartialPivLU<Mat6> lu(jacobian(legs).transpose());
+  total = lu.solve(generalized_force_of(geometry_, mass_, s, twist_dot));
+  platform = lu.solve(generalized_force_of(geometry_, unit_group(mass_, 0), s, twist_dot));
+}
+
 Mat63 Dynamics::mass_regressor(const RigidState& s, const Vec6& twist_dot) const noexcept {
   LegGeometry legs;
   inverse_kinematics(geometry_, s.p, s.R, legs);

@@ -122,6 +122,7 @@ std::vector<OverlayKey> cell_overlay(const Cell& c, bool feedback_timeout) {
       {"sim.sensor", "velocity_noise", format_number(exact ? c.noise_um * 1e-3 : 0.0)},
       {"sim.sensor", "seed", std::to_string(c.seed())},
       {"controller", "name", "\"" + c.controller + "\""},
+      {"controller", "feedforward", "\"" + c.feedforward + "\""},
       {"controller", "feedback_delay_cycles", std::to_string(c.delay_cycles)},
   };
   if (feedback_timeout) k.push_back({"watchdog", "feedback_timeout", format_number(feedback_timeout_floor(c))});
@@ -250,6 +251,7 @@ CellConfig make_cell_config(const BaseConfig& base, const Cell& c) {
   expect(same(s.velocity_noise, exact ? c.noise_um * 1e-3 : 0.0), "[sim.sensor] velocity_noise");
   expect(s.seed == c.seed(), "[sim.sensor] seed");
   expect(r.controller.name == c.controller, "[controller] name");
+  expect(r.controller.feedforward == c.feedforward, "[controller] feedforward");
   // The observer reads the plant at the cycle's instant: a period must be a
   // whole number of plant steps, or the plant would run ahead of the cycle.
   const double steps = r.sim.rate_hz / c.rate_hz;

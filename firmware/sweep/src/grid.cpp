@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "stewart/config/reader.hpp"
+#include "stewart/control/factory.hpp"
 
 namespace stewart::sweep {
 
@@ -21,7 +22,8 @@ bool contains_number(const std::vector<double>& v, double x) {
   return std::any_of(v.begin(), v.end(), [x](double y) { return std::abs(x - y) <= 1e-9 * std::max(1.0, std::abs(x)); });
 }
 
-Cell make(double rate, int delay, double payload, sim::VelocitySource v, double noise, const char* controller) {
+Cell make(double rate, int delay, double payload, sim::VelocitySource v, double noise, const char* controller,
+          const char* feedforward = nullptr) {
   Cell c;
   c.rate_hz = rate;
   c.delay_cycles = delay;
@@ -29,6 +31,7 @@ Cell make(double rate, int delay, double payload, sim::VelocitySource v, double 
   c.velocity = v;
   c.noise_um = noise;
   c.controller = controller;
+  c.feedforward = feedforward != nullptr ? feedforward : control::default_feedforward(controller);
   return c;
 }
 
@@ -67,7 +70,7 @@ std::optional<double> parse_noise(std::string_view text) {
 
 std::string Cell::key() const {
   return "rate=" + rate_text(rate_hz) + " delay=" + std::to_string(delay_cycles) + " payload=" + payload_text(payload_scale) +
-         " velocity=" + sim::to_string(velocity) + " noise=" + noise_name(noise_um) + " controller=" + controller;
+         " velocity=" + sim::to_string(velocity) + " noise=" + noise_name(noise_um) + " controller=" + controller + " feedforward=" + feedforward;
 }
 
 std::uint64_t Cell::seed() const noexcept {
@@ -87,6 +90,7 @@ Dimensions full_dimensions() {
   d.velocities = {sim::VelocitySource::kExact, sim::VelocitySource::kEstimated};
   d.noises_um = {0.0, 2.0};
   d.controllers = {"proposed", "pid"};
+  d.feedforwards = {"model", "decentralised"};
   return d;
 }
 
@@ -97,7 +101,10 @@ std::vector<Cell> product(const Dimensions& d) {
       for (double p : d.payloads)
         for (auto v : d.velocities)
           for (double n : d.noises_um)
-            for (const std::string& c : d.controllers) out.push_back(make(r, dl, p, v, n, c.c_str()));
+            for (const std::string& c : d.controllers)
+              for (const std::string& f : d.feedforwards)
+                if (c != "as" || f != "model")  // A-S feeds its own model forward (the loader refuses "model")
+                  out.push_back(make(r, dl, p, v, n, c.c_str(), f.c_str()));
   return out;
 }
 
@@ -119,16 +126,25 @@ std::vector<Cell> reduced_grid() {
   // The PID baseline, reported only.
   out.push_back(make(1000.0, 0, 1.0, VelocitySource::kExact, 0.0, "pid"));
   for (const auto& pt : kCornerPoints) out.push_back(make(pt.rate, pt.delay, 1.0, VelocitySource::kExact, 0.0, "pid"));
+  // The default law with the decentralised feedforward (the paper's), beside
+  // the model's: every rate x every delay, and the payloads and the
+  // estimated velocity at 1 kHz with one cycle.
+  for (double r : {250.0, 500.0, 1000.0, 2000.0})
+    for (int d = 0; d <= 3; ++d) out.push_back(make(r, d, 1.0, VelocitySource::kExact, 0.0, "proposed", "decentralised"));
+  for (double p : {0.8, 1.3, 1.6}) out.push_back(make(1000.0, 1, p, VelocitySource::kExact, 0.0, "proposed", "decentralised"));
+  out.push_back(make(1000.0, 1, 1.0, VelocitySource::kEstimated, 0.0, "proposed", "decentralised"));
   return out;
 }
 
 std::string reduced_grid_description() {
-  return "37 cells:\n"
+  return "57 cells: each law with its default feedforward (proposed: model; pid: decentralised) unless said:\n"
          "  the default law (proposed) at every rate x every delay, payload 1.0, exact velocity, no noise (16);\n"
          "  at (2000 Hz, d 1), (1000 Hz, d 1), (500 Hz, d 1), i.e. tau = 1, 2, 4 ms: payloads 0.8, 1.3, 1.6, estimated\n"
          "    velocity, 2um noise, one at a time (15);\n"
          "  at (1000 Hz, d 1): estimated velocity with 2um noise at payloads 1.0 and 1.6 (2);\n"
-         "  pid at (1000 Hz, d 0) and at the three points above (4, reported only)";
+         "  pid at (1000 Hz, d 0) and at the three points above (4, reported only);\n"
+         "  proposed with feedforward decentralised: every rate x every delay (16), and at (1000 Hz, d 1) payloads 0.8,\n"
+         "    1.3, 1.6 and estimated velocity (4)";
 }
 
 std::vector<Cell> filter(const std::vector<Cell>& cells, const Dimensions& d) {
@@ -140,6 +156,7 @@ std::vector<Cell> filter(const std::vector<Cell>& cells, const Dimensions& d) {
     if (!d.velocities.empty() && !contains(d.velocities, c.velocity)) continue;
     if (!d.noises_um.empty() && !contains_number(d.noises_um, c.noise_um)) continue;
     if (!d.controllers.empty() && !contains(d.controllers, c.controller)) continue;
+    if (!d.feedforwards.empty() && !contains(d.feedforwards, c.feedforward)) continue;
     out.push_back(c);
   }
   return out;

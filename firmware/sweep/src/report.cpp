@@ -50,9 +50,10 @@ std::string write_csv(const std::string& path, const std::vector<CellResult>& re
   for (const CellResult& r : results) {
     const Cell& c = r.cell;
     out << rate_text(c.rate_hz) << ',' << c.delay_cycles << ',' << payload_text(c.payload_scale) << ',' << sim::to_string(c.velocity)
-        << ',' << noise_name(c.noise_um) << ',' << c.controller << ',' << fmt("%.4f", r.m.max_dq_mm) << ','
+        << ',' << noise_name(c.noise_um) << ',' << c.controller << ',' << c.feedforward << ',' << fmt("%.4f", r.m.max_dq_mm) << ','
         << fmt("%.4f", r.m.max_dq_true_mm) << ',' << fmt("%.4f", r.m.max_eps_mm) << ',' << fmt("%.2f", r.m.force_step_rms_n) << ','
-        << fmt("%.2f", r.m.force_step_max_n) << ',' << r.fault << '\n';
+        << fmt("%.2f", r.m.force_step_max_n) << ',' << fmt("%.1f", r.m.saturated_ms) << ',' << fmt("%.4f", r.m.payload_ratio) << ','
+        << r.fault << '\n';
   }
   out.close();
   if (!out) return path + ": write failed";
@@ -61,8 +62,8 @@ std::string write_csv(const std::string& path, const std::vector<CellResult>& re
 
 void print_table(std::FILE* out, const std::vector<CellResult>& results, bool checked) {
   std::vector<std::string> head = {"rate_hz",        "delay_cycles",   "tau_ms",           "payload_scale", "velocity_source",
-                                   "noise",          "controller",     "max_dq_mm",        "max_dq_true_mm", "max_eps_mm",
-                                   "force_step_rms_n", "force_step_max_n", "fault"};
+                                   "noise",          "controller",     "feedforward",      "max_dq_mm",        "max_dq_true_mm", "max_eps_mm",
+                                   "force_step_rms_n", "force_step_max_n", "saturated_ms", "payload_ratio", "fault"};
   if (checked) head.emplace_back("check");
   std::vector<std::vector<std::string>> rows;
   for (const CellResult& r : results) {
@@ -84,11 +85,14 @@ void print_table(std::FILE* out, const std::vector<CellResult>& results, bool ch
                                     sim::to_string(c.velocity),
                                     noise_name(c.noise_um),
                                     c.controller,
+                                    c.feedforward,
                                     dq,
                                     fmt("%.3f", r.m.max_dq_true_mm),
                                     fmt("%.3f", r.m.max_eps_mm),
                                     rms,
                                     fmt("%.1f", r.m.force_step_max_n),
+                                    fmt("%.0f", r.m.saturated_ms),
+                                    fmt("%.3f", r.m.payload_ratio),
                                     r.fault};
     if (checked) row.push_back(verdict);
     rows.push_back(std::move(row));
@@ -99,7 +103,7 @@ void print_table(std::FILE* out, const std::vector<CellResult>& results, bool ch
     for (const auto& row : rows) width[i] = std::max(width[i], row[i].size());
   }
   // Text columns left-aligned, figures right-aligned.
-  const auto left = [](std::size_t i) { return i == 4 || i == 5 || i == 6 || i == 12 || i == 13; };
+  const auto left = [](std::size_t i) { return i == 4 || i == 5 || i == 6 || i == 7 || i == 15 || i == 16; };
   const auto line = [&](const std::vector<std::string>& cells) {
     std::string s;
     for (std::size_t i = 0; i < cells.size(); ++i) {
@@ -114,8 +118,8 @@ void print_table(std::FILE* out, const std::vector<CellResult>& results, bool ch
 }
 
 std::string figure_description() {
-  return "DIR/robustness.png (gnuplot-nox): two panels against tau = (d + 1) / rate [ms], one line per rate, for the\n"
-         "default law (proposed) at payload 1.0, exact velocity, no noise: max |dq| while tracking (max_dq_mm; dashed: the\n"
+  return "DIR/robustness.png (gnuplot-nox): two panels against tau = (d + 1) / rate [ms], one line per rate and feedforward\n"
+         "(model solid, decentralised dotted), for the default law (proposed) at payload 1.0, exact velocity, no noise: max |dq| while tracking (max_dq_mm; dashed: the\n"
          "--check bound) and the force step RMS (force_step_rms_n; dashed: each rate's bound), both on log scales; crosses\n"
          "mark cells that faulted (on the floor: before tracking began). Its data and script stay beside it\n"
          "(robustness.dat, robustness.gp). Without gnuplot the figure is skipped, with a message.";
@@ -123,9 +127,17 @@ std::string figure_description() {
 
 FigureResult write_figure(const std::string& dir, const std::vector<CellResult>& results) {
   FigureResult fr;
-  std::map<double, std::vector<const CellResult*>> by_rate;
+  // One line per (feedforward, rate): the model's solid, the decentralised
+  // dotted, in each rate's colour.
+  std::map<std::pair<std::string, double>, std::vector<const CellResult*>> by_rate;
+  std::map<double, int> colour;
   for (const CellResult& r : results)
-    if (figure_cell(r.cell) && r.error.empty()) by_rate[r.cell.rate_hz].push_back(&r);
+    if (figure_cell(r.cell) && r.error.empty()) {
+      by_rate[{r.cell.feedforward, r.cell.rate_hz}].push_back(&r);
+      colour[r.cell.rate_hz] = 0;
+    }
+  int n_colour = 0;
+  for (auto& [rate, k] : colour) k = ++n_colour;
   if (by_rate.empty()) {
     fr.message = "robustness.png not written: no cell of the default law at payload 1.0, exact velocity, no noise";
     return fr;
@@ -139,10 +151,10 @@ FigureResult write_figure(const std::string& dir, const std::vector<CellResult>&
   const fs::path png = fs::path(dir) / "robustness.png";
   {
     std::ofstream d(data);
-    d << "# stewart-sweep: the default law at payload 1.0, exact velocity, no noise; one block per rate\n";
-    for (auto& [rate, cells] : by_rate) {
+    d << "# stewart-sweep: the default law at payload 1.0, exact velocity, no noise; one block per feedforward and rate\n";
+    for (auto& [line, cells] : by_rate) {
       std::sort(cells.begin(), cells.end(), [](const CellResult* a, const CellResult* b) { return a->cell.tau_s() < b->cell.tau_s(); });
-      d << "# rate_hz " << rate_text(rate) << "\n# tau_ms max_dq_mm force_step_rms_n faulted\n";
+      d << "# feedforward " << line.first << " rate_hz " << rate_text(line.second) << "\n# tau_ms max_dq_mm force_step_rms_n faulted\n";
       for (const CellResult* r : cells)
         d << fmt("%.6g", r->cell.tau_ms()) << ' ' << fmt("%.6g", r->m.max_dq_mm) << ' ' << fmt("%.6g", r->m.force_step_rms_n) << ' '
           << (r->fault == "none" ? 0 : 1) << '\n';
@@ -156,7 +168,7 @@ FigureResult write_figure(const std::string& dir, const std::vector<CellResult>&
   // Log scales from a decade below the smallest figure; a cell that faulted
   // before tracking began (max_dq_mm 0) is drawn on that floor.
   double max_tau = 4.0, min_dq = 1.0, min_rms = 300.0;
-  for (const auto& [rate, cells] : by_rate)
+  for (const auto& [line, cells] : by_rate)
     for (const CellResult* r : cells) {
       max_tau = std::max(max_tau, r->cell.tau_ms());
       if (r->m.max_dq_mm > 0.0) min_dq = std::min(min_dq, r->m.max_dq_mm);
@@ -168,7 +180,7 @@ FigureResult write_figure(const std::string& dir, const std::vector<CellResult>&
   gp << "# stewart-sweep's figure: gnuplot " << script.filename().string() << " (data: " << data.filename().string() << ")\n"
      << "set terminal pngcairo size 1400,620 noenhanced font ',10'\n"
      << "set output " << quoted(png.string()) << "\n"
-     << "set multiplot layout 1,2 title 'stewart-sweep: the default law (proposed), payload 1.0, exact velocity, no noise'\n"
+     << "set multiplot layout 1,2 title 'stewart-sweep: the default law (proposed), payload 1.0, exact velocity, no noise; model (solid) and decentralised (dotted) feedforward'\n"
      << "set grid\nset logscale y\nset samples 1000\nset key below horizontal\n"
      << "set xlabel 'tau = (d + 1) / rate [ms]'\nset xrange [0:" << fmt("%.3g", 1.05 * max_tau) << "]\n"
      << "dqbound(x) = x <= 1 ? 1.0 : x <= 2 ? 1.5 : x <= 3 ? 2.0 : x <= 4 ? 3.0 : 1/0\n";
@@ -176,21 +188,24 @@ FigureResult write_figure(const std::string& dir, const std::vector<CellResult>&
     const std::string ymin = fmt("%g", dq ? dq_floor : rms_floor);
     gp << "set ylabel '" << ylabel << "'\nset yrange [" << ymin << ":*]\nplot ";
     int i = 0;
-    for (const auto& [rate, cells] : by_rate) {
+    for (const auto& [line, cells] : by_rate) {
       (void)cells;
-      gp << (i ? ", \\\n     " : "") << quoted(data.string()) << " index " << i << " using 1:" << column << " with linespoints lw 2 pt 7 lc "
-         << i + 1 << " title '" << rate_text(rate) << " Hz'";
+      const bool model = line.first == "model";
+      gp << (i ? ", \\\n     " : "") << quoted(data.string()) << " index " << i << " using 1:" << column << " with linespoints lw 2 "
+         << (model ? "pt 7" : "dt 3 pt 6") << " lc " << colour[line.second] << " title '" << rate_text(line.second) << " Hz, "
+         << line.first << " feedforward'";
       ++i;
     }
     i = 0;
-    for (const auto& [rate, cells] : by_rate) {
+    for (const auto& [line, cells] : by_rate) {
       (void)cells;
+      const double rate = line.second;
       gp << ", \\\n     " << quoted(data.string()) << " index " << i << " using 1:($4 > 0 ? ($" << column << " > 0 ? $" << column
          << " : " << ymin << ") : 1/0) with points pt 2 ps 2.5 lw 2 lc rgb 'black' "
          << (i == 0 ? "title 'faulted'" : "notitle");
-      if (!dq) {
+      if (!dq && line.first == "model") {
         const double scale = std::max(1.0, 1e3 / rate);
-        gp << ", \\\n     (x <= 4 ? " << config::format_number(300.0 * scale) << " : 1/0) with lines dt 2 lc " << i + 1 << " notitle";
+        gp << ", \\\n     (x <= 4 ? " << config::format_number(300.0 * scale) << " : 1/0) with lines dt 2 lc " << colour[rate] << " notitle";
       }
       ++i;
     }

@@ -49,7 +49,12 @@ class Meter final : public runtime::CycleObserver {
       first_ = false;
     }
     worst_mismatch_ = std::max(worst_mismatch_, std::abs(plant_.time() - t0_ - rec.t));
+    if (rt.state() == State::kEngaging) payload_kg_ = rt.payload().estimate();
     if (rt.tracking()) {
+      bool at_limit = false;
+      for (double f : rec.tau) at_limit = at_limit || std::abs(f) >= rt.force_limit() * (1.0 - 1e-9);
+      saturated_cycles_ += at_limit ? 1 : 0;
+      period_s_ = rt.period();
       const LegVec& q = plant_.leg_length();
       for (std::size_t i = 0; i < rec.q_ref.size(); ++i) {
         max_dq_true_ = std::max(max_dq_true_, std::abs(rec.q_ref[i] - q[static_cast<Eigen::Index>(i)]));
@@ -83,6 +88,7 @@ class Meter final : public runtime::CycleObserver {
     m.force_steps = steps_;
     m.force_step_rms_n = steps_ == 0 ? 0.0 : std::sqrt(sum_sq_ / static_cast<double>(steps_));
     m.force_step_max_n = max_step_;
+    m.saturated_ms = 1e3 * static_cast<double>(saturated_cycles_) * period_s_;
     mismatch = worst_mismatch_;
   }
 
@@ -99,6 +105,12 @@ class Meter final : public runtime::CycleObserver {
   double sum_sq_ = 0.0;
   double max_step_ = 0.0;
   std::uint64_t steps_ = 0;
+  std::uint64_t saturated_cycles_ = 0;
+  double period_s_ = 0.0;
+  double payload_kg_ = 0.0;
+
+ public:
+  double payload_kg() const noexcept { return payload_kg_; }
 };
 
 }  // namespace
@@ -145,6 +157,7 @@ CellResult run_cell(const Cell& cell, const CellConfig& config, const RunOptions
   r.finished = rt.script_done() && rt.at_rest();
   r.m.max_dq_mm = 1e3 * rt.max_abs_dq_engaged();
   meter.fill(r.m, r.worst_time_mismatch_s);
+  if (rt.payload().adapts()) r.m.payload_ratio = meter.payload_kg() / config.plant_platform.mass.platform.mass;
   if (rt.fault().fault != runtime::Fault::kNone)
     r.fault = runtime::to_string(rt.fault().fault);
   else if (!r.finished)

@@ -69,6 +69,24 @@ std::optional<double> force_step_rms_bound_n(const Cell& c) {
   return (c.noise_um > 0.0 ? 500.0 : 300.0) * scale;
 }
 
+std::optional<double> dq_model_target_mm(const Cell& c) {
+  if (c.controller != kDefaultLaw || c.feedforward != "model") return std::nullopt;
+  if (c.payload_scale < 0.8 - kSlack || !at_most(c.payload_scale, 1.6)) return std::nullopt;
+  const double tau = c.tau_ms();
+  double b = 0.0;
+  if (at_most(tau, 2.0))
+    b = 0.5;
+  else if (at_most(tau, 4.0))
+    b = 1.0;
+  else if (at_most(tau, 8.0))
+    b = 2.0;
+  else
+    return std::nullopt;
+  if (c.velocity == sim::VelocitySource::kEstimated) b *= 1.3;
+  if (c.noise_um > 0.0) b += 0.3;
+  return b;
+}
+
 std::vector<Failure> check(const CellResult& r) {
   std::vector<Failure> out;
   if (!asserted(r.cell)) return out;
@@ -77,6 +95,13 @@ std::vector<Failure> check(const CellResult& r) {
   if (const auto b = dq_assured_mm(r.cell); b && !(r.m.max_dq_mm <= *b))
     out.push_back({"max_dq_mm", r.m.max_dq_mm, *b,
                    "max_dq_mm " + fmt("%.3f", r.m.max_dq_mm) + " > " + fmt("%.3g", *b) + " (assured)" + where});
+  if (const auto b = dq_model_target_mm(r.cell); b && r.m.saturated_ms <= 0.0 && !(r.m.max_dq_mm <= *b))
+    out.push_back({"max_dq_mm", r.m.max_dq_mm, *b,
+                   "max_dq_mm " + fmt("%.3f", r.m.max_dq_mm) + " > " + fmt("%.3g", *b) + " (the model feedforward's target)" + where});
+  if (r.m.payload_ratio > 0.0 && !(std::abs(r.m.payload_ratio - 1.0) <= kPayloadTolerance))
+    out.push_back({"payload_ratio", r.m.payload_ratio, 1.0 + kPayloadTolerance,
+                   "payload_ratio " + fmt("%.4f", r.m.payload_ratio) + ": the identified mass is off the plant's by more than " +
+                       fmt("%.0f", 100.0 * kPayloadTolerance) + " %" + where});
   if (const auto b = force_step_rms_bound_n(r.cell); b && !(r.m.force_step_rms_n <= *b))
     out.push_back({"force_step_rms_n", r.m.force_step_rms_n, *b,
                    "force_step_rms_n " + fmt("%.1f", r.m.force_step_rms_n) + " > " + config::format_number(*b) + where +
@@ -95,6 +120,11 @@ std::string targets_description() {
          "    above 1.3 (docs/control-tuning.md).\n"
          "It reports, per cell and counted, the issue's targets: max_dq_mm at payloads 0.8..1.3 <= 1.0 mm (tau <= 1 ms),\n"
          "  1.5 mm (tau <= 2 ms), 2 mm (tau <= 3 ms), 3 mm (tau <= 4 ms); above 1.3 up to 1.6 <= 2 mm (tau <= 2 ms).\n"
+         "With feedforward model (the default) it asserts besides: max_dq_mm at payloads 0.8..1.6 <= 0.5 mm (tau <= 2 ms),\n"
+         "  1.0 mm (tau <= 4 ms), 2.0 mm (tau <= 8 ms), x 1.3 with an estimated velocity, + 0.3 mm with noise, in every cell\n"
+         "  whose tracking never had a leg at the force limit (saturated_ms 0; the others are listed as out of reach: the\n"
+         "  reference asks for more force than the actuators give); and the payload identified within 3 % of the plant's\n"
+         "  mass by the end of ENGAGING (payload_ratio, where the identification is on).\n"
          "Other laws (pid) are reported, never asserted. It exits 1 listing every failed cell and bound.";
 }
 

@@ -60,7 +60,7 @@ RunResult run(const PlatformDescription& platform, const trajectory::Trajectory&
     return res;
   }
   control::Controller& ctl = *made.controller;
-  control::ControlStep step(ctl, platform.geometry);
+  control::ControlStep step(ctl, platform.geometry, nullptr, spec.model_feedforward ? &model : nullptr);
 
   sim::Plant plant(platform, spec.plant);
   const trajectory::PoseSample s0 = traj.sample(0.0);
@@ -73,7 +73,7 @@ RunResult run(const PlatformDescription& platform, const trajectory::Trajectory&
     return res;
   }
   ctl.reset();
-  ctl.preload(plant.actuator_force());
+  step.preload(plant.actuator_force(), start);
 
   const double dt = 1.0 / spec.control_rate;
   const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / spec.control_rate));

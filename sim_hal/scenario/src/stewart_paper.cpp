@@ -52,7 +52,7 @@ double ours(const scenario::MaxErrors& m, int row) {
 }
 
 struct Run {
-  std::string label;       // as in table2.csv: proposed-paper, proposed-default, as, pid, sun
+  std::string label;       // as in table2.csv: proposed-paper, proposed-default, proposed-model, as, pid, sun
   std::string controller;  // factory name
   scenario::PlantVariant plant;
   scenario::RunResult result;
@@ -200,7 +200,7 @@ int main(int argc, char** argv) {
   const trajectory::PaperTrajectory traj(topt);
 
   std::vector<std::pair<std::string, std::string>> controllers = {
-      {"proposed-paper", "proposed-paper"}, {"proposed-default", "proposed"}, {"as", "as"}, {"pid", "pid"}};
+      {"proposed-paper", "proposed-paper"}, {"proposed-default", "proposed"}, {"proposed-model", "proposed"}, {"as", "as"}, {"pid", "pid"}};
   if (with_sun) controllers.emplace_back("sun", "sun");
 
   std::vector<Run> runs;
@@ -212,6 +212,7 @@ int main(int argc, char** argv) {
       spec.gains = control::default_gains(name);
       spec.plant = scenario::plant_config(pv, platform);
       spec.duration = duration;
+      spec.model_feedforward = label == "proposed-model";
       Run run{label, name, pv, scenario::run(platform, traj, spec), {}};
       if (!run.result.error.empty()) {
         std::fprintf(stderr, "stewart-paper: %s on the %s plant: %s\n", label.c_str(), pn.c_str(), run.result.error.c_str());

@@ -269,6 +269,9 @@ void read_controller(const Document& doc, RuntimeConfig& c, bool derive, const s
     name = c.controller.name;
   }
   c.controller.name = name;
+  c.controller.feedforward = t.optional_string("feedforward", control::default_feedforward(name), {"model", "decentralised"});
+  if (c.controller.feedforward == "model" && name == "as")
+    t.error("feedforward", "the as law feeds its own adaptive model forward; accepted with it: \"decentralised\", got \"model\"");
   // Default: the backend's (one cycle over CAN, where a drive answers the
   // SYNC of the cycle before; the simulated sensor's latency on the sim
   // backend, known exactly).

@@ -111,6 +111,7 @@ std::string describe(const RuntimeConfig& c, BackendSections backends) {
 
   o.table("controller");
   o.kv("name", str(c.controller.name));
+  o.kv("feedforward", str(c.controller.feedforward));
   config::describe_keys<ControllerConfig>(o, c.controller, keys::kController);
   o.table("controller.tuning");
   config::describe_keys<ControllerConfig::Tuning>(o, c.controller.tuning, keys::kTuning);

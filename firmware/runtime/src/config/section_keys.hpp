@@ -105,6 +105,8 @@ inline const Key<ControllerConfig> kController[] = {
     {"friction_adaptation", &ControllerConfig::friction_adaptation, Range::closed(0.0, 1e9), 0, 0, "[1/s]",
      "bandwidth of its online identification; 0 = off"},
     {"friction_max", &ControllerConfig::friction_max, Range::closed(0.0, 1e5), 0, 0, "[N]", "per leg: the identified friction's bound"},
+    {"payload_forgetting_time", &ControllerConfig::payload_forgetting_time, Range::closed(0.0, 3600.0), 0, 0, "[s]",
+     "memory of the payload's online identification; 0 = off"},
 };
 
 using Tuning = ControllerConfig::Tuning;

@@ -37,8 +37,15 @@ const char* to_string(Phase p) noexcept {
 }
 
 namespace {
-control::FrictionCompensationOptions friction_options(const ControllerConfig& c) {
+control::FrictionCompensationOptions friction_options(const RuntimeConfig& cfg) {
+  const ControllerConfig& c = cfg.controller;
   control::FrictionCompensationOptions o;
+  // The payload: between the masses the derived gains hold for.
+  const double m = cfg.platform.mass.platform.mass;
+  o.payload.nominal = m;
+  o.payload.min = c.tuning.payload_min * m;
+  o.payload.max = c.tuning.payload_max * m;
+  o.payload.forgetting_time = c.payload_forgetting_time;
   o.estimator.initial = c.friction_compensation;
   o.estimator.max = c.friction_max;
   o.estimator.rate = c.friction_adaptation;
@@ -61,7 +68,7 @@ Runtime::Runtime(const RuntimeConfig& cfg, hal::Actuators& actuators, ReferenceS
       limiter_(cfg.platform, cfg.limits, 1.0 / cfg.loop.rate_hz),
       dt_(1.0 / cfg.loop.rate_hz),
       force_limit_(cfg.limits.force > 0.0 ? cfg.limits.force : cfg.platform.actuator.force_limit()),
-      friction_(*model_, cfg.platform.geometry, friction_options(cfg.controller)),
+      friction_(*model_, cfg.platform.geometry, friction_options(cfg)),
       hold_(*model_, hold_gains_for(cfg)),
       monitors_(cfg.watchdog),
       io_(io),
@@ -82,7 +89,8 @@ Runtime::Runtime(const RuntimeConfig& cfg, hal::Actuators& actuators, ReferenceS
     return;
   }
   controller_ = std::move(made.controller);
-  step_ = std::make_unique<control::ControlStep>(*controller_, cfg.platform.geometry, &friction_);
+  step_ = std::make_unique<control::ControlStep>(*controller_, cfg.platform.geometry, &friction_,
+                                                 cfg.controller.feedforward == "model" ? model_.get() : nullptr);
   pose_ = cfg.platform.park;
 }
 
@@ -404,7 +412,8 @@ void Runtime::handle_command(OperatorCommand c, std::int64_t now_ns) noexcept {
       LegVec holding;
       for (int i = 0; i < kLegs; ++i) holding[i] = fb_.leg[idx(i)].force;
       controller_->reset();
-      controller_->preload(holding);
+      step_->restart_identification();
+      step_->preload(holding, pose_);
       move_ = MovePath(pose_, cfg_.platform.neutral, cfg_.motion.engage_velocity, cfg_.motion.engage_acceleration);
       limiter_.reset(pose_);
       hold_.hold_at(last_q_);
@@ -497,7 +506,7 @@ void Runtime::rescue(std::int64_t now_ns) noexcept {
   enabled_at_ns_ = now_ns;
   monitors_.reset();
   controller_->reset();
-  controller_->preload(model_->static_forces(pose_));
+  step_->preload(model_->static_forces(pose_), pose_);
   limiter_.reset(pose_);
   hold_.hold_at(last_q_);
   rescuing_ = true;
@@ -546,14 +555,14 @@ Runtime::Step Runtime::step_engaging(double t, std::int64_t now_ns) noexcept {
     // without a cycle of no command between them, from the force the hold
     // gave last (what the drives hold the platform with now; on CAN the
     // torque a drive reported at the engage was a braked drive's, 0).
-    controller_->preload(cmd_force());
+    step_->preload(cmd_force(), limiter_.current().pose);
     power_ = Power::kOn;
     enter(State::kEngaging, Phase::kRising, now_ns);
     t = 0.0;
   }
   const PoseSample ref = limit(move_.sample(t));
   if (t >= move_.duration()) {
-    enter(State::kEngaged, Phase::kTracking, now_ns);
+  enter(State::kEngaged, Phase::kTracking, now_ns);
     engaged_t0_ = 0.0;
     ref_missing_since_.reset();
     if (source_ != nullptr) {
@@ -606,7 +615,7 @@ PoseSample Runtime::reference(double t) noexcept {
 Runtime::Step Runtime::step_stopping(double t, std::int64_t now_ns) noexcept {
   if (phase_ == Phase::kWaitingForDrives) {  // the rescue's drives coming up (rescue())
     if (!drives_came_up(t, now_ns)) return {limiter_.current(), false};
-    controller_->preload(cmd_force());
+    step_->preload(cmd_force(), limiter_.current().pose);
     power_ = Power::kOn;
     phase_ = Phase::kDescending;
     stop_settle_t_ = t;
@@ -764,6 +773,7 @@ bool Runtime::control_and_write(const control::LegMeasurement& meas, const LegMo
   // by its own sample's age.
   control::SampleTiming timing;
   timing.learn = state_ == State::kEngaged;
+  timing.learn_payload = state_ == State::kEngaging || state_ == State::kEngaged;
   for (int i = 0; i < kLegs; ++i) {
     timing.fresh = timing.fresh && fresh_[idx(i)];
     timing.age_cycles[idx(i)] = static_cast<double>(now_ns - fb_.leg[idx(i)].stamp_ns) * 1e-9 / dt_;

@@ -30,6 +30,16 @@ struct LegReference {
   LegVec q = LegVec::Zero();    // q^d [m]
   LegVec qd = LegVec::Zero();   // dq^d/dt [m/s]
   LegVec qdd = LegVec::Zero();  // d²q^d/dt² [m/s^2]
+  // The model-based feedforward ([controller] feedforward = "model"): the
+  // leg forces the platform's inverse dynamics give for the reference motion
+  // (gravity and inertia of the plate and the twelve leg bodies) [N]. With
+  // model_force a decentralised law feeds this forward in place of its own
+  // feedforward of the reference acceleration (the proposed law's KM q̈d; its
+  // KM keeps acting on the rest of w, the feedback part) and adds it inside
+  // its force limit; the adaptive bias then carries only what the model
+  // misses. Without it, force is ignored.
+  LegVec force = LegVec::Zero();
+  bool model_force = false;
 };
 
 // Measured leg motion (drive encoders).

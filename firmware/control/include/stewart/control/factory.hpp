@@ -35,6 +35,14 @@ const std::vector<std::string>& controller_names();
 // presets; other fields keep their defaults. Unknown names give the defaults.
 ControllerGains default_gains(std::string_view name);
 
+// The feedforward a law runs with unless [controller] feedforward says
+// otherwise: "model" (the platform's inverse dynamics of the reference,
+// step.hpp) for the default law, "proposed", whose tracking the sweep shows
+// it improves in every cell; "decentralised" for the published presets
+// (proposed-paper, sun: the paper's own), the PID baseline and A-S (whose
+// model is its own).
+const char* default_feedforward(std::string_view name) noexcept;
+
 struct MakeResult {
   std::unique_ptr<Controller> controller;  // null on error
   std::string error;                       // why, when controller is null

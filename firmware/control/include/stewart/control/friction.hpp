@@ -28,11 +28,15 @@
 // residual it learns from, formed from the forces written in the last cycles
 // (the motion a leg's sample shows answers a force written as many cycles
 // before as the sample is old: each leg by its own age) and the rigid-body
-// model of the measured motion.
+// model of the measured motion. The same residual, less the friction fed
+// forward, identifies the payload (payload.hpp) where that is configured:
+// the model's platform mass is then the identified one, in the residual as
+// in the feedforward.
 #pragma once
 
 #include <array>
 
+#include "stewart/control/payload.hpp"
 #include "stewart/model/dynamics.hpp"
 #include "stewart/model/kinematics.hpp"
 #include "stewart/model/types.hpp"
@@ -68,6 +72,7 @@ class FrictionEstimator {
 
 struct FrictionCompensationOptions {
   FrictionEstimatorOptions estimator;
+  PayloadEstimatorOptions payload;  // forgetting_time 0: the model's platform mass, not identified
   double velocity_scale = 2e-3;  // [m/s] v_s: the feed-forward is F tanh(q'_ref / v_s)
 };
 
@@ -77,9 +82,13 @@ class FrictionCompensation {
   static constexpr int kHistory = 20;
 
   FrictionCompensation(const Dynamics& model, const Geometry& geometry, const FrictionCompensationOptions& o) noexcept
-      : model_(&model), geometry_(geometry), opt_(o), estimator_(o.estimator) {}
+      : model_(&model), geometry_(geometry), opt_(o), estimator_(o.estimator), payload_(o.payload) {}
 
   bool adapts() const noexcept { return estimator_.adapts(); }
+  // The payload's identification (payload.hpp); its fed_forward() is the
+  // platform mass of every model force the step computes.
+  const PayloadEstimator& payload() const noexcept { return payload_; }
+  PayloadEstimator& payload() noexcept { return payload_; }
   // Each leg's Coulomb friction fed forward now [N].
   const LegVec& estimate() const noexcept { return estimator_.estimate(); }
   // The force each leg gets on top of its law's: F_i tanh(q'_ref,i / v_s).
@@ -88,9 +97,14 @@ class FrictionCompensation {
   // Once per cycle in which the law runs, before its forces are written:
   // `pose` from the measured legs `q_dot` (fresh: every leg's sample is new
   // this cycle), each leg's sample age in cycles, and its reference
-  // acceleration. `learn`: the motion is one to learn from (tracking).
+  // acceleration. `learn`: the motion is one to learn the friction from
+  // (tracking); `learn_payload`: the payload (engaging and tracking), whose
+  // model takes the reference's twist rate `twist_dot_ref` (quasi-static
+  // samples only: it is the measured one's, without the noise of a
+  // difference of measured velocities, which would enter the regressor
+  // itself and bias the mass low).
   void identify(const Pose& pose, const LegVec& q_dot, const std::array<double, kLegs>& age_cycles, bool fresh,
-                const LegVec& qdd_ref, bool learn, double dt) noexcept;
+                const LegVec& qdd_ref, const Vec6& twist_dot_ref, bool learn, bool learn_payload, double dt) noexcept;
   // What the cycle wrote; not_written() when it wrote nothing (the history
   // of consecutive writes restarts).
   void written(const LegVec& force) noexcept;
@@ -101,6 +115,7 @@ class FrictionCompensation {
   Geometry geometry_;
   FrictionCompensationOptions opt_;
   FrictionEstimator estimator_;
+  PayloadEstimator payload_;
   std::array<LegVec, kHistory + 2> force_hist_{};
   int head_ = 0;
   int written_run_ = 0;  // consecutive cycles with forces written (up to the history)

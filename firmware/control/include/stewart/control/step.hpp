@@ -32,14 +32,31 @@ struct PlatformReference {
 struct SampleTiming {
   std::array<double, kLegs> age_cycles{};  // how old each leg's sample is [cycles]
   bool fresh = true;                       // every leg's sample is new this cycle
-  bool learn = false;                      // the motion is one to learn from (tracking)
+  bool learn = false;                      // the motion is one to learn the friction from (tracking)
+  bool learn_payload = false;              // ... the payload from (engaging and tracking)
 };
 
 class ControlStep {
  public:
-  // friction: null for none. Both outlive the step.
-  ControlStep(Controller& law, const Geometry& geometry, FrictionCompensation* friction = nullptr) noexcept
-      : law_(law), geometry_(geometry), friction_(friction) {}
+  // friction: null for none. feedforward: the platform model whose inverse
+  // dynamics of the reference the law feeds forward (LegReference::force,
+  // [controller] feedforward = "model"); null for the law's own,
+  // decentralised feedforward. All three outlive the step.
+  ControlStep(Controller& law, const Geometry& geometry, FrictionCompensation* friction = nullptr,
+              const Dynamics* feedforward = nullptr) noexcept
+      : law_(law), geometry_(geometry), friction_(friction), feedforward_(feedforward) {}
+
+  bool model_feedforward() const noexcept { return feedforward_ != nullptr; }
+  // The law's preload (Controller::preload) for a platform held at rest at
+  // `pose` by `holding`: with the model fed forward, the law carries only
+  // what the model's static forces there do not.
+  void preload(const LegVec& holding, const Pose& pose) noexcept;
+  // An engage: the payload's identification starts afresh (what rides may
+  // have changed while parked), from the mass it fed forward last.
+  void restart_identification() noexcept;
+  // The platform mass the model's forces use now [kg]: the identified one
+  // (friction.hpp, payload.hpp), else the model's.
+  double platform_mass() const noexcept;
 
   // One step: out.force is the law's force plus the friction fed forward
   // (out.status a fault: zero, the caller stops the drives).
@@ -55,9 +72,14 @@ class ControlStep {
   }
 
  private:
+  // The model's force for the platform at `s` accelerating at twist_dot,
+  // with the platform mass the identification feeds forward.
+  LegVec model_force(const RigidState& s, const Vec6& twist_dot) const noexcept;
+
   Controller& law_;
   Geometry geometry_;
   FrictionCompensation* friction_;
+  const Dynamics* feedforward_;
 };
 
 }  // namespace stewart::control

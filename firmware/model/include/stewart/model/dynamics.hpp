@@ -65,6 +65,13 @@ class Dynamics {
   // Leg forces tau that produce twist_dot at state s: J^T tau = M twist_dot + h.
   LegVec inverse_dynamics(const RigidState& s, const Vec6& twist_dot) const noexcept;
 
+  // The inverse dynamics and, from the same leg geometry, its platform column:
+  // the leg forces per kilogram of platform mass (its inertia scaled alike,
+  // gravity included), so that a platform of mass m' where the model has m
+  // needs total + (m' - m) * platform. mass_regressor()'s first column.
+  void inverse_dynamics_and_platform_column(const RigidState& s, const Vec6& twist_dot, LegVec& total,
+                                            LegVec& platform) const noexcept;
+
   // Columns: inverse dynamics with a unit mass (and inertia scaled alike) in
   // the platform, the upper leg bodies, the lower leg bodies; gravity included.
   Mat63 mass_regressor(const RigidState& s, const Vec6& twist_dot) const noexcept;

@@ -126,6 +126,12 @@ struct MotionConfig {
 
 struct ControllerConfig {
   std::string name = "proposed";
+  // What the law feeds forward: "model", the platform's inverse dynamics of
+  // the reference (control/step.hpp), or "decentralised", the law's own
+  // per-leg feedforward (the paper's KM w + KC v + KG). The A-S law carries
+  // its own model and takes "decentralised" only. Default:
+  // control::default_feedforward(name), "model" for "proposed".
+  std::string feedforward = "model";
   // Control cycles from a measurement to the cycle that uses it; default the
   // backend's (config::FeedbackTraits): 1 over CAN (a drive's answer to the
   // SYNC of the cycle before), [sim.sensor] latency_cycles on the sim backend. The default law's gains are derived
@@ -143,6 +149,9 @@ struct ControllerConfig {
   // [0, friction_max] [N]; rate 0 = F stays friction_compensation.
   double friction_adaptation = 2.0;
   double friction_max = 1000.0;
+  // The payload identified on line (control/payload.hpp): the least
+  // squares' memory [s]; 0 = the platform mass of [platform], not identified.
+  double payload_forgetting_time = 30.0;
   // [controller.tuning]: what the default law's gains are derived for
   // (stewart/control/tuning.hpp); the gains [controller.proposed] gives
   // override the derived ones key by key.

@@ -161,6 +161,14 @@ class Runtime {
   // Each leg's Coulomb friction fed forward now [N]: [controller]
   // friction_compensation, then what the online identification found.
   const LegVec& friction_estimate() const noexcept { return friction_.estimate(); }
+  // The payload identified on line ([controller] payload_forgetting_time,
+  // control/payload.hpp): the platform mass [kg] it found (the configured one
+  // until enough quasi-static motion has excited it), and the mass the model
+  // feedforward uses now.
+  const control::PayloadEstimator& payload() const noexcept { return friction_.payload(); }
+  // The bound every force sent to the drives is held within [N].
+  double force_limit() const noexcept { return force_limit_; }
+  double period() const noexcept { return dt_; }  // [s]
   // The hold while the drives come up, as derived for the installation.
   const control::HoldGains& hold_gains() const noexcept { return hold_.gains(); }
   // True for exactly one cycle after a fault was latched (report it once).

@@ -20,6 +20,8 @@ struct Cell {
   sim::VelocitySource velocity = sim::VelocitySource::kExact;
   double noise_um = 0.0;             // 0 = none; N: position noise N um, velocity noise N mm/s (exact velocity)
   std::string controller = "proposed";
+  // [controller] feedforward: "model" or "decentralised" (control::default_feedforward(controller) unless a grid varies it).
+  std::string feedforward = "model";
 
   double period_s() const noexcept { return 1.0 / rate_hz; }
   // tau = (d + 1) / rate: the delay from a sample to the force that answers
@@ -50,11 +52,12 @@ struct Dimensions {
   std::vector<sim::VelocitySource> velocities;
   std::vector<double> noises_um;
   std::vector<std::string> controllers;
+  std::vector<std::string> feedforwards;  // "model", "decentralised"
 };
 
 // The full grid's dimensions: rates 250, 500, 1000, 2000 Hz; delays 0..3
 // cycles; payloads 0.8, 1.0, 1.3, 1.6; velocity exact, estimated; noise none,
-// 2um; controllers proposed, pid (512 cells).
+// 2um; controllers proposed, pid; feedforward model, decentralised (1024 cells).
 Dimensions full_dimensions();
 // Every combination, rate outermost, controller innermost.
 std::vector<Cell> product(const Dimensions& d);
@@ -69,5 +72,7 @@ std::vector<Cell> filter(const std::vector<Cell>& cells, const Dimensions& d);
 
 // The default law: the one --check asserts.
 inline constexpr std::string_view kDefaultLaw = "proposed";
+// The feedforwards a cell can have ([controller] feedforward).
+inline constexpr std::string_view kFeedforwards[] = {"model", "decentralised"};
 
 }  // namespace stewart::sweep

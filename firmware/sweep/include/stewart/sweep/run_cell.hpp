@@ -26,6 +26,13 @@ struct CellMetrics {
   double force_step_rms_n = 0.0;
   double force_step_max_n = 0.0;
   std::uint64_t force_steps = 0;  // cycles counted
+  // Tracking time in which some leg's force was at the force limit [ms]:
+  // the reference asked for more than the actuators give, and no law can
+  // follow it there.
+  double saturated_ms = 0.0;
+  // The platform mass the payload's identification found by the end of
+  // ENGAGING, over the plant's [-]: 1 = exact (0: not identified).
+  double payload_ratio = 0.0;
 };
 
 struct CellResult {

@@ -31,6 +31,17 @@ namespace stewart::sweep {
 std::optional<double> dq_bound_mm(const Cell& c);  // the target
 std::optional<double> dq_assured_mm(const Cell& c);  // what --check asserts (where the target applies)
 std::optional<double> force_step_rms_bound_n(const Cell& c);
+// The model feedforward's target (the default law with feedforward "model",
+// any payload 0.8..1.6, the controller not told): max_dq_mm <= 0.5 mm for
+// tau <= 2 ms, 1.0 mm for tau <= 4 ms, 2.0 mm for tau <= 8 ms; x 1.3 with an
+// estimated velocity; + 0.3 mm with position noise. Asserted in every cell
+// whose tracking never had a leg at the force limit (saturated_ms 0): where
+// the reference asks for more force than the actuators give, no law follows
+// it, and the cell is reported as out of reach instead.
+std::optional<double> dq_model_target_mm(const Cell& c);
+// The payload's identification: within 3 % of the plant's mass by the end
+// of ENGAGING (asserted where it is on: payload_ratio > 0).
+inline constexpr double kPayloadTolerance = 0.03;
 // Whether --check asserts anything about this cell (the default law's).
 bool asserted(const Cell& c);
 

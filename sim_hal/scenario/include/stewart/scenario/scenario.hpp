@@ -34,6 +34,10 @@ struct RunSpec {
   double control_rate = 1000.0;  // [Hz]
   bool start_at_reference = true;  // start at the trajectory's t = 0 pose (else: neutral), at rest
   bool record = true;              // keep one Row per control cycle
+  // The platform's inverse dynamics of the reference fed forward
+  // ([controller] feedforward = "model", control/step.hpp), with the model's
+  // masses (the plant's: what the payload's identification converges to).
+  bool model_feedforward = false;
 };
 
 // One control cycle, sampled before the plant advances.
