@@ -876,9 +876,13 @@ int main(int argc, char** argv) {
   // The payload identified on line ([controller] payload_forgetting_time).
   if (const control::PayloadEstimator& pl = rt.payload(); pl.adapts() && (pl.information() > 0.0 || rt.tracking_cycles() > 0)) {
     const double nominal = cfg.platform.mass.platform.mass;
+    const Vec3 c = pl.com();
     if (pl.excited())
-      std::fprintf(stderr, "stewartd: payload: platform mass %.1f kg identified ([platform] mass %.1f kg: %+.1f %%), %.1f kg fed forward\n",
-                   pl.estimate(), nominal, std::round(1000.0 * (pl.estimate() / nominal - 1.0)) / 10.0 + 0.0, pl.fed_forward());
+      std::fprintf(stderr,
+                   "stewartd: payload: platform mass %.1f kg identified ([platform] mass %.1f kg: %+.1f %%), centre of mass [%.3f, %.3f, "
+                   "%.3f] m; %.1f kg fed forward\n",
+                   pl.estimate(), nominal, std::round(1000.0 * (pl.estimate() / nominal - 1.0)) / 10.0 + 0.0, c.x() + 0.0, c.y() + 0.0,
+                   c.z() + 0.0, pl.fed_forward());
     else
       std::fprintf(stderr,
                    "stewartd: payload: not identified (too little quasi-static motion since the last engage); %.1f kg fed forward "

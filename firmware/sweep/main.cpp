@@ -74,7 +74,7 @@ void no_repeats(const std::string& option, const std::vector<T>& v, const std::v
 Dimensions parse_dimensions(const std::vector<std::string>& rates, const std::vector<std::string>& delays,
                             const std::vector<std::string>& payloads, const std::vector<std::string>& velocities,
                             const std::vector<std::string>& noises, const std::vector<std::string>& controllers,
-                            const std::vector<std::string>& feedforwards) {
+                            const std::vector<std::string>& feedforwards, const std::vector<std::string>& coms) {
   Dimensions d;
   for (const std::string& t : rates) {
     const double v = parse_number("--rates", t);
@@ -125,6 +125,12 @@ Dimensions parse_dimensions(const std::vector<std::string>& rates, const std::ve
       throw UsageError{"--feedforward " + t + ": must be model or decentralised"};
   d.feedforwards = feedforwards;
   no_repeats("--feedforward", d.feedforwards, feedforwards);
+  for (const std::string& t : coms) {
+    const double v = parse_number("--com", t);
+    if (!(std::abs(v) <= 1.0)) throw UsageError{"--com " + t + ": must be in [-1, 1] m (the plant's centre of mass forward of the platform origin)"};
+    d.coms_m.push_back(v);
+  }
+  no_repeats("--com", d.coms_m, coms);
   return d;
 }
 
@@ -150,12 +156,16 @@ void check_in_reduced(const Dimensions& d) {
   for (const std::string& v : d.feedforwards)
     if (!has([&v](const Cell& c) { return c.feedforward == v; }))
       throw UsageError{"--feedforward " + v + ": no cell of the reduced grid has this feedforward (it has model, decentralised)"};
+  for (double v : d.coms_m)
+    if (!has([v](const Cell& c) { return std::abs(c.com_m - v) < 1e-9; }))
+      throw UsageError{"--com " + config::format_number(v) + ": no cell of the reduced grid has this centre of mass (it has 0, 0.3)"};
 }
 
 // DIR/logs/<this>.csv: "rate1000_delay1_payload1.00_exact_none_proposed_model".
 std::string log_name(const Cell& c) {
   return "rate" + rate_text(c.rate_hz) + "_delay" + std::to_string(c.delay_cycles) + "_payload" + payload_text(c.payload_scale) + "_" +
-         sim::to_string(c.velocity) + "_" + noise_name(c.noise_um) + "_" + c.controller + "_" + c.feedforward;
+         (c.com_m != 0.0 ? "_com" + config::format_number(c.com_m) : std::string()) + "_" + sim::to_string(c.velocity) + "_" +
+         noise_name(c.noise_um) + "_" + c.controller + "_" + c.feedforward;
 }
 
 }  // namespace
@@ -174,7 +184,7 @@ int main(int argc, char** argv) {
       "  feedback_timeout = (D + 2) periods where the base's is shorter (else a delayed sample would read stale, or the\n"
       "  loader refuse the rate; the summary counts these cells).\n"
       "The payload scales the PLANT's platform mass and inertia only (not the legs'); the runtime and its controller keep\n"
-      "the nominal platform. A cell that has not parked after --max-sim-seconds is a \"timeout\".\n"
+      "the nominal platform; --com moves the PLANT's platform centre of mass forward alike. A cell that has not parked after --max-sim-seconds is a \"timeout\".\n"
       "\n"
       "Per cell (every cycle, from a cycle observer): max_dq_mm = the runtime's max |dq| while tracking (against the\n"
       "measured lengths, stewartd's figure); max_dq_true_mm = max |q_ref - the plant's true length| over the same cycles;\n"
@@ -182,8 +192,8 @@ int main(int argc, char** argv) {
       "PARKING or SAFE_STOP whose previous cycle also wrote forces, the largest |tau_i(k) - tau_i(k-1)| of the six legs,\n"
       "its RMS and max; saturated_ms = tracking time with some leg's force at the force limit (the reference asks for\n"
       "more than the actuators give: no law follows it there); payload_ratio = the platform mass the payload's online\n"
-      "identification had found by the end of ENGAGING over the plant's (0: not identified); fault = none, the latched\n"
-      "fault, or timeout.\n"
+      "identification had found by the end of ENGAGING over the plant's (0: not identified), com_error_mm = how far its\n"
+      "centre of mass then was from the plant's; fault = none, the latched fault, or timeout.\n"
       "\n"
       "Writes DIR/sweep.csv with the columns\n  " +
       std::string(kCsvHeader) +
@@ -193,7 +203,7 @@ int main(int argc, char** argv) {
       "\n"
       "--grid full (the default): the product of the lists below; by default rates 250,500,1000,2000, delays 0,1,2,3,\n"
       "payloads 0.8,1.0,1.3,1.6, velocity exact,estimated, noise none,2um, controllers proposed,pid, feedforward\n"
-      "model,decentralised (1024 cells).\n"
+      "model,decentralised, centre of mass 0,0.3 m forward (2048 cells).\n"
       "--grid reduced (what CTest's sweep_reduced runs, ~40 s of CPU): " +
       reduced_grid_description() +
       ".\nWith --grid reduced the lists select among its cells.\n"
@@ -206,7 +216,7 @@ int main(int argc, char** argv) {
   std::string out_dir;
   std::string config_path = stewart::default_config_file();
   std::string grid = "full";
-  std::vector<std::string> rates, delays, payloads, velocities, noises, controllers, feedforwards;
+  std::vector<std::string> rates, delays, payloads, velocities, noises, controllers, feedforwards, coms;
   unsigned jobs = std::max(1u, std::thread::hardware_concurrency());
   bool check_targets = false;
   bool logs = false;
@@ -222,6 +232,9 @@ int main(int argc, char** argv) {
       ->delimiter(',');
   app.add_option("--controllers", controllers, "Control laws, comma-separated: " + join(control::controller_names()))->delimiter(',');
   app.add_option("--feedforward", feedforwards, "Feedforwards ([controller] feedforward), comma-separated: model, decentralised")
+      ->delimiter(',');
+  app.add_option("--com", coms, "The plant's platform centre of mass forward of its origin [m], comma-separated, each in [-1, 1] (the "
+                 "controller's stays centred)")
       ->delimiter(',');
   app.add_option("--jobs", jobs, "Cells run at once (threads); default: the hardware's concurrency")
       ->capture_default_str()
@@ -241,7 +254,7 @@ int main(int argc, char** argv) {
   // 1. The cells.
   std::vector<Cell> cells;
   try {
-    const Dimensions given = parse_dimensions(rates, delays, payloads, velocities, noises, controllers, feedforwards);
+    const Dimensions given = parse_dimensions(rates, delays, payloads, velocities, noises, controllers, feedforwards, coms);
     if (grid == "reduced") {
       check_in_reduced(given);
       cells = filter(reduced_grid(), given);
@@ -254,6 +267,7 @@ int main(int argc, char** argv) {
       if (!given.noises_um.empty()) d.noises_um = given.noises_um;
       if (!given.controllers.empty()) d.controllers = given.controllers;
       if (!given.feedforwards.empty()) d.feedforwards = given.feedforwards;
+      if (!given.coms_m.empty()) d.coms_m = given.coms_m;
       cells = product(d);
     }
   } catch (const UsageError& e) {
@@ -393,13 +407,18 @@ int main(int argc, char** argv) {
                 missed.empty() ? "" : "; missed:", missed.c_str());
     // The model feedforward's targets: met, or out of reach (the force limit).
     std::size_t model_cells = 0, model_met = 0;
-    std::string out_of_reach;
+    std::string out_of_reach, estimated_missed;
     for (const CellResult& r : results) {
       const auto t = dq_model_target_mm(r.cell);
       if (!t) continue;
       ++model_cells;
       if (r.fault == "none" && r.m.max_dq_mm <= *t) {
         ++model_met;
+      } else if (r.m.saturated_ms <= 0.0 && r.cell.velocity == sim::VelocitySource::kEstimated) {
+        char buf[320];
+        std::snprintf(buf, sizeof buf, "  (estimated velocity, reported) %s: max_dq_mm %.3f, target %.3g mm\n", r.cell.key().c_str(),
+                      r.m.max_dq_mm, *t);
+        estimated_missed += buf;
       } else if (r.m.saturated_ms > 0.0) {
         char buf[320];
         std::snprintf(buf, sizeof buf, "  (out of reach) %s: max_dq_mm %.3f, target %.3g mm; a leg at the force limit for %.0f ms\n",
@@ -408,8 +427,10 @@ int main(int argc, char** argv) {
       }
     }
     if (model_cells > 0)
-      std::printf("\ntargets of the model feedforward (asserted where no leg reached the force limit): met in %zu of the %zu cells%s\n%s",
+      std::printf("\ntargets of the model feedforward (asserted with measured velocity where no leg reached the force limit): met in %zu of the %zu cells%s\n%s",
                   model_met, model_cells, out_of_reach.empty() ? "" : "; out of reach:", out_of_reach.c_str());
+    if (!estimated_missed.empty())
+      std::printf("missed with an estimated velocity (reported: the observer lags):\n%s", estimated_missed.c_str());
     std::string reported;
     std::size_t n_reported = 0;
     for (const CellResult& r : results)

@@ -1,7 +1,10 @@
-// The payload's online identification on synthetic samples: it finds the
-// mass from gravity-like regressors under noise, keeps the configured mass
-// until excited, hands the estimate over without a step, ignores samples
-// whose reference accelerates, and stays inside its bounds.
+// The payload's online identification on the reference platform's statics:
+// the residual is what a plant with another platform body needs at rest
+// beyond the model (exactly linear in the mass and first moment there), plus
+// noise. It finds the mass and the horizontal COM, keeps the COM's height
+// the configured one where a level platform cannot see it, keeps the
+// configured values until excited, hands over without a step, ignores
+// samples whose reference accelerates, and stays inside its bounds.
 #include "stewart/control/payload.hpp"
 
 #include <cmath>
@@ -9,11 +12,15 @@
 
 #include <gtest/gtest.h>
 
+#include "stewart/model/dynamics.hpp"
+#include "stewart/model/platform.hpp"
+
 namespace stewart::control {
 namespace {
 
 constexpr double kDt = 1e-3;
-constexpr double kNominal = 1200.0;
+const PlatformDescription kRef = reference_platform();
+const double kNominal = kRef.mass.platform.mass;
 
 PayloadEstimatorOptions options() {
   PayloadEstimatorOptions o;
@@ -24,45 +31,76 @@ PayloadEstimatorOptions options() {
   return o;
 }
 
-// The platform column of a platform held against gravity (about g / 6 per
-// leg, a little more on legs that lean), and the residual of a plant whose
-// platform weighs `mass`, with noise.
+// A plant whose platform weighs `mass` with its COM at `com`, at rest at a
+// pose; the model has the reference platform's.
 struct Samples {
   double mass = kNominal;
+  Vec3 com = Vec3::Zero();
   double noise = 0.0;  // [N] per leg
+  Pose pose = kRef.neutral;
   std::mt19937 rng{11};
-  LegVec column = (LegVec() << 1.70, 1.75, 1.68, 1.72, 1.74, 1.69).finished();
   void feed(PayloadEstimator& e, int n, const LegVec& qdd = LegVec::Zero()) {
+    const Dynamics model(kRef.geometry, kRef.mass);
+    MassProps m = kRef.mass;
+    m.platform.mass = mass;
+    m.platform.inertia *= mass / kNominal;
+    m.platform.com = com;
+    const Dynamics plant(kRef.geometry, m);
+    LegVec tau_model;
+    Mat64 Y;
+    model.inverse_dynamics_and_platform_regressor(rigid_state(pose), Vec6::Zero(), tau_model, Y);
+    const LegVec exact = plant.static_forces(pose) - tau_model;
     std::normal_distribution<double> w(0.0, 1.0);
     for (int k = 0; k < n; ++k) {
-      LegVec r = (mass - kNominal) * column;
+      LegVec r = exact;
       for (int i = 0; i < kLegs; ++i) r[i] += noise * w(rng);
-      e.update(r, column, qdd, kDt);
+      e.update(r, Y, qdd, kDt);
       e.advance(kDt);
     }
   }
 };
 
-TEST(PayloadEstimator, FindsTheMassFromStaticForcesUnderNoise) {
+TEST(PayloadEstimator, FindsTheMassAndTheHorizontalComFromStaticForcesUnderNoise) {
   PayloadEstimator e(options());
-  e.restart(kNominal);
+  e.restart();
   Samples s;
   s.mass = 1.3 * kNominal;
-  s.noise = 200.0;  // 200 N per leg, against 600 kg x 1.7 N/kg of offset
+  s.com = Vec3(0.3, -0.1, 0.2);
+  s.noise = 200.0;  // 200 N per leg
   s.feed(e, 1500);  // 1.5 s, after the 0.5 s the gate waits for
   ASSERT_TRUE(e.excited());
   EXPECT_NEAR(e.estimate(), s.mass, 0.01 * s.mass);
+  EXPECT_NEAR(e.com().x(), 0.3, 0.01);
+  EXPECT_NEAR(e.com().y(), -0.1, 0.01);
+  // At a level pose gravity has no moment about a vertical offset: the
+  // height stays the configured one (the prior), not some noise.
+  EXPECT_NEAR(e.com().z(), 0.0, 1e-3);
   s.feed(e, 3000);
   EXPECT_NEAR(e.fed_forward(), s.mass, 0.01 * s.mass) << "the handover (0.5 s) has long finished";
+  EXPECT_NEAR(e.fed_com().x(), 0.3, 0.01);
 }
 
-TEST(PayloadEstimator, KeepsTheConfiguredMassUntilExcitedAndHandsOverWithoutAStep) {
+TEST(PayloadEstimator, ATiltedPlatformShowsTheComsHeight) {
   PayloadEstimator e(options());
-  e.restart(kNominal);
+  e.restart();
+  Samples s;
+  s.mass = 1.2 * kNominal;
+  s.com = Vec3(0.1, 0.05, 0.25);
+  s.pose.angles = Vec3(0.15, 0.0, 0.0);
+  s.feed(e, 1000);
+  s.pose.angles = Vec3(0.0, -0.15, 0.0);
+  s.feed(e, 1000);
+  ASSERT_TRUE(e.excited());
+  EXPECT_NEAR(e.estimate(), s.mass, 0.005 * s.mass);
+  EXPECT_LT((e.com() - s.com).cwiseAbs().maxCoeff(), 0.005) << e.com().transpose();
+}
+
+TEST(PayloadEstimator, KeepsTheConfiguredValuesUntilExcitedAndHandsOverWithoutAStep) {
+  PayloadEstimator e(options());
+  e.restart();
   Samples s;
   s.mass = 1.5 * kNominal;
-  // The first 0.5 s: the acceleration window's quiet; then until the
-  // information reaches `excitation` the estimate is the nominal mass.
+  s.com = Vec3(0.3, 0.0, 0.0);
   double largest_step = 0.0, prev = e.fed_forward();
   int excited_at = -1;
   for (int k = 0; k < 3000; ++k) {
@@ -71,13 +109,15 @@ TEST(PayloadEstimator, KeepsTheConfiguredMassUntilExcitedAndHandsOverWithoutASte
     if (excited_at < 0) {
       EXPECT_EQ(e.estimate(), kNominal) << k;
       EXPECT_EQ(e.fed_forward(), kNominal) << k;
+      EXPECT_EQ(e.fed_com(), Vec3::Zero()) << k;
     }
     largest_step = std::max(largest_step, std::abs(e.fed_forward() - prev));
     prev = e.fed_forward();
   }
+  // The first 0.5 s are the acceleration window's quiet; then |y|^2 of the
+  // mass (about 17 (N/kg)^2) takes about half a second to reach 8.
   ASSERT_GT(excited_at, 500);
-  // |y|^2 = 17.8 (N/kg)^2: excitation 8 takes 0.45 s of samples after the gate's 0.5 s.
-  EXPECT_LT(excited_at, 1100);
+  EXPECT_LT(excited_at, 1200);
   // 600 kg handed over with a 0.5 s time constant: at most 600 x dt / 0.5 = 1.2 kg per cycle.
   EXPECT_LT(largest_step, 1.3);
   EXPECT_NEAR(e.fed_forward(), s.mass, 0.01 * s.mass);
@@ -85,7 +125,7 @@ TEST(PayloadEstimator, KeepsTheConfiguredMassUntilExcitedAndHandsOverWithoutASte
 
 TEST(PayloadEstimator, IgnoresSamplesWhileTheReferenceAccelerates) {
   PayloadEstimator e(options());
-  e.restart(kNominal);
+  e.restart();
   Samples s;
   s.mass = 1.4 * kNominal;
   s.feed(e, 3000, LegVec::Constant(2.0));  // 2 m/s^2: the measured motion's inertia would be in the residual
@@ -94,29 +134,31 @@ TEST(PayloadEstimator, IgnoresSamplesWhileTheReferenceAccelerates) {
   EXPECT_EQ(e.fed_forward(), kNominal);
 }
 
-TEST(PayloadEstimator, StaysWithinItsBoundsAndRestartsFromTheMassItFed) {
+TEST(PayloadEstimator, StaysWithinItsBoundsAndRestartsFromWhatItFed) {
   PayloadEstimator e(options());
-  e.restart(kNominal);
+  e.restart();
   Samples s;
   s.mass = 3.0 * kNominal;  // beyond payload_max: the gains do not hold there
+  s.com = Vec3(0.9, 0.0, 0.0);
   s.feed(e, 6000);
   EXPECT_DOUBLE_EQ(e.estimate(), 1.6 * kNominal);
-  EXPECT_LE(e.fed_forward(), 1.6 * kNominal);
+  EXPECT_LE(e.com().x(), 0.5 + 1e-12);
   const double fed = e.fed_forward();
-  e.restart(fed);  // an engage: a fresh identification, from the mass fed last
+  e.restart();  // an engage: a fresh identification, from the values fed last
   EXPECT_FALSE(e.excited());
   EXPECT_EQ(e.estimate(), kNominal);
   EXPECT_EQ(e.fed_forward(), fed);
   s.mass = 0.5 * kNominal;
+  s.com = Vec3::Zero();
   s.feed(e, 6000);
   EXPECT_DOUBLE_EQ(e.estimate(), 0.8 * kNominal);
 }
 
-TEST(PayloadEstimator, OffMeansTheNominalMass) {
+TEST(PayloadEstimator, OffMeansTheConfiguredValues) {
   PayloadEstimatorOptions o = options();
   o.forgetting_time = 0.0;
   PayloadEstimator e(o);
-  e.restart(kNominal);
+  e.restart();
   Samples s;
   s.mass = 1.3 * kNominal;
   s.feed(e, 3000);

@@ -3,6 +3,7 @@
 // against the mass matrix, two independent evaluations of M a + h, linearity
 // in the three masses.
 #include <random>
+#include <vector>
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
@@ -14,6 +15,17 @@ namespace stewart {
 namespace {
 
 const PlatformDescription kRef = reference_platform();
+
+// The reference masses, and the same with what rides on the plate sitting
+// off centre (0.3 m forward, 0.1 m to the side, 0.2 m up) and heavier: every
+// invariant below holds for both.
+std::vector<MassProps> mass_cases() {
+  MassProps off = kRef.mass;
+  off.platform.mass *= 1.3;
+  off.platform.inertia *= 1.3;
+  off.platform.com = Vec3(0.3, -0.1, 0.2);
+  return {kRef.mass, off};
+}
 
 struct Sample {
   RigidState state;
@@ -54,7 +66,8 @@ Vec6 potential_gradient(const Dynamics& dyn, const RigidState& s) {
 }
 
 TEST(Statics, InverseDynamicsAtRestBalancesGravityOfAllBodies) {
-  const Dynamics dyn(kRef.geometry, kRef.mass);
+  for (const MassProps& mass : mass_cases()) {
+  const Dynamics dyn(kRef.geometry, mass);
   std::mt19937_64 rng(11);
   for (int n = 0; n < 100; ++n) {
     RigidState s = random_sample(rng).state;
@@ -64,6 +77,7 @@ TEST(Statics, InverseDynamicsAtRestBalancesGravityOfAllBodies) {
     inverse_kinematics(kRef.geometry, s.p, s.R, legs);
     const LegVec expected = jacobian(legs).transpose().partialPivLu().solve(potential_gradient(dyn, s));
     EXPECT_LT((tau - expected).cwiseAbs().maxCoeff(), 1e-4 * expected.cwiseAbs().maxCoeff()) << "sample " << n;
+  }
   }
 }
 
@@ -86,7 +100,8 @@ TEST(Statics, TotalVerticalLoadAtNeutralIsTheWeightCarriedByTheLegs) {
 }
 
 TEST(MassMatrix, SymmetricPositiveDefiniteAndConsistentWithKineticEnergy) {
-  const Dynamics dyn(kRef.geometry, kRef.mass);
+  for (const MassProps& mass : mass_cases()) {
+  const Dynamics dyn(kRef.geometry, mass);
   std::mt19937_64 rng(5);
   for (int n = 0; n < 200; ++n) {
     const Sample s = random_sample(rng);
@@ -99,10 +114,12 @@ TEST(MassMatrix, SymmetricPositiveDefiniteAndConsistentWithKineticEnergy) {
     EXPECT_NEAR(0.5 * s.state.twist.dot(M * s.state.twist), dyn.kinetic_energy(s.state),
                 1e-10 * (1.0 + dyn.kinetic_energy(s.state)));
   }
+  }
 }
 
 TEST(MassMatrix, MassMatrixAndBiasAgreeWithDirectGeneralisedForce) {
-  const Dynamics dyn(kRef.geometry, kRef.mass);
+  for (const MassProps& mass : mass_cases()) {
+  const Dynamics dyn(kRef.geometry, mass);
   std::mt19937_64 rng(6);
   for (int n = 0; n < 200; ++n) {
     const Sample s = random_sample(rng);
@@ -113,22 +130,25 @@ TEST(MassMatrix, MassMatrixAndBiasAgreeWithDirectGeneralisedForce) {
     const Vec6 direct = dyn.generalized_force(s.state, s.twist_dot);
     EXPECT_LT((M * s.twist_dot + h - direct).cwiseAbs().maxCoeff(), 1e-9 * direct.cwiseAbs().maxCoeff());
   }
+  }
 }
 
 TEST(MassMatrix, ForwardDynamicsInvertsInverseDynamics) {
-  const Dynamics dyn(kRef.geometry, kRef.mass);
+  for (const MassProps& mass : mass_cases()) {
+  const Dynamics dyn(kRef.geometry, mass);
   std::mt19937_64 rng(8);
   for (int n = 0; n < 100; ++n) {
     const Sample s = random_sample(rng);
     const LegVec tau = dyn.inverse_dynamics(s.state, s.twist_dot);
     EXPECT_LT((dyn.forward_dynamics(s.state, tau) - s.twist_dot).cwiseAbs().maxCoeff(), 1e-8);
   }
+  }
 }
 
 TEST(BiasForces, PowerOfInertialForcesIsTheRateOfKineticEnergy) {
   // d/dt T along the motion equals twist . (M twist_dot + h_inertial); checked
   // by finite differences of T along a short free path with zero gravity.
-  MassProps m = kRef.mass;
+  for (MassProps m : mass_cases()) {
   m.gravity = 0.0;
   const Dynamics dyn(kRef.geometry, m);
   std::mt19937_64 rng(9);
@@ -148,17 +168,20 @@ TEST(BiasForces, PowerOfInertialForcesIsTheRateOfKineticEnergy) {
     const double power = s.state.twist.dot(dyn.generalized_force(s.state, s.twist_dot));
     EXPECT_NEAR(Td, power, 1e-4 * (1.0 + std::abs(power))) << "sample " << n;
   }
+  }
 }
 
 TEST(MassRegressor, InverseDynamicsIsLinearInTheThreeMasses) {
-  const Dynamics dyn(kRef.geometry, kRef.mass);
-  const Vec3 theta(kRef.mass.platform.mass, kRef.mass.upper.mass, kRef.mass.lower.mass);
+  for (const MassProps& mass : mass_cases()) {
+  const Dynamics dyn(kRef.geometry, mass);
+  const Vec3 theta(mass.platform.mass, mass.upper.mass, mass.lower.mass);
   std::mt19937_64 rng(10);
   for (int n = 0; n < 200; ++n) {
     const Sample s = random_sample(rng);
     const LegVec tau = dyn.inverse_dynamics(s.state, s.twist_dot);
     const Mat63 Y = dyn.mass_regressor(s.state, s.twist_dot);
     EXPECT_LT((Y * theta - tau).cwiseAbs().maxCoeff(), 1e-9 * tau.cwiseAbs().maxCoeff()) << "sample " << n;
+  }
   }
 }
 

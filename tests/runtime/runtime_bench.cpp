@@ -83,6 +83,12 @@ void BM_RuntimeCycleTracking(benchmark::State& state) {
   // Arg 1: with the friction's online identification ([controller]
   // friction_adaptation, on by default); 0: without it.
   if (state.range(0) == 0) cfg.controller.friction_adaptation = 0.0;
+  // Second arg: 0 the decentralised feedforward without the payload's
+  // identification (the law before the model feedforward), 1 the model
+  // feedforward with the configured mass, 2 the model feedforward with the
+  // payload identified on line (the default).
+  cfg.controller.feedforward = state.range(1) == 0 ? "decentralised" : "model";
+  if (state.range(1) < 2) cfg.controller.payload_forgetting_time = 0.0;
   const double period = 1.0 / cfg.loop.rate_hz;
   const auto period_ns = static_cast<std::int64_t>(period * 1e9);
   trajectory::SinusoidOptions so;
@@ -114,7 +120,7 @@ void BM_RuntimeCycleTracking(benchmark::State& state) {
   }
   if (rt.state() != runtime::State::kEngaged) state.SkipWithError("left ENGAGED while measuring");
 }
-BENCHMARK(BM_RuntimeCycleTracking)->Arg(0)->Arg(1);
+BENCHMARK(BM_RuntimeCycleTracking)->Args({0, 0})->Args({1, 0})->Args({1, 1})->Args({1, 2});
 
 }  // namespace
 

@@ -32,7 +32,7 @@ Cell cell(double rate, int delay, double payload = 1.0, double noise = 0.0,
 
 TEST(SweepGrid, FullIsTheWholeProductWithDistinctKeysAndSeeds) {
   const std::vector<Cell> cells = product(full_dimensions());
-  EXPECT_EQ(cells.size(), 1024u);
+  EXPECT_EQ(cells.size(), 2048u);
   std::set<std::string> keys;
   std::set<std::uint64_t> seeds;
   for (const Cell& c : cells) {

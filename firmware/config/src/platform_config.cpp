@@ -33,6 +33,8 @@ const Key<RigidBodyProps> kPlatformBody[] = {
     {"mass", &RigidBodyProps::mass, Range::positive(), 0, 0, "[kg]", "the moving plate", false, false, true},
     {"inertia", &RigidBodyProps::inertia, Range::positive(), 0, 0, "[kg m^2]",
      "principal moments about the centre of mass", false, false, true},
+    {"com", &RigidBodyProps::com, Range::closed(-5.0, 5.0), 0, 0, "[m]",
+     "the centre of mass in the platform frame (default the platform origin)"},
 };
 // One list for both leg bodies.
 const Key<LegBodyProps> kLegBody[] = {

@@ -75,16 +75,18 @@ void FrictionCompensation::identify(const Pose& pose, const LegVec& q_dot, const
   // The payload against the nominal model, less the friction fed forward
   // on the measured motion.
   if (learn_payload) {
-    LegVec model, column;
-    model_->inverse_dynamics_and_platform_column(state, twist_dot_ref, model, column);
-    payload_.update(force - model - feedforward(q_dot), column, qdd_ref, dt);
+    LegVec model;
+    Mat64 Y;
+    model_->inverse_dynamics_and_platform_regressor(state, twist_dot_ref, model, Y);
+    payload_.update(force - model - feedforward(q_dot), Y, qdd_ref, dt);
   }
   // The friction against the identified payload (a constant offset cancels
   // in it anyway), on the measured motion.
   if (learn) {
-    LegVec model, column;
-    model_->inverse_dynamics_and_platform_column(state, (twist - prev) / dt, model, column);
-    estimator_.update(force - model - (payload_.fed_forward() - model_->mass().platform.mass) * column, q_dot, qdd_ref, dt);
+    LegVec model;
+    Mat64 Y;
+    model_->inverse_dynamics_and_platform_regressor(state, (twist - prev) / dt, model, Y);
+    estimator_.update(force - model - Y * payload_.fed_delta(), q_dot, qdd_ref, dt);
   }
 }
 

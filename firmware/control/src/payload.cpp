@@ -4,35 +4,74 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Cholesky>
+
 namespace stewart::control {
 
-PayloadEstimator::PayloadEstimator(const PayloadEstimatorOptions& o) noexcept : opt_(o), fed_(o.nominal) {}
+namespace {
+// The prior's weight: a thousandth of what half a second of the platform held
+// against gravity gives the mass, for the mass and per axis of the first
+// moment (whose column is of the same order: g times the inverse of a lever
+// of about a metre). Against the data of any excited direction it is noise.
+constexpr double kPriorFraction = 1e-3;
 
-void PayloadEstimator::restart(double fed_forward) noexcept {
-  theta_ = 0.0;
-  information_ = 0.0;
-  accel_peak_ = opt_.accel_gate + 1.0;  // a window of quiet before the first sample counts
-  fed_ = std::isfinite(fed_forward) ? std::clamp(fed_forward, opt_.min, opt_.max) : opt_.nominal;
+Vec3 clamp_about(const Vec3& x, const Vec3& centre, double half_width) noexcept {
+  return x.cwiseMax((centre.array() - half_width).matrix()).cwiseMin((centre.array() + half_width).matrix());
+}
+}  // namespace
+
+PayloadEstimator::PayloadEstimator(const PayloadEstimatorOptions& o) noexcept
+    : opt_(o),
+      estimate_mass_(o.nominal),
+      estimate_com_(o.nominal_com),
+      fed_mass_(o.nominal),
+      fed_com_(o.nominal_com) {
+  prior_.diagonal().setConstant(kPriorFraction * o.excitation);
 }
 
-void PayloadEstimator::update(const LegVec& residual, const LegVec& column, const LegVec& qdd_ref, double dt) noexcept {
+void PayloadEstimator::restart() noexcept { restart(fed_mass_, fed_com_); }
+
+void PayloadEstimator::restart(double mass, const Vec3& com) noexcept {
+  information_.setZero();
+  moment_.setZero();
+  estimate_mass_ = opt_.nominal;
+  estimate_com_ = opt_.nominal_com;
+  accel_peak_ = opt_.accel_gate + 1.0;  // a window of quiet before the first sample counts
+  fed_mass_ = std::isfinite(mass) ? std::clamp(mass, opt_.min, opt_.max) : opt_.nominal;
+  fed_com_ = com.allFinite() ? clamp_about(com, opt_.nominal_com, opt_.com_max) : opt_.nominal_com;
+}
+
+void PayloadEstimator::update(const LegVec& residual, const Mat64& Y, const LegVec& qdd_ref, double dt) noexcept {
   if (!adapts() || !(dt > 0.0)) return;
   const double decay = opt_.accel_window > 0.0 ? std::max(0.0, 1.0 - dt / opt_.accel_window) : 0.0;
   const double acc = qdd_ref.cwiseAbs().maxCoeff();
   accel_peak_ = std::isfinite(acc) ? std::max(acc, decay * accel_peak_) : opt_.accel_gate + 1.0;
-  if (!(accel_peak_ < opt_.accel_gate) || !residual.allFinite() || !column.allFinite()) return;
-  const double yy = column.squaredNorm();
-  const double info = std::exp(-dt / opt_.forgetting_time) * information_ + yy * dt;
-  if (!(info > 0.0)) return;
-  const double theta = theta_ + column.dot(residual - column * theta_) * dt / info;
-  information_ = info;
-  theta_ = std::clamp(theta, opt_.min - opt_.nominal, opt_.max - opt_.nominal);
+  if (!(accel_peak_ < opt_.accel_gate) || !residual.allFinite() || !Y.allFinite()) return;
+  const double lambda = std::exp(-dt / opt_.forgetting_time);
+  information_ = lambda * information_ + (Y.transpose() * Y) * dt;
+  moment_ = lambda * moment_ + (Y.transpose() * residual) * dt;
+  const Vec4 d = (information_ + prior_).ldlt().solve(moment_);
+  if (!d.allFinite()) return;
+  const double m0 = opt_.nominal;
+  const double mass = std::clamp(m0 + d[0], opt_.min, opt_.max);
+  const Vec3 h = m0 * opt_.nominal_com + d.tail<3>();
+  const Vec3 com = h / mass;
+  estimate_mass_ = mass;
+  estimate_com_ = clamp_about(com, opt_.nominal_com, opt_.com_max);
+}
+
+PayloadEstimator::Vec4 PayloadEstimator::fed_delta() const noexcept {
+  Vec4 d;
+  d[0] = fed_mass_ - opt_.nominal;
+  d.tail<3>() = fed_mass_ * fed_com_ - opt_.nominal * opt_.nominal_com;
+  return d;
 }
 
 void PayloadEstimator::advance(double dt) noexcept {
   if (!adapts() || !excited() || !(dt > 0.0)) return;
   const double a = opt_.handover_time > 0.0 ? 1.0 - std::exp(-dt / opt_.handover_time) : 1.0;
-  fed_ += a * (estimate() - fed_);
+  fed_mass_ += a * (estimate_mass_ - fed_mass_);
+  fed_com_ += a * (estimate_com_ - fed_com_);
 }
 
 }  // namespace stewart::control

@@ -38,16 +38,18 @@ ControlOutput ControlStep::run(const LegMeasurement& m, const LegReference& ref_
   return out;
 }
 
-LegVec ControlStep::model_force(const RigidState& s, const Vec6& twist_dot) const noexcept {
+LegVec ControlStep::model_force(const RigidState& s, const Vec6& twist_dot) noexcept {
   if (friction_ == nullptr || !friction_->payload().adapts()) return feedforward_->inverse_dynamics(s, twist_dot);
-  LegVec total, column;
-  feedforward_->inverse_dynamics_and_platform_column(s, twist_dot, total, column);
-  return total + (friction_->payload().fed_forward() - feedforward_->mass().platform.mass) * column;
-}
-
-double ControlStep::platform_mass() const noexcept {
-  if (friction_ != nullptr && friction_->payload().adapts()) return friction_->payload().fed_forward();
-  return feedforward_ != nullptr ? feedforward_->mass().platform.mass : 0.0;
+  // The model exactly, with the identified platform body (its inertia about
+  // the COM scaled with its mass).
+  const PayloadEstimator& p = friction_->payload();
+  const RigidBodyProps& nominal = feedforward_->mass().platform;
+  RigidBodyProps fed = nominal;
+  fed.mass = p.fed_forward();
+  fed.inertia = nominal.inertia * (fed.mass / nominal.mass);
+  fed.com = p.fed_com();
+  fed_model_.set_platform(fed);
+  return fed_model_.inverse_dynamics(s, twist_dot);
 }
 
 void ControlStep::preload(const LegVec& holding, const Pose& pose) noexcept {
@@ -55,7 +57,7 @@ void ControlStep::preload(const LegVec& holding, const Pose& pose) noexcept {
 }
 
 void ControlStep::restart_identification() noexcept {
-  if (friction_ != nullptr) friction_->payload().restart(friction_->payload().fed_forward());
+  if (friction_ != nullptr) friction_->payload().restart();
 }
 
 }  // namespace stewart::control

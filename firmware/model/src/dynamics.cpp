@@ -65,9 +65,12 @@ Vec6 generalized_force_of(const Geometry& g, const MassProps& m, const RigidStat
   const Vec3 vd = twist_dot.head<3>(), wd = twist_dot.tail<3>();
 
   const Mat3 Iw = st.R * m.platform.inertia.asDiagonal() * st.R.transpose();
+  // The plate's COM at rho from the origin: a_c = v' + w' x rho + w x (w x rho).
+  const Vec3 rho = st.R * m.platform.com;
+  const Vec3 f = m.platform.mass * (vd + wd.cross(rho) + w.cross(w.cross(rho)) - gvec);
   Vec6 gf;
-  gf.head<3>() = m.platform.mass * (vd - gvec);
-  gf.tail<3>() = Iw * wd + w.cross(Iw * w);
+  gf.head<3>() = f;
+  gf.tail<3>() = Iw * wd + w.cross(Iw * w) + rho.cross(f);
 
   for (int i = 0; i < kLegs; ++i) {
     const LegTerms t = leg_terms(g, m, st, i, vd, wd);
@@ -83,7 +86,7 @@ MassProps unit_group(const MassProps& m, int group) noexcept {
   u.platform = {0.0, Vec3::Zero()};
   u.upper = {0.0, 0.0, 0.0, m.upper.com_from_joint};
   u.lower = {0.0, 0.0, 0.0, m.lower.com_from_joint};
-  if (group == 0) u.platform = {1.0, m.platform.inertia / m.platform.mass};
+  if (group == 0) u.platform = {1.0, m.platform.inertia / m.platform.mass, m.platform.com};
   if (group == 1) u.upper = {1.0, m.upper.inertia_transverse / m.upper.mass, m.upper.inertia_axial / m.upper.mass, m.upper.com_from_joint};
   if (group == 2) u.lower = {1.0, m.lower.inertia_transverse / m.lower.mass, m.lower.inertia_axial / m.lower.mass, m.lower.com_from_joint};
   return u;
@@ -231,9 +234,13 @@ Dynamics::Dynamics(const Geometry& geometry, const MassProps& mass) noexcept
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c <= r; ++c) Iw[r][c] = R(r, 0) * I0 * R(c, 0) + R(r, 1) * I1 * R(c, 1) + R(r, 2) * I2 * R(c, 2);
   const LegArray arx = alpha * rx, ary = alpha * ry, arz = alpha * rz;
-  const double ar2 = (arx * rx + ary * ry + arz * rz).sum();
-  const double m_sum = m.platform.mass + alpha.sum();
-  const double sax = arx.sum(), say = ary.sum(), saz = arz.sum();
+  // The plate's COM at rho = R com enters like one more alpha r term, with
+  // alpha = its mass: m (|rho|^2 I - rho rho^T) and skew(m rho).
+  const double mp = m.platform.mass;
+  const Vec3 rho = R * m.platform.com;
+  const double ar2 = (arx * rx + ary * ry + arz * rz).sum() + mp * rho.squaredNorm();
+  const double m_sum = mp + alpha.sum();
+  const double sax = arx.sum() + mp * rho.x(), say = ary.sum() + mp * rho.y(), saz = arz.sum() + mp * rho.z();
   Ml[0][0] += m_sum;
   Ml[1][1] += m_sum;
   Ml[2][2] += m_sum;
@@ -245,24 +252,28 @@ Dynamics::Dynamics(const Geometry& geometry, const MassProps& mass) noexcept
   Ml[5][0] -= say;
   Ml[5][1] += sax;
   // Lower-right block += R diag(I) R^T + sum alpha (|r|^2 I - r r^T).
-  Ml[3][3] += Iw[0][0] + ar2 - (arx * rx).sum();
-  Ml[4][4] += Iw[1][1] + ar2 - (ary * ry).sum();
-  Ml[5][5] += Iw[2][2] + ar2 - (arz * rz).sum();
-  Ml[4][3] += Iw[1][0] - (arx * ry).sum();
-  Ml[5][3] += Iw[2][0] - (arx * rz).sum();
-  Ml[5][4] += Iw[2][1] - (ary * rz).sum();
+  Ml[3][3] += Iw[0][0] + ar2 - (arx * rx).sum() - mp * rho.x() * rho.x();
+  Ml[4][4] += Iw[1][1] + ar2 - (ary * ry).sum() - mp * rho.y() * rho.y();
+  Ml[5][5] += Iw[2][2] + ar2 - (arz * rz).sum() - mp * rho.z() * rho.z();
+  Ml[4][3] += Iw[1][0] - (arx * ry).sum() - mp * rho.x() * rho.y();
+  Ml[5][3] += Iw[2][0] - (arx * rz).sum() - mp * rho.x() * rho.z();
+  Ml[5][4] += Iw[2][1] - (ary * rz).sum() - mp * rho.y() * rho.z();
   for (int c = 0; c < 6; ++c)
     for (int r = c; r < 6; ++r) out.M(r, c) = out.M(c, r) = Ml[r][c];
 
   // h: the legs' top-joint forces and their moments, the platform's weight and omega x I omega.
   const Vec3 Iw_w(Iw[0][0] * wx + Iw[1][0] * wy + Iw[2][0] * wz, Iw[1][0] * wx + Iw[1][1] * wy + Iw[2][1] * wz,
                   Iw[2][0] * wx + Iw[2][1] * wy + Iw[2][2] * wz);
-  out.h[0] = fx.sum();
-  out.h[1] = fy.sum();
-  out.h[2] = fz.sum() + m.platform.mass * g0;
-  out.h[3] = (ry * fz - rz * fy).sum() + (wy * Iw_w.z() - wz * Iw_w.y());
-  out.h[4] = (rz * fx - rx * fz).sum() + (wz * Iw_w.x() - wx * Iw_w.z());
-  out.h[5] = (rx * fy - ry * fx).sum() + (wx * Iw_w.y() - wy * Iw_w.x());
+  // The plate: its weight and centripetal force at its COM, m (w x (w x rho) + g e_z), and their moment.
+  const Vec3 wv(wx, wy, wz);
+  const Vec3 fp = mp * (wv.cross(wv.cross(rho)) + Vec3(0.0, 0.0, g0));
+  const Vec3 np = rho.cross(fp);
+  out.h[0] = fx.sum() + fp.x();
+  out.h[1] = fy.sum() + fp.y();
+  out.h[2] = fz.sum() + fp.z();
+  out.h[3] = (ry * fz - rz * fy).sum() + (wy * Iw_w.z() - wz * Iw_w.y()) + np.x();
+  out.h[4] = (rz * fx - rx * fz).sum() + (wz * Iw_w.x() - wx * Iw_w.z()) + np.y();
+  out.h[5] = (rx * fy - ry * fx).sum() + (wx * Iw_w.y() - wy * Iw_w.x()) + np.z();
 
   out.length = l.matrix();
   out.rate = ld.matrix();
@@ -291,13 +302,25 @@ LegVec Dynamics::inverse_dynamics(const RigidState& s, const Vec6& twist_dot) co
   return J.transpose().partialPivLu().solve(generalized_force(s, twist_dot));
 }
 
-void Dynamics::inverse_dynamics_and_platform_column(const RigidState& s, const Vec6& twist_dot, LegVec& total,
-                                                    LegVec& platform) const noexcept {
+void Dynamics::inverse_dynamics_and_platform_regressor(const RigidState& s, const Vec6& twist_dot, LegVec& total,
+                                                       Mat64& platform) const noexcept {
   LegGeometry legs;
   inverse_kinematics(geometry_, s.p, s.R, legs);
   const Eigen::PartialPivLU<Mat6> lu(jacobian(legs).transpose());
   total = lu.solve(generalized_force_of(geometry_, mass_, s, twist_dot));
-  platform = lu.solve(generalized_force_of(geometry_, unit_group(mass_, 0), s, twist_dot));
+  // The generalised force of the plate, linear in (m, h): m [v' - g; I^ w' +
+  // w x I^ w] + [w' x e + w x (w x e); e x (v' - g)] per unit of h along e.
+  const Vec3 gvec(0.0, 0.0, -mass_.gravity);
+  const Vec3 w = s.twist.tail<3>(), vd = twist_dot.head<3>(), wd = twist_dot.tail<3>();
+  const Vec3 unit_inertia = mass_.platform.mass > 0.0 ? Vec3(mass_.platform.inertia / mass_.platform.mass) : Vec3::Zero();
+  const Mat3 Iw = s.R * unit_inertia.asDiagonal() * s.R.transpose();
+  Mat64 W;
+  W.col(0) << vd - gvec, Iw * wd + w.cross(Iw * w);
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 e = s.R.col(k);
+    W.col(k + 1) << wd.cross(e) + w.cross(w.cross(e)), e.cross(vd - gvec);
+  }
+  platform = lu.solve(W);
 }
 
 Mat63 Dynamics::mass_regressor(const RigidState& s, const Vec6& twist_dot) const noexcept {
@@ -321,7 +344,8 @@ double Dynamics::kinetic_energy(const RigidState& st) const noexcept {
   const MassProps& m = mass_;
   const Vec3 v = st.twist.head<3>(), w = st.twist.tail<3>();
   const Mat3 Iw = st.R * m.platform.inertia.asDiagonal() * st.R.transpose();
-  double T = 0.5 * m.platform.mass * v.squaredNorm() + 0.5 * w.dot(Iw * w);
+  const Vec3 vc = v + w.cross(st.R * m.platform.com);  // the plate's COM
+  double T = 0.5 * m.platform.mass * vc.squaredNorm() + 0.5 * w.dot(Iw * w);
   const double d_lo = m.lower.com_from_joint, d_up = m.upper.com_from_joint;
   const double I_leg = m.lower.inertia_transverse + m.upper.inertia_transverse;
   for (int i = 0; i < kLegs; ++i) {
@@ -343,7 +367,7 @@ double Dynamics::kinetic_energy(const RigidState& st) const noexcept {
 
 double Dynamics::potential_energy(const RigidState& st) const noexcept {
   const MassProps& m = mass_;
-  double V = m.platform.mass * m.gravity * st.p.z();
+  double V = m.platform.mass * m.gravity * (st.p + st.R * m.platform.com).z();
   for (int i = 0; i < kLegs; ++i) {
     const Vec3& b = geometry_.base_joints[idx(i)];
     const Vec3 a = st.p + st.R * geometry_.top_joints[idx(i)];

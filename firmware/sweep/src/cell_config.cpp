@@ -268,6 +268,7 @@ CellConfig make_cell_config(const BaseConfig& base, const Cell& c) {
   out.plant_platform = r.platform;
   out.plant_platform.mass.platform.mass *= c.payload_scale;
   out.plant_platform.mass.platform.inertia *= c.payload_scale;
+  out.plant_platform.mass.platform.com.x() += c.com_m;
   return out;
 }
 

@@ -23,7 +23,7 @@ bool contains_number(const std::vector<double>& v, double x) {
 }
 
 Cell make(double rate, int delay, double payload, sim::VelocitySource v, double noise, const char* controller,
-          const char* feedforward = nullptr) {
+          const char* feedforward = nullptr, double com = 0.0) {
   Cell c;
   c.rate_hz = rate;
   c.delay_cycles = delay;
@@ -32,6 +32,7 @@ Cell make(double rate, int delay, double payload, sim::VelocitySource v, double 
   c.noise_um = noise;
   c.controller = controller;
   c.feedforward = feedforward != nullptr ? feedforward : control::default_feedforward(controller);
+  c.com_m = com;
   return c;
 }
 
@@ -70,7 +71,8 @@ std::optional<double> parse_noise(std::string_view text) {
 
 std::string Cell::key() const {
   return "rate=" + rate_text(rate_hz) + " delay=" + std::to_string(delay_cycles) + " payload=" + payload_text(payload_scale) +
-         " velocity=" + sim::to_string(velocity) + " noise=" + noise_name(noise_um) + " controller=" + controller + " feedforward=" + feedforward;
+         " velocity=" + sim::to_string(velocity) + " noise=" + noise_name(noise_um) + " controller=" + controller + " feedforward=" + feedforward +
+         (com_m != 0.0 ? " com=" + config::format_number(com_m) : std::string());
 }
 
 std::uint64_t Cell::seed() const noexcept {
@@ -91,6 +93,7 @@ Dimensions full_dimensions() {
   d.noises_um = {0.0, 2.0};
   d.controllers = {"proposed", "pid"};
   d.feedforwards = {"model", "decentralised"};
+  d.coms_m = {0.0, 0.3};
   return d;
 }
 
@@ -99,12 +102,13 @@ std::vector<Cell> product(const Dimensions& d) {
   for (double r : d.rates_hz)
     for (int dl : d.delays)
       for (double p : d.payloads)
+        for (double com : d.coms_m.empty() ? std::vector<double>{0.0} : d.coms_m)
         for (auto v : d.velocities)
           for (double n : d.noises_um)
             for (const std::string& c : d.controllers)
               for (const std::string& f : d.feedforwards)
                 if (c != "as" || f != "model")  // A-S feeds its own model forward (the loader refuses "model")
-                  out.push_back(make(r, dl, p, v, n, c.c_str(), f.c_str()));
+                  out.push_back(make(r, dl, p, v, n, c.c_str(), f.c_str(), com));
   return out;
 }
 
@@ -133,18 +137,23 @@ std::vector<Cell> reduced_grid() {
     for (int d = 0; d <= 3; ++d) out.push_back(make(r, d, 1.0, VelocitySource::kExact, 0.0, "proposed", "decentralised"));
   for (double p : {0.8, 1.3, 1.6}) out.push_back(make(1000.0, 1, p, VelocitySource::kExact, 0.0, "proposed", "decentralised"));
   out.push_back(make(1000.0, 1, 1.0, VelocitySource::kEstimated, 0.0, "proposed", "decentralised"));
+  // What rides on the plate 0.3 m forward of its centre (the controller not
+  // told), at payloads 1.0 and 1.3, both feedforwards, at (1000 Hz, d 1).
+  for (double p : {1.0, 1.3})
+    for (const char* f : {"model", "decentralised"}) out.push_back(make(1000.0, 1, p, VelocitySource::kExact, 0.0, "proposed", f, 0.3));
   return out;
 }
 
 std::string reduced_grid_description() {
-  return "57 cells: each law with its default feedforward (proposed: model; pid: decentralised) unless said:\n"
+  return "61 cells: each law with its default feedforward (proposed: model; pid: decentralised) unless said:\n"
          "  the default law (proposed) at every rate x every delay, payload 1.0, exact velocity, no noise (16);\n"
          "  at (2000 Hz, d 1), (1000 Hz, d 1), (500 Hz, d 1), i.e. tau = 1, 2, 4 ms: payloads 0.8, 1.3, 1.6, estimated\n"
          "    velocity, 2um noise, one at a time (15);\n"
          "  at (1000 Hz, d 1): estimated velocity with 2um noise at payloads 1.0 and 1.6 (2);\n"
          "  pid at (1000 Hz, d 0) and at the three points above (4, reported only);\n"
          "  proposed with feedforward decentralised: every rate x every delay (16), and at (1000 Hz, d 1) payloads 0.8,\n"
-         "    1.3, 1.6 and estimated velocity (4)";
+         "    1.3, 1.6 and estimated velocity (4);\n"
+         "  the plant's centre of mass 0.3 m forward at (1000 Hz, d 1), payloads 1.0 and 1.3, both feedforwards (4)";
 }
 
 std::vector<Cell> filter(const std::vector<Cell>& cells, const Dimensions& d) {
@@ -157,6 +166,7 @@ std::vector<Cell> filter(const std::vector<Cell>& cells, const Dimensions& d) {
     if (!d.noises_um.empty() && !contains_number(d.noises_um, c.noise_um)) continue;
     if (!d.controllers.empty() && !contains(d.controllers, c.controller)) continue;
     if (!d.feedforwards.empty() && !contains(d.feedforwards, c.feedforward)) continue;
+    if (!d.coms_m.empty() && !contains_number(d.coms_m, c.com_m)) continue;
     out.push_back(c);
   }
   return out;

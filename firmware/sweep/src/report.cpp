@@ -37,7 +37,7 @@ std::string quoted(const std::string& s) {
 }
 
 bool figure_cell(const Cell& c) {
-  return c.controller == kDefaultLaw && std::abs(c.payload_scale - 1.0) < 1e-9 && c.velocity == sim::VelocitySource::kExact &&
+  return c.controller == kDefaultLaw && std::abs(c.payload_scale - 1.0) < 1e-9 && c.com_m == 0.0 && c.velocity == sim::VelocitySource::kExact &&
          c.noise_um == 0.0;
 }
 
@@ -49,10 +49,11 @@ std::string write_csv(const std::string& path, const std::vector<CellResult>& re
   out << kCsvHeader << '\n';
   for (const CellResult& r : results) {
     const Cell& c = r.cell;
-    out << rate_text(c.rate_hz) << ',' << c.delay_cycles << ',' << payload_text(c.payload_scale) << ',' << sim::to_string(c.velocity)
+    out << rate_text(c.rate_hz) << ',' << c.delay_cycles << ',' << payload_text(c.payload_scale) << ',' << config::format_number(c.com_m)
+        << ',' << sim::to_string(c.velocity)
         << ',' << noise_name(c.noise_um) << ',' << c.controller << ',' << c.feedforward << ',' << fmt("%.4f", r.m.max_dq_mm) << ','
         << fmt("%.4f", r.m.max_dq_true_mm) << ',' << fmt("%.4f", r.m.max_eps_mm) << ',' << fmt("%.2f", r.m.force_step_rms_n) << ','
-        << fmt("%.2f", r.m.force_step_max_n) << ',' << fmt("%.1f", r.m.saturated_ms) << ',' << fmt("%.4f", r.m.payload_ratio) << ','
+        << fmt("%.2f", r.m.force_step_max_n) << ',' << fmt("%.1f", r.m.saturated_ms) << ',' << fmt("%.4f", r.m.payload_ratio) << ',' << fmt("%.2f", r.m.com_error_mm) << ','
         << r.fault << '\n';
   }
   out.close();
@@ -61,9 +62,9 @@ std::string write_csv(const std::string& path, const std::vector<CellResult>& re
 }
 
 void print_table(std::FILE* out, const std::vector<CellResult>& results, bool checked) {
-  std::vector<std::string> head = {"rate_hz",        "delay_cycles",   "tau_ms",           "payload_scale", "velocity_source",
+  std::vector<std::string> head = {"rate_hz",        "delay_cycles",   "tau_ms",           "payload_scale", "com_m", "velocity_source",
                                    "noise",          "controller",     "feedforward",      "max_dq_mm",        "max_dq_true_mm", "max_eps_mm",
-                                   "force_step_rms_n", "force_step_max_n", "saturated_ms", "payload_ratio", "fault"};
+                                   "force_step_rms_n", "force_step_max_n", "saturated_ms", "payload_ratio", "com_error_mm", "fault"};
   if (checked) head.emplace_back("check");
   std::vector<std::vector<std::string>> rows;
   for (const CellResult& r : results) {
@@ -82,6 +83,7 @@ void print_table(std::FILE* out, const std::vector<CellResult>& results, bool ch
                                     std::to_string(c.delay_cycles),
                                     config::format_number(c.tau_ms()),
                                     payload_text(c.payload_scale),
+                                    config::format_number(c.com_m),
                                     sim::to_string(c.velocity),
                                     noise_name(c.noise_um),
                                     c.controller,
@@ -93,6 +95,7 @@ void print_table(std::FILE* out, const std::vector<CellResult>& results, bool ch
                                     fmt("%.1f", r.m.force_step_max_n),
                                     fmt("%.0f", r.m.saturated_ms),
                                     fmt("%.3f", r.m.payload_ratio),
+                                    fmt("%.1f", r.m.com_error_mm),
                                     r.fault};
     if (checked) row.push_back(verdict);
     rows.push_back(std::move(row));
@@ -103,7 +106,7 @@ void print_table(std::FILE* out, const std::vector<CellResult>& results, bool ch
     for (const auto& row : rows) width[i] = std::max(width[i], row[i].size());
   }
   // Text columns left-aligned, figures right-aligned.
-  const auto left = [](std::size_t i) { return i == 4 || i == 5 || i == 6 || i == 7 || i == 15 || i == 16; };
+  const auto left = [](std::size_t i) { return i == 5 || i == 6 || i == 7 || i == 8 || i == 17 || i == 18; };
   const auto line = [&](const std::vector<std::string>& cells) {
     std::string s;
     for (std::size_t i = 0; i < cells.size(); ++i) {

@@ -49,7 +49,10 @@ class Meter final : public runtime::CycleObserver {
       first_ = false;
     }
     worst_mismatch_ = std::max(worst_mismatch_, std::abs(plant_.time() - t0_ - rec.t));
-    if (rt.state() == State::kEngaging) payload_kg_ = rt.payload().estimate();
+    if (rt.state() == State::kEngaging) {
+      payload_kg_ = rt.payload().estimate();
+      payload_com_ = rt.payload().com();
+    }
     if (rt.tracking()) {
       bool at_limit = false;
       for (double f : rec.tau) at_limit = at_limit || std::abs(f) >= rt.force_limit() * (1.0 - 1e-9);
@@ -108,9 +111,11 @@ class Meter final : public runtime::CycleObserver {
   std::uint64_t saturated_cycles_ = 0;
   double period_s_ = 0.0;
   double payload_kg_ = 0.0;
+  Vec3 payload_com_ = Vec3::Zero();
 
  public:
   double payload_kg() const noexcept { return payload_kg_; }
+  const Vec3& payload_com() const noexcept { return payload_com_; }
 };
 
 }  // namespace
@@ -157,7 +162,10 @@ CellResult run_cell(const Cell& cell, const CellConfig& config, const RunOptions
   r.finished = rt.script_done() && rt.at_rest();
   r.m.max_dq_mm = 1e3 * rt.max_abs_dq_engaged();
   meter.fill(r.m, r.worst_time_mismatch_s);
-  if (rt.payload().adapts()) r.m.payload_ratio = meter.payload_kg() / config.plant_platform.mass.platform.mass;
+  if (rt.payload().adapts()) {
+    r.m.payload_ratio = meter.payload_kg() / config.plant_platform.mass.platform.mass;
+    r.m.com_error_mm = 1e3 * (meter.payload_com() - config.plant_platform.mass.platform.com).norm();
+  }
   if (rt.fault().fault != runtime::Fault::kNone)
     r.fault = runtime::to_string(rt.fault().fault);
   else if (!r.finished)

@@ -43,6 +43,7 @@ control::FrictionCompensationOptions friction_options(const RuntimeConfig& cfg) 
   // The payload: between the masses the derived gains hold for.
   const double m = cfg.platform.mass.platform.mass;
   o.payload.nominal = m;
+  o.payload.nominal_com = cfg.platform.mass.platform.com;
   o.payload.min = c.tuning.payload_min * m;
   o.payload.max = c.tuning.payload_max * m;
   o.payload.forgetting_time = c.payload_forgetting_time;

@@ -44,7 +44,11 @@ class ControlStep {
   // decentralised feedforward. All three outlive the step.
   ControlStep(Controller& law, const Geometry& geometry, FrictionCompensation* friction = nullptr,
               const Dynamics* feedforward = nullptr) noexcept
-      : law_(law), geometry_(geometry), friction_(friction), feedforward_(feedforward) {}
+      : law_(law),
+        geometry_(geometry),
+        friction_(friction),
+        feedforward_(feedforward),
+        fed_model_(feedforward != nullptr ? *feedforward : Dynamics(geometry, MassProps{})) {}
 
   bool model_feedforward() const noexcept { return feedforward_ != nullptr; }
   // The law's preload (Controller::preload) for a platform held at rest at
@@ -54,9 +58,6 @@ class ControlStep {
   // An engage: the payload's identification starts afresh (what rides may
   // have changed while parked), from the mass it fed forward last.
   void restart_identification() noexcept;
-  // The platform mass the model's forces use now [kg]: the identified one
-  // (friction.hpp, payload.hpp), else the model's.
-  double platform_mass() const noexcept;
 
   // One step: out.force is the law's force plus the friction fed forward
   // (out.status a fault: zero, the caller stops the drives).
@@ -73,13 +74,14 @@ class ControlStep {
 
  private:
   // The model's force for the platform at `s` accelerating at twist_dot,
-  // with the platform mass the identification feeds forward.
-  LegVec model_force(const RigidState& s, const Vec6& twist_dot) const noexcept;
+  // with the platform mass and COM the identification feeds forward.
+  LegVec model_force(const RigidState& s, const Vec6& twist_dot) noexcept;
 
   Controller& law_;
   Geometry geometry_;
   FrictionCompensation* friction_;
   const Dynamics* feedforward_;
+  Dynamics fed_model_;  // *feedforward_ with the platform body the identification feeds forward
 };
 
 }  // namespace stewart::control

@@ -65,12 +65,17 @@ class Dynamics {
   // Leg forces tau that produce twist_dot at state s: J^T tau = M twist_dot + h.
   LegVec inverse_dynamics(const RigidState& s, const Vec6& twist_dot) const noexcept;
 
-  // The inverse dynamics and, from the same leg geometry, its platform column:
-  // the leg forces per kilogram of platform mass (its inertia scaled alike,
-  // gravity included), so that a platform of mass m' where the model has m
-  // needs total + (m' - m) * platform. mass_regressor()'s first column.
-  void inverse_dynamics_and_platform_column(const RigidState& s, const Vec6& twist_dot, LegVec& total,
-                                            LegVec& platform) const noexcept;
+  // The inverse dynamics and, from the same leg geometry, the platform's
+  // regressor in its mass m and first moment h = m com (platform frame):
+  // column 0 the leg forces per kilogram at the platform origin (inertia
+  // about the COM scaled with the mass, gravity included), columns 1-3 per
+  // kilogram-metre of h along the platform's X, Y, Z. A platform (m', h')
+  // where the model has (m, h) needs total + Y [m' - m; h' - h], up to the
+  // terms quadratic in the COM offset (m rho x (w' x rho): zero at rest).
+  void inverse_dynamics_and_platform_regressor(const RigidState& s, const Vec6& twist_dot, LegVec& total,
+                                               Mat64& platform) const noexcept;
+  // The platform body (what rides on it) replaced: mass, inertia, COM.
+  void set_platform(const RigidBodyProps& p) noexcept { mass_.platform = p; }
 
   // Columns: inverse dynamics with a unit mass (and inertia scaled alike) in
   // the platform, the upper leg bodies, the lower leg bodies; gravity included.

@@ -15,7 +15,8 @@ namespace stewart {
 // along the frame axes.
 struct RigidBodyProps {
   double mass = 0.0;                    // [kg]
-  Vec3 inertia = Vec3::Zero();          // principal moments about the COM [kg m^2]
+  Vec3 inertia = Vec3::Zero();          // principal moments about the COM [kg m^2], along the platform frame's axes
+  Vec3 com = Vec3::Zero();              // the COM in the platform frame [m] (what rides on it may sit off centre)
 };
 
 // One of the two bodies of a leg (cylinder or rod). Its COM lies on the leg

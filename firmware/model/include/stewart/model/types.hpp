@@ -21,6 +21,7 @@ using Mat3 = Eigen::Matrix3d;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 using Mat63 = Eigen::Matrix<double, 6, 3>;
+using Mat64 = Eigen::Matrix<double, 6, 4>;
 using Quat = Eigen::Quaterniond;
 
 // One value per leg, leg i at index i-1.

@@ -17,6 +17,7 @@ struct Cell {
   double rate_hz = 1000.0;
   int delay_cycles = 1;              // [sim.sensor] latency_cycles and [controller] feedback_delay_cycles
   double payload_scale = 1.0;        // the plant's platform mass and inertia (not the controller's model)
+  double com_m = 0.0;                // the plant's platform centre of mass this far forward (+X) [m] (the controller's stays centred)
   sim::VelocitySource velocity = sim::VelocitySource::kExact;
   double noise_um = 0.0;             // 0 = none; N: position noise N um, velocity noise N mm/s (exact velocity)
   std::string controller = "proposed";
@@ -53,11 +54,13 @@ struct Dimensions {
   std::vector<double> noises_um;
   std::vector<std::string> controllers;
   std::vector<std::string> feedforwards;  // "model", "decentralised"
+  std::vector<double> coms_m;             // the plant's centre of mass forward [m]
 };
 
 // The full grid's dimensions: rates 250, 500, 1000, 2000 Hz; delays 0..3
 // cycles; payloads 0.8, 1.0, 1.3, 1.6; velocity exact, estimated; noise none,
-// 2um; controllers proposed, pid; feedforward model, decentralised (1024 cells).
+// 2um; controllers proposed, pid; feedforward model, decentralised; centre
+// of mass 0, 0.3 m forward (2048 cells).
 Dimensions full_dimensions();
 // Every combination, rate outermost, controller innermost.
 std::vector<Cell> product(const Dimensions& d);

@@ -12,8 +12,8 @@ namespace stewart::sweep {
 
 // The CSV's header line (without the line break).
 inline constexpr const char* kCsvHeader =
-    "rate_hz,delay_cycles,payload_scale,velocity_source,noise,controller,feedforward,max_dq_mm,max_dq_true_mm,max_eps_mm,force_step_rms_n,"
-    "force_step_max_n,saturated_ms,payload_ratio,fault";
+    "rate_hz,delay_cycles,payload_scale,com_m,velocity_source,noise,controller,feedforward,max_dq_mm,max_dq_true_mm,max_eps_mm,force_step_rms_n,"
+    "force_step_max_n,saturated_ms,payload_ratio,com_error_mm,fault";
 
 // One row per cell, in the order given. Returns "" or why it failed.
 std::string write_csv(const std::string& path, const std::vector<CellResult>& results);

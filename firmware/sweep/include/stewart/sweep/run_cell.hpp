@@ -33,6 +33,8 @@ struct CellMetrics {
   // The platform mass the payload's identification found by the end of
   // ENGAGING, over the plant's [-]: 1 = exact (0: not identified).
   double payload_ratio = 0.0;
+  // |identified - plant's| centre of mass then [mm] (0 when not identified).
+  double com_error_mm = 0.0;
 };
 
 struct CellResult {

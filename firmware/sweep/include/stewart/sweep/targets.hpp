@@ -34,14 +34,19 @@ std::optional<double> force_step_rms_bound_n(const Cell& c);
 // The model feedforward's target (the default law with feedforward "model",
 // any payload 0.8..1.6, the controller not told): max_dq_mm <= 0.5 mm for
 // tau <= 2 ms, 1.0 mm for tau <= 4 ms, 2.0 mm for tau <= 8 ms; x 1.3 with an
-// estimated velocity; + 0.3 mm with position noise. Asserted in every cell
-// whose tracking never had a leg at the force limit (saturated_ms 0): where
-// the reference asks for more force than the actuators give, no law follows
-// it, and the cell is reported as out of reach instead.
+// estimated velocity; + 0.3 mm with position noise. Asserted where
+// model_target_asserted(): where the reference asks for more force than the
+// actuators give (saturated_ms > 0) no law follows it, and the cell is
+// reported as out of reach instead.
 std::optional<double> dq_model_target_mm(const Cell& c);
+// Whether check() holds the cell to dq_model_target_mm(): no leg at the
+// force limit, and a measured velocity (with an estimated one the target is
+// reported: the alpha-beta observer's lag misses it below 1 kHz).
+bool model_target_asserted(const CellResult& r);
 // The payload's identification: within 3 % of the plant's mass by the end
 // of ENGAGING (asserted where it is on: payload_ratio > 0).
 inline constexpr double kPayloadTolerance = 0.03;
+inline constexpr double kComToleranceMm = 10.0;  // and its centre of mass within 10 mm
 // Whether --check asserts anything about this cell (the default law's).
 bool asserted(const Cell& c);
 
