@@ -23,6 +23,7 @@ add_library(stewart_runtime STATIC
   src/core/motion.cpp
   src/core/safety.cpp
   src/core/brake_test.cpp
+  src/core/identification_record.cpp
   src/config/safety_config.cpp
   src/core/runtime.cpp
   src/core/loop.cpp

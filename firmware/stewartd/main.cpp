@@ -741,6 +741,19 @@ int main(int argc, char** argv) {
     return 2;
   }
   rt.set_scripted(source != nullptr);
+  // The identification's record of the last run: this run starts from it.
+  std::optional<IdentificationRecord> last_identified;
+  if (!cfg.controller.identification_record.empty()) {
+    std::string why;
+    last_identified = read_identification_record(cfg.controller.identification_record, why);
+    if (last_identified) {
+      rt.seed_identification(*last_identified);
+      std::fprintf(stderr, "stewartd: identification: starting from %s (platform mass %.1f kg)\n",
+                   cfg.controller.identification_record.c_str(), last_identified->platform_mass);
+    } else {
+      std::fprintf(stderr, "stewartd: identification: %s\n", why.c_str());
+    }
+  }
   if (rt.brake_test_failed_latched())
     std::fprintf(stderr, cfg.safety.brake_test_fail_refuses
                              ? "stewartd: the last holding-brake test failed (%s): engage is refused until stewartd --brake-test "
@@ -888,6 +901,21 @@ int main(int argc, char** argv) {
                    "stewartd: payload: not identified (too little quasi-static motion since the last engage); %.1f kg fed forward "
                    "([platform] mass %.1f kg)\n",
                    pl.fed_forward(), nominal);
+  }
+  // The identification's record for the next run, and what changed since the last.
+  if (const control::PayloadEstimator& pl = rt.payload(); !cfg.controller.identification_record.empty() && pl.excited()) {
+    IdentificationRecord now;
+    now.platform_mass = pl.estimate();
+    now.platform_com = pl.com();
+    now.friction = rt.friction_estimate();
+    if (last_identified) {
+      if (const std::string change = describe_identification_change(*last_identified, now, cfg.controller.identification_change);
+          !change.empty())
+        std::fprintf(stderr, "stewartd: identification: changed since the last run beyond %.0f %%: %s\n",
+                     100.0 * cfg.controller.identification_change, change.c_str());
+    }
+    if (const std::string err = write_identification_record(cfg.controller.identification_record, now); !err.empty())
+      std::fprintf(stderr, "stewartd: identification: not kept: %s\n", err.c_str());
   }
   // The output contract (hal/actuators.hpp): what the drives were sent that the loop did not write.
   const hal::OutputCounters oc = drives->output_counters();

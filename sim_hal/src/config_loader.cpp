@@ -31,6 +31,11 @@ const Key<FrictionConfig> kFriction[] = {
     {"coulomb", &FrictionConfig::coulomb, Range::non_negative(), 0, 0, "[N]", "per leg", false, true},
     {"coulomb_smoothing", &FrictionConfig::coulomb_smoothing, Range::positive(), 0, 0, "[m/s]", "tanh(v / this) for sign(v)"},
 };
+const Key<PayloadConfig> kPayload[] = {
+    {"mass_scale", &PayloadConfig::mass_scale, Range::closed(0.1, 10.0), 0, 0, "",
+     "the plant's platform mass and inertia over [platform]'s (the controller is not told)"},
+    {"com", &PayloadConfig::com, Range::closed(-1.0, 1.0), 0, 0, "[m]", "added to the plant's platform centre of mass, platform frame"},
+};
 const Key<DriveConfig> kDrive[] = {
     // 0 keeps PlantConfig's meaning "the actuator's peak force".
     {"force_limit", &DriveConfig::force_limit, Range::non_negative(), 0, 0, "[N]", "0 = the actuator's peak"},
@@ -73,6 +78,7 @@ std::optional<PlantConfig> read_plant_config(const config::Document& doc) {
   config::read_keys<PlantConfig>(sim, c, kSim);
   config::read_keys<EndStopConfig>(sim.optional_table("end_stop"), c.end_stop, kEndStop);
   config::read_keys<FrictionConfig>(sim.optional_table("friction"), c.friction, kFriction);
+  config::read_keys<PayloadConfig>(sim.optional_table("payload"), c.payload, kPayload);
   config::read_keys<DriveConfig>(sim.optional_table("drive"), c.drive, kDrive);
   const config::Table sensor = sim.optional_table("sensor");
   const std::span<const Key<SensorConfig>> sensor_keys(kSensor);
@@ -105,6 +111,8 @@ std::string describe_plant_config(const PlantConfig& s) {
   config::describe_keys<EndStopConfig>(o, s.end_stop, kEndStop);
   o.table("sim.friction");
   config::describe_keys<FrictionConfig>(o, s.friction, kFriction);
+  o.table("sim.payload");
+  config::describe_keys<PayloadConfig>(o, s.payload, kPayload);
   o.table("sim.drive");
   config::describe_keys<DriveConfig>(o, s.drive, kDrive);
   o.table("sim.sensor");
@@ -120,6 +128,7 @@ std::vector<config::KeyDoc> documented_keys() {
   config::add_docs<PlantConfig>(out, "sim", kSim);
   config::add_docs<EndStopConfig>(out, "sim.end_stop", kEndStop);
   config::add_docs<FrictionConfig>(out, "sim.friction", kFriction);
+  config::add_docs<PayloadConfig>(out, "sim.payload", kPayload);
   config::add_docs<DriveConfig>(out, "sim.drive", kDrive);
   config::add_docs<SensorConfig>(out, "sim.sensor", kSensor);
   return out;

@@ -27,8 +27,17 @@ Eigen::Vector4d quat_rate(const Eigen::Vector4d& q, const Vec3& w) noexcept {
 
 }  // namespace
 
+namespace {
+MassProps with_payload(MassProps m, const PayloadConfig& p) noexcept {
+  m.platform.mass *= p.mass_scale;
+  m.platform.inertia *= p.mass_scale;
+  m.platform.com += p.com;
+  return m;
+}
+}  // namespace
+
 Plant::Plant(const PlatformDescription& platform, const PlantConfig& config) noexcept
-    : dyn_(platform.geometry, platform.mass),
+    : dyn_(platform.geometry, with_payload(platform.mass, config.payload)),
       cfg_(config),
       limits_(platform.limits),
       dt_(1.0 / config.rate_hz),

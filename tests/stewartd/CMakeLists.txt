@@ -1,7 +1,7 @@
 if(TARGET stewartd)
   stewart_add_gtest(stewartd_integration_test
     SOURCES stewartd_test.cpp
-    LIBS stewart::model
+    LIBS stewart::model stewart::runtime
     # One label that both filters match (ctest's -L/-LE take regular
     # expressions): `integration` keeps it out of asan/aarch64, `threads`
     # (stewartd's log writer, status and reporter threads) puts it in tsan.

@@ -18,6 +18,9 @@
 
 #include <gtest/gtest.h>
 
+#include "stewart/model/platform.hpp"
+#include "stewart/runtime/identification_record.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -416,6 +419,50 @@ TEST(Stewartd, BrakeTestAtParkNeedsTheParksToCount) {
   EXPECT_NE(c.err.find("brake-at-park-bad.toml:3: safety.brake_test_at_park: runs the test brake_test_every_parks asks for"),
             std::string::npos)
       << c.err;
+}
+
+// What rides on the simulated platform and [platform] does not say ([sim.payload]):
+// the run identifies it, keeps it in [controller] identification_record, and
+// the next run starts from it and reports the change when the payload is
+// taken off again. Real processes and a real file; each run is 8 s of loop
+// time at --speed max (engage, rise, hold, park: a few seconds of CPU).
+TEST(Stewartd, TheIdentifiedPayloadIsKeptAcrossRunsAndAChangeIsReported) {
+  const fs::path record = temp_dir() / "identification.toml";
+  fs::remove(record);
+  const auto config = [&](double scale) {
+    const fs::path cfg = temp_dir() / "identification-run.toml";
+    std::ofstream f(cfg);
+    f << "platform_file = \"" << STEWART_CONFIG_DIR << "/platforms/reference.toml\"\n"
+      << "[controller]\nidentification_record = \"" << record.string() << "\"\n"
+      << "[sim.sensor]\nlatency_cycles = 1\n[sim.payload]\nmass_scale = " << scale << "\ncom = [0.2, -0.1, 0.0]\n";
+    return cfg.string();
+  };
+  const RunResult first = run("--no-status --speed max --trajectory paper --duration 8 --config " + config(1.3));
+  ASSERT_EQ(first.rc, 0) << first.err;
+  EXPECT_NE(first.err.find("no identification record yet"), std::string::npos) << first.err;
+  EXPECT_NE(first.err.find("+30.0 %"), std::string::npos) << first.err;
+  std::string why;
+  const auto kept = stewart::runtime::read_identification_record(record.string(), why);
+  ASSERT_TRUE(kept) << why;
+  const double mass = 1.3 * stewart::reference_platform().mass.platform.mass;
+  EXPECT_NEAR(kept->platform_mass, mass, 0.01 * mass);
+  EXPECT_NEAR(kept->platform_com.x(), 0.2, 0.005);
+  EXPECT_NEAR(kept->platform_com.y(), -0.1, 0.005);
+
+  const RunResult second = run("--no-status --speed max --trajectory paper --duration 8 --config " + config(1.0));
+  ASSERT_EQ(second.rc, 0) << second.err;
+  EXPECT_NE(second.err.find("starting from " + record.string()), std::string::npos) << second.err;
+  EXPECT_NE(second.err.find("changed since the last run beyond 10 %: platform mass"), std::string::npos) << second.err;
+  const auto again = stewart::runtime::read_identification_record(record.string(), why);
+  ASSERT_TRUE(again) << why;
+  EXPECT_NEAR(again->platform_mass, mass / 1.3, 0.01 * mass / 1.3);
+
+  // A record that is not one is named and ignored: the configured values are used.
+  { std::ofstream(record) << "platform_mass = -3\n"; }
+  const RunResult third = run("--no-status --speed max --trajectory paper --duration 8 --config " + config(1.0));
+  ASSERT_EQ(third.rc, 0) << third.err;
+  EXPECT_NE(third.err.find("identification.toml:1: platform_mass"), std::string::npos) << third.err;
+  EXPECT_NE(third.err.find("the record is ignored"), std::string::npos) << third.err;
 }
 
 TEST(Stewartd, CheckConfigPrintsTheResolvedConfiguration) {

@@ -8,6 +8,12 @@
 
 namespace stewart::control {
 
+void FrictionEstimator::seed(const LegVec& friction) noexcept {
+  if (!friction.allFinite()) return;
+  initial_ = friction.cwiseMax(0.0).cwiseMin(opt_.max);
+  estimate_ = initial_;
+}
+
 void FrictionEstimator::update(const LegVec& residual, const LegVec& qd, const LegVec& qdd_ref, double dt) noexcept {
   if (opt_.rate <= 0.0 || !(dt > 0.0)) return;
   const double a = std::min(1.0, opt_.rate * dt), full = 1.0 / opt_.rate;
@@ -33,7 +39,7 @@ void FrictionEstimator::update(const LegVec& residual, const LegVec& qd, const L
     // way accumulate (a step of the fed-forward force would jolt the platform).
     const double c = std::min(up_time_[i], down_time_[i]) / full;
     const double identified = std::clamp(opt_.fraction * 0.5 * (up_[i] - down_[i]), 0.0, opt_.max);
-    estimate_[i] = (1.0 - c) * opt_.initial + c * identified;
+    estimate_[i] = (1.0 - c) * initial_[i] + c * identified;
   }
 }
 

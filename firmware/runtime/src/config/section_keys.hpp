@@ -107,6 +107,10 @@ inline const Key<ControllerConfig> kController[] = {
     {"friction_max", &ControllerConfig::friction_max, Range::closed(0.0, 1e5), 0, 0, "[N]", "per leg: the identified friction's bound"},
     {"payload_forgetting_time", &ControllerConfig::payload_forgetting_time, Range::closed(0.0, 3600.0), 0, 0, "[s]",
      "memory of the payload's online identification; 0 = off"},
+    {"identification_record", &ControllerConfig::identification_record, {}, 0, 0, "",
+     "file the identified payload and friction are kept in across runs; \"\" = not kept"},
+    {"identification_change", &ControllerConfig::identification_change, Range::closed(0.0, 10.0), 0, 0, "",
+     "a change since the last run beyond this fraction is reported"},
 };
 
 using Tuning = ControllerConfig::Tuning;

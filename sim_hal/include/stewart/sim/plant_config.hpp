@@ -59,10 +59,20 @@ struct SensorConfig {
   static constexpr int kMaxLatency = 16;
 };
 
+// What rides on the simulated platform that [platform] does not say: the
+// plant's platform body (not the controller's model) with its mass and
+// inertia scaled and its centre of mass moved, to see the payload's online
+// identification at work.
+struct PayloadConfig {
+  double mass_scale = 1.0;     // [-] on [platform]'s platform mass and inertia
+  Vec3 com = Vec3::Zero();     // [m] added to its centre of mass, platform frame
+};
+
 struct PlantConfig {
   double rate_hz = 10000.0;  // RK4 steps per second
   EndStopConfig end_stop;
   FrictionConfig friction;
+  PayloadConfig payload;
   DriveConfig drive;
   SensorConfig sensor;
 };

@@ -55,7 +55,13 @@ struct FrictionEstimatorOptions {
 
 class FrictionEstimator {
  public:
-  explicit FrictionEstimator(const FrictionEstimatorOptions& o = {}) noexcept : opt_(o) { estimate_.setConstant(o.initial); }
+  explicit FrictionEstimator(const FrictionEstimatorOptions& o = {}) noexcept : opt_(o) {
+    initial_.setConstant(o.initial);
+    estimate_ = initial_;
+  }
+  // Each leg's starting value instead of the configured one (a record of an
+  // earlier run's estimate), within [0, max].
+  void seed(const LegVec& friction) noexcept;
   bool adapts() const noexcept { return opt_.rate > 0.0; }
   // One sample per leg: its force residual r [N], its measured velocity
   // [m/s] and its reference acceleration [m/s^2].
@@ -65,6 +71,7 @@ class FrictionEstimator {
  private:
   FrictionEstimatorOptions opt_;
   LegVec estimate_ = LegVec::Zero();
+  LegVec initial_ = LegVec::Zero();
   LegVec up_ = LegVec::Zero(), down_ = LegVec::Zero();
   LegVec up_time_ = LegVec::Zero(), down_time_ = LegVec::Zero();  // [s] of samples each way, up to 1/k
   LegVec accel_peak_ = LegVec::Zero();                             // [m/s^2] decaying over accel_window
@@ -89,6 +96,7 @@ class FrictionCompensation {
   // platform mass of every model force the step computes.
   const PayloadEstimator& payload() const noexcept { return payload_; }
   PayloadEstimator& payload() noexcept { return payload_; }
+  void seed_friction(const LegVec& friction) noexcept { estimator_.seed(friction); }
   // Each leg's Coulomb friction fed forward now [N].
   const LegVec& estimate() const noexcept { return estimator_.estimate(); }
   // The force each leg gets on top of its law's: F_i tanh(q'_ref,i / v_s).

@@ -152,6 +152,11 @@ struct ControllerConfig {
   // The payload identified on line (control/payload.hpp): the least
   // squares' memory [s]; 0 = the platform mass of [platform], not identified.
   double payload_forgetting_time = 30.0;
+  // Where what the identification found is kept across runs
+  // (identification_record.hpp; "" = not kept), and the change since the
+  // last run that stewartd reports at exit (a fraction).
+  std::string identification_record;
+  double identification_change = 0.1;
   // [controller.tuning]: what the default law's gains are derived for
   // (stewart/control/tuning.hpp); the gains [controller.proposed] gives
   // override the derived ones key by key.

@@ -37,6 +37,7 @@
 
 #include "stewart/control/controller.hpp"
 #include "stewart/control/friction.hpp"
+#include "stewart/runtime/identification_record.hpp"
 #include "stewart/control/hold.hpp"
 #include "stewart/control/step.hpp"
 #include "stewart/hal/actuators.hpp"
@@ -166,6 +167,12 @@ class Runtime {
   // until enough quasi-static motion has excited it), and the mass the model
   // feedforward uses now.
   const control::PayloadEstimator& payload() const noexcept { return friction_.payload(); }
+  // Before the loop starts: the identification starts from an earlier run's
+  // record (identification_record.hpp) instead of the configured values.
+  void seed_identification(const IdentificationRecord& r) noexcept {
+    friction_.payload().restart(r.platform_mass, r.platform_com);
+    friction_.seed_friction(r.friction);
+  }
   // The bound every force sent to the drives is held within [N].
   double force_limit() const noexcept { return force_limit_; }
   double period() const noexcept { return dt_; }  // [s]
