@@ -52,18 +52,33 @@ if(TARGET stewartd AND TARGET stewart-drive-sim)
       --out ${CMAKE_CURRENT_BINARY_DIR}/paper_udp_estimated --speed max --compare-sim --sim-velocity estimated --ratio 1.5
       --max-force-step-rms 300 --watch node-guarding)
   set_tests_properties(can_loop.paper_udp_estimated PROPERTIES LABELS "integration;can" TIMEOUT 300)
+  # What rides on the drive simulator's plant and stewartd's configuration
+  # does not say (1.3 x the platform's mass, its centre of mass at [0.2,
+  # -0.1, 0] m): stewartd identifies it over CAN, as on the sim backend,
+  # within 3 % and 10 mm, from the rise and the hold at neutral alone (8 s
+  # of loop time: engage, rise, park; measured 1582.0 kg, 1.0000 of the
+  # plant's, 1 mm).
+  add_test(NAME can_loop.payload_udp
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop.py
+      --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim>
+      --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
+      --out ${CMAKE_CURRENT_BINARY_DIR}/payload_udp --speed max --duration 8 --sim-payload 1.3,0.2,-0.1,0 --expect-payload)
+  set_tests_properties(can_loop.payload_udp PROPERTIES LABELS "integration;can" TIMEOUT 300)
   # The shipped one-bus configuration: six drives on one bus at 500 Hz,
   # positions only (firmware/config/stewartd-can-udp-500.toml as it is, its
   # bus moved into the build tree): the paper trajectory, within the
   # tracking the sweep measures for 500 Hz with an estimated velocity
-  # (6.1 mm; README, Robustness) and the 500 Hz force-step bound (600 N).
+  # (1.21 mm with the model feedforward, 6.1 mm with the decentralised one;
+  # README, Robustness; bound 1.6 mm, the model's 1.3 mm target for an
+  # estimated velocity with a little margin) and the 500 Hz force-step bound
+  # (600 N).
   add_test(NAME can_loop.one_bus_500hz
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop.py
       --stewartd $<TARGET_FILE:stewartd> --drive-sim $<TARGET_FILE:stewart-drive-sim>
       --platform ${PROJECT_SOURCE_DIR}/firmware/config/platforms/reference.toml
       --base-config ${PROJECT_SOURCE_DIR}/firmware/config/stewartd-can-udp-500.toml
       --out ${CMAKE_CURRENT_BINARY_DIR}/one_bus_500hz --speed max --compare-sim --sim-velocity estimated --ratio 1.5
-      --max-dq 6.5 --max-force-step-rms 600)
+      --max-dq 1.6 --max-force-step-rms 600)
   set_tests_properties(can_loop.one_bus_500hz PROPERTIES LABELS "integration;can" TIMEOUT 300)
   # stewartd against six CiA 402 drives that share no code with the master or
   # with stewart-drive-sim (cia402_peer.py: Python, written from CiA 301/402 and

@@ -80,19 +80,26 @@ TEST(PayloadEstimator, FindsTheMassAndTheHorizontalComFromStaticForcesUnderNoise
   EXPECT_NEAR(e.fed_com().x(), 0.3, 0.01);
 }
 
-TEST(PayloadEstimator, ATiltedPlatformShowsTheComsHeight) {
+// The height of the centre of mass is the configured one: tilted samples see
+// it only weakly, and a sagging platform's would move it by decimetres. The
+// mass and the horizontal COM are still found there (the tilt's moment of
+// the height error enters them by at most sin(tilt) x the height).
+TEST(PayloadEstimator, TheComsHeightIsTheConfiguredOneEvenWhenTilted) {
   PayloadEstimator e(options());
   e.restart();
   Samples s;
   s.mass = 1.2 * kNominal;
-  s.com = Vec3(0.1, 0.05, 0.25);
+  s.com = Vec3(0.1, 0.05, 0.0);
   s.pose.angles = Vec3(0.15, 0.0, 0.0);
   s.feed(e, 1000);
   s.pose.angles = Vec3(0.0, -0.15, 0.0);
   s.feed(e, 1000);
   ASSERT_TRUE(e.excited());
   EXPECT_NEAR(e.estimate(), s.mass, 0.005 * s.mass);
-  EXPECT_LT((e.com() - s.com).cwiseAbs().maxCoeff(), 0.005) << e.com().transpose();
+  EXPECT_LT((e.com() - s.com).cwiseAbs().maxCoeff(), 0.002) << e.com().transpose();
+  s.com.z() = 0.25;  // a height the configuration does not know
+  s.feed(e, 2000);
+  EXPECT_LT(std::abs(e.com().z()), 1e-3) << e.com().transpose();
 }
 
 TEST(PayloadEstimator, KeepsTheConfiguredValuesUntilExcitedAndHandsOverWithoutAStep) {

@@ -241,6 +241,19 @@ TEST(SweepTargets, TheModelFeedforwardsTargetAndItsPayload) {
   EXPECT_EQ(f[0].metric, "payload_ratio");
   r.m.payload_ratio = 0.0;  // not identified: nothing to assert
   EXPECT_TRUE(check(r).empty());
+  // A run that faulted is failed for the fault, not for an identification it never finished.
+  r.m.payload_ratio = 0.625;
+  r.fault = "following-error";
+  ASSERT_EQ(check(r).size(), 1u);
+  EXPECT_EQ(check(r)[0].metric, "fault");
+  // The decentralised feedforward's assured bound is for a centred payload.
+  CellResult off;
+  off.cell = cell(1000.0, 1, 1.6);
+  off.cell.feedforward = "decentralised";
+  off.m.max_dq_mm = 3.6;  // above the assured 3.5 mm
+  ASSERT_EQ(check(off).size(), 1u);
+  off.cell.com_m = 0.3;
+  EXPECT_TRUE(check(off).empty());
 }
 
 }  // namespace

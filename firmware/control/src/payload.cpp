@@ -10,10 +10,17 @@ namespace stewart::control {
 
 namespace {
 // The prior's weight: a thousandth of what half a second of the platform held
-// against gravity gives the mass, for the mass and per axis of the first
-// moment (whose column is of the same order: g times the inverse of a lever
-// of about a metre). Against the data of any excited direction it is noise.
+// against gravity gives the mass, for the mass and the horizontal first
+// moment (whose columns are of the same order: g times the inverse of a
+// lever of about a metre). Against the data of any excited direction it is
+// noise. The height of the centre of mass is held where the configuration
+// puts it: only a tilted platform sees it, and weakly (sin of the tilt), so
+// the samples of a platform sagging under a load it does not yet carry --
+// whose motion is not the reference's -- would move it by decimetres (a
+// 0.3 m forward COM at 250-500 Hz with two or three cycles of delay: 5-20 cm
+// by the end of ENGAGING).
 constexpr double kPriorFraction = 1e-3;
+constexpr double kHeightPriorFraction = 1e6;
 
 Vec3 clamp_about(const Vec3& x, const Vec3& centre, double half_width) noexcept {
   return x.cwiseMax((centre.array() - half_width).matrix()).cwiseMin((centre.array() + half_width).matrix());
@@ -27,6 +34,7 @@ PayloadEstimator::PayloadEstimator(const PayloadEstimatorOptions& o) noexcept
       fed_mass_(o.nominal),
       fed_com_(o.nominal_com) {
   prior_.diagonal().setConstant(kPriorFraction * o.excitation);
+  prior_(3, 3) = kHeightPriorFraction * o.excitation;
 }
 
 void PayloadEstimator::restart() noexcept { restart(fed_mass_, fed_com_); }

@@ -15,9 +15,10 @@
 //   R <- e^{-dt/T} R + Y^T Y dt      b <- e^{-dt/T} b + Y^T r dt
 //   Δθ = (R + P)^-1 b
 // P, a weak prior on the configured values, keeps a direction the motion
-// does not excite where the configuration put it: at a level pose gravity
-// has no moment about a vertical offset, so the COM's height is seen only
-// once the platform tilts. Only quasi-static samples are used (every leg's
+// does not excite where the configuration put it. The COM's height has a
+// strong one: at a level pose gravity has no moment about a vertical
+// offset, so it is seen only when the platform tilts, and then weakly; it is
+// the configured one ([platform.bodies.platform] com). Only quasi-static samples are used (every leg's
 // reference acceleration below accel_gate over accel_window, as for the
 // friction): gravity -- its force and its moment about the origin -- carries
 // the mass and the horizontal COM, so the rise from park and the hold at
