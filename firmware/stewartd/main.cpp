@@ -903,10 +903,13 @@ int main(int argc, char** argv) {
                    pl.fed_forward(), nominal);
   }
   // The identification's record for the next run, and what changed since the last.
-  if (const control::PayloadEstimator& pl = rt.payload(); !cfg.controller.identification_record.empty() && pl.excited()) {
+  if (const control::PayloadEstimator& pl = rt.payload();
+      !cfg.controller.identification_record.empty() && (pl.excited() || (cfg.controller.friction_adaptation > 0.0 && rt.tracking_cycles() > 0))) {
+    // What this run identified; what it did not, as the record it read (or
+    // the configuration) had it.
     IdentificationRecord now;
-    now.platform_mass = pl.estimate();
-    now.platform_com = pl.com();
+    now.platform_mass = pl.excited() ? pl.estimate() : last_identified ? last_identified->platform_mass : pl.estimate();
+    now.platform_com = pl.excited() ? pl.com() : last_identified ? last_identified->platform_com : pl.com();
     now.friction = rt.friction_estimate();
     if (last_identified) {
       if (const std::string change = describe_identification_change(*last_identified, now, cfg.controller.identification_change);

@@ -91,6 +91,32 @@ TEST(ModelFeedforward, ReplacesTheLawsOwnFeedforwardOfTheReference) {
   EXPECT_LT((with_model.view().feedforward - (tau_model + g.kc * f.legs.qd)).cwiseAbs().maxCoeff(), 1e-6);
 }
 
+// A preset whose bias does not adapt (proposed-paper: KG = 300 N, bias_rate
+// 0) drops its constant KG under the model, whose gravity is the whole load:
+// counted twice it would be a 300 N step per leg at engage.
+TEST(ModelFeedforward, APresetsConstantGravityCompensationIsNotCountedTwice) {
+  Fixture f;
+  const ProposedGains g = proposed_paper_gains();
+  ASSERT_EQ(g.bias_rate, 0.0);
+  ASSERT_GT(g.kg, 0.0);
+  ProposedController with_model(g), decentralised(g);
+  ControlStep model_step(with_model, f.platform.geometry, nullptr, &f.model);
+  ControlStep own_step(decentralised, f.platform.geometry);
+  const LegVec holding = f.model.static_forces(f.ref.pose);
+  model_step.preload(holding, f.ref.pose);  // ignored: the bias does not adapt
+  own_step.preload(holding, f.ref.pose);
+  const ControlOutput a = model_step.run(f.meas, f.legs, f.ref.pose, f.ref, SampleTiming{}, 1e-3);
+  const ControlOutput b = own_step.run(f.meas, f.legs, f.ref.pose, f.ref, SampleTiming{}, 1e-3);
+  ASSERT_FALSE(is_fault(a.status));
+  ASSERT_FALSE(is_fault(b.status));
+  // On the reference both laws' feedback is zero; the difference is the model
+  // force less the decentralised feedforward's KM w (w = q̈d there, with the
+  // length-normalised coupling's c's terms on the exact reference) and KG.
+  const LegVec diff = a.force - b.force;
+  const LegVec expected = f.expected_model() - g.km * decentralised.view().ff_acc - LegVec::Constant(g.kg);
+  for (int i = 0; i < kLegs; ++i) EXPECT_NEAR(diff[i], expected[i], 1e-6) << "leg " << i + 1;
+}
+
 // A law without a feedforward of its own (PID) adds the model's force, and
 // its integrator is preloaded with what the model does not carry.
 TEST(ModelFeedforward, PidAddsTheModelForceInsideItsLimit) {

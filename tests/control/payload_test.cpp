@@ -38,9 +38,12 @@ struct Samples {
   Vec3 com = Vec3::Zero();
   double noise = 0.0;  // [N] per leg
   Pose pose = kRef.neutral;
+  Vec3 model_com = Vec3::Zero();  // the configured centre of mass
   std::mt19937 rng{11};
   void feed(PayloadEstimator& e, int n, const LegVec& qdd = LegVec::Zero()) {
-    const Dynamics model(kRef.geometry, kRef.mass);
+    MassProps configured = kRef.mass;
+    configured.platform.com = model_com;
+    const Dynamics model(kRef.geometry, configured);
     MassProps m = kRef.mass;
     m.platform.mass = mass;
     m.platform.inertia *= mass / kNominal;
@@ -100,6 +103,25 @@ TEST(PayloadEstimator, TheComsHeightIsTheConfiguredOneEvenWhenTilted) {
   s.com.z() = 0.25;  // a height the configuration does not know
   s.feed(e, 2000);
   EXPECT_LT(std::abs(e.com().z()), 1e-3) << e.com().transpose();
+}
+
+// A configured height stays the height when the mass changes (the first
+// moment's vertical part moves with the mass).
+TEST(PayloadEstimator, AConfiguredHeightIsKeptWhateverTheMass) {
+  PayloadEstimatorOptions o = options();
+  o.nominal_com = Vec3(0.0, 0.0, 0.4);
+  PayloadEstimator e(o);
+  e.restart();
+  Samples s;
+  s.model_com = o.nominal_com;
+  s.mass = 1.3 * kNominal;
+  s.com = Vec3(0.2, 0.0, 0.4);
+  s.pose.angles = Vec3(0.1, 0.0, 0.0);  // tilted: the height's moment is in the samples
+  s.feed(e, 1500);
+  ASSERT_TRUE(e.excited());
+  EXPECT_NEAR(e.estimate(), s.mass, 0.005 * s.mass);
+  EXPECT_NEAR(e.com().z(), 0.4, 1e-3) << e.com().transpose();
+  EXPECT_NEAR(e.com().x(), 0.2, 2e-3) << e.com().transpose();
 }
 
 TEST(PayloadEstimator, KeepsTheConfiguredValuesUntilExcitedAndHandsOverWithoutAStep) {

@@ -374,6 +374,20 @@ TEST(RuntimeConfig, TheFeedforwardFollowsTheLawAndIsCheckedAgainstIt) {
   }
 }
 
+// The payload's identification needs a memory long enough to gather its
+// excitation: 0 (off) or at least 2 s, named at the key's line otherwise.
+TEST(RuntimeConfig, APayloadMemoryTooShortToIdentifyAnythingIsRefused) {
+  std::string text = shipped_text();
+  const int line = replace_line(text, "payload_forgetting_time =", "payload_forgetting_time = 1.0");
+  const auto r = parse(text);
+  ASSERT_FALSE(r.ok());
+  const std::string e = find_error(r.errors, kSource, line, "controller.payload_forgetting_time");
+  EXPECT_NE(e.find("must be 0 (off) or at least 2 s"), std::string::npos) << e;
+  EXPECT_NE(e.find("got 1"), std::string::npos) << e;
+  replace_line(text, "payload_forgetting_time =", "payload_forgetting_time = 0");
+  EXPECT_TRUE(parse(text).ok());
+}
+
 TEST(RuntimeConfig, GainKeysAreCaseSensitive) {
   std::string text = shipped_text();
   append(text, "[controller.pid]\n");

@@ -231,6 +231,7 @@ TEST(SweepTargets, TheModelFeedforwardsTargetAndItsPayload) {
   CellResult r;
   r.cell = cell(1000.0, 1, 1.6);
   r.m.max_dq_mm = 1.7;  // within the assured 3.5 mm, above the model's 0.5
+  r.m.identification = true;
   r.m.payload_ratio = 1.0;
   ASSERT_EQ(check(r).size(), 1u);
   r.m.saturated_ms = 81.0;  // the reference asks for more than the actuators give
@@ -239,8 +240,12 @@ TEST(SweepTargets, TheModelFeedforwardsTargetAndItsPayload) {
   const std::vector<Failure> f = check(r);
   ASSERT_EQ(f.size(), 1u);
   EXPECT_EQ(f[0].metric, "payload_ratio");
-  r.m.payload_ratio = 0.0;  // not identified: nothing to assert
+  r.m.payload_ratio = 0.0;  // on, but not excited by the end of ENGAGING
+  ASSERT_EQ(check(r).size(), 1u);
+  EXPECT_EQ(check(r)[0].metric, "payload_ratio");
+  r.m.identification = false;  // off: nothing to assert
   EXPECT_TRUE(check(r).empty());
+  r.m.identification = true;
   // A run that faulted is failed for the fault, not for an identification it never finished.
   r.m.payload_ratio = 0.625;
   r.fault = "following-error";

@@ -55,21 +55,29 @@ void PayloadEstimator::update(const LegVec& residual, const Mat64& Y, const LegV
   const double acc = qdd_ref.cwiseAbs().maxCoeff();
   accel_peak_ = std::isfinite(acc) ? std::max(acc, decay * accel_peak_) : opt_.accel_gate + 1.0;
   if (!(accel_peak_ < opt_.accel_gate) || !residual.allFinite() || !Y.allFinite()) return;
+  // Parameters [Δm; Δh_x; Δh_y; δ] with Δh_z = Δm c0_z + δ: a change of mass
+  // at the configured height moves h_z with it, and the prior holds δ, not
+  // Δh_z, at zero (so the height stays c0_z whatever the mass).
+  Mat64 Yt = Y;
+  Yt.col(0) += opt_.nominal_com.z() * Y.col(3);
   const double lambda = std::exp(-dt / opt_.forgetting_time);
-  information_ = lambda * information_ + (Y.transpose() * Y) * dt;
-  moment_ = lambda * moment_ + (Y.transpose() * residual) * dt;
+  information_ = lambda * information_ + (Yt.transpose() * Yt) * dt;
+  moment_ = lambda * moment_ + (Yt.transpose() * residual) * dt;
   const Vec4 d = (information_ + prior_).ldlt().solve(moment_);
   if (!d.allFinite()) return;
   const double m0 = opt_.nominal;
   const double mass = std::clamp(m0 + d[0], opt_.min, opt_.max);
-  const Vec3 h = m0 * opt_.nominal_com + d.tail<3>();
-  const Vec3 com = h / mass;
+  Vec3 com;
+  com.x() = (m0 * opt_.nominal_com.x() + d[1]) / mass;
+  com.y() = (m0 * opt_.nominal_com.y() + d[2]) / mass;
+  com.z() = opt_.nominal_com.z() + d[3] / mass;
   estimate_mass_ = mass;
   estimate_com_ = clamp_about(com, opt_.nominal_com, opt_.com_max);
 }
 
 PayloadEstimator::Vec4 PayloadEstimator::fed_delta() const noexcept {
-  Vec4 d;
+  Vec4 d = Vec4::Zero();
+  if (!adapts()) return d;
   d[0] = fed_mass_ - opt_.nominal;
   d.tail<3>() = fed_mass_ * fed_com_ - opt_.nominal * opt_.nominal_com;
   return d;

@@ -211,10 +211,14 @@ ControlStatus ProposedController::compute(const LegMeasurement& m, const LegRefe
   std::array<double, kLegs> sat_sign{};  // +1 / -1 at the upper / lower force limit, else 0
   for (int i = 0; i < kLegs; ++i) {
     const double kn = std::min(dm_hat_[i] * std::abs(w[i]) + dc_hat_[i] * std::abs(v[i]) + dg_hat_[i], g.kn_max);
-    // The model's force of the reference replaces KM's share of it: w_i =
-    // q̈d_i + (the feedback part) whatever the coupling.
+    // The model's force of the reference replaces KM's share of it (w_i =
+    // q̈d_i + the feedback part, whatever the coupling) and the constant
+    // gravity compensation KG of a law that does not adapt its bias (the
+    // presets: the model's gravity is the whole load; an adaptive bias is
+    // preloaded with what the model does not carry instead).
+    const bool constant_kg = g.bias_rate <= 0.0;
     ff[i] = ref.model_force ? g.km * (w[i] - ref.qdd[i]) + ref.force[i] : g.km * w[i];
-    ff[i] += g.kc * v[i] + bias_hat_[i];
+    ff[i] += g.kc * v[i] + (ref.model_force && constant_kg ? 0.0 : bias_hat_[i]);
     fb[i] = switching(s[i], g.phi) * kn + kr_hat_[i] * s[i] + c[i] * g.k_eps * delta[i];
     const double raw = ff[i] + fb[i];
     tau[i] = std::clamp(raw, -g.force_limit, g.force_limit);

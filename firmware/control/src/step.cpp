@@ -56,6 +56,8 @@ void ControlStep::preload(const LegVec& holding, const Pose& pose) noexcept {
   law_.preload(feedforward_ != nullptr ? LegVec(holding - model_force(rigid_state(pose), Vec6::Zero())) : holding);
 }
 
+LegVec ControlStep::static_forces(const Pose& pose) noexcept { return model_force(rigid_state(pose), Vec6::Zero()); }
+
 void ControlStep::restart_identification() noexcept {
   if (friction_ != nullptr) friction_->payload().restart();
 }

@@ -50,7 +50,8 @@ class Meter final : public runtime::CycleObserver {
     }
     worst_mismatch_ = std::max(worst_mismatch_, std::abs(plant_.time() - t0_ - rec.t));
     if (rt.state() == State::kEngaging) {
-      payload_kg_ = rt.payload().estimate();
+      // 0 until the identification is excited (its estimate is the configured value until then).
+      payload_kg_ = rt.payload().excited() ? rt.payload().estimate() : 0.0;
       payload_com_ = rt.payload().com();
     }
     if (rt.tracking()) {
@@ -162,6 +163,7 @@ CellResult run_cell(const Cell& cell, const CellConfig& config, const RunOptions
   r.finished = rt.script_done() && rt.at_rest();
   r.m.max_dq_mm = 1e3 * rt.max_abs_dq_engaged();
   meter.fill(r.m, r.worst_time_mismatch_s);
+  r.m.identification = rt.payload().adapts();
   if (rt.payload().adapts()) {
     r.m.payload_ratio = meter.payload_kg() / config.plant_platform.mass.platform.mass;
     r.m.com_error_mm = 1e3 * (meter.payload_com() - config.plant_platform.mass.platform.com).norm();

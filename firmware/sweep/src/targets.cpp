@@ -97,8 +97,10 @@ std::vector<Failure> check(const CellResult& r) {
   const std::string where = " (tau " + config::format_number(r.cell.tau_ms()) + " ms, payload " + payload_text(r.cell.payload_scale) + ")";
   if (r.fault != "none") out.push_back({"fault", 0.0, 0.0, "fault " + r.fault + " (bound: none)"});
   // The assured bound is what the analysis of the decentralised feedforward
-  // leaves for a centred payload (docs/control-tuning.md §6); an off-centre
-  // one is held to the model feedforward's target instead.
+  // leaves for a centred payload (docs/control-tuning.md §6): it holds every
+  // cell of the model feedforward (which its own target tightens), and the
+  // decentralised feedforward's with a centred payload; the decentralised
+  // feedforward with an off-centre payload is reported, not asserted.
   const bool assured_applies = r.cell.feedforward == "model" || r.cell.com_m == 0.0;
   if (const auto b = dq_assured_mm(r.cell); b && assured_applies && !(r.m.max_dq_mm <= *b))
     out.push_back({"max_dq_mm", r.m.max_dq_mm, *b,
@@ -108,7 +110,10 @@ std::vector<Failure> check(const CellResult& r) {
                    "max_dq_mm " + fmt("%.3f", r.m.max_dq_mm) + " > " + fmt("%.3g", *b) + " (the model feedforward's target)" + where});
   // The identification of a run that faulted (in ENGAGING: before it had
   // samples) is not judged apart: the fault is the failure.
-  const bool identified = r.m.payload_ratio > 0.0 && r.fault == "none";
+  const bool identified = r.m.identification && r.fault == "none";
+  if (identified && r.m.payload_ratio <= 0.0)
+    out.push_back({"payload_ratio", 0.0, 1.0, "payload_ratio 0: the payload was not identified by the end of ENGAGING" + where});
+  else
   if (identified && !(std::abs(r.m.payload_ratio - 1.0) <= kPayloadTolerance))
     out.push_back({"payload_ratio", r.m.payload_ratio, 1.0 + kPayloadTolerance,
                    "payload_ratio " + fmt("%.4f", r.m.payload_ratio) + ": the identified mass is off the plant's by more than " +
@@ -132,7 +137,8 @@ std::string targets_description() {
          "  max_dq_mm <= the assured bound wherever the issue's target applies: the target, or what the derived gains\n"
          "    reach with their margins where that is more: 1.25 mm per ms of tau (an estimated velocity counts one period\n"
          "    more; velocity noise counts 1 ms per mm/s RMS; a payload above 1.0 at least 1 ms), 3.5 mm at payloads\n"
-         "    above 1.3 (docs/control-tuning.md); with the decentralised feedforward for a centred payload only.\n"
+         "    above 1.3 (docs/control-tuning.md); with the decentralised feedforward for a centred payload only (off\n"
+         "    centre it is reported).\n"
          "It reports, per cell and counted, the issue's targets: max_dq_mm at payloads 0.8..1.3 <= 1.0 mm (tau <= 1 ms),\n"
          "  1.5 mm (tau <= 2 ms), 2 mm (tau <= 3 ms), 3 mm (tau <= 4 ms); above 1.3 up to 1.6 <= 2 mm (tau <= 2 ms).\n"
          "With feedforward model (the default) it asserts besides: max_dq_mm at payloads 0.8..1.6 <= 0.5 mm (tau <= 2 ms),\n"

@@ -277,6 +277,11 @@ void read_controller(const Document& doc, RuntimeConfig& c, bool derive, const s
   // backend, known exactly).
   c.controller.feedback_delay_cycles = std::clamp(c.feedback.delay_cycles, 0, ControllerConfig::kMaxFeedbackDelayCycles);
   config::read_keys<ControllerConfig>(t, c.controller, keys::kController);
+  // A memory shorter than a couple of seconds never gathers the excitation
+  // the estimate needs (half a second of the platform held against gravity).
+  if (const double T = c.controller.payload_forgetting_time; T > 0.0 && T < 2.0)
+    t.error("payload_forgetting_time", "must be 0 (off) or at least 2 s (a shorter memory never gathers the information the estimate "
+                                       "needs: about half a second of the platform held against gravity), got " + format_number(T));
   const ErrorMark tuning_mark(doc.errors());
   read_tuning(t.optional_table("tuning"), c, doc.errors());
   control::ControllerGains g = control::default_gains(name);

@@ -507,7 +507,8 @@ void Runtime::rescue(std::int64_t now_ns) noexcept {
   enabled_at_ns_ = now_ns;
   monitors_.reset();
   controller_->reset();
-  step_->preload(model_->static_forces(pose_), pose_);
+  // What holds the platform: with the model fed forward, with the payload it identified.
+  step_->preload(step_->model_feedforward() ? step_->static_forces(pose_) : model_->static_forces(pose_), pose_);
   limiter_.reset(pose_);
   hold_.hold_at(last_q_);
   rescuing_ = true;
@@ -563,7 +564,7 @@ Runtime::Step Runtime::step_engaging(double t, std::int64_t now_ns) noexcept {
   }
   const PoseSample ref = limit(move_.sample(t));
   if (t >= move_.duration()) {
-  enter(State::kEngaged, Phase::kTracking, now_ns);
+    enter(State::kEngaged, Phase::kTracking, now_ns);
     engaged_t0_ = 0.0;
     ref_missing_since_.reset();
     if (source_ != nullptr) {

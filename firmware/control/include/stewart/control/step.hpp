@@ -55,6 +55,10 @@ class ControlStep {
   // `pose` by `holding`: with the model fed forward, the law carries only
   // what the model's static forces there do not.
   void preload(const LegVec& holding, const Pose& pose) noexcept;
+  // The leg forces that hold the platform at rest at `pose` with the
+  // platform body the identification feeds forward. Only with
+  // model_feedforward().
+  LegVec static_forces(const Pose& pose) noexcept;
   // An engage: the payload's identification starts afresh (what rides may
   // have changed while parked), from the mass it fed forward last.
   void restart_identification() noexcept;

@@ -169,9 +169,12 @@ class Runtime {
   const control::PayloadEstimator& payload() const noexcept { return friction_.payload(); }
   // Before the loop starts: the identification starts from an earlier run's
   // record (identification_record.hpp) instead of the configured values.
+  // Only an identification that is on starts from it (a fixed
+  // friction_compensation, or the payload with payload_forgetting_time 0,
+  // stays the configured value).
   void seed_identification(const IdentificationRecord& r) noexcept {
-    friction_.payload().restart(r.platform_mass, r.platform_com);
-    friction_.seed_friction(r.friction);
+    if (friction_.payload().adapts()) friction_.payload().restart(r.platform_mass, r.platform_com);
+    if (friction_.adapts()) friction_.seed_friction(r.friction);
   }
   // The bound every force sent to the drives is held within [N].
   double force_limit() const noexcept { return force_limit_; }

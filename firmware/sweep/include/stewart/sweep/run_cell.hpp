@@ -31,8 +31,10 @@ struct CellMetrics {
   // follow it there.
   double saturated_ms = 0.0;
   // The platform mass the payload's identification found by the end of
-  // ENGAGING, over the plant's [-]: 1 = exact (0: not identified).
+  // ENGAGING, over the plant's [-]: 1 = exact (0: not identified, or not
+  // excited by then).
   double payload_ratio = 0.0;
+  bool identification = false;  // the payload's identification was on
   // |identified - plant's| centre of mass then [mm] (0 when not identified).
   double com_error_mm = 0.0;
 };
